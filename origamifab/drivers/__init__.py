@@ -1,0 +1,1 @@
+"""Devices: protocol encoders and streamers (HPGL, GPGL, GRBL), transports, simulated devices."""

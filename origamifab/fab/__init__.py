@@ -1,0 +1,1 @@
+"""Fabrication planning: machine profiles, sides, perforation, registration, ordering -> Job."""

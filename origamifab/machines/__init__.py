@@ -1,0 +1,1 @@
+"""Built-in machine profiles (TOML files shipped as package data)."""

@@ -1,0 +1,1 @@
+"""Mesh stage: loading and validation (PolyMesh), topology, and cutting to a disk."""

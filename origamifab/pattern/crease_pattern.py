@@ -1,0 +1,54 @@
+"""The CreasePattern type: output of `crease`, input of `plan` (DESIGN.md, The crease pattern file).
+
+Coordinates are millimetres on the sheet, faces counter-clockwise seen from the front (the side
+that becomes the model's visible surface). Fold angles are degrees with FOLD's sign: valley
+positive, mountain negative, 0 for boundary (B) and flat (F) edges.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+ASSIGNMENTS = ("B", "M", "V", "F", "U", "C")
+
+
+@dataclass
+class CreasePattern:
+    """A planar crease pattern, optionally with its folded form and origamifab metadata."""
+
+    vertices: np.ndarray  # (n, 2) float64, mm
+    edges: np.ndarray  # (m, 2) int
+    assignment: list[str]  # one of ASSIGNMENTS per edge
+    fold_angle: np.ndarray  # (m,) degrees
+    faces: list[list[int]] = field(default_factory=list)
+    face_kind: list[str] | None = None  # "surface", "edge-tuck", "vertex-tuck"
+    face_element: list[int] | None = None  # mesh face / edge / vertex index, or -1
+    mesh_scale: float | None = None
+    folded: np.ndarray | None = None  # (n, 3) mm, the foldedForm frame
+    creator: str = ""
+    extra: dict = field(default_factory=dict)  # other file-level metadata to keep
+
+    def __post_init__(self) -> None:
+        self.vertices = np.asarray(self.vertices, dtype=np.float64).reshape(-1, 2)
+        self.edges = np.asarray(self.edges, dtype=np.int64).reshape(-1, 2)
+        self.fold_angle = np.asarray(self.fold_angle, dtype=np.float64).reshape(-1)
+        self.assignment = [str(a) for a in self.assignment]
+        if self.folded is not None:
+            self.folded = np.asarray(self.folded, dtype=np.float64).reshape(-1, 3)
+
+    def edges_with(self, *kinds: str) -> np.ndarray:
+        """Indices of the edges whose assignment is one of `kinds`."""
+        return np.array([i for i, a in enumerate(self.assignment) if a in kinds], dtype=np.int64)
+
+    def segments(self, *kinds: str) -> np.ndarray:
+        """(k, 2, 2) array of edge segments with the given assignments (all edges if none)."""
+        idx = self.edges_with(*kinds) if kinds else np.arange(len(self.edges))
+        return self.vertices[self.edges[idx]]
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        """(xmin, ymin, xmax, ymax) of the pattern's vertices."""
+        lo = self.vertices.min(axis=0)
+        hi = self.vertices.max(axis=0)
+        return float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])
