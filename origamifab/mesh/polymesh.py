@@ -7,6 +7,7 @@ outside, polygons kept as polygons (no triangulation on load).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -33,3 +34,19 @@ class PolyMesh:
     @property
     def n_faces(self) -> int:
         return len(self.faces)
+
+    @cached_property
+    def edges(self) -> np.ndarray:
+        """(m, 2) undirected edges (i < j), numbered in order of first appearance when walking the
+        faces in file order and each face's sides in order. This numbering is the one used
+        everywhere an edge index is stored (e.g. faces_origamifab:element of an edge tuck)."""
+        seen: dict[tuple[int, int], int] = {}
+        for face in self.faces:
+            for a, b in zip(face, face[1:] + face[:1]):
+                seen.setdefault((a, b) if a < b else (b, a), len(seen))
+        return np.array(list(seen), dtype=np.int64).reshape(-1, 2)
+
+    @cached_property
+    def edge_index(self) -> dict[tuple[int, int], int]:
+        """Map from an undirected edge (i < j) to its index in `edges`."""
+        return {(int(a), int(b)): k for k, (a, b) in enumerate(self.edges)}
