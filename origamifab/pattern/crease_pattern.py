@@ -25,6 +25,7 @@ class CreasePattern:
     faces: list[list[int]] = field(default_factory=list)
     face_kind: list[str] | None = None  # "surface", "edge-tuck", "vertex-tuck"
     face_element: list[int] | None = None  # mesh face / edge / vertex index, or -1
+    face_molecule: list[int] | None = None  # which molecule (piece of the molecule mesh) a face is in
     mesh_scale: float | None = None
     folded: np.ndarray | None = None  # (n, 3) mm, the foldedForm frame
     creator: str = ""

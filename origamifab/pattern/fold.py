@@ -44,6 +44,8 @@ def to_fold_dict(cp: CreasePattern) -> dict[str, Any]:
         data["faces_origamifab:kind"] = list(cp.face_kind)
     if cp.face_element is not None:
         data["faces_origamifab:element"] = [int(e) for e in cp.face_element]
+    if cp.face_molecule is not None:
+        data["faces_origamifab:molecule"] = [int(e) for e in cp.face_molecule]
     if cp.mesh_scale is not None:
         data["origamifab:meshScale"] = float(cp.mesh_scale)
     for key, value in cp.extra.items():
@@ -154,6 +156,7 @@ def from_fold_dict(data: dict[str, Any], name: str = "FOLD") -> CreasePattern:
         faces=[list(map(int, f)) for f in frame.get("faces_vertices", [])],
         face_kind=frame.get("faces_origamifab:kind"),
         face_element=frame.get("faces_origamifab:element"),
+        face_molecule=frame.get("faces_origamifab:molecule"),
         mesh_scale=None if mesh_scale is None or not math.isfinite(mesh_scale) else float(mesh_scale),
         folded=folded,
         creator=str(data.get("file_creator", "")),
