@@ -24,6 +24,7 @@ class PassSettings:
     force: float | None = None  # cutter/plotter force in the device's own units
     repeats: int = 1  # how many times each stroke is run
     tool: int = 1  # pen / tool holder number
+    offset: float = 0.0  # blade offset, mm (GPGL FC; 0 for pens, styluses, lasers)
 
 
 @dataclass
@@ -38,6 +39,16 @@ class Pass:
         """Tool-down length of one repeat, mm."""
         return float(sum(np.linalg.norm(np.diff(s, axis=0), axis=1).sum() for s in self.strokes))
 
+    def runs(self) -> list[np.ndarray]:
+        """The strokes as the tool runs them: each stroke `repeats` times in a row, every other
+        repeat reversed so the tool never travels back to the start. Encoders and simulators
+        both follow this sequence."""
+        out: list[np.ndarray] = []
+        for s in self.strokes:
+            for r in range(max(1, self.settings.repeats)):
+                out.append(s if r % 2 == 0 else s[::-1])
+        return out
+
 
 @dataclass
 class Side:
@@ -46,6 +57,8 @@ class Side:
     name: str  # "front" or "back"
     passes: list[Pass] = field(default_factory=list)
     instruction: str = ""  # what the user must do before this side (e.g. how to flip)
+    marks: list[np.ndarray] = field(default_factory=list)  # registration marks printed on this
+    # side for the machine's sensor to read (machine mm; never tool-down, so not a Pass)
 
 
 @dataclass
