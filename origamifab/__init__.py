@@ -6,3 +6,12 @@ calls most.
 """
 
 __version__ = "0.1.0"
+
+
+def __getattr__(name: str):
+    """Lazy re-exports, so `import origamifab` stays fast (numpy and friends load on first use)."""
+    if name == "load":
+        from .mesh.load import load_mesh
+
+        return load_mesh
+    raise AttributeError(f"module 'origamifab' has no attribute {name!r}")

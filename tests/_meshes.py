@@ -79,3 +79,62 @@ def torus(n: int = 8, m: int = 6, big: float = 3.0, small: float = 1.0) -> PolyM
         for j in range(m)
     ]
     return PolyMesh(pts, faces, name="torus")
+
+
+def obj_text(vertices, faces) -> str:
+    """An OBJ file's text for 0-based faces."""
+    lines = [f"v {x!r} {y!r} {z!r}" for x, y, z in np.asarray(vertices, float).tolist()]
+    lines += ["f " + " ".join(str(i + 1) for i in f) for f in faces]
+    return "\n".join(lines) + "\n"
+
+
+def moebius(n: int = 7, width: float = 0.3) -> tuple[np.ndarray, list[tuple[int, ...]]]:
+    """A Moebius band of n quads: vertex 2i is the top, 2i+1 the bottom of rung i."""
+    pts = []
+    for i in range(n):
+        a = 2 * np.pi * i / n
+        b = a / 2
+        centre = np.array([np.cos(a), np.sin(a), 0.0])
+        across = np.cos(b) * centre + np.sin(b) * np.array([0.0, 0.0, 1.0])
+        pts += [centre + width * across, centre - width * across]
+    faces = [(2 * i, 2 * i + 2, 2 * i + 3, 2 * i + 1) for i in range(n - 1)]
+    faces.append((2 * n - 2, 1, 0, 2 * n - 1))  # rung n is rung 0 turned over
+    return np.array(pts), faces
+
+
+def _pinched_strip() -> tuple[np.ndarray, list[tuple[int, ...]]]:
+    """A strip of 4 quads bent so that its two ends touch at one corner (vertex 0)."""
+    m = grid(4, 1)
+    pts = m.vertices.copy()
+    end = int(np.flatnonzero((pts[:, 0] == 4) & (pts[:, 1] == 0))[0])
+    faces = [tuple(0 if i == end else i for i in f) for f in m.faces]
+    pts[:, 2] = np.sin(pts[:, 0] * np.pi / 4)  # keeps the quads planar (z depends on x only)
+    return pts, faces
+
+
+_T3 = [(0, 0, 0), (1, 0, 0), (0, 1, 0)]
+
+# name -> (OBJ text, regex the one-line message must match)
+BROKEN_OBJ: dict[str, tuple[str, str]] = {
+    "no-faces": ("v 0 0 0\nv 1 0 0\n", r"no faces"),
+    "non-finite": (obj_text([(0, 0, 0), (1, float("nan"), 0), (0, 1, 0)], [(0, 1, 2)]),
+                   r"vertex 1 has a non-finite coordinate"),
+    "infinite": (obj_text([(0, 0, 0), (1, 0, 0), (0, float("inf"), 0)], [(0, 1, 2)]),
+                 r"vertex 2 has a non-finite coordinate"),
+    "two-distinct": (obj_text(_T3 + [(1, 1, 0)], [(0, 1, 2), (1, 3, 3, 3)]),
+                     r"face 1 has only 2 distinct vertices \(1, 3, 3, 3\)"),
+    "revisits-vertex": (obj_text(_T3 + [(1, 1, 0)], [(0, 1, 2, 1, 3)]), r"face 0 visits vertex 1 twice"),
+    "zero-area": (obj_text([(0, 0, 0), (1, 0, 0), (2, 0, 0)], [(0, 1, 2)]), r"face 0 has zero area"),
+    "duplicate": (obj_text(_T3 + [(0, 0, 1)], [(0, 1, 2), (0, 1, 3), (2, 1, 0)]),
+                  r"faces 0 and 2 use the same vertices"),
+    "components": (obj_text(_T3 + [(5, 0, 0), (6, 0, 0), (5, 1, 0), (6, 1, 0)], [(0, 1, 2), (3, 4, 6, 5)]),
+                   r"2 separate pieces \(connected components\) of 1, 1 faces; keep one with --component"),
+    "non-manifold-edge": (obj_text(_T3 + [(0, 0, 1), (0, 0, -1)], [(0, 1, 2), (1, 0, 3), (0, 1, 4)]),
+                          r"edge \(0, 1\) is shared by 3 faces \(0, 1, 2\)"),
+    "non-manifold-vertex": (obj_text(*_pinched_strip()), r"vertex 0 joins 2 separate fans of faces"),
+    "non-orientable": (obj_text(*moebius()), r"not orientable"),
+    "self-crossing": (obj_text([(0, 0, 0), (2, 2, 0), (2, 0, 0), (0, 1, 0)], [(0, 1, 2, 3)]),
+                      r"face 0 \(0, 1, 2, 3\) crosses or touches itself"),
+    "bad-index": ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", r"face 0 refers to vertex 3"),
+    "bad-number": ("v 0 0 zero\n", r"line 1: vertex coordinates"),
+}

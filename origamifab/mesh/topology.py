@@ -215,33 +215,50 @@ class Topology:
         return self.he_twin[self.he.he_prev]
 
     @cached_property
-    def vertex_fans(self) -> tuple[tuple[int, ...], ...]:
-        """For each vertex, its outgoing half-edges counter-clockwise seen from outside; a boundary
-        vertex's fan starts at the half-edge on the boundary. Raises ValueError at a vertex whose
-        faces do not form one fan (validate reports those first)."""
+    def vertex_fan_groups(self) -> tuple[tuple[tuple[int, ...], ...], ...]:
+        """For each vertex, every fan of outgoing half-edges at it, each counter-clockwise seen
+        from outside; a fan that reaches the boundary starts at its half-edge on the boundary.
+        A manifold vertex has exactly one fan (validate reports the others)."""
         order, start = self._vertex_outgoing
         order_l = order.tolist()
         start_l = start.tolist()
         twin = self.he_twin.tolist()
         rotate = self.he_rotate.tolist()
-        fans: list[tuple[int, ...]] = []
+        groups: list[tuple[tuple[int, ...], ...]] = []
         for v in range(self.n_vertices):
             out = order_l[start_l[v] : start_l[v + 1]]
-            if not out:
-                fans.append(())
-                continue
-            # A fan starts where the clockwise neighbour is missing: the side leaving v is on the
-            # boundary (no twin); an interior vertex's fan may start anywhere.
-            first = next((h for h in out if twin[h] < 0), out[0])
-            fan = [first]
-            h = rotate[first]
-            while h >= 0 and h != first:
-                fan.append(h)
-                h = rotate[h]
-            if len(fan) != len(out):
-                raise ValueError(f"the faces around vertex {v} do not form one fan")
-            fans.append(tuple(fan))
-        return tuple(fans)
+            # Fans reaching the boundary start where the side leaving v has no twin; the rest
+            # are closed cycles, which may start anywhere.
+            starts = [h for h in out if twin[h] < 0] + out
+            seen: set[int] = set()
+            fans = []
+            for first in starts:
+                if first in seen:
+                    continue
+                fan = [first]
+                h = rotate[first]
+                while h >= 0 and h != first:
+                    fan.append(h)
+                    h = rotate[h]
+                seen.update(fan)
+                fans.append(tuple(fan))
+            groups.append(tuple(fans))
+        return tuple(groups)
+
+    @cached_property
+    def nonmanifold_vertices(self) -> tuple[int, ...]:
+        """Vertices whose faces form more than one fan."""
+        return tuple(v for v, fans in enumerate(self.vertex_fan_groups) if len(fans) > 1)
+
+    @cached_property
+    def vertex_fans(self) -> tuple[tuple[int, ...], ...]:
+        """For each vertex, its outgoing half-edges counter-clockwise seen from outside; a boundary
+        vertex's fan starts at the half-edge on the boundary. Raises ValueError at a vertex whose
+        faces do not form one fan (validate reports those first)."""
+        if self.nonmanifold_vertices:
+            v = self.nonmanifold_vertices[0]
+            raise ValueError(f"the faces around vertex {v} do not form one fan; validate the mesh first")
+        return tuple(fans[0] if fans else () for fans in self.vertex_fan_groups)
 
     @cached_property
     def vertex_faces(self) -> tuple[tuple[int, ...], ...]:

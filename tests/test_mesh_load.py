@@ -1,0 +1,291 @@
+"""Loaders: OBJ and OFF by our parser (polygons kept), STL/PLY/GLB/glTF through trimesh, welding."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from _meshes import cube
+from origamifab.errors import UserError
+from origamifab.mesh.load import WELD_TOLERANCE, load_mesh, parse_obj, weld
+from origamifab.mesh.topology import Topology
+
+# A pentagonal prism: two pentagons and five quads, outward.
+_ang = np.arange(5) * 2 * np.pi / 5
+PRISM_V = np.array([(np.cos(a), np.sin(a), z) for z in (0.0, 1.0) for a in _ang])
+PRISM_F = [(4, 3, 2, 1, 0), (5, 6, 7, 8, 9)] + [(i, (i + 1) % 5, 5 + (i + 1) % 5, 5 + i) for i in range(5)]
+
+
+def write(tmp_path: Path, name: str, text: str) -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def same_faces(a, b) -> bool:
+    """Faces equal up to the cyclic start of each face."""
+    def canon(f):
+        k = f.index(min(f))
+        return f[k:] + f[:k]
+    return [canon(tuple(f)) for f in a] == [canon(tuple(f)) for f in b]
+
+
+def test_obj_all_face_forms_negative_indices_and_polygons(tmp_path):
+    lines = ["# a pentagonal prism", "o prism", "mtllib none.mtl"]
+    for p in PRISM_V:
+        lines.append("v   " + "  ".join(repr(float(x)) for x in p) + "   # trailing comment")
+    lines += ["vt 0 0", "vt 1 0", "vn 0 0 1", "g all", "usemtl x", "s off"]
+    forms = [
+        lambda i, n: f"{i + 1}",
+        lambda i, n: f"{i + 1}/1",
+        lambda i, n: f"{i + 1}//1",
+        lambda i, n: f"{i + 1}/2/1",
+        lambda i, n: f"{i - n}",  # negative: relative to the 10 vertices defined so far
+        lambda i, n: f"{i - n}/1/1",
+        lambda i, n: f"{i - n}//1",
+    ]
+    for k, face in enumerate(PRISM_F):
+        tokens = [forms[(k + j) % len(forms)](i, len(PRISM_V)) for j, i in enumerate(face)]
+        if k == 3:  # a continued line
+            lines.append("f " + " ".join(tokens[:2]) + " \\")
+            lines.append("   " + " ".join(tokens[2:]))
+        else:
+            lines.append("f  " + "   ".join(tokens))
+    lines.append("l 1 2")
+    mesh = load_mesh(write(tmp_path, "prism.obj", "\n".join(lines) + "\n"))
+    assert mesh.n_vertices == 10 and mesh.n_faces == 7
+    assert same_faces(mesh.faces, PRISM_F)
+    assert sorted(map(len, mesh.faces)) == [4, 4, 4, 4, 4, 5, 5]
+    assert np.allclose(mesh.vertices, PRISM_V)
+    assert mesh.warnings == ()
+    assert mesh.name == "prism.obj"
+
+
+def test_obj_negative_index_counts_from_vertices_so_far():
+    text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\nv 1 1 0\nf -3 -1 -2\n"
+    vertices, faces = parse_obj(text)
+    assert faces == [(0, 1, 2), (1, 3, 2)]
+    assert vertices.shape == (4, 3)
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("v 0 0\nf 1 2 3\n", "line 1: a vertex needs x y z"),
+        ("v 0 0 a\n", "line 1: vertex coordinates"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n", "line 4: face vertex 'x' is not an index"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", "index 0"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf -4 1 2\n", "points before the first vertex"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "face 0 refers to vertex 8 but there are only 3 vertices"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf\n", "line 4: a face with no vertices"),
+        ("# only points\nv 0 0 0\nv 1 0 0\n", "no faces"),
+        ("", "no faces"),
+    ],
+)
+def test_obj_errors(tmp_path, text, message):
+    with pytest.raises(UserError, match=message) as info:
+        load_mesh(write(tmp_path, "bad.obj", text))
+    assert "\n" not in str(info.value) and str(info.value).startswith("bad.obj: ")
+
+
+def test_obj_binary_garbage(tmp_path):
+    path = tmp_path / "junk.obj"
+    path.write_bytes(bytes(range(256)) * 4)
+    with pytest.raises(UserError, match="not a text OBJ"):
+        load_mesh(path)
+
+
+def test_obj_duplicated_seam_is_welded_with_warning(tmp_path):
+    # the cube with vertex 0 written twice: face 0 uses the copy
+    c = cube()
+    verts = np.vstack([c.vertices, c.vertices[:1]])
+    faces = [tuple(8 if i == 0 else i for i in c.faces[0])] + list(c.faces[1:])
+    text = "".join(f"v {x} {y} {z}\n" for x, y, z in verts)
+    text += "".join("f " + " ".join(str(i + 1) for i in f) + "\n" for f in faces)
+    mesh = load_mesh(write(tmp_path, "seam.obj", text))
+    assert mesh.n_vertices == 8 and Topology(mesh).closed
+    assert any("merged 1 duplicate vertices" in w for w in mesh.warnings)
+
+
+def _off_body(extra_vertex="", extra_face=""):
+    rows = [" ".join(repr(float(x)) for x in p) + extra_vertex for p in PRISM_V]
+    rows += [f"{len(f)} " + " ".join(map(str, f)) + extra_face for f in PRISM_F]
+    return rows
+
+
+@pytest.mark.parametrize(
+    "header, extra_vertex, extra_face",
+    [
+        (["OFF", "10 7 15"], "", ""),
+        (["OFF 10 7 15"], "", ""),
+        (["# no keyword, counts only", "10 7 0"], "", ""),
+        (["COFF", "# colours", "10 7 15"], " 0.5 0.5 0.5 1.0", " 255 0 0"),
+        (["NOFF", "10 7 15"], " 0 0 1", ""),
+        (["CNOFF", "10 7 15"], " 0 0 1 1 1 1 1", " 1 2 3 4"),
+        (["off", "10   7   0  # comment"], "", "  # comment"),
+    ],
+)
+def test_off_variants(tmp_path, header, extra_vertex, extra_face):
+    text = "\n".join(header + _off_body(extra_vertex, extra_face)) + "\n"
+    mesh = load_mesh(write(tmp_path, "prism.off", text))
+    assert mesh.n_vertices == 10 and mesh.n_faces == 7
+    assert same_faces(mesh.faces, PRISM_F)
+    assert np.allclose(mesh.vertices, PRISM_V)
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("", "the file is empty"),
+        ("OFF\n", "must be followed by vertex, face and edge counts"),
+        ("OFF\nten 7 0\n", "expected vertex and face counts"),
+        ("OFF\n10 7 0\n0 0 0\n", "truncated"),
+        ("OFF BINARY\n", "binary OFF"),
+        ("4OFF\n1 0 0\n0 0 0 0\n", "not 3-D"),
+        ("OFF\n3 1 0\n0 0 0\n1 0\n0 1 0\n3 0 1 2\n", "line 4: vertex 1 needs x y z"),
+        ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n4 0 1 2\n", "face 0 says 4 vertices but lists 3"),
+        ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 5\n", "face 0 refers to vertex 5"),
+        ("OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n", "no faces"),
+    ],
+)
+def test_off_errors(tmp_path, text, message):
+    with pytest.raises(UserError, match=message) as info:
+        load_mesh(write(tmp_path, "bad.off", text))
+    assert "\n" not in str(info.value)
+
+
+def _box_trimesh():
+    return trimesh.creation.box(extents=(2.0, 1.0, 0.5))
+
+
+@pytest.mark.parametrize(
+    "suffix, kwargs",
+    [
+        (".stl", {"file_type": "stl"}),
+        (".stl", {"file_type": "stl_ascii"}),
+        (".ply", {"file_type": "ply", "encoding": "binary"}),
+        (".ply", {"file_type": "ply", "encoding": "ascii"}),
+        (".glb", {"file_type": "glb"}),
+    ],
+    ids=["stl-binary", "stl-ascii", "ply-binary", "ply-ascii", "glb"],
+)
+def test_trimesh_formats(tmp_path, suffix, kwargs):
+    box = _box_trimesh()
+    data = box.export(**kwargs)
+    path = tmp_path / f"box{suffix}"
+    path.write_bytes(data if isinstance(data, bytes) else data.encode())
+    if kwargs["file_type"] == "stl_ascii":
+        assert path.read_bytes().startswith(b"solid")
+    mesh = load_mesh(path)
+    t = Topology(mesh)
+    assert (mesh.n_vertices, t.n_edges, mesh.n_faces) == (8, 18, 12)
+    assert t.closed and t.genus == 0
+    assert t.area == pytest.approx(2 * (2 * 1 + 2 * 0.5 + 1 * 0.5))
+
+
+def test_gltf_with_side_buffer(tmp_path):
+    files = _box_trimesh().export(file_type="gltf")
+    for name, data in files.items():
+        (tmp_path / name).write_bytes(data)
+    mesh = load_mesh(tmp_path / "model.gltf")
+    assert (mesh.n_vertices, mesh.n_faces) == (8, 12)
+
+
+def test_stl_soup_is_welded_and_collapsed_triangles_dropped(tmp_path):
+    box = _box_trimesh()
+    tris = box.vertices[box.faces]  # (12, 3, 3) soup
+    sliver = np.array([[box.vertices[0], box.vertices[0] + 1e-9, box.vertices[1]]])
+    soup = trimesh.Trimesh(np.vstack([tris, sliver]).reshape(-1, 3), np.arange(39).reshape(-1, 3), process=False)
+    path = tmp_path / "soup.stl"
+    path.write_bytes(soup.export(file_type="stl"))
+    mesh = load_mesh(path)
+    assert (mesh.n_vertices, mesh.n_faces) == (8, 12)
+    assert any("dropped 1 triangles that welding collapsed" in w for w in mesh.warnings)
+
+
+@pytest.mark.parametrize(
+    "name, content, message",
+    [
+        ("mesh.xyz", b"1 2 3", "unknown mesh format '.xyz'"),
+        ("mesh", b"1 2 3", "unknown mesh format"),
+        ("empty.stl", b"", "the file is empty"),
+        ("junk.stl", b"solid x\nthis is not an stl\n", "cannot read it as STL|no faces"),
+        ("junk.ply", b"ply\nformat nonsense\n", "cannot read it as PLY|no faces"),
+        ("junk.glb", b"glTF\x02\x00\x00\x00garbage", "cannot read it as GLB"),
+    ],
+)
+def test_unreadable_files(tmp_path, name, content, message):
+    path = tmp_path / name
+    path.write_bytes(content)
+    with pytest.raises(UserError, match=message) as info:
+        load_mesh(path)
+    assert "\n" not in str(info.value)
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(UserError, match="no such file"):
+        load_mesh(tmp_path / "absent.obj")
+
+
+def test_library_entry_point(tmp_path):
+    import origamifab
+
+    path = write(tmp_path, "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    assert origamifab.load(path).n_faces == 1
+
+
+# ---------------------------------------------------------------------- welding properties
+def _random_closed_mesh(seed: int, n: int):
+    from scipy.spatial import ConvexHull
+
+    rng = np.random.default_rng(seed)
+    pts = rng.normal(size=(n, 3))
+    pts /= np.linalg.norm(pts, axis=1, keepdims=True)  # on a sphere: every point is a hull vertex
+    hull = ConvexHull(pts)
+    return pts, [tuple(int(i) for i in s) for s in hull.simplices]
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(6, 40), scale=st.floats(1e-3, 1e3))
+def test_weld_below_tolerance_restores_topology(seed, n, scale):
+    pts, faces = _random_closed_mesh(seed, n)
+    pts = pts * scale
+    rng = np.random.default_rng(seed + 1)
+    soup = pts[np.array(faces)].reshape(-1, 3)
+    diagonal = np.linalg.norm(soup.max(axis=0) - soup.min(axis=0))
+    # every copy moves by less than a third of the tolerance: copies stay within it of each other
+    jitter = rng.normal(size=soup.shape)
+    jitter *= (rng.uniform(0, 0.3, size=(len(soup), 1)) * WELD_TOLERANCE * diagonal) / np.linalg.norm(jitter, axis=1, keepdims=True)
+    soup_faces = [tuple(range(3 * k, 3 * k + 3)) for k in range(len(faces))]
+    vertices, welded, merged = weld(soup + jitter, soup_faces, WELD_TOLERANCE)
+    assert len(vertices) == len(pts) and merged == len(soup) - len(pts)
+    # same faces up to the vertex renumbering: map each welded vertex to its original
+    original = np.argmin(np.linalg.norm(vertices[:, None] - pts[None], axis=-1), axis=1)
+    assert len(set(original.tolist())) == len(pts)
+    assert [tuple(original[list(f)]) for f in welded] == faces
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(6, 40))
+def test_weld_above_tolerance_merges_nothing(seed, n):
+    pts, faces = _random_closed_mesh(seed, n)
+    rng = np.random.default_rng(seed + 2)
+    soup = pts[np.array(faces)].reshape(-1, 3)
+    diagonal = np.linalg.norm(soup.max(axis=0) - soup.min(axis=0))
+    direction = rng.normal(size=3)
+    direction /= np.linalg.norm(direction)
+    # the c-th copy of a vertex moves 3c tolerances along one line: copies stay 3 tolerances apart
+    copy_number = np.zeros(len(soup), dtype=int)
+    seen: dict[int, int] = {}
+    for k, v in enumerate(np.array(faces).ravel()):
+        copy_number[k] = seen.get(v, 0)
+        seen[v] = copy_number[k] + 1
+    offsets = (3 * (copy_number + 1) * WELD_TOLERANCE * diagonal)[:, None] * direction
+    soup_faces = [tuple(range(3 * k, 3 * k + 3)) for k in range(len(faces))]
+    vertices, welded, merged = weld(soup + offsets, soup_faces, WELD_TOLERANCE)
+    assert merged == 0 and len(vertices) == len(soup) and welded == soup_faces
