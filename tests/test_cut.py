@@ -494,3 +494,16 @@ def test_random_user_cuts_on_a_torus(seed, n_cuts, holes):
     topo = Topology(mesh)
     for i, j in edges.tolist():
         assert (min(i, j), max(i, j)) in disk.cut_edges or topo.boundary_edge_mask[mesh.edge_index[(min(i, j), max(i, j))]]
+
+
+def test_candidate_cuts_are_different_disks():
+    from origamifab.mesh.cut import candidate_cuts
+
+    for mesh in (pyramid_disk(), cube_quads(), torus(12, 6)):
+        disks = candidate_cuts(mesh, 4)
+        assert 1 <= len(disks) <= 4
+        assert len({d.cut_edges for d in disks}) == len(disks)
+        assert disks[0].cut_edges == cut(mesh).cut_edges  # the default comes first
+        for disk in disks:
+            check_disk(mesh, disk)
+    assert len(candidate_cuts(pyramid_disk(), 4)) == 2  # uncut, and cut to its apex

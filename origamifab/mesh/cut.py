@@ -587,3 +587,34 @@ def cut(
     while graph_cut.straighten():
         graph_cut.prune()
     return build_disk(mesh, topo, sorted(graph_cut.cut), root)
+
+
+# Settings that candidate_cuts tries after the default, most promising first: (force, sharp_count,
+# sharp_threshold, curvature_weight).
+_CANDIDATE_SETTINGS = (
+    (True, SHARP_COUNT, SHARP_THRESHOLD, CURVATURE_WEIGHT),
+    (True, 4, SHARP_THRESHOLD, CURVATURE_WEIGHT),
+    (True, 16, 0.3, CURVATURE_WEIGHT),
+    (True, 2, SHARP_THRESHOLD, CURVATURE_WEIGHT),
+    (True, SHARP_COUNT, 1.0, 10.0),
+    (True, 32, 0.2, CURVATURE_WEIGHT),
+    (True, SHARP_COUNT, SHARP_THRESHOLD, 0.0),
+    (True, 1, SHARP_THRESHOLD, CURVATURE_WEIGHT),
+)
+
+
+def candidate_cuts(mesh: PolyMesh, n: int = 4, root: int | None = None) -> list[Disk]:
+    """Up to `n` different disks for `mesh`, the default cut first, then cuts through more or
+    fewer sharp vertices (a disk-shaped mesh also gets cut ones), so that a caller can solve each
+    and keep the most efficient pattern."""
+    found: list[Disk] = []
+    seen: set[tuple[tuple[int, int], ...]] = set()
+    settings = ((False, SHARP_COUNT, SHARP_THRESHOLD, CURVATURE_WEIGHT),) + _CANDIDATE_SETTINGS
+    for force, count, threshold, weight in settings:
+        if len(found) >= n:
+            break
+        disk = cut(mesh, root=root, force=force, sharp_count=count, sharp_threshold=threshold, curvature_weight=weight)
+        if disk.cut_edges not in seen:
+            seen.add(disk.cut_edges)
+            found.append(disk)
+    return found
