@@ -1,0 +1,419 @@
+"""Stream G-code to a GRBL 1.1 controller: reset, settings, check mode, character counting, faults.
+
+Place in the pipeline: the `send` stage for GRBL lasers. The G-code itself comes from the encoder
+(drivers/gcode.py); this module only talks to the controller (gnea/grbl
+doc/markdown/interface.md):
+
+- `reset` sends a soft reset and waits for the banner; `settings` reads `$$`.
+- `stream` keeps the bytes of lines sent but not yet answered <= 127 (character counting: the
+  receive buffer is 128 bytes and drops what overflows). Only `ok` and `error:N` answer a line;
+  status reports `<...>`, `[MSG:...]`, `ALARM:N` and the banner are pushed and answer nothing.
+  It polls `?` for state and position and calls a progress callback.
+- `error:N` or `ALARM:N` stops the job: feed hold, soft reset (GRBL's reset turns the laser
+  off), and a StreamFault naming the line, its text, the code and its meaning, and the line to
+  resume from. Ctrl-C is a feed hold; `on_interrupt` decides to resume or abort.
+- `command` is send-response (one line, wait for its answer), required for `$` setting writes
+  (GRBL stops receiving while it writes EEPROM).
+"""
+
+from __future__ import annotations
+
+import time
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Callable
+
+import serial
+
+from ..errors import DeviceError
+from .gcode_track import line_at, strip_line
+from .grbl_codes import alarm_meaning, error_meaning
+from .progress import Progress, ProgressCallback
+from .serial_io import DeviceIO
+
+RX_BUFFER_SIZE = 128
+SOFT_RESET = b"\x18"
+
+
+class StreamFault(DeviceError):
+    """A stream that stopped before its end. `resume_line` (1-based) is where to start again."""
+
+    def __init__(self, message: str, *, said: str, resume_line: int, done: int, total: int):
+        super().__init__(message)
+        self.said = said
+        self.resume_line = resume_line
+        self.done = done
+        self.total = total
+
+
+class CommandError(DeviceError):
+    """A send-response command answered error:N."""
+
+    def __init__(self, message: str, code: int):
+        super().__init__(message)
+        self.code = code
+
+
+@dataclass
+class Status:
+    state: str = ""
+    mpos: tuple[float, float, float] | None = None
+    wco: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    @property
+    def work_xy(self) -> tuple[float, float] | None:
+        if self.mpos is None:
+            return None
+        return (self.mpos[0] - self.wco[0], self.mpos[1] - self.wco[1])
+
+
+def classify(text: str) -> str:
+    """The kind of a line GRBL sent: ok, error, alarm, status, message, banner, startup, setting, garbage."""
+    if any(not (" " <= c <= "~") for c in text):
+        return "garbage"
+    if text == "ok":
+        return "ok"
+    if text.startswith("error:") and text[6:].isdigit():
+        return "error"
+    if text.startswith("ALARM:") and text[6:].isdigit():
+        return "alarm"
+    if text.startswith("<") and text.endswith(">"):
+        return "status"
+    if text.startswith("[") and text.endswith("]"):
+        return "message"
+    if text.startswith("Grbl ") or text.startswith("GrblHAL "):
+        return "banner"
+    if text.startswith(">") and text.endswith(":ok"):
+        return "startup"
+    if text.startswith("$") and "=" in text:
+        return "setting"
+    return "garbage"
+
+
+def parse_status(text: str, previous: Status) -> Status:
+    fields = text[1:-1].split("|")
+    st = Status(state=fields[0], mpos=previous.mpos, wco=previous.wco)
+    wpos = None
+    for f in fields[1:]:
+        key, _, value = f.partition(":")
+        try:
+            nums = tuple(float(v) for v in value.split(","))
+        except ValueError:
+            continue
+        if key == "MPos" and len(nums) >= 2:
+            st.mpos = (nums + (0.0,))[:3]  # type: ignore[assignment]
+        elif key == "WPos" and len(nums) >= 2:
+            wpos = (nums + (0.0,))[:3]
+        elif key == "WCO" and len(nums) >= 2:
+            st.wco = (nums + (0.0,))[:3]  # type: ignore[assignment]
+    if wpos is not None:
+        st.mpos = tuple(w + o for w, o in zip(wpos, st.wco))  # type: ignore[assignment]
+    return st
+
+
+@dataclass
+class StreamStats:
+    """What a stream did: lines answered, bytes written, wall time."""
+
+    lines: int = 0
+    bytes: int = 0
+    seconds: float = 0.0
+    errors: list[tuple[int, str, int]] = field(default_factory=list)  # (line 1-based, text, code)
+
+
+Interrupt = Callable[[Status], str]  # returns "resume" or "abort"
+
+
+class Grbl:
+    """A connection to a GRBL controller on an open pyserial port."""
+
+    def __init__(self, port: serial.SerialBase, *, name: str = "GRBL", timeout: float = 5.0,
+                 poll: float = 0.2):
+        self.io = DeviceIO(port, name)
+        self.name = name
+        self.timeout = timeout
+        self.poll = poll
+        self.status_now = Status()
+        self.banner = ""
+        self.messages: list[str] = []
+        self._backlog: deque[tuple[str, str]] = deque()  # answers read while waiting for a status
+
+    # -- answers -----------------------------------------------------------------------------
+    def _read(self, wait: float) -> tuple[str, str] | None:
+        text = self.io.readline(wait)
+        if text is None:
+            return None
+        kind = classify(text.strip())
+        text = text.strip()
+        if kind == "status":
+            self.status_now = parse_status(text, self.status_now)
+        elif kind == "message":
+            self.messages.append(text)
+        elif kind == "banner":
+            self.banner = text
+        return kind, text
+
+    def _silent(self, what: str) -> DeviceError:
+        return DeviceError(f"{self.name} stopped answering ({what}; nothing received for "
+                           f"{self.timeout:g} s); check the cable and power, then run again")
+
+    def _garbage(self, text: str) -> DeviceError:
+        shown = text.encode("latin-1").hex(" ") if any(not (" " <= c <= "~") for c in text) else repr(text)
+        return DeviceError(f"{self.name} sent something that is not GRBL ({shown}); check the baud "
+                           f"rate in the machine profile (GRBL uses 115200) and the cable")
+
+    # -- basic operations --------------------------------------------------------------------
+    def reset(self) -> str:
+        """Soft reset and wait for the banner; returns it ('Grbl 1.1h ['$' for help]')."""
+        self.io.discard_input()
+        self._backlog.clear()
+        self.banner = ""
+        self.io.write(SOFT_RESET)
+        deadline = time.monotonic() + self.timeout
+        while time.monotonic() < deadline:
+            got = self._read(deadline - time.monotonic())
+            if got and got[0] == "banner":
+                self._read(0.05)  # the unlock hint follows the banner at once, when locked
+                return got[1]
+        raise DeviceError(f"no GRBL banner within {self.timeout:g} s after a reset on {self.name}; "
+                          f"check the port, the baud rate (115200 for GRBL) and that the controller "
+                          f"runs GRBL")
+
+    def status(self) -> Status:
+        """Ask `?` and wait for the report."""
+        self.io.write(b"?")
+        deadline = time.monotonic() + self.timeout
+        while time.monotonic() < deadline:
+            got = self._read(deadline - time.monotonic())
+            if got is None:
+                break
+            kind, text = got
+            if kind == "status":
+                return self.status_now
+            if kind in ("ok", "error", "alarm", "garbage"):
+                self._backlog.append((kind, text))  # the stream reads them in order
+        raise self._silent("no status report")
+
+    def command(self, line: str, wait: float | None = None) -> list[str]:
+        """Send-response: send one line, wait for its ok; returns the lines it printed before."""
+        self.io.write(line.strip().encode("ascii") + b"\n")
+        printed: list[str] = []
+        deadline = time.monotonic() + (wait if wait is not None else self.timeout)
+        while True:
+            left = deadline - time.monotonic()
+            got = self._read(max(left, 0.0)) if left > 0 else None
+            if got is None:
+                raise self._silent(f"no answer to {line.strip()!r}")
+            kind, text = got
+            if kind == "ok":
+                return printed
+            if kind == "error":
+                code = int(text[6:])
+                raise CommandError(f"{self.name} refused {line.strip()!r}: error:{code} "
+                                   f"({error_meaning(code)})", code)
+            if kind == "alarm":
+                code = int(text[6:])
+                raise DeviceError(f"{self.name} raised ALARM:{code} ({alarm_meaning(code)}) "
+                                  f"on {line.strip()!r}")
+            if kind == "garbage":
+                raise self._garbage(text)
+            if kind in ("setting", "message", "startup"):
+                printed.append(text)
+
+    def settings(self) -> dict[int, float]:
+        """`$$`: every setting as a number."""
+        out: dict[int, float] = {}
+        for text in self.command("$$"):
+            if text.startswith("$") and "=" in text:
+                key, _, value = text[1:].partition("=")
+                try:
+                    out[int(key)] = float(value)
+                except ValueError:
+                    continue
+        return out
+
+    def build_info(self) -> list[str]:
+        return self.command("$I")
+
+    def wait_idle(self, what: str = "finishing the moves") -> Status:
+        """Poll until the planner has drained (Idle)."""
+        while True:
+            st = self.status()
+            if st.state.startswith(("Idle", "Check")):
+                return st
+            if st.state.startswith("Alarm"):
+                raise DeviceError(f"{self.name} went into alarm while {what}")
+            time.sleep(self.poll)
+
+    # -- stopping ----------------------------------------------------------------------------
+    def hold(self) -> Status | None:
+        """Feed hold and wait until motion has stopped (GRBL turns the laser off in a hold)."""
+        try:
+            self.io.write(b"!")
+            deadline = time.monotonic() + self.timeout
+            while time.monotonic() < deadline:
+                st = self.status()
+                if st.state in ("Hold:0", "Idle", "Check") or st.state.startswith(("Alarm", "Door")):
+                    return st
+                time.sleep(0.02)
+        except DeviceError:
+            return None
+        return None
+
+    def stop(self) -> Status | None:
+        """Stop now with the laser off: feed hold until still, then soft reset (M5, planner flushed).
+
+        Best effort: a device that is gone is left as it is (the caller reports the first fault)."""
+        st = self.hold()
+        try:
+            self.reset()
+        except DeviceError:
+            pass
+        return st
+
+    # -- streaming ---------------------------------------------------------------------------
+    def stream(self, lines: list[str], *, first: int = 0, side: str = "A",
+               progress: ProgressCallback | None = None, on_interrupt: Interrupt | None = None,
+               check: bool = False) -> StreamStats:
+        """Character-counting stream of lines[first:]; returns when every line is answered.
+
+        With check=True (the controller in $C mode) errors are collected, not fatal."""
+        prepared = [strip_line(l) for l in lines]
+        total = len(lines)
+        for i, text in enumerate(prepared):
+            if len(text) >= 80:
+                raise DeviceError(f"line {i + 1} has {len(text)} characters; GRBL takes at most 79: "
+                                  f"{text[:40]}...")
+        todo = [i for i in range(first, total) if prepared[i]]
+        stats = StreamStats()
+        sent: deque[tuple[int, int]] = deque()
+        inflight = 0
+        k = 0
+        done = first
+        t0 = time.monotonic()
+        next_poll = t0
+        self.io.last_rx = t0
+
+        def report() -> None:
+            if progress is not None:
+                pos = self.status_now.work_xy
+                progress(Progress(side=side, done=done, total=total, elapsed=time.monotonic() - t0,
+                                  state=self.status_now.state, position=pos))
+
+        def fault(message: str, said: str, line_index: int) -> StreamFault:
+            st = self.stop()
+            resume = line_index
+            if st is not None and st.work_xy is not None:
+                resume = min(line_at(lines, st.work_xy, max(line_index - 1, 0)), line_index)
+            return StreamFault(message, said=said, resume_line=resume + 1, done=done, total=total)
+
+        while k < len(todo) or sent:
+            try:
+                while k < len(todo):
+                    i = todo[k]
+                    data = prepared[i].encode("ascii", "replace") + b"\n"
+                    if inflight + len(data) > RX_BUFFER_SIZE - 1:
+                        break
+                    self.io.write(data)
+                    sent.append((i, len(data)))
+                    inflight += len(data)
+                    stats.bytes += len(data)
+                    k += 1
+                now = time.monotonic()
+                if now >= next_poll:
+                    self.io.write(b"?")
+                    next_poll = now + self.poll
+                got = self._backlog.popleft() if self._backlog else self._read(max(min(0.05, next_poll - now), 0.0))
+                if got is None:
+                    if time.monotonic() - self.io.last_rx > self.timeout:
+                        oldest = sent[0][0] if sent else done
+                        raise fault(str(self._silent(f"at line {oldest + 1} of {total}")),
+                                    "nothing", oldest)
+                    continue
+                kind, text = got
+                if kind in ("ok", "error"):
+                    if not sent:
+                        raise fault(f"{self.name} answered {text!r} with no line waiting; the "
+                                    f"stream is out of step", text, done)
+                    i, n = sent.popleft()
+                    inflight -= n
+                    stats.lines += 1
+                    if kind == "error":
+                        code = int(text[6:])
+                        if check:
+                            stats.errors.append((i + 1, prepared[i], code))
+                        else:
+                            raise fault(f"{self.name} answered error:{code} ({error_meaning(code)}) "
+                                        f"to line {i + 1} of {total}: {prepared[i]}", text, i)
+                    done = i + 1
+                    report()
+                elif kind == "alarm":
+                    code = int(text[6:])
+                    at = sent[0][0] if sent else done
+                    raise fault(f"{self.name} raised ALARM:{code} ({alarm_meaning(code)}) near line "
+                                f"{at + 1} of {total}", text, at)
+                elif kind == "status":
+                    if self.status_now.state.startswith("Alarm"):
+                        at = sent[0][0] if sent else done
+                        raise fault(f"{self.name} is in alarm near line {at + 1} of {total}",
+                                    text, at)
+                    report()
+                elif kind == "banner":
+                    at = sent[0][0] if sent else done
+                    raise fault(f"{self.name} reset itself during the job (power or USB glitch?) "
+                                f"near line {at + 1} of {total}", text, at)
+                elif kind == "garbage":
+                    at = sent[0][0] if sent else done
+                    raise fault(str(self._garbage(text)) + f" (near line {at + 1} of {total})", text, at)
+            except KeyboardInterrupt:
+                st = self.hold()
+                choice = on_interrupt(st or self.status_now) if on_interrupt else "abort"
+                if choice == "resume":
+                    self.io.write(b"~")
+                    self.io.last_rx = time.monotonic()
+                    continue
+                at = sent[0][0] if sent else done
+                raise fault(f"stopped by you (Ctrl-C) near line {at + 1} of {total}", "Ctrl-C", at) from None
+        stats.seconds = time.monotonic() - t0
+        return stats
+
+    def stream_send_response(self, lines: list[str], *, progress: ProgressCallback | None = None,
+                             side: str = "A") -> StreamStats:
+        """The slow, simple protocol: one line, wait for ok, next (for $ writes and comparison)."""
+        stats = StreamStats()
+        t0 = time.monotonic()
+        total = len(lines)
+        for i, line in enumerate(lines):
+            text = strip_line(line)
+            if not text:
+                continue
+            try:
+                self.command(text)
+            except CommandError as exc:
+                self.stop()
+                raise StreamFault(f"{exc} at line {i + 1} of {total}", said=f"error:{exc.code}",
+                                  resume_line=i + 1, done=i, total=total) from None
+            stats.lines += 1
+            stats.bytes += len(text) + 1
+            if progress is not None:
+                progress(Progress(side=side, done=i + 1, total=total, elapsed=time.monotonic() - t0))
+        stats.seconds = time.monotonic() - t0
+        return stats
+
+    def check(self, lines: list[str]) -> list[tuple[int, str, int]]:
+        """Run the program in check mode ($C: parsed, nothing moves); returns its errors.
+
+        Leaving check mode soft-resets GRBL; this waits for the banner."""
+        self.command("$C")
+        try:
+            stats = self.stream(lines, check=True, side="check")
+        except StreamFault as exc:
+            raise StreamFault(f"check mode: {exc}", said=exc.said, resume_line=exc.resume_line,
+                              done=exc.done, total=exc.total) from None
+        self.command("$C")
+        deadline = time.monotonic() + self.timeout
+        while time.monotonic() < deadline:
+            got = self._read(deadline - time.monotonic())
+            if got and got[0] == "banner":
+                break
+        return stats.errors
