@@ -1,0 +1,74 @@
+"""Options shared by `export` and `preview`: the input, the machine and the planning choices."""
+
+from __future__ import annotations
+
+import functools
+
+import click
+
+
+def _parse_scale(value: str | None):
+    if value is None or value == "fit":
+        return value
+    try:
+        return float(value)
+    except ValueError:
+        raise click.BadParameter("expected a positive number or 'fit'") from None
+
+
+def _parse_place(value: str):
+    if value in ("corner", "center"):
+        return value
+    try:
+        x, y = (float(v) for v in value.split(","))
+    except ValueError:
+        raise click.BadParameter("expected 'corner', 'center' or X,Y (machine mm)") from None
+    return (x, y)
+
+
+def _parse_perforate(value: str) -> tuple[str, ...]:
+    items = tuple(v.strip().upper() for v in value.split(",") if v.strip())
+    for v in items:
+        if v not in ("M", "V", "U"):
+            raise click.BadParameter(f"{v!r}: expected a comma list of M, V, U")
+    return items
+
+
+def job_options(func):
+    """Decorate a click command with INPUT, --machine and the plan options."""
+    options = [
+        click.argument("input_path", metavar="INPUT", type=click.Path(dir_okay=False)),
+        click.option("--machine", "-m", "machine", required=True,
+                     help="Machine profile name (see `origamifab machines`) or a .toml path."),
+        click.option("--sides", type=click.Choice(["one", "two"]), default=None,
+                     help="Score from both sides (flip between) or all from the front; default from the profile."),
+        click.option("--scale", default=None, help="Scale factor, or 'fit' to fill the bed."),
+        click.option("--place", default="corner", show_default=True,
+                     help="'corner' (near the machine origin), 'center', or X,Y machine mm of the sheet's corner."),
+        click.option("--perforate", default="", help="Assignments to perforate instead of score, e.g. V or M,V."),
+        click.option("--tolerance", type=float, default=None,
+                     help="Registration (mm) the back side must reach; refused if the profile cannot."),
+    ]
+    for option in reversed(options):
+        func = option(func)
+    return func
+
+
+def build_job(input_path, machine, sides, scale, place, perforate, tolerance):
+    """Load the input and the profile and plan; returns (job, machine)."""
+    from ..fab.machine import get_machine
+    from ..fab.plan import plan
+    from ..fab.source import load_pattern
+
+    m = get_machine(machine)
+    cp = load_pattern(input_path)
+    try:
+        scale_v = _parse_scale(scale)
+        place_v = _parse_place(place)
+        perf = _parse_perforate(perforate)
+    except click.BadParameter as exc:
+        from ..errors import UserError
+
+        raise UserError(f"{exc.message}") from None
+    job = plan(cp, m, sides=sides, scale=scale_v, place=place_v, perforate=perf, tolerance=tolerance)
+    return job, m

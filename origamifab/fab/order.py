@@ -1,0 +1,256 @@
+"""Stroke order and direction that keep air travel short (plan stage, after dashes).
+
+The problem is an open travelling-salesman path over strokes that may each be run either way,
+starting from where the tool is. We build a tour greedily (nearest free stroke end, found with a
+KD-tree over all stroke ends, the stroke reversed when its far end is nearer), then improve it
+with two local searches restricted to the K nearest stroke ends of each end:
+
+- 2-opt: reverse a run of strokes (order and direction), which replaces the two connections at
+  its ends;
+- Or-opt: move a run of one to three strokes elsewhere in the tour, either way round.
+
+Both repeat until no move shortens the tour or the time budget is spent.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+
+@dataclass
+class Ordering:
+    """A tour: stroke indices in run order and whether each is run reversed."""
+
+    order: list[int]
+    reversed: list[bool]
+
+    def apply(self, strokes: list[np.ndarray]) -> list[np.ndarray]:
+        return [strokes[k][::-1] if r else strokes[k] for k, r in zip(self.order, self.reversed)]
+
+
+def travel_length(strokes: list[np.ndarray], start: np.ndarray | None = None) -> float:
+    """Tool-up length of running `strokes` in the given order from `start` (mm)."""
+    total = 0.0
+    here = None if start is None else np.asarray(start, float)
+    for s in strokes:
+        if here is not None:
+            total += float(np.hypot(*(s[0] - here)))
+        here = s[-1]
+    return total
+
+
+def greedy(ends: list[tuple[float, float]], start: tuple[float, float]) -> tuple[list[int], list[int]]:
+    """Nearest-neighbour tour over strokes whose ends are ends[2k], ends[2k+1]."""
+    n = len(ends) // 2
+    used = [False] * n
+    order: list[int] = []
+    rev: list[int] = []
+    alive = np.arange(2 * n)
+    tree = cKDTree(np.asarray(ends))
+    dead_since_build = 0
+    here = start
+    for _ in range(n):
+        if dead_since_build > max(64, len(alive) // 2):
+            alive = np.array([q for q in alive if not used[q // 2]])
+            tree = cKDTree(np.asarray(ends)[alive])
+            dead_since_build = 0
+        k = 8
+        pick = -1
+        while pick < 0:
+            kk = min(k, len(alive))
+            _, idx = tree.query(here, k=kk)
+            for q in np.atleast_1d(idx):
+                q = int(alive[q])
+                if not used[q // 2]:
+                    pick = q
+                    break
+            if pick < 0:
+                if kk == len(alive):
+                    raise AssertionError("no free stroke left")  # cannot happen: n iterations
+                k *= 4
+        stroke, end = pick // 2, pick % 2
+        used[stroke] = True
+        dead_since_build += 2
+        order.append(stroke)
+        rev.append(end)  # entering at end 1 means running it reversed
+        here = ends[2 * stroke + (1 - end)]
+    return order, rev
+
+
+class _Tour:
+    """Mutable tour with positions, for the local searches."""
+
+    def __init__(self, ends, start, order, rev, nbrs, start_nbrs):
+        self.p = ends
+        self.start = start
+        self.seq = list(order)
+        self.rev = list(rev)
+        self.n = len(order)
+        self.pos = [0] * self.n
+        for t, k in enumerate(self.seq):
+            self.pos[k] = t
+        self.nbrs = nbrs
+        self.start_nbrs = start_nbrs
+
+    # endpoint ids of the stroke at position t: S enters, E leaves
+    def S(self, t: int) -> int:
+        return 2 * self.seq[t] + self.rev[t]
+
+    def E(self, t: int) -> int:
+        return 2 * self.seq[t] + 1 - self.rev[t]
+
+    def pt_E(self, t: int) -> tuple[float, float]:
+        return self.start if t < 0 else self.p[self.E(t)]
+
+    def pt_S(self, t: int) -> tuple[float, float] | None:
+        return None if t >= self.n else self.p[self.S(t)]
+
+    @staticmethod
+    def d(a, b) -> float:
+        if a is None or b is None:
+            return 0.0
+        return math.hypot(a[0] - b[0], a[1] - b[1])
+
+    def length(self) -> float:
+        return sum(self.d(self.pt_E(t - 1), self.pt_S(t)) for t in range(self.n))
+
+    # ---- 2-opt
+    def reverse_delta(self, a: int, b: int) -> float:
+        P, N = self.pt_E(a - 1), self.pt_S(b + 1)
+        Sa, Eb = self.pt_S(a), self.pt_E(b)
+        return self.d(P, Eb) + self.d(Sa, N) - self.d(P, Sa) - self.d(Eb, N)
+
+    def reverse(self, a: int, b: int) -> None:
+        self.seq[a:b + 1] = self.seq[a:b + 1][::-1]
+        self.rev[a:b + 1] = [1 - r for r in self.rev[a:b + 1][::-1]]
+        for t in range(a, b + 1):
+            self.pos[self.seq[t]] = t
+
+    def where(self, q: int) -> tuple[int, bool]:
+        """Position of endpoint q's stroke, and whether q is that stroke's leaving end E."""
+        t = self.pos[q // 2]
+        return t, (q % 2) == (1 - self.rev[t])
+
+    def two_opt_at(self, i: int) -> bool:
+        """Try the moves that give the stroke at position i a new predecessor connection."""
+        # E-type point before i (or the start): partner E[t]
+        cands = self.start_nbrs if i == 0 else self.nbrs[self.E(i - 1)]
+        for q in cands:
+            t, is_e = self.where(q)
+            if not is_e:
+                continue
+            if t >= i:
+                a, b = i, t
+            elif t < i - 1:
+                a, b = t + 1, i - 1
+            else:
+                continue
+            if self.reverse_delta(a, b) < -1e-9:
+                self.reverse(a, b)
+                return True
+        # S-type point of i: partner S[t]
+        for q in self.nbrs[self.S(i)]:
+            t, is_e = self.where(q)
+            if is_e:
+                continue
+            if t > i:
+                a, b = i, t - 1
+            elif t < i:
+                a, b = t, i - 1
+            else:
+                continue
+            if self.reverse_delta(a, b) < -1e-9:
+                self.reverse(a, b)
+                return True
+        return False
+
+    # ---- Or-opt
+    def or_opt_at(self, i: int, L: int) -> bool:
+        j = i + L - 1
+        if j >= self.n:
+            return False
+        P, N = self.pt_E(i - 1), self.pt_S(j + 1)
+        Si, Ej = self.pt_S(i), self.pt_E(j)
+        gain = self.d(P, Si) + self.d(Ej, N) - self.d(P, N)
+        if gain <= 1e-9:
+            return False
+        best = (-1e-9, None, False)
+        cand_p: set[int] = set()
+        for q in self.nbrs[self.S(i)] + self.nbrs[self.E(j)]:
+            t, is_e = self.where(q)
+            cand_p.add(t if is_e else t - 1)
+        cand_p.add(-1)
+        for p in cand_p:
+            if i - 1 <= p <= j:
+                continue
+            Ep, Sn = self.pt_E(p), self.pt_S(p + 1)
+            base = self.d(Ep, Sn)
+            fwd = self.d(Ep, Si) + self.d(Ej, Sn) - base - gain
+            bwd = self.d(Ep, Ej) + self.d(Si, Sn) - base - gain
+            if fwd < best[0]:
+                best = (fwd, p, False)
+            if bwd < best[0]:
+                best = (bwd, p, True)
+        if best[1] is None:
+            return False
+        _, p, flip = best
+        seg_s, seg_r = self.seq[i:j + 1], self.rev[i:j + 1]
+        if flip:
+            seg_s, seg_r = seg_s[::-1], [1 - r for r in seg_r[::-1]]
+        rest_s = self.seq[:i] + self.seq[j + 1:]
+        rest_r = self.rev[:i] + self.rev[j + 1:]
+        at = p + 1 if p < i else p + 1 - L  # insertion index in `rest`
+        self.seq = rest_s[:at] + seg_s + rest_s[at:]
+        self.rev = rest_r[:at] + seg_r + rest_r[at:]
+        lo, hi = min(i, at), max(j, at + L - 1)
+        for t in range(lo, hi + 1):
+            self.pos[self.seq[t]] = t
+        return True
+
+
+def order_strokes(strokes: list[np.ndarray], start=(0.0, 0.0), neighbours: int = 8,
+                  budget: float = 0.5, improve: bool = True) -> Ordering:
+    """Order and orient `strokes` (each (k, 2)) for short travel from `start`.
+
+    `budget` bounds the improvement time in seconds; the greedy tour alone is returned with
+    `improve=False`.
+    """
+    n = len(strokes)
+    if n == 0:
+        return Ordering([], [])
+    ends: list[tuple[float, float]] = []
+    for s in strokes:
+        ends.append((float(s[0, 0]), float(s[0, 1])))
+        ends.append((float(s[-1, 0]), float(s[-1, 1])))
+    start_t = (float(start[0]), float(start[1]))
+    order, rev = greedy(ends, start_t)
+    if improve and n > 2:
+        arr = np.asarray(ends)
+        tree = cKDTree(arr)
+        k = min(neighbours + 1, 2 * n)
+        _, idx = tree.query(arr, k=k)
+        nbrs = [[int(q) for q in row if q != r] for r, row in enumerate(np.atleast_2d(idx))]
+        _, sidx = tree.query(start_t, k=min(neighbours, 2 * n))
+        tour = _Tour(ends, start_t, order, rev, nbrs, [int(q) for q in np.atleast_1d(sidx)])
+        deadline = time.perf_counter() + budget
+        improved = True
+        while improved and time.perf_counter() < deadline:
+            improved = False
+            for i in range(n):
+                while tour.two_opt_at(i):
+                    improved = True
+            for L in (1, 2, 3):
+                i = 0
+                while i < n:
+                    if tour.or_opt_at(i, L):
+                        improved = True
+                    i += 1
+                if time.perf_counter() > deadline:
+                    break
+        order, rev = tour.seq, tour.rev
+    return Ordering(list(order), [bool(r) for r in rev])

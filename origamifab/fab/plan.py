@@ -1,0 +1,269 @@
+"""Score planning: CreasePattern + Machine -> Job (DESIGN.md, plan stage).
+
+Steps, in order:
+
+1. Scale and place the sheet (the pattern's bounding box) on the bed in the view frame; refuse,
+   giving both sizes, when it does not fit.
+2. Give every crease an operation (M score-mountain, V score-valley, U perforate, C and B cut;
+   `perforate` moves other assignments to the perforate operation) and a side: in a two-sided
+   job a crease is scored from the side on which its operation's `prepares` fold is the crease's
+   own fold seen from that side (the back sees M as V); a one-sided job scores everything from
+   the front and tells the kinds apart by their dash patterns.
+3. Per side and operation: merge creases into long chains (merge.py), break them at crease
+   intersections and lay the dashes (dashes.py), mirror back-side geometry about the flip axis
+   (registration.py), order and orient the strokes (order.py) starting where the tool is.
+4. Cut slits and the outline on the last side, the outline last; with the hole-flip scheme the
+   front ends by cutting the sheet's rectangle out of its carrier.
+5. Convert to the machine's own frame.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import UserError
+from ..pattern.crease_pattern import CreasePattern
+from . import registration as reg
+from .dashes import dash_chain
+from .job import Job, Pass, PassSettings, Side
+from .machine import Machine, Operation
+from .merge import merge_edges
+from .order import order_strokes
+
+OP_OF = {"M": "score-mountain", "V": "score-valley", "U": "perforate", "C": "cut"}
+FOLD_OF = {"M": "mountain", "V": "valley"}
+PASS_ORDER = ("score-mountain", "score-valley", "perforate", "cut")
+UNITLESS = ("unit", "")
+
+
+@dataclass
+class Placement:
+    """Where the sheet lies: view-frame rectangle and the pattern -> view map."""
+
+    scale: float
+    offset: np.ndarray  # view position of the pattern's bbox minimum
+    pmin: np.ndarray  # pattern bbox minimum
+    sheet: tuple[float, float, float, float]  # view x0, y0, x1, y1
+
+    def to_view(self, pts: np.ndarray) -> np.ndarray:
+        return (np.asarray(pts, float) - self.pmin) * self.scale + self.offset
+
+
+def _usable(machine: Machine) -> tuple[float, float]:
+    c, m = machine.registration.clearance, machine.bed.margin
+    return machine.bed.width - 2 * (m + c), machine.bed.height - 2 * (m + c)
+
+
+def place_sheet(cp: CreasePattern, machine: Machine, scale: float | str | None,
+                place: str | tuple[float, float]) -> Placement:
+    """Scale and place the pattern's bounding box on the bed (view frame)."""
+    x0, y0, x1, y1 = cp.bounds()
+    w, h = x1 - x0, y1 - y0
+    if w <= 0 or h <= 0:
+        raise UserError("the crease pattern has no area (all vertices on a line); check the input file")
+    uw, uh = _usable(machine)
+    if scale is None:
+        unit = str(cp.extra.get("origamifab:sourceUnit", "mm"))
+        scale = "fit" if unit in UNITLESS else 1.0
+    if scale == "fit":
+        s = min(uw / w, uh / h)
+        if s <= 0:
+            raise UserError(f"machine {machine.name!r} leaves no room on its bed (margin and clearance)")
+    else:
+        try:
+            s = float(scale)
+        except (TypeError, ValueError):
+            raise UserError(f"--scale {scale!r}: expected a positive number or 'fit'") from None
+        if not (s > 0 and math.isfinite(s)):
+            raise UserError(f"--scale {scale!r}: expected a positive number or 'fit'")
+    W, H = w * s, h * s
+    if W > uw * (1 + 1e-9) or H > uh * (1 + 1e-9):
+        fit = min(uw / w, uh / h)
+        raise UserError(f"the sheet is {W:.1f} x {H:.1f} mm but machine {machine.name!r} takes at most "
+                        f"{uw:.1f} x {uh:.1f} mm (bed {machine.bed.width:g} x {machine.bed.height:g} less "
+                        f"margins); use --scale fit or --scale {math.floor(fit * 1000) / 1000:g}")
+    c, m = machine.registration.clearance, machine.bed.margin
+    lo_x, lo_y = m + c, m + c
+    hi_x, hi_y = machine.bed.width - m - c - W, machine.bed.height - m - c - H
+    if place == "center":
+        vx, vy = (lo_x + hi_x) / 2, (lo_y + hi_y) / 2
+    elif place == "corner":
+        origin = machine.to_view(np.zeros(2))
+        vx = lo_x if origin[0] < machine.bed.width / 2 else hi_x
+        vy = lo_y if origin[1] < machine.bed.height / 2 else hi_y
+    else:
+        try:
+            px, py = (float(v) for v in place)
+        except (TypeError, ValueError):
+            raise UserError(f"--place {place!r}: expected 'corner', 'center' or X,Y in mm") from None
+        corners = machine.to_view(np.array([[px, py], [px + W, py + H]]))
+        vx, vy = corners[:, 0].min(), corners[:, 1].min()
+        if not (lo_x - 1e-9 <= vx <= hi_x + 1e-9 and lo_y - 1e-9 <= vy <= hi_y + 1e-9):
+            raise UserError(f"--place {px:g},{py:g}: the {W:.1f} x {H:.1f} mm sheet would leave the usable "
+                            f"bed of {machine.name!r}; use --place corner or center")
+    return Placement(scale=s, offset=np.array([vx, vy]), pmin=np.array([x0, y0]),
+                     sheet=(float(vx), float(vy), float(vx + W), float(vy + H)))
+
+
+def _intersections(cp: CreasePattern) -> np.ndarray:
+    """Vertex flags: three or more non-flat edges meet there (crease intersections)."""
+    deg = np.zeros(len(cp.vertices), dtype=np.int64)
+    live = [i for i, a in enumerate(cp.assignment) if a != "F"]
+    if live:
+        np.add.at(deg, cp.edges[live].ravel(), 1)
+    return deg >= 3
+
+
+def _is_rectangle(cp: CreasePattern, tol: float) -> bool:
+    b = cp.edges_with("B")
+    if len(b) == 0:
+        return False
+    x0, y0, x1, y1 = cp.bounds()
+    seg = cp.vertices[cp.edges[b]]
+    length = float(np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1).sum())
+    pts = seg.reshape(-1, 2)
+    on_edge = (np.minimum.reduce([abs(pts[:, 0] - x0), abs(pts[:, 0] - x1),
+                                  abs(pts[:, 1] - y0), abs(pts[:, 1] - y1)]) <= tol)
+    return bool(on_edge.all()) and abs(length - 2 * ((x1 - x0) + (y1 - y0))) <= 4 * tol
+
+
+def _strokes(cp: CreasePattern, edge_ids: list[int], op: Operation, placement: Placement,
+             stops: np.ndarray) -> list[np.ndarray]:
+    if not edge_ids:
+        return []
+    bend = math.pi if op.name == "cut" else math.radians(60.0)
+    chains = merge_edges(cp.vertices, cp.edges[edge_ids], bend=bend)
+    out: list[np.ndarray] = []
+    for chain in chains:
+        pts = placement.to_view(cp.vertices[chain])
+        out.extend(dash_chain(pts, stops[chain], op.dash_on, op.dash_off, op.stop_short))
+    return out
+
+
+def _settings(op: Operation) -> PassSettings:
+    return PassSettings(speed=op.speed, power=op.power, force=op.force, repeats=op.passes,
+                        tool=op.tool, offset=op.offset)
+
+
+def plan(cp: CreasePattern, machine: Machine, sides: str | None = None,
+         scale: float | str | None = None, place: str | tuple[float, float] = "corner",
+         perforate: tuple[str, ...] = (), tolerance: float | None = None,
+         optimise: bool = True, budget: float = 0.5) -> Job:
+    """Plan `cp` for `machine` (see the module docstring).
+
+    sides: "two", "one" or None for the profile's default. scale: None (1, or fit the bed for a
+    unitless FOLD file), a number, or "fit". place: "corner" (near the machine origin), "center",
+    or (x, y) machine mm of the sheet's corner nearest the origin. perforate: assignments
+    ("M", "V", "U") run as perforations instead of scores. tolerance: the registration the
+    back side must reach (mm), checked against the profile.
+    """
+    sides = sides or machine.registration.sides
+    if sides not in ("one", "two"):
+        raise UserError(f"--sides {sides!r}: expected 'one' or 'two'")
+    for a in perforate:
+        if a not in ("M", "V", "U"):
+            raise UserError(f"--perforate {a!r}: expected a list of M, V, U")
+    if sides == "two":
+        reg.check_two_sided(machine, tolerance)
+    placement = place_sheet(cp, machine, scale, place)
+    stops = _intersections(cp)
+    two = sides == "two"
+
+    # operation and side of every edge
+    groups: dict[tuple[str, str], list[int]] = {}
+    mismatched = 0
+    creases = 0
+    for e, a in enumerate(cp.assignment):
+        if a in ("F", "B"):
+            continue
+        op = "perforate" if a in perforate else OP_OF[a]
+        creases += a != "C"
+        side = "front"
+        if a == "C":
+            side = "last"
+        elif a in FOLD_OF:
+            prepares = machine.operations[op].prepares
+            if prepares in FOLD_OF.values() and prepares != FOLD_OF[a]:
+                if two:
+                    side = "back"
+                else:
+                    mismatched += 1
+        groups.setdefault((side, op), []).append(e)
+
+    outline = [int(e) for e in cp.edges_with("B")]
+    res = machine.resolution
+    rect = _is_rectangle(cp, max(res, 1e-6 * max(cp.bounds())))
+    notes = []
+    if two and not any(k[0] == "back" for k in groups):
+        two = False  # nothing to score from the back: no flip
+        notes.append("every crease is scored from the front; the job has one side")
+    hole_flip = two and machine.registration.method == "hole-flip"
+    side_names = ["front", "back"] if two else ["front"]
+    here = machine.to_view(np.zeros(2))
+    out_sides: list[Side] = []
+    for si, name in enumerate(side_names):
+        last = si == len(side_names) - 1
+        side = Side(name=name, instruction="" if name == "front" else reg.instruction(machine))
+        if two and machine.registration.method == "marks":
+            side.marks = [machine.to_machine(m) for m in reg.marks(machine, placement.sheet)]
+        for op_name in PASS_ORDER:
+            op = machine.operations[op_name]
+            parts: list[list[np.ndarray]] = []
+            ids = list(groups.get((name, op_name), []))
+            if last:
+                ids += groups.get(("last", op_name), [])
+            if ids:
+                parts.append(_strokes(cp, ids, op, placement, stops))
+            if op_name == "cut":
+                if hole_flip and name == "front":
+                    x0, y0, x1, y1 = placement.sheet
+                    if rect:
+                        parts.append(_strokes(cp, outline, op, placement, stops))
+                    else:
+                        parts.append([np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]])])
+                elif last and outline and not (hole_flip and rect):
+                    parts.append(_strokes(cp, outline, op, placement, stops))
+            parts = [p for p in parts if p]
+            if not parts:
+                continue
+            ordered: list[np.ndarray] = []
+            for group in parts:  # slits before the outline: each group ordered on its own
+                if name == "back":
+                    group = [reg.mirror(s, placement.sheet, machine.flip_axis) for s in group]
+                tour = order_strokes(group, start=here, budget=budget, improve=optimise)
+                group = tour.apply(group)
+                here = group[-1][-1] if op.passes % 2 == 1 else group[-1][0]
+                ordered.extend(group)
+            side.passes.append(Pass(operation=op_name, settings=_settings(op),
+                                    strokes=[machine.to_machine(s) for s in ordered]))
+        out_sides.append(side)
+
+    x0, y0, x1, y1 = placement.sheet
+    corners = machine.to_machine(np.array([[x0, y0], [x1, y1]]))
+    if mismatched:
+        notes.append(f"one-sided: {mismatched} creases are scored from the side that prepares the "
+                     "opposite fold; fold them against the score")
+    unit = str(cp.extra.get("origamifab:sourceUnit", "mm"))
+    if scale is None and unit in UNITLESS:
+        notes.append(f"the FOLD file has no length unit; scaled to fit the bed ({x1 - x0:.1f} x {y1 - y0:.1f} mm)")
+    return Job(
+        machine_name=machine.name,
+        sides=out_sides,
+        sheet_size=(x1 - x0, y1 - y0),
+        sheet_origin=(float(corners[:, 0].min()), float(corners[:, 1].min())),
+        travel_speed=machine.travel_speed,
+        meta={
+            "scale": placement.scale,
+            "sides": sides,
+            "creases": creases,
+            "registration": machine.registration.method if two else "none",
+            "tolerance": machine.registration.tolerance if two else 0.0,
+            "flip_axis": machine.flip_axis,
+            "mismatched": mismatched,
+            "notes": notes,
+            "start": machine.to_machine(machine.to_view(np.zeros(2))).tolist(),
+        },
+    )
