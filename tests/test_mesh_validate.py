@@ -74,6 +74,8 @@ def test_component_selection_reindexes():
         with pytest.raises(UserError, match="does not exist; the mesh has 2"):
             validate(mesh, component=bad)
     assert validate(cube(), component="largest").faces == cube().faces
+    with pytest.raises(UserError, match=r"component 1 does not exist; the mesh is one piece"):
+        validate(cube(), component=1)
 
 
 def test_unused_vertices_dropped_with_warning():

@@ -162,10 +162,8 @@ def _pick_component(
         return faces
     index = 0 if component == "largest" else component
     if not isinstance(index, (int, np.integer)) or isinstance(index, bool) or not 0 <= index < count:
-        raise UserError(
-            f"{name}: component {component!r} does not exist; the mesh has {count} "
-            f"(0 to {count - 1}, largest first), or use 'largest'"
-        )
+        have = "is one piece (component 0)" if count == 1 else f"has {count} (0 to {count - 1}, largest first)"
+        raise UserError(f"{name}: component {component!r} does not exist; the mesh {have}, or use 'largest'")
     if count > 1:
         dropped = len(faces) - sizes[index]
         warnings.append(
