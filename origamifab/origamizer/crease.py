@@ -1,0 +1,489 @@
+"""The crease stage: Layout -> CreasePattern (DESIGN.md, Stages; paper Sections 3, 4.2).
+
+From the solved molecule mesh it builds one planar graph on the sheet:
+- surface polygons are faces, never subdivided, at their exact placed coordinates;
+- each edge-tucking molecule (ETM) has a valley (+180) on its axis and mountains on the polygon
+  edges A0B0, A1B1; it is split into faces by its axis and by any vertex-tucking creases that
+  reach into it; its ends, where no crease lies, are flat (F) edges so that every face belongs to
+  one molecule;
+- each vertex-tucking molecule (VTM) gets its Voronoi folding (voronoi.py);
+- a digon is a segment: a mountain where it splits an edge, on the outline (B) for a boundary digon;
+- the sheet outline is the cycle of B edges.
+Coincident points are merged with a tolerance relative to the layout's size, edges are split where
+another vertex lies on them, and crossings are allowed only where a vertex-tucking crease leaves
+its molecule across a flat edge (the circumcentre inside the adjacent ETM); any other crossing, a
+gap, or a crease through a surface polygon is a DesignError naming where.
+
+Fold angles: valleys +180. The mountain on a surface polygon's edge is the angle that hangs the
+ETM behind the surface as a flat fin in the plane bisecting the mesh's dihedral angle there (-90 on
+a flat or boundary edge, -135 on a cube's edge); the Voronoi mountains and split digons are -180
+until the tuck proxy (issue 4) gives them. The folded form puts every polygon corner exactly on
+s * its mesh vertex, every ETM vertex on that fin (exactly isometric within the ETM), and every
+other VTM vertex on the inward vertex normal at its distance from the molecule's corners
+(approximate until issue 4).
+
+Scale: the pattern is turned so that the smallest square containing the sheet is axis-aligned and
+scaled so that square has side sheet_mm - 2 margin_mm (default 300 mm and 5 mm: a 300 mm square
+sheet, which a 12-inch cutter and an A3 sheet take); sheet_mm=None keeps the mesh's units as mm.
+origamifab:meshScale = s, the folded form being s * the input coordinates.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import defaultdict
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import __version__
+from ..errors import DesignError
+from ..pattern.crease_pattern import CreasePattern
+from .layout import EdgeMolecule, Layout
+from .voronoi import distinct_corners, voronoi_fold
+
+DEFAULT_SHEET_MM = 300.0
+DEFAULT_MARGIN_MM = 5.0
+MERGE_REL = 1e-8  # points closer than this times the layout's size are one point
+
+# segment kinds: their assignment and the priority when two coincide
+_ASSIGN = {"outline": "B", "surface": "M", "digon": "M", "valley": "V", "mountain": "M", "border": "F"}
+_PRIORITY = {"outline": 4, "surface": 3, "digon": 3, "valley": 2, "mountain": 2, "border": 1}
+
+
+@dataclass
+class _Segment:
+    a: int
+    b: int
+    kind: str
+    angle: float
+    where: str
+
+
+class _Points:
+    """Points merged within a tolerance (a grid hash); exact points keep their coordinates."""
+
+    def __init__(self, tol: float) -> None:
+        self.tol = tol
+        self.cell = 4.0 * tol
+        self.coords: list[np.ndarray] = []
+        self.exact: list[bool] = []
+        self.grid: dict[tuple[int, int], list[int]] = defaultdict(list)
+
+    def add(self, p: np.ndarray, exact: bool = False) -> int:
+        p = np.asarray(p, dtype=np.float64)
+        cx, cy = int(math.floor(p[0] / self.cell)), int(math.floor(p[1] / self.cell))
+        best, best_d = -1, self.tol
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                for i in self.grid.get((cx + dx, cy + dy), ()):
+                    d = float(np.hypot(*(self.coords[i] - p)))
+                    if d <= best_d:
+                        best, best_d = i, d
+        if best >= 0:
+            if exact and not self.exact[best]:
+                self.coords[best] = p.copy()
+                self.exact[best] = True
+            return best
+        self.coords.append(p.copy())
+        self.exact.append(exact)
+        self.grid[(cx, cy)].append(len(self.coords) - 1)
+        return len(self.coords) - 1
+
+    def array(self) -> np.ndarray:
+        return np.array(self.coords).reshape(-1, 2)
+
+
+def smallest_square(points: np.ndarray) -> tuple[float, float]:
+    """(side, angle): the smallest square containing the points, turned by `angle` radians (the
+    points rotated by -angle fit the axis-aligned square). Used for scaling and for the efficiency
+    of Section 9.2.3 (mesh area / side^2)."""
+    from scipy.optimize import minimize_scalar
+    from scipy.spatial import ConvexHull
+
+    pts = np.asarray(points, dtype=np.float64)
+    hull = pts[ConvexHull(pts).vertices] if len(pts) >= 3 else pts
+
+    def side(phi: float) -> float:
+        c, s = math.cos(phi), math.sin(phi)
+        x = hull[:, 0] * c + hull[:, 1] * s
+        y = -hull[:, 0] * s + hull[:, 1] * c
+        return max(np.ptp(x), np.ptp(y))
+
+    edges = np.diff(np.vstack([hull, hull[:1]]), axis=0)
+    candidates = list(np.mod(np.arctan2(edges[:, 1], edges[:, 0]), math.pi / 2))
+    candidates += list(np.linspace(0, math.pi / 2, 181)[:-1])
+    best = min(candidates, key=side)
+    step = math.pi / 360
+    res = minimize_scalar(side, bounds=(best - step, best + step), method="bounded",
+                          options={"xatol": 1e-12})
+    phi = float(res.x) if res.fun < side(best) else float(best)
+    return side(phi), phi
+
+
+def _newell(p: np.ndarray) -> np.ndarray:
+    n = np.zeros(3)
+    for a, b in zip(p, np.roll(p, -1, axis=0)):
+        n += np.cross(a, b)
+    return n
+
+
+class _Fins:
+    """The flat-fin model of a folded ETM: both halves pressed together in the plane through the
+    mesh edge that bisects the dihedral angle (behind a single face at a boundary edge)."""
+
+    def __init__(self, layout: Layout) -> None:
+        mesh = layout.disk.mesh
+        self.mesh = mesh
+        self.origin = np.asarray(layout.disk.vertex_origin)
+        self.normals = np.array([_newell(mesh.vertices[list(f)]) for f in mesh.faces]).reshape(-1, 3)
+        self.edge_faces: dict[tuple[int, int], list[int]] = defaultdict(list)
+        for fi, face in enumerate(mesh.faces):
+            for a, b in zip(face, face[1:] + face[:1]):
+                self.edge_faces[(min(a, b), max(a, b))].append(fi)
+        vn = np.zeros((mesh.n_vertices, 3))
+        for fi, face in enumerate(mesh.faces):
+            vn[list(face)] += self.normals[fi]
+        lengths = np.linalg.norm(vn, axis=1, keepdims=True)
+        self.vertex_inward = -vn / np.where(lengths > 0, lengths, 1.0)
+
+    def frame(self, layout: Layout, etm: EdgeMolecule) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[int]]:
+        """(A, T, d, faces): mesh point A of vertex i, unit T along AB, unit inward fin direction d,
+        the mesh faces on the edge."""
+        a, b = int(self.origin[etm.i]), int(self.origin[etm.j])
+        A, B = self.mesh.vertices[a], self.mesh.vertices[b]
+        T = (B - A) / np.linalg.norm(B - A)
+        faces = self.edge_faces.get((min(a, b), max(a, b)), [])
+        if not faces:  # a diagonal of a triangulated face: the faces of its two polygons
+            faces = [layout.polygons[p].element for p in etm.polygons if layout.polygons[p].kind == "surface"]
+        units = [self.normals[f] / np.linalg.norm(self.normals[f]) for f in faces[:2]]
+        total = np.sum(units, axis=0) if units else np.zeros(3)
+        if np.linalg.norm(total) < 1e-9 and units:
+            total = units[0]
+        d = -(total - (total @ T) * T)
+        d = d / np.linalg.norm(d) if np.linalg.norm(d) > 0 else d
+        return A, T, d, faces
+
+    def surface_angle(self, face: int, A: np.ndarray, T: np.ndarray, d: np.ndarray) -> float:
+        """Fold angle (degrees, negative: mountain) on the copy in mesh face `face` of the edge."""
+        pts = self.mesh.vertices[list(self.mesh.faces[face])]
+        n = self.normals[face]
+        t_in = np.cross(n, T)
+        t_in /= np.linalg.norm(t_in)
+        if t_in @ (pts.mean(axis=0) - A) < 0:
+            t_in = -t_in
+        return -math.degrees(math.acos(float(np.clip(-t_in @ d, -1.0, 1.0))))
+
+
+def crease(layout: Layout, sheet_mm: float | None = DEFAULT_SHEET_MM,
+           margin_mm: float = DEFAULT_MARGIN_MM) -> CreasePattern:
+    """The crease pattern of a solved layout, in mm (see the module docstring for the choices)."""
+    outline = np.asarray(layout.outline, dtype=np.float64)
+    size = float(np.max(np.ptp(outline, axis=0)))
+    if not size > 0:
+        raise DesignError("the layout's sheet outline is empty; re-run solve")
+    tol = MERGE_REL * size
+    pts = _Points(tol)
+    segs: list[_Segment] = []
+    mesh_vertex: dict[int, int] = {}
+    origin = np.asarray(layout.disk.vertex_origin)
+    fins = _Fins(layout)
+
+    # surface corners first (exact), then digon corners
+    corner_ids: list[list[int]] = []
+    for p, poly in sorted(enumerate(layout.polygons), key=lambda e: e[1].kind != "surface"):
+        ids = [pts.add(c, exact=True) for c in poly.coords]
+        for v, disk_v in zip(ids, poly.corners):
+            mesh_vertex.setdefault(v, int(origin[disk_v]))
+        corner_ids.append((p, ids))
+    poly_ids = dict(corner_ids)
+
+    surface_angle: dict[tuple[int, int], float] = {}  # (polygon, mesh edge key) -> fold angle
+    fin_frames: dict[int, tuple] = {}
+    for m, etm in enumerate(layout.edge_molecules):
+        if etm.j < 0:
+            continue
+        A, T, d, _ = fins.frame(layout, etm)
+        fin_frames[m] = (A, T, d)
+        key = (min(origin[etm.i], origin[etm.j]), max(origin[etm.i], origin[etm.j]))
+        for p in etm.polygons:
+            poly = layout.polygons[p]
+            if poly.kind == "surface":
+                surface_angle[(p, key)] = fins.surface_angle(poly.element, A, T, d)
+
+    for p, poly in enumerate(layout.polygons):
+        ids = poly_ids[p]
+        if poly.kind == "digon":
+            kind = "outline" if poly.on_outline else "digon"
+            segs.append(_Segment(ids[0], ids[1], kind, 0.0 if poly.on_outline else -180.0,
+                                 f"digon {p} (mesh edge {poly.element})"))
+            continue
+        k = len(ids)
+        for n in range(k):
+            a, b = poly.corners[n], poly.corners[(n + 1) % k]
+            key = (min(origin[a], origin[b]), max(origin[a], origin[b]))
+            segs.append(_Segment(ids[n], ids[(n + 1) % k], "surface", surface_angle.get((p, key), -180.0),
+                                 f"surface polygon {p} (mesh face {poly.element})"))
+
+    for m, etm in enumerate(layout.edge_molecules):
+        c = np.asarray(etm.corners, dtype=np.float64)
+        where = f"edge-tucking molecule {m} (mesh edge {etm.edge})"
+        if etm.j < 0:  # boundary molecule: its side A0A1 is on the outline
+            where = f"boundary molecule {m} (at disk vertex {etm.i})"
+            segs.append(_Segment(pts.add(c[0]), pts.add(c[3]), "outline", 0.0, where))
+            continue
+        a0, b0, b1, a1 = (pts.add(q) for q in c)
+        ma, mb = pts.add(0.5 * (c[0] + c[3])), pts.add(0.5 * (c[1] + c[2]))
+        segs.append(_Segment(ma, mb, "valley", 180.0, where))
+        segs += [_Segment(a0, ma, "border", 0.0, where), _Segment(ma, a1, "border", 0.0, where),
+                 _Segment(b0, mb, "border", 0.0, where), _Segment(mb, b1, "border", 0.0, where)]
+
+    for t, vtm in enumerate(layout.vertex_molecules):
+        fold = voronoi_fold(vtm.corners, tol)
+        where = f"vertex-tucking molecule {t} (mesh vertex {vtm.vertex})"
+        for a, b in fold.valleys:
+            segs.append(_Segment(pts.add(a), pts.add(b), "valley", 180.0, where))
+        for a, b in fold.mountains:
+            segs.append(_Segment(pts.add(a), pts.add(b), "mountain", -180.0, where))
+
+    V = pts.array()
+    edges, kinds, angles = _node(V, segs, pts, tol)
+    V = pts.array()
+    faces = _faces(V, edges)
+    kind_of, element_of, molecule_of, sources = _label(layout, V, faces, tol)
+    folded = _folded(layout, V, faces, kind_of, sources, molecule_of, mesh_vertex, fins, fin_frames)
+    _check_b_cycle(V, edges, kinds, faces)
+
+    # scale and turn into the sheet
+    rim = sorted({v for e, k in zip(edges, kinds) if k == "outline" for v in e})
+    side, phi = smallest_square(V[rim])
+    scale = 1.0 if sheet_mm is None else (sheet_mm - 2 * margin_mm) / side
+    if not scale > 0:
+        raise DesignError(f"--sheet {sheet_mm} mm leaves no room inside margins of {margin_mm} mm; "
+                          "give a larger sheet")
+    cph, sph = math.cos(phi), math.sin(phi)
+    rot = np.array([[cph, sph], [-sph, cph]])
+    out = scale * V @ rot.T
+    lo, hi = out.min(axis=0), out.max(axis=0)
+    square = scale * side
+    out += margin_mm + 0.5 * (square - (hi - lo)) - lo
+    return CreasePattern(
+        vertices=out,
+        edges=np.array(edges, dtype=np.int64).reshape(-1, 2),
+        assignment=[_ASSIGN[k] for k in kinds],
+        fold_angle=np.array(angles),
+        faces=faces,
+        face_kind=kind_of,
+        face_element=element_of,
+        face_molecule=molecule_of,
+        mesh_scale=scale,
+        folded=scale * folded,
+        creator=f"origamifab {__version__}",
+    )
+
+
+def _node(V: np.ndarray, segs: list[_Segment], pts: _Points, tol: float):
+    """Split the segments at crossings and at points lying on them; merge duplicates."""
+    import shapely
+    from shapely import STRtree
+
+    segs = [s for s in segs if s.a != s.b]
+    lines = shapely.linestrings(np.stack([V[[s.a for s in segs]], V[[s.b for s in segs]]], axis=1))
+    tree = STRtree(lines)
+    on: dict[int, set[int]] = defaultdict(set)  # segment -> interior points
+    problems: list[str] = []
+    left, right = tree.query(lines, predicate="intersects")
+    for i, j in zip(left, right):
+        if i >= j:
+            continue
+        si, sj = segs[i], segs[j]
+        if {si.a, si.b} & {sj.a, sj.b}:
+            continue
+        p, q, r, s = V[si.a], V[si.b], V[sj.a], V[sj.b]
+        u, v = q - p, s - r
+        den = u[0] * v[1] - u[1] * v[0]
+        if abs(den) <= 1e-12 * np.hypot(*u) * np.hypot(*v):
+            continue  # parallel or collinear: points on segments are found below
+        w = r - p
+        t = (w[0] * v[1] - w[1] * v[0]) / den
+        h = (w[0] * u[1] - w[1] * u[0]) / den
+        li, lj = np.hypot(*u), np.hypot(*v)
+        if t * li <= tol or (1 - t) * li <= tol or h * lj <= tol or (1 - h) * lj <= tol:
+            continue  # touching at an end: a T-junction
+        kinds = {si.kind, sj.kind}
+        if not (len(kinds) == 2 and "border" in kinds and kinds & {"valley", "mountain"}):
+            problems.append(f"{si.kind} crease of {si.where} crosses {sj.kind} of {sj.where}")
+            continue
+        x = pts.add(p + t * u)
+        on[i].add(x)
+        on[j].add(x)
+    if problems:
+        raise DesignError(f"creases cross ({len(problems)}x; condition (9) or a gap in the layout): "
+                          + problems[0])
+    V = pts.array()
+    point_geoms = shapely.points(V)
+    pi, si_ = tree.query(point_geoms, predicate="dwithin", distance=tol)
+    for p, s in zip(pi, si_):
+        seg = segs[s]
+        if p != seg.a and p != seg.b:
+            on[s].add(int(p))
+    best: dict[tuple[int, int], _Segment] = {}
+    for n, seg in enumerate(segs):
+        a, b = V[seg.a], V[seg.b]
+        d = b - a
+        chain = sorted(on.get(n, ()), key=lambda x: float((V[x] - a) @ d))
+        chain = [seg.a] + chain + [seg.b]
+        for x, y in zip(chain, chain[1:]):
+            if x == y:
+                continue
+            key = (min(x, y), max(x, y))
+            old = best.get(key)
+            if old is None or _PRIORITY[seg.kind] > _PRIORITY[old.kind]:
+                best[key] = _Segment(x, y, seg.kind, seg.angle, seg.where)
+            elif _PRIORITY[seg.kind] == _PRIORITY[old.kind] and _ASSIGN[seg.kind] != _ASSIGN[old.kind]:
+                raise DesignError(f"a {seg.kind} crease of {seg.where} lies on a {old.kind} crease of "
+                                  f"{old.where}; the layout is degenerate there")
+    edges = list(best)
+    return edges, [best[e].kind for e in edges], [best[e].angle for e in edges]
+
+
+def _faces(V: np.ndarray, edges: list[tuple[int, int]]) -> list[list[int]]:
+    """The bounded faces of the planar graph, counter-clockwise (half-edge traversal)."""
+    nbrs: dict[int, list[int]] = defaultdict(list)
+    for a, b in edges:
+        nbrs[a].append(b)
+        nbrs[b].append(a)
+    order: dict[int, list[int]] = {}
+    pos: dict[tuple[int, int], int] = {}
+    for v, ns in nbrs.items():
+        ns.sort(key=lambda w: math.atan2(V[w][1] - V[v][1], V[w][0] - V[v][0]))
+        order[v] = ns
+        for k, w in enumerate(ns):
+            pos[(v, w)] = k
+    seen: set[tuple[int, int]] = set()
+    faces, outer = [], 0
+    for a, b in edges:
+        for start in ((a, b), (b, a)):
+            if start in seen:
+                continue
+            face, he = [], start
+            while he not in seen:
+                seen.add(he)
+                u, v = he
+                face.append(u)
+                ns = order[v]
+                w = ns[pos[(v, u)] - 1]
+                he = (v, w)
+                if len(face) > len(edges) * 2:
+                    raise DesignError("the crease graph is not planar; the layout is inconsistent")
+            p = V[face]
+            area = 0.5 * float(np.dot(p[:, 0], np.roll(p[:, 1], -1)) - np.dot(np.roll(p[:, 0], -1), p[:, 1]))
+            if area > 0:
+                faces.append(face)
+            else:
+                outer += 1
+    if outer != 1:
+        raise DesignError(f"the crease graph falls into {outer} separate pieces; the layout has a gap")
+    return faces
+
+
+def _label(layout: Layout, V: np.ndarray, faces: list[list[int]], tol: float):
+    """Kind, element and molecule of every face: the molecule containing it."""
+    import shapely
+    from shapely import STRtree
+
+    mols: list[tuple[str, int, np.ndarray, str, int]] = []
+    for p, poly in enumerate(layout.polygons):
+        if poly.kind == "surface":
+            mols.append(("surface", poly.element, np.asarray(poly.coords), f"surface polygon {p}", p))
+    for m, etm in enumerate(layout.edge_molecules):
+        if etm.j >= 0:
+            mols.append(("edge-tuck", etm.edge, np.asarray(etm.corners), f"edge-tucking molecule {m}", m))
+    for t, vtm in enumerate(layout.vertex_molecules):
+        c = distinct_corners(np.asarray(vtm.corners), tol)
+        if len(c) >= 3:
+            mols.append(("vertex-tuck", vtm.vertex, c, f"vertex-tucking molecule {t}", t))
+    polys = [shapely.Polygon(c) for _, _, c, _, _ in mols]
+    mol_area = np.array([p.area for p in polys])
+    face_polys = [shapely.Polygon(V[f]) for f in faces]
+    inside = shapely.point_on_surface(face_polys)
+    tree = STRtree(polys)
+    fi, mi = tree.query(inside, predicate="within")
+    owner = np.full(len(faces), -1)
+    owner[fi] = mi
+    if np.any(owner < 0):
+        f = int(np.nonzero(owner < 0)[0][0])
+        x, y = V[faces[f]].mean(axis=0)
+        raise DesignError(f"a face of the crease pattern near ({x:.4g}, {y:.4g}) lies in no molecule; "
+                          "the layout leaves a gap there")
+    got = np.zeros(len(mols))
+    np.add.at(got, owner, [p.area for p in face_polys])
+    bad = np.nonzero(np.abs(got - mol_area) > 1e-7 * np.maximum(mol_area, tol * tol))[0]
+    if len(bad):
+        m = int(bad[0])
+        raise DesignError(f"creases cut into {mols[m][3]} or leave it partly uncovered "
+                          f"({got[m]:.6g} of {mol_area[m]:.6g}); condition (9) fails there")
+    surface_count = defaultdict(int)
+    for f, m in enumerate(owner):
+        if mols[m][0] == "surface":
+            surface_count[m] += 1
+    for m, count in surface_count.items():
+        if count != 1:
+            raise DesignError(f"creases cross {mols[m][3]} (mesh face {mols[m][1]}); condition (9) fails")
+    return ([mols[m][0] for m in owner], [int(mols[m][1]) for m in owner], [int(m) for m in owner],
+            [mols[m][4] for m in range(len(mols))])
+
+
+def _folded(layout: Layout, V: np.ndarray, faces, kind_of, sources, molecule_of, mesh_vertex,
+            fins: _Fins, fin_frames) -> np.ndarray:
+    """Folded-form positions in mesh units (see the module docstring)."""
+    mesh = layout.disk.mesh
+    vertex_faces: dict[int, list[int]] = defaultdict(list)
+    for f, face in enumerate(faces):
+        for v in face:
+            vertex_faces[v].append(f)
+    out = np.zeros((len(V), 3))
+    for v in range(len(V)):
+        if v in mesh_vertex:
+            out[v] = mesh.vertices[mesh_vertex[v]]
+            continue
+        fs = vertex_faces.get(v, [])
+        etm_faces = [f for f in fs if kind_of[f] == "edge-tuck"]
+        if etm_faces:
+            m = sources[molecule_of[etm_faces[0]]]
+            out[v] = _fin_point(layout.edge_molecules[m], fin_frames[m], V[v])
+            continue
+        vtm_faces = [f for f in fs if kind_of[f] == "vertex-tuck"]
+        if vtm_faces:
+            vtm = layout.vertex_molecules[sources[molecule_of[vtm_faces[0]]]]
+            r = float(np.min(np.linalg.norm(np.asarray(vtm.corners) - V[v], axis=1)))
+            out[v] = mesh.vertices[vtm.vertex] + r * fins.vertex_inward[vtm.vertex]
+    return out
+
+
+def _fin_point(etm: EdgeMolecule, frame, p: np.ndarray) -> np.ndarray:
+    """Where point p of the ETM goes when the ETM is folded flat in half onto its fin."""
+    A, T, d = frame
+    c = np.asarray(etm.corners, dtype=np.float64)
+    a0, b0, b1, a1 = c
+    axis_dir = a1 - a0
+    half = (a0, b0) if (p - 0.5 * (a0 + a1)) @ axis_dir <= 0 else (a1, b1)
+    x0, y0 = half
+    t = (y0 - x0) / np.linalg.norm(y0 - x0)
+    nrm = np.array([-t[1], t[0]])
+    if (c.mean(axis=0) - x0) @ nrm < 0:
+        nrm = -nrm
+    return A + ((p - x0) @ t) * T + ((p - x0) @ nrm) * d
+
+
+def _check_b_cycle(V: np.ndarray, edges, kinds, faces) -> None:
+    """The B edges must be exactly the boundary of the union of the faces."""
+    count: dict[tuple[int, int], int] = defaultdict(int)
+    for face in faces:
+        for a, b in zip(face, face[1:] + face[:1]):
+            count[(min(a, b), max(a, b))] += 1
+    for e, k in zip(edges, kinds):
+        if (k == "outline") != (count[e] == 1):
+            x, y = V[list(e)].mean(axis=0)
+            raise DesignError(f"the sheet outline and the edge of the tiling disagree near ({x:.4g}, {y:.4g}); "
+                              "the layout's outline is not its boundary")

@@ -1,0 +1,136 @@
+"""Voronoi folding of a vertex-tucking molecule (paper Section 3.2), used by `crease`.
+
+The corners of a convex vertex-tucking molecule (VTM) are the generating points. Their Delaunay
+triangulation gives the Voronoi vertices (the circumcentres); the creases are
+- valleys (+180) on the Voronoi edges: between the circumcentres of two Delaunay triangles that
+  share a diagonal, and from the circumcentre of each triangle on a side of the molecule to the
+  midpoint of that side (where it continues as the adjacent edge-tucking molecule's axis);
+- mountains from each Voronoi vertex to the corners of its Delaunay triangle(s).
+A circumcentre may lie outside the molecule, inside the adjacent edge-tucking molecule, when the
+angle opposite a side exceeds 90 degrees; condition (9) bounds how far. Cocircular corners (a
+square VTM) give coincident circumcentres, merged here into one Voronoi vertex. Sides of zero
+width (w = 0, allowed on the sheet outline) give coincident corners, merged first; a molecule
+that is left with two distinct corners is a segment and becomes one mountain crease.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class VoronoiFold:
+    """The crease segments of one vertex-tucking molecule."""
+
+    corners: np.ndarray  # (k, 2) the distinct corners, counter-clockwise
+    triangles: list[tuple[int, int, int]]  # Delaunay triangles, corner indices, counter-clockwise
+    centres: np.ndarray  # (c, 2) Voronoi vertices (circumcentres, coincident ones merged)
+    radii: np.ndarray  # (c,) distance from each Voronoi vertex to its corners
+    valleys: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
+    mountains: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
+
+
+def distinct_corners(corners: np.ndarray, tol: float) -> np.ndarray:
+    """The corners with cyclically consecutive coincident ones (zero-width sides) merged."""
+    pts = [np.asarray(p, dtype=np.float64) for p in corners]
+    out: list[np.ndarray] = []
+    for p in pts:
+        if not out or np.hypot(*(p - out[-1])) > tol:
+            out.append(p)
+    while len(out) > 1 and np.hypot(*(out[0] - out[-1])) <= tol:
+        out.pop()
+    return np.array(out).reshape(-1, 2)
+
+
+def _angle_at(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    u, v = a - p, b - p
+    return math.atan2(abs(u[0] * v[1] - u[1] * v[0]), float(u @ v))
+
+
+def delaunay_convex(pts: np.ndarray) -> list[tuple[int, int, int]]:
+    """Delaunay triangulation of the corners of a convex polygon (counter-clockwise).
+
+    Each chord (i, j) takes as apex the corner between them that sees it under the largest
+    angle (its circle then holds no other corner); ties are cocircular corners, where either
+    choice is Delaunay. Straight corners (exterior angle 0) are handled: a nearer corner on
+    the same line always sees the chord under a larger angle than a farther one.
+    """
+    k = len(pts)
+    if k < 3:
+        return []
+    tris: list[tuple[int, int, int]] = []
+    stack = [(1, k)]  # chord from corner 1 to corner k = 0, over corners 2 .. k-1
+    while stack:
+        i, j = stack.pop()
+        if j - i < 2:
+            continue
+        pi, pj = pts[i % k], pts[j % k]
+        m = max(range(i + 1, j), key=lambda c: _angle_at(pts[c], pi, pj))
+        tris.append((i % k, m, j % k))
+        stack.append((i, m))
+        stack.append((m, j))
+    return tris
+
+
+def circumcentre(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Circumcentre of triangle abc (computed relative to a, for accuracy)."""
+    u, v = b - a, c - a
+    d = 2.0 * (u[0] * v[1] - u[1] * v[0])
+    uu, vv = float(u @ u), float(v @ v)
+    return a + np.array([v[1] * uu - u[1] * vv, u[0] * vv - v[0] * uu]) / d
+
+
+def voronoi_fold(corners: np.ndarray, tol: float) -> VoronoiFold:
+    """The Voronoi-folding creases of a convex VTM given by its corners (counter-clockwise).
+
+    `tol` is the distance below which two points are one (corners of a zero-width side,
+    circumcentres of cocircular corners).
+    """
+    pts = distinct_corners(np.asarray(corners, dtype=np.float64).reshape(-1, 2), tol)
+    k = len(pts)
+    if k < 3:
+        fold = VoronoiFold(pts, [], np.zeros((0, 2)), np.zeros(0))
+        if k == 2:
+            fold.mountains.append((pts[0], pts[1]))
+        return fold
+    tris = delaunay_convex(pts)
+    raw = np.array([circumcentre(pts[a], pts[b], pts[c]) for a, b, c in tris])
+    # merge coincident circumcentres (cocircular corners)
+    cluster = list(range(len(tris)))
+    for t in range(len(tris)):
+        for u in range(t):
+            if np.hypot(*(raw[t] - raw[u])) <= tol:
+                cluster[t] = cluster[u]
+                break
+    ids = sorted(set(cluster))
+    index = {c: n for n, c in enumerate(ids)}
+    centre_of = [index[cluster[t]] for t in range(len(tris))]
+    centres = raw[ids]
+    radii = np.array([np.hypot(*(pts[tris[t][0]] - raw[t])) for t in ids])
+    fold = VoronoiFold(pts, tris, centres, radii)
+    # Delaunay edges -> the triangles on each side
+    sides: dict[tuple[int, int], list[int]] = {}
+    for t, tri in enumerate(tris):
+        for a, b in ((tri[0], tri[1]), (tri[1], tri[2]), (tri[2], tri[0])):
+            sides.setdefault((min(a, b), max(a, b)), []).append(t)
+    mountain_seen: set[tuple[int, int]] = set()
+    for t, tri in enumerate(tris):
+        for corner in tri:
+            key = (centre_of[t], corner)
+            if key not in mountain_seen:
+                mountain_seen.add(key)
+                fold.mountains.append((centres[centre_of[t]], pts[corner]))
+    for (a, b), ts in sides.items():
+        if len(ts) == 2:
+            c0, c1 = centre_of[ts[0]], centre_of[ts[1]]
+            if c0 != c1:
+                fold.valleys.append((centres[c0], centres[c1]))
+        else:  # a side of the molecule: to its midpoint, continued by the ETM axis
+            mid = 0.5 * (pts[a] + pts[b])
+            c = centres[centre_of[ts[0]]]
+            if np.hypot(*(c - mid)) > tol:
+                fold.valleys.append((c, mid))
+    return fold

@@ -1,0 +1,531 @@
+"""An independent check of a written crease pattern against the input mesh (issue 3's tests).
+
+It reads only the .fold file and the PolyMesh, never the solver's bookkeeping, and lists every
+violation with where it is:
+
+- the file against DESIGN.md (keys, classes, unit, counts, metadata), fold-angle signs agreeing
+  with the assignments (V > 0, M < 0, B and F = 0);
+- the planar graph: no duplicate vertices or edges, every face counter-clockwise with positive
+  area, every face side an edge, every crease between two faces and every B edge on one;
+- the tiling: the B edges form one convex cycle, the face areas sum to its area, no two faces
+  overlap (shapely STRtree);
+- every surface face congruent to its mesh face scaled by origamifab:meshScale (all side lengths
+  and diagonals, 1e-9 relative), every mesh face covered, and its folded-form vertices on the
+  scaled mesh;
+- each edge-tucking molecule (its faces' union) an isosceles trapezoid whose legs are the mesh
+  edge and with min(A0B1, A1B0) >= AB; each vertex-tucking molecule convex; no valley on the
+  boundary of a molecule (an ETM's axis and a VTM's Voronoi edges lie inside it).
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import os
+from collections import defaultdict
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import UserError
+from ..mesh.polymesh import PolyMesh
+from .crease_pattern import CreasePattern
+from .fold import from_fold_dict
+
+REL = 1e-9  # relative tolerance of congruence and of the tiling sums
+KINDS = ("surface", "edge-tuck", "vertex-tuck")
+
+
+@dataclass
+class Violation:
+    """One failed check: which check, where (face / edge / molecule), and what was found."""
+
+    check: str
+    where: str
+    detail: str
+
+    def __str__(self) -> str:
+        return f"{self.check}: {self.where}: {self.detail}"
+
+
+@dataclass
+class VerifyResult:
+    """Every violation found, and a few figures about the pattern."""
+
+    violations: list[Violation] = field(default_factory=list)
+    stats: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return not self.violations
+
+    def add(self, check: str, where: str, detail: str) -> None:
+        self.violations.append(Violation(check, where, detail))
+
+    def checks_failed(self) -> set[str]:
+        return {v.check for v in self.violations}
+
+    def summary(self, limit: int = 20) -> str:
+        if self.ok:
+            return "ok: " + ", ".join(f"{k} {v}" for k, v in self.stats.items())
+        lines = [str(v) for v in self.violations[:limit]]
+        if len(self.violations) > limit:
+            lines.append(f"... and {len(self.violations) - limit} more")
+        return "\n".join(lines)
+
+
+def verify_file(path: str | os.PathLike[str], mesh: PolyMesh) -> VerifyResult:
+    """Verify a .fold file against the mesh it was designed from."""
+    name = Path(path).name
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError) as exc:
+        raise UserError(f"{name}: cannot read a FOLD file ({exc})") from None
+    if not isinstance(data, dict):
+        raise UserError(f"{name}: not a FOLD file (top level is not an object)")
+    return verify_fold_dict(data, mesh, name)
+
+
+def verify_fold_dict(data: dict[str, Any], mesh: PolyMesh, name: str = "FOLD") -> VerifyResult:
+    """Verify a parsed FOLD object: its schema, then the pattern it holds."""
+    result = VerifyResult()
+    _check_schema(data, result)
+    try:
+        cp = from_fold_dict(data, name)
+    except UserError as exc:
+        result.add("schema", name, str(exc))
+        return result
+    _check_pattern(cp, mesh, result)
+    return result
+
+
+def verify_pattern(cp: CreasePattern, mesh: PolyMesh) -> VerifyResult:
+    """Verify an in-memory CreasePattern (the schema checks need verify_file)."""
+    result = VerifyResult()
+    _check_pattern(cp, mesh, result)
+    return result
+
+
+# ----------------------------------------------------------------------------------------------
+# schema
+
+
+def _check_schema(data: dict[str, Any], r: VerifyResult) -> None:
+    def need(key: str, ok: bool, detail: str) -> None:
+        if not ok:
+            r.add("schema", key, detail)
+
+    need("file_spec", data.get("file_spec") == 1.2, f"is {data.get('file_spec')!r}, expected 1.2")
+    need("file_creator", str(data.get("file_creator", "")).startswith("origamifab"),
+         f"is {data.get('file_creator')!r}, expected 'origamifab <version>'")
+    need("file_classes", data.get("file_classes") == ["singleModel"],
+         f"is {data.get('file_classes')!r}, expected ['singleModel']")
+    need("frame_classes", data.get("frame_classes") == ["creasePattern"],
+         f"is {data.get('frame_classes')!r}, expected ['creasePattern']")
+    need("frame_attributes", "2D" in (data.get("frame_attributes") or []),
+         f"is {data.get('frame_attributes')!r}, expected ['2D']")
+    need("frame_unit", data.get("frame_unit") == "mm", f"is {data.get('frame_unit')!r}, expected 'mm'")
+    keys = ("vertices_coords", "edges_vertices", "edges_assignment", "edges_foldAngle",
+            "faces_vertices", "faces_origamifab:kind", "faces_origamifab:element")
+    for key in keys:
+        need(key, isinstance(data.get(key), list), "missing or not a list")
+    if not all(isinstance(data.get(k), list) for k in keys):
+        return
+    n = len(data["vertices_coords"])
+    m = len(data["edges_vertices"])
+    nf = len(data["faces_vertices"])
+    need("vertices_coords", all(isinstance(p, list) and len(p) == 2 for p in data["vertices_coords"]),
+         "every vertex must have 2 coordinates (x, y) in frame 0")
+    for key in ("edges_assignment", "edges_foldAngle"):
+        need(key, len(data[key]) == m, f"has {len(data[key])} entries for {m} edges")
+    for key in ("faces_origamifab:kind", "faces_origamifab:element"):
+        need(key, len(data[key]) == nf, f"has {len(data[key])} entries for {nf} faces")
+    if "faces_origamifab:molecule" in data:
+        need("faces_origamifab:molecule", len(data["faces_origamifab:molecule"]) == nf,
+             f"has {len(data['faces_origamifab:molecule'])} entries for {nf} faces")
+    bad = [k for k in data["faces_origamifab:kind"] if k not in KINDS]
+    need("faces_origamifab:kind", not bad, f"unknown kinds {sorted(set(map(str, bad)))}")
+    need("faces_origamifab:element", all(isinstance(e, int) for e in data["faces_origamifab:element"]),
+         "every element must be an integer")
+    scale = data.get("origamifab:meshScale")
+    need("origamifab:meshScale", isinstance(scale, (int, float)) and math.isfinite(scale) and scale > 0,
+         f"is {scale!r}, expected a positive number")
+    frames = data.get("file_frames")
+    folded = [f for f in frames or [] if isinstance(f, dict) and "foldedForm" in f.get("frame_classes", [])]
+    need("file_frames", len(folded) == 1, "expected exactly one foldedForm frame")
+    if len(folded) == 1:
+        f = folded[0]
+        need("file_frames[foldedForm].frame_parent", f.get("frame_parent") == 0, "expected 0")
+        need("file_frames[foldedForm].frame_inherit", f.get("frame_inherit") is True, "expected true")
+        coords = f.get("vertices_coords")
+        need("file_frames[foldedForm].vertices_coords",
+             isinstance(coords, list) and len(coords) == n
+             and all(isinstance(p, list) and len(p) == 3 for p in coords),
+             f"expected {n} points [x, y, z]")
+
+
+# ----------------------------------------------------------------------------------------------
+# the pattern
+
+
+def _signed_area(pts: np.ndarray) -> float:
+    x, y = pts[:, 0], pts[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def _strip_collinear(pts: np.ndarray, tol: float) -> list[int]:
+    """Indices of the corners of a closed polygon, dropping vertices that lie on a straight side."""
+    keep = list(range(len(pts)))
+    changed = True
+    while changed and len(keep) > 3:
+        changed = False
+        for n in range(len(keep)):
+            a, b, c = pts[keep[n - 1]], pts[keep[n]], pts[keep[(n + 1) % len(keep)]]
+            ac = c - a
+            length = float(np.hypot(*ac))
+            if length == 0:
+                continue
+            off = abs(float(ac[0] * (b - a)[1] - ac[1] * (b - a)[0])) / length
+            along = float(np.dot(b - a, ac)) / length
+            if off <= tol and 0 < along < length:
+                del keep[n]
+                changed = True
+                break
+    return keep
+
+
+def _check_pattern(cp: CreasePattern, mesh: PolyMesh, r: VerifyResult) -> None:
+    V = cp.vertices
+    n, m, nf = len(V), len(cp.edges), len(cp.faces)
+    if n == 0 or m == 0 or nf == 0:
+        r.add("graph", "pattern", f"{n} vertices, {m} edges, {nf} faces: nothing to check")
+        return
+    size = float(np.max(np.ptp(V, axis=0)))
+    tol = REL * size  # two vertices closer than this are one vertex left unmerged
+    _check_edges(cp, r, tol)
+    face_pts, areas = _check_faces(cp, r, size)
+    outline_area = _check_outline(cp, r, size)
+    if outline_area is not None:
+        total = float(sum(areas))
+        if abs(total - outline_area) > REL * 10 * outline_area:
+            r.add("tiling", "sheet", f"face areas sum to {total:.9g} mm2, outline encloses {outline_area:.9g}")
+    _check_overlaps(face_pts, areas, r, size)
+    _check_surface(cp, mesh, face_pts, areas, r)
+    _check_molecules(cp, mesh, face_pts, r, size)
+    r.stats.update(vertices=n, edges=m, faces=nf,
+                   sheet_mm=f"{np.ptp(V[:, 0]):.1f} x {np.ptp(V[:, 1]):.1f}")
+
+
+def _check_edges(cp: CreasePattern, r: VerifyResult, tol: float) -> None:
+    from scipy.spatial import cKDTree
+
+    V, E = cp.vertices, cp.edges
+    for i, (a, b) in enumerate(E):
+        if a == b:
+            r.add("graph", f"edge {i}", "joins a vertex to itself")
+        elif np.hypot(*(V[a] - V[b])) <= tol:
+            r.add("graph", f"edge {i}", "has zero length")
+    seen: dict[tuple[int, int], int] = {}
+    for i, (a, b) in enumerate(E):
+        key = (min(a, b), max(a, b))
+        if key in seen:
+            r.add("graph", f"edge {i}", f"repeats edge {seen[key]}")
+        seen.setdefault(key, i)
+    for i, j in sorted(cKDTree(V).query_pairs(tol)):
+        r.add("graph", f"vertex {j}", f"coincides with vertex {i} (not merged)")
+    used = np.zeros(len(V), bool)
+    used[E.reshape(-1)] = True
+    for v in np.nonzero(~used)[0][:20]:
+        r.add("graph", f"vertex {v}", "is on no edge")
+    for i, (a, angle) in enumerate(zip(cp.assignment, cp.fold_angle)):
+        ok = {"V": 0 < angle <= 180, "M": -180 <= angle < 0, "B": angle == 0, "F": angle == 0}.get(a, False)
+        if not ok:
+            r.add("fold-angle", f"edge {i}", f"assignment {a} with fold angle {angle:g}")
+
+
+def _check_faces(cp: CreasePattern, r: VerifyResult, size: float) -> tuple[list[np.ndarray], list[float]]:
+    V = cp.vertices
+    edge_of = {(min(a, b), max(a, b)): i for i, (a, b) in enumerate(cp.edges)}
+    uses: dict[tuple[int, int], list[int]] = defaultdict(list)
+    face_pts, areas = [], []
+    min_area = 1e-14 * size * size
+    for f, face in enumerate(cp.faces):
+        if len(face) < 3 or min(face) < 0 or max(face) >= len(V) or len(set(face)) != len(face):
+            r.add("face", f"face {f}", f"vertex list {face[:8]} is not a simple polygon of the pattern")
+            face_pts.append(np.zeros((0, 2)))
+            areas.append(0.0)
+            continue
+        pts = V[face]
+        area = _signed_area(pts)
+        if area <= 0:
+            r.add("orientation", f"face {f}", f"signed area {area:.3g} mm2: clockwise seen from the front")
+        elif area <= min_area:
+            r.add("face", f"face {f}", f"zero area ({area:.3g} mm2)")
+        face_pts.append(pts)
+        areas.append(abs(area))
+        for a, b in zip(face, face[1:] + face[:1]):
+            key = (min(a, b), max(a, b))
+            if key not in edge_of:
+                r.add("face", f"face {f}", f"side {a}-{b} is not an edge of the pattern")
+            uses[key].append(f if a < b else ~f)
+    for key, i in edge_of.items():
+        u = uses.get(key, [])
+        fwd, back = sum(1 for f in u if f >= 0), sum(1 for f in u if f < 0)
+        if cp.assignment[i] == "B":
+            if len(u) != 1:
+                r.add("outline", f"edge {i}", f"B edge is a side of {len(u)} faces (expected 1)")
+        elif fwd != 1 or back != 1:
+            r.add("graph", f"edge {i}", f"{cp.assignment[i]} edge has {fwd}+{back} faces on its two sides "
+                  "(expected one each side)")
+    return face_pts, areas
+
+
+def _check_outline(cp: CreasePattern, r: VerifyResult, size: float) -> float | None:
+    """The B edges must form one convex cycle; return the area it encloses."""
+    b_edges = cp.edges[cp.edges_with("B")] if cp.edges_with("B").size else np.zeros((0, 2), int)
+    if len(b_edges) < 3:
+        r.add("outline", "sheet", f"{len(b_edges)} B edges: no outline")
+        return None
+    nbr: dict[int, list[int]] = defaultdict(list)
+    for a, b in b_edges:
+        nbr[int(a)].append(int(b))
+        nbr[int(b)].append(int(a))
+    bad = [v for v, ns in nbr.items() if len(ns) != 2]
+    if bad:
+        r.add("outline", f"vertex {bad[0]}", f"{len(bad)} outline vertices do not have exactly two B edges")
+        return None
+    start = int(b_edges[0][0])
+    cycle, prev, cur = [start], -1, start
+    while True:
+        nxt = nbr[cur][0] if nbr[cur][0] != prev else nbr[cur][1]
+        if nxt == start:
+            break
+        cycle.append(nxt)
+        prev, cur = cur, nxt
+        if len(cycle) > len(nbr):
+            break
+    if len(cycle) != len(nbr):
+        r.add("outline", "sheet", f"B edges form more than one cycle ({len(cycle)} of {len(nbr)} vertices in the first)")
+        return None
+    pts = cp.vertices[cycle]
+    area = _signed_area(pts)
+    if area < 0:
+        pts, area = pts[::-1], -area
+    d1 = np.roll(pts, -1, axis=0) - pts
+    cross = d1[:, 0] * np.roll(d1, -1, axis=0)[:, 1] - d1[:, 1] * np.roll(d1, -1, axis=0)[:, 0]
+    lens = np.hypot(d1[:, 0], d1[:, 1])
+    worst = int(np.argmin(cross / np.maximum(lens * np.roll(lens, -1), 1e-300)))
+    if cross[worst] < -REL * 10 * lens[worst] * np.roll(lens, -1)[worst]:
+        r.add("outline", f"vertex {cycle[(worst + 1) % len(cycle)]}", "the sheet outline is not convex there")
+    r.stats["sheet_area_mm2"] = round(area, 6)
+    return area
+
+
+def _check_overlaps(face_pts: list[np.ndarray], areas: list[float], r: VerifyResult, size: float) -> None:
+    import shapely
+    from shapely import STRtree
+
+    polys = [shapely.Polygon(p) if len(p) >= 3 else shapely.Polygon() for p in face_pts]
+    valid = np.array([p.is_valid and not p.is_empty for p in polys])
+    for f in np.nonzero(~valid)[0][:20]:
+        r.add("face", f"face {f}", "is not a simple polygon (its sides cross)")
+    tree = STRtree(polys)
+    pairs = tree.query(polys, predicate="intersects")
+    floor = 1e-13 * size * size
+    for i, j in pairs.T:
+        if i >= j or not (valid[i] and valid[j]):
+            continue
+        overlap = polys[i].intersection(polys[j]).area
+        if overlap > max(REL * min(areas[i], areas[j]), floor):
+            r.add("overlap", f"faces {i} and {j}", f"overlap by {overlap:.3g} mm2")
+
+
+def _match_corners(d2: np.ndarray, d3: np.ndarray, tol: float) -> list[int] | None:
+    """Cyclic order-preserving map of the face's k corners to the mesh face's vertices under which
+    every pairwise distance agrees (d2: k x k on the sheet, d3: n x n scaled mesh); None if none."""
+    k, n = len(d2), len(d3)
+    subsets = [tuple(range(n))] if k == n else (itertools.combinations(range(n), k) if n <= 16 else [])
+    for sub in subsets:
+        for shift in range(k):
+            idx = [sub[(c + shift) % k] for c in range(k)]
+            if np.all(np.abs(d2 - d3[np.ix_(idx, idx)]) <= tol):
+                return idx
+    return None
+
+
+def _check_surface(cp: CreasePattern, mesh: PolyMesh, face_pts: list[np.ndarray], areas: list[float],
+                   r: VerifyResult) -> None:
+    kinds, elems = cp.face_kind, cp.face_element
+    if kinds is None or elems is None or len(kinds) != len(cp.faces) or len(elems) != len(cp.faces):
+        r.add("schema", "faces_origamifab", "face kinds/elements missing or of the wrong length")
+        return
+    s = cp.mesh_scale
+    if s is None or not s > 0:
+        r.add("schema", "origamifab:meshScale", "missing: cannot compare with the mesh")
+        return
+    covered = np.zeros(mesh.n_faces)
+    model = s * float(np.max(np.ptp(mesh.vertices, axis=0)))
+    n_surface = 0
+    for f, (kind, e) in enumerate(zip(kinds, elems)):
+        lim = {"surface": mesh.n_faces, "edge-tuck": len(mesh.edges), "vertex-tuck": mesh.n_vertices}.get(kind)
+        if lim is None:
+            r.add("schema", f"face {f}", f"unknown kind {kind!r}")
+            continue
+        if not (-1 <= e < lim) or (kind == "surface" and e < 0):
+            r.add("schema", f"face {f}", f"{kind} element {e} does not exist in the mesh")
+            continue
+        if kind != "surface" or len(face_pts[f]) < 3:
+            continue
+        n_surface += 1
+        mface = mesh.faces[e]
+        p3 = s * mesh.vertices[list(mface)]
+        scale = float(np.max(np.linalg.norm(p3[:, None] - p3[None], axis=2)))
+        keep = _strip_collinear(face_pts[f], REL * scale)
+        p2 = face_pts[f][keep]
+        d2 = np.linalg.norm(p2[:, None] - p2[None], axis=2)
+        d3 = np.linalg.norm(p3[:, None] - p3[None], axis=2)
+        idx = _match_corners(d2, d3, REL * scale)
+        if idx is None:
+            r.add("congruence", f"face {f} (mesh face {e})",
+                  f"not congruent to the mesh face scaled by {s:g} (sides/diagonals differ)")
+            continue
+        covered[e] += areas[f]
+        if cp.folded is not None:
+            verts = [cp.faces[f][c] for c in keep]
+            err = np.linalg.norm(cp.folded[verts] - p3[idx], axis=1)
+            if np.max(err) > REL * max(model, 1.0) * 10:
+                worst = int(np.argmax(err))
+                r.add("folded-form", f"vertex {verts[worst]} (face {f}, mesh vertex {mface[idx[worst]]})",
+                      f"is {err[worst]:.3g} mm from its place on the scaled mesh")
+    if cp.folded is None:
+        r.add("folded-form", "file_frames", "no foldedForm frame")
+    for e, face in enumerate(mesh.faces):
+        p3 = s * mesh.vertices[list(face)]
+        normal = np.zeros(3)
+        for a, b in zip(p3, np.roll(p3, -1, axis=0)):
+            normal += np.cross(a, b)
+        want = 0.5 * float(np.linalg.norm(normal))
+        if abs(covered[e] - want) > REL * 10 * want:
+            r.add("congruence", f"mesh face {e}", f"covered by {covered[e]:.6g} mm2 of surface faces, area is {want:.6g}")
+    r.stats["surface_faces"] = n_surface
+
+
+def _molecule_groups(cp: CreasePattern) -> dict[tuple, list[int]]:
+    """Faces grouped by molecule: the molecule ids when present, else kind and element and
+    adjacency (faces of one group that share a side)."""
+    kinds, elems = cp.face_kind or [], cp.face_element or []
+    groups: dict[tuple, list[int]] = defaultdict(list)
+    if cp.face_molecule is not None and len(cp.face_molecule) == len(cp.faces):
+        for f, (k, e, mol) in enumerate(zip(kinds, elems, cp.face_molecule)):
+            if k != "surface":
+                groups[(k, e, mol)].append(f)
+        return groups
+    parent = list(range(len(cp.faces)))
+
+    def find(x: int) -> int:
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    side: dict[tuple[int, int], int] = {}
+    for f, face in enumerate(cp.faces):
+        if kinds[f] == "surface":
+            continue
+        for a, b in zip(face, face[1:] + face[:1]):
+            g = side.setdefault((min(a, b), max(a, b)), f)
+            if g != f and (kinds[g], elems[g]) == (kinds[f], elems[f]):
+                parent[find(f)] = find(g)
+    for f in range(len(cp.faces)):
+        if kinds[f] != "surface":
+            groups[(kinds[f], elems[f], find(f))].append(f)
+    return groups
+
+
+def _check_molecules(cp: CreasePattern, mesh: PolyMesh, face_pts: list[np.ndarray], r: VerifyResult,
+                     size: float) -> None:
+    import shapely
+
+    if cp.face_kind is None or cp.face_element is None or len(cp.face_kind) != len(cp.faces):
+        return
+    s = cp.mesh_scale or 1.0
+    counts = {"edge-tuck": 0, "vertex-tuck": 0}
+    edge_of = {(min(a, b), max(a, b)): i for i, (a, b) in enumerate(cp.edges.tolist())}
+    for (kind, e, mol), faces in _molecule_groups(cp).items():
+        if kind not in counts:
+            continue
+        counts[kind] += 1
+        where = f"{kind} molecule {mol} (mesh {'edge' if kind == 'edge-tuck' else 'vertex'} {e})"
+        sides: dict[tuple[int, int], int] = defaultdict(int)
+        for f in faces:
+            face = cp.faces[f]
+            for a, b in zip(face, face[1:] + face[:1]):
+                sides[(min(a, b), max(a, b))] += 1
+        rim_valleys = [k for k, c in sides.items() if c == 1 and edge_of.get(k) is not None
+                       and cp.assignment[edge_of[k]] == "V"]
+        if rim_valleys:
+            r.add("molecule", where, f"a valley lies on its boundary (edge {edge_of[rim_valleys[0]]}); "
+                  "valleys belong inside a molecule")
+        polys = [shapely.Polygon(face_pts[f]) for f in faces if len(face_pts[f]) >= 3]
+        union = shapely.unary_union(polys)
+        if union.geom_type != "Polygon":
+            r.add("molecule", where, f"its faces {faces[:6]} do not form one polygon")
+            continue
+        if len(union.interiors):
+            r.add("molecule", where, "has a hole")
+            continue
+        pts = np.asarray(union.exterior.coords)[:-1]
+        if _signed_area(pts) < 0:
+            pts = pts[::-1]
+        local = float(np.max(np.ptp(pts, axis=0)))
+        corners = pts[_strip_collinear(pts, 10 * REL * max(local, 1e-300))]
+        if kind == "vertex-tuck":
+            hull = union.convex_hull.area
+            if hull - union.area > 10 * REL * hull + 1e-13 * size * size:
+                r.add("vtm-convex", where, f"not convex (area {union.area:.6g} mm2, hull {hull:.6g})")
+            continue
+        ell = s * float(np.linalg.norm(np.subtract(*mesh.vertices[mesh.edges[e]]))) if e >= 0 else None
+        problem = _trapezoid_problem(corners, ell, 10 * REL * max(local, 1e-300))
+        if problem:
+            r.add("etm-trapezoid", where, problem)
+    r.stats.update(edge_tucks=counts["edge-tuck"], vertex_tucks=counts["vertex-tuck"])
+
+
+def _trapezoid_problem(c: np.ndarray, leg: float | None, tol: float) -> str | None:
+    """Why corners c (ccw) are not an isosceles trapezoid with legs `leg` and diagonals >= leg."""
+    if len(c) == 3:  # one parallel side of zero width: an isosceles triangle
+        sides = [float(np.linalg.norm(c[(k + 1) % 3] - c[k])) for k in range(3)]
+        for k in range(3):
+            a, b = sides[(k + 2) % 3], sides[k]  # the two sides meeting at corner k
+            if abs(a - b) <= tol and (leg is None or abs(a - leg) <= tol):
+                return None
+        return f"a triangle that is not isosceles with legs {leg}: sides {np.round(sides, 6).tolist()}"
+    if len(c) != 4:
+        return f"has {len(c)} corners, expected 4"
+
+    def cross(u: np.ndarray, v: np.ndarray) -> float:
+        return float(u[0] * v[1] - u[1] * v[0])
+
+    found = []
+    for k in (0, 1):  # parallel sides c[k]c[k+1] and c[k+2]c[k+3]
+        p, q = c[(k + 1) % 4] - c[k], c[(k + 3) % 4] - c[(k + 2) % 4]
+        if abs(cross(p, q)) > tol * (np.linalg.norm(p) + np.linalg.norm(q)):
+            continue
+        leg0 = float(np.linalg.norm(c[(k + 2) % 4] - c[(k + 1) % 4]))
+        leg1 = float(np.linalg.norm(c[k] - c[(k + 3) % 4]))
+        diag0 = float(np.linalg.norm(c[(k + 2) % 4] - c[k]))
+        diag1 = float(np.linalg.norm(c[(k + 3) % 4] - c[(k + 1) % 4]))
+        if abs(leg0 - leg1) > tol:
+            found.append(f"legs {leg0:.9g} and {leg1:.9g} differ")
+        elif abs(diag0 - diag1) > tol:
+            found.append(f"diagonals {diag0:.9g} and {diag1:.9g} differ (not isosceles)")
+        elif leg is not None and abs(leg0 - leg) > tol:
+            found.append(f"legs {leg0:.9g} are not the mesh edge {leg:.9g}")
+        elif min(diag0, diag1) < leg0 - tol:
+            found.append(f"min(A0B1, A1B0) = {min(diag0, diag1):.9g} < AB = {leg0:.9g}")
+        else:
+            return None
+    return "; ".join(found) or "no two opposite sides are parallel"

@@ -1,0 +1,131 @@
+"""Voronoi folding of vertex-tucking molecules: Delaunay of convex corners, merged centres, creases."""
+
+import math
+
+import numpy as np
+from hypothesis import assume, given, settings, strategies as st
+from scipy.spatial import Delaunay
+
+from origamifab.origamizer.voronoi import circumcentre, delaunay_convex, voronoi_fold
+
+
+def regular(k: int, radius: float = 1.0, phase: float = 0.0) -> np.ndarray:
+    a = phase + 2 * math.pi * np.arange(k) / k
+    return radius * np.c_[np.cos(a), np.sin(a)]
+
+
+def area(p: np.ndarray) -> float:
+    x, y = p[:, 0], p[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+@st.composite
+def convex_polygons(draw):
+    k = draw(st.integers(3, 9))
+    gaps = np.array(draw(st.lists(st.floats(0.2, 1.0), min_size=k, max_size=k)))
+    angles = np.cumsum(gaps / gaps.sum() * 2 * math.pi)
+    radii = np.array(draw(st.lists(st.floats(0.5, 1.0), min_size=k, max_size=k)))
+    pts = np.c_[radii * np.cos(angles), radii * np.sin(angles)]
+    from scipy.spatial import ConvexHull
+    return pts[ConvexHull(pts).vertices]
+
+
+@settings(max_examples=60, deadline=None)
+@given(convex_polygons())
+def test_delaunay_is_empty_circle_and_tiles(pts):
+    tris = delaunay_convex(pts)
+    assert len(tris) == len(pts) - 2
+    total = 0.0
+    for a, b, c in tris:
+        t = pts[[a, b, c]]
+        assert area(t) > 0  # counter-clockwise, not degenerate
+        total += area(t)
+        cc = circumcentre(*t)
+        r = np.linalg.norm(t[0] - cc)
+        others = np.delete(pts, [a, b, c], axis=0)
+        assert np.all(np.linalg.norm(others - cc, axis=1) >= r * (1 - 1e-9))
+    assert math.isclose(total, area(pts), rel_tol=1e-12)
+
+
+@settings(max_examples=30, deadline=None)
+@given(convex_polygons())
+def test_delaunay_matches_qhull_on_generic_points(pts):
+    tris = delaunay_convex(pts)
+    for t in tris:  # generic: no fourth corner (nearly) on a triangle's circle
+        cc = circumcentre(*pts[list(t)])
+        d = np.linalg.norm(np.delete(pts, list(t), axis=0) - cc, axis=1)
+        assume(d.size == 0 or d.min() > np.linalg.norm(pts[t[0]] - cc) * (1 + 1e-6))
+    ours = {tuple(sorted(t)) for t in tris}
+    theirs = {tuple(sorted(t)) for t in Delaunay(pts).simplices.tolist()}
+    assert ours == theirs
+
+
+@settings(max_examples=40, deadline=None)
+@given(convex_polygons())
+def test_voronoi_creases_are_bisectors_and_spokes(pts):
+    fold = voronoi_fold(pts, 1e-12)
+    reached = set()
+    for c, p in fold.mountains:  # spokes: from a Voronoi vertex to a corner at its radius
+        n = int(np.argmin(np.linalg.norm(pts - p, axis=1)))
+        reached.add(n)
+        m = int(np.argmin(np.linalg.norm(fold.centres - c, axis=1)))
+        assert math.isclose(np.linalg.norm(p - c), fold.radii[m], rel_tol=1e-9)
+    assert reached == set(range(len(pts)))
+    for c, r in zip(fold.centres, fold.radii):
+        d = np.linalg.norm(pts - c, axis=1)
+        assert d.min() >= r * (1 - 1e-9)  # a Voronoi vertex is nearest to its own corners
+    k = len(pts)
+    mids = {n: 0.5 * (pts[n] + pts[(n + 1) % k]) for n in range(k)}
+    for a, b in fold.valleys:
+        side = [n for n, m in mids.items() if np.linalg.norm(b - m) < 1e-12]
+        for t in (0.0, 0.5, 1.0):
+            x = a + t * (b - a)
+            if side:  # to a side's midpoint: on that side's perpendicular bisector (the ETM axis)
+                n = side[0]
+                d0, d1 = np.linalg.norm(x - pts[n]), np.linalg.norm(x - pts[(n + 1) % k])
+                assert abs(d0 - d1) <= 1e-9 * d0
+            else:  # between two circumcentres: a Voronoi edge, equidistant from its two nearest corners
+                d = np.sort(np.linalg.norm(pts - x, axis=1))
+                assert d[1] - d[0] <= 1e-9 * d[1]
+    # one valley per Delaunay edge whose two triangles have different centres, plus one per side
+    assert len(fold.valleys) <= (len(pts) - 3) + len(pts)
+
+
+def test_square_merges_cocircular_centres():
+    fold = voronoi_fold(regular(4, math.sqrt(0.5), math.pi / 4), 1e-12)
+    assert len(fold.triangles) == 2 and len(fold.centres) == 1
+    np.testing.assert_allclose(fold.centres[0], [0, 0], atol=1e-15)
+    assert len(fold.mountains) == 4  # the X to the corners
+    assert len(fold.valleys) == 4  # from the centre to each side's midpoint
+    for a, b in fold.valleys:
+        assert math.isclose(np.linalg.norm(b - a), 0.5, rel_tol=1e-12)
+
+
+def test_regular_hexagon_one_centre():
+    fold = voronoi_fold(regular(6), 1e-12)
+    assert len(fold.centres) == 1 and len(fold.mountains) == 6 and len(fold.valleys) == 6
+
+
+def test_obtuse_triangle_centre_outside_across_long_side():
+    pts = np.array([[0.0, 0.0], [4.0, 0.0], [2.0, 0.5]])  # 2-0: the side opposite the obtuse corner
+    fold = voronoi_fold(pts, 1e-12)
+    c = fold.centres[0]
+    assert c[1] < 0  # beyond side 0-1, outside the molecule
+    mids = [tuple(np.round(b, 12)) for _, b in fold.valleys]
+    assert (2.0, 0.0) in mids  # the valley to the long side's midpoint, on the axis x = 2
+
+
+def test_zero_width_side_and_segment_molecule():
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 1.0]])  # w = 0 between corners 1, 2
+    fold = voronoi_fold(pts, 1e-12)
+    assert len(fold.corners) == 3 and len(fold.triangles) == 1
+    seg = voronoi_fold(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 0.0]]), 1e-12)
+    assert len(seg.mountains) == 1 and not seg.valleys
+    point = voronoi_fold(np.array([[1.0, 1.0], [1.0, 1.0]]), 1e-12)
+    assert not point.mountains and not point.valleys
+
+
+def test_straight_corner_gives_no_degenerate_triangle():
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]])  # corner 1 straight
+    tris = delaunay_convex(pts)
+    assert len(tris) == 3 and all(area(pts[list(t)]) > 1e-12 for t in tris)

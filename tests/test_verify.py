@@ -1,0 +1,153 @@
+"""The independent verifier: accepts a good pattern, and catches each kind of broken one."""
+
+import copy
+import json
+
+import numpy as np
+import pytest
+
+from crease_layouts import exploded_layout, hexagon_fan
+from origamifab.mesh.polymesh import PolyMesh
+from origamifab.origamizer.crease import crease
+from origamifab.pattern.crease_pattern import CreasePattern
+from origamifab.pattern.fold import to_fold_dict, write_fold
+from origamifab.pattern.verify import _trapezoid_problem, verify_file, verify_fold_dict
+
+
+@pytest.fixture(scope="module")
+def good():
+    mesh, uv = hexagon_fan()
+    cp = crease(exploded_layout(mesh, uv))
+    return mesh, to_fold_dict(cp)
+
+
+def broken(data, change):
+    data = copy.deepcopy(data)
+    change(data)
+    return data
+
+
+def first(data, kind):
+    return data["faces_origamifab:kind"].index(kind)
+
+
+def test_good_pattern_passes(good, tmp_path):
+    mesh, data = good
+    result = verify_fold_dict(data, mesh)
+    assert result.ok, result.summary()
+    path = tmp_path / "p.fold"
+    path.write_text(json.dumps(data))
+    assert verify_file(path, mesh).ok
+
+
+def test_single_face_sheet(tmp_path):
+    mesh = PolyMesh(vertices=[[0, 0, 0], [1, 0, 0], [0, 1, 0]], faces=[(0, 1, 2)])
+    cp = CreasePattern(vertices=np.array([[0, 0], [1, 0], [0, 1]]) * 100.0, edges=[[0, 1], [1, 2], [2, 0]],
+                       assignment=["B"] * 3, fold_angle=[0, 0, 0], faces=[[0, 1, 2]], face_kind=["surface"],
+                       face_element=[0], mesh_scale=100.0, folded=np.array([[0, 0, 0], [100, 0, 0], [0, 100, 0]]),
+                       creator="origamifab test")
+    write_fold(cp, tmp_path / "t.fold")
+    assert verify_file(tmp_path / "t.fold", mesh).ok
+
+
+def moved_surface_vertex(d):
+    v = d["faces_vertices"][first(d, "surface")][0]
+    d["vertices_coords"][v][0] += 1e-6 * 300
+
+
+def flipped_face(d):
+    f = first(d, "vertex-tuck")
+    d["faces_vertices"][f] = d["faces_vertices"][f][::-1]
+
+
+def overlapping_face(d):
+    f = first(d, "edge-tuck")
+    d["faces_vertices"].append(list(d["faces_vertices"][f]))
+    for key in ("faces_origamifab:kind", "faces_origamifab:element", "faces_origamifab:molecule"):
+        d[key].append(d[key][f])
+
+
+def wrong_valley_sign(d):
+    e = d["edges_assignment"].index("V")
+    d["edges_foldAngle"][e] = -180.0
+
+
+def outline_edge_not_b(d):
+    e = d["edges_assignment"].index("B")
+    d["edges_assignment"][e] = "F"
+
+
+def missing_face(d):
+    f = first(d, "vertex-tuck")
+    for key in ("faces_vertices", "faces_origamifab:kind", "faces_origamifab:element", "faces_origamifab:molecule"):
+        del d[key][f]
+
+
+def wrong_scale(d):
+    d["origamifab:meshScale"] *= 1.001
+
+
+def folded_surface_vertex_off(d):
+    v = d["faces_vertices"][first(d, "surface")][1]
+    d["file_frames"][0]["vertices_coords"][v][2] += 0.01
+
+
+def etm_face_relabelled(d):
+    f = first(d, "edge-tuck")
+    d["faces_origamifab:molecule"][f] = 10_000  # a molecule made of one half of a trapezoid
+
+
+def vtm_made_of_two_pieces(d):
+    kinds, mols = d["faces_origamifab:kind"], d["faces_origamifab:molecule"]
+    vt = [f for f, k in enumerate(kinds) if k == "vertex-tuck"]
+    other = next(f for f in vt if mols[f] != mols[vt[0]])
+    mols[other] = mols[vt[0]]
+    d["faces_origamifab:element"][other] = d["faces_origamifab:element"][vt[0]]
+
+
+def unit_cm(d):
+    d["frame_unit"] = "cm"
+
+
+def creator_missing(d):
+    del d["file_creator"]
+
+
+@pytest.mark.parametrize("change, check", [
+    (moved_surface_vertex, "congruence"),
+    (flipped_face, "orientation"),
+    (overlapping_face, "overlap"),
+    (wrong_valley_sign, "fold-angle"),
+    (outline_edge_not_b, "outline"),
+    (missing_face, "tiling"),
+    (wrong_scale, "congruence"),
+    (folded_surface_vertex_off, "folded-form"),
+    (etm_face_relabelled, "molecule"),
+    (vtm_made_of_two_pieces, "molecule"),
+    (unit_cm, "schema"),
+    (creator_missing, "schema"),
+])
+def test_catches(good, change, check):
+    mesh, data = good
+    result = verify_fold_dict(broken(data, change), mesh)
+    assert check in result.checks_failed(), result.summary()
+    assert all(v.where for v in result.violations)
+
+
+def test_other_mesh_is_not_congruent(good):
+    _, data = good
+    mesh = PolyMesh(np.c_[np.array([[0, 0]] + [[np.cos(a), np.sin(a)] for a in np.arange(6) * np.pi / 3]) * 1.1,
+                          np.zeros(7)], [(0, 1 + n, 1 + (n + 1) % 6) for n in range(6)])
+    assert "congruence" in verify_fold_dict(data, mesh).checks_failed()
+
+
+@pytest.mark.parametrize("corners, leg, ok", [
+    ([[0, 0], [4, 0], [3, 1], [1, 1]], np.hypot(1, 1), True),  # isosceles trapezoid, legs AB = sqrt 2
+    ([[0, 0], [1, 0], [1, 2], [0, 2]], 2.0, True),  # rectangle (theta = 0)
+    ([[0, 0], [4, 0], [5, 1], [1, 1]], np.hypot(1, 1), False),  # parallelogram: diagonals differ
+    ([[0, 0], [4, 0], [3, 1], [0, 1]], None, False),  # right trapezoid: legs differ
+    ([[0, 0], [4, 0], [3, 1], [1, 1]], 2.0, False),  # legs are not the mesh edge
+    ([[0, 0], [2, 0], [1, 3]], np.hypot(1, 3), True),  # zero-width end: isosceles triangle
+])
+def test_trapezoid_shape(corners, leg, ok):
+    assert (_trapezoid_problem(np.array(corners, float), leg, 1e-9) is None) == ok
