@@ -107,8 +107,8 @@ def annulus(n_r: int = 2, n_t: int = 12) -> PolyMesh:
         for j in range(n_t)
     ]
     idx = lambda i, j: i * n_t + j % n_t  # noqa: E731
+    # radially out, then counter-clockwise: the normal is +z
     faces = [(idx(i, j), idx(i + 1, j), idx(i + 1, j + 1), idx(i, j + 1)) for i in range(n_r) for j in range(n_t)]
-    faces = [f[::-1] for f in faces]  # normal +z
     return PolyMesh(np.array(verts), faces, name="annulus")
 
 

@@ -1,0 +1,385 @@
+"""The tuck proxy (paper Section 4.3.1) and the 3D conditions it gives: (10), (11), (13), (14).
+
+Place in the pipeline: part of `solve`, built from the input mesh alone (pure geometry, no layout):
+the solver adds the 3D conditions to its constraints and report; the folded form (`crease`) folds
+every tuck into the proxy.
+
+Construction:
+- Joint axes: from each vertex a ray is shot inward, in the direction that makes the largest
+  smallest angle with the planes of the faces around the vertex (the centre of the smallest cap
+  of the sphere holding their inward normals: the direction of the min-norm point of the normals'
+  convex hull). At a flat or symmetric convex vertex this is the negative vertex normal; at a saddle
+  it is the direction that is most clearly behind every face. Where no direction is behind all the
+  faces (a wild saddle) the negative area-weighted normal is used (whichever of the two has the
+  larger margin).
+- Trimming: the axis ends on an inward offset of the surface at depth `offset` (locally, at
+  distance `offset` from the nearest face plane), capped at `max_stretch * offset`; then every
+  pair of proxy triangles that share no corner (strip against strip, strip against surface) is
+  tested for intersection, and the axes of intersecting triangles are shortened until none is left.
+- Strips: edge ij gives the quad v_i, v_j, v_j + d'(j) a_j, v_i + d'(i) a_i, as two triangles.
+- d'(i) is the trimmed axis length; tau'(i, j) the angle at v_i between the axis and edge ij.
+
+Surfaces with a boundary: the tucks go behind the surface, the side opposite the outward normal
+given by the face orientation (Figure 20 (a)); `flip=True` puts them on the other side (Figure 20
+(b)) — every axis is reversed and tau' becomes pi - tau'.
+
+Conditions (angles in radians, lengths in mesh units; slack >= 0 means satisfied):
+- (10) phi(i, j) - theta(i, j) / 2 <= pi - tau'(i, j)
+- (11) w(i, j) <= 2 sin(tau'(i, j) - alpha(i, j) / 2) d'(i), as the paper prints it; alpha(i, j) is
+  the sector angle of the face before edge ij counter-clockwise around i.
+- (13) tau'(i, j0) + tau'(i, j1) < 2 pi - alpha, (14) max(tau'(i, j0), tau'(i, j1)) < pi, at the
+  corner of a face at vertex i between its edges ij0 and ij1 (alpha its corner angle); the paper
+  needs them at concave corners, and Section 7.2 at every corner once molecules are split.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..mesh.polymesh import PolyMesh
+from ..mesh.topology import Topology
+
+OFFSET = 1.0  # default offset depth, in mean edge lengths
+MAX_STRETCH = 3.0  # an axis is at most this many offsets long
+SHRINK = 0.75  # factor applied to the axes of intersecting triangles per trimming round
+
+
+@dataclass(frozen=True)
+class TuckProxy:
+    """The joint axes and strips of a mesh."""
+
+    mesh: PolyMesh
+    flip: bool
+    offset: float  # depth of the inward offset surface the axes end on
+    axis: np.ndarray  # (V, 3) unit joint-axis direction (zero for a vertex no face uses)
+    depth: np.ndarray  # (V,) d'(i), the trimmed axis length
+    margin: np.ndarray  # (V,) sine of the smallest angle between the axis and a face plane at i
+    tau: np.ndarray  # (E, 2): tau'(a, b) and tau'(b, a) for edge e = (a, b), PolyMesh.edges order
+    corner_vertex: np.ndarray  # (C,) vertex i of every face corner
+    corner_face: np.ndarray  # (C,) face of the corner
+    corner_next: np.ndarray  # (C,) j0: the vertex after i in the face
+    corner_prev: np.ndarray  # (C,) j1: the vertex before i in the face
+    corner_alpha: np.ndarray  # (C,) corner angle, in (0, 2 pi)
+    trim_rounds: int  # how many trimming rounds were needed
+
+    @property
+    def ends(self) -> np.ndarray:
+        """(V, 3) the inner end of every joint axis."""
+        return self.mesh.vertices + self.depth[:, None] * self.axis
+
+    def strips(self) -> np.ndarray:
+        """(E, 2, 3, 3): the two triangles of every edge's strip, corners as points."""
+        return strip_triangles(self.mesh.vertices, self.ends, self.mesh.edges)
+
+    def tau_prime(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+        """tau'(i, j) for arrays of vertex pairs: the angle at vertex i between its joint axis and
+        the segment towards vertex j (any pair, e.g. a diagonal added by triangulation)."""
+        i = np.asarray(i, dtype=np.int64)
+        j = np.asarray(j, dtype=np.int64)
+        return _angle(self.axis[i], self.mesh.vertices[j] - self.mesh.vertices[i])
+
+    def necessary_conditions(self) -> dict[str, dict]:
+        """(13) and (14) at every face corner: {"13": entry, "14": entry, ...} in the format of
+        conditions.evaluate (min_slack, where, violations), each also restricted to the concave
+        corners ("13 concave", "14 concave")."""
+        t0 = self.tau_prime(self.corner_vertex, self.corner_next)
+        t1 = self.tau_prime(self.corner_vertex, self.corner_prev)
+        s13 = 2 * np.pi - self.corner_alpha - (t0 + t1)
+        s14 = np.pi - np.maximum(t0, t1)
+        where = self._where_corner
+        concave = np.flatnonzero(self.corner_alpha > np.pi)
+        report = {"13": slack_entry(s13, where), "14": slack_entry(s14, where)}
+        report["13 concave"] = slack_entry(s13[concave], lambda k: where(int(concave[k])))
+        report["14 concave"] = slack_entry(s14[concave], lambda k: where(int(concave[k])))
+        return report
+
+    def _where_corner(self, k: int) -> str:
+        return f"vertex {int(self.corner_vertex[k])} in face {int(self.corner_face[k])}"
+
+
+# --------------------------------------------------------------------------- conditions (10), (11)
+def tuck_angle_slack(phi: np.ndarray, theta: np.ndarray, tau_prime: np.ndarray) -> np.ndarray:
+    """Slack of (10): (pi - tau') - (phi - theta / 2), elementwise."""
+    return (np.pi - np.asarray(tau_prime)) - (np.asarray(phi) - 0.5 * np.asarray(theta))
+
+
+def tuck_width_slack(w: np.ndarray, tau_prime: np.ndarray, alpha: np.ndarray, depth: np.ndarray) -> np.ndarray:
+    """Slack of (11): 2 sin(tau' - alpha / 2) d' - w, elementwise (mesh units)."""
+    return 2.0 * np.sin(np.asarray(tau_prime) - 0.5 * np.asarray(alpha)) * np.asarray(depth) - np.asarray(w)
+
+
+def slack_entry(slack: np.ndarray, where: Callable[[int], str], tol: float = 1e-9) -> dict:
+    """{"min_slack", "where", "violations"} of a slack array (NaN entries are ignored)."""
+    slack = np.asarray(slack, dtype=float)
+    ok = np.flatnonzero(np.isfinite(slack))
+    if len(ok) == 0:
+        return {"min_slack": None, "where": None, "violations": 0}
+    k = int(ok[np.argmin(slack[ok])])
+    return {"min_slack": float(slack[k]), "where": where(k), "violations": int((slack[ok] < -tol).sum())}
+
+
+def evaluate_3d(
+    proxy: TuckProxy,
+    i: np.ndarray,
+    j: np.ndarray,
+    theta: np.ndarray,
+    phi: np.ndarray,
+    w: np.ndarray,
+    alpha: np.ndarray,
+    scale: float | None = None,
+    tol: float = 1e-9,
+) -> dict[str, dict]:
+    """Conditions (10) and (11) for edge-tucking molecules ETM(i, j) seen from vertex i: arrays of
+    mesh vertices i, j and, per entry, theta(i, j), phi(i, j) (the Delaunay apex angle on the side
+    of VTM(i) shared with ETM(i, j)), w(i, j) and alpha(i, j). Width slack is divided by `scale`
+    (default: the mean edge length) like the other length conditions."""
+    i = np.asarray(i, dtype=np.int64)
+    j = np.asarray(j, dtype=np.int64)
+    tau = proxy.tau_prime(i, j)
+    if scale is None:
+        scale = mean_edge_length(proxy.mesh)
+    s10 = tuck_angle_slack(phi, theta, tau)
+    s11 = tuck_width_slack(w, tau, alpha, proxy.depth[i]) / scale
+    where = lambda k: f"edge {int(i[k])}-{int(j[k])} at vertex {int(i[k])}"  # noqa: E731
+    return {
+        "10": {**slack_entry(s10, where, tol), "condition": "phi - theta/2 <= pi - tau' (tuck angle)"},
+        "11": {**slack_entry(s11, where, tol), "condition": "w <= 2 sin(tau' - alpha/2) d' (tuck width)"},
+    }
+
+
+# --------------------------------------------------------------------------- geometry helpers
+def _angle(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Angle between row vectors, robust near 0 and pi."""
+    cross = np.linalg.norm(np.cross(a, b), axis=-1)
+    return np.arctan2(cross, np.einsum("...k,...k->...", a, b))
+
+
+def mean_edge_length(mesh: PolyMesh) -> float:
+    e = mesh.edges
+    return float(np.linalg.norm(mesh.vertices[e[:, 1]] - mesh.vertices[e[:, 0]], axis=1).mean())
+
+
+def strip_triangles(vertices: np.ndarray, ends: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """(E, 2, 3, 3): triangles (v_a, v_b, end_b) and (v_a, end_b, end_a) of each edge (a, b)."""
+    a, b = edges[:, 0], edges[:, 1]
+    t1 = np.stack([vertices[a], vertices[b], ends[b]], axis=1)
+    t2 = np.stack([vertices[a], ends[b], ends[a]], axis=1)
+    return np.stack([t1, t2], axis=1)
+
+
+def _project_simplex(y: np.ndarray) -> np.ndarray:
+    """Euclidean projection of each row onto the probability simplex."""
+    n = y.shape[1]
+    u = -np.sort(-y, axis=1)
+    css = np.cumsum(u, axis=1) - 1.0
+    idx = np.arange(1, n + 1)
+    cond = u - css / idx > 0
+    rho = n - 1 - np.argmax(cond[:, ::-1], axis=1)
+    tau = css[np.arange(len(y)), rho] / (rho + 1)
+    return np.maximum(y - tau[:, None], 0.0)
+
+
+def _min_norm_points(points: np.ndarray, iterations: int = 300) -> np.ndarray:
+    """(N, 3): the point of smallest norm in the convex hull of each row's points (N, k, 3), by
+    accelerated projected gradient on the barycentric weights."""
+    n, k, _ = points.shape
+    lam = np.full((n, k), 1.0 / k)
+    gram = np.einsum("nid,njd->nij", points, points)
+    step = 1.0 / np.maximum(np.linalg.norm(gram, ord=2, axis=(1, 2)), 1e-12)
+    y = lam.copy()
+    t = 1.0
+    for _ in range(iterations):
+        grad = np.einsum("nij,nj->ni", gram, y)
+        new = _project_simplex(y - step[:, None] * grad)
+        t_next = 0.5 * (1 + np.sqrt(1 + 4 * t * t))
+        y = new + ((t - 1) / t_next) * (new - lam)
+        lam, t = new, t_next
+    return np.einsum("ni,nid->nd", lam, points)
+
+
+def joint_axes(topo: Topology, flip: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """(V, 3) unit joint-axis directions and (V,) margins (sine of the smallest angle between the
+    axis and the plane of a face at the vertex; negative if the axis is in front of some face)."""
+    nv = topo.n_vertices
+    normals = topo.face_vector_areas
+    unit = normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+    inward = unit if flip else -unit
+    fans = topo.vertex_faces
+    kmax = max((len(f) for f in fans), default=0)
+    axis = np.zeros((nv, 3))
+    margin = np.zeros(nv)
+    used = np.array([len(f) > 0 for f in fans], dtype=bool)
+    if kmax == 0:
+        return axis, margin
+    pad = np.zeros((nv, kmax, 3))
+    for v, fan in enumerate(fans):
+        if fan:
+            idx = list(fan) + [fan[0]] * (kmax - len(fan))
+            pad[v] = inward[idx]
+    x = _min_norm_points(pad[used])
+    norm = np.linalg.norm(x, axis=1)
+    direction = x / np.maximum(norm, 1e-300)[:, None]
+    # Fallback: the area-weighted inward normal.
+    area_normal = np.zeros((nv, 3))
+    he = topo.he
+    np.add.at(area_normal, he.he_from, (normals if flip else -normals)[he.he_face])
+    fallback = area_normal[used] / np.maximum(np.linalg.norm(area_normal[used], axis=1, keepdims=True), 1e-300)
+    best = np.einsum("nkd,nd->nk", pad[used], direction).min(axis=1)
+    other = np.einsum("nkd,nd->nk", pad[used], fallback).min(axis=1)
+    take = (norm > 1e-12) & (best >= other)
+    axis[used] = np.where(take[:, None], direction, fallback)
+    margin[used] = np.where(take, best, other)
+    return axis, margin
+
+
+# --------------------------------------------------------------------------- intersection tests
+def _triangle_pairs_overlap(ta: np.ndarray, tb: np.ndarray, tol: float) -> np.ndarray:
+    """(P,) True where triangles ta[p] and tb[p] (P, 3, 3) intersect or touch (separating-axis
+    test: face normals, edge-edge cross products, and in-plane axes for coplanar pairs)."""
+    ea = np.roll(ta, -1, axis=1) - ta  # (P, 3, 3) edges
+    eb = np.roll(tb, -1, axis=1) - tb
+    na = np.cross(ea[:, 0], ea[:, 1])
+    nb = np.cross(eb[:, 0], eb[:, 1])
+    axes = [na[:, None], nb[:, None]]
+    axes.append(np.cross(ea[:, :, None, :], eb[:, None, :, :]).reshape(-1, 9, 3))
+    axes.append(np.cross(na[:, None, :], ea))
+    axes.append(np.cross(nb[:, None, :], eb))
+    ax = np.concatenate(axes, axis=1)  # (P, 17, 3)
+    length = np.linalg.norm(ax, axis=2, keepdims=True)
+    scale = max(float(np.abs(ea).max(initial=0.0)), float(np.abs(eb).max(initial=0.0)), 1e-300)
+    valid = length[..., 0] > 1e-12 * scale * scale
+    ax = ax / np.maximum(length, 1e-300)
+    pa = np.einsum("pkd,pvd->pkv", ax, ta)
+    pb = np.einsum("pkd,pvd->pkv", ax, tb)
+    separated = (pa.max(axis=2) < pb.min(axis=2) - tol) | (pb.max(axis=2) < pa.min(axis=2) - tol)
+    return ~(separated & valid).any(axis=1)
+
+
+def _candidate_pairs(tris: np.ndarray, ids: np.ndarray, pair_kind: np.ndarray) -> np.ndarray:
+    """(P, 2) indices of triangle pairs whose bounding boxes overlap, that share no corner and are
+    not both surface triangles."""
+    from scipy.spatial import cKDTree
+
+    centre = tris.mean(axis=1)
+    radius = np.linalg.norm(tris - centre[:, None, :], axis=2).max(axis=1)
+    tree = cKDTree(centre)
+    pairs = tree.query_pairs(r=2.0 * float(radius.max()) + 1e-12, output_type="ndarray")
+    if len(pairs) == 0:
+        return pairs.reshape(0, 2)
+    a, b = pairs[:, 0], pairs[:, 1]
+    near = np.linalg.norm(centre[a] - centre[b], axis=1) <= radius[a] + radius[b] + 1e-12
+    pairs = pairs[near]
+    a, b = pairs[:, 0], pairs[:, 1]
+    lo = np.minimum.reduce(tris, axis=1)
+    hi = np.maximum.reduce(tris, axis=1)
+    box = ((lo[a] <= hi[b]) & (lo[b] <= hi[a])).all(axis=1)
+    share = (ids[a][:, :, None] == ids[b][:, None, :]).any(axis=(1, 2))
+    both_surface = ~pair_kind[a] & ~pair_kind[b]
+    return pairs[box & ~share & ~both_surface]
+
+
+def surface_triangles(mesh: PolyMesh) -> np.ndarray:
+    """(T, 3) vertex triples: every face fan-triangulated from its first corner."""
+    tris = [(f[0], f[k], f[k + 1]) for f in mesh.faces for k in range(1, len(f) - 1)]
+    return np.array(tris, dtype=np.int64).reshape(-1, 3)
+
+
+def proxy_triangles(mesh: PolyMesh) -> tuple[np.ndarray, np.ndarray]:
+    """Point ids of every proxy and surface triangle: (T, 3) ids (vertex v is v, the end of the
+    axis of v is V + v) and (T,) True for strip triangles."""
+    nv = mesh.n_vertices
+    e = mesh.edges
+    a, b = e[:, 0], e[:, 1]
+    strips = np.concatenate([np.stack([a, b, nv + b], 1), np.stack([a, nv + b, nv + a], 1)])
+    surf = surface_triangles(mesh)
+    ids = np.concatenate([strips, surf])
+    is_strip = np.concatenate([np.ones(len(strips), bool), np.zeros(len(surf), bool)])
+    return ids, is_strip
+
+
+def intersecting_pairs(mesh: PolyMesh, ends: np.ndarray, tol: float = 0.0) -> np.ndarray:
+    """(P, 2, 3) point ids of every pair of intersecting triangles (strip or surface, at least
+    one a strip) that share no corner."""
+    ids, is_strip = proxy_triangles(mesh)
+    points = np.concatenate([mesh.vertices, ends])
+    tris = points[ids]
+    pairs = _candidate_pairs(tris, ids, is_strip)
+    if len(pairs) == 0:
+        return np.zeros((0, 2, 3), dtype=np.int64)
+    hit = _triangle_pairs_overlap(tris[pairs[:, 0]], tris[pairs[:, 1]], tol)
+    pairs = pairs[hit]
+    return np.stack([ids[pairs[:, 0]], ids[pairs[:, 1]]], axis=1)
+
+
+# --------------------------------------------------------------------------- the proxy
+def _corners(topo: Topology) -> tuple[np.ndarray, ...]:
+    he = topo.he
+    verts = topo.mesh.vertices
+    i = he.he_from
+    j0 = he.he_to
+    j1 = he.he_from[he.he_prev]
+    a = verts[j0] - verts[i]
+    b = verts[j1] - verts[i]
+    angle = _angle(a, b)
+    normal = topo.face_vector_areas[he.he_face]
+    # Faces are ccw seen from outside, so at a convex corner (j0 - i) x (j1 - i) points outward.
+    reflex = np.einsum("ij,ij->i", np.cross(a, b), normal) < 0
+    alpha = np.where(reflex, 2 * np.pi - angle, angle)
+    return i, he.he_face, j0, j1, alpha
+
+
+def tuck_proxy(
+    mesh: PolyMesh,
+    offset: float | None = None,
+    flip: bool = False,
+    max_stretch: float = MAX_STRETCH,
+    max_rounds: int = 60,
+) -> TuckProxy:
+    """Build the tuck proxy of `mesh` (see the module docstring). `offset` is the depth of the
+    inward offset surface in mesh units (default OFFSET mean edge lengths)."""
+    topo = Topology(mesh)
+    if offset is None:
+        offset = OFFSET * mean_edge_length(mesh)
+    axis, margin = joint_axes(topo, flip)
+    depth = offset / np.maximum(margin, 1.0 / max_stretch)
+    depth = np.where(np.linalg.norm(axis, axis=1) > 0, depth, 0.0)
+    nv = mesh.n_vertices
+    rounds = 0
+    while rounds < max_rounds:
+        ends = mesh.vertices + depth[:, None] * axis
+        bad = intersecting_pairs(mesh, ends)
+        if len(bad) == 0:
+            break
+        ids = bad.reshape(-1)
+        shrink = np.unique(ids[ids >= nv] - nv)
+        depth[shrink] *= SHRINK
+        rounds += 1
+    else:
+        raise AssertionError(f"tuck proxy still intersects itself after {max_rounds} trimming rounds")
+    e = mesh.edges
+    tau = np.stack(
+        [
+            _angle(axis[e[:, 0]], mesh.vertices[e[:, 1]] - mesh.vertices[e[:, 0]]),
+            _angle(axis[e[:, 1]], mesh.vertices[e[:, 0]] - mesh.vertices[e[:, 1]]),
+        ],
+        axis=1,
+    )
+    ci, cf, c0, c1, alpha = _corners(topo)
+    return TuckProxy(
+        mesh=mesh,
+        flip=flip,
+        offset=float(offset),
+        axis=axis,
+        depth=depth,
+        margin=margin,
+        tau=tau,
+        corner_vertex=ci,
+        corner_face=cf,
+        corner_next=c0,
+        corner_prev=c1,
+        corner_alpha=alpha,
+        trim_rounds=rounds,
+    )
