@@ -227,9 +227,12 @@ def test_unreadable_files(tmp_path, name, content, message):
     assert "\n" not in str(info.value)
 
 
-def test_missing_file(tmp_path):
+def test_missing_file_or_folder(tmp_path):
     with pytest.raises(UserError, match="no such file"):
         load_mesh(tmp_path / "absent.obj")
+    (tmp_path / "folder.obj").mkdir()
+    with pytest.raises(UserError, match="is a folder"):
+        load_mesh(tmp_path / "folder.obj")
 
 
 def test_library_entry_point(tmp_path):

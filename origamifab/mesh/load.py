@@ -41,6 +41,8 @@ def load_mesh(path: str | os.PathLike[str], component: Component = None) -> Poly
         raise UserError(
             f"{name}: unknown mesh format {suffix or '(no extension)'!r}; use one of {SUPPORTED}"
         )
+    if file.is_dir():
+        raise UserError(f"{name}: is a folder, not a mesh file; give the path of the file")
     if not file.is_file():
         raise UserError(f"{name}: no such file ({file}); check the path")
     warnings: list[str] = []
