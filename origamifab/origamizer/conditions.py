@@ -1,0 +1,155 @@
+"""Evaluation of the 2D conditions of the paper on a solved molecule mesh: (1), (2), (4)-(9), (19).
+
+Place in the pipeline: `solve` evaluates every condition on its result (the report, and the
+refusal to return a layout that violates one); the paper method and the benchmarks use it too.
+
+Each condition gives its minimum slack (>= 0 means satisfied; equalities give minus their largest
+residual) and where it occurs, in mesh terms (a vertex, an edge i-j), plus the number of places
+that violate it beyond the tolerance. Angles are radians; lengths are mesh units.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .molecules import KIND_BOUNDARY, MoleculeMesh
+
+# condition -> (what it says, whether it is required of every returned layout)
+CONDITIONS = {
+    "1": ("sum of theta around each vertex equals its Gauss area", True),
+    "2": ("every vertex-tucking molecule closes", True),
+    "4": ("theta(i, o) >= pi at every boundary molecule (convex sheet)", True),
+    "5": ("w(i, o) >= 0 at every boundary molecule (convex sheet)", True),
+    "6": ("-pi < theta(i, j) < pi at every edge-tucking molecule", True),
+    "7": ("w(i, j), w(j, i) >= 0 at every edge-tucking molecule", True),
+    "8": ("0 <= Theta < pi at every vertex-tucking corner (convex molecule)", True),
+    "9": ("phi <= gamma + pi/2: creases of adjacent vertex molecules do not cross", True),
+    "19": ("Delaunay base angles >= -theta/2 (arcs for edge splitting stay inside)", False),
+}
+
+
+def vertex_sides(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray):
+    """Per fan entry k (the side after corner k of VTM(v)): theta and width seen from v."""
+    m = mm.fan_mol
+    s = mm.fan_sign
+    theta_v = s * theta[m]
+    w_other = w + 2 * mm.mol_len * np.sin(0.5 * theta)
+    w_v = np.where(s > 0, w[m], w_other[m])
+    return theta_v, w_v
+
+
+def _where_vertex(mm: MoleculeMesh, v: int) -> str:
+    return f"vertex {int(mm.disk.vertex_origin[v])}"
+
+
+def _where_molecule(mm: MoleculeMesh, m: int) -> str:
+    i, j = int(mm.mol_i[m]), int(mm.mol_j[m])
+    vi = int(mm.disk.vertex_origin[i])
+    if j < 0:
+        return f"boundary molecule at vertex {vi}"
+    return f"edge {vi}-{int(mm.disk.vertex_origin[j])}"
+
+
+def _entry(slack: np.ndarray, where, tol: float) -> dict:
+    if len(slack) == 0:
+        return {"min_slack": None, "where": None, "violations": 0}
+    k = int(np.argmin(slack))
+    return {"min_slack": float(slack[k]), "where": where(k), "violations": int((slack < -tol).sum())}
+
+
+def delaunay_side_angles(mm: MoleculeMesh, corners: np.ndarray):
+    """For every fan entry k, the triangle of the Delaunay triangulation of VTM(v)'s corners that
+    stands on the side after corner k: its apex angle phi and base angles beta0, beta1 (nan where
+    the side has zero length). For a convex polygon the apex is the corner seeing the side under
+    the largest angle."""
+    sizes = np.diff(mm.fan_start)
+    kmax = int(sizes.max())
+    V = mm.n_vert
+    pad = np.full((V, kmax, 2), np.nan)
+    col = np.arange(len(mm.fan_corner)) - mm.fan_start[mm.fan_vertex]
+    pad[mm.fan_vertex, col] = corners[mm.fan_corner]
+    a = pad  # side n from corner n ...
+    b = np.roll(pad, -1, axis=1)  # ... to corner n+1 (wrapped per vertex below)
+    last = sizes - 1
+    b[np.arange(V), last] = pad[np.arange(V), 0]
+    scale = mm.mean_edge_length
+    # candidate apex c for side n: (V, n, c)
+    ca = a[:, :, None, :] - pad[:, None, :, :]
+    cb = b[:, :, None, :] - pad[:, None, :, :]
+    la = np.linalg.norm(ca, axis=-1)
+    lb = np.linalg.norm(cb, axis=-1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos = np.einsum("vncd,vncd->vnc", ca, cb) / (la * lb)
+        ang = np.arccos(np.clip(cos, -1, 1))
+    bad = ~np.isfinite(ang) | (la < 1e-9 * scale) | (lb < 1e-9 * scale)
+    ang = np.where(bad, -np.inf, ang)
+    apex = np.argmax(ang, axis=2)  # (V, n)
+    phi = np.take_along_axis(ang, apex[..., None], axis=2)[..., 0]
+    c = np.take_along_axis(pad, apex[..., None].repeat(2, -1), axis=1)
+    ab = b - a
+    side_len = np.linalg.norm(ab, axis=-1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ac = c - a
+        bc = c - b
+        beta0 = np.arccos(np.clip(np.einsum("vnd,vnd->vn", ab, ac) / (side_len * np.linalg.norm(ac, axis=-1)), -1, 1))
+        beta1 = np.arccos(np.clip(np.einsum("vnd,vnd->vn", -ab, bc) / (side_len * np.linalg.norm(bc, axis=-1)), -1, 1))
+    degenerate = (side_len < 1e-9 * scale) | ~np.isfinite(phi)
+    flat = lambda x: np.where(degenerate, np.nan, x)[mm.fan_vertex, col]
+    return flat(phi), flat(beta0), flat(beta1)
+
+
+def evaluate(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners: np.ndarray,
+             tol: float = 1e-9) -> dict:
+    """Every condition's minimum slack and where; `corners` are the placed polygon corners."""
+    report: dict = {}
+    bmol = mm.mol_kind == KIND_BOUNDARY
+    inner = ~bmol
+    # (1)
+    res1 = np.abs(mm.theta_rows @ theta - mm.gauss_area)
+    report["1"] = _entry(-res1, lambda k: _where_vertex(mm, k), tol)
+    # (2), from theta and w alone (independent of the placed coordinates)
+    theta_v, w_v = vertex_sides(mm, theta, w)
+    big = mm.fan_alpha + mm.exterior_rows @ theta
+    # direction of the side after corner k: cumulative turning within the vertex
+    cum = np.cumsum(big)
+    start_cum = np.concatenate([[0.0], cum])[mm.fan_start[:-1]][mm.fan_vertex]
+    phi = cum - start_cum
+    vec = w_v[:, None] * np.stack([np.cos(phi), np.sin(phi)], axis=1)
+    closure = np.zeros((mm.n_vert, 2))
+    np.add.at(closure, mm.fan_vertex, vec)
+    res2 = np.linalg.norm(closure, axis=1) / mm.mean_edge_length
+    report["2"] = _entry(-res2, lambda k: _where_vertex(mm, k), tol)
+    ib, ii = np.flatnonzero(bmol), np.flatnonzero(inner)
+    report["4"] = _entry(theta[ib] - np.pi, lambda k: _where_molecule(mm, ib[k]), tol)
+    report["5"] = _entry(w[ib] / mm.mean_edge_length, lambda k: _where_molecule(mm, ib[k]), tol)
+    report["6"] = _entry(np.pi - np.abs(theta[ii]), lambda k: _where_molecule(mm, ii[k]), tol)
+    w_other = w + 2 * mm.mol_len * np.sin(0.5 * theta)
+    report["7"] = _entry(np.minimum(w, w_other)[ii] / mm.mean_edge_length,
+                         lambda k: _where_molecule(mm, ii[k]), tol)
+    # corners of digons inserted by edge splitting lie on arcs: only the upper side of (8) there
+    split_corner = ~mm.poly_on_outline[mm.corner_poly[mm.fan_corner]] & np.array(
+        [mm.poly_kind[p] == "digon" for p in mm.corner_poly[mm.fan_corner]], dtype=bool)
+    slack8 = np.where(split_corner, np.pi - big, np.minimum(big, np.pi - big))
+    report["8"] = _entry(slack8, lambda k: _where_vertex(mm, mm.fan_vertex[k]), tol)
+    # (9) and (19) on every vertex-molecule side that borders an edge-tucking molecule
+    phi_d, beta0, beta1 = delaunay_side_angles(mm, corners)
+    m = mm.fan_mol
+    etm_side = (mm.mol_kind[m] != KIND_BOUNDARY) & np.isfinite(phi_d)
+    wsum = w[m] + w_other[m]
+    gamma = np.arctan2(2 * mm.mol_len[m] * np.cos(0.5 * theta[m]), wsum)
+    s9 = (gamma + 0.5 * np.pi - phi_d)
+    s19 = np.minimum(beta0, beta1) + 0.5 * theta_v
+    ks = np.flatnonzero(etm_side)
+    where_side = lambda k: f"{_where_molecule(mm, m[ks[k]])} at {_where_vertex(mm, mm.fan_vertex[ks[k]])}"
+    report["9"] = _entry(s9[ks], where_side, tol)
+    report["19"] = _entry(s19[ks], where_side, tol)
+    for key, entry in report.items():
+        entry["condition"] = CONDITIONS[key][0]
+        entry["required"] = CONDITIONS[key][1]
+    return report
+
+
+def failing(report: dict, tol: float = 1e-9) -> list[str]:
+    """Names of the required conditions that the report shows violated."""
+    return [k for k, e in report.items()
+            if e["required"] and e["min_slack"] is not None and e["min_slack"] < -tol]

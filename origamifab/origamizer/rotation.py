@@ -1,0 +1,165 @@
+"""The rotation step (paper Section 6.2) as linear programs: theta from (1), (4), (6), (8).
+
+Place in the pipeline: `solve` calls `solve_theta` after `build_molecules`; the translation step
+then works with theta fixed.
+
+Equality (1) is C_theta theta = g. The inequalities are linear in theta:
+(4) theta(i, o) >= pi for boundary molecules, (6) |theta(i, j)| <= pi - t for the others,
+(8) 0 <= Theta_m <= pi - t for every vertex-tucking corner (Theta = alpha + T theta, (3)).
+First LP: maximise the margin t. Second LP: keep t at least `margin_fraction` of its maximum and
+stay as close (L1) as possible to a reference theta that spreads each vertex's Gauss area evenly
+over its molecules (the least-squares solution of (1) with the boundary molecules nearly free),
+so trapezoids stay near rectangles where the surface is flat. The result is projected exactly
+onto (1) (the LP's equality tolerance is about 1e-9; the projection makes it 1e-15).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.optimize import linprog
+from scipy.sparse.linalg import splu
+
+from ..errors import DesignError
+from .molecules import KIND_BOUNDARY, MoleculeMesh
+
+# The LP meets bounds to about 1e-7 and the projection onto (1) moves theta by as much: the
+# non-strict bounds (4) and the lower side of (8) are asked with this much to spare.
+_HAIR = 1e-6
+
+
+@dataclass
+class ThetaSolution:
+    theta: np.ndarray  # (M,) theta(i, j) per molecule
+    margin: float  # the margin t the returned theta has
+    max_margin: float  # the best margin any theta has
+
+
+def least_squares_theta(mm: MoleculeMesh) -> np.ndarray:
+    """The even spread of (1): least-norm theta on the edge-tucking molecules subject to (1) at
+    the interior vertices; each boundary molecule then takes what its vertex still needs (so a
+    flat disk gets theta = 0 inside)."""
+    C = mm.theta_rows.tocsr()
+    g = mm.gauss_area
+    inner = np.flatnonzero(mm.mol_kind != KIND_BOUNDARY)
+    bmol = np.flatnonzero(mm.mol_kind == KIND_BOUNDARY)
+    interior_v = np.flatnonzero(~mm.vertex_boundary)
+    theta = np.zeros(mm.n_mol)
+    if len(interior_v):
+        Ci = C[interior_v][:, inner]
+        lam = splu((Ci @ Ci.T).tocsc()).solve(g[interior_v])
+        theta[inner] = Ci.T @ lam
+    bv = mm.mol_i[bmol]
+    theta[bmol] = g[bv] - (C[bv][:, inner] @ theta[inner])
+    return theta
+
+
+def project_theta(mm: MoleculeMesh, theta: np.ndarray) -> np.ndarray:
+    """The nearest theta (Euclidean) that satisfies (1) exactly."""
+    C = mm.theta_rows
+    A = (C @ C.T).tocsc()
+    return theta + C.T @ splu(A).solve(mm.gauss_area - C @ theta)
+
+
+def _inequalities(mm: MoleculeMesh, extra_cols: int):
+    """Rows of the inequalities (6) and (8) in the form A [theta, t, extra...] <= b."""
+    M = mm.n_mol
+    n = M + 1 + extra_cols
+    T = mm.exterior_rows
+    K = T.shape[0]
+    inner = np.flatnonzero(mm.mol_kind != KIND_BOUNDARY)
+    eye_inner = sp.csr_matrix((np.ones(len(inner)), (np.arange(len(inner)), inner)), shape=(len(inner), n))
+    t_col = sp.csr_matrix((np.ones(len(inner)), (np.arange(len(inner)), np.full(len(inner), M))), shape=(len(inner), n))
+    tk = sp.csr_matrix((np.ones(K), (np.arange(K), np.full(K, M))), shape=(K, n))
+    Tn = sp.hstack([T, sp.csr_matrix((K, 1 + extra_cols))]).tocsr()
+    A = sp.vstack([
+        eye_inner + t_col,  # theta + t <= pi
+        -eye_inner + t_col,  # -theta + t <= pi
+        Tn + tk,  # Theta + t <= pi  ->  T theta + t <= pi - alpha
+        -Tn,  # Theta >= 0  ->  -T theta <= alpha (less a hair, so rounding keeps it >= 0)
+    ]).tocsr()
+    b = np.concatenate([
+        np.full(len(inner), np.pi),
+        np.full(len(inner), np.pi),
+        np.pi - mm.fan_alpha,
+        mm.fan_alpha - _HAIR,
+    ])
+    return A, b
+
+
+def _bounds(mm: MoleculeMesh, extra: list[tuple[float | None, float | None]], t_low: float = 0.0):
+    bounds = [(np.pi + _HAIR, 2 * np.pi) if k == KIND_BOUNDARY else (-np.pi, np.pi) for k in mm.mol_kind]
+    bounds.append((t_low, np.pi / 2))
+    return bounds + extra
+
+
+def solve_theta(mm: MoleculeMesh, margin_fraction: float = 0.5, margin_cap: float = np.pi / 6,
+                target: np.ndarray | None = None, spread_weight: float = 1.0) -> ThetaSolution:
+    """Solve the rotation step; raise DesignError when (1), (4), (6), (8) have no solution.
+
+    target: the theta to stay close to (default: the even least-squares spread of (1))."""
+    M = mm.n_mol
+    C = mm.theta_rows
+    g = mm.gauss_area
+    A_eq = sp.hstack([C, sp.csr_matrix((C.shape[0], 1))]).tocsr()
+    A_ub, b_ub = _inequalities(mm, 0)
+    c = np.zeros(M + 1)
+    c[M] = -1.0
+    res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=g, bounds=_bounds(mm, [], t_low=-np.pi),
+                  method="highs")
+    if res.status != 0 or res.x[M] < -1e-9:
+        raise DesignError(_theta_failure(mm, res))
+    t_max = float(res.x[M])
+    ref = least_squares_theta(mm) if target is None else target
+    # never ask for more margin than the target already has on the sides that take one: the
+    # even spread is left alone where it is valid
+    t_req = min(margin_fraction * max(t_max, 0.0), margin_cap, max(upper_margin(mm, ref), 0.0))
+    if theta_margin(mm, ref) >= -1e-12:  # the target is valid as it is
+        theta = project_theta(mm, ref)
+        return ThetaSolution(theta=theta, margin=theta_margin(mm, theta), max_margin=t_max)
+
+    # variables [theta (M), t, d (M), z] with z >= d >= |theta - ref|: minimise z + eps sum d
+    # (the largest change first, so a needed change is spread over many molecules, not a few)
+    A_ub2, b_ub2 = _inequalities(mm, M + 1)
+    I = sp.eye(M, format="csr")
+    zero1 = sp.csr_matrix((M, 1))
+    dev = sp.hstack([I, zero1, -I, zero1])
+    dev2 = sp.hstack([-I, zero1, -I, zero1])
+    cap = sp.hstack([sp.csr_matrix((M, M + 1)), I, -sp.csr_matrix(np.ones((M, 1)))])
+    A_ub2 = sp.vstack([A_ub2, dev, dev2, cap]).tocsr()
+    b_ub2 = np.concatenate([b_ub2, ref, -ref, np.zeros(M)])
+    A_eq2 = sp.hstack([C, sp.csr_matrix((C.shape[0], 2 + M))]).tocsr()
+    c2 = np.concatenate([np.zeros(M + 1), np.full(M, spread_weight / M), [1.0]])
+    res2 = linprog(c2, A_ub=A_ub2, b_ub=b_ub2, A_eq=A_eq2, b_eq=g,
+                   bounds=_bounds(mm, [(0, None)] * (M + 1), t_low=t_req), method="highs")
+    x = res2.x[:M] if res2.status == 0 else res.x[:M]
+    theta = project_theta(mm, x)
+    return ThetaSolution(theta=theta, margin=theta_margin(mm, theta), max_margin=t_max)
+
+
+def upper_margin(mm: MoleculeMesh, theta: np.ndarray) -> float:
+    """The smallest slack of the sides of (6) and (8) that carry the LP's margin t."""
+    inner = mm.mol_kind != KIND_BOUNDARY
+    big_theta = mm.fan_alpha + mm.exterior_rows @ theta
+    return float(min((np.pi - np.abs(theta[inner])).min(initial=np.pi), (np.pi - big_theta).min()))
+
+
+def theta_margin(mm: MoleculeMesh, theta: np.ndarray) -> float:
+    """The smallest slack of (4), (6), (8) (upper side margins as in the LP)."""
+    inner = mm.mol_kind != KIND_BOUNDARY
+    big_theta = mm.fan_alpha + mm.exterior_rows @ theta
+    parts = [np.pi - np.abs(theta[inner]), theta[~inner] - np.pi, np.pi - big_theta, big_theta]
+    return float(min(p.min() for p in parts if len(p)))
+
+
+def _theta_failure(mm: MoleculeMesh, res) -> str:
+    g = mm.gauss_area
+    worst = int(np.argmin(g))
+    return (
+        "no rotation satisfies conditions (1), (4), (6), (8) (HiGHS: "
+        f"{res.message.strip().rstrip('.')}); the Gauss area is most negative at disk vertex {worst} "
+        f"(mesh vertex {int(mm.disk.vertex_origin[worst])}): add a cut through that vertex or "
+        "choose another root"
+    )

@@ -1,0 +1,250 @@
+"""The solve stage: Disk -> Layout (DESIGN.md, Stages; paper Sections 5-7).
+
+Place in the pipeline: after `cut`, before `crease`. Steps: preprocessing (molecules.py), the
+rotation LP (rotation.py), the translation LP (translation.py), remapping when the translation
+has no solution (remap.py), edge splitting where (9) fails (splitting.py), the evaluation of every
+condition (conditions.py), then the sheet is turned so that the smallest square holding it is
+axis-aligned. A layout that violates a required condition is never returned: DesignError names
+the conditions, where they fail, and what to change.
+
+method="lp" is ours; method="paper" is the paper's Algorithm 1 (paper_method.py), kept as a
+baseline.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import DesignError, UserError
+from ..mesh.disk import Disk
+from .conditions import evaluate, failing
+from .layout import EdgeMolecule, Layout, PlacedPolygon, VertexMolecule
+from .molecules import KIND_BOUNDARY, MoleculeMesh, build_molecules
+from .remap import remap_target
+from .rotation import least_squares_theta, solve_theta
+from .splitting import fix_condition_9
+from .translation import place_rotations, solve_translation
+
+
+@dataclass
+class SolveOptions:
+    """Options of the solve stage (all lengths relative to the mean edge length)."""
+
+    method: str = "lp"  # "lp" or "paper"
+    triangulate: str = "concave"  # "concave" or "all"
+    min_width: float = 0.05  # margin of (7): w(i, j), w(j, i) >= min_width * mean edge length
+    margin_fraction: float = 0.5  # rotation LP keeps this share of the best angular margin ...
+    margin_cap: float = np.pi / 6  # ... but never asks for more than this (radians)
+    remap_steps: int = 3  # bisection steps between the even theta and the remapped one
+    split: bool = True  # split edge-tucking molecules where (9) fails
+
+
+@dataclass
+class Mapping:
+    """A solved molecule mesh before it is turned into a Layout."""
+
+    mm: MoleculeMesh
+    theta: np.ndarray
+    w: np.ndarray
+    corners: np.ndarray  # (C, 2) placed corners
+    side: float
+    remapped: bool
+    remap_blend: float
+
+
+def _translate(mm: MoleculeMesh, theta: np.ndarray, delta: float):
+    pl = place_rotations(mm, theta)
+    return solve_translation(mm, theta, pl, delta)
+
+
+def map_lp(mm: MoleculeMesh, opts: SolveOptions) -> Mapping:
+    """Rotation LP then translation LP; remapping (with a bisection towards the even theta, for
+    compactness) when the translation has no solution."""
+    delta = opts.min_width * mm.mean_edge_length
+    ref = least_squares_theta(mm)
+    ts = solve_theta(mm, opts.margin_fraction, opts.margin_cap, target=ref)
+    tr = _translate(mm, ts.theta, delta)
+    if tr.status == 0:
+        return Mapping(mm, ts.theta, tr.w, tr.corners, tr.side, False, 0.0)
+    target = remap_target(mm, ref)
+    best = None
+    lo, hi = 0.0, 1.0
+    for lam in [1.0] + [None] * opts.remap_steps:
+        if lam is None:
+            lam = 0.5 * (lo + hi)
+        ts_l = solve_theta(mm, opts.margin_fraction, opts.margin_cap, target=(1 - lam) * ref + lam * target)
+        tr_l = _translate(mm, ts_l.theta, delta)
+        if tr_l.status == 0:
+            hi = lam
+            if best is None or tr_l.side < best[2].side:
+                best = (lam, ts_l, tr_l)
+        else:
+            lo = lam
+            if best is None:
+                break
+    if best is None:
+        raise DesignError(
+            "no translation satisfies conditions (2), (5), (7) even after remapping; "
+            f"add a cut through {_worst_vertex(mm)} or choose another root face (--root)")
+    lam, ts_l, tr_l = best
+    return Mapping(mm, ts_l.theta, tr_l.w, tr_l.corners, tr_l.side, True, lam)
+
+
+def _worst_vertex(mm: MoleculeMesh) -> str:
+    """The interior vertex with the largest |Gauss area|: where a cut helps most."""
+    g = np.abs(mm.gauss_area)
+    g[mm.vertex_boundary] = -1
+    v = int(np.argmax(g))
+    return f"vertex {int(mm.disk.vertex_origin[v])}"
+
+
+def outline_points(mm: MoleculeMesh, corners: np.ndarray) -> np.ndarray:
+    """The sheet outline, counter-clockwise: for each boundary vertex in boundary order, its
+    copies in the digon entering it and in the digon leaving it (duplicates dropped)."""
+    bmol = np.flatnonzero(mm.mol_kind == KIND_BOUNDARY)
+    nxt = dict(zip(mm.mol_p[bmol, 0].tolist(), bmol.tolist()))  # digon entering v -> bmol at v
+    out_digon = dict(zip(bmol.tolist(), mm.mol_p[bmol, 1].tolist()))
+    m = int(bmol[0])
+    pts = []
+    for _ in range(len(bmol)):
+        pts.append(corners[mm.mol_ci[m, 0]])
+        pts.append(corners[mm.mol_ci[m, 1]])
+        m = nxt[out_digon[m]]
+    pts = np.array(pts)
+    keep = np.linalg.norm(pts - np.roll(pts, 1, axis=0), axis=1) > 1e-12 * mm.mean_edge_length
+    return pts[keep] if keep.any() else pts[:1]
+
+
+def smallest_square(points: np.ndarray) -> tuple[float, float]:
+    """(side, angle): the smallest square containing the points, turned by -angle to be
+    axis-aligned. Coarse search over [0, pi/2) then golden-section refinement."""
+    def side(a: float) -> float:
+        c, s = np.cos(a), np.sin(a)
+        x = points[:, 0] * c + points[:, 1] * s
+        y = -points[:, 0] * s + points[:, 1] * c
+        return max(x.max() - x.min(), y.max() - y.min())
+
+    grid = np.linspace(0, np.pi / 2, 181, endpoint=False)
+    vals = [side(a) for a in grid]
+    k = int(np.argmin(vals))
+    lo, hi = grid[k] - np.pi / 360, grid[k] + np.pi / 360
+    g = (np.sqrt(5) - 1) / 2
+    for _ in range(40):
+        a, b = hi - g * (hi - lo), lo + g * (hi - lo)
+        if side(a) < side(b):
+            hi = b
+        else:
+            lo = a
+    best = 0.5 * (lo + hi)
+    return (side(best), best) if side(best) <= vals[k] else (vals[k], grid[k])
+
+
+def build_layout(mp: Mapping, disk: Disk, report: dict) -> Layout:
+    """Fill the Layout contract from a solved mapping (coordinates already final)."""
+    mm, corners, theta, w = mp.mm, mp.corners, mp.theta, mp.w
+    cs = mm.corner_start
+    polygons = [
+        PlacedPolygon(kind=mm.poly_kind[p], element=int(mm.poly_element[p]),
+                      corners=tuple(int(v) for v in mm.poly_corners[p]),
+                      coords=corners[cs[p]:cs[p + 1]].copy(),
+                      on_outline=mm.poly_kind[p] == "digon" and bool(mm.poly_on_outline[p]))
+        for p in range(mm.n_poly)
+    ]
+    w_other = w + 2 * mm.mol_len * np.sin(0.5 * theta)
+    edge_molecules = []
+    for m in range(mm.n_mol):
+        ci0, ci1 = mm.mol_ci[m]
+        boundary = mm.mol_kind[m] == KIND_BOUNDARY
+        if boundary:
+            quad = corners[[ci0, ci0, ci1, ci1]]
+        else:
+            cj0, cj1 = mm.mol_cj[m]
+            quad = corners[[ci0, cj0, cj1, ci1]]
+        edge_molecules.append(EdgeMolecule(
+            i=int(mm.mol_i[m]), j=int(mm.mol_j[m]), edge=int(mm.mol_edge[m]),
+            polygons=(int(mm.mol_p[m, 0]), int(mm.mol_p[m, 1])), theta=float(theta[m]),
+            w_ij=float(w[m]), w_ji=float("nan") if boundary else float(w_other[m]),
+            corners=quad.copy()))
+    vertex_molecules = []
+    origin = np.asarray(disk.vertex_origin)
+    for v in range(mm.n_vert):
+        sl = slice(mm.fan_start[v], mm.fan_start[v + 1])
+        fc = mm.fan_corner[sl]
+        vertex_molecules.append(VertexMolecule(
+            vertex=int(origin[v]), disk_vertex=v, corners=corners[fc].copy(),
+            corner_polygons=tuple(int(p) for p in mm.corner_poly[fc]),
+            molecules=tuple(int(m) for m in mm.fan_mol[sl])))
+    return Layout(disk=disk, polygons=polygons, edge_molecules=edge_molecules,
+                  vertex_molecules=vertex_molecules, outline=outline_points(mm, corners),
+                  report=report)
+
+
+def solve(disk: Disk, method: str = "lp", **options) -> Layout:
+    """Solve the molecule mesh of `disk` (Sections 5-7) and return the Layout (mesh units).
+
+    Options: see SolveOptions (triangulate, min_width, margin_fraction, margin_cap, remap_steps,
+    split). Raises DesignError when no layout satisfying the conditions is found."""
+    if method not in ("lp", "paper"):
+        raise UserError(f"unknown solve method {method!r}; use 'lp' or 'paper'")
+    unknown = set(options) - set(SolveOptions.__dataclass_fields__)
+    if unknown:
+        raise UserError(f"unknown solve option(s) {', '.join(sorted(unknown))}")
+    opts = SolveOptions(method=method, **options)
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    mm = build_molecules(disk, opts.triangulate)
+    timings["preprocess"] = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    if method == "paper":
+        from .paper_method import map_paper
+
+        mp = map_paper(mm, opts)
+    else:
+        mp = map_lp(mm, opts)
+    timings["mapping"] = time.perf_counter() - t1
+    t2 = time.perf_counter()
+    conditions = evaluate(mp.mm, mp.theta, mp.w, mp.corners)
+    n_split = 0
+    if opts.split and "9" in failing(conditions):
+        mp, n_split, before = fix_condition_9(mp, opts.min_width * mm.mean_edge_length)
+        conditions = evaluate(mp.mm, mp.theta, mp.w, mp.corners)
+        if before is not None:  # the arcs of the split molecules were checked before splitting
+            conditions["19"] = before
+    timings["splitting"] = time.perf_counter() - t2
+    bad = failing(conditions)
+    if bad:
+        detail = "; ".join(f"({k}) at {conditions[k]['where']} (slack {conditions[k]['min_slack']:.3g})"
+                           for k in bad)
+        raise DesignError(f"no valid layout: conditions fail: {detail}; add a cut through "
+                          f"{_worst_vertex(mp.mm)} or choose another root face (--root)")
+    # turn the sheet so that its smallest containing square is axis-aligned
+    pts = outline_points(mp.mm, mp.corners)
+    side, angle = smallest_square(pts)
+    c, s = np.cos(-angle), np.sin(-angle)
+    rot = np.array([[c, -s], [s, c]])
+    mp.corners = mp.corners @ rot.T
+    area = mp.mm.surface_area
+    timings["total"] = time.perf_counter() - t0
+    report = {
+        "method": method,
+        "conditions": conditions,
+        "counts": {
+            "faces": len(disk.faces),
+            "surface_polygons": int(sum(k == "surface" for k in mp.mm.poly_kind)),
+            "edge_tucking": int((mp.mm.mol_kind != KIND_BOUNDARY).sum()),
+            "boundary_molecules": int((mp.mm.mol_kind == KIND_BOUNDARY).sum()),
+            "vertex_tucking": mp.mm.n_vert,
+            "splits": n_split,
+        },
+        "square_side": float(side),
+        "surface_area": float(area),
+        "efficiency": float(area / side**2),
+        "min_width": opts.min_width * mp.mm.mean_edge_length,
+        "remapped": mp.remapped,
+        "remap_blend": mp.remap_blend,
+        "timings": timings,
+    }
+    return build_layout(mp, disk, report)

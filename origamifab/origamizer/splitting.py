@@ -1,0 +1,232 @@
+"""Making condition (9) hold: narrower edge-tucking molecules, then edge splitting (Section 7).
+
+Place in the pipeline: `solve` calls `fix_condition_9` when the evaluated layout violates (9).
+
+(9) fails where an edge-tucking molecule is wide for its length and the Delaunay triangle of the
+neighbouring vertex-tucking molecule is obtuse over it. First the translation LP is re-solved
+with upper bounds on the failing molecules' widths (nothing else changes; often enough). Where
+that is not possible, the molecule is split (Section 7.1): k - 1 digons are inserted between its
+two polygons, on the arcs about the trapezoid's apex (parallel copies for theta = 0), giving k
+isosceles trapezoids with angle theta / k and widths w sin(theta / 2k) / sin(theta / 2). Splitting
+is local: no polygon moves. A split of a molecule with theta != 0 puts the digon corners of one
+vertex molecule on an arc (Theta = -|theta| / k there); (19), checked before the split, keeps
+that arc inside the Delaunay triangle, and (8) is then checked only for its upper side at those
+corners.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from .conditions import delaunay_side_angles, evaluate
+from .molecules import KIND_BOUNDARY, MoleculeMesh
+from .translation import place_rotations, solve_translation
+
+
+def condition_9_failures(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray,
+                         corners: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+    """Molecules with a side that violates (9) (either end)."""
+    phi, _, _ = delaunay_side_angles(mm, corners)
+    m = mm.fan_mol
+    w_other = w + 2 * mm.mol_len * np.sin(0.5 * theta)
+    gamma = np.arctan2(2 * mm.mol_len[m] * np.cos(0.5 * theta[m]), w[m] + w_other[m])
+    bad = (mm.mol_kind[m] != KIND_BOUNDARY) & np.isfinite(phi) & (gamma + 0.5 * np.pi - phi < -tol)
+    return np.unique(m[bad])
+
+
+def condition_19_slack(mm: MoleculeMesh, theta: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """(M,) smallest (19) slack over the two ends of each molecule (inf where not evaluated)."""
+    _, b0, b1 = delaunay_side_angles(mm, corners)
+    m = mm.fan_mol
+    s = np.minimum(b0, b1) + 0.5 * mm.fan_sign * theta[m]
+    out = np.full(mm.n_mol, np.inf)
+    ok = np.isfinite(s)
+    np.minimum.at(out, m[ok], s[ok])
+    return out
+
+
+def split_molecules(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners: np.ndarray,
+                    parts: dict[int, int]):
+    """Split molecule m into parts[m] molecules (Section 7.1). Returns the new molecule mesh
+    and its theta, w, placed corners, and for every new molecule the molecule it is part of
+    (the old molecule m becomes the part next to p0; the others are appended in order)."""
+    poly_kind = list(mm.poly_kind)
+    poly_element = mm.poly_element.tolist()
+    poly_corners = list(mm.poly_corners)
+    poly_uv = list(mm.poly_uv)
+    on_outline = mm.poly_on_outline.tolist()
+    corner_vertex = mm.corner_vertex.tolist()
+    corner_poly = mm.corner_poly.tolist()
+    corner_uv = [mm.corner_uv]
+    new_corners = [corners]
+    n_corner = len(corner_vertex)
+    cols = {k: getattr(mm, k).tolist() for k in
+            ("mol_kind", "mol_i", "mol_j", "mol_edge", "mol_len")}
+    mol_p = mm.mol_p.tolist()
+    mol_ci = mm.mol_ci.tolist()
+    mol_cj = mm.mol_cj.tolist()
+    mol_leg = mm.mol_leg.tolist()
+    theta_l = theta.tolist()
+    w_l = w.tolist()
+    fans = [list(zip(mm.fan_corner[a:b].tolist(), mm.fan_alpha[a:b].tolist(),
+                     mm.fan_mol[a:b].tolist(), mm.fan_sign[a:b].tolist()))
+            for a, b in zip(mm.fan_start[:-1], mm.fan_start[1:])]
+    for m, k in sorted(parts.items()):
+        if k < 2:
+            continue
+        i, j = cols["mol_i"][m], cols["mol_j"][m]
+        ell = cols["mol_len"][m]
+        th, wm = theta_l[m], w_l[m]
+        A0, A1 = corners[mol_ci[m][0]], corners[mol_ci[m][1]]
+        B0 = corners[mol_cj[m][0]]
+        if abs(th) < 1e-9:
+            shift = (A1 - A0) / k
+            place = lambda s: (A0 + s * shift, B0 + s * shift)
+            w_sub = wm / k
+        else:
+            c, s_ = np.cos(th), np.sin(th)
+            R = np.array([[c, -s_], [s_, c]])
+            apex = np.linalg.solve(np.eye(2) - R, A1 - R @ A0)
+
+            def place(s, apex=apex, th=th, A0=A0, B0=B0):
+                a = th * s / k
+                Rs = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+                return apex + Rs @ (A0 - apex), apex + Rs @ (B0 - apex)
+
+            w_sub = wm * np.sin(th / (2 * k)) / np.sin(th / 2)
+        chain = [mol_p[m][0]]
+        chain_ci = [mol_ci[m][0]]
+        chain_cj = [mol_cj[m][0]]
+        for s in range(1, k):
+            d = len(poly_kind)
+            poly_kind.append("digon")
+            poly_element.append(cols["mol_edge"][m])
+            poly_corners.append((i, j))
+            poly_uv.append(np.array([[0.0, 0.0], [ell, 0.0]]))
+            on_outline.append(False)
+            a_s, b_s = place(s)
+            corner_vertex += [i, j]
+            corner_poly += [d, d]
+            corner_uv.append(poly_uv[-1])
+            new_corners.append(np.array([a_s, b_s]))
+            chain.append(d)
+            chain_ci.append(n_corner)
+            chain_cj.append(n_corner + 1)
+            n_corner += 2
+        chain.append(mol_p[m][1])
+        chain_ci.append(mol_ci[m][1])
+        chain_cj.append(mol_cj[m][1])
+        legs = [mol_leg[m][0]] + [0.0] * (k - 1) + [mol_leg[m][1]]
+        sub = [m]
+        for s in range(1, k):
+            sub.append(len(mol_p))
+            for key in cols:
+                cols[key].append(cols[key][m])
+            mol_p.append(None)
+            mol_ci.append(None)
+            mol_cj.append(None)
+            mol_leg.append(None)
+            theta_l.append(None)
+            w_l.append(None)
+        for s, ms in enumerate(sub):
+            mol_p[ms] = [chain[s], chain[s + 1]]
+            mol_ci[ms] = [chain_ci[s], chain_ci[s + 1]]
+            mol_cj[ms] = [chain_cj[s], chain_cj[s + 1]]
+            mol_leg[ms] = [legs[s], legs[s + 1]]
+            theta_l[ms] = th / k
+            w_l[ms] = w_sub
+        # fans: at i the corners of the digons follow p0 in order; at j they come in reverse
+        for v, order in ((i, range(1, k)), (j, range(k - 1, 0, -1))):
+            fan = fans[v]
+            pos = next(n for n, e in enumerate(fan) if e[2] == m)
+            corner, alpha, _, sign = fan[pos]
+            if v == i:
+                entries = [(corner, alpha, sub[0], sign)]
+                entries += [(chain_ci[s], 0.0, sub[s], sign) for s in order]
+            else:
+                entries = [(corner, alpha, sub[k - 1], sign)]
+                entries += [(chain_cj[s], 0.0, sub[s - 1], sign) for s in order]
+            fans[v] = fan[:pos] + entries + fan[pos + 1:]
+    flat = [e for fan in fans for e in fan]
+    sizes = [len(c) for c in poly_corners]
+    new_mm = replace(
+        mm,
+        poly_kind=poly_kind,
+        poly_element=np.array(poly_element, dtype=np.int64),
+        poly_corners=poly_corners,
+        poly_uv=poly_uv,
+        corner_start=np.concatenate([[0], np.cumsum(sizes)]),
+        corner_vertex=np.array(corner_vertex, dtype=np.int64),
+        corner_poly=np.array(corner_poly, dtype=np.int64),
+        corner_uv=np.concatenate(corner_uv),
+        mol_kind=np.array(cols["mol_kind"], dtype=np.int64),
+        mol_i=np.array(cols["mol_i"], dtype=np.int64),
+        mol_j=np.array(cols["mol_j"], dtype=np.int64),
+        mol_edge=np.array(cols["mol_edge"], dtype=np.int64),
+        mol_p=np.array(mol_p, dtype=np.int64),
+        mol_ci=np.array(mol_ci, dtype=np.int64),
+        mol_cj=np.array(mol_cj, dtype=np.int64),
+        mol_len=np.array(cols["mol_len"], dtype=float),
+        mol_leg=np.array(mol_leg, dtype=float),
+        fan_start=np.concatenate([[0], np.cumsum([len(f) for f in fans])]).astype(np.int64),
+        fan_corner=np.array([e[0] for e in flat], dtype=np.int64),
+        fan_alpha=np.array([e[1] for e in flat], dtype=float),
+        fan_mol=np.array([e[2] for e in flat], dtype=np.int64),
+        fan_sign=np.array([e[3] for e in flat], dtype=float),
+        poly_on_outline=np.array(on_outline, dtype=bool),
+    )
+    origin = np.arange(len(mol_p))
+    n = mm.n_mol
+    for m, k in sorted(parts.items()):
+        if k >= 2:
+            origin[n:n + k - 1] = m
+            n += k - 1
+    return new_mm, np.array(theta_l), np.array(w_l), np.concatenate(new_corners), origin
+
+
+def narrow_widths(mp, delta: float, rounds: int = 4):
+    """Re-solve the translation LP with upper bounds on the widths of molecules that fail (9)."""
+    mm, theta = mp.mm, mp.theta
+    pl = place_rotations(mm, theta)
+    upper = np.full(mm.n_mol, np.inf)
+    for _ in range(rounds):
+        bad = condition_9_failures(mm, theta, mp.w, mp.corners)
+        if len(bad) == 0:
+            break
+        upper[bad] = 0.5 * mp.w[bad]
+        tr = solve_translation(mm, theta, pl, delta, w_upper=upper)
+        if tr.status != 0:
+            break
+        mp = replace(mp, w=tr.w, corners=tr.corners, side=tr.side)
+    return mp
+
+
+def fix_condition_9(mp, delta: float, max_parts: int = 64):
+    """Narrow, then split, until (9) holds or splitting cannot help. Returns (mapping, number of
+    molecules split, the (19) report entry taken before splitting, or None without splits)."""
+    mp = narrow_widths(mp, delta)
+    base = (mp.mm, mp.theta, mp.w, mp.corners)
+    bad = condition_9_failures(*base[:1], mp.theta, mp.w, mp.corners)
+    if len(bad) == 0:
+        return mp, 0, None
+    before = evaluate(*base)["19"]
+    s19 = condition_19_slack(mp.mm, mp.theta, mp.corners)
+    splittable = lambda m: abs(base[1][m]) < 1e-9 or s19[m] >= 0
+    parts: dict[int, int] = {}
+    result = base
+    while True:
+        grow = [int(m) for m in bad if splittable(m)]
+        if not grow or any(parts.get(m, 1) * 2 > max_parts for m in grow):
+            break
+        for m in grow:
+            parts[m] = parts.get(m, 1) * 2
+        mm, theta, w, corners, origin = split_molecules(*base, parts)
+        result = (mm, theta, w, corners)
+        still = condition_9_failures(mm, theta, w, corners)
+        if len(still) == 0:
+            break
+        bad = np.unique(origin[still])
+    mm, theta, w, corners = result
+    return replace(mp, mm=mm, theta=theta, w=w, corners=corners), len(parts), before

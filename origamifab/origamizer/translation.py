@@ -1,0 +1,180 @@
+"""The translation step (paper Section 6.3) as a linear program in the polygons' translations and
+the widths w, with theta fixed; the sheet is kept compact.
+
+Place in the pipeline: `solve` calls `place_rotations` and `solve_translation` after the rotation
+step.
+
+With theta fixed, every polygon's rotation rho_p follows from theta along a spanning tree of the
+polygon-molecule graph (consistent around every vertex because (1) holds exactly). A molecule m
+between p0 and p1 is then an isosceles trapezoid exactly when the copy of its vertex i in p1
+minus the copy in p0 equals w(i, j) n_m, n_m the unit normal of the trapezoid's axis:
+    t_p1 - t_p0 - w_m n_m = R_p0 u_p0(i) - R_p1 u_p1(i)        (two rows per molecule).
+These rows are equation (2) written per molecule (each VTM closes because its corners are
+placed points). (5) and (7) are bounds on w: w(i, o) >= 0, and w(i, j) >= delta,
+w(j, i) = w(i, j) + 2 l sin(theta / 2) >= delta with delta the width margin. The objective is the
+side of the axis-aligned square holding every outline corner (the digons' corners), plus a small
+term on the total width, so the sheet is as compact as the margins allow.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.optimize import linprog
+from scipy.sparse.csgraph import breadth_first_order
+from scipy.sparse.linalg import splu
+
+from .molecules import KIND_BOUNDARY, MoleculeMesh
+
+
+@dataclass
+class Placement:
+    rho: np.ndarray  # (P,) rotation of each polygon
+    offsets: np.ndarray  # (C, 2) R_p u for every corner (rotated canonical coordinates)
+    normals: np.ndarray  # (M, 2) unit vector n_m along each trapezoid's VTM(i) side
+
+
+@dataclass
+class TranslationSolution:
+    t: np.ndarray  # (P, 2) translation of each polygon
+    w: np.ndarray  # (M,) w(i, j) per molecule
+    corners: np.ndarray  # (C, 2) placed coordinates of every polygon corner
+    side: float  # side of the axis-aligned bounding square of the outline corners
+    status: int  # 0 solved, 2 infeasible, other: HiGHS status
+    message: str
+
+
+def place_rotations(mm: MoleculeMesh, theta: np.ndarray) -> Placement:
+    """Rotation of every polygon from theta by breadth-first search from the root polygon."""
+    P, M = mm.n_poly, mm.n_mol
+    p0, p1 = mm.mol_p[:, 0], mm.mol_p[:, 1]
+    # rho[p1] = rho[p0] + delta_m
+    delta = theta + mm.mol_leg[:, 0] - mm.mol_leg[:, 1]
+    graph = sp.csr_matrix((np.arange(1, M + 1), (p0, p1)), shape=(P, P))
+    graph = (graph + sp.csr_matrix((-np.arange(1, M + 1), (p1, p0)), shape=(P, P))).tocsr()
+    order, pred = breadth_first_order(abs(graph), mm.root_poly, directed=False)
+    rho = np.zeros(P)
+    order_l = order.tolist()
+    pred_l = pred.tolist()
+    delta_l = delta.tolist()
+    for node in order_l[1:]:
+        parent = pred_l[node]
+        code = int(graph[parent, node])
+        m = abs(code) - 1
+        rho[node] = rho[parent] + (delta_l[m] if code > 0 else -delta_l[m])
+    c, s = np.cos(rho[mm.corner_poly]), np.sin(rho[mm.corner_poly])
+    u = mm.corner_uv
+    offsets = np.stack([c * u[:, 0] - s * u[:, 1], s * u[:, 0] + c * u[:, 1]], axis=1)
+    ang = rho[p0] + mm.mol_leg[:, 0] + 0.5 * theta + 0.5 * np.pi
+    normals = np.stack([np.cos(ang), np.sin(ang)], axis=1)
+    return Placement(rho=rho, offsets=offsets, normals=normals)
+
+
+def width_lower_bounds(mm: MoleculeMesh, theta: np.ndarray, delta: float | np.ndarray) -> np.ndarray:
+    """Lower bound on w(i, j) from (5) and (7) with margin delta on both ends."""
+    other = delta - 2 * mm.mol_len * np.sin(0.5 * theta)
+    lb = np.maximum(delta, other)
+    return np.where(mm.mol_kind == KIND_BOUNDARY, 0.0, lb)
+
+
+def molecule_system(mm: MoleculeMesh, pl: Placement) -> tuple[sp.csr_matrix, np.ndarray]:
+    """Rows A [t (2P), w (M)] = b of the molecule equations (2 per molecule)."""
+    P, M = mm.n_poly, mm.n_mol
+    m = np.arange(M)
+    p0, p1 = mm.mol_p[:, 0], mm.mol_p[:, 1]
+    rows, cols, vals = [], [], []
+    for d in (0, 1):
+        r = 2 * m + d
+        rows += [r, r, r]
+        cols += [2 * p1 + d, 2 * p0 + d, 2 * P + m]
+        vals += [np.ones(M), -np.ones(M), -pl.normals[:, d]]
+    A = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                      shape=(2 * M, 2 * P + M))
+    b = (pl.offsets[mm.mol_ci[:, 0]] - pl.offsets[mm.mol_ci[:, 1]]).reshape(-1)
+    return A, b
+
+
+def outline_corners(mm: MoleculeMesh) -> np.ndarray:
+    """Corners that lie on the sheet outline: the boundary digons' corners."""
+    digon = np.array([k == "digon" for k in mm.poly_kind])
+    return np.flatnonzero(digon[mm.corner_poly])
+
+
+def project_onto_molecules(A: sp.csr_matrix, b: np.ndarray, x: np.ndarray, root: int) -> np.ndarray:
+    """The nearest x (root polygon fixed) satisfying the molecule equations to rounding: the LP
+    meets them only to its feasibility tolerance, and trapezoids must be exact."""
+    free = np.ones(A.shape[1], dtype=bool)
+    free[2 * root: 2 * root + 2] = False
+    Af = A[:, free]
+    r = b - A @ x
+    AAt = (Af @ Af.T).tocsc()
+    x = x.copy()
+    try:
+        lu = splu(AAt)
+    except RuntimeError:  # dependent rows (a symmetric mesh): a slightly regularised system
+        eps = 1e-12 * float(AAt.diagonal().max())
+        lu = splu((AAt + eps * sp.eye(AAt.shape[0])).tocsc())
+    for _ in range(3):  # iterative refinement
+        x[free] += Af.T @ lu.solve(r)
+        r = b - A @ x
+    return x
+
+
+def solve_translation(mm: MoleculeMesh, theta: np.ndarray, pl: Placement,
+                      delta: float, width_weight: float = 0.05,
+                      w_upper: np.ndarray | None = None) -> TranslationSolution:
+    """Minimise the bounding square of the outline subject to the molecule equations and the
+    width bounds (w_upper: optional upper bounds on w(i, j)); status 2 when no translation exists
+    for this theta."""
+    P, M = mm.n_poly, mm.n_mol
+    A_mol, b_mol = molecule_system(mm, pl)
+    n = 2 * P + M + 3  # ... s, xmin, ymin
+    i_s, i_x, i_y = 2 * P + M, 2 * P + M + 1, 2 * P + M + 2
+    A_eq = sp.hstack([A_mol, sp.csr_matrix((2 * M, 3))]).tocsr()
+    oc = outline_corners(mm)
+    if len(oc) == 0:  # no boundary: cannot happen for a disk
+        oc = np.arange(len(mm.corner_poly))
+    pc = mm.corner_poly[oc]
+    k = len(oc)
+    r = np.arange(k)
+    rows, cols, vals, rhs = [], [], [], []
+    for d, i_min in ((0, i_x), (1, i_y)):
+        off = pl.offsets[oc, d]
+        base = len(rhs) and sum(len(x) for x in rhs)
+        # min - t_p <= off
+        rows += [base + r, base + r]
+        cols += [np.full(k, i_min), 2 * pc + d]
+        vals += [np.ones(k), -np.ones(k)]
+        rhs.append(off)
+        base += k
+        # t_p - min - s <= -off
+        rows += [base + r, base + r, base + r]
+        cols += [2 * pc + d, np.full(k, i_min), np.full(k, i_s)]
+        vals += [np.ones(k), -np.ones(k), -np.ones(k)]
+        rhs.append(-off)
+    A_ub = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                         shape=(4 * k, n))
+    b_ub = np.concatenate(rhs)
+    lb = width_lower_bounds(mm, theta, delta)
+    lb[mm.mol_kind == KIND_BOUNDARY] = 1e-9 * mm.mean_edge_length  # (5) survives the projection
+    bounds = np.empty((n, 2))
+    bounds[:, 0], bounds[:, 1] = -np.inf, np.inf
+    bounds[2 * mm.root_poly: 2 * mm.root_poly + 2] = 0.0
+    bounds[2 * P: 2 * P + M, 0] = lb
+    if w_upper is not None:
+        bounds[2 * P: 2 * P + M, 1] = np.maximum(w_upper, lb)
+    bounds[i_s, 0] = 0.0
+    c = np.zeros(n)
+    c[i_s] = 1.0
+    c[2 * P: 2 * P + M] = width_weight / max(M, 1)
+    res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_mol, bounds=bounds, method="highs")
+    if res.status != 0:
+        return TranslationSolution(np.zeros((P, 2)), np.zeros(M), np.zeros((len(mm.corner_poly), 2)),
+                                   np.inf, int(res.status), res.message)
+    x = project_onto_molecules(A_mol, b_mol, res.x[: 2 * P + M], mm.root_poly)
+    t = x[: 2 * P].reshape(P, 2)
+    w = x[2 * P:]
+    corners = pl.offsets + t[mm.corner_poly]
+    return TranslationSolution(t, w, corners, float(res.x[i_s]), 0, res.message)

@@ -1,0 +1,134 @@
+"""The solve stage (issue 3): properties of the Layout on disk meshes, checked geometrically from
+the placed coordinates and the input mesh, not from the solver's own bookkeeping."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from _layout_checks import check_layout, check_tiling, check_trapezoids
+from _solver_meshes import as_disk, height_grid, open_cube, open_tetrahedron, pyramid_fan
+from origamifab.errors import DesignError, UserError
+from origamifab.origamizer.solve import solve
+
+MESHES = {
+    "flat-triangles": lambda: height_grid(4, 4),
+    "flat-quads": lambda: height_grid(3, 4, quads=True),
+    "wave-triangles": lambda: height_grid(6, 6, lambda x, y: 0.4 * np.sin(x) * np.cos(0.7 * y)),
+    "bowl-triangles": lambda: height_grid(6, 6, lambda x, y: 0.15 * ((x - 3) ** 2 + (y - 3) ** 2)),
+    "bowl-quads": lambda: height_grid(6, 6, lambda x, y: 0.1 * ((x - 3) ** 2 + (y - 3) ** 2), quads=True),
+    "saddle-quads": lambda: height_grid(5, 5, lambda x, y: 0.1 * ((x - 2.5) ** 2 - (y - 2.5) ** 2), quads=True),
+    "fan6": lambda: pyramid_fan(6),
+    "fan5-steep": lambda: pyramid_fan(5, height=2.0),
+    "open-tetrahedron": open_tetrahedron,
+    "open-cube": open_cube,
+}
+
+
+@pytest.mark.parametrize("name", sorted(MESHES))
+def test_layout_is_valid(name):
+    mesh = MESHES[name]()
+    layout = solve(as_disk(mesh))
+    check_layout(layout)
+    report = layout.report
+    assert 0 < report["efficiency"] <= 1
+    assert report["counts"]["faces"] == mesh.n_faces
+    # every face of the mesh appears as a surface polygon (whole, or its triangles)
+    covered = {p.element for p in layout.polygons if p.kind == "surface"}
+    assert covered == set(range(mesh.n_faces))
+    # one digon per boundary edge, all on the outline
+    digons = [p for p in layout.polygons if p.kind == "digon"]
+    assert len(digons) == len(layout.disk.boundary) and all(p.on_outline for p in digons)
+
+
+def test_flat_sheet_is_the_mesh_itself():
+    """A flat convex disk needs no tucks: theta = 0 inside and the sheet is nearly the mesh."""
+    layout = solve(as_disk(height_grid(4, 4)))
+    inner = [em.theta for em in layout.edge_molecules if em.j >= 0]
+    assert np.abs(inner).max() < 1e-9
+    assert layout.report["efficiency"] > 0.75
+
+
+def test_layout_counts_and_contract():
+    mesh = height_grid(3, 3, lambda x, y: 0.2 * x * y)
+    layout = solve(as_disk(mesh))
+    n_edges = len(mesh.edges)
+    n_boundary = len(layout.disk.boundary)
+    n_etm = sum(em.j >= 0 for em in layout.edge_molecules)
+    assert n_etm == n_edges  # interior edges plus the boundary edges (face-digon)
+    assert sum(em.j < 0 for em in layout.edge_molecules) == n_boundary
+    assert len(layout.vertex_molecules) == mesh.n_vertices
+    # the paper's count: N_vert = N_edge / 3 + 1 for a triangulated disk
+    assert len(layout.vertex_molecules) == len(layout.edge_molecules) / 3 + 1
+    for vm in layout.vertex_molecules:
+        for n, m in enumerate(vm.molecules):
+            em = layout.edge_molecules[m]
+            assert vm.disk_vertex in (em.i, em.j)
+            assert vm.corner_polygons[n] in em.polygons
+            assert vm.corner_polygons[(n + 1) % len(vm.corner_polygons)] in em.polygons
+    for key in ("1", "2", "4", "5", "6", "7", "8", "9", "19"):
+        assert key in layout.report["conditions"]
+        assert "where" in layout.report["conditions"][key]
+
+
+def test_checks_catch_a_bad_layout():
+    """The geometric checks are not vacuous: moving one polygon breaks them."""
+    layout = solve(as_disk(height_grid(3, 3)))
+    bad = copy.deepcopy(layout)
+    bad.polygons[0].coords = bad.polygons[0].coords + 0.3
+    with pytest.raises(AssertionError):
+        check_tiling(bad)
+    bad = copy.deepcopy(layout)
+    bad.edge_molecules[0].corners[1] += 0.1
+    with pytest.raises(AssertionError):
+        check_trapezoids(bad)
+
+
+def test_bad_options():
+    disk = as_disk(height_grid(2, 2))
+    with pytest.raises(UserError):
+        solve(disk, method="nope")
+    with pytest.raises(UserError):
+        solve(disk, no_such_option=1)
+
+
+def test_impossible_cone_raises_design_error():
+    """A vertex with Gauss area beyond what the tucks can absorb is refused, naming the place."""
+    mesh = pyramid_fan(3, height=0.05)  # nearly flat 3-fan: fine
+    solve(as_disk(mesh))
+    # Concave boundary all around a saddle-like fan with huge negative curvature
+    n = 12
+    ang = np.arange(n) * 2 * np.pi / n
+    z = 1.5 * (-1.0) ** np.arange(n)
+    pts = np.vstack([[0, 0, 0], np.stack([np.cos(ang), np.sin(ang), z], 1)])
+    faces = [(0, 1 + k, 1 + (k + 1) % n) for k in range(n)]
+    from origamifab.mesh.polymesh import PolyMesh
+
+    try:
+        layout = solve(as_disk(PolyMesh(pts, faces)))
+    except DesignError as exc:
+        assert "vertex" in str(exc) and "\n" not in str(exc)
+    else:
+        check_layout(layout)
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    nx=st.integers(2, 6), ny=st.integers(2, 6), quads=st.booleans(),
+    amp=st.floats(0.0, 0.6), seed=st.integers(0, 2**31 - 1),
+)
+def test_random_height_fields(nx, ny, quads, amp, seed):
+    rng = np.random.default_rng(seed)
+    heights = amp * rng.standard_normal((nx + 1, ny + 1))
+    flips = rng.random((nx, ny)) < 0.5
+    mesh = height_grid(nx, ny, lambda x, y: heights[int(x), int(y)], quads=quads, seed_flip=flips)
+    try:
+        layout = solve(as_disk(mesh))
+    except DesignError as exc:  # allowed, but then it must say where
+        assert "vertex" in str(exc) or "edge" in str(exc)
+        return
+    check_layout(layout)
