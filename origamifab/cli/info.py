@@ -24,7 +24,13 @@ def _component(ctx: click.Context, param: click.Parameter, value: str | None):
     help="Keep one connected component of a mesh with several: the largest, or number N (0 = largest).",
 )
 def command(mesh: str, as_json: bool, component) -> None:
-    """Load and validate MESH (OBJ, OFF, STL, PLY, GLB/glTF); print its topology summary."""
+    """Load and validate MESH (OBJ, OFF, STL, PLY, GLB/glTF); print its topology summary.
+
+    Face orientation is made consistent (outward when closed) silently; other repairs (splitting
+    non-planar polygons, dropping unused vertices, keeping one component) are listed as notes. A
+    mesh that cannot be used gets a one-line error; face and vertex numbers in messages count
+    from 0 in file order.
+    """
     import json
 
     from ..mesh.load import load_mesh
