@@ -2,18 +2,9 @@
 
 from __future__ import annotations
 
-import functools
-
 import click
 
-
-def _parse_scale(value: str | None):
-    if value is None or value == "fit":
-        return value
-    try:
-        return float(value)
-    except ValueError:
-        raise click.BadParameter("expected a positive number or 'fit'") from None
+from ..errors import UserError
 
 
 def _parse_place(value: str):
@@ -22,7 +13,7 @@ def _parse_place(value: str):
     try:
         x, y = (float(v) for v in value.split(","))
     except ValueError:
-        raise click.BadParameter("expected 'corner', 'center' or X,Y (machine mm)") from None
+        raise UserError(f"--place {value!r}: expected 'corner', 'center' or X,Y (machine mm)") from None
     return (x, y)
 
 
@@ -30,7 +21,7 @@ def _parse_perforate(value: str) -> tuple[str, ...]:
     items = tuple(v.strip().upper() for v in value.split(",") if v.strip())
     for v in items:
         if v not in ("M", "V", "U"):
-            raise click.BadParameter(f"{v!r}: expected a comma list of M, V, U")
+            raise UserError(f"--perforate {value!r}: expected a comma list of M, V, U")
     return items
 
 
@@ -48,27 +39,24 @@ def job_options(func):
         click.option("--perforate", default="", help="Assignments to perforate instead of score, e.g. V or M,V."),
         click.option("--tolerance", type=float, default=None,
                      help="Registration (mm) the back side must reach; refused if the profile cannot."),
+        click.option("--draw", is_flag=True,
+                     help="A check plot: everything run with the profile's draw operation (a pen), one side."),
     ]
     for option in reversed(options):
         func = option(func)
     return func
 
 
-def build_job(input_path, machine, sides, scale, place, perforate, tolerance):
+def build_job(input_path, machine, sides, scale, place, perforate, tolerance, draw):
     """Load the input and the profile and plan; returns (job, machine)."""
     from ..fab.machine import get_machine
     from ..fab.plan import plan
     from ..fab.source import load_pattern
 
     m = get_machine(machine)
+    place_v = _parse_place(place)
+    perf = _parse_perforate(perforate)
     cp = load_pattern(input_path)
-    try:
-        scale_v = _parse_scale(scale)
-        place_v = _parse_place(place)
-        perf = _parse_perforate(perforate)
-    except click.BadParameter as exc:
-        from ..errors import UserError
-
-        raise UserError(f"{exc.message}") from None
-    job = plan(cp, m, sides=sides, scale=scale_v, place=place_v, perforate=perf, tolerance=tolerance)
+    job = plan(cp, m, sides=sides, scale=scale, place=place_v, perforate=perf, tolerance=tolerance,
+               draw=draw)
     return job, m

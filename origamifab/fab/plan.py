@@ -151,16 +151,17 @@ def _settings(op: Operation) -> PassSettings:
 def plan(cp: CreasePattern, machine: Machine, sides: str | None = None,
          scale: float | str | None = None, place: str | tuple[float, float] = "corner",
          perforate: tuple[str, ...] = (), tolerance: float | None = None,
-         optimise: bool = True, budget: float = 0.5) -> Job:
+         optimise: bool = True, budget: float = 0.5, draw: bool = False) -> Job:
     """Plan `cp` for `machine` (see the module docstring).
 
     sides: "two", "one" or None for the profile's default. scale: None (1, or fit the bed for a
     unitless FOLD file), a number, or "fit". place: "corner" (near the machine origin), "center",
     or (x, y) machine mm of the sheet's corner nearest the origin. perforate: assignments
     ("M", "V", "U") run as perforations instead of scores. tolerance: the registration the
-    back side must reach (mm), checked against the profile.
+    back side must reach (mm), checked against the profile. draw: a check plot: one side, every
+    pass run with the `draw` operation's settings (a pen), each kind keeping its dash pattern.
     """
-    sides = sides or machine.registration.sides
+    sides = "one" if draw else (sides or machine.registration.sides)
     if sides not in ("one", "two"):
         raise UserError(f"--sides {sides!r}: expected 'one' or 'two'")
     for a in perforate:
@@ -235,15 +236,19 @@ def plan(cp: CreasePattern, machine: Machine, sides: str | None = None,
                     group = [reg.mirror(s, placement.sheet, machine.flip_axis) for s in group]
                 tour = order_strokes(group, start=here, budget=budget, improve=optimise)
                 group = tour.apply(group)
-                here = group[-1][-1] if op.passes % 2 == 1 else group[-1][0]
+                repeats = machine.operations["draw"].passes if draw else op.passes
+                here = group[-1][-1] if repeats % 2 == 1 else group[-1][0]
                 ordered.extend(group)
-            side.passes.append(Pass(operation=op_name, settings=_settings(op),
+            run_as = machine.operations["draw"] if draw else op
+            side.passes.append(Pass(operation="draw" if draw else op_name, settings=_settings(run_as),
                                     strokes=[machine.to_machine(s) for s in ordered]))
         out_sides.append(side)
 
     x0, y0, x1, y1 = placement.sheet
     corners = machine.to_machine(np.array([[x0, y0], [x1, y1]]))
-    if mismatched:
+    if draw:
+        notes.append("draw: a check plot with the draw operation; nothing is scored or cut")
+    elif mismatched:
         notes.append(f"one-sided: {mismatched} creases are scored from the side that prepares the "
                      "opposite fold; fold them against the score")
     unit = str(cp.extra.get("origamifab:sourceUnit", "mm"))
