@@ -124,7 +124,7 @@ def test_circumcentre_outside_sheet_is_a_design_error(make):
     """A boundary vertex on one face gives a VTM obtuse at the face corner: its circumcentre falls
     outside the sheet, so no valid pattern exists for this layout."""
     mesh, uv = make()
-    with pytest.raises(DesignError, match="cross"):
+    with pytest.raises(DesignError, match="leave the sheet"):
         crease(exploded_layout(mesh, uv))
 
 

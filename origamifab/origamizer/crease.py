@@ -318,8 +318,12 @@ def _node(V: np.ndarray, segs: list[_Segment], pts: _Points, tol: float):
         on[i].add(x)
         on[j].add(x)
     if problems:
-        raise DesignError(f"creases cross ({len(problems)}x; condition (9) or a gap in the layout): "
-                          + problems[0])
+        outside = [p for p in problems if "outline" in p]
+        if outside:
+            raise DesignError(f"Voronoi creases leave the sheet ({len(outside)}x): {outside[0]}; the angle "
+                              "opposite that outline side exceeds 90 deg (condition (9) at a boundary "
+                              "molecule); re-solve with a wider margin there or cut elsewhere")
+        raise DesignError(f"creases cross ({len(problems)}x; condition (9) fails): " + problems[0])
     V = pts.array()
     point_geoms = shapely.points(V)
     pi, si_ = tree.query(point_geoms, predicate="dwithin", distance=tol)

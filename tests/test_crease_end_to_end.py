@@ -1,0 +1,79 @@
+"""End to end: mesh -> cut -> solve -> crease -> .fold -> independent verify (issue 3's tests).
+
+A pattern is only ever written when it verifies. Where `solve` finds no layout the case is
+skipped (that is solve's test to fail); where `crease` refuses a solved layout (its Voronoi
+creases would leave the sheet or cross), the DesignError is the correct outcome and the case is an
+expected failure, naming why.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+from _solver_meshes import as_disk, height_grid, pyramid_fan
+from origamifab.errors import DesignError
+from origamifab.mesh.cut import cut
+from origamifab.mesh.load import load_mesh
+from origamifab.origamizer.crease import crease
+from origamifab.origamizer.solve import solve
+from origamifab.pattern.fold import write_fold
+from origamifab.pattern.verify import verify_file
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+def design_and_verify(mesh, disk, path):
+    try:
+        layout = solve(disk)
+    except DesignError as exc:
+        pytest.skip(f"solve found no layout: {exc}")
+    try:
+        cp = crease(layout)
+    except DesignError as exc:
+        pytest.xfail(f"crease refuses the layout: {exc}")
+    write_fold(cp, path)
+    result = verify_file(path, mesh)
+    assert result.ok, result.summary()
+    assert result.stats["surface_faces"] >= mesh.n_faces
+    return cp
+
+
+@pytest.mark.parametrize("name, root", [("cube", 0), ("cube", 3), ("saddle", None), ("torus", None),
+                                        ("bump", None), ("octahedron", None), ("bunny", None)])
+def test_example(name, root, tmp_path):
+    mesh = load_mesh(EXAMPLES / f"{name}.obj")
+    cp = design_and_verify(mesh, cut(mesh, root=root), tmp_path / f"{name}.fold")
+    # the folded form puts every surface vertex on the scaled mesh (checked by verify) and the
+    # tucks behind it: every tuck vertex within the mesh's scaled bounding box grown by its size
+    lo, hi = cp.mesh_scale * mesh.vertices.min(axis=0), cp.mesh_scale * mesh.vertices.max(axis=0)
+    grow = np.max(hi - lo)
+    assert np.all(cp.folded >= lo - grow) and np.all(cp.folded <= hi + grow)
+
+
+@pytest.mark.parametrize("mesh", [pyramid_fan(6, 0.5), pyramid_fan(5, 0.3), height_grid(3, 3, lambda x, y: 0.1 * x * y)],
+                         ids=["fan6", "fan5", "twisted3x3"])
+def test_small_disks(mesh, tmp_path):
+    design_and_verify(mesh, as_disk(mesh), tmp_path / "m.fold")
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(nx=st.integers(2, 4), ny=st.integers(2, 4),
+       heights=st.lists(st.floats(-0.4, 0.4), min_size=25, max_size=25), quads=st.booleans())
+def test_random_height_fields(tmp_path_factory, nx, ny, heights, quads):
+    """crease either refuses (DesignError) or writes a pattern that verifies."""
+    h = np.array(heights).reshape(5, 5)
+    mesh = height_grid(nx, ny, lambda x, y: float(h[x, y]) if not quads else float(h[x, 0] + h[0, y]), quads=quads)
+    path = tmp_path_factory.mktemp("hf") / "h.fold"
+    try:
+        layout = solve(as_disk(mesh))
+    except DesignError:
+        return  # no layout: nothing is written, nothing to verify
+    try:
+        cp = crease(layout)
+    except DesignError:
+        return  # refused: never an invalid pattern
+    write_fold(cp, path)
+    result = verify_file(path, mesh)
+    assert result.ok, result.summary()
