@@ -292,3 +292,31 @@ def test_weld_above_tolerance_merges_nothing(seed, n):
     soup_faces = [tuple(range(3 * k, 3 * k + 3)) for k in range(len(faces))]
     vertices, welded, merged = weld(soup + offsets, soup_faces, WELD_TOLERANCE)
     assert merged == 0 and len(vertices) == len(soup) and welded == soup_faces
+
+
+# ---------------------------------------------------------------------- OBJ parser property
+@settings(max_examples=40, deadline=None)
+@given(data=st.data(), n=st.integers(3, 12))
+def test_obj_writer_variations_parse_back(data, n):
+    """Any mix of face forms, negative indices, spacing, comments and continuations parses to the
+    same polygons."""
+    rng = np.random.default_rng(data.draw(st.integers(0, 2**32 - 1)))
+    pts = rng.normal(size=(n, 3))
+    faces = [tuple(rng.choice(n, size=rng.integers(3, min(n, 6) + 1), replace=False).tolist()) for _ in range(5)]
+    lines, defined = [], 0
+    for i, p in enumerate(pts):
+        sep = data.draw(st.sampled_from([" ", "  ", "\t"]))
+        lines.append("v" + sep + sep.join(repr(float(x)) for x in p) + data.draw(st.sampled_from(["", " # c", " 1.0"])))
+        defined += 1
+    for face in faces:
+        tokens = []
+        for i in face:
+            ref = str(i + 1) if data.draw(st.booleans()) else str(i - defined)
+            tokens.append(ref + data.draw(st.sampled_from(["", "/1", "//1", "/1/1"])))
+        if len(tokens) > 3 and data.draw(st.booleans()):
+            lines += ["f " + " ".join(tokens[:2]) + " \\", "  " + " ".join(tokens[2:])]
+        else:
+            lines.append("f " + data.draw(st.sampled_from([" ", "   "])).join(tokens))
+    vertices, parsed = parse_obj("\r\n".join(lines) + "\n")
+    assert parsed == faces
+    assert np.array_equal(vertices, pts)
