@@ -44,7 +44,7 @@ from ..mesh.topology import Topology
 
 OFFSET = 1.0  # default offset depth, in mean edge lengths
 MAX_STRETCH = 3.0  # an axis is at most this many offsets long
-SHRINK = 0.75  # factor applied to the axes of intersecting triangles per trimming round
+SHRINK = 0.6  # factor applied to the axes of intersecting triangles per trimming round
 
 
 @dataclass(frozen=True)
@@ -238,7 +238,25 @@ def joint_axes(topo: Topology, flip: bool = False) -> tuple[np.ndarray, np.ndarr
 # --------------------------------------------------------------------------- intersection tests
 def _triangle_pairs_overlap(ta: np.ndarray, tb: np.ndarray, tol: float) -> np.ndarray:
     """(P,) True where triangles ta[p] and tb[p] (P, 3, 3) intersect or touch (separating-axis
-    test: face normals, edge-edge cross products, and in-plane axes for coplanar pairs)."""
+    test: face normals, edge-edge cross products, and in-plane axes for coplanar pairs). Pairs that
+    one triangle's plane already separates skip the full test."""
+    hit = np.zeros(len(ta), dtype=bool)
+    if len(ta) == 0:
+        return hit
+    na = np.cross(ta[:, 1] - ta[:, 0], ta[:, 2] - ta[:, 0])
+    nb = np.cross(tb[:, 1] - tb[:, 0], tb[:, 2] - tb[:, 0])
+    db = np.einsum("pvd,pd->pv", tb - ta[:, :1], na)
+    da = np.einsum("pvd,pd->pv", ta - tb[:, :1], nb)
+    la = tol * np.linalg.norm(na, axis=1)[:, None]
+    lb = tol * np.linalg.norm(nb, axis=1)[:, None]
+    apart = (db > la).all(axis=1) | (db < -la).all(axis=1) | (da > lb).all(axis=1) | (da < -lb).all(axis=1)
+    rest = np.flatnonzero(~apart)
+    hit[rest] = _sat_overlap(ta[rest], tb[rest], tol)
+    return hit
+
+
+def _sat_overlap(ta: np.ndarray, tb: np.ndarray, tol: float) -> np.ndarray:
+    """The separating-axis test behind _triangle_pairs_overlap."""
     ea = np.roll(ta, -1, axis=1) - ta  # (P, 3, 3) edges
     eb = np.roll(tb, -1, axis=1) - tb
     na = np.cross(ea[:, 0], ea[:, 1])
@@ -258,27 +276,55 @@ def _triangle_pairs_overlap(ta: np.ndarray, tb: np.ndarray, tol: float) -> np.nd
     return ~(separated & valid).any(axis=1)
 
 
-def _candidate_pairs(tris: np.ndarray, ids: np.ndarray, pair_kind: np.ndarray) -> np.ndarray:
-    """(P, 2) indices of triangle pairs whose bounding boxes overlap, that share no corner and are
-    not both surface triangles."""
-    from scipy.spatial import cKDTree
+def _group_pairs(sorted_keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Positions (p, q), p < q, of every two equal entries of a sorted key array."""
+    n = len(sorted_keys)
+    starts = np.flatnonzero(np.r_[True, sorted_keys[1:] != sorted_keys[:-1]])
+    ends = np.r_[starts[1:], n]
+    group_end = np.repeat(ends, ends - starts)
+    count = group_end - np.arange(n) - 1
+    first = np.repeat(np.arange(n), count)
+    second = first + 1 + (np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count))
+    return first, second
 
-    centre = tris.mean(axis=1)
-    radius = np.linalg.norm(tris - centre[:, None, :], axis=2).max(axis=1)
-    tree = cKDTree(centre)
-    pairs = tree.query_pairs(r=2.0 * float(radius.max()) + 1e-12, output_type="ndarray")
-    if len(pairs) == 0:
-        return pairs.reshape(0, 2)
+
+def _box_pairs(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """(P, 2) index pairs (a < b) of axis-aligned boxes that overlap, found through a uniform grid
+    whose cells are about the size of a typical box."""
+    n = len(lo)
+    if n < 2:
+        return np.zeros((0, 2), dtype=np.int64)
+    extent = (hi - lo).max(axis=1)
+    cell = max(float(np.median(extent)), 1e-12 * max(float(extent.max()), 1e-300))
+    c_lo = np.floor((lo - lo.min(axis=0)) / cell).astype(np.int64)
+    c_hi = np.floor((hi - lo.min(axis=0)) / cell).astype(np.int64)
+    span = c_hi - c_lo + 1
+    count = span.prod(axis=1)
+    box = np.repeat(np.arange(n), count)
+    k = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
+    sx, sy = span[box, 0], span[box, 1]
+    cx = c_lo[box, 0] + k % sx
+    cy = c_lo[box, 1] + (k // sx) % sy
+    cz = c_lo[box, 2] + k // (sx * sy)
+    size = int(c_hi.max()) + 2
+    key = (cx * size + cy) * size + cz
+    order = np.argsort(key, kind="stable")
+    p, q = _group_pairs(key[order])
+    a, b = box[order[p]], box[order[q]]
+    pair_key = np.unique(np.minimum(a, b) * n + np.maximum(a, b))
+    pairs = np.stack([pair_key // n, pair_key % n], axis=1)
+    pairs = pairs[pairs[:, 0] != pairs[:, 1]]
+    keep = ((lo[pairs[:, 0]] <= hi[pairs[:, 1]]) & (lo[pairs[:, 1]] <= hi[pairs[:, 0]])).all(axis=1)
+    return pairs[keep]
+
+
+def _candidate_pairs(lo: np.ndarray, hi: np.ndarray, ids: np.ndarray, is_strip: np.ndarray) -> np.ndarray:
+    """(P, 2) triangle pairs whose boxes overlap, that share no corner and are not both surface
+    triangles."""
+    pairs = _box_pairs(lo, hi)
     a, b = pairs[:, 0], pairs[:, 1]
-    near = np.linalg.norm(centre[a] - centre[b], axis=1) <= radius[a] + radius[b] + 1e-12
-    pairs = pairs[near]
-    a, b = pairs[:, 0], pairs[:, 1]
-    lo = np.minimum.reduce(tris, axis=1)
-    hi = np.maximum.reduce(tris, axis=1)
-    box = ((lo[a] <= hi[b]) & (lo[b] <= hi[a])).all(axis=1)
     share = (ids[a][:, :, None] == ids[b][:, None, :]).any(axis=(1, 2))
-    both_surface = ~pair_kind[a] & ~pair_kind[b]
-    return pairs[box & ~share & ~both_surface]
+    return pairs[~share & (is_strip[a] | is_strip[b])]
 
 
 def surface_triangles(mesh: PolyMesh) -> np.ndarray:
@@ -304,14 +350,53 @@ def intersecting_pairs(mesh: PolyMesh, ends: np.ndarray, tol: float = 0.0) -> np
     """(P, 2, 3) point ids of every pair of intersecting triangles (strip or surface, at least
     one a strip) that share no corner."""
     ids, is_strip = proxy_triangles(mesh)
-    points = np.concatenate([mesh.vertices, ends])
-    tris = points[ids]
-    pairs = _candidate_pairs(tris, ids, is_strip)
-    if len(pairs) == 0:
-        return np.zeros((0, 2, 3), dtype=np.int64)
+    tris = np.concatenate([mesh.vertices, ends])[ids]
+    pairs = _candidate_pairs(tris.min(axis=1), tris.max(axis=1), ids, is_strip)
     hit = _triangle_pairs_overlap(tris[pairs[:, 0]], tris[pairs[:, 1]], tol)
     pairs = pairs[hit]
     return np.stack([ids[pairs[:, 0]], ids[pairs[:, 1]]], axis=1)
+
+
+def _trim(mesh: PolyMesh, axis: np.ndarray, depth: np.ndarray, max_rounds: int) -> tuple[np.ndarray, int]:
+    """Shorten the axes of intersecting triangles until no two triangles that share no corner
+    intersect. Shortening an axis only shrinks a strip within the hull of its first extent, so the
+    candidate pairs are found once, and after the first round only pairs whose triangles changed
+    are tested again."""
+    nv = mesh.n_vertices
+    ids, is_strip = proxy_triangles(mesh)
+    strip_of = np.concatenate([np.arange(len(mesh.edges))] * 2)
+    first = np.concatenate([mesh.vertices, mesh.vertices + depth[:, None] * axis])
+    lo = first[ids].min(axis=1)
+    hi = first[ids].max(axis=1)
+    # A strip triangle may move anywhere within its strip's first extent.
+    n_strip = len(strip_of)
+    strip_lo = np.full((len(mesh.edges), 3), np.inf)
+    strip_hi = np.full((len(mesh.edges), 3), -np.inf)
+    np.minimum.at(strip_lo, strip_of, lo[:n_strip])
+    np.maximum.at(strip_hi, strip_of, hi[:n_strip])
+    lo[:n_strip] = strip_lo[strip_of]
+    hi[:n_strip] = strip_hi[strip_of]
+    pairs = _candidate_pairs(lo, hi, ids, is_strip)
+    ends_of = np.where(ids >= nv, ids - nv, -1)  # (T, 3) vertex whose axis end each corner is
+    test = np.ones(len(pairs), dtype=bool)
+    depth = depth.copy()
+    for rounds in range(max_rounds + 1):
+        points = np.concatenate([mesh.vertices, mesh.vertices + depth[:, None] * axis])
+        sub = pairs[test]
+        hit = _triangle_pairs_overlap(points[ids[sub[:, 0]]], points[ids[sub[:, 1]]], 0.0)
+        if not hit.any():
+            return depth, rounds
+        if rounds == max_rounds:
+            break
+        bad = sub[hit]
+        shrink = np.unique(np.concatenate([ends_of[bad[:, 0]].ravel(), ends_of[bad[:, 1]].ravel()]))
+        shrink = shrink[shrink >= 0]
+        depth[shrink] *= SHRINK
+        changed = np.zeros(nv + 1, dtype=bool)
+        changed[shrink] = True
+        touched = changed[ends_of].any(axis=1)  # (T,) triangles with a shortened axis
+        test = touched[pairs[:, 0]] | touched[pairs[:, 1]]
+    raise AssertionError(f"tuck proxy still intersects itself after {max_rounds} trimming rounds")
 
 
 # --------------------------------------------------------------------------- the proxy
@@ -346,19 +431,7 @@ def tuck_proxy(
     axis, margin = joint_axes(topo, flip)
     depth = offset / np.maximum(margin, 1.0 / max_stretch)
     depth = np.where(np.linalg.norm(axis, axis=1) > 0, depth, 0.0)
-    nv = mesh.n_vertices
-    rounds = 0
-    while rounds < max_rounds:
-        ends = mesh.vertices + depth[:, None] * axis
-        bad = intersecting_pairs(mesh, ends)
-        if len(bad) == 0:
-            break
-        ids = bad.reshape(-1)
-        shrink = np.unique(ids[ids >= nv] - nv)
-        depth[shrink] *= SHRINK
-        rounds += 1
-    else:
-        raise AssertionError(f"tuck proxy still intersects itself after {max_rounds} trimming rounds")
+    depth, rounds = _trim(mesh, axis, depth, max_rounds)
     e = mesh.edges
     tau = np.stack(
         [
