@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
@@ -136,8 +137,9 @@ class _Tour:
         t = self.pos[q // 2]
         return t, (q % 2) == (1 - self.rev[t])
 
-    def two_opt_at(self, i: int) -> bool:
-        """Try the moves that give the stroke at position i a new predecessor connection."""
+    def two_opt_at(self, i: int) -> tuple[int, int] | None:
+        """Try the moves that give the stroke at position i a new predecessor connection; returns
+        the reversed run (a, b) or None."""
         # E-type point before i (or the start): partner E[t]
         cands = self.start_nbrs if i == 0 else self.nbrs[self.E(i - 1)]
         for q in cands:
@@ -152,7 +154,7 @@ class _Tour:
                 continue
             if self.reverse_delta(a, b) < -1e-9:
                 self.reverse(a, b)
-                return True
+                return a, b
         # S-type point of i: partner S[t]
         for q in self.nbrs[self.S(i)]:
             t, is_e = self.where(q)
@@ -166,19 +168,21 @@ class _Tour:
                 continue
             if self.reverse_delta(a, b) < -1e-9:
                 self.reverse(a, b)
-                return True
-        return False
+                return a, b
+        return None
 
     # ---- Or-opt
-    def or_opt_at(self, i: int, L: int) -> bool:
+    def or_opt_at(self, i: int, L: int) -> tuple[int, int] | None:
+        """Try moving the run of L strokes at position i elsewhere; returns the span of
+        positions that changed, or None."""
         j = i + L - 1
         if j >= self.n:
-            return False
+            return None
         P, N = self.pt_E(i - 1), self.pt_S(j + 1)
         Si, Ej = self.pt_S(i), self.pt_E(j)
         gain = self.d(P, Si) + self.d(Ej, N) - self.d(P, N)
         if gain <= 1e-9:
-            return False
+            return None
         best = (-1e-9, None, False)
         cand_p: set[int] = set()
         for q in self.nbrs[self.S(i)] + self.nbrs[self.E(j)]:
@@ -197,7 +201,7 @@ class _Tour:
             if bwd < best[0]:
                 best = (bwd, p, True)
         if best[1] is None:
-            return False
+            return None
         _, p, flip = best
         seg_s, seg_r = self.seq[i:j + 1], self.rev[i:j + 1]
         if flip:
@@ -210,7 +214,7 @@ class _Tour:
         lo, hi = min(i, at), max(j, at + L - 1)
         for t in range(lo, hi + 1):
             self.pos[self.seq[t]] = t
-        return True
+        return lo, hi
 
 
 def order_strokes(strokes: list[np.ndarray], start=(0.0, 0.0), neighbours: int = 8,
@@ -238,19 +242,32 @@ def order_strokes(strokes: list[np.ndarray], start=(0.0, 0.0), neighbours: int =
         _, sidx = tree.query(start_t, k=min(neighbours, 2 * n))
         tour = _Tour(ends, start_t, order, rev, nbrs, [int(q) for q in np.atleast_1d(sidx)])
         deadline = time.perf_counter() + budget
-        improved = True
-        while improved and time.perf_counter() < deadline:
-            improved = False
-            for i in range(n):
-                while tour.two_opt_at(i):
-                    improved = True
-            for L in (1, 2, 3):
-                i = 0
-                while i < n:
-                    if tour.or_opt_at(i, L):
-                        improved = True
-                    i += 1
-                if time.perf_counter() > deadline:
+        # work queue of strokes whose connections changed ("don't look" bits for the rest);
+        # refilled with every stroke until a whole round finds nothing
+        moves, steps = 1, 0
+        while moves and time.perf_counter() < deadline:
+            moves = 0
+            queue = deque(tour.seq)
+            queued = [True] * n
+            while queue:
+                k = queue.popleft()
+                queued[k] = False
+                steps += 1
+                if steps % 256 == 0 and time.perf_counter() > deadline:
                     break
+                i = tour.pos[k]
+                span = tour.two_opt_at(i)
+                for L in (1, 2, 3):
+                    if span is not None:
+                        break
+                    span = tour.or_opt_at(tour.pos[k], L)
+                if span is None:
+                    continue
+                moves += 1
+                a, b = span
+                for t in (a - 1, a, b, b + 1, i - 1, i, i + 1):
+                    if 0 <= t < n and not queued[tour.seq[t]]:
+                        queued[tour.seq[t]] = True
+                        queue.append(tour.seq[t])
         order, rev = tour.seq, tour.rev
     return Ordering(list(order), [bool(r) for r in rev])

@@ -157,7 +157,8 @@ def plan(cp: CreasePattern, machine: Machine, sides: str | None = None,
     sides: "two", "one" or None for the profile's default. scale: None (1, or fit the bed for a
     unitless FOLD file), a number, or "fit". place: "corner" (near the machine origin), "center",
     or (x, y) machine mm of the sheet's corner nearest the origin. perforate: assignments
-    ("M", "V", "U") run as perforations instead of scores. tolerance: the registration the
+    ("M", "V", "U") run as perforations instead of scores. budget: seconds the stroke-order
+    improvement may take, shared among the passes by size. tolerance: the registration the
     back side must reach (mm), checked against the profile. draw: a check plot: one side, every
     pass run with the `draw` operation's settings (a pen), each kind keeping its dash pattern.
     """
@@ -204,6 +205,7 @@ def plan(cp: CreasePattern, machine: Machine, sides: str | None = None,
     hole_flip = two and machine.registration.method == "hole-flip"
     side_names = ["front", "back"] if two else ["front"]
     here = machine.to_view(np.zeros(2))
+    per_edge_budget = budget / max(1, sum(len(v) for v in groups.values()) + len(outline))
     out_sides: list[Side] = []
     for si, name in enumerate(side_names):
         last = si == len(side_names) - 1
@@ -234,7 +236,8 @@ def plan(cp: CreasePattern, machine: Machine, sides: str | None = None,
             for group in parts:  # slits before the outline: each group ordered on its own
                 if name == "back":
                     group = [reg.mirror(s, placement.sheet, machine.flip_axis) for s in group]
-                tour = order_strokes(group, start=here, budget=budget, improve=optimise)
+                tour = order_strokes(group, start=here, improve=optimise,
+                                     budget=per_edge_budget * max(1, len(ids) + (len(outline) if op_name == "cut" else 0)))
                 group = tour.apply(group)
                 repeats = machine.operations["draw"].passes if draw else op.passes
                 here = group[-1][-1] if repeats % 2 == 1 else group[-1][0]
