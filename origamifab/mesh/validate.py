@@ -316,34 +316,31 @@ def _nonplanar_faces(vertices: np.ndarray, faces: list[tuple[int, ...]], toleran
 
 
 def _self_crossing(flat: np.ndarray, diameter: np.ndarray) -> np.ndarray:
-    """(m,) True where a polygon's non-adjacent sides come within 1e-9 of its diameter."""
+    """(m,) True where a polygon's non-adjacent sides come within 1e-9 of its diameter (flat:
+    (m, size, 2) corners of m polygons of one size, on their planes)."""
     m, size, _ = flat.shape
-    start = flat
+    pairs = np.array([(i, j) for i in range(size) for j in range(i + 2, size) if not (i == 0 and j == size - 1)])
+    if len(pairs) == 0:
+        return np.zeros(m, dtype=bool)
     end = np.roll(flat, -1, axis=1)
-    pairs = [(i, j) for i in range(size) for j in range(i + 2, size) if not (i == 0 and j == size - 1)]
-    hit = np.zeros(m, dtype=bool)
-    eps = 1e-9 * diameter
-    for i, j in pairs:
-        p, q, r, t = start[:, i], end[:, i], start[:, j], end[:, j]
-        o1, o2 = _orient2(p, q, r), _orient2(p, q, t)
-        o3, o4 = _orient2(r, t, p), _orient2(r, t, q)
-        proper = (o1 * o2 < 0) & (o3 * o4 < 0)
-        near = np.minimum.reduce([
-            _point_segment(r, p, q), _point_segment(t, p, q), _point_segment(p, r, t), _point_segment(q, r, t)
-        ])
-        hit |= proper | (near <= eps)
-    return hit
+    p, q = flat[:, pairs[:, 0]], end[:, pairs[:, 0]]  # (m, pairs, 2)
+    r, t = flat[:, pairs[:, 1]], end[:, pairs[:, 1]]
+    proper = (_orient2(p, q, r) * _orient2(p, q, t) < 0) & (_orient2(r, t, p) * _orient2(r, t, q) < 0)
+    near = np.minimum.reduce([_point_segment(r, p, q), _point_segment(t, p, q), _point_segment(p, r, t), _point_segment(q, r, t)])
+    return (proper | (near <= 1e-9 * diameter[:, None])).any(axis=1)
 
 
 def _orient2(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    return (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    """Twice the signed area of triangles abc (points in the last axis)."""
+    return (b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (c[..., 0] - a[..., 0])
 
 
 def _point_segment(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distance from points p to segments ab (rows)."""
+    """Distance from points p to segments ab (points in the last axis)."""
     ab = b - a
-    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0, 1)
-    return np.linalg.norm(p - (a + t[:, None] * ab), axis=1)
+    length2 = np.maximum((ab * ab).sum(axis=-1), 1e-300)
+    t = np.clip(((p - a) * ab).sum(axis=-1) / length2, 0.0, 1.0)
+    return np.linalg.norm(p - (a + t[..., None] * ab), axis=-1)
 
 
 def triangulate_polygon(vertices: np.ndarray, face: tuple[int, ...]) -> list[tuple[int, ...]] | None:
@@ -405,14 +402,13 @@ def triangulate_polygon(vertices: np.ndarray, face: tuple[int, ...]) -> list[tup
 
 
 def _segments_meet(p: np.ndarray, q: np.ndarray, r: np.ndarray, t: np.ndarray) -> bool:
-    """True if segments pq and rt cross or touch."""
-    o1, o2, o3, o4 = _cross2(p, q, r), _cross2(p, q, t), _cross2(r, t, p), _cross2(r, t, q)
-    if o1 * o2 < 0 and o3 * o4 < 0:
+    """True if segments pq and rt cross or touch (within 1e-9 of their extent)."""
+    if _cross2(p, q, r) * _cross2(p, q, t) < 0 and _cross2(r, t, p) * _cross2(r, t, q) < 0:
         return True
-    scale = max(float(np.ptp(np.stack([p, q, r, t]), axis=0).max()), 1e-300)
-    eps = 1e-9 * scale
-    pairs = ((r, p, q), (t, p, q), (p, r, t), (q, r, t))
-    return any(_point_segment(a[None], b[None], c[None])[0] <= eps for a, b, c in pairs)
+    pts = np.stack([p, q, r, t])
+    eps = 1e-9 * max(float(np.ptp(pts, axis=0).max()), 1e-300)
+    near = _point_segment(np.stack([r, t, p, q]), np.stack([p, p, r, r]), np.stack([q, q, t, t]))
+    return bool(near.min() <= eps)
 
 
 def _inside_polygon(point: np.ndarray, pts: np.ndarray) -> bool:
