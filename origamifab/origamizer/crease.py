@@ -66,32 +66,34 @@ class _Points:
     def __init__(self, tol: float) -> None:
         self.tol = tol
         self.cell = 4.0 * tol
-        self.coords: list[np.ndarray] = []
+        self.coords: list[tuple[float, float]] = []
         self.exact: list[bool] = []
         self.grid: dict[tuple[int, int], list[int]] = defaultdict(list)
 
-    def add(self, p: np.ndarray, exact: bool = False) -> int:
-        p = np.asarray(p, dtype=np.float64)
-        cx, cy = int(math.floor(p[0] / self.cell)), int(math.floor(p[1] / self.cell))
+    def add(self, p, exact: bool = False) -> int:
+        x, y = float(p[0]), float(p[1])
+        cx, cy = math.floor(x / self.cell), math.floor(y / self.cell)
         best, best_d = -1, self.tol
-        for dx in (-1, 0, 1):
-            for dy in (-1, 0, 1):
-                for i in self.grid.get((cx + dx, cy + dy), ()):
-                    d = float(np.hypot(*(self.coords[i] - p)))
+        coords = self.coords
+        for gx in (cx - 1, cx, cx + 1):
+            for gy in (cy - 1, cy, cy + 1):
+                for i in self.grid.get((gx, gy), ()):
+                    q = coords[i]
+                    d = math.hypot(q[0] - x, q[1] - y)
                     if d <= best_d:
                         best, best_d = i, d
         if best >= 0:
             if exact and not self.exact[best]:
-                self.coords[best] = p.copy()
+                coords[best] = (x, y)
                 self.exact[best] = True
             return best
-        self.coords.append(p.copy())
+        coords.append((x, y))
         self.exact.append(exact)
-        self.grid[(cx, cy)].append(len(self.coords) - 1)
-        return len(self.coords) - 1
+        self.grid[(cx, cy)].append(len(coords) - 1)
+        return len(coords) - 1
 
     def array(self) -> np.ndarray:
-        return np.array(self.coords).reshape(-1, 2)
+        return np.array(self.coords, dtype=np.float64).reshape(-1, 2)
 
 
 def smallest_square(points: np.ndarray) -> tuple[float, float]:
@@ -121,13 +123,6 @@ def smallest_square(points: np.ndarray) -> tuple[float, float]:
     return side(phi), phi
 
 
-def _newell(p: np.ndarray) -> np.ndarray:
-    n = np.zeros(3)
-    for a, b in zip(p, np.roll(p, -1, axis=0)):
-        n += np.cross(a, b)
-    return n
-
-
 class _Fins:
     """The flat-fin model of a folded ETM: both halves pressed together in the plane through the
     mesh edge that bisects the dihedral angle (behind a single face at a boundary edge)."""
@@ -136,7 +131,15 @@ class _Fins:
         mesh = layout.disk.mesh
         self.mesh = mesh
         self.origin = np.asarray(layout.disk.vertex_origin)
-        self.normals = np.array([_newell(mesh.vertices[list(f)]) for f in mesh.faces]).reshape(-1, 3)
+        self.normals = np.zeros((mesh.n_faces, 3))
+        self.centroids = np.zeros((mesh.n_faces, 3))
+        by_size: dict[int, list[int]] = defaultdict(list)
+        for fi, face in enumerate(mesh.faces):
+            by_size[len(face)].append(fi)
+        for k, fis in by_size.items():  # Newell's normal, a batch of faces of k corners at a time
+            pts = mesh.vertices[np.array([mesh.faces[fi] for fi in fis])]
+            self.normals[fis] = np.cross(pts, np.roll(pts, -1, axis=1)).sum(axis=1)
+            self.centroids[fis] = pts.mean(axis=1)
         self.edge_faces: dict[tuple[int, int], list[int]] = defaultdict(list)
         for fi, face in enumerate(mesh.faces):
             for a, b in zip(face, face[1:] + face[:1]):
@@ -166,13 +169,12 @@ class _Fins:
 
     def surface_angle(self, face: int, A: np.ndarray, T: np.ndarray, d: np.ndarray) -> float:
         """Fold angle (degrees, negative: mountain) on the copy in mesh face `face` of the edge."""
-        pts = self.mesh.vertices[list(self.mesh.faces[face])]
         n = self.normals[face]
-        t_in = np.cross(n, T)
-        t_in /= np.linalg.norm(t_in)
-        if t_in @ (pts.mean(axis=0) - A) < 0:
+        t_in = np.array([n[1] * T[2] - n[2] * T[1], n[2] * T[0] - n[0] * T[2], n[0] * T[1] - n[1] * T[0]])
+        t_in /= math.sqrt(float(t_in @ t_in))
+        if t_in @ (self.centroids[face] - A) < 0:
             t_in = -t_in
-        return -math.degrees(math.acos(float(np.clip(-t_in @ d, -1.0, 1.0))))
+        return -math.degrees(math.acos(min(1.0, max(-1.0, -float(t_in @ d)))))
 
 
 def crease(layout: Layout, sheet_mm: float | None = DEFAULT_SHEET_MM,
@@ -292,29 +294,30 @@ def _node(V: np.ndarray, segs: list[_Segment], pts: _Points, tol: float):
     tree = STRtree(lines)
     on: dict[int, set[int]] = defaultdict(set)  # segment -> interior points
     problems: list[str] = []
+    ends = np.array([[s.a, s.b] for s in segs])
     left, right = tree.query(lines, predicate="intersects")
-    for i, j in zip(left, right):
-        if i >= j:
-            continue
+    keep = left < right
+    left, right = left[keep], right[keep]
+    shared = ((ends[left, 0, None] == ends[right]) | (ends[left, 1, None] == ends[right])).any(axis=1)
+    left, right = left[~shared], right[~shared]
+    p, q = V[ends[left, 0]], V[ends[left, 1]]
+    r, z = V[ends[right, 0]], V[ends[right, 1]]
+    u, v, w = q - p, z - r, r - p
+    den = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+    li, lj = np.hypot(u[:, 0], u[:, 1]), np.hypot(v[:, 0], v[:, 1])
+    ok = np.abs(den) > 1e-12 * li * lj  # parallel or collinear: points on segments are found below
+    den = np.where(ok, den, 1.0)
+    t = (w[:, 0] * v[:, 1] - w[:, 1] * v[:, 0]) / den
+    h = (w[:, 0] * u[:, 1] - w[:, 1] * u[:, 0]) / den
+    proper = ok & (t * li > tol) & ((1 - t) * li > tol) & (h * lj > tol) & ((1 - h) * lj > tol)
+    for n in np.nonzero(proper)[0]:  # a crossing away from both ends (else a T-junction)
+        i, j = int(left[n]), int(right[n])
         si, sj = segs[i], segs[j]
-        if {si.a, si.b} & {sj.a, sj.b}:
-            continue
-        p, q, r, s = V[si.a], V[si.b], V[sj.a], V[sj.b]
-        u, v = q - p, s - r
-        den = u[0] * v[1] - u[1] * v[0]
-        if abs(den) <= 1e-12 * np.hypot(*u) * np.hypot(*v):
-            continue  # parallel or collinear: points on segments are found below
-        w = r - p
-        t = (w[0] * v[1] - w[1] * v[0]) / den
-        h = (w[0] * u[1] - w[1] * u[0]) / den
-        li, lj = np.hypot(*u), np.hypot(*v)
-        if t * li <= tol or (1 - t) * li <= tol or h * lj <= tol or (1 - h) * lj <= tol:
-            continue  # touching at an end: a T-junction
         kinds = {si.kind, sj.kind}
         if not (len(kinds) == 2 and "border" in kinds and kinds & {"valley", "mountain"}):
             problems.append(f"{si.kind} crease of {si.where} crosses {sj.kind} of {sj.where}")
             continue
-        x = pts.add(p + t * u)
+        x = pts.add(p[n] + t[n] * u[n])
         on[i].add(x)
         on[j].add(x)
     if problems:
@@ -327,10 +330,9 @@ def _node(V: np.ndarray, segs: list[_Segment], pts: _Points, tol: float):
     V = pts.array()
     point_geoms = shapely.points(V)
     pi, si_ = tree.query(point_geoms, predicate="dwithin", distance=tol)
-    for p, s in zip(pi, si_):
-        seg = segs[s]
-        if p != seg.a and p != seg.b:
-            on[s].add(int(p))
+    inner = (pi != ends[si_, 0]) & (pi != ends[si_, 1])
+    for x, n in zip(pi[inner].tolist(), si_[inner].tolist()):
+        on[n].add(x)
     best: dict[tuple[int, int], _Segment] = {}
     for n, seg in enumerate(segs):
         a, b = V[seg.a], V[seg.b]
@@ -353,42 +355,51 @@ def _node(V: np.ndarray, segs: list[_Segment], pts: _Points, tol: float):
 
 def _faces(V: np.ndarray, edges: list[tuple[int, int]]) -> list[list[int]]:
     """The bounded faces of the planar graph, counter-clockwise (half-edge traversal)."""
+    P = V.tolist()
     nbrs: dict[int, list[int]] = defaultdict(list)
     for a, b in edges:
         nbrs[a].append(b)
         nbrs[b].append(a)
-    order: dict[int, list[int]] = {}
-    pos: dict[tuple[int, int], int] = {}
+    nxt: dict[tuple[int, int], tuple[int, int]] = {}
     for v, ns in nbrs.items():
-        ns.sort(key=lambda w: math.atan2(V[w][1] - V[v][1], V[w][0] - V[v][0]))
-        order[v] = ns
-        for k, w in enumerate(ns):
-            pos[(v, w)] = k
+        x, y = P[v]
+        ns.sort(key=lambda w: math.atan2(P[w][1] - y, P[w][0] - x))
+        # arriving at v from u, the face on the left continues to the neighbour before u
+        for k, u in enumerate(ns):
+            nxt[(u, v)] = (v, ns[k - 1])
     seen: set[tuple[int, int]] = set()
     faces, outer = [], 0
-    for a, b in edges:
-        for start in ((a, b), (b, a)):
-            if start in seen:
-                continue
-            face, he = [], start
-            while he not in seen:
-                seen.add(he)
-                u, v = he
-                face.append(u)
-                ns = order[v]
-                w = ns[pos[(v, u)] - 1]
-                he = (v, w)
-                if len(face) > len(edges) * 2:
-                    raise DesignError("the crease graph is not planar; the layout is inconsistent")
-            p = V[face]
-            area = 0.5 * float(np.dot(p[:, 0], np.roll(p[:, 1], -1)) - np.dot(np.roll(p[:, 0], -1), p[:, 1]))
-            if area > 0:
-                faces.append(face)
-            else:
-                outer += 1
+    for start in nxt:
+        if start in seen:
+            continue
+        face, he = [], start
+        while he not in seen:
+            seen.add(he)
+            face.append(he[0])
+            he = nxt[he]
+        if he != start:
+            raise DesignError("the crease graph is not planar; the layout is inconsistent")
+        area = 0.0
+        for n in range(len(face)):
+            (x0, y0), (x1, y1) = P[face[n - 1]], P[face[n]]
+            area += x0 * y1 - x1 * y0
+        if area > 0:
+            faces.append(face)
+        else:
+            outer += 1
     if outer != 1:
         raise DesignError(f"the crease graph falls into {outer} separate pieces; the layout has a gap")
     return faces
+
+
+def _polygons(coords: list[np.ndarray]):
+    """shapely polygons of many rings at once."""
+    import shapely
+
+    lengths = np.array([len(c) for c in coords])
+    flat = np.concatenate(coords).reshape(-1, 2)
+    rings = shapely.linearrings(flat, indices=np.repeat(np.arange(len(coords)), lengths))
+    return shapely.polygons(rings)
 
 
 def _label(layout: Layout, V: np.ndarray, faces: list[list[int]], tol: float):
@@ -407,9 +418,10 @@ def _label(layout: Layout, V: np.ndarray, faces: list[list[int]], tol: float):
         c = distinct_corners(np.asarray(vtm.corners), tol)
         if len(c) >= 3:
             mols.append(("vertex-tuck", vtm.vertex, c, f"vertex-tucking molecule {t}", t))
-    polys = [shapely.Polygon(c) for _, _, c, _, _ in mols]
-    mol_area = np.array([p.area for p in polys])
-    face_polys = [shapely.Polygon(V[f]) for f in faces]
+    polys = _polygons([c for _, _, c, _, _ in mols])
+    mol_area = shapely.area(polys)
+    face_polys = _polygons([V[f] for f in faces])
+    face_area = shapely.area(face_polys)
     inside = shapely.point_on_surface(face_polys)
     tree = STRtree(polys)
     fi, mi = tree.query(inside, predicate="within")
@@ -421,7 +433,7 @@ def _label(layout: Layout, V: np.ndarray, faces: list[list[int]], tol: float):
         raise DesignError(f"a face of the crease pattern near ({x:.4g}, {y:.4g}) lies in no molecule; "
                           "the layout leaves a gap there")
     got = np.zeros(len(mols))
-    np.add.at(got, owner, [p.area for p in face_polys])
+    np.add.at(got, owner, face_area)
     bad = np.nonzero(np.abs(got - mol_area) > 1e-7 * np.maximum(mol_area, tol * tol))[0]
     if len(bad):
         m = int(bad[0])

@@ -343,17 +343,19 @@ def _check_overlaps(face_pts: list[np.ndarray], areas: list[float], r: VerifyRes
             r.add("overlap", f"faces {i} and {j}", f"overlap by {overlap:.3g} mm2")
 
 
-def _match_corners(d2: np.ndarray, d3: np.ndarray, tol: float) -> list[int] | None:
-    """Cyclic order-preserving map of the face's k corners to the mesh face's vertices under which
-    every pairwise distance agrees (d2: k x k on the sheet, d3: n x n scaled mesh); None if none."""
+def _match_corners(d2: np.ndarray, d3: np.ndarray, tol: float) -> list[list[int]]:
+    """Every cyclic order-preserving map of the face's k corners to the mesh face's vertices under
+    which every pairwise distance agrees (d2: k x k on the sheet, d3: n x n scaled mesh). A
+    symmetric face (a square) has several."""
     k, n = len(d2), len(d3)
     subsets = [tuple(range(n))] if k == n else (itertools.combinations(range(n), k) if n <= 16 else [])
+    found = []
     for sub in subsets:
         for shift in range(k):
             idx = [sub[(c + shift) % k] for c in range(k)]
             if np.all(np.abs(d2 - d3[np.ix_(idx, idx)]) <= tol):
-                return idx
-    return None
+                found.append(idx)
+    return found
 
 
 def _check_surface(cp: CreasePattern, mesh: PolyMesh, face_pts: list[np.ndarray], areas: list[float],
@@ -387,15 +389,17 @@ def _check_surface(cp: CreasePattern, mesh: PolyMesh, face_pts: list[np.ndarray]
         p2 = face_pts[f][keep]
         d2 = np.linalg.norm(p2[:, None] - p2[None], axis=2)
         d3 = np.linalg.norm(p3[:, None] - p3[None], axis=2)
-        idx = _match_corners(d2, d3, REL * scale)
-        if idx is None:
+        matches = _match_corners(d2, d3, REL * scale)
+        if not matches:
             r.add("congruence", f"face {f} (mesh face {e})",
                   f"not congruent to the mesh face scaled by {s:g} (sides/diagonals differ)")
             continue
         covered[e] += areas[f]
         if cp.folded is not None:
             verts = [cp.faces[f][c] for c in keep]
-            err = np.linalg.norm(cp.folded[verts] - p3[idx], axis=1)
+            errs = [np.linalg.norm(cp.folded[verts] - p3[idx], axis=1) for idx in matches]
+            best = int(np.argmin([np.max(x) for x in errs]))
+            err, idx = errs[best], matches[best]
             if np.max(err) > REL * max(model, 1.0) * 10:
                 worst = int(np.argmax(err))
                 r.add("folded-form", f"vertex {verts[worst]} (face {f}, mesh vertex {mface[idx[worst]]})",
