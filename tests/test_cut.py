@@ -507,3 +507,32 @@ def test_candidate_cuts_are_different_disks():
         for disk in disks:
             check_disk(mesh, disk)
     assert len(candidate_cuts(pyramid_disk(), 4)) == 2  # uncut, and cut to its apex
+
+
+def test_cut_through_given_vertices():
+    mesh = torus(12, 6)
+    disk = cut(mesh, through=[40, 17])
+    check_disk(mesh, disk)
+    on_cut = {v for e in disk.cut_edges for v in e}
+    assert {40, 17} <= on_cut
+    flat = pyramid_disk()  # a disk is cut when asked to pass through a vertex
+    disk = cut(flat, through=[6], sharp_count=0)
+    check_disk(flat, disk)
+    assert cut_graph_leaves(flat, disk) == [6] and len(disk.cut_edges) == 1
+    with pytest.raises(UserError, match="no such vertex to cut through: 999"):
+        cut(flat, through=[999])
+
+
+def test_saddle_threshold_puts_saddles_on_the_cut():
+    n = 6
+    xs = np.linspace(-1, 1, n + 1)
+    verts = np.array([(x, y, 0.8 * (x * x - y * y)) for x in xs for y in xs])
+    idx = lambda i, j: i * (n + 1) + j  # noqa: E731
+    faces = [(idx(i, j), idx(i + 1, j), idx(i + 1, j + 1), idx(i, j + 1)) for i in range(n) for j in range(n)]
+    mesh = PolyMesh(verts, faces)
+    defect = angle_defects(Topology(mesh))
+    assert defect[idx(3, 3)] < -0.2  # the centre is a saddle
+    assert cut(mesh, force=True).cut_edges == ()  # nothing sharp
+    disk = cut(mesh, force=True, saddle_threshold=0.2, sharp_count=1)
+    check_disk(mesh, disk)
+    assert cut_graph_leaves(mesh, disk) == [int(np.argmin(np.where(Topology(mesh).boundary_vertex_mask, 0, defect)))]

@@ -472,6 +472,19 @@ def _face_hops(topo: Topology, root: int) -> np.ndarray:
     return np.where(np.isfinite(dist), dist, 0.0)
 
 
+def _through_vertices(topo: Topology, through: Iterable[int]) -> list[int]:
+    """The interior vertices of `through` (boundary vertices are on the cut already); a
+    UserError names any that do not exist."""
+    wanted = [int(v) for v in through]
+    used = _used(topo)
+    bad = [v for v in wanted if not (0 <= v < topo.n_vertices and used[v])]
+    if bad:
+        raise UserError(
+            f"no such vertex to cut through: {', '.join(map(str, bad[:8]))}; vertices are 0..{topo.n_vertices - 1}"
+        )
+    return [v for v in dict.fromkeys(wanted) if not topo.boundary_vertex_mask[v]]
+
+
 def _used(topo: Topology) -> np.ndarray:
     """(V,) True for vertices that some face uses."""
     return np.bincount(topo.he.he_from, minlength=topo.n_vertices) > 0
@@ -506,8 +519,10 @@ def cut(
     cut_file: str | Path | None = None,
     force: bool = False,
     *,
+    through: Iterable[int] = (),
     sharp_count: int = SHARP_COUNT,
     sharp_threshold: float = SHARP_THRESHOLD,
+    saddle_threshold: float | None = None,
     curvature_weight: float = CURVATURE_WEIGHT,
 ) -> Disk:
     """Cut `mesh` into one topological disk along mesh edges.
@@ -519,6 +534,9 @@ def cut(
       vertices (its edges are kept as given, completed only as the topology needs). force: cut a
       mesh that is already a disk (through its sharp vertices). sharp_count, sharp_threshold: how
       many interior vertices, with at least how much angle defect (radians), the cut runs through.
+      through: vertices the cut must pass through (joined to the rest by shortest paths), e.g.
+      where the solver asks for a cut. saddle_threshold: also run the cut through interior
+      vertices whose angle defect is below minus this (saddles), up to sharp_count of them.
       curvature_weight: how much cheaper a cut through sharp vertices is than its length says.
     """
     topo = _topology(mesh)
@@ -528,9 +546,10 @@ def cut(
     from_file = read_cut_file(cut_file) if cut_file is not None else []
     user_ids = set(_user_edge_ids(mesh, user + from_file))
     user_ids = {e for e in user_ids if not topo.boundary_edge_mask[e]}  # already on the boundary
+    through_ids = _through_vertices(topo, through)
 
     is_disk = len(topo.boundary_loops) == 1 and topo.genus == 0
-    if is_disk and not user_ids and not force:
+    if is_disk and not user_ids and not through_ids and not force:
         return build_disk(mesh, topo, (), root)
 
     separating = _separating_edges(topo, user_ids)
@@ -546,6 +565,9 @@ def cut(
         sharp = [] if (user_ids or not closed_genus0) else _sharp_terminals(topo, defect, 2, math.inf, True)
     else:
         sharp = _sharp_terminals(topo, defect, sharp_count, sharp_threshold, closed_genus0)
+        if saddle_threshold is not None:
+            sharp += _sharp_terminals(topo, -defect, sharp_count, saddle_threshold, False)
+    sharp = list(dict.fromkeys(through_ids + sharp))
     cost = _edge_costs(topo, defect, None if root is None else int(root), curvature_weight)
     graph = _contracted_graph(topo, cost)
 
