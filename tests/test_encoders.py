@@ -165,6 +165,7 @@ def test_gcode_read_by_pygcode_covers_creases_and_never_burns_on_g0(tmp_path):
         assert text.splitlines()[0].startswith("; origamifab") and f"{side.name} side" in text
         if side.name == "back":
             assert "; BEFORE RUNNING: FLIP" in text
+        assert max(len(ln) for ln in text.splitlines()) <= 80  # GRBL's line buffer
         lines = [ln for ln in text.splitlines() if not ln.startswith(";")]
         assert lines[:3] == ["G21", "G90", "M5"] and lines[-1] == "M5"
         burns, rapids_on, final = _run_gcode(text)

@@ -214,3 +214,22 @@ def test_order_is_a_permutation_and_never_worse_than_greedy(seed, n):
     best = order_strokes(strokes, start)
     assert sorted(best.order) == list(range(n))
     assert travel_length(best.apply(strokes), start) <= travel_length(greedy.apply(strokes), start) + 1e-6
+
+
+def test_fold_without_assignments_takes_the_outline_from_its_faces():
+    data = miura(4, 3)
+    del data["edges_assignment"]  # every edge "U": perforated, the outline guessed from faces
+    cp = from_fold_dict(data)
+    m = solid(get_machine("hpgl-cutter"))
+    job = plan(cp, m, sides="one")
+    ops = [p.operation for p in job.sides[0].passes]
+    assert ops == ["perforate", "cut"]
+    assert any("faces' boundary" in n for n in job.meta["notes"])
+    boundary = from_fold_dict(miura(4, 3)).edges_with("B")
+    exp = expected_segments(cp, job, m, boundary, "front")
+    drawn = strokes_to_segments(job.sides[0].passes[-1].strokes)
+    assert covered(exp, drawn, 1e-6) < 1e-6 and on_creases(drawn, exp) < 1e-6
+    del data["faces_vertices"]
+    job = plan(from_fold_dict(data), m, sides="one")
+    assert [p.operation for p in job.sides[0].passes] == ["perforate"]
+    assert any("not cut out" in n for n in job.meta["notes"])

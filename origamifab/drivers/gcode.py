@@ -11,6 +11,7 @@ for a back side, the flip to do first.
 from __future__ import annotations
 
 import math
+import textwrap
 
 import numpy as np
 
@@ -41,11 +42,17 @@ def header(job: Job, machine: Machine, index: int) -> list[str]:
              f"; sheet {w:.1f} x {h:.1f} mm, corner at X{x:.1f} Y{y:.1f} (machine mm)",
              f"; {len(side.passes)} passes; needs GRBL laser mode ($32=1) and $30={machine.laser.s_max:g}"]
     if side.instruction:
-        lines.append(f"; BEFORE RUNNING: {side.instruction}")
+        lines += _wrap(f"BEFORE RUNNING: {side.instruction}")
     if len(job.sides) > 1:
         other = [s.name for s in job.sides if s is not side]
         lines.append(f"; this is the {side.name.upper()} side; the {other[0]} side is a separate file")
     return lines
+
+
+def _wrap(text: str) -> list[str]:
+    """A comment as lines of at most 80 characters (GRBL's line buffer; the 128-byte receive
+    buffer must hold any single line)."""
+    return ["; " + part for part in textwrap.wrap(text, 78)]
 
 
 def commands(job: Job, machine: Machine, index: int, with_header: bool = True) -> list[bytes]:
@@ -88,7 +95,7 @@ def paused(job: Job, machine: Machine) -> list[bytes]:
     out = commands(job, machine, 0)
     for i in range(1, len(job.sides)):
         side = job.sides[i]
-        out += [b"M5\n", f"; PAUSE (M0): {side.instruction}; then press cycle start\n".encode("ascii"),
-                b"M0\n"]
+        note = _wrap(f"PAUSE (M0): {side.instruction}; then press cycle start (~)")
+        out += [b"M5\n"] + [(line + "\n").encode("ascii") for line in note] + [b"M0\n"]
         out += commands(job, machine, i, with_header=False)
     return out

@@ -331,6 +331,9 @@ def parse_profile(data: dict, file: str) -> Machine:
         for key in ("mark_size", "mark_square", "mark_inset"):
             if key not in reg:
                 ck.fail(f"registration.{key}", "missing; method 'marks' needs mark_size, mark_square and mark_inset (mm)")
+        if reg["mark_inset"] + reg["mark_square"] > reg["clearance"]:
+            ck.fail("registration.mark_inset", f"is {reg['mark_inset']}; expected mark_inset + mark_square <= "
+                    f"clearance ({reg['clearance']}), so the marks fit beside the sheet")
         if protocol != "gpgl":
             ck.fail("registration.method", "is 'marks' but only GPGL cutters read registration marks; "
                     "expected 'hole-flip', 'corner' or 'none'")

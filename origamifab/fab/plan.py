@@ -117,8 +117,28 @@ def _intersections(cp: CreasePattern) -> np.ndarray:
     return deg >= 3
 
 
-def _is_rectangle(cp: CreasePattern, tol: float) -> bool:
-    b = cp.edges_with("B")
+def _outline(cp: CreasePattern) -> tuple[list[int], str | None]:
+    """The sheet's outline edges: the B edges; without any, the edges of exactly one face (a
+    file that left the boundary unassigned); and a note when it had to guess or found none."""
+    b = [int(e) for e in cp.edges_with("B")]
+    if b:
+        return b, None
+    if cp.faces:
+        index = {tuple(sorted(map(int, e))): i for i, e in enumerate(cp.edges)}
+        uses: dict[int, int] = {}
+        for f in cp.faces:
+            for a, c in zip(f, f[1:] + f[:1]):
+                e = index.get((min(a, c), max(a, c)))
+                if e is not None:
+                    uses[e] = uses.get(e, 0) + 1
+        b = sorted(e for e, k in uses.items() if k == 1)
+        if b:
+            return b, "the file marks no boundary (B) edges; the outline is the faces' boundary"
+    return [], "the file has no boundary (B) edges and no faces: the sheet is not cut out"
+
+
+def _is_rectangle(cp: CreasePattern, outline: list[int], tol: float) -> bool:
+    b = outline
     if len(b) == 0:
         return False
     x0, y0, x1, y1 = cp.bounds()
@@ -174,12 +194,14 @@ def plan(cp: CreasePattern, machine: Machine, sides: str | None = None,
     stops = _intersections(cp)
     two = sides == "two"
 
+    outline, outline_note = _outline(cp)
+    on_outline = set(outline)
     # operation and side of every edge
     groups: dict[tuple[str, str], list[int]] = {}
     mismatched = 0
     creases = 0
     for e, a in enumerate(cp.assignment):
-        if a in ("F", "B"):
+        if a in ("F", "B") or e in on_outline:
             continue
         op = "perforate" if a in perforate else OP_OF[a]
         creases += a != "C"
@@ -195,10 +217,9 @@ def plan(cp: CreasePattern, machine: Machine, sides: str | None = None,
                     mismatched += 1
         groups.setdefault((side, op), []).append(e)
 
-    outline = [int(e) for e in cp.edges_with("B")]
     res = machine.resolution
-    rect = _is_rectangle(cp, max(res, 1e-6 * max(cp.bounds())))
-    notes = []
+    rect = _is_rectangle(cp, outline, max(res, 1e-6 * max(cp.bounds())))
+    notes = [outline_note] if outline_note else []
     if two and not any(k[0] == "back" for k in groups):
         two = False  # nothing to score from the back: no flip
         notes.append("every crease is scored from the front; the job has one side")
