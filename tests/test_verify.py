@@ -151,3 +151,27 @@ def test_other_mesh_is_not_congruent(good):
 ])
 def test_trapezoid_shape(corners, leg, ok):
     assert (_trapezoid_problem(np.array(corners, float), leg, 1e-9) is None) == ok
+
+
+def test_cli_verify(good, tmp_path):
+    from click.testing import CliRunner
+
+    from origamifab.cli import main
+
+    mesh, data = good
+    obj = tmp_path / "fan.obj"
+    obj.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in mesh.vertices)
+                   + "".join("f " + " ".join(str(i + 1) for i in f) + "\n" for f in mesh.faces))
+    fold = tmp_path / "fan.fold"
+    fold.write_text(json.dumps(data))
+    runner = CliRunner()
+    ok = runner.invoke(main, ["verify", str(fold), str(obj), "--json", str(tmp_path / "r.json")])
+    assert ok.exit_code == 0, ok.output
+    assert json.loads((tmp_path / "r.json").read_text())["ok"] is True
+    bad = tmp_path / "bad.fold"
+    bad.write_text(json.dumps(broken(data, wrong_valley_sign)))
+    result = runner.invoke(main, ["verify", str(bad), str(obj)])
+    assert result.exit_code == 1
+    assert "fold-angle" in result.output and "violation" in result.output
+    missing = runner.invoke(main, ["verify", str(tmp_path / "none.fold"), str(obj)])
+    assert missing.exit_code == 2 and "no such file" in missing.output
