@@ -206,6 +206,10 @@ def test_stl_soup_is_welded_and_collapsed_triangles_dropped(tmp_path):
     mesh = load_mesh(path)
     assert (mesh.n_vertices, mesh.n_faces) == (8, 12)
     assert any("dropped 1 triangles that welding collapsed" in w for w in mesh.warnings)
+    assert mesh.face_origin is None  # the sliver was the last triangle: the others keep their numbers
+    first = trimesh.Trimesh(np.vstack([sliver, tris]).reshape(-1, 3), np.arange(39).reshape(-1, 3), process=False)
+    path.write_bytes(first.export(file_type="stl"))
+    assert load_mesh(path).face_origin == tuple(range(1, 13))
 
 
 @pytest.mark.parametrize(

@@ -201,3 +201,23 @@ def test_random_flips_on_open_mesh_repaired_consistently(seed, n, flips):
     kept = sum(not flips[k] for k in range(disk.n_faces))
     if 2 * kept != disk.n_faces:
         assert all(agree) == (2 * kept > disk.n_faces)
+
+
+# ---------------------------------------------------------------------- face origin
+def test_face_origin_through_splits_and_component_choice():
+    g = grid(2, 2, z=lambda x, y: 0.3 * x * y)
+    split = validate(g)
+    assert split.face_origin == (0, 0, 1, 1, 2, 2, 3, 3)
+    assert [split.file_face(f) for f in range(split.n_faces)] == list(split.face_origin)
+    assert validate(cube()).face_origin is None  # nothing moved: face k is the file's face k
+    cube_only = validate(_two_pieces(), component="largest")
+    assert cube_only.face_origin == (1, 2, 3, 4, 5, 6) and cube_only.file_face(0) == 1
+    assert validate(_two_pieces(), component=1).face_origin is None
+
+
+def test_messages_after_component_choice_name_file_faces():
+    pts = np.array([(9, 9, 9), (10, 9, 9), (9, 10, 9), (0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1), (0, 0, -1)], float)
+    # face 0 is a small separate piece; faces 1-3 share edge (3, 4)
+    faces = [(0, 1, 2), (3, 4, 5), (4, 3, 6), (3, 4, 7)]
+    with pytest.raises(UserError, match=r"edge \(3, 4\) is shared by 3 faces \(1, 2, 3\)"):
+        validate(PolyMesh(pts, faces), component="largest")

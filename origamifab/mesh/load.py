@@ -65,12 +65,13 @@ def load_mesh(path: str | os.PathLike[str], component: Component = None) -> Poly
     vertices, faces, merged = weld(vertices, faces, WELD_TOLERANCE)
     if merged and suffix in OWN_FORMATS:
         warnings.append(f"merged {merged} duplicate vertices (closer than {WELD_TOLERANCE:g} of the mesh size)")
+    origin = None
     if suffix in TRIMESH_FORMATS:
-        kept = [f for f in faces if len(set(f)) == len(f)]
+        kept = [k for k, f in enumerate(faces) if len(set(f)) == len(f)]
         if len(kept) != len(faces):
             warnings.append(f"dropped {len(faces) - len(kept)} triangles that welding collapsed")
-            faces = kept
-    mesh = PolyMesh(vertices, faces, name=name, warnings=tuple(warnings))
+            faces, origin = [faces[k] for k in kept], kept
+    mesh = PolyMesh(vertices, faces, name=name, warnings=tuple(warnings), face_origin=origin)
     return validate(mesh, component=component)
 
 

@@ -20,12 +20,24 @@ class PolyMesh:
     faces: tuple[tuple[int, ...], ...]
     name: str = ""
     warnings: tuple[str, ...] = field(default=(), compare=False)
+    # For each face, the index of the face of the input file it comes from (validate splits
+    # non-planar polygons and may keep one component); None when face k is the file's face k.
+    face_origin: tuple[int, ...] | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         verts = np.ascontiguousarray(self.vertices, dtype=np.float64).reshape(-1, 3)
         verts.setflags(write=False)
         object.__setattr__(self, "vertices", verts)
         object.__setattr__(self, "faces", tuple(tuple(int(i) for i in f) for f in self.faces))
+        if self.face_origin is not None:
+            origin = tuple(int(k) for k in self.face_origin)
+            if len(origin) != len(self.faces):
+                raise ValueError("face_origin needs one entry per face")
+            object.__setattr__(self, "face_origin", origin)
+
+    def file_face(self, f: int) -> int:
+        """The index, in the input file, of the face that face f comes from."""
+        return f if self.face_origin is None else self.face_origin[f]
 
     @property
     def n_vertices(self) -> int:

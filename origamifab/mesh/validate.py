@@ -20,7 +20,9 @@ Tolerances (relative, so a mesh in metres and one in millimetres behave alike):
   triangulation (by diagonals inside the polygon on its best-fit plane) whose smallest angle is
   largest, so no split makes a sliver when a better one exists.
 
-Indices in messages are 0-based, in the order of the input file.
+Indices in messages are 0-based, in the order of the input file. The returned mesh keeps its
+faces in file order; where it differs from the file (a split polygon's triangles sit in its
+place, another component's faces are gone), `PolyMesh.face_origin` maps each face to the file's.
 """
 
 from __future__ import annotations
@@ -50,24 +52,30 @@ def validate(mesh: PolyMesh, component: Component = None, planar_tolerance: floa
     vertices = mesh.vertices
     warnings = list(mesh.warnings)
     faces = list(mesh.faces)
+    # origin[k]: the input file's index of face k, used in messages and kept as face_origin
+    origin = list(mesh.face_origin) if mesh.face_origin is not None else list(range(len(faces)))
     if not faces:
         raise UserError(f"{name}: the mesh has no faces; export the mesh's faces, not only its points")
     n = len(vertices)
     for k, face in enumerate(faces):
         bad = [i for i in face if i < 0 or i >= n]
         if bad:
-            raise UserError(f"{name}: face {k} refers to vertex {bad[0]} but there are only {n} vertices; fix the face")
+            raise UserError(
+                f"{name}: face {origin[k]} refers to vertex {bad[0]} but there are only {n} vertices; fix the face"
+            )
     check_finite(vertices, name)
     used_before = _used(faces, n)
 
-    faces = _check_corners(faces, name, warnings)
-    _check_zero_area(vertices, faces, name)
-    _check_duplicates(faces, name)
-    faces = _pick_component(faces, n, component, name, warnings)
-    _check_manifold_edges(faces, n, name)
-    faces = _orient(vertices, faces, name)
-    _check_manifold_vertices(PolyMesh(vertices, faces), name)
-    faces = _split_nonplanar(vertices, faces, planar_tolerance, name, warnings)
+    faces = _check_corners(faces, origin, name, warnings)
+    _check_zero_area(vertices, faces, origin, name)
+    _check_duplicates(faces, origin, name)
+    keep = _pick_component(faces, n, component, name, warnings)
+    faces = [faces[k] for k in keep]
+    origin = [origin[k] for k in keep]
+    _check_manifold_edges(faces, n, origin, name)
+    faces = _orient(vertices, faces, origin, name)
+    _check_manifold_vertices(PolyMesh(vertices, faces), origin, name)
+    faces, origin = _split_nonplanar(vertices, faces, origin, planar_tolerance, name, warnings)
 
     used = _used(faces, n)
     unused_in_file = int(np.count_nonzero(~used_before))
@@ -78,7 +86,10 @@ def validate(mesh: PolyMesh, component: Component = None, planar_tolerance: floa
         mapped = new_index.tolist()
         faces = [tuple(mapped[i] for i in f) for f in faces]
         vertices = vertices[used]
-    return PolyMesh(vertices, faces, name=mesh.name, warnings=tuple(warnings))
+    identity = origin == list(range(len(origin)))
+    return PolyMesh(
+        vertices, faces, name=mesh.name, warnings=tuple(warnings), face_origin=None if identity else origin
+    )
 
 
 def check_finite(vertices: np.ndarray, name: str) -> None:
@@ -97,7 +108,9 @@ def _used(faces: list[tuple[int, ...]], n: int) -> np.ndarray:
     return used
 
 
-def _check_corners(faces: list[tuple[int, ...]], name: str, warnings: list[str]) -> list[tuple[int, ...]]:
+def _check_corners(
+    faces: list[tuple[int, ...]], origin: list[int], name: str, warnings: list[str]
+) -> list[tuple[int, ...]]:
     """Remove consecutive repeated corners; reject faces with < 3 distinct or revisited vertices."""
     fixed = 0
     out = []
@@ -105,14 +118,14 @@ def _check_corners(faces: list[tuple[int, ...]], name: str, warnings: list[str])
         distinct = len(set(face))
         if distinct < 3:
             raise UserError(
-                f"{name}: face {k} has only {distinct} distinct vertices {face}; remove it or fix the face"
+                f"{name}: face {origin[k]} has only {distinct} distinct vertices {face}; remove it or fix the face"
             )
         if distinct < len(face):
             compact = [v for i, v in enumerate(face) if v != face[i - 1]]
             if len(compact) != distinct:
                 repeated = next(v for v in compact if compact.count(v) > 1)
                 raise UserError(
-                    f"{name}: face {k} visits vertex {repeated} twice {face}; split it into simple polygons"
+                    f"{name}: face {origin[k]} visits vertex {repeated} twice {face}; split it into simple polygons"
                 )
             face = tuple(compact)
             fixed += 1
@@ -122,7 +135,7 @@ def _check_corners(faces: list[tuple[int, ...]], name: str, warnings: list[str])
     return out
 
 
-def _check_zero_area(vertices: np.ndarray, faces: list[tuple[int, ...]], name: str) -> None:
+def _check_zero_area(vertices: np.ndarray, faces: list[tuple[int, ...]], origin: list[int], name: str) -> None:
     he = half_edges(tuple(faces), len(vertices))
     area = np.linalg.norm(face_vector_areas(vertices, he), axis=1)
     side2 = np.einsum("ij,ij->i", *(2 * [vertices[he.he_to] - vertices[he.he_from]]))
@@ -131,24 +144,26 @@ def _check_zero_area(vertices: np.ndarray, faces: list[tuple[int, ...]], name: s
     if bad.any():
         k = int(np.argmax(bad))
         raise UserError(
-            f"{name}: face {k} has zero area (its vertices {faces[k]} are collinear or coincide); remove it"
+            f"{name}: face {origin[k]} has zero area (its vertices {faces[k]} are collinear or coincide); remove it"
         )
 
 
-def _check_duplicates(faces: list[tuple[int, ...]], name: str) -> None:
+def _check_duplicates(faces: list[tuple[int, ...]], origin: list[int], name: str) -> None:
     seen: dict[tuple[int, ...], int] = {}
     for k, face in enumerate(faces):
         key = tuple(sorted(face))
         if key in seen:
             raise UserError(
-                f"{name}: faces {seen[key]} and {k} use the same vertices {faces[seen[key]]}; remove one of them"
+                f"{name}: faces {origin[seen[key]]} and {origin[k]} use the same vertices {faces[seen[key]]}; "
+                f"remove one of them"
             )
         seen[key] = k
 
 
 def _pick_component(
     faces: list[tuple[int, ...]], n: int, component: Component, name: str, warnings: list[str]
-) -> list[tuple[int, ...]]:
+) -> list[int]:
+    """Indices of the faces to keep: all of a one-piece mesh, or the chosen component's."""
     labels = connected_components(half_edges(tuple(faces), n), len(faces))
     count = int(labels.max()) + 1
     sizes = np.bincount(labels).tolist()
@@ -159,7 +174,7 @@ def _pick_component(
                 f"{name}: the mesh has {count} separate pieces (connected components) of {listed} faces; "
                 f"keep one with --component largest or --component N (0 = largest)"
             )
-        return faces
+        return list(range(len(faces)))
     index = 0 if component == "largest" else component
     if not isinstance(index, (int, np.integer)) or isinstance(index, bool) or not 0 <= index < count:
         have = "is one piece (component 0)" if count == 1 else f"has {count} (0 to {count - 1}, largest first)"
@@ -169,15 +184,15 @@ def _pick_component(
         warnings.append(
             f"kept component {index} of {count} ({sizes[index]} faces); dropped {dropped} faces of the others"
         )
-    return [f for f, label in zip(faces, labels.tolist()) if label == index]
+    return np.flatnonzero(labels == index).tolist()
 
 
-def _check_manifold_edges(faces: list[tuple[int, ...]], n: int, name: str) -> None:
+def _check_manifold_edges(faces: list[tuple[int, ...]], n: int, origin: list[int], name: str) -> None:
     he = half_edges(tuple(faces), n)
     counts = he.edge_face_counts()
     if counts.max() > 2:
         e = int(np.argmax(counts > 2))
-        on_edge = he.he_face[he.he_edge == e].tolist()
+        on_edge = [origin[f] for f in he.he_face[he.he_edge == e].tolist()]
         a, b = int(he.he_from[he.he_edge == e][0]), int(he.he_to[he.he_edge == e][0])
         raise UserError(
             f"{name}: edge ({min(a, b)}, {max(a, b)}) is shared by {len(on_edge)} faces "
@@ -189,7 +204,9 @@ def _flip(face: tuple[int, ...]) -> tuple[int, ...]:
     return (face[0],) + face[:0:-1]
 
 
-def _orient(vertices: np.ndarray, faces: list[tuple[int, ...]], name: str) -> list[tuple[int, ...]]:
+def _orient(
+    vertices: np.ndarray, faces: list[tuple[int, ...]], origin: list[int], name: str
+) -> list[tuple[int, ...]]:
     """Make the orientation consistent (keeping that of most faces), outward when closed; raise
     UserError if the surface is not orientable. Expects one edge-manifold component."""
     he = half_edges(tuple(faces), len(vertices))
@@ -221,7 +238,8 @@ def _orient(vertices: np.ndarray, faces: list[tuple[int, ...]], name: str) -> li
                     a, b = sorted(_edge_vertices(he, e))
                     raise UserError(
                         f"{name}: the surface is not orientable (one-sided, like a Moebius strip: faces "
-                        f"{min(f, g)} and {max(f, g)} cannot agree across edge ({a}, {b})); "
+                        f"{min(origin[f], origin[g])} and {max(origin[f], origin[g])} cannot agree across "
+                        f"edge ({a}, {b})); "
                         f"origamifab needs a two-sided surface"
                     )
     flips = np.array(flip, dtype=bool)
@@ -250,12 +268,12 @@ def _face_volumes(vertices: np.ndarray, he) -> np.ndarray:
     return np.add.reduceat(dets, he.face_start)
 
 
-def _check_manifold_vertices(mesh: PolyMesh, name: str) -> None:
+def _check_manifold_vertices(mesh: PolyMesh, origin: list[int], name: str) -> None:
     topo = Topology(mesh)
     if topo.nonmanifold_vertices:
         v = topo.nonmanifold_vertices[0]
         he_face = topo.he.he_face
-        fans = [[int(he_face[h]) for h in fan] for fan in topo.vertex_fan_groups[v]]
+        fans = [[origin[int(he_face[h])] for h in fan] for fan in topo.vertex_fan_groups[v]]
         listed = " and ".join(str(f) for f in fans[:3]) + (" ..." if len(fans) > 3 else "")
         raise UserError(
             f"{name}: vertex {v} joins {len(fans)} separate fans of faces {listed} (the surface is "
@@ -264,35 +282,41 @@ def _check_manifold_vertices(mesh: PolyMesh, name: str) -> None:
 
 
 def _split_nonplanar(
-    vertices: np.ndarray, faces: list[tuple[int, ...]], tolerance: float, name: str, warnings: list[str]
-) -> list[tuple[int, ...]]:
-    """Replace every non-planar polygon by triangles (in place, in order); warn how many."""
-    nonplanar = _nonplanar_faces(vertices, faces, tolerance, name)
+    vertices: np.ndarray,
+    faces: list[tuple[int, ...]],
+    origin: list[int],
+    tolerance: float,
+    name: str,
+    warnings: list[str],
+) -> tuple[list[tuple[int, ...]], list[int]]:
+    """Replace every non-planar polygon by triangles (in place, in order); warn how many.
+    Returns the faces and, for each, the input file's index of the face it comes from."""
+    nonplanar = set(_nonplanar_faces(vertices, faces, origin, tolerance, name))
     if not nonplanar:
-        return faces
+        return faces, origin
     out: list[tuple[int, ...]] = []
-    triangles = 0
-    todo = set(nonplanar)
+    out_origin: list[int] = []
     for k, face in enumerate(faces):
-        if k in todo:
+        pieces = [face]
+        if k in nonplanar:
             pieces = triangulate_polygon(vertices, face)
             if pieces is None:
                 raise UserError(
-                    f"{name}: face {k} {face} is non-planar and folds over itself on its best-fit "
-                    f"plane, so it cannot be split into triangles; fix the polygon"
+                    f"{name}: face {origin[k]} {face} is non-planar and folds over itself on its "
+                    f"best-fit plane, so it cannot be split into triangles; fix the polygon"
                 )
-            triangles += len(pieces)
-            out.extend(pieces)
-        else:
-            out.append(face)
+        out.extend(pieces)
+        out_origin.extend([origin[k]] * len(pieces))
     warnings.append(
-        f"split {len(nonplanar)} non-planar polygons into {triangles} triangles "
+        f"split {len(nonplanar)} non-planar polygons into {len(out) - len(faces) + len(nonplanar)} triangles "
         f"(planar means every corner within {tolerance:g} of the polygon's size from one plane)"
     )
-    return out
+    return out, out_origin
 
 
-def _nonplanar_faces(vertices: np.ndarray, faces: list[tuple[int, ...]], tolerance: float, name: str) -> list[int]:
+def _nonplanar_faces(
+    vertices: np.ndarray, faces: list[tuple[int, ...]], origin: list[int], tolerance: float, name: str
+) -> list[int]:
     """Indices of polygons (4+ corners) farther from their best-fit plane than tolerance x size.
     Raises UserError for a polygon that crosses or touches itself on that plane."""
     by_size: dict[int, list[int]] = {}
@@ -310,7 +334,7 @@ def _nonplanar_faces(vertices: np.ndarray, faces: list[tuple[int, ...]], toleran
         crossing = _self_crossing(flat, diameter)
         if crossing.any():
             k = ks[int(np.argmax(crossing))]
-            raise UserError(f"{name}: face {k} {faces[k]} crosses or touches itself; fix the polygon")
+            raise UserError(f"{name}: face {origin[k]} {faces[k]} crosses or touches itself; fix the polygon")
         bad.extend(np.array(ks)[distance > tolerance * diameter].tolist())
     return sorted(bad)
 
