@@ -1,0 +1,104 @@
+"""Choosing among cuts by what the solver makes of them (the cut stage's automatic refinement).
+
+Place in the pipeline: between `cut` and `solve`, for a caller (the `design` command) that wants
+the most efficient pattern rather than the first cut's. The paper's designer moved cuts by hand
+until the bunny's efficiency rose from 0.007 to 0.172 (Figure 24); this does the same by trial:
+it scores the candidate cuts of `candidate_cuts`, and where the solver fails and names a vertex
+("add a cut through vertex N"), it retries with the cut also running through that vertex.
+
+The scoring function is passed in (it solves the disk and returns the efficiency, raising
+DesignError when there is no valid pattern), so this module does not depend on the solver.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from ..errors import DesignError
+from .cut import CURVATURE_WEIGHT, SHARP_COUNT, SHARP_THRESHOLD, cut
+from .disk import Disk
+from .polymesh import PolyMesh
+
+_HINT = re.compile(r"cut through (?:mesh )?vertex (\d+)")
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One cut that was tried: its settings, and the efficiency or why it failed."""
+
+    settings: dict
+    n_cut_edges: int
+    efficiency: float | None
+    error: str | None
+    seconds: float
+
+
+@dataclass
+class SearchResult:
+    best: Disk | None
+    efficiency: float | None
+    trials: list[Trial] = field(default_factory=list)
+
+
+def hint_vertices(error: Exception) -> list[int]:
+    """Vertices a DesignError asks to cut through (its `vertices` attribute, else its message)."""
+    given = getattr(error, "vertices", None)
+    if given:
+        return [int(v) for v in given]
+    return [int(m) for m in _HINT.findall(str(error))]
+
+
+# Settings tried in order after the default: (force, sharp_count, sharp_threshold, saddle_threshold).
+_SETTINGS = (
+    (False, SHARP_COUNT, SHARP_THRESHOLD, None),
+    (True, SHARP_COUNT, SHARP_THRESHOLD, None),
+    (True, 4, SHARP_THRESHOLD, None),
+    (True, 16, 0.3, None),
+    (True, SHARP_COUNT, SHARP_THRESHOLD, 0.5),
+    (True, 2, SHARP_THRESHOLD, None),
+)
+
+
+def search_cuts(
+    mesh: PolyMesh,
+    score: Callable[[Disk], float],
+    max_trials: int = 8,
+    time_budget: float | None = None,
+    root: int | None = None,
+    follow_hints: int = 3,
+) -> SearchResult:
+    """Try up to `max_trials` cuts (within `time_budget` seconds if given) and return the one with
+    the highest score. A failure that names a vertex queues the same settings with the cut also
+    through that vertex (up to `follow_hints` vertices added per starting setting)."""
+    start = time.perf_counter()
+    queue: list[dict] = [
+        {"force": f, "sharp_count": c, "sharp_threshold": t, "saddle_threshold": s, "through": ()}
+        for f, c, t, s in _SETTINGS
+    ]
+    seen: set[tuple[tuple[int, int], ...]] = set()
+    result = SearchResult(best=None, efficiency=None)
+    while queue and len(result.trials) < max_trials:
+        if time_budget is not None and time.perf_counter() - start > time_budget:
+            break
+        settings = queue.pop(0)
+        disk = cut(mesh, root=root, curvature_weight=CURVATURE_WEIGHT, **settings)
+        if disk.cut_edges in seen:
+            continue
+        seen.add(disk.cut_edges)
+        t0 = time.perf_counter()
+        try:
+            value = float(score(disk))
+        except DesignError as exc:
+            result.trials.append(Trial(settings, len(disk.cut_edges), None, str(exc), time.perf_counter() - t0))
+            through = tuple(settings["through"])
+            fresh = [v for v in hint_vertices(exc) if v not in through]
+            if fresh and len(through) < follow_hints:
+                queue.insert(0, {**settings, "through": through + (fresh[0],)})
+            continue
+        result.trials.append(Trial(settings, len(disk.cut_edges), value, None, time.perf_counter() - t0))
+        if result.efficiency is None or value > result.efficiency:
+            result.best, result.efficiency = disk, value
+    return result

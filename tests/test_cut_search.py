@@ -1,0 +1,47 @@
+"""Choosing among cuts by score: the best is kept, and a failure naming a vertex is retried with
+the cut through that vertex."""
+
+from __future__ import annotations
+
+from origamifab.errors import DesignError
+from origamifab.mesh.cut_search import hint_vertices, search_cuts
+from test_cut import check_disk, cube_quads, pyramid_disk
+
+
+def on_cut(disk):
+    return {v for e in disk.cut_edges for v in e}
+
+
+def test_failures_naming_a_vertex_are_followed():
+    mesh = pyramid_disk()  # uncut by default; vertex 16 is an ordinary interior vertex
+    calls = []
+
+    def score(disk):
+        calls.append(disk)
+        if 16 not in on_cut(disk):
+            raise DesignError("no valid layout: conditions fail: (9) at edge 16-17; add a cut through vertex 16")
+        return 1.0 / len(disk.cut_edges)
+
+    result = search_cuts(mesh, score, max_trials=6)
+    assert result.best is not None and 16 in on_cut(result.best)
+    check_disk(mesh, result.best)
+    assert result.trials[0].error and result.trials[1].settings["through"] == (16,)
+    assert result.efficiency == max(t.efficiency for t in result.trials if t.efficiency is not None)
+    assert len({d.cut_edges for d in calls}) == len(calls)  # no cut is scored twice
+
+
+def test_best_score_wins_and_budget_is_kept():
+    mesh = cube_quads()
+    result = search_cuts(mesh, lambda d: -len(d.cut_edges), max_trials=3)
+    assert len(result.trials) <= 3
+    assert result.efficiency == -min(t.n_cut_edges for t in result.trials)
+    nothing = search_cuts(mesh, lambda d: (_ for _ in ()).throw(DesignError("no layout")), max_trials=2)
+    assert nothing.best is None and all(t.error == "no layout" for t in nothing.trials)
+
+
+def test_hint_vertices():
+    assert hint_vertices(DesignError("x; add a cut through vertex 12 or choose another root")) == [12]
+    assert hint_vertices(DesignError("(mesh vertex 3): add a cut through mesh vertex 3")) == [3]
+    err = DesignError("whatever")
+    err.vertices = (5, 7)
+    assert hint_vertices(err) == [5, 7]
