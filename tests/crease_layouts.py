@@ -150,3 +150,18 @@ def bent_grid(bend_deg: float = 90.0, n: int = 2) -> tuple[PolyMesh, np.ndarray]
 def single_triangle() -> tuple[PolyMesh, np.ndarray]:
     uv = np.array([[0, 0], [1, 0], [0.5, math.sqrt(3) / 2]])
     return PolyMesh(np.c_[uv, np.zeros(3)], [(0, 1, 2)]), uv
+
+
+def diagonal_square(bend_deg: float = 0.0) -> tuple[PolyMesh, np.ndarray]:
+    """A unit square split along its diagonal 0-2, bent there: both triangles share one
+    circumcentre, so their edge-tucking molecule has zero width (the faces meet directly)."""
+    uv = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=float)
+    b = math.radians(bend_deg)
+    # rotate vertex 3 about the diagonal by the bend
+    axis = np.array([1.0, 1.0, 0.0]) / math.sqrt(2)
+    p = np.array([0.0, 1.0, 0.0])
+    par = (p @ axis) * axis
+    perp = p - par
+    p3 = par + math.cos(b) * perp + math.sin(b) * np.cross(axis, perp)
+    xyz = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], p3])
+    return PolyMesh(xyz, [(0, 1, 2), (0, 2, 3)]), uv

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from crease_layouts import bent_grid, exploded_layout, hexagon_fan, rhombus, single_triangle
+from crease_layouts import bent_grid, diagonal_square, exploded_layout, hexagon_fan, rhombus, single_triangle
 from origamifab.errors import DesignError
 from origamifab.origamizer.crease import crease, smallest_square
 from origamifab.pattern.fold import write_fold
@@ -16,6 +16,7 @@ CASES = {
     "2x2 quads bent 90 deg": (lambda: bent_grid(90.0, 2), 0.3, 1.0),
     "3x3 quads bent 60 deg (square VTMs)": (lambda: bent_grid(60.0, 3), 0.25, 0.8),
     "3x3 quads bent -70 deg (concave)": (lambda: bent_grid(-70.0, 3), 0.4, 1.0),
+    "square on its diagonal (zero-width ETM, right-angled VTMs)": (lambda: diagonal_square(-30.0), 0.3, 1.0),
 }
 
 
@@ -35,13 +36,13 @@ def test_written_pattern_verifies(case):
     result = verify_file(path, mesh)
     assert result.ok, result.summary()
     assert result.stats["surface_faces"] == mesh.n_faces
-    assert result.stats["edge_tucks"] == len([m for m in layout.edge_molecules if m.j >= 0])
+    with_area = [m for m in layout.edge_molecules if m.j >= 0 and max(m.w_ij, m.w_ji) > 1e-12]
+    assert result.stats["edge_tucks"] == len(with_area)
 
 
 def test_every_face_labelled_and_ccw(case):
     mesh, layout, cp, _ = case
-    kinds = set(cp.face_kind)
-    assert kinds == {"surface", "edge-tuck", "vertex-tuck"}
+    assert set(cp.face_kind) == {"surface", "edge-tuck", "vertex-tuck"}
     for face in cp.faces:
         p = cp.vertices[face]
         assert 0.5 * np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1]) > 0
@@ -133,3 +134,16 @@ def test_smallest_square_of_a_turned_square():
     sq = np.array([[0, 0], [1, 0], [1, 1], [0, 1]]) @ np.array([[math.cos(a), math.sin(a)], [-math.sin(a), math.cos(a)]])
     side, phi = smallest_square(sq)
     assert math.isclose(side, 1.0, rel_tol=1e-9)
+
+
+@pytest.mark.parametrize("bend, assignment, angle", [(0.0, "F", 0.0), (40.0, "V", 40.0), (-40.0, "M", -40.0)])
+def test_faces_meeting_directly_fold_by_the_mesh_bend(bend, assignment, angle):
+    """Where an ETM has zero width at both ends the two faces share their edge: that crease folds
+    by the mesh's own dihedral (flat: F; concave: valley; convex: mountain), no tuck between."""
+    mesh, uv = diagonal_square(bend)
+    cp = crease(exploded_layout(mesh, uv))
+    shared = [e for e, (a, b) in enumerate(cp.edges.tolist())
+              if sum(1 for f, k in zip(cp.faces, cp.face_kind) if k == "surface" and a in f and b in f) == 2]
+    assert len(shared) == 1
+    assert cp.assignment[shared[0]] == assignment
+    assert cp.fold_angle[shared[0]] == pytest.approx(angle, abs=1e-9)

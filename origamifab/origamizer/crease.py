@@ -167,6 +167,18 @@ class _Fins:
         d = d / np.linalg.norm(d) if np.linalg.norm(d) > 0 else d
         return A, T, d, faces
 
+    def hinge_angle(self, faces: list[int], A: np.ndarray) -> float:
+        """Fold angle (degrees) between two faces joined directly (an ETM of zero width): the
+        mesh's bend there, a mountain where the surface is convex, 0 where flat."""
+        if len(faces) < 2:
+            return -180.0
+        n0, n1 = (self.normals[f] / np.linalg.norm(self.normals[f]) for f in faces[:2])
+        bend = math.degrees(math.acos(min(1.0, max(-1.0, float(n0 @ n1)))))
+        if bend < 1e-9:
+            return 0.0
+        convex = float((self.centroids[faces[1]] - A) @ n0) < 0
+        return -bend if convex else bend
+
     def surface_angle(self, face: int, A: np.ndarray, T: np.ndarray, d: np.ndarray) -> float:
         """Fold angle (degrees, negative: mountain) on the copy in mesh face `face` of the edge."""
         n = self.normals[face]
@@ -202,16 +214,21 @@ def crease(layout: Layout, sheet_mm: float | None = DEFAULT_SHEET_MM,
 
     surface_angle: dict[tuple[int, int], float] = {}  # (polygon, mesh edge key) -> fold angle
     fin_frames: dict[int, tuple] = {}
+    closed: set[int] = set()  # ETMs of zero width at both ends: their polygons meet directly
     for m, etm in enumerate(layout.edge_molecules):
         if etm.j < 0:
             continue
-        A, T, d, _ = fins.frame(layout, etm)
+        A, T, d, faces = fins.frame(layout, etm)
         fin_frames[m] = (A, T, d)
         key = (min(origin[etm.i], origin[etm.j]), max(origin[etm.i], origin[etm.j]))
+        c = np.asarray(etm.corners, dtype=np.float64)
+        if np.hypot(*(c[3] - c[0])) <= tol and np.hypot(*(c[2] - c[1])) <= tol:
+            closed.add(m)
+            hinge = fins.hinge_angle(faces, A)
         for p in etm.polygons:
             poly = layout.polygons[p]
             if poly.kind == "surface":
-                surface_angle[(p, key)] = fins.surface_angle(poly.element, A, T, d)
+                surface_angle[(p, key)] = hinge if m in closed else fins.surface_angle(poly.element, A, T, d)
 
     for p, poly in enumerate(layout.polygons):
         ids = poly_ids[p]
@@ -233,6 +250,8 @@ def crease(layout: Layout, sheet_mm: float | None = DEFAULT_SHEET_MM,
         if etm.j < 0:  # boundary molecule: its side A0A1 is on the outline
             where = f"boundary molecule {m} (at disk vertex {etm.i})"
             segs.append(_Segment(pts.add(c[0]), pts.add(c[3]), "outline", 0.0, where))
+            continue
+        if m in closed:
             continue
         a0, b0, b1, a1 = (pts.add(q) for q in c)
         ma, mb = pts.add(0.5 * (c[0] + c[3])), pts.add(0.5 * (c[1] + c[2]))
@@ -272,7 +291,8 @@ def crease(layout: Layout, sheet_mm: float | None = DEFAULT_SHEET_MM,
     return CreasePattern(
         vertices=out,
         edges=np.array(edges, dtype=np.int64).reshape(-1, 2),
-        assignment=[_ASSIGN[k] for k in kinds],
+        assignment=[_ASSIGN[k] if k != "surface" else "M" if a < 0 else "V" if a > 0 else "F"
+                    for k, a in zip(kinds, angles)],
         fold_angle=np.array(angles),
         faces=faces,
         face_kind=kind_of,
