@@ -205,7 +205,7 @@ def test_stl_soup_is_welded_and_collapsed_triangles_dropped(tmp_path):
     path.write_bytes(soup.export(file_type="stl"))
     mesh = load_mesh(path)
     assert (mesh.n_vertices, mesh.n_faces) == (8, 12)
-    assert any("dropped 1 triangles that welding collapsed" in w for w in mesh.warnings)
+    assert any("dropped 1 faces that welding collapsed" in w for w in mesh.warnings)
     assert mesh.face_origin is None  # the sliver was the last triangle: the others keep their numbers
     first = trimesh.Trimesh(np.vstack([sliver, tris]).reshape(-1, 3), np.arange(39).reshape(-1, 3), process=False)
     path.write_bytes(first.export(file_type="stl"))
@@ -219,7 +219,8 @@ def test_stl_soup_is_welded_and_collapsed_triangles_dropped(tmp_path):
         ("mesh", b"1 2 3", "unknown mesh format"),
         ("empty.stl", b"", "the file is empty"),
         ("junk.stl", b"solid x\nthis is not an stl\n", "cannot read it as STL|no faces"),
-        ("junk.ply", b"ply\nformat nonsense\n", "cannot read it as PLY|no faces"),
+        ("junk.ply", b"ply\nformat nonsense\n", "no end_header"),
+        ("junk2.ply", b"PK\x03\x04zip", "not a PLY file"),
         ("junk.glb", b"glTF\x02\x00\x00\x00garbage", "cannot read it as GLB"),
     ],
 )
@@ -324,3 +325,105 @@ def test_obj_writer_variations_parse_back(data, n):
     vertices, parsed = parse_obj("\r\n".join(lines) + "\n")
     assert parsed == faces
     assert np.array_equal(vertices, pts)
+
+
+# ---------------------------------------------------------------------- PLY (own reader)
+def _ply(fmt: str, vertices, faces, face_colour: bool = False, extra_element: bool = False) -> bytes:
+    """A PLY file with normals and colours on the vertices, optionally colours on the faces and
+    an edge element after the faces."""
+    header = [
+        "ply", f"format {fmt} 1.0", "comment made by the origamifab tests",
+        f"element vertex {len(vertices)}", "property float x", "property float y", "property double z",
+        "property float nx", "property float ny", "property float nz", "property uchar red",
+        f"element face {len(faces)}", "property list uchar int vertex_indices",
+    ]
+    if face_colour:
+        header.append("property ushort material")
+    if extra_element:
+        header += ["element edge 1", "property int vertex1", "property int vertex2"]
+    header.append("end_header")
+    head = ("\n".join(header) + "\n").encode()
+    if fmt == "ascii":
+        rows = [f"{x!r} {y!r} {z!r} 0 0 1 200" for x, y, z in np.asarray(vertices).tolist()]
+        rows += [f"{len(f)} " + " ".join(map(str, f)) + (" 7" if face_colour else "") for f in faces]
+        if extra_element:
+            rows.append("0 1")
+        return head + ("\n".join(rows) + "\n").encode()
+    order = "<" if fmt == "binary_little_endian" else ">"
+    out = bytearray(head)
+    vert = np.zeros(len(vertices), dtype=[("x", order + "f4"), ("y", order + "f4"), ("z", order + "f8"),
+                                          ("n", order + "f4", (3,)), ("red", "u1")])
+    vert["x"], vert["y"], vert["z"] = np.asarray(vertices, float).T
+    out += vert.tobytes()
+    for f in faces:
+        out += np.array([len(f)], "u1").tobytes() + np.array(f, order + "i4").tobytes()
+        if face_colour:
+            out += np.array([7], order + "u2").tobytes()
+    if extra_element:
+        out += np.array([0, 1], order + "i4").tobytes()
+    return bytes(out)
+
+
+@pytest.mark.parametrize("fmt", ["ascii", "binary_little_endian", "binary_big_endian"])
+@pytest.mark.parametrize("face_colour, extra_element", [(False, False), (True, True)])
+def test_ply_keeps_polygons(tmp_path, fmt, face_colour, extra_element):
+    path = tmp_path / "prism.ply"
+    # float32 x, y: compare with what the file can hold
+    expected = PRISM_V.copy()
+    expected[:, :2] = expected[:, :2].astype(np.float32)
+    path.write_bytes(_ply(fmt, PRISM_V, PRISM_F, face_colour, extra_element))
+    mesh = load_mesh(path)
+    assert same_faces(mesh.faces, PRISM_F) and sorted(map(len, mesh.faces)) == [4, 4, 4, 4, 4, 5, 5]
+    assert np.allclose(mesh.vertices, expected) and mesh.warnings == ()
+    # all quads: the binary reader's one-shot path
+    quads = cube()
+    path.write_bytes(_ply(fmt, quads.vertices, quads.faces, face_colour, extra_element))
+    assert load_mesh(path).faces == quads.faces
+
+
+def test_ply_polygon_soup_is_welded(tmp_path):
+    c = cube()
+    pts = np.array([c.vertices[i] for f in c.faces for i in f])
+    faces = [tuple(range(4 * k, 4 * k + 4)) for k in range(6)]
+    path = tmp_path / "soup.ply"
+    path.write_bytes(_ply("binary_little_endian", pts, faces))
+    mesh = load_mesh(path)
+    assert mesh.n_vertices == 8 and mesh.faces == c.faces and Topology(mesh).closed
+
+
+@pytest.mark.parametrize(
+    "content, message",
+    [
+        (b"", "the file is empty"),
+        (b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n", "no end_header"),
+        (b"ply\nelement vertex 0\nend_header\n", "no format line"),
+        (b"ply\nformat binary_middle_endian 1.0\nend_header\n", "unknown PLY format"),
+        (b"ply\nformat ascii 1.0\nelement vertex 1\nproperty quad x\nend_header\n", "line 4: cannot read header line"),
+        (b"ply\nformat ascii 1.0\nproperty float x\nend_header\n", "a property before any element"),
+        (b"ply\nformat ascii 1.0\nfrobnicate\nend_header\n", "unknown header line"),
+        (b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n0 0\n",
+         "no vertex element with x, y, z"),
+        (b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+         b"end_header\n0 0 0\n1 0 0\n", "ends early \\(element 'vertex'\\)"),
+        (b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+         b"end_header\n0 zero 0\n", "'zero' in element 'vertex' is not a number"),
+        (b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+         b"end_header\n0 0 0\n1 0 0\n0 1 0\n", "no faces"),
+    ],
+)
+def test_ply_errors(tmp_path, content, message):
+    path = tmp_path / "bad.ply"
+    path.write_bytes(content)
+    with pytest.raises(UserError, match=message) as info:
+        load_mesh(path)
+    assert "\n" not in str(info.value) and str(info.value).startswith("bad.ply: ")
+
+
+@pytest.mark.parametrize("fmt", ["binary_little_endian", "binary_big_endian"])
+def test_ply_truncated_binary(tmp_path, fmt):
+    data = _ply(fmt, PRISM_V, PRISM_F)
+    path = tmp_path / "cut.ply"
+    for cut in (len(data) - 3, len(data) - 60, len(data) - 300):
+        path.write_bytes(data[:cut])
+        with pytest.raises(UserError, match="truncated"):
+            load_mesh(path)

@@ -1,11 +1,12 @@
 """Loading: a mesh file -> a validated PolyMesh (the first stage of the pipeline, DESIGN.md).
 
-OBJ and OFF are parsed here and keep polygons as polygons (the method maps polygons). STL, PLY and
-GLB/glTF are read through trimesh (which hands over triangles; PLY polygons arrive triangulated).
-Every format is then welded: vertices closer than `WELD_TOLERANCE` times the bounding-box
-diagonal become one (triangle soups such as STL need this; in OBJ/OFF it joins duplicated seams,
-with a warning). Triangles that welding collapses are dropped with a warning. The result goes
-through `validate`, which repairs what it can and raises a one-line UserError for the rest.
+OBJ, OFF and PLY are parsed by origamifab and keep polygons as polygons (the method maps
+polygons). STL and GLB/glTF, which hold triangles only, are read through trimesh. Every format is
+then welded: vertices closer than `WELD_TOLERANCE` times the bounding-box diagonal become one
+(triangle soups such as STL need this; in OBJ/OFF it joins duplicated seams, with a warning).
+In STL, PLY and GLB/glTF, faces that welding collapses to fewer than 3 vertices are dropped with a
+warning. The result goes through `validate`, which repairs what it can and raises a one-line
+UserError for the rest.
 
 Indices in messages are 0-based (face 0 is the first face in the file, vertex 0 the first vertex).
 """
@@ -18,14 +19,15 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import UserError
+from .ply import parse_ply
 from .polymesh import PolyMesh
 from .validate import Component, check_finite, validate
 
 WELD_TOLERANCE = 1e-6  # relative to the bounding-box diagonal of the vertices
 
-OWN_FORMATS = {".obj": "OBJ", ".off": "OFF"}
-TRIMESH_FORMATS = {".stl": "STL", ".ply": "PLY", ".glb": "GLB", ".gltf": "glTF"}
-SUPPORTED = ", ".join(sorted(set(OWN_FORMATS.values()) | set(TRIMESH_FORMATS.values())))
+OWN_FORMATS = {".obj": "OBJ", ".off": "OFF"}  # text, indexed: duplicates merged with a warning
+SOUP_FORMATS = {".stl": "STL", ".ply": "PLY", ".glb": "GLB", ".gltf": "glTF"}  # often soups
+SUPPORTED = ", ".join(sorted(set(OWN_FORMATS.values()) | set(SOUP_FORMATS.values())))
 
 
 def load_mesh(path: str | os.PathLike[str], component: Component = None) -> PolyMesh:
@@ -37,7 +39,7 @@ def load_mesh(path: str | os.PathLike[str], component: Component = None) -> Poly
     file = Path(path)
     name = file.name
     suffix = file.suffix.lower()
-    if suffix not in OWN_FORMATS and suffix not in TRIMESH_FORMATS:
+    if suffix not in OWN_FORMATS and suffix not in SOUP_FORMATS:
         raise UserError(
             f"{name}: unknown mesh format {suffix or '(no extension)'!r}; use one of {SUPPORTED}"
         )
@@ -47,17 +49,16 @@ def load_mesh(path: str | os.PathLike[str], component: Component = None) -> Poly
         raise UserError(f"{name}: no such file ({file}); check the path")
     warnings: list[str] = []
     if suffix in OWN_FORMATS:
-        try:
-            data = file.read_bytes()
-        except OSError as exc:
-            raise UserError(f"{name}: cannot read the file ({exc.strerror}); check its permissions") from exc
+        data = _read_bytes(file)
         if b"\0" in data:
             raise UserError(f"{name}: not a text {OWN_FORMATS[suffix]} file (it holds binary data)")
         text = data.decode("utf-8", errors="replace")
         parse = parse_obj if suffix == ".obj" else parse_off
         vertices, faces = parse(text, name)
+    elif suffix == ".ply":
+        vertices, faces = parse_ply(_read_bytes(file), name)
     else:
-        vertices, faces = _read_with_trimesh(file, TRIMESH_FORMATS[suffix])
+        vertices, faces = _read_with_trimesh(file, SOUP_FORMATS[suffix])
     if len(faces) == 0:
         raise UserError(f"{name}: the file has no faces; export the mesh's faces, not only its points")
     _check_indices(faces, len(vertices), name)
@@ -66,13 +67,20 @@ def load_mesh(path: str | os.PathLike[str], component: Component = None) -> Poly
     if merged and suffix in OWN_FORMATS:
         warnings.append(f"merged {merged} duplicate vertices (closer than {WELD_TOLERANCE:g} of the mesh size)")
     origin = None
-    if suffix in TRIMESH_FORMATS:
-        kept = [k for k, f in enumerate(faces) if len(set(f)) == len(f)]
+    if suffix in SOUP_FORMATS:
+        kept = [k for k, f in enumerate(faces) if len(set(f)) >= 3]
         if len(kept) != len(faces):
-            warnings.append(f"dropped {len(faces) - len(kept)} triangles that welding collapsed")
+            warnings.append(f"dropped {len(faces) - len(kept)} faces that welding collapsed")
             faces, origin = [faces[k] for k in kept], kept
     mesh = PolyMesh(vertices, faces, name=name, warnings=tuple(warnings), face_origin=origin)
     return validate(mesh, component=component)
+
+
+def _read_bytes(file: Path) -> bytes:
+    try:
+        return file.read_bytes()
+    except OSError as exc:
+        raise UserError(f"{file.name}: cannot read the file ({exc.strerror}); check its permissions") from exc
 
 
 # ---------------------------------------------------------------------------------- OBJ
@@ -193,7 +201,7 @@ def parse_off(text: str, name: str = "mesh.off") -> tuple[np.ndarray, list[tuple
 
 # ---------------------------------------------------------------------------------- trimesh
 def _read_with_trimesh(file: Path, kind: str) -> tuple[np.ndarray, list[tuple[int, ...]]]:
-    """Triangles of an STL/PLY/GLB/glTF file (a scene's meshes joined, transforms applied)."""
+    """Triangles of an STL/GLB/glTF file (a scene's meshes joined, transforms applied)."""
     import logging
 
     import trimesh
