@@ -175,3 +175,17 @@ def test_cli_verify(good, tmp_path):
     assert "fold-angle" in result.output and "violation" in result.output
     missing = runner.invoke(main, ["verify", str(tmp_path / "none.fold"), str(obj)])
     assert missing.exit_code == 2 and "no such file" in missing.output
+
+
+def test_split_file_face_is_matched_to_its_pieces():
+    """A non-planar quad that the loader split into two triangles is one file face: both surface
+    faces carry element 0, and each is checked against the piece it is congruent to."""
+    from crease_layouts import diagonal_square
+
+    mesh, uv = diagonal_square(-30.0)
+    split = PolyMesh(mesh.vertices, mesh.faces, face_origin=(0, 0))
+    cp = crease(exploded_layout(split, uv))
+    assert [e for e, k in zip(cp.face_element, cp.face_kind) if k == "surface"] == [0, 0]
+    result = verify_fold_dict(to_fold_dict(cp), split)
+    assert result.ok, result.summary()
+    assert result.stats["surface_faces"] == 2

@@ -466,7 +466,9 @@ def _label(layout: Layout, V: np.ndarray, faces: list[list[int]], tol: float):
     for m, count in surface_count.items():
         if count != 1:
             raise DesignError(f"creases cross {mols[m][3]} (mesh face {mols[m][1]}); condition (9) fails")
-    return ([mols[m][0] for m in owner], [int(mols[m][1]) for m in owner], [int(m) for m in owner],
+    mesh = layout.disk.mesh  # a surface face's element is its face in the input file
+    element = [mesh.file_face(int(mols[m][1])) if mols[m][0] == "surface" else int(mols[m][1]) for m in owner]
+    return ([mols[m][0] for m in owner], element, [int(m) for m in owner],
             [mols[m][4] for m in range(len(mols))])
 
 

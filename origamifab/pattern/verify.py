@@ -10,8 +10,9 @@ violation with where it is:
 - the tiling: the B edges form one convex cycle, the face areas sum to its area, no two faces
   overlap (shapely STRtree);
 - every surface face congruent to its mesh face scaled by origamifab:meshScale (all side lengths
-  and diagonals, 1e-9 relative), every mesh face covered, and its folded-form vertices on the
-  scaled mesh;
+  and diagonals, 1e-9 relative; a surface face's element is its face in the input file, which
+  the loader may have split into several mesh faces), every mesh face covered, and its
+  folded-form vertices on the scaled mesh;
 - each edge-tucking molecule (its faces' union) an isosceles trapezoid whose legs are the mesh
   edge and with min(A0B1, A1B0) >= AB; each vertex-tucking molecule convex; no valley on the
   boundary of a molecule (an ETM's axis and a VTM's Voronoi edges lie inside it).
@@ -370,40 +371,46 @@ def _check_surface(cp: CreasePattern, mesh: PolyMesh, face_pts: list[np.ndarray]
         return
     covered = np.zeros(mesh.n_faces)
     model = s * float(np.max(np.ptp(mesh.vertices, axis=0)))
+    by_file: dict[int, list[int]] = defaultdict(list)  # file face -> the mesh faces made from it
+    for mf in range(mesh.n_faces):
+        by_file[mesh.file_face(mf)].append(mf)
     n_surface = 0
     for f, (kind, e) in enumerate(zip(kinds, elems)):
-        lim = {"surface": mesh.n_faces, "edge-tuck": len(mesh.edges), "vertex-tuck": mesh.n_vertices}.get(kind)
+        lim = {"surface": max(by_file, default=-1) + 1, "edge-tuck": len(mesh.edges),
+               "vertex-tuck": mesh.n_vertices}.get(kind)
         if lim is None:
             r.add("schema", f"face {f}", f"unknown kind {kind!r}")
             continue
-        if not (-1 <= e < lim) or (kind == "surface" and e < 0):
+        if not (-1 <= e < lim) or (kind == "surface" and e not in by_file):
             r.add("schema", f"face {f}", f"{kind} element {e} does not exist in the mesh")
             continue
         if kind != "surface" or len(face_pts[f]) < 3:
             continue
         n_surface += 1
-        mface = mesh.faces[e]
-        p3 = s * mesh.vertices[list(mface)]
-        scale = float(np.max(np.linalg.norm(p3[:, None] - p3[None], axis=2)))
-        keep = _strip_collinear(face_pts[f], REL * scale)
-        p2 = face_pts[f][keep]
-        d2 = np.linalg.norm(p2[:, None] - p2[None], axis=2)
-        d3 = np.linalg.norm(p3[:, None] - p3[None], axis=2)
-        matches = _match_corners(d2, d3, REL * scale)
-        if not matches:
+        best = None  # (folded-form error, mesh face, corner map, kept corners)
+        for mf in by_file[e]:
+            p3 = s * mesh.vertices[list(mesh.faces[mf])]
+            scale = float(np.max(np.linalg.norm(p3[:, None] - p3[None], axis=2)))
+            keep = _strip_collinear(face_pts[f], REL * scale)
+            p2 = face_pts[f][keep]
+            d2 = np.linalg.norm(p2[:, None] - p2[None], axis=2)
+            d3 = np.linalg.norm(p3[:, None] - p3[None], axis=2)
+            for idx in _match_corners(d2, d3, REL * scale):
+                verts = [cp.faces[f][c] for c in keep]
+                err = (np.linalg.norm(cp.folded[verts] - p3[idx], axis=1) if cp.folded is not None
+                       else np.zeros(len(idx)))
+                if best is None or np.max(err) < np.max(best[0]):
+                    best = (err, mf, idx, verts)
+        if best is None:
             r.add("congruence", f"face {f} (mesh face {e})",
                   f"not congruent to the mesh face scaled by {s:g} (sides/diagonals differ)")
             continue
-        covered[e] += areas[f]
-        if cp.folded is not None:
-            verts = [cp.faces[f][c] for c in keep]
-            errs = [np.linalg.norm(cp.folded[verts] - p3[idx], axis=1) for idx in matches]
-            best = int(np.argmin([np.max(x) for x in errs]))
-            err, idx = errs[best], matches[best]
-            if np.max(err) > REL * max(model, 1.0) * 10:
-                worst = int(np.argmax(err))
-                r.add("folded-form", f"vertex {verts[worst]} (face {f}, mesh vertex {mface[idx[worst]]})",
-                      f"is {err[worst]:.3g} mm from its place on the scaled mesh")
+        err, mf, idx, verts = best
+        covered[mf] += areas[f]
+        if np.max(err) > REL * max(model, 1.0) * 10:
+            worst = int(np.argmax(err))
+            r.add("folded-form", f"vertex {verts[worst]} (face {f}, mesh vertex {mesh.faces[mf][idx[worst]]})",
+                  f"is {err[worst]:.3g} mm from its place on the scaled mesh")
     if cp.folded is None:
         r.add("folded-form", "file_frames", "no foldedForm frame")
     for e, face in enumerate(mesh.faces):
@@ -413,7 +420,7 @@ def _check_surface(cp: CreasePattern, mesh: PolyMesh, face_pts: list[np.ndarray]
             normal += np.cross(a, b)
         want = 0.5 * float(np.linalg.norm(normal))
         if abs(covered[e] - want) > REL * 10 * want:
-            r.add("congruence", f"mesh face {e}", f"covered by {covered[e]:.6g} mm2 of surface faces, area is {want:.6g}")
+            r.add("congruence", f"mesh face {e} (file face {mesh.file_face(e)})", f"covered by {covered[e]:.6g} mm2 of surface faces, area is {want:.6g}")
     r.stats["surface_faces"] = n_surface
 
 
