@@ -211,7 +211,7 @@ def test_order_is_a_permutation_and_never_worse_than_greedy(seed, n):
     strokes = [np.array([a, a + rng.normal(0, 5, 2)]) for a in p]
     start = np.zeros(2)
     greedy = order_strokes(strokes, start, improve=False)
-    best = order_strokes(strokes, start)
+    best = order_strokes(strokes, start, budget=0.1)
     assert sorted(best.order) == list(range(n))
     assert travel_length(best.apply(strokes), start) <= travel_length(greedy.apply(strokes), start) + 1e-6
 

@@ -1,20 +1,25 @@
 """Stroke order and direction that keep air travel short (plan stage, after dashes).
 
 The problem is an open travelling-salesman path over strokes that may each be run either way,
-starting from where the tool is. We build a tour greedily (nearest free stroke end, found with a
-KD-tree over all stroke ends, the stroke reversed when its far end is nearer), then improve it
-with two local searches restricted to the K nearest stroke ends of each end:
+starting from where the tool is. We build two tours and keep the shorter: nearest neighbour
+(nearest free stroke end, found with a KD-tree over all stroke ends, the stroke reversed when its
+far end is nearer) and greedy matching (the closest pairs of stroke ends joined first, never
+closing a loop, the fragments then chained nearest first). The tour is then improved by two
+local searches restricted to the K nearest stroke ends of each end:
 
 - 2-opt: reverse a run of strokes (order and direction), which replaces the two connections at
   its ends;
 - Or-opt: move a run of one to three strokes elsewhere in the tour, either way round.
 
-Both repeat until no move shortens the tour or the time budget is spent.
+Both repeat until no move shortens the tour; then, while the time budget lasts, an iterated
+local search kicks the tour (a double bridge: two neighbouring runs swapped), descends again and
+keeps the result only when it is shorter.
 """
 
 from __future__ import annotations
 
 import math
+import random
 import time
 from collections import deque
 from dataclasses import dataclass
@@ -83,6 +88,86 @@ def greedy(ends: list[tuple[float, float]], start: tuple[float, float]) -> tuple
     return order, rev
 
 
+def greedy_edge(ends: list[tuple[float, float]], start: tuple[float, float],
+                k: int = 8) -> tuple[list[int], list[int]]:
+    """Greedy-matching tour: join the closest pairs of stroke ends first (each end joined at
+    most once, never closing a loop), then chain the fragments from `start`, nearest first."""
+    n = len(ends) // 2
+    pts = np.asarray(ends + [start])
+    S = 2 * n  # the start point is node S, joined at most once
+    tree = cKDTree(pts)
+    kk = min(k + 1, len(pts))
+    dist, idx = tree.query(pts, k=kk)
+    dist, idx = np.atleast_2d(dist), np.atleast_2d(idx)
+    p_ids = np.repeat(np.arange(len(pts)), kk)
+    q_ids = idx.ravel()
+    d = dist.ravel()
+    keep = (p_ids < q_ids) & ((p_ids // 2 != q_ids // 2) | (q_ids == S))
+    cand = np.argsort(d[keep], kind="stable")
+    P, Q = p_ids[keep][cand], q_ids[keep][cand]
+    parent = list(range(n + 1))  # strokes 0..n-1 and the start n
+
+    def find(a: int) -> int:
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    link = [-1] * (2 * n + 1)
+    for p, q in zip(P.tolist(), Q.tolist()):
+        if link[p] != -1 or link[q] != -1:
+            continue
+        a, b = find(p // 2 if p < S else n), find(q // 2 if q < S else n)
+        if a == b:
+            continue
+        parent[a] = b
+        link[p], link[q] = q, p
+    order: list[int] = []
+    rev: list[int] = []
+    used = [False] * n
+
+    def follow(q: int) -> int:
+        """Run the fragment entered at endpoint q; returns the endpoint it leaves by."""
+        while True:
+            stroke = q // 2
+            used[stroke] = True
+            order.append(stroke)
+            rev.append(q % 2)
+            out = q ^ 1
+            nxt = link[out]
+            if nxt == -1 or nxt == S:
+                return out
+            q = nxt
+
+    here = start
+    if link[S] != -1:
+        here = ends[follow(link[S])]
+    terminals = np.array([q for q in range(2 * n) if link[q] == -1], dtype=np.int64)
+    if len(terminals):
+        ttree = cKDTree(pts[terminals])
+        while len(order) < n:
+            kq = 8
+            pick = -1
+            while pick < 0:
+                kq = min(kq, len(terminals))
+                _, hits = ttree.query(here, k=kq)
+                for h in np.atleast_1d(hits):
+                    q = int(terminals[h])
+                    if not used[q // 2]:
+                        pick = q
+                        break
+                if pick < 0:
+                    if kq == len(terminals):
+                        break
+                    kq *= 4
+            if pick < 0:
+                break
+            here = ends[follow(pick)]
+    if len(order) != n:  # cannot happen: every fragment has two free terminals
+        raise AssertionError("greedy matching lost strokes")
+    return order, rev
+
+
 class _Tour:
     """Mutable tour with positions, for the local searches."""
 
@@ -130,6 +215,13 @@ class _Tour:
         self.seq[a:b + 1] = self.seq[a:b + 1][::-1]
         self.rev[a:b + 1] = [1 - r for r in self.rev[a:b + 1][::-1]]
         for t in range(a, b + 1):
+            self.pos[self.seq[t]] = t
+
+    def kick(self, a: int, b: int, c: int) -> None:
+        """Double bridge: swap the runs [a, b) and [b, c)."""
+        self.seq[a:c] = self.seq[b:c] + self.seq[a:b]
+        self.rev[a:c] = self.rev[b:c] + self.rev[a:b]
+        for t in range(a, c):
             self.pos[self.seq[t]] = t
 
     def where(self, q: int) -> tuple[int, bool]:
@@ -217,12 +309,54 @@ class _Tour:
         return lo, hi
 
 
-def order_strokes(strokes: list[np.ndarray], start=(0.0, 0.0), neighbours: int = 8,
-                  budget: float = 0.5, improve: bool = True) -> Ordering:
+def _descend(tour: "_Tour", start_with: list[int], deadline: float) -> int:
+    """Apply improving 2-opt / Or-opt moves until none is left around the queued strokes (a
+    work queue: "don't look" bits for the others); returns the number of moves."""
+    n = tour.n
+    queue = deque(start_with)
+    queued = [False] * n
+    for k in start_with:
+        queued[k] = True
+    moves = steps = 0
+    while queue:
+        k = queue.popleft()
+        queued[k] = False
+        steps += 1
+        if steps % 256 == 0 and time.perf_counter() > deadline:
+            break
+        i = tour.pos[k]
+        span = tour.two_opt_at(i)
+        for L in (1, 2, 3):
+            if span is not None:
+                break
+            span = tour.or_opt_at(tour.pos[k], L)
+        if span is None:
+            continue
+        moves += 1
+        a, b = span
+        for t in (a - 1, a, b, b + 1, i - 1, i, i + 1):
+            if 0 <= t < n and not queued[tour.seq[t]]:
+                queued[tour.seq[t]] = True
+                queue.append(tour.seq[t])
+    return moves
+
+
+def _length(ends, start, order, rev) -> float:
+    here, total = start, 0.0
+    for k, r in zip(order, rev):
+        a, b = ends[2 * k + r], ends[2 * k + 1 - r]
+        total += math.hypot(a[0] - here[0], a[1] - here[1])
+        here = b
+    return total
+
+
+def order_strokes(strokes: list[np.ndarray], start=(0.0, 0.0), neighbours: int = 10,
+                  budget: float = 0.5, improve: bool = True, kicks: int = 2) -> Ordering:
     """Order and orient `strokes` (each (k, 2)) for short travel from `start`.
 
-    `budget` bounds the improvement time in seconds; the greedy tour alone is returned with
-    `improve=False`.
+    `budget` bounds the improvement time in seconds; `kicks` x n perturbations are tried after
+    the local searches converge (seeded, so the result is reproducible when the budget is not
+    reached); the nearest-neighbour tour alone is returned with `improve=False`.
     """
     n = len(strokes)
     if n == 0:
@@ -234,6 +368,9 @@ def order_strokes(strokes: list[np.ndarray], start=(0.0, 0.0), neighbours: int =
     start_t = (float(start[0]), float(start[1]))
     order, rev = greedy(ends, start_t)
     if improve and n > 2:
+        order2, rev2 = greedy_edge(ends, start_t, neighbours)
+        if _length(ends, start_t, order2, rev2) < _length(ends, start_t, order, rev):
+            order, rev = order2, rev2
         arr = np.asarray(ends)
         tree = cKDTree(arr)
         k = min(neighbours + 1, 2 * n)
@@ -242,32 +379,27 @@ def order_strokes(strokes: list[np.ndarray], start=(0.0, 0.0), neighbours: int =
         _, sidx = tree.query(start_t, k=min(neighbours, 2 * n))
         tour = _Tour(ends, start_t, order, rev, nbrs, [int(q) for q in np.atleast_1d(sidx)])
         deadline = time.perf_counter() + budget
-        # work queue of strokes whose connections changed ("don't look" bits for the rest);
-        # refilled with every stroke until a whole round finds nothing
-        moves, steps = 1, 0
-        while moves and time.perf_counter() < deadline:
-            moves = 0
-            queue = deque(tour.seq)
-            queued = [True] * n
-            while queue:
-                k = queue.popleft()
-                queued[k] = False
-                steps += 1
-                if steps % 256 == 0 and time.perf_counter() > deadline:
-                    break
-                i = tour.pos[k]
-                span = tour.two_opt_at(i)
-                for L in (1, 2, 3):
-                    if span is not None:
-                        break
-                    span = tour.or_opt_at(tour.pos[k], L)
-                if span is None:
-                    continue
-                moves += 1
-                a, b = span
-                for t in (a - 1, a, b, b + 1, i - 1, i, i + 1):
-                    if 0 <= t < n and not queued[tour.seq[t]]:
-                        queued[tour.seq[t]] = True
-                        queue.append(tour.seq[t])
+        moves = 1
+        while moves and time.perf_counter() < deadline:  # full rounds until one finds nothing
+            moves = _descend(tour, list(tour.seq), deadline)
+        # iterated local search: random double-bridge kicks, kept only when the tour gets shorter
+        rng = random.Random(20101)
+        best = tour.length()
+        for _ in range(kicks * n if n >= 8 else 0):
+            if time.perf_counter() > deadline:
+                break
+            saved = (tour.seq[:], tour.rev[:], tour.pos[:])
+            span = max(1, min(30, n // 4))
+            a = rng.randrange(0, n - 2)
+            b = min(n - 1, a + rng.randint(1, span))
+            c = min(n, b + rng.randint(1, span))
+            tour.kick(a, b, c)
+            touched = {t for t in (a - 1, a, b - 1, b, c - 1, c) if 0 <= t < n}
+            _descend(tour, [tour.seq[t] for t in touched], deadline)
+            now = tour.length()
+            if now < best - 1e-9:
+                best = now
+            else:
+                tour.seq, tour.rev, tour.pos = saved
         order, rev = tour.seq, tour.rev
     return Ordering(list(order), [bool(r) for r in rev])

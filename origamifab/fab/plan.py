@@ -150,16 +150,30 @@ def _is_rectangle(cp: CreasePattern, outline: list[int], tol: float) -> bool:
     return bool(on_edge.all()) and abs(length - 2 * ((x1 - x0) + (y1 - y0))) <= 4 * tol
 
 
-def _strokes(cp: CreasePattern, edge_ids: list[int], op: Operation, placement: Placement,
-             stops: np.ndarray) -> list[np.ndarray]:
+def _chains(cp: CreasePattern, edge_ids: list[int], op: Operation, placement: Placement,
+            stops: np.ndarray) -> list[list[np.ndarray]]:
+    """The pass's merged chains, each as its tool-down strokes (dashes) in order along it."""
     if not edge_ids:
         return []
     bend = math.pi if op.name == "cut" else math.radians(60.0)
-    chains = merge_edges(cp.vertices, cp.edges[edge_ids], bend=bend)
-    out: list[np.ndarray] = []
-    for chain in chains:
+    out: list[list[np.ndarray]] = []
+    for chain in merge_edges(cp.vertices, cp.edges[edge_ids], bend=bend):
         pts = placement.to_view(cp.vertices[chain])
-        out.extend(dash_chain(pts, stops[chain], op.dash_on, op.dash_off, op.stop_short))
+        strokes = dash_chain(pts, stops[chain], op.dash_on, op.dash_off, op.stop_short)
+        if strokes:
+            out.append(strokes)
+    return out
+
+
+def _order_chains(chains: list[list[np.ndarray]], here: np.ndarray, optimise: bool,
+                  budget: float) -> list[np.ndarray]:
+    """Order the chains (each run end to end, either way) for short travel; the dashes of one
+    chain stay together, so the search works on chains, not on the many small dashes."""
+    proxies = [np.array([c[0][0], c[-1][-1]]) for c in chains]
+    tour = order_strokes(proxies, start=here, improve=optimise, budget=budget)
+    out: list[np.ndarray] = []
+    for k, r in zip(tour.order, tour.reversed):
+        out.extend([s[::-1] for s in reversed(chains[k])] if r else chains[k])
     return out
 
 
@@ -226,7 +240,7 @@ def plan(cp: CreasePattern, machine: Machine, sides: str | None = None,
     hole_flip = two and machine.registration.method == "hole-flip"
     side_names = ["front", "back"] if two else ["front"]
     here = machine.to_view(np.zeros(2))
-    per_edge_budget = budget / max(1, sum(len(v) for v in groups.values()) + len(outline))
+    per_chain_budget = budget / max(1, sum(len(v) for v in groups.values()) + len(outline))
     out_sides: list[Side] = []
     for si, name in enumerate(side_names):
         last = si == len(side_names) - 1
@@ -235,34 +249,32 @@ def plan(cp: CreasePattern, machine: Machine, sides: str | None = None,
             side.marks = [machine.to_machine(m) for m in reg.marks(machine, placement.sheet)]
         for op_name in PASS_ORDER:
             op = machine.operations[op_name]
-            parts: list[list[np.ndarray]] = []
+            parts: list[list[list[np.ndarray]]] = []  # groups of chains of strokes
             ids = list(groups.get((name, op_name), []))
             if last:
                 ids += groups.get(("last", op_name), [])
             if ids:
-                parts.append(_strokes(cp, ids, op, placement, stops))
+                parts.append(_chains(cp, ids, op, placement, stops))
             if op_name == "cut":
                 if hole_flip and name == "front":
                     x0, y0, x1, y1 = placement.sheet
                     if rect:
-                        parts.append(_strokes(cp, outline, op, placement, stops))
+                        parts.append(_chains(cp, outline, op, placement, stops))
                     else:
-                        parts.append([np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]])])
+                        parts.append([[np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]])]])
                 elif last and outline and not (hole_flip and rect):
-                    parts.append(_strokes(cp, outline, op, placement, stops))
+                    parts.append(_chains(cp, outline, op, placement, stops))
             parts = [p for p in parts if p]
             if not parts:
                 continue
             ordered: list[np.ndarray] = []
+            repeats = machine.operations["draw"].passes if draw else op.passes
             for group in parts:  # slits before the outline: each group ordered on its own
                 if name == "back":
-                    group = [reg.mirror(s, placement.sheet, machine.flip_axis) for s in group]
-                tour = order_strokes(group, start=here, improve=optimise,
-                                     budget=per_edge_budget * max(1, len(ids) + (len(outline) if op_name == "cut" else 0)))
-                group = tour.apply(group)
-                repeats = machine.operations["draw"].passes if draw else op.passes
-                here = group[-1][-1] if repeats % 2 == 1 else group[-1][0]
-                ordered.extend(group)
+                    group = [[reg.mirror(s, placement.sheet, machine.flip_axis) for s in c] for c in group]
+                run = _order_chains(group, here, optimise, per_chain_budget * len(group))
+                here = run[-1][-1] if repeats % 2 == 1 else run[-1][0]
+                ordered.extend(run)
             run_as = machine.operations["draw"] if draw else op
             side.passes.append(Pass(operation="draw" if draw else op_name, settings=_settings(run_as),
                                     strokes=[machine.to_machine(s) for s in ordered]))

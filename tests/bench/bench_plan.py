@@ -7,8 +7,9 @@ For every pass of the job (grbl-laser profile, two-sided), the same strokes are 
   - vpype linesort (greedy, flips allowed) and vpype linesort --two-opt,
 each from the same first stroke's position; the table gives the summed tool-up travel (start to
 first stroke plus between strokes) and our ratio to each. The pattern is the bunny's (the design
-pipeline's output for examples/bunny.obj) when the design pipeline exists; otherwise, or in
-addition, large synthetic patterns: a 20 x 17 Miura sheet and a random Delaunay pattern, both
+pipeline's output for examples/bunny.obj) when the design pipeline can make it, other designed
+examples (saddle, cube) and FOLD files given on the command line, and always two large synthetic
+patterns: a 20 x 17 Miura sheet and a random Delaunay pattern, both
 over 600 creases. Target: ratio to vpype greedy <= 0.9; plan + encode of the bunny <= 1 s.
 """
 
@@ -26,6 +27,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests"))
 
 from origamifab.drivers import gcode  # noqa: E402
+from origamifab.errors import OrigamifabError  # noqa: E402
 from origamifab.fab.machine import get_machine  # noqa: E402
 from origamifab.fab.order import travel_length  # noqa: E402
 from origamifab.fab.plan import plan  # noqa: E402
@@ -56,13 +58,17 @@ def delaunay_pattern(n: int = 260, size: float = 300.0, seed: int = 7) -> Crease
                          fold_angle=np.zeros(len(edges)))
 
 
-def bunny_pattern() -> CreasePattern | None:
+def designed(name: str) -> tuple[CreasePattern | None, str]:
+    """The design pipeline's pattern for examples/<name>.obj, or None and why not."""
     try:
         from origamifab.origamizer.design import design
     except ImportError:
-        return None
-    cp, _ = design(ROOT / "examples" / "bunny.obj")
-    return cp
+        return None, "the design pipeline is not in this build"
+    try:
+        cp, _ = design(ROOT / "examples" / f"{name}.obj")
+    except OrigamifabError as exc:
+        return None, str(exc)
+    return cp, ""
 
 
 def vpype_travel(strokes: list[np.ndarray], start: np.ndarray, two_opt: bool) -> tuple[float, float]:
@@ -126,11 +132,12 @@ def main() -> None:
     print(f"{'pattern':26} {'creases':>7} {'strokes':>8} {'ours':>9} {'vp-greedy':>9} {'vp-2opt':>9} "
           f"{'/greedy':>7} {'/2opt':>7} {'plan':>7} {'encode':>7} {'t-vpg':>7} {'t-vp2':>7}")
     patterns: list[tuple[str, CreasePattern]] = []
-    bunny = bunny_pattern()
-    if bunny is not None:
-        patterns.append(("bunny (design)", bunny))
-    else:
-        print("(the design pipeline is not there yet: no bunny pattern; synthetic patterns only)")
+    for name in ("bunny", "saddle", "cube"):
+        cp, why = designed(name)
+        if cp is None:
+            print(f"({name}: no pattern: {why[:150]})")
+        else:
+            patterns.append((f"{name} (design)", cp))
     for arg in sys.argv[1:]:
         patterns.append((Path(arg).name, read_fold(arg)))
     import _patterns
