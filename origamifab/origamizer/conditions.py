@@ -23,7 +23,9 @@ CONDITIONS = {
     "6": ("-pi < theta(i, j) < pi at every edge-tucking molecule", True),
     "7": ("w(i, j), w(j, i) >= 0 at every edge-tucking molecule", True),
     "8": ("0 <= Theta < pi at every vertex-tucking corner (convex molecule)", True),
-    "9": ("phi <= gamma + pi/2: creases of adjacent vertex molecules do not cross", True),
+    "9": ("phi <= gamma + pi/2 at each end (the paper's sufficient form of 9*)", False),
+    "9*": ("the Voronoi vertices that two vertex molecules push into an edge molecule do not pass "
+           "each other on its axis (the crossing that (9) guards against)", True),
     "19": ("Delaunay base angles >= -theta/2 (arcs for edge splitting stay inside)", False),
 }
 
@@ -57,11 +59,11 @@ def _entry(slack: np.ndarray, where, tol: float) -> dict:
     return {"min_slack": float(slack[k]), "where": where(k), "violations": int((slack < -tol).sum())}
 
 
-def delaunay_side_angles(mm: MoleculeMesh, corners: np.ndarray):
+def delaunay_side_angles(mm: MoleculeMesh, corners: np.ndarray, with_apex: bool = False):
     """For every fan entry k, the triangle of the Delaunay triangulation of VTM(v)'s corners that
     stands on the side after corner k: its apex angle phi and base angles beta0, beta1 (nan where
-    the side has zero length). For a convex polygon the apex is the corner seeing the side under
-    the largest angle."""
+    the side has zero length), and with_apex the apex's fan entry. For a convex polygon the apex
+    is the corner seeing the side under the largest angle."""
     sizes = np.diff(mm.fan_start)
     kmax = int(sizes.max())
     V = mm.n_vert
@@ -95,7 +97,27 @@ def delaunay_side_angles(mm: MoleculeMesh, corners: np.ndarray):
         beta1 = np.arccos(np.clip(np.einsum("vnd,vnd->vn", -ab, bc) / (side_len * np.linalg.norm(bc, axis=-1)), -1, 1))
     degenerate = (side_len < 1e-9 * scale) | ~np.isfinite(phi)
     flat = lambda x: np.where(degenerate, np.nan, x)[mm.fan_vertex, col]
+    if with_apex:  # the apex as a fan entry index, -1 where the side is degenerate
+        apex_k = np.where(degenerate, -1, mm.fan_start[:-1][:, None] + apex)[mm.fan_vertex, col]
+        return flat(phi), flat(beta0), flat(beta1), apex_k
     return flat(phi), flat(beta0), flat(beta1)
+
+
+def axis_room(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, phi: np.ndarray) -> np.ndarray:
+    """(M,) for each edge-tucking molecule, its axis length minus how far the two neighbouring
+    vertex molecules' boundary Voronoi vertices reach into it (inf for boundary molecules).
+
+    The Delaunay triangle on the side A0 A1 (width w) of VTM(i) has its circumcentre on the
+    perpendicular bisector of A0 A1, which is the trapezoid's axis, at depth
+    d = -(w / 2) / tan(phi) beyond the side when its apex angle phi is obtuse. The two molecules'
+    creases stay apart exactly when d_i + d_j <= l cos(theta / 2); (9) at both ends implies it."""
+    _, w_v = vertex_sides(mm, theta, w)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        depth = np.where(np.isfinite(phi) & (phi > 0.5 * np.pi), -0.5 * w_v / np.tan(phi), 0.0)
+    reach = np.zeros(mm.n_mol)
+    np.add.at(reach, mm.fan_mol, depth)
+    room = mm.mol_len * np.cos(0.5 * theta) - reach
+    return np.where(mm.mol_kind == KIND_BOUNDARY, np.inf, room)
 
 
 def evaluate(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners: np.ndarray,
@@ -142,6 +164,9 @@ def evaluate(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners: np.nda
     ks = np.flatnonzero(etm_side)
     where_side = lambda k: f"{_where_molecule(mm, m[ks[k]])} at {_where_vertex(mm, mm.fan_vertex[ks[k]])}"
     report["9"] = _entry(s9[ks], where_side, tol)
+    s9x = axis_room(mm, theta, w, phi_d)
+    ii9 = np.flatnonzero(np.isfinite(s9x))
+    report["9*"] = _entry(s9x[ii9] / mm.mean_edge_length, lambda k: _where_molecule(mm, ii9[k]), tol)
     report["19"] = _entry(s19[ks], where_side, tol)
     for key, entry in report.items():
         entry["condition"] = CONDITIONS[key][0]

@@ -96,30 +96,47 @@ def _bounds(mm: MoleculeMesh, extra: list[tuple[float | None, float | None]], t_
 
 
 def solve_theta(mm: MoleculeMesh, margin_fraction: float = 0.5, margin_cap: float = np.pi / 6,
-                target: np.ndarray | None = None, spread_weight: float = 1.0) -> ThetaSolution:
+                target: np.ndarray | None = None, spread_weight: float = 1.0,
+                margin_floor: float = np.pi / 12) -> ThetaSolution:
     """Solve the rotation step; raise DesignError when (1), (4), (6), (8) have no solution.
 
     target: the theta to stay close to (default: the even least-squares spread of (1))."""
     M = mm.n_mol
     C = mm.theta_rows
     g = mm.gauss_area
-    A_eq = sp.hstack([C, sp.csr_matrix((C.shape[0], 1))]).tocsr()
-    A_ub, b_ub = _inequalities(mm, 0)
-    c = np.zeros(M + 1)
-    c[M] = -1.0
-    res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=g, bounds=_bounds(mm, [], t_low=-np.pi),
-                  method="highs")
-    if res.status != 0 or res.x[M] < -1e-9:
-        raise DesignError(_theta_failure(mm, res))
-    t_max = float(res.x[M])
     ref = least_squares_theta(mm) if target is None else target
-    # never ask for more margin than the target already has on the sides that take one: the
-    # even spread is left alone where it is valid
-    t_req = min(margin_fraction * max(t_max, 0.0), margin_cap, max(upper_margin(mm, ref), 0.0))
-    if theta_margin(mm, ref) >= -1e-12:  # the target is valid as it is
+    t_ref = max(upper_margin(mm, ref), 0.0)
+    if theta_margin(mm, ref) >= -1e-12 and t_ref >= margin_floor:  # the target is valid as it is
         theta = project_theta(mm, ref)
-        return ThetaSolution(theta=theta, margin=theta_margin(mm, theta), max_margin=t_max)
+        return ThetaSolution(theta=theta, margin=theta_margin(mm, theta), max_margin=t_ref)
+    # ask for the target's own margin on the sides that take one (the even spread is left alone
+    # where it is valid), but at least margin_floor and at most margin_cap; only when that is
+    # impossible, find the best margin and ask for margin_fraction of it
+    want = min(margin_cap, max(t_ref, margin_floor))
+    res2 = _closest(mm, ref, want, spread_weight)
+    t_max = want
+    if res2.status != 0:
+        A_eq = sp.hstack([C, sp.csr_matrix((C.shape[0], 1))]).tocsr()
+        A_ub, b_ub = _inequalities(mm, 0)
+        c = np.zeros(M + 1)
+        c[M] = -1.0
+        res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=g,
+                      bounds=_bounds(mm, [], t_low=-np.pi), method="highs")
+        if res.status != 0 or res.x[M] < -1e-9:
+            raise DesignError(_theta_failure(mm, res))
+        t_max = float(res.x[M])
+        res2 = _closest(mm, ref, min(margin_fraction * t_max, want), spread_weight)
+        if res2.status != 0:
+            res2 = res
+    theta = project_theta(mm, res2.x[:M])
+    return ThetaSolution(theta=theta, margin=theta_margin(mm, theta), max_margin=t_max)
 
+
+def _closest(mm: MoleculeMesh, ref: np.ndarray, t_req: float, spread_weight: float):
+    """The LP: theta satisfying (1), (4), (6), (8) with margin t_req, nearest to ref."""
+    M = mm.n_mol
+    C = mm.theta_rows
+    g = mm.gauss_area
     # variables [theta (M), t, d (M), z] with z >= d >= |theta - ref|: minimise z + eps sum d
     # (the largest change first, so a needed change is spread over many molecules, not a few)
     A_ub2, b_ub2 = _inequalities(mm, M + 1)
@@ -134,9 +151,7 @@ def solve_theta(mm: MoleculeMesh, margin_fraction: float = 0.5, margin_cap: floa
     c2 = np.concatenate([np.zeros(M + 1), np.full(M, spread_weight / M), [1.0]])
     res2 = linprog(c2, A_ub=A_ub2, b_ub=b_ub2, A_eq=A_eq2, b_eq=g,
                    bounds=_bounds(mm, [(0, None)] * (M + 1), t_low=t_req), method="highs")
-    x = res2.x[:M] if res2.status == 0 else res.x[:M]
-    theta = project_theta(mm, x)
-    return ThetaSolution(theta=theta, margin=theta_margin(mm, theta), max_margin=t_max)
+    return res2
 
 
 def upper_margin(mm: MoleculeMesh, theta: np.ndarray) -> float:

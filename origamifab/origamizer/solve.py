@@ -27,6 +27,7 @@ from .remap import remap_target
 from .rotation import least_squares_theta, solve_theta
 from .splitting import fix_condition_9
 from .translation import place_rotations, solve_translation
+from .voronoi_room import refine_for_crease_room
 
 
 @dataclass
@@ -57,7 +58,10 @@ class Mapping:
 
 def _translate(mm: MoleculeMesh, theta: np.ndarray, delta: float):
     pl = place_rotations(mm, theta)
-    return solve_translation(mm, theta, pl, delta)
+    tr = solve_translation(mm, theta, pl, delta)
+    if tr.status == 0:
+        tr = refine_for_crease_room(mm, theta, pl, delta, tr)
+    return tr
 
 
 def map_lp(mm: MoleculeMesh, opts: SolveOptions) -> Mapping:
@@ -208,7 +212,7 @@ def solve(disk: Disk, method: str = "lp", **options) -> Layout:
     t2 = time.perf_counter()
     conditions = evaluate(mp.mm, mp.theta, mp.w, mp.corners)
     n_split = 0
-    if opts.split and "9" in failing(conditions):
+    if opts.split and "9*" in failing(conditions):
         mp, n_split, before = fix_condition_9(mp, opts.min_width * mm.mean_edge_length)
         conditions = evaluate(mp.mm, mp.theta, mp.w, mp.corners)
         if before is not None:  # the arcs of the split molecules were checked before splitting

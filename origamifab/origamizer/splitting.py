@@ -20,20 +20,17 @@ from dataclasses import replace
 
 import numpy as np
 
-from .conditions import delaunay_side_angles, evaluate
+from .conditions import axis_room, delaunay_side_angles, evaluate
 from .molecules import KIND_BOUNDARY, MoleculeMesh
 from .translation import place_rotations, solve_translation
 
 
 def condition_9_failures(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray,
                          corners: np.ndarray, tol: float = 1e-9) -> np.ndarray:
-    """Molecules with a side that violates (9) (either end)."""
+    """Molecules whose axis the neighbouring Voronoi vertices overrun (condition 9*)."""
     phi, _, _ = delaunay_side_angles(mm, corners)
-    m = mm.fan_mol
-    w_other = w + 2 * mm.mol_len * np.sin(0.5 * theta)
-    gamma = np.arctan2(2 * mm.mol_len[m] * np.cos(0.5 * theta[m]), w[m] + w_other[m])
-    bad = (mm.mol_kind[m] != KIND_BOUNDARY) & np.isfinite(phi) & (gamma + 0.5 * np.pi - phi < -tol)
-    return np.unique(m[bad])
+    room = axis_room(mm, theta, w, phi)
+    return np.flatnonzero(room < -tol * mm.mean_edge_length)
 
 
 def condition_19_slack(mm: MoleculeMesh, theta: np.ndarray, corners: np.ndarray) -> np.ndarray:

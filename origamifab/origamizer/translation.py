@@ -52,18 +52,19 @@ def place_rotations(mm: MoleculeMesh, theta: np.ndarray) -> Placement:
     p0, p1 = mm.mol_p[:, 0], mm.mol_p[:, 1]
     # rho[p1] = rho[p0] + delta_m
     delta = theta + mm.mol_leg[:, 0] - mm.mol_leg[:, 1]
-    graph = sp.csr_matrix((np.arange(1, M + 1), (p0, p1)), shape=(P, P))
-    graph = (graph + sp.csr_matrix((-np.arange(1, M + 1), (p1, p0)), shape=(P, P))).tocsr()
-    order, pred = breadth_first_order(abs(graph), mm.root_poly, directed=False)
+    graph = sp.csr_matrix((np.ones(2 * M), (np.concatenate([p0, p1]), np.concatenate([p1, p0]))),
+                          shape=(P, P))
+    order, pred = breadth_first_order(graph, mm.root_poly, directed=False)
+    # the molecule joining each node to its BFS parent, and the sign of delta along that step
+    link = {(a, b): (m, 1.0) for m, (a, b) in enumerate(zip(p0.tolist(), p1.tolist()))}
+    link.update({(b, a): (m, -1.0) for m, (a, b) in enumerate(zip(p0.tolist(), p1.tolist()))})
     rho = np.zeros(P)
-    order_l = order.tolist()
     pred_l = pred.tolist()
     delta_l = delta.tolist()
-    for node in order_l[1:]:
+    for node in order[1:].tolist():
         parent = pred_l[node]
-        code = int(graph[parent, node])
-        m = abs(code) - 1
-        rho[node] = rho[parent] + (delta_l[m] if code > 0 else -delta_l[m])
+        m, sign = link[(parent, node)]
+        rho[node] = rho[parent] + sign * delta_l[m]
     c, s = np.cos(rho[mm.corner_poly]), np.sin(rho[mm.corner_poly])
     u = mm.corner_uv
     offsets = np.stack([c * u[:, 0] - s * u[:, 1], s * u[:, 0] + c * u[:, 1]], axis=1)
@@ -73,10 +74,11 @@ def place_rotations(mm: MoleculeMesh, theta: np.ndarray) -> Placement:
 
 
 def width_lower_bounds(mm: MoleculeMesh, theta: np.ndarray, delta: float | np.ndarray) -> np.ndarray:
-    """Lower bound on w(i, j) from (5) and (7) with margin delta on both ends."""
+    """Lower bound on w(i, j) from (5) and (7) with margin delta on both ends (a boundary
+    molecule too: with w(i, o) = 0 its vertex molecule's two outline corners merge into one
+    sharp corner, and the Voronoi folding of such a sliver reaches far)."""
     other = delta - 2 * mm.mol_len * np.sin(0.5 * theta)
-    lb = np.maximum(delta, other)
-    return np.where(mm.mol_kind == KIND_BOUNDARY, 0.0, lb)
+    return np.where(mm.mol_kind == KIND_BOUNDARY, delta, np.maximum(delta, other))
 
 
 def molecule_system(mm: MoleculeMesh, pl: Placement) -> tuple[sp.csr_matrix, np.ndarray]:
@@ -124,10 +126,11 @@ def project_onto_molecules(A: sp.csr_matrix, b: np.ndarray, x: np.ndarray, root:
 
 def solve_translation(mm: MoleculeMesh, theta: np.ndarray, pl: Placement,
                       delta: float, width_weight: float = 0.05,
-                      w_upper: np.ndarray | None = None) -> TranslationSolution:
+                      w_upper: np.ndarray | None = None,
+                      extra_ub: tuple[sp.csr_matrix, np.ndarray] | None = None) -> TranslationSolution:
     """Minimise the bounding square of the outline subject to the molecule equations and the
-    width bounds (w_upper: optional upper bounds on w(i, j)); status 2 when no translation exists
-    for this theta."""
+    width bounds (w_upper: optional upper bounds on w(i, j); extra_ub: rows G t <= h over the
+    translations); status 2 when no translation exists for this theta."""
     P, M = mm.n_poly, mm.n_mol
     A_mol, b_mol = molecule_system(mm, pl)
     n = 2 * P + M + 3  # ... s, xmin, ymin
@@ -157,8 +160,11 @@ def solve_translation(mm: MoleculeMesh, theta: np.ndarray, pl: Placement,
     A_ub = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                          shape=(4 * k, n))
     b_ub = np.concatenate(rhs)
+    if extra_ub is not None and extra_ub[0].shape[0]:
+        G, h = extra_ub
+        A_ub = sp.vstack([A_ub, sp.hstack([G, sp.csr_matrix((G.shape[0], n - G.shape[1]))])]).tocsr()
+        b_ub = np.concatenate([b_ub, h])
     lb = width_lower_bounds(mm, theta, delta)
-    lb[mm.mol_kind == KIND_BOUNDARY] = 1e-9 * mm.mean_edge_length  # (5) survives the projection
     bounds = np.empty((n, 2))
     bounds[:, 0], bounds[:, 1] = -np.inf, np.inf
     bounds[2 * mm.root_poly: 2 * mm.root_poly + 2] = 0.0

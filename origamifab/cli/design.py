@@ -1,0 +1,80 @@
+"""`origamifab design MESH -o OUT.fold ...`: mesh to crease pattern (load -> cut -> solve -> crease)."""
+
+from __future__ import annotations
+
+import click
+
+SUFFIXES = (".fold", ".svg", ".dxf")
+
+
+def _cut_edge(ctx: click.Context, param: click.Parameter, values: tuple[str, ...]):
+    edges = []
+    for value in values:
+        parts = value.replace(",", "-").split("-")
+        if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
+            raise click.BadParameter(f"{value!r} is not an edge I-J of two vertex numbers (0-based)")
+        edges.append((int(parts[0]), int(parts[1])))
+    return edges
+
+
+def summary_text(report: dict, outputs: list[str]) -> str:
+    """The short summary the command prints (also a library helper for the same text)."""
+    m = report["molecules"]
+    t = report["timings"]
+    w, h = report["pattern_size_mm"]
+    lines = [
+        f"{report['mesh'] or 'mesh'}: {report['faces']} faces, {len(report['cut_edges'])} cut edges, root face {report['root_face']}",
+        f"molecules: {m['edge_tucking']} edge-tucking (+{m['boundary']} boundary), "
+        f"{m['vertex_tucking']} vertex-tucking, {m['splits']} split",
+        f"sheet: {report['sheet_mm']:g} mm square (pattern {w:.1f} x {h:.1f} mm, scale {report['mesh_scale']:.4g} mm per mesh unit)",
+        f"efficiency: {report['efficiency']:.3f} (mesh area / smallest square holding the sheet)",
+        "time: " + ", ".join(f"{k} {t[k] * 1000:.0f} ms" for k in ("load", "cut", "solve", "crease", "total")),
+    ]
+    worst = [(k, e["min_slack"]) for k, e in report["conditions"].items()
+             if e["required"] and e["min_slack"] is not None]
+    lines.append("min slack: " + ", ".join(f"({k}) {s:.3g}" for k, s in worst))
+    lines += [f"wrote {o}" for o in outputs]
+    return "\n".join(lines)
+
+
+@click.command(name="design")
+@click.argument("mesh", type=click.Path(dir_okay=False, path_type=str))
+@click.option("-o", "--output", "outputs", multiple=True, required=True, metavar="OUT",
+              help="Output file, .fold, .svg (Origami Simulator) or .dxf (mm); repeatable.")
+@click.option("--sheet", "sheet_mm", type=click.FloatRange(min=1.0, min_open=False), default=300.0,
+              show_default=True, help="Side of the square sheet, in mm, that the pattern is scaled to fit.")
+@click.option("--root", type=click.IntRange(min=0), default=None,
+              help="Face (0-based) to place in the middle of the sheet; the cut keeps away from it.")
+@click.option("--cut", "cuts", multiple=True, callback=_cut_edge, metavar="I-J",
+              help="Add mesh edge I-J (0-based vertices) to the cut; repeatable.")
+@click.option("--cut-file", type=click.Path(dir_okay=False, exists=True, path_type=str), default=None,
+              help="A file of cut edges (one I-J per line) that replaces the automatic cut.")
+@click.option("--method", type=click.Choice(["lp", "paper"]), default="lp", show_default=True,
+              help="lp: our linear programs; paper: the paper's Algorithm 1 (penalty gradient descent).")
+@click.option("--report", "report_path", type=click.Path(dir_okay=False, path_type=str), default=None,
+              help="Write the JSON report (the summary's figures and every condition's slack).")
+def command(mesh: str, outputs: tuple[str, ...], sheet_mm: float, root, cuts, cut_file, method,
+            report_path) -> None:
+    """Design the crease pattern that folds into MESH (Tachi's Origamizer).
+
+    Prints faces, molecules, sheet size, efficiency and the time of each step. When no valid
+    pattern exists it exits with status 1, names the failing conditions and where, and suggests a
+    cut or another root; nothing is written then.
+    """
+    import json
+    from pathlib import Path
+
+    from ..errors import UserError
+    from ..fileio import write_text
+    from ..origamizer.design import design
+    from ..pattern.writers import write_pattern
+
+    for out in outputs:
+        if Path(out).suffix.lower() not in SUFFIXES:
+            raise UserError(f"{out}: unknown output type; give a .fold, .svg or .dxf file name")
+    cp, report = design(mesh, sheet_mm=sheet_mm, root=root, cuts=cuts, cut_file=cut_file, method=method)
+    for out in outputs:
+        write_pattern(cp, out)
+    if report_path:
+        write_text(report_path, json.dumps(report, indent=2, default=float) + "\n")
+    click.echo(summary_text(report, list(outputs) + ([report_path] if report_path else [])))

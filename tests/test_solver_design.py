@@ -1,0 +1,76 @@
+"""The design pipeline and command (issue 3 items 6 and 7): outputs written, checked by the
+independent verifier from the written .fold and the input mesh; report figures; library API."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from origamifab.mesh.load import load_mesh
+from origamifab.pattern.verify import verify_file
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "origamifab", *args], capture_output=True, text=True)
+
+
+def test_design_command_writes_verified_outputs(tmp_path):
+    fold, svg, dxf, rep = (tmp_path / f"saddle.{s}" for s in ("fold", "svg", "dxf", "json"))
+    proc = run_cli("design", str(EXAMPLES / "saddle.obj"), "-o", str(fold), "-o", str(svg),
+                   "-o", str(dxf), "--sheet", "200", "--report", str(rep))
+    assert proc.returncode == 0, proc.stderr
+    for p in (fold, svg, dxf, rep):
+        assert p.exists() and p.stat().st_size > 0
+    result = verify_file(fold, load_mesh(EXAMPLES / "saddle.obj"))
+    assert result.ok, result.summary()
+    report = json.loads(rep.read_text())
+    assert report["faces"] == 64
+    assert 0 < report["efficiency"] <= 1
+    assert max(report["pattern_size_mm"]) <= 200 + 1e-6
+    for step in ("load", "cut", "solve", "crease", "total"):
+        assert report["timings"][step] >= 0
+    for key, entry in report["conditions"].items():
+        if entry["required"]:
+            assert entry["min_slack"] >= -1e-9, key
+    out = proc.stdout
+    assert "efficiency" in out and "edge-tucking" in out and "vertex-tucking" in out and "ms" in out
+
+
+def test_design_command_bad_input(tmp_path):
+    bad = tmp_path / "nothing.obj"
+    bad.write_text("v 0 0 0\n")
+    out = tmp_path / "x.fold"
+    proc = run_cli("design", str(bad), "-o", str(out))
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+    assert not out.exists()
+    proc = run_cli("design", str(EXAMPLES / "saddle.obj"), "-o", str(tmp_path / "x.png"))
+    assert proc.returncode == 2 and not (tmp_path / "x.png").exists()
+    proc = run_cli("design", str(EXAMPLES / "saddle.obj"), "-o", str(out), "--cut", "nonsense")
+    assert proc.returncode == 2 and not out.exists()
+
+
+def test_library_api_chain(tmp_path):
+    import origamifab
+
+    mesh = origamifab.load(EXAMPLES / "saddle.obj")
+    disk = origamifab.cut(mesh)
+    layout = origamifab.solve(disk)
+    cp = origamifab.crease(layout, sheet_mm=150)
+    origamifab.write_fold(cp, tmp_path / "s.fold")
+    assert verify_file(tmp_path / "s.fold", mesh).ok
+    cp2, report = origamifab.design(mesh, sheet_mm=150)
+    assert report["efficiency"] >= layout.report["efficiency"] - 1e-12  # best of several cuts
+    assert cp2.mesh_scale > 0
+
+
+def test_import_is_light():
+    code = "import sys, origamifab; print('numpy' in sys.modules, 'scipy' in sys.modules)"
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.stdout.split() == ["False", "False"]
