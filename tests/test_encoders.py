@@ -7,6 +7,7 @@ import re
 import shutil
 import subprocess
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import ezdxf
 import numpy as np
@@ -24,6 +25,8 @@ from origamifab.pattern.fold import from_fold_dict
 
 from _fabcheck import covered, expected_segments, on_creases, solid, strokes_to_segments
 from _patterns import miura, square_twist, waterbomb, write
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 
 def _side_edges(cp, side):
@@ -309,3 +312,27 @@ def test_mesh_input_without_design_pipeline_is_a_clear_error(tmp_path):
     else:
         assert r.exit_code in (0, 1, 2)  # the design pipeline decides; no traceback either way
         assert "Traceback" not in r.output
+
+
+def test_designed_pattern_end_to_end_through_gcode(tmp_path):
+    """A real origamifab pattern (the design pipeline's, for examples/saddle.obj): both sides
+    written, read back by pygcode, every M crease burnt on the front and every V on the back."""
+    design = pytest.importorskip("origamifab.origamizer.design").design
+    from origamifab.errors import DesignError
+
+    try:
+        cp, _ = design(EXAMPLES / "saddle.obj")
+    except DesignError as exc:
+        pytest.skip(f"the design pipeline makes no saddle pattern now: {exc}")
+    m = solid(get_machine("grbl-laser"))
+    job = plan(cp, m, sides="two")
+    files = export(job, m, tmp_path / "saddle.gcode")
+    assert len(files) == 2
+    for side, f in zip(job.sides, files):
+        burns, rapids_on, final = _run_gcode(f.read_text())
+        assert rapids_on == 0 and final is None
+        drawn = np.array([(a, b) for a, b, _, _ in burns])
+        exp = expected_segments(cp, job, m, _side_edges(cp, side.name), side.name)
+        assert covered(exp, drawn, 1e-3) <= 1e-3
+    flat = expected_segments(cp, job, m, cp.edges_with("F"), "front")
+    assert len(flat) and job.meta["creases"] == len(cp.edges_with("M", "V"))
