@@ -69,9 +69,13 @@ class _Points:
         self.coords: list[tuple[float, float]] = []
         self.exact: list[bool] = []
         self.grid: dict[tuple[int, int], list[int]] = defaultdict(list)
+        self.index: dict[tuple[float, float], int] = {}  # exact coordinates seen -> point
 
     def add(self, p, exact: bool = False) -> int:
         x, y = float(p[0]), float(p[1])
+        same = self.index.get((x, y))
+        if same is not None and (self.exact[same] or not exact):
+            return same
         cx, cy = math.floor(x / self.cell), math.floor(y / self.cell)
         best, best_d = -1, self.tol
         coords = self.coords
@@ -86,8 +90,10 @@ class _Points:
             if exact and not self.exact[best]:
                 coords[best] = (x, y)
                 self.exact[best] = True
+            self.index[(x, y)] = best
             return best
         coords.append((x, y))
+        self.index[(x, y)] = len(coords) - 1
         self.exact.append(exact)
         self.grid[(cx, cy)].append(len(coords) - 1)
         return len(coords) - 1

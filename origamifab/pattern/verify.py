@@ -173,8 +173,22 @@ def _check_schema(data: dict[str, Any], r: VerifyResult) -> None:
 
 
 def _signed_area(pts: np.ndarray) -> float:
-    x, y = pts[:, 0], pts[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+    p = pts.tolist()
+    return 0.5 * sum(p[k - 1][0] * p[k][1] - p[k][0] * p[k - 1][1] for k in range(len(p)))
+
+
+def _polygons(face_pts: list[np.ndarray]) -> np.ndarray:
+    """shapely polygons of all faces at once (an empty polygon where a face is unusable)."""
+    import shapely
+
+    good = [f for f, p in enumerate(face_pts) if len(p) >= 3]
+    out = np.array([shapely.Polygon()] * len(face_pts), dtype=object)
+    if good:
+        lengths = [len(face_pts[f]) for f in good]
+        rings = shapely.linearrings(np.concatenate([face_pts[f] for f in good]),
+                                    indices=np.repeat(np.arange(len(good)), lengths))
+        out[good] = shapely.polygons(rings)
+    return out
 
 
 def _strip_collinear(pts: np.ndarray, tol: float) -> list[int]:
@@ -213,9 +227,10 @@ def _check_pattern(cp: CreasePattern, mesh: PolyMesh, r: VerifyResult) -> None:
         total = float(sum(areas))
         if abs(total - outline_area) > REL * 10 * outline_area:
             r.add("tiling", "sheet", f"face areas sum to {total:.9g} mm2, outline encloses {outline_area:.9g}")
-    _check_overlaps(face_pts, areas, r, size)
+    polys = _polygons(face_pts)
+    _check_overlaps(polys, areas, r, size)
     _check_surface(cp, mesh, face_pts, areas, r)
-    _check_molecules(cp, mesh, face_pts, r, size)
+    _check_molecules(cp, mesh, polys, r, size)
     r.stats.update(vertices=n, edges=m, faces=nf,
                    sheet_mm=f"{np.ptp(V[:, 0]):.1f} x {np.ptp(V[:, 1]):.1f}")
 
@@ -325,23 +340,22 @@ def _check_outline(cp: CreasePattern, r: VerifyResult, size: float) -> float | N
     return area
 
 
-def _check_overlaps(face_pts: list[np.ndarray], areas: list[float], r: VerifyResult, size: float) -> None:
+def _check_overlaps(polys: np.ndarray, areas: list[float], r: VerifyResult, size: float) -> None:
     import shapely
     from shapely import STRtree
 
-    polys = [shapely.Polygon(p) if len(p) >= 3 else shapely.Polygon() for p in face_pts]
-    valid = np.array([p.is_valid and not p.is_empty for p in polys])
+    valid = shapely.is_valid(polys) & ~shapely.is_empty(polys)
     for f in np.nonzero(~valid)[0][:20]:
         r.add("face", f"face {f}", "is not a simple polygon (its sides cross)")
     tree = STRtree(polys)
-    pairs = tree.query(polys, predicate="intersects")
-    floor = 1e-13 * size * size
-    for i, j in pairs.T:
-        if i >= j or not (valid[i] and valid[j]):
-            continue
-        overlap = polys[i].intersection(polys[j]).area
-        if overlap > max(REL * min(areas[i], areas[j]), floor):
-            r.add("overlap", f"faces {i} and {j}", f"overlap by {overlap:.3g} mm2")
+    left, right = tree.query(polys, predicate="intersects")
+    keep = (left < right) & valid[left] & valid[right]
+    left, right = left[keep], right[keep]
+    overlap = shapely.area(shapely.intersection(polys[left], polys[right]))
+    a = np.asarray(areas)
+    limit = np.maximum(REL * np.minimum(a[left], a[right]), 1e-13 * size * size)
+    for n in np.nonzero(overlap > limit)[0]:
+        r.add("overlap", f"faces {left[n]} and {right[n]}", f"overlap by {overlap[n]:.3g} mm2")
 
 
 def _match_corners(d2: np.ndarray, d3: np.ndarray, tol: float) -> list[list[int]]:
@@ -456,7 +470,7 @@ def _molecule_groups(cp: CreasePattern) -> dict[tuple, list[int]]:
     return groups
 
 
-def _check_molecules(cp: CreasePattern, mesh: PolyMesh, face_pts: list[np.ndarray], r: VerifyResult,
+def _check_molecules(cp: CreasePattern, mesh: PolyMesh, face_polys: np.ndarray, r: VerifyResult,
                      size: float) -> None:
     import shapely
 
@@ -480,8 +494,7 @@ def _check_molecules(cp: CreasePattern, mesh: PolyMesh, face_pts: list[np.ndarra
         if rim_valleys:
             r.add("molecule", where, f"a valley lies on its boundary (edge {edge_of[rim_valleys[0]]}); "
                   "valleys belong inside a molecule")
-        polys = [shapely.Polygon(face_pts[f]) for f in faces if len(face_pts[f]) >= 3]
-        union = shapely.unary_union(polys)
+        union = shapely.unary_union(face_polys[faces])
         if union.geom_type != "Polygon":
             r.add("molecule", where, f"its faces {faces[:6]} do not form one polygon")
             continue
