@@ -536,3 +536,25 @@ def test_saddle_threshold_puts_saddles_on_the_cut():
     disk = cut(mesh, force=True, saddle_threshold=0.2, sharp_count=1)
     check_disk(mesh, disk)
     assert cut_graph_leaves(mesh, disk) == [int(np.argmin(np.where(Topology(mesh).boundary_vertex_mask, 0, defect)))]
+
+
+def test_chains_string_sharp_vertices_on_paths():
+    mesh = cube_quads()
+    disk = cut(mesh, chains=True)
+    check_disk(mesh, disk)
+    assert {v for e in disk.cut_edges for v in e} == set(range(8))  # every corner ...
+    assert len(cut_graph_leaves(mesh, disk)) == 2  # ... on one path
+    open_mesh = sphere_with_holes(2)
+    verts = open_mesh.vertices.copy()
+    topo = Topology(open_mesh)
+    interior = np.flatnonzero(~topo.boundary_vertex_mask)
+    spikes = interior[np.argsort(verts[interior, 2])[[0, -1]]]
+    verts[spikes] *= 1.8
+    spiky = PolyMesh(verts, open_mesh.faces)
+    disk = cut(spiky, chains=True, sharp_count=2)
+    check_disk(spiky, disk)
+    deg = np.zeros(spiky.n_vertices, dtype=int)
+    for i, j in disk.cut_edges:
+        deg[[i, j]] += 1
+    assert set(spikes.tolist()) <= set(np.flatnonzero(deg).tolist())
+    assert deg[~Topology(spiky).boundary_vertex_mask].max() <= 2  # no branching inside

@@ -12,14 +12,18 @@ boundaries through sharp vertices give better patterns):
    every boundary loop and every component of the user's cut edges.
 2. A Steiner tree joins the terminals (repeatedly connect the nearest unconnected terminal to the
    tree by a shortest path; boundary loops count as single nodes so that no path runs from a loop
-   back to itself). Edge costs are lengths, discounted at sharp vertices and raised near the
-   root face, so that cuts run through sharp vertices and away from the middle of the sheet.
+   back to itself), or with `chains` unbranched paths from the boundary through them. Edge costs
+   are lengths, discounted at sharp vertices and raised near the root face, so that cuts run
+   through sharp vertices and away from the middle of the sheet.
 3. Tree-cotree: the Steiner tree is grown to a shortest-path spanning tree; a dual spanning tree
    is taken over the remaining edges, keeping the edges with the longest loops (Erickson and
    Whittlesey's greedy system of loops), so that the edges left over close the shortest loops
    around the handles. The complement of the dual tree cuts the surface into a disk.
 4. Simplification (Section 8.1): branches that end at a non-terminal vertex are glued back, and
    jags (a face whose sides but one lie on the cut) are straightened where that shortens the cut.
+
+No one setting gives the most efficient pattern on every mesh; `candidate_cuts` returns the cuts
+of several settings and cut_search.search_cuts keeps the one the solver does best with.
 
 The user steers it with the root face, extra cut edges (joined to the rest of the boundary by
 shortest paths, as in Section 8.1) or a cut file, which replaces the automatic terminals: its
@@ -205,8 +209,9 @@ def _contracted_graph(topo: Topology, cost: np.ndarray) -> _Graph:
     return _Graph(node, n_nodes, interior, matrix, pair_edge)
 
 
-def _walk_back(graph: _Graph, pred: np.ndarray, target: int, in_tree: np.ndarray) -> list[int]:
-    """Mesh edges on the shortest path from the tree to `target`, marking its nodes in the tree."""
+def _walk_back(graph: _Graph, pred: np.ndarray, target: int, in_tree: np.ndarray) -> tuple[list[int], int]:
+    """Mesh edges on the shortest path from the tree to `target`, marking its nodes in the tree;
+    also the tree node the path starts from."""
     edges = []
     x = target
     while not in_tree[x]:
@@ -216,35 +221,73 @@ def _walk_back(graph: _Graph, pred: np.ndarray, target: int, in_tree: np.ndarray
             break
         edges.append(graph.pair_edge[(p, x) if p < x else (x, p)])
         x = p
-    return edges
+    return edges, x
 
 
-def _steiner_tree(graph: _Graph, groups: list[set[int]]) -> tuple[set[int], np.ndarray]:
-    """Join the terminal groups (node sets) by shortest paths, nearest first. Returns the mesh
-    edges added and the in-tree mask of nodes."""
+def _without(matrix, blocked: np.ndarray):
+    """The graph with the blocked nodes' edges removed."""
+    from scipy.sparse import diags
+
+    keep = diags((~blocked).astype(float))
+    result = (keep @ matrix @ keep).tocsr()
+    result.eliminate_zeros()
+    return result
+
+
+def _steiner_tree(
+    graph: _Graph, groups: list[set[int]], n_bases: int, chains: bool = False
+) -> tuple[set[int], np.ndarray]:
+    """Join the terminal groups (node sets) by shortest paths, nearest first; the first `n_bases`
+    groups are bases (boundary loops, the user's cuts), the rest single vertices. With `chains`
+    a vertex is joined only to a base or to the free end of a chain, and the paths avoid the
+    chains already laid, so that the sharp vertices are strung on unbranched paths. Returns the
+    mesh edges added and the in-tree mask of nodes."""
     from scipy.sparse.csgraph import dijkstra
 
     in_tree = np.zeros(graph.n_nodes, dtype=bool)
     added: set[int] = set()
     if not groups:
         return added, in_tree
-    in_tree[list(groups[0])] = True
-    remaining = [g for g in groups[1:]]
+    base = np.zeros(graph.n_nodes, dtype=bool)
+    ends = np.zeros(graph.n_nodes, dtype=np.int64)  # free chain ends at each node
+    first = list(groups[0])
+    in_tree[first] = True
+    if n_bases:
+        base[first] = True
+    else:
+        ends[first] = 2  # a chain of one vertex has two free ends
+    remaining = list(enumerate(groups))[1:]
     while remaining:
-        remaining = [g for g in remaining if not in_tree[list(g)].any()]
+        remaining = [(k, g) for k, g in remaining if not in_tree[list(g)].any()]
         if not remaining:
             break
-        sources = np.flatnonzero(in_tree)
-        dist, pred = dijkstra(graph.matrix, indices=sources, min_only=True, return_predecessors=True)[:2]
-        best, best_node, best_group = math.inf, -1, -1
-        for k, g in enumerate(remaining):
-            for x in g:
-                if dist[x] < best:
-                    best, best_node, best_group = float(dist[x]), x, k
+        for restricted in ((True, False) if chains else (False,)):
+            if restricted:
+                sources = base | (ends > 0)
+                matrix = _without(graph.matrix, in_tree & ~sources)
+            else:
+                sources, matrix = in_tree, graph.matrix
+            dist = dijkstra(matrix, indices=np.flatnonzero(sources), min_only=True, return_predecessors=True)
+            dist, pred = dist[0], dist[1]
+            best, best_node, best_group = math.inf, -1, -1
+            for k, g in remaining:
+                for x in g:
+                    if dist[x] < best:
+                        best, best_node, best_group = float(dist[x]), x, k
+            if best_node >= 0:
+                break
         if best_node < 0:
             raise UserError("the mesh falls apart into pieces that share no edge; give one connected surface")
-        added.update(_walk_back(graph, pred, best_node, in_tree))
-        in_tree[list(remaining[best_group])] = True
+        path, start = _walk_back(graph, pred, best_node, in_tree)
+        added.update(path)
+        group = list(groups[best_group])
+        in_tree[group] = True
+        if not base[start] and ends[start] > 0:
+            ends[start] -= 1
+        if best_group < n_bases:
+            base[group] = True
+        else:
+            ends[group] = 1
     return added, in_tree
 
 
@@ -524,6 +567,7 @@ def cut(
     sharp_threshold: float = SHARP_THRESHOLD,
     saddle_threshold: float | None = None,
     curvature_weight: float = CURVATURE_WEIGHT,
+    chains: bool = False,
 ) -> Disk:
     """Cut `mesh` into one topological disk along mesh edges.
 
@@ -538,6 +582,8 @@ def cut(
       where the solver asks for a cut. saddle_threshold: also run the cut through interior
       vertices whose angle defect is below minus this (saddles), up to sharp_count of them.
       curvature_weight: how much cheaper a cut through sharp vertices is than its length says.
+      chains: string the sharp vertices on unbranched paths (from the boundary, or one path on a
+      closed surface) instead of joining them by a branching tree.
     """
     topo = _topology(mesh)
     if root is not None and not 0 <= int(root) < mesh.n_faces:
@@ -591,8 +637,9 @@ def cut(
                     break
         else:
             groups.append(comp)
+    n_bases = len(groups)
     groups += [{v} for v in sharp]
-    steiner, in_tree = _steiner_tree(graph, groups)
+    steiner, in_tree = _steiner_tree(graph, groups, n_bases, chains)
     forced = steiner | user_ids
     for e in user_ids:  # every node a user edge touches is in the tree
         in_tree[graph.node[topo.edges[e]]] = True
@@ -611,31 +658,32 @@ def cut(
     return build_disk(mesh, topo, sorted(graph_cut.cut), root)
 
 
-# Settings that candidate_cuts tries after the default, most promising first: (force, sharp_count,
-# sharp_threshold, curvature_weight).
-_CANDIDATE_SETTINGS = (
-    (True, SHARP_COUNT, SHARP_THRESHOLD, CURVATURE_WEIGHT),
-    (True, 4, SHARP_THRESHOLD, CURVATURE_WEIGHT),
-    (True, 16, 0.3, CURVATURE_WEIGHT),
-    (True, 2, SHARP_THRESHOLD, CURVATURE_WEIGHT),
-    (True, SHARP_COUNT, 1.0, 10.0),
-    (True, 32, 0.2, CURVATURE_WEIGHT),
-    (True, SHARP_COUNT, SHARP_THRESHOLD, 0.0),
-    (True, 1, SHARP_THRESHOLD, CURVATURE_WEIGHT),
+# Settings that candidate_cuts tries, in order (the default first). No one setting is best on
+# every mesh: on the examples and the random convex hulls of tests/bench/bench_cut.py each wins
+# somewhere, and solving them all and keeping the best roughly doubles the mean efficiency of the
+# default alone.
+CANDIDATE_SETTINGS: tuple[dict, ...] = (
+    {},
+    {"force": True, "sharp_count": 4},
+    {"force": True, "sharp_count": SHARP_COUNT, "chains": True},
+    {"force": True, "sharp_count": 4, "chains": True},
+    {"force": True, "sharp_count": 2},
+    {"force": True, "sharp_count": SHARP_COUNT},
+    {"force": True, "sharp_count": 16, "sharp_threshold": 0.3},
+    {"force": True, "sharp_count": SHARP_COUNT, "saddle_threshold": 0.5},
 )
 
 
 def candidate_cuts(mesh: PolyMesh, n: int = 4, root: int | None = None) -> list[Disk]:
     """Up to `n` different disks for `mesh`, the default cut first, then cuts through more or
-    fewer sharp vertices (a disk-shaped mesh also gets cut ones), so that a caller can solve each
-    and keep the most efficient pattern."""
+    fewer sharp vertices, on chains or trees (a disk-shaped mesh also gets cut ones), so that a
+    caller can solve each and keep the most efficient pattern (see cut_search.search_cuts)."""
     found: list[Disk] = []
     seen: set[tuple[tuple[int, int], ...]] = set()
-    settings = ((False, SHARP_COUNT, SHARP_THRESHOLD, CURVATURE_WEIGHT),) + _CANDIDATE_SETTINGS
-    for force, count, threshold, weight in settings:
+    for settings in CANDIDATE_SETTINGS:
         if len(found) >= n:
             break
-        disk = cut(mesh, root=root, force=force, sharp_count=count, sharp_threshold=threshold, curvature_weight=weight)
+        disk = cut(mesh, root=root, **settings)
         if disk.cut_edges not in seen:
             seen.add(disk.cut_edges)
             found.append(disk)

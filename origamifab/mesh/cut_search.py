@@ -18,7 +18,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from ..errors import DesignError
-from .cut import CURVATURE_WEIGHT, SHARP_COUNT, SHARP_THRESHOLD, cut
+from .cut import CANDIDATE_SETTINGS, cut
 from .disk import Disk
 from .polymesh import PolyMesh
 
@@ -51,17 +51,6 @@ def hint_vertices(error: Exception) -> list[int]:
     return [int(m) for m in _HINT.findall(str(error))]
 
 
-# Settings tried in order after the default: (force, sharp_count, sharp_threshold, saddle_threshold).
-_SETTINGS = (
-    (False, SHARP_COUNT, SHARP_THRESHOLD, None),
-    (True, SHARP_COUNT, SHARP_THRESHOLD, None),
-    (True, 4, SHARP_THRESHOLD, None),
-    (True, 16, 0.3, None),
-    (True, SHARP_COUNT, SHARP_THRESHOLD, 0.5),
-    (True, 2, SHARP_THRESHOLD, None),
-)
-
-
 def search_cuts(
     mesh: PolyMesh,
     score: Callable[[Disk], float],
@@ -70,21 +59,19 @@ def search_cuts(
     root: int | None = None,
     follow_hints: int = 3,
 ) -> SearchResult:
-    """Try up to `max_trials` cuts (within `time_budget` seconds if given) and return the one with
-    the highest score. A failure that names a vertex queues the same settings with the cut also
-    through that vertex (up to `follow_hints` vertices added per starting setting)."""
+    """Try up to `max_trials` cuts (within `time_budget` seconds if given; the settings of
+    cut.CANDIDATE_SETTINGS in order) and return the one with the highest score. A failure that
+    names a vertex queues the same settings with the cut also through that vertex (up to
+    `follow_hints` vertices added per starting setting)."""
     start = time.perf_counter()
-    queue: list[dict] = [
-        {"force": f, "sharp_count": c, "sharp_threshold": t, "saddle_threshold": s, "through": ()}
-        for f, c, t, s in _SETTINGS
-    ]
+    queue: list[dict] = [{**settings, "through": ()} for settings in CANDIDATE_SETTINGS]
     seen: set[tuple[tuple[int, int], ...]] = set()
     result = SearchResult(best=None, efficiency=None)
     while queue and len(result.trials) < max_trials:
         if time_budget is not None and time.perf_counter() - start > time_budget:
             break
         settings = queue.pop(0)
-        disk = cut(mesh, root=root, curvature_weight=CURVATURE_WEIGHT, **settings)
+        disk = cut(mesh, root=root, **settings)
         if disk.cut_edges in seen:
             continue
         seen.add(disk.cut_edges)
