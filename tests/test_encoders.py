@@ -226,7 +226,7 @@ def test_gpgl_decodes_to_the_planned_geometry(tmp_path, machine_name):
         data = f.read_bytes()
         assert data == join(gpgl.commands(job, m, i))
         drawn, settings = _read_gpgl(data, m.per_mm)
-        assert b"TB123," in data  # reads the registration marks
+        assert (b"TB123," in data) == (m.registration.method == "marks")  # reads the printed marks
         kinds = _side_edges(cp, side.name)
         exp = expected_segments(cp, job, m, kinds, side.name)
         tol = m.resolution

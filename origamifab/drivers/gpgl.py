@@ -4,7 +4,9 @@ Every command ends with ETX (0x03); coordinates are device units (the profile's 
 these machines) written y first, in the machine frame (origin upper-left of the media, y along
 the feed). Per pass: J (tool holder), FC (blade offset, device units), ! (speed, cm/s), FX
 (pressure). Strokes are M (move) then D (draw) per point; H homes at the end. A side with
-registration marks starts with TB123 (read the printed marks) spanning the mark frame.
+registration marks (Silhouette) starts with TB123 (read the printed marks) spanning the mark
+frame. Model-specific setup (media, orientation, track enhancing) is left to the device's
+panel: the program keeps to the subset the Silhouette and Graphtec machines share.
 The device-control escapes (ESC EOT init, ESC ENQ status) belong to the driver, not the program.
 GP-GL has no pause, so a two-sided job is one file per side.
 """
@@ -23,7 +25,7 @@ def commands(job: Job, machine: Machine, index: int) -> list[bytes]:
     """The GP-GL program for side `index` of `job`, one ETX-terminated command per item."""
     scale = machine.per_mm
     side = job.sides[index]
-    out: list[str] = ["FN0", "TB50,0"]
+    out: list[str] = []
     if side.marks:
         pts = np.concatenate(side.marks)
         lo, hi = pts.min(axis=0), pts.max(axis=0)
