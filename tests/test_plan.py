@@ -233,3 +233,17 @@ def test_fold_without_assignments_takes_the_outline_from_its_faces():
     job = plan(from_fold_dict(data), m, sides="one")
     assert [p.operation for p in job.sides[0].passes] == ["perforate"]
     assert any("not cut out" in n for n in job.meta["notes"])
+
+
+def test_draw_is_a_one_sided_pen_plot_keeping_each_kinds_dashes():
+    cp = from_fold_dict(waterbomb())
+    m = get_machine("hp7475a")
+    job = plan(cp, m, sides="two", draw=True)
+    assert len(job.sides) == 1
+    passes = job.sides[0].passes
+    assert {p.operation for p in passes} == {"draw"} and len(passes) == 3
+    assert all(p.settings.tool == m.operations["draw"].tool for p in passes)
+    solid_len = max(np.linalg.norm(np.diff(s, axis=0), axis=1).sum() for s in passes[0].strokes)
+    dashed_len = max(np.linalg.norm(np.diff(s, axis=0), axis=1).sum() for s in passes[1].strokes)
+    assert dashed_len <= 2 * m.operations["score-valley"].dash_on + m.operations["score-valley"].dash_off
+    assert solid_len > dashed_len

@@ -182,6 +182,32 @@ def _settings(op: Operation) -> PassSettings:
                         tool=op.tool, offset=op.offset)
 
 
+def _assign(cp: CreasePattern, machine: Machine, two: bool, perforate: tuple[str, ...],
+            outline: set[int]) -> tuple[dict[tuple[str, str], list[int]], int, int]:
+    """Edges by (side, operation): side "front", "back", or "last" (cut slits, on the last
+    side); with the crease count and how many creases a one-sided job scores against their
+    score's prepared fold."""
+    groups: dict[tuple[str, str], list[int]] = {}
+    creases = mismatched = 0
+    for e, a in enumerate(cp.assignment):
+        if a in ("F", "B") or e in outline:
+            continue
+        op = "perforate" if a in perforate else OP_OF[a]
+        creases += a != "C"
+        side = "front"
+        if a == "C":
+            side = "last"
+        elif a in FOLD_OF:
+            prepares = machine.operations[op].prepares
+            if prepares in FOLD_OF.values() and prepares != FOLD_OF[a]:
+                if two:
+                    side = "back"
+                else:
+                    mismatched += 1
+        groups.setdefault((side, op), []).append(e)
+    return groups, creases, mismatched
+
+
 def plan(cp: CreasePattern, machine: Machine, sides: str | None = None,
          scale: float | str | None = None, place: str | tuple[float, float] = "corner",
          perforate: tuple[str, ...] = (), tolerance: float | None = None,
@@ -209,28 +235,7 @@ def plan(cp: CreasePattern, machine: Machine, sides: str | None = None,
     two = sides == "two"
 
     outline, outline_note = _outline(cp)
-    on_outline = set(outline)
-    # operation and side of every edge
-    groups: dict[tuple[str, str], list[int]] = {}
-    mismatched = 0
-    creases = 0
-    for e, a in enumerate(cp.assignment):
-        if a in ("F", "B") or e in on_outline:
-            continue
-        op = "perforate" if a in perforate else OP_OF[a]
-        creases += a != "C"
-        side = "front"
-        if a == "C":
-            side = "last"
-        elif a in FOLD_OF:
-            prepares = machine.operations[op].prepares
-            if prepares in FOLD_OF.values() and prepares != FOLD_OF[a]:
-                if two:
-                    side = "back"
-                else:
-                    mismatched += 1
-        groups.setdefault((side, op), []).append(e)
-
+    groups, creases, mismatched = _assign(cp, machine, two, perforate, set(outline))
     res = machine.resolution
     rect = _is_rectangle(cp, outline, max(res, 1e-6 * max(cp.bounds())))
     notes = [outline_note] if outline_note else []
@@ -298,13 +303,12 @@ def plan(cp: CreasePattern, machine: Machine, sides: str | None = None,
         travel_speed=machine.travel_speed,
         meta={
             "scale": placement.scale,
-            "sides": sides,
+            "sides": "two" if two else "one",
             "creases": creases,
             "registration": machine.registration.method if two else "none",
             "tolerance": machine.registration.tolerance if two else 0.0,
             "flip_axis": machine.flip_axis,
             "mismatched": mismatched,
             "notes": notes,
-            "start": machine.to_machine(machine.to_view(np.zeros(2))).tolist(),
         },
     )
