@@ -189,3 +189,20 @@ def test_split_file_face_is_matched_to_its_pieces():
     result = verify_fold_dict(to_fold_dict(cp), split)
     assert result.ok, result.summary()
     assert result.stats["surface_faces"] == 2
+
+
+def test_non_planar_file_face_covered_by_triangles():
+    """The mesh as the user gave it has one non-planar quad; the pattern holds its two triangles
+    (element 0 both): each matches three of the quad's corners and together they partition it."""
+    from crease_layouts import diagonal_square
+
+    tris, uv = diagonal_square(-30.0)
+    cp = crease(exploded_layout(PolyMesh(tris.vertices, tris.faces, face_origin=(0, 0)), uv))
+    quad = PolyMesh(tris.vertices, [(0, 1, 2, 3)])
+    result = verify_fold_dict(to_fold_dict(cp), quad)
+    assert result.ok, result.summary()
+    one_missing = to_fold_dict(cp)
+    f = one_missing["faces_origamifab:kind"].index("surface")
+    one_missing["faces_origamifab:element"][f] = 0
+    one_missing["faces_origamifab:kind"][f] = "vertex-tuck"  # one triangle no longer a copy
+    assert "congruence" in verify_fold_dict(one_missing, quad).checks_failed()

@@ -384,6 +384,7 @@ def _check_surface(cp: CreasePattern, mesh: PolyMesh, face_pts: list[np.ndarray]
         r.add("schema", "origamifab:meshScale", "missing: cannot compare with the mesh")
         return
     covered = np.zeros(mesh.n_faces)
+    pieces: dict[int, list[list[int]]] = defaultdict(list)  # mesh face -> corner maps of its copies
     model = s * float(np.max(np.ptp(mesh.vertices, axis=0)))
     by_file: dict[int, list[int]] = defaultdict(list)  # file face -> the mesh faces made from it
     for mf in range(mesh.n_faces):
@@ -421,6 +422,7 @@ def _check_surface(cp: CreasePattern, mesh: PolyMesh, face_pts: list[np.ndarray]
             continue
         err, mf, idx, verts = best
         covered[mf] += areas[f]
+        pieces[mf].append(idx)
         if np.max(err) > REL * max(model, 1.0) * 10:
             worst = int(np.argmax(err))
             r.add("folded-form", f"vertex {verts[worst]} (face {f}, mesh vertex {mesh.faces[mf][idx[worst]]})",
@@ -429,12 +431,16 @@ def _check_surface(cp: CreasePattern, mesh: PolyMesh, face_pts: list[np.ndarray]
         r.add("folded-form", "file_frames", "no foldedForm frame")
     for e, face in enumerate(mesh.faces):
         p3 = s * mesh.vertices[list(face)]
-        normal = np.zeros(3)
-        for a, b in zip(p3, np.roll(p3, -1, axis=0)):
-            normal += np.cross(a, b)
+        normal = np.cross(p3, np.roll(p3, -1, axis=0)).sum(axis=0)
         want = 0.5 * float(np.linalg.norm(normal))
-        if abs(covered[e] - want) > REL * 10 * want:
-            r.add("congruence", f"mesh face {e} (file face {mesh.file_face(e)})", f"covered by {covered[e]:.6g} mm2 of surface faces, area is {want:.6g}")
+        unit = normal / np.linalg.norm(normal) if want > 0 else normal
+        planar = float(np.ptp(p3 @ unit)) <= REL * np.max(np.ptp(p3, axis=0))
+        used = {c for idx in pieces[e] for c in idx}
+        # the copies must partition the face: whole, or pieces of a triangulation of its corners
+        partition = sum(len(idx) - 2 for idx in pieces[e]) == len(face) - 2 and len(used) == len(face)
+        if not partition or (planar and abs(covered[e] - want) > REL * 10 * want):
+            r.add("congruence", f"mesh face {e} (file face {mesh.file_face(e)})",
+                  f"covered by {len(pieces[e])} surface face(s) of {covered[e]:.6g} mm2; its area is {want:.6g}")
     r.stats["surface_faces"] = n_surface
 
 
