@@ -42,6 +42,8 @@ def test_best_score_wins_and_budget_is_kept():
 def test_hint_vertices():
     assert hint_vertices(DesignError("x; add a cut through vertex 12 or choose another root")) == [12]
     assert hint_vertices(DesignError("(mesh vertex 3): add a cut through mesh vertex 3")) == [3]
+    text = "conditions fail: (8) at vertex 81 (slack -0.1); (9) at edge 64-81; add a cut through vertex 7"
+    assert hint_vertices(DesignError(text)) == [7, 81, 64]
     err = DesignError("whatever")
     err.vertices = (5, 7)
     assert hint_vertices(err) == [5, 7]

@@ -23,6 +23,7 @@ from .disk import Disk
 from .polymesh import PolyMesh
 
 _HINT = re.compile(r"cut through (?:mesh )?vertex (\d+)")
+_WHERE = re.compile(r"at (?:edge (\d+)-(\d+)|vertex (\d+))")
 
 
 @dataclass(frozen=True)
@@ -44,11 +45,17 @@ class SearchResult:
 
 
 def hint_vertices(error: Exception) -> list[int]:
-    """Vertices a DesignError asks to cut through (its `vertices` attribute, else its message)."""
+    """Vertices a DesignError asks to cut through (its `vertices` attribute, else the ones its
+    message names: "cut through vertex N" first, then where conditions fail, "at edge A-B" or
+    "at vertex N"), without repeats."""
     given = getattr(error, "vertices", None)
     if given:
-        return [int(v) for v in given]
-    return [int(m) for m in _HINT.findall(str(error))]
+        return list(dict.fromkeys(int(v) for v in given))
+    text = str(error)
+    found = [int(m) for m in _HINT.findall(text)]
+    for a, b, v in _WHERE.findall(text):
+        found += [int(x) for x in (a, b, v) if x]
+    return list(dict.fromkeys(found))
 
 
 def search_cuts(
@@ -81,7 +88,8 @@ def search_cuts(
         except DesignError as exc:
             result.trials.append(Trial(settings, len(disk.cut_edges), None, str(exc), time.perf_counter() - t0))
             through = tuple(settings["through"])
-            fresh = [v for v in hint_vertices(exc) if v not in through]
+            on_cut = {int(disk.vertex_origin[v]) for v in disk.boundary}
+            fresh = [v for v in hint_vertices(exc) if v not in on_cut and 0 <= v < mesh.n_vertices]
             if fresh and len(through) < follow_hints:
                 queue.insert(0, {**settings, "through": through + (fresh[0],)})
             continue
