@@ -192,17 +192,29 @@ def test_split_file_face_is_matched_to_its_pieces():
 
 
 def test_non_planar_file_face_covered_by_triangles():
-    """The mesh as the user gave it has one non-planar quad; the pattern holds its two triangles
-    (element 0 both): each matches three of the quad's corners and together they partition it."""
+    """The mesh has one non-planar quad, which solve lays out as two triangles (both element 0,
+    the diagonal's molecule on no mesh edge): each matches three of the quad's corners and
+    together they partition it."""
+    import dataclasses
+
     from crease_layouts import diagonal_square
 
     tris, uv = diagonal_square(-30.0)
-    cp = crease(exploded_layout(PolyMesh(tris.vertices, tris.faces, face_origin=(0, 0)), uv))
     quad = PolyMesh(tris.vertices, [(0, 1, 2, 3)])
+    layout = exploded_layout(tris, uv)
+    layout.disk = dataclasses.replace(layout.disk, mesh=quad, faces=quad.faces)
+    for poly in layout.polygons:
+        if poly.kind == "surface":
+            poly.element = 0
+        else:
+            poly.element = quad.edge_index[tuple(sorted(map(int, tris.edges[poly.element])))]
+    for etm in layout.edge_molecules:
+        if etm.edge >= 0:
+            etm.edge = quad.edge_index.get(tuple(sorted(map(int, tris.edges[etm.edge]))), -1)
+    cp = crease(layout)
     result = verify_fold_dict(to_fold_dict(cp), quad)
     assert result.ok, result.summary()
     one_missing = to_fold_dict(cp)
     f = one_missing["faces_origamifab:kind"].index("surface")
-    one_missing["faces_origamifab:element"][f] = 0
     one_missing["faces_origamifab:kind"][f] = "vertex-tuck"  # one triangle no longer a copy
     assert "congruence" in verify_fold_dict(one_missing, quad).checks_failed()

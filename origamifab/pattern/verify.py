@@ -517,7 +517,8 @@ def _check_molecules(cp: CreasePattern, mesh: PolyMesh, face_polys: np.ndarray, 
             if hull - union.area > 10 * REL * hull + 1e-13 * size * size:
                 r.add("vtm-convex", where, f"not convex (area {union.area:.6g} mm2, hull {hull:.6g})")
             continue
-        ell = s * float(np.linalg.norm(np.subtract(*mesh.vertices[mesh.edges[e]]))) if e >= 0 else None
+        known = 0 <= e < len(mesh.edges)  # (an unknown element is reported by the schema check)
+        ell = s * float(np.linalg.norm(np.subtract(*mesh.vertices[mesh.edges[e]]))) if known else None
         problem = _trapezoid_problem(corners, ell, 10 * REL * max(local, 1e-300))
         if problem:
             r.add("etm-trapezoid", where, problem)
