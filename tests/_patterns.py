@@ -5,6 +5,8 @@
 - `miura`: a Miura-ori sheet of parallelogram panels in mm with faces; its outline zigzags, so
   it is not a rectangle.
 - `waterbomb`: the waterbomb base (diagonals valley, midlines mountain) in mm, with faces.
+- `random_delaunay`: an irregular pattern (Delaunay triangulation of random points in a square,
+  random M/V, the square's sides B) in mm, with faces; any size.
 """
 
 from __future__ import annotations
@@ -78,6 +80,34 @@ def waterbomb(size: float = 150.0) -> dict:
     return {
         "file_spec": 1.1, "file_creator": "hand-made test file", "frame_classes": ["creasePattern"],
         "frame_unit": "mm", "vertices_coords": coords, "edges_vertices": edges,
+        "edges_assignment": assign, "faces_vertices": faces,
+    }
+
+
+def random_delaunay(n: int = 260, size: float = 300.0, seed: int = 7) -> dict:
+    import numpy as np
+    from scipy.spatial import Delaunay
+
+    rng = np.random.default_rng(seed)
+    corners = np.array([[0, 0], [size, 0], [size, size], [0, size]], float)
+    k = max(2, n // 30)
+    u = lambda: rng.uniform(0, size, k)  # noqa: E731
+    side = np.concatenate([np.c_[u(), np.zeros(k)], np.c_[u(), np.full(k, size)],
+                           np.c_[np.zeros(k), u()], np.c_[np.full(k, size), u()]])
+    pts = np.concatenate([corners, side, rng.uniform(0.02 * size, 0.98 * size, (n, 2))])
+    tri = Delaunay(pts)
+    edges = sorted({(int(min(a, b)), int(max(a, b))) for t in tri.simplices
+                    for a, b in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0]))})
+
+    def border(a, b):
+        pa, pb = pts[a], pts[b]
+        return any(abs(pa[i] - c) < 1e-9 and abs(pb[i] - c) < 1e-9 for i in (0, 1) for c in (0.0, size))
+
+    assign = ["B" if border(a, b) else ("M" if rng.random() < 0.5 else "V") for a, b in edges]
+    faces = [[int(v) for v in t] for t in tri.simplices]
+    return {
+        "file_spec": 1.1, "file_creator": "random test pattern", "frame_classes": ["creasePattern"],
+        "frame_unit": "mm", "vertices_coords": pts.tolist(), "edges_vertices": [list(e) for e in edges],
         "edges_assignment": assign, "faces_vertices": faces,
     }
 

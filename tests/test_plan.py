@@ -247,3 +247,28 @@ def test_draw_is_a_one_sided_pen_plot_keeping_each_kinds_dashes():
     dashed_len = max(np.linalg.norm(np.diff(s, axis=0), axis=1).sum() for s in passes[1].strokes)
     assert dashed_len <= 2 * m.operations["score-valley"].dash_on + m.operations["score-valley"].dash_off
     assert solid_len > dashed_len
+
+
+@settings(max_examples=12, deadline=None)
+@given(seed=st.integers(0, 10_000), n=st.integers(3, 60),
+       machine_name=st.sampled_from(["grbl-laser", "hpgl-cutter", "silhouette-cameo", "graphtec-ce"]),
+       sides=st.sampled_from(["one", "two"]))
+def test_random_patterns_every_crease_on_its_side_and_nothing_off_the_sheet(seed, n, machine_name, sides):
+    from _patterns import random_delaunay
+
+    cp = from_fold_dict(random_delaunay(n=n, size=150.0, seed=seed))
+    m = solid(get_machine(machine_name))
+    job = plan(cp, m, sides=sides, budget=0.05)
+    x, y = job.sheet_origin
+    w, h = job.sheet_size
+    for side in job.sides:
+        for p in side.passes:
+            pts = np.concatenate(p.strokes)
+            assert (pts >= (x - 1e-9, y - 1e-9)).all() and (pts <= (x + w + 1e-9, y + h + 1e-9)).all()
+    for kind, op in (("M", "score-mountain"), ("V", "score-valley")):
+        if len(cp.edges_with(kind)) == 0:
+            continue
+        side = "back" if (kind == "V" and len(job.sides) == 2) else "front"
+        exp = expected_segments(cp, job, m, cp.edges_with(kind), side)
+        drawn = strokes_to_segments(_pass(job, side, op).strokes)
+        assert covered(exp, drawn, 1e-6) < 1e-6 and on_creases(drawn, exp) < 1e-6

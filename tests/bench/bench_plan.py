@@ -35,29 +35,6 @@ from origamifab.pattern.crease_pattern import CreasePattern  # noqa: E402
 from origamifab.pattern.fold import from_fold_dict, read_fold  # noqa: E402
 
 
-def delaunay_pattern(n: int = 260, size: float = 300.0, seed: int = 7) -> CreasePattern:
-    """A random irregular pattern: Delaunay triangulation of points in a square, random M/V."""
-    from scipy.spatial import Delaunay
-
-    rng = np.random.default_rng(seed)
-    corners = np.array([[0, 0], [size, 0], [size, size], [0, size]], float)
-    side = np.concatenate([np.c_[rng.uniform(0, size, 8), np.zeros(8)], np.c_[rng.uniform(0, size, 8), np.full(8, size)],
-                           np.c_[np.zeros(8), rng.uniform(0, size, 8)], np.c_[np.full(8, size), rng.uniform(0, size, 8)]])
-    pts = np.concatenate([corners, side, rng.uniform(5, size - 5, (n, 2))])
-    tri = Delaunay(pts)
-    edges = set()
-    for a, b, c in tri.simplices:
-        for u, v in ((a, b), (b, c), (c, a)):
-            edges.add((min(u, v), max(u, v)))
-    edges = sorted(edges)
-    on_border = lambda p: min(p[0], p[1], size - p[0], size - p[1]) < 1e-9  # noqa: E731
-    assign = ["B" if on_border(pts[u]) and on_border(pts[v]) and
-              (abs(pts[u][0] - pts[v][0]) < 1e-9 or abs(pts[u][1] - pts[v][1]) < 1e-9)
-              else ("M" if rng.random() < 0.5 else "V") for u, v in edges]
-    return CreasePattern(vertices=pts, edges=np.array(edges), assignment=assign,
-                         fold_angle=np.zeros(len(edges)))
-
-
 def designed(name: str) -> tuple[CreasePattern | None, str]:
     """The design pipeline's pattern for examples/<name>.obj, or None and why not."""
     try:
@@ -143,7 +120,7 @@ def main() -> None:
     import _patterns
 
     patterns.append(("miura 20x17", from_fold_dict(_patterns.miura(20, 17))))
-    patterns.append(("random delaunay", delaunay_pattern()))
+    patterns.append(("random delaunay", from_fold_dict(_patterns.random_delaunay())))
     for name, cp in patterns:
         measure(name, cp)
 
