@@ -71,7 +71,7 @@ def first_stroke_first(strokes: list[np.ndarray], start: np.ndarray, rng) -> lis
     return [s0] + [strokes[i] for i in order]
 
 
-def measure(name: str, cp: CreasePattern) -> None:
+def measure(name: str, cp: CreasePattern) -> tuple[float, float]:
     m = get_machine("grbl-laser")
     rng = np.random.default_rng(1)
     t = time.perf_counter()
@@ -100,6 +100,7 @@ def measure(name: str, cp: CreasePattern) -> None:
     creases = job.meta["creases"]
     print(f"{name:26} {creases:7d} {strokes_total:8d} {ours / 1000:9.2f} {greedy / 1000:9.2f} {two / 1000:9.2f} "
           f"{ours / greedy:7.3f} {ours / two:7.3f} {t_plan:7.3f} {t_enc:7.3f} {t_vg:7.2f} {t_v2:7.2f}")
+    return ours / greedy, t_plan + t_enc
 
 
 def main() -> None:
@@ -121,8 +122,11 @@ def main() -> None:
 
     patterns.append(("miura 20x17", from_fold_dict(_patterns.miura(20, 17))))
     patterns.append(("random delaunay", from_fold_dict(_patterns.random_delaunay())))
-    for name, cp in patterns:
-        measure(name, cp)
+    ratios = [measure(name, cp) for name, cp in patterns]
+    worst = max(r[0] for r in ratios)
+    slowest = max(r[1] for r in ratios)
+    print(f"worst ratio to vpype greedy: {worst:.3f} (target <= 0.9: {'met' if worst <= 0.9 else 'NOT met'}); "
+          f"slowest plan + encode: {slowest:.3f} s (target <= 1 s: {'met' if slowest <= 1.0 else 'NOT met'})")
 
 
 if __name__ == "__main__":
