@@ -558,3 +558,13 @@ def test_chains_string_sharp_vertices_on_paths():
         deg[[i, j]] += 1
     assert set(spikes.tolist()) <= set(np.flatnonzero(deg).tolist())
     assert deg[~Topology(spiky).boundary_vertex_mask].max() <= 2  # no branching inside
+
+
+def test_root_is_a_file_face_number():
+    quad = cube_quads()
+    faces = [t for f in quad.faces for t in ((f[0], f[1], f[2]), (f[0], f[2], f[3]))]
+    split = PolyMesh(quad.vertices, faces, face_origin=[k // 2 for k in range(12)])
+    disk = cut(split, root=5)  # file face 5 became mesh faces 10 and 11
+    assert disk.root_face == 10
+    with pytest.raises(UserError, match=r"root face 6 does not exist; faces are numbered 0..5"):
+        cut(split, root=6)

@@ -178,12 +178,12 @@ class _Graph:
 
     node: np.ndarray  # (V,) node of each mesh vertex (loop nodes are V + loop index)
     n_nodes: int
-    edge_ids: np.ndarray  # interior mesh edges that join two different nodes
     matrix: object  # scipy csr matrix of min cost between nodes
     pair_edge: dict[tuple[int, int], int]  # (node a, node b) -> cheapest mesh edge joining them
 
 
 def _contracted_graph(topo: Topology, cost: np.ndarray) -> _Graph:
+    """The interior edges as a graph on vertices and boundary loops, weighted by `cost`."""
     from scipy.sparse import csr_matrix
 
     nv = topo.n_vertices
@@ -206,7 +206,7 @@ def _contracted_graph(topo: Topology, cost: np.ndarray) -> _Graph:
     cols = np.array([k[1] for k in pair_edge] + [k[0] for k in pair_edge], dtype=np.int64)
     data = np.tile(cost[np.array(list(pair_edge.values()), dtype=np.int64)], 2) if pair_edge else np.zeros(0)
     matrix = csr_matrix((data, (rows, cols)), shape=(n_nodes, n_nodes))
-    return _Graph(node, n_nodes, interior, matrix, pair_edge)
+    return _Graph(node, n_nodes, matrix, pair_edge)
 
 
 def _walk_back(graph: _Graph, pred: np.ndarray, target: int, in_tree: np.ndarray) -> tuple[list[int], int]:
@@ -542,6 +542,17 @@ def _sharp_terminals(topo: Topology, defect: np.ndarray, count: int, threshold: 
     return chosen
 
 
+def _root_face(mesh: PolyMesh, root: int | None) -> int | None:
+    """The mesh face of a root given as a file face number (the first piece of a split face)."""
+    if root is None:
+        return None
+    n_file = mesh.n_faces if mesh.face_origin is None else max(mesh.face_origin) + 1
+    matches = [f for f in range(mesh.n_faces) if mesh.file_face(f) == int(root)]
+    if not matches:
+        raise UserError(f"root face {root} does not exist; faces are numbered 0..{n_file - 1} as in the file")
+    return matches[0]
+
+
 def _base_node(topo: Topology, graph: _Graph, defect: np.ndarray, sharp: list[int], root: int | None) -> int:
     """Where the loops around the handles meet when nothing else is on the cut: the sharpest
     vertex, or with a root face given, the vertex farthest from it."""
@@ -571,8 +582,9 @@ def cut(
 ) -> Disk:
     """Cut `mesh` into one topological disk along mesh edges.
 
-    root: the face to place near the middle of the sheet (default: the face farthest from the cut);
-      the automatic cut keeps away from it. cuts: extra cut edges, as (i, j) pairs or "I-J" strings
+    root: the face to place near the middle of the sheet, numbered as in the input file
+      (PolyMesh.file_face; default: the face farthest from the cut); the automatic cut keeps away
+      from it. cuts: extra cut edges, as (i, j) pairs or "I-J" strings
       (0-based vertex indices), added to the automatic cut and joined to the rest of the boundary
       by shortest paths. cut_file: a file of cut edges that replaces the automatic choice of sharp
       vertices (its edges are kept as given, completed only as the topology needs). force: cut a
@@ -586,8 +598,7 @@ def cut(
       closed surface) instead of joining them by a branching tree.
     """
     topo = _topology(mesh)
-    if root is not None and not 0 <= int(root) < mesh.n_faces:
-        raise UserError(f"root face {root} does not exist; faces are numbered 0..{mesh.n_faces - 1}")
+    root = _root_face(mesh, root)
     user = _as_cut_edges(cuts)
     from_file = read_cut_file(cut_file) if cut_file is not None else []
     user_ids = set(_user_edge_ids(mesh, user + from_file))
@@ -614,7 +625,7 @@ def cut(
         if saddle_threshold is not None:
             sharp += _sharp_terminals(topo, -defect, sharp_count, saddle_threshold, False)
     sharp = list(dict.fromkeys(through_ids + sharp))
-    cost = _edge_costs(topo, defect, None if root is None else int(root), curvature_weight)
+    cost = _edge_costs(topo, defect, root, curvature_weight)
     graph = _contracted_graph(topo, cost)
 
     # Terminal groups: boundary loops, components of the user's edges, then sharp vertices.
