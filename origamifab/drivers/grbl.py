@@ -286,28 +286,44 @@ class Grbl:
                                   f"{text[:40]}...")
         todo = [i for i in range(first, total) if prepared[i]]
         stats = StreamStats()
-        sent: deque[tuple[int, int]] = deque()
-        inflight = 0
-        k = 0
-        done = first
+        state = {"done": first}
         t0 = time.monotonic()
-        next_poll = t0
         self.io.last_rx = t0
 
         def report() -> None:
             if progress is not None:
                 pos = self.status_now.work_xy
-                progress(Progress(side=side, done=done, total=total, elapsed=time.monotonic() - t0,
-                                  state=self.status_now.state, position=pos))
+                progress(Progress(side=side, done=state["done"], total=total,
+                                  elapsed=time.monotonic() - t0, state=self.status_now.state, position=pos))
 
         def fault(message: str, said: str, line_index: int) -> StreamFault:
             st = self.stop()
             resume = line_index
             if st is not None and st.work_xy is not None:
                 resume = min(line_at(lines, st.work_xy, max(line_index - 1, 0)), line_index)
-            return StreamFault(message, said=said, resume_line=resume + 1, done=done, total=total)
+            return StreamFault(message, said=said, resume_line=resume + 1, done=state["done"], total=total)
 
+        try:
+            self._stream_loop(todo, prepared, lines, check, side, on_interrupt, stats, report, fault, state)
+        except StreamFault:
+            raise
+        except DeviceError as exc:  # the port itself failed: nothing more can be sent
+            pos = self.status_now.work_xy
+            at = state["done"]
+            resume = min(line_at(lines, pos, max(at - 1, 0)), at) if pos is not None else at
+            raise StreamFault(str(exc), said="connection lost", resume_line=resume + 1,
+                              done=at, total=total) from None
+        stats.seconds = time.monotonic() - t0
+        return stats
+
+    def _stream_loop(self, todo, prepared, lines, check, side, on_interrupt, stats, report, fault, state):
+        sent: deque[tuple[int, int]] = deque()
+        inflight = 0
+        k = 0
+        total = len(lines)
+        next_poll = time.monotonic()
         while k < len(todo) or sent:
+            done = state["done"]
             try:
                 while k < len(todo):
                     i = todo[k]
@@ -345,7 +361,7 @@ class Grbl:
                         else:
                             raise fault(f"{self.name} answered error:{code} ({error_meaning(code)}) "
                                         f"to line {i + 1} of {total}: {prepared[i]}", text, i)
-                    done = i + 1
+                    done = state["done"] = i + 1
                     report()
                 elif kind == "alarm":
                     code = int(text[6:])
@@ -374,8 +390,6 @@ class Grbl:
                     continue
                 at = sent[0][0] if sent else done
                 raise fault(f"stopped by you (Ctrl-C) near line {at + 1} of {total}", "Ctrl-C", at) from None
-        stats.seconds = time.monotonic() - t0
-        return stats
 
     def stream_send_response(self, lines: list[str], *, progress: ProgressCallback | None = None,
                              side: str = "A") -> StreamStats:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 
-import serial
+from typing import Any
 
 from ..errors import DeviceError
 
@@ -17,7 +17,7 @@ from ..errors import DeviceError
 class DeviceIO:
     """Line-oriented access to a pyserial port. `name` is used in messages."""
 
-    def __init__(self, port: serial.SerialBase, name: str):
+    def __init__(self, port: Any, name: str):
         self.port = port
         self.name = name
         self.buffer = bytearray()
@@ -26,7 +26,7 @@ class DeviceIO:
     def write(self, data: bytes) -> None:
         try:
             self.port.write(data)
-        except serial.SerialException as exc:
+        except OSError as exc:  # serial.SerialException is an OSError
             raise DeviceError(f"{self.name}: connection lost while writing ({exc}); check the cable and power") from None
 
     def _fill(self, wait: float) -> bool:
@@ -35,7 +35,7 @@ class DeviceIO:
             self.port.timeout = max(wait, 0.0)
             n = self.port.in_waiting
             data = self.port.read(n if n else 1)
-        except serial.SerialException as exc:
+        except OSError as exc:  # serial.SerialException is an OSError
             raise DeviceError(f"{self.name}: connection lost while reading ({exc}); check the cable and power") from None
         if data:
             self.buffer += data
@@ -72,5 +72,5 @@ class DeviceIO:
         self.buffer.clear()
         try:
             self.port.reset_input_buffer()
-        except serial.SerialException:
+        except OSError:
             pass

@@ -14,8 +14,8 @@ from .port import REGISTRY, SimDevice, device
 
 URLS = {
     "sim://grbl": "GRBL 1.1h laser controller (115200 baud, 400 x 400 mm bed, laser mode on)",
-    "sim://hpgl": "HP-GL cutter (9600 baud, XON/XOFF, 1024-byte buffer, 40 units/mm)",
-    "sim://gpgl": "GP-GL cutter, Silhouette/Graphtec dialect (ETX framing, ESC ENQ status)",
+    "sim://hpgl": "HP-GL plotter/cutter (OI answers 7475A; 9600 baud, XON/XOFF, ESC.B, finite buffer)",
+    "sim://gpgl": "GP-GL cutter, Silhouette dialect (FG answers CAMEO 4; ETX framing, ESC ENQ status)",
 }
 
 if __name__ not in serial.protocol_handler_packages:

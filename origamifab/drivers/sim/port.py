@@ -289,7 +289,7 @@ class SimSerial(SerialBase):
         if not self.is_open or self.link is None:
             raise PortNotOpenError()
         if self._unplugged:
-            raise SerialException(f"{self.portstr}: device disconnected (the cable was pulled)")
+            raise SerialException("device disconnected (the cable was pulled)")
         return self.link
 
     def virtual_time(self) -> float:
@@ -333,7 +333,7 @@ class SimSerial(SerialBase):
             link.advance(self._vnow())
             self._written += keep
             self._unplugged = True
-            raise SerialException(f"{self.portstr}: device disconnected (the cable was pulled)")
+            raise SerialException("device disconnected (the cable was pulled)")
         now = self._vnow()
         link.advance(now)
         link.host_write(data, now)

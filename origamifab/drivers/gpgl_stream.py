@@ -1,0 +1,128 @@
+"""Stream GP-GL to a Graphtec or Silhouette cutter: ESC EOT init, ESC ENQ readiness, ETX chunks.
+
+Place in the pipeline: the `send` stage for GP-GL machines; the commands come from the GP-GL
+encoder (drivers/gpgl.py). ESC EOT initialises; ESC ENQ is answered 0 ready, 1 moving, 2 no
+media (each followed by ETX). The job is written in chunks split at ETX, each sent only when the
+cutter is ready (its buffer has drained); "no media" is reported as such. FG names the firmware.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+from ..errors import DeviceError
+from .plotter_stream import PlotterFault, PlotterStats, unexpected_input
+from .progress import Progress, ProgressCallback
+from .serial_io import DeviceIO
+
+ESC, EOT, ENQ, ETX = b"\x1b", b"\x04", b"\x05", b"\x03"
+READY, MOVING, NO_MEDIA = 0, 1, 2
+
+
+def commands_of(program: list[str] | list[bytes] | str | bytes) -> list[bytes]:
+    """Split GP-GL into commands, each ending with ETX (a list item without one gets one)."""
+    if isinstance(program, (str, bytes)):
+        items = [program]
+    else:
+        items = [c if c[-1:] in ("\x03", b"\x03") else c + ("\x03" if isinstance(c, str) else b"\x03")
+                 for c in program if c]
+    data = b"".join(c.encode("latin-1") if isinstance(c, str) else c for c in items)
+    return [c + ETX for c in data.split(ETX) if c.strip()]
+
+
+class GpglStreamer:
+    def __init__(self, port: Any, *, name: str = "GP-GL cutter", timeout: float = 5.0,
+                 chunk: int = 1024):
+        self.io = DeviceIO(port, name)
+        self.name = name
+        self.timeout = timeout
+        self.chunk = chunk
+
+    def init(self) -> None:
+        self.io.discard_input()
+        self.io.write(ESC + EOT)
+
+    def status(self) -> int:
+        """ESC ENQ: 0 ready, 1 moving, 2 no media."""
+        self.io.write(ESC + ENQ)
+        rec = self.io.read_record(ETX, self.timeout)
+        if rec is None:
+            raise DeviceError(f"{self.name} did not answer ESC ENQ within {self.timeout:g} s; check "
+                              f"the cable and that the cutter is on")
+        text = rec.decode("latin-1").strip()
+        if text not in ("0", "1", "2", "3"):
+            raise DeviceError(f"{self.name} answered ESC ENQ with {rec.hex(' ')!s}, not a status; check "
+                              f"the baud rate and the cable")
+        return int(text)
+
+    def identify(self) -> str:
+        self.io.write(b"FG" + ETX)
+        rec = self.io.read_record(ETX, self.timeout)
+        if rec is None:
+            raise DeviceError(f"{self.name} did not answer FG within {self.timeout:g} s")
+        return rec.decode("latin-1").strip()
+
+    def wait_ready(self) -> None:
+        while True:
+            code = self.status()
+            if code == READY:
+                return
+            if code == NO_MEDIA:
+                raise DeviceError(f"{self.name}: no media loaded (it answered 2 to ESC ENQ); load the "
+                                  f"sheet on the mat and press the load button, then run again")
+            time.sleep(0.02)
+
+    def abort(self) -> None:
+        try:
+            self.io.write(ESC + EOT)
+        except DeviceError:
+            pass
+
+    def run(self, program: list[str] | str | bytes, *, first: int = 0, side: str = "A",
+            progress: ProgressCallback | None = None, on_interrupt: Any = None,
+            preamble: list = ()) -> PlotterStats:
+        """Send commands[first:] (after `preamble`, the state a resumed job needs)."""
+        commands = commands_of(program)
+        total = len(commands)
+        stats = PlotterStats()
+        t0 = time.monotonic()
+        i = first
+        try:
+            if preamble:
+                self.wait_ready()
+                self.io.write(b"".join(commands_of(list(preamble))))
+            while i < total:
+                try:
+                    self.wait_ready()
+                    noise = unexpected_input(self.io, allowed=b"")
+                    if noise:
+                        raise DeviceError(f"{self.name} sent unexpected data ({noise[:16].hex(' ')}); "
+                                          f"check the baud rate and the cable")
+                    batch = bytearray()
+                    j = i
+                    while j < total and (not batch or len(batch) + len(commands[j]) <= self.chunk):
+                        batch += commands[j]
+                        j += 1
+                    self.io.write(bytes(batch))
+                    stats.bytes += len(batch)
+                    stats.commands += j - i
+                    i = j
+                    if progress is not None:
+                        progress(Progress(side=side, done=i, total=total, elapsed=time.monotonic() - t0))
+                except KeyboardInterrupt:
+                    choice = on_interrupt(None) if on_interrupt else "abort"
+                    if choice != "resume":
+                        self.abort()
+                        raise PlotterFault(f"stopped by you (Ctrl-C) at command {i + 1} of {total}",
+                                           said="Ctrl-C", resume_line=i + 1, done=i, total=total) from None
+            self.wait_ready()
+        except PlotterFault:
+            raise
+        except DeviceError as exc:
+            self.abort()
+            where = f"at command {i + 1} of {total}" if i < total else f"after all {total} commands were sent"
+            raise PlotterFault(f"{exc} ({where})", said=str(exc), resume_line=min(i, total - 1) + 1,
+                               done=i, total=total) from None
+        stats.seconds = time.monotonic() - t0
+        return stats

@@ -1,0 +1,164 @@
+"""Stream HP-GL to a plotter or cutter: XON/XOFF, RTS/CTS or ESC.B polling, chunked writes.
+
+Place in the pipeline: the `send` stage for HP-GL machines; the commands come from the HP-GL
+encoder (drivers/hpgl.py). Flow control, as the profile says:
+- "xonxoff" / "rtscts": the port was opened with it, so the OS holds bytes back while the device
+  is full; we write in chunks and wait for the OS queue to drain, with a timeout.
+- "poll": ask ESC.B (free buffer bytes) and send at most half of it, the classic safe scheme
+  (REFERENCES.md, HPGL). Works on any line, even without handshake wires.
+At the end it waits for the buffer to empty and asks ESC.E: error 16 means bytes were lost.
+Identification: OI answers the model (e.g. 7475A).
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+from ..errors import DeviceError
+from .plotter_stream import PlotterFault, PlotterStats, unexpected_input, wait_drained
+from .progress import Progress, ProgressCallback
+from .serial_io import DeviceIO
+
+ESC = b"\x1b"
+FLOW_CONTROL = ("xonxoff", "rtscts", "poll", "none")
+
+
+def commands_of(program: list[str] | str) -> list[str]:
+    """Split HP-GL text into commands, each ending with ';'."""
+    text = program if isinstance(program, str) else ";".join(program)
+    return [c.strip() + ";" for c in text.replace("\n", ";").split(";") if c.strip()]
+
+
+class HpglStreamer:
+    def __init__(self, port: Any, *, flow: str = "xonxoff", name: str = "HP-GL device",
+                 timeout: float = 5.0, chunk: int = 64):
+        if flow not in FLOW_CONTROL:
+            raise DeviceError(f"unknown flow control {flow!r}; use one of {', '.join(FLOW_CONTROL)}")
+        self.io = DeviceIO(port, name)
+        self.name = name
+        self.flow = flow
+        self.timeout = timeout
+        self.chunk = chunk
+        self.buffer_size: int | None = None
+
+    # -- questions ---------------------------------------------------------------------------
+    def _answer(self, question: bytes, what: str) -> str:
+        self.io.write(question)
+        deadline = time.monotonic() + self.timeout
+        while True:
+            rec = self.io.read_record(b"\r", max(deadline - time.monotonic(), 0.0))
+            if rec is None:
+                raise DeviceError(f"{self.name} did not answer {what} within {self.timeout:g} s; "
+                                  f"check the cable, the baud rate and that it speaks HP-GL")
+            text = bytes(b for b in rec if b not in (0x11, 0x13, 0x0A)).decode("latin-1").strip()
+            if text:
+                if any(not (" " <= c <= "~") for c in text):
+                    raise DeviceError(f"{self.name} answered {what} with noise "
+                                      f"({text.encode('latin-1').hex(' ')}); check the baud rate and the cable")
+                return text
+
+    def _number(self, question: bytes, what: str) -> int:
+        text = self._answer(question, what)
+        try:
+            return int(text.split(",")[0])
+        except ValueError:
+            raise DeviceError(f"{self.name} answered {what} with {text!r}, not a number; check the "
+                              f"baud rate and that the device speaks HP-GL") from None
+
+    def identify(self) -> str:
+        """The model the device reports to OI (e.g. '7475A')."""
+        return self._answer(b"OI;", "OI (identify)")
+
+    def free_space(self) -> int:
+        return self._number(ESC + b".B", "ESC.B (free buffer)")
+
+    def io_error(self) -> int:
+        return self._number(ESC + b".E", "ESC.E (I/O error)")
+
+    # -- streaming ---------------------------------------------------------------------------
+    def abort(self) -> None:
+        """Discard what the device holds and lift the tool (best effort)."""
+        try:
+            self.io.write(ESC + b".K")
+            self.io.write(b"PU;")
+        except DeviceError:
+            pass
+
+    def run(self, program: list[str] | str, *, first: int = 0, side: str = "A",
+            progress: ProgressCallback | None = None,
+            on_interrupt: Any = None, preamble: list = ()) -> PlotterStats:
+        """Send commands[first:] (after `preamble`, the state a resumed job needs)."""
+        commands = commands_of(program)
+        total = len(commands)
+        stats = PlotterStats()
+        t0 = time.monotonic()
+        if self.flow == "poll" and self.buffer_size is None:
+            self.buffer_size = self._number(ESC + b".L", "ESC.L (buffer size)")
+        i = first
+        try:
+            if preamble:
+                self._budget()
+                self.io.write("".join(commands_of(list(preamble))).encode("ascii"))
+            while i < total:
+                try:
+                    budget = self._budget()
+                    batch = bytearray()
+                    j = i
+                    while j < total and (not batch or len(batch) + len(commands[j]) <= budget):
+                        batch += commands[j].encode("ascii")
+                        j += 1
+                    if self.flow != "poll":
+                        noise = unexpected_input(self.io)
+                        if noise:
+                            raise DeviceError(f"{self.name} sent unexpected data ({noise[:16].hex(' ')}); "
+                                              f"check the baud rate and the cable")
+                    self.io.write(bytes(batch))
+                    if self.flow in ("xonxoff", "rtscts"):
+                        wait_drained(self.io, self.chunk, self.timeout, "flow control")
+                    stats.bytes += len(batch)
+                    stats.commands += j - i
+                    i = j
+                    if progress is not None:
+                        progress(Progress(side=side, done=i, total=total, elapsed=time.monotonic() - t0))
+                except KeyboardInterrupt:
+                    choice = on_interrupt(None) if on_interrupt else "abort"
+                    if choice != "resume":
+                        self.abort()
+                        raise PlotterFault(f"stopped by you (Ctrl-C) at command {i + 1} of {total}",
+                                           said="Ctrl-C", resume_line=i + 1, done=i, total=total) from None
+            self._finish()
+        except PlotterFault:
+            raise
+        except DeviceError as exc:
+            self.abort()
+            where = f"at command {i + 1} of {total}" if i < total else f"after all {total} commands were sent"
+            raise PlotterFault(f"{exc} ({where})", said=str(exc), resume_line=min(i, total - 1) + 1,
+                               done=i, total=total) from None
+        stats.seconds = time.monotonic() - t0
+        return stats
+
+    def _budget(self) -> int:
+        if self.flow != "poll":
+            return self.chunk
+        deadline = time.monotonic() + self.timeout * 60
+        while True:
+            free = self.free_space()
+            if free >= 2 * self.chunk or (self.buffer_size and free >= self.buffer_size // 2):
+                return max(free // 2, 1)
+            if time.monotonic() > deadline:
+                raise DeviceError(f"{self.name} buffer stayed full for {self.timeout * 60:g} s")
+            time.sleep(0.01)
+
+    def _finish(self) -> None:
+        """Wait until the device has taken everything, then check for lost bytes."""
+        size = self.buffer_size or self._number(ESC + b".L", "ESC.L (buffer size)")
+        while self.free_space() < size:
+            time.sleep(0.01)
+        code = self.io_error()
+        if code == 16:
+            raise DeviceError(f"{self.name} lost data (ESC.E error 16: buffer overflow); use XON/XOFF, "
+                              f"RTS/CTS or ESC.B polling in the machine profile's serial settings")
+        if code:
+            raise DeviceError(f"{self.name} reported I/O error {code} (ESC.E; 15 is a framing or "
+                              f"parity error: check the baud rate and parity)")
