@@ -165,3 +165,21 @@ def diagonal_square(bend_deg: float = 0.0) -> tuple[PolyMesh, np.ndarray]:
     p3 = par + math.cos(b) * perp + math.sin(b) * np.cross(axis, perp)
     xyz = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], p3])
     return PolyMesh(xyz, [(0, 1, 2), (0, 2, 3)]), uv
+
+
+def flat_delaunay_disk(seed: int, n_boundary: int = 8) -> tuple[PolyMesh, np.ndarray]:
+    """A flat disk: the Delaunay triangulation of points on the unit circle (evenly spaced for
+    even seeds, random for odd ones) and a few random points inside. Its exploded layout has
+    irregular vertex-tucking molecules, some with a circumcentre outside (inside an ETM)."""
+    from scipy.spatial import Delaunay
+
+    rng = np.random.default_rng(seed)
+    ang = np.sort(rng.uniform(0, 2 * np.pi, n_boundary)) if seed % 2 else np.arange(n_boundary) * 2 * np.pi / n_boundary
+    pts = np.vstack([np.c_[np.cos(ang), np.sin(ang)], rng.uniform(-0.5, 0.5, (int(rng.integers(1, 6)), 2))])
+    faces = []
+    for s in Delaunay(pts).simplices:
+        a, b, c = pts[s]
+        if (b - a)[0] * (c - a)[1] - (b - a)[1] * (c - a)[0] < 0:
+            s = s[[0, 2, 1]]
+        faces.append(tuple(int(x) for x in s))
+    return PolyMesh(np.c_[pts, np.zeros(len(pts))], faces), pts

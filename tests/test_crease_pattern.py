@@ -147,3 +147,25 @@ def test_faces_meeting_directly_fold_by_the_mesh_bend(bend, assignment, angle):
     assert len(shared) == 1
     assert cp.assignment[shared[0]] == assignment
     assert cp.fold_angle[shared[0]] == pytest.approx(angle, abs=1e-9)
+
+
+@pytest.mark.parametrize("seed", [5, 20, 26, 44])
+def test_circumcentre_inside_the_adjacent_etm(seed):
+    """Where a VTM's Delaunay triangle is obtuse opposite a side, its circumcentre lies in the
+    adjacent ETM: the creases cross the flat VTM/ETM border there and the pattern stays valid."""
+    import shapely
+
+    from crease_layouts import flat_delaunay_disk
+    from origamifab.origamizer.voronoi import voronoi_fold
+    from origamifab.pattern.verify import verify_pattern
+
+    mesh, uv = flat_delaunay_disk(seed)
+    layout = exploded_layout(mesh, uv, k=0.3, r=1.5)
+    outside = 0
+    for vtm in layout.vertex_molecules:
+        poly = shapely.Polygon(vtm.corners).buffer(1e-9)
+        outside += sum(not poly.contains(shapely.Point(c)) for c in voronoi_fold(vtm.corners, 1e-12).centres)
+    assert outside > 0
+    cp = crease(layout)
+    result = verify_pattern(cp, mesh)
+    assert result.ok, result.summary()
