@@ -102,7 +102,9 @@ def parse(line: str) -> Block:
                 raise BlockError(20)
             block.g.append(code)
         elif letter == "M":
-            if value != int(value) or int(value) not in SUPPORTED_M:
+            if value != int(value):
+                raise BlockError(23)  # M needs an integer value
+            if int(value) not in SUPPORTED_M:
                 raise BlockError(20)
             block.m.append(int(value))
         elif letter in VALUE_LETTERS:

@@ -1,0 +1,155 @@
+"""The simulated GRBL 1.1h answers as the firmware does (codes from gnea/grbl's tables)."""
+
+from __future__ import annotations
+
+import re
+import time
+
+import pytest
+import serial
+
+import origamifab.drivers.sim as sim
+
+
+def open_grbl(query: str = "", baud: int = 115200):
+    name = f"t{time.monotonic_ns()}"
+    port = serial.serial_for_url(f"sim://grbl?speed=1000&id={name}&{query}", baudrate=baud, timeout=0.2)
+    return port, sim.device(name)
+
+
+def lines_until(port, stop=("ok", "error"), wait: float = 2.0) -> list[str]:
+    out, buf = [], b""
+    deadline = time.monotonic() + wait
+    while time.monotonic() < deadline:
+        buf += port.read(port.in_waiting or 1)
+        while b"\n" in buf:
+            line, buf = buf.split(b"\n", 1)
+            text = line.strip().decode("latin-1")
+            if text:
+                out.append(text)
+                if any(text.startswith(s) for s in stop):
+                    return out
+    return out
+
+
+def ask(port, text: str) -> list[str]:
+    port.write(text.encode() + b"\n")
+    return lines_until(port)
+
+
+def test_banner_build_info_and_settings():
+    port, dev = open_grbl("bed=300x200&smax=255")
+    assert lines_until(port, stop=("Grbl",)) == ["Grbl 1.1h ['$' for help]"]
+    assert ask(port, "$I") == ["[VER:1.1h.20190830:]", "[OPT:V,15,128]", "ok"]
+    dump = ask(port, "$$")
+    assert dump[-1] == "ok"
+    settings = dict(line[1:].split("=") for line in dump[:-1])
+    assert float(settings["130"]) == 300 and float(settings["131"]) == 200
+    assert float(settings["30"]) == 255 and settings["32"] == "1" and "132" in settings
+
+
+@pytest.mark.parametrize("line, code", [
+    ("G99", 20), ("M7.5", 23), ("M98", 20), ("G1 X", 2), ("G1 X10", 22), ("G0 X1 G1 Y1", 21), ("G4", 28),
+    ("$99=1", 3), ("$Q", 3), ("G0 " + "X1.000 " * 14, 11), ("G1 X1 X2 F100", 25), ("G2 F100 I1", 32),
+])
+def test_every_line_answers_the_real_error_code(line, code):
+    port, dev = open_grbl()
+    lines_until(port, stop=("Grbl",))
+    assert ask(port, line)[-1] == f"error:{code}"
+    assert ask(port, "G0 X1")[-1] == "ok"  # the next line is unaffected
+
+
+def test_status_report_format_and_feed_hold_resume_reset():
+    port, dev = open_grbl()
+    lines_until(port, stop=("Grbl",))
+    port.write(b"?")
+    assert lines_until(port, stop=("<",)) == ["<Idle|MPos:0.000,0.000,0.000|FS:0,0>"]
+    assert ask(port, "G1 X300 F60")[-1] == "ok"  # 300 s of virtual motion
+    port.write(b"!")
+    time.sleep(0.01)
+    port.write(b"?")
+    report = lines_until(port, stop=("<",))[-1]
+    assert re.fullmatch(r"<Hold:[01]\|MPos:[\d.]+,0\.000,0\.000\|FS:\d+,0>", report)
+    x = float(report.split("MPos:")[1].split(",")[0])
+    assert 0 < x < 300
+    port.write(b"~")
+    time.sleep(0.005)
+    port.write(b"?")
+    assert lines_until(port, stop=("<",))[-1].startswith("<Run|")
+    port.write(b"\x18")  # reset while moving: position may be lost
+    assert lines_until(port, stop=("Grbl",))[-2:] == ["ALARM:3", "Grbl 1.1h ['$' for help]"]
+    assert ask(port, "G0 X1")[-1] == "error:9"
+    assert ask(port, "$X")[-2:] == ["[MSG:Caution: Unlocked]", "ok"]
+
+
+def test_soft_limit_alarm_needs_reset_then_unlock():
+    port, dev = open_grbl("bed=100x100")
+    lines_until(port, stop=("Grbl",))
+    port.write(b"G0 X150\n")
+    assert lines_until(port, stop=("[MSG",)) == ["ALARM:2", "[MSG:Reset to continue]"]
+    port.write(b"G0 X1\n")
+    assert lines_until(port, wait=0.2) == []  # a critical alarm hears nothing but a reset
+    port.write(b"\x18")
+    assert lines_until(port, stop=("[MSG",)) == ["Grbl 1.1h ['$' for help]", "[MSG:'$H'|'$X' to unlock]"]
+    assert ask(port, "G0 X1")[-1] == "error:9"
+    ask(port, "$X")
+    assert ask(port, "G0 X1")[-1] == "ok"
+    assert dev.alarms == [2]
+
+
+def test_check_mode_parses_without_moving_and_leaving_resets():
+    port, dev = open_grbl()
+    lines_until(port, stop=("Grbl",))
+    assert ask(port, "$C") == ["[MSG:Enabled]", "ok"]
+    assert ask(port, "M4 S500")[-1] == "ok"
+    assert ask(port, "G1 X50 Y50 F600")[-1] == "ok"
+    assert ask(port, "G99")[-1] == "error:20"
+    assert ask(port, "$C") == ["[MSG:Disabled]", "ok"]
+    assert lines_until(port, stop=("Grbl",))[-1].startswith("Grbl 1.1h")
+    dev.finish()
+    assert dev.burns == [] and dev.mpos == [0.0, 0.0, 0.0]
+
+
+def test_laser_mode_records_burns_only_in_feed_moves():
+    port, dev = open_grbl()
+    lines_until(port, stop=("Grbl",))
+    for line in ["G21 G90", "M4 S0", "G0 X10 Y10 S0", "G1 X20 Y10 S400 F3000", "G0 X30 Y30", "G1 X30 Y40", "M5"]:
+        assert ask(port, line)[-1] == "ok"
+    dev.finish()
+    assert [b[:4] for b in dev.burns] == [(10, 10, 20, 10), (30, 30, 30, 40)]
+    assert dev.rapid_burns == 0 and not dev.laser_firing()
+
+
+def test_without_laser_mode_m3_burns_during_rapids():
+    port, dev = open_grbl("laser=0")
+    lines_until(port, stop=("Grbl",))
+    for line in ["M3 S500", "G0 X10", "M5"]:
+        ask(port, line)
+    dev.finish()
+    assert dev.rapid_burns == 1
+
+
+def test_naive_sender_overflows_the_receive_buffer():
+    port, dev = open_grbl()
+    lines_until(port, stop=("Grbl",))
+    program = "G1 F600\n" + "".join(f"G1 X{i % 50 + 1}.000 Y{i % 7 + 1}.000\n" for i in range(200))
+    port.write(program.encode())  # everything at once, as a naive sender does
+    time.sleep(0.05)
+    dev.finish()
+    assert dev.rx_dropped > 0
+    assert dev.oks + len(dev.errors) < 201  # lines were lost or mangled
+
+
+def test_eeprom_write_loses_bytes_sent_behind_it():
+    port, dev = open_grbl()
+    lines_until(port, stop=("Grbl",))
+    port.write(b"$120=400\nG0 X5\nG0 X6\n")
+    time.sleep(0.05)
+    dev.finish()
+    assert dev.eeprom_dropped > 0 and dev.settings[120] == 400
+
+
+def test_wrong_baud_rate_gives_noise():
+    port, dev = open_grbl(baud=9600)
+    data = port.read(30)
+    assert data and b"Grbl" not in data
