@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import __version__
-from ..errors import DesignError
+from ..errors import DesignError, UserError
 from ..pattern.crease_pattern import CreasePattern
 from .layout import EdgeMolecule, Layout
 from .voronoi import distinct_corners, voronoi_fold
@@ -199,26 +199,66 @@ def crease(layout: Layout, sheet_mm: float | None = DEFAULT_SHEET_MM,
            margin_mm: float = DEFAULT_MARGIN_MM) -> CreasePattern:
     """The crease pattern of a solved layout, in mm (see the module docstring for the choices)."""
     outline = np.asarray(layout.outline, dtype=np.float64)
-    size = float(np.max(np.ptp(outline, axis=0)))
+    size = float(np.max(np.ptp(outline, axis=0))) if outline.size else 0.0
     if not size > 0:
         raise DesignError("the layout's sheet outline is empty; re-run solve")
+    if sheet_mm is not None and not sheet_mm - 2 * margin_mm > 0:
+        raise UserError(f"a {sheet_mm:g} mm sheet leaves no room inside margins of {margin_mm:g} mm; "
+                        "give a larger sheet")
     tol = MERGE_REL * size
     pts = _Points(tol)
+    fins = _Fins(layout)
+    segs, mesh_vertex, fin_frames = _segments(layout, pts, fins, tol)
+    edges, kinds, angles = _node(pts.array(), segs, pts, tol)
+    V = pts.array()
+    faces = _faces(V, edges)
+    kind_of, element_of, molecule_of, sources = _label(layout, V, faces, tol)
+    folded = _folded(layout, V, faces, kind_of, sources, molecule_of, mesh_vertex, fins, fin_frames)
+    _check_b_cycle(V, edges, kinds, faces)
+    rim = sorted({v for e, k in zip(edges, kinds) if k == "outline" for v in e})
+    out, scale = _onto_sheet(V, V[rim], sheet_mm, margin_mm)
+    return CreasePattern(
+        vertices=out,
+        edges=np.array(edges, dtype=np.int64).reshape(-1, 2),
+        assignment=[_ASSIGN[k] if k != "surface" else "M" if a < 0 else "V" if a > 0 else "F"
+                    for k, a in zip(kinds, angles)],
+        fold_angle=np.array(angles),
+        faces=faces,
+        face_kind=kind_of,
+        face_element=element_of,
+        face_molecule=molecule_of,
+        mesh_scale=scale,
+        folded=scale * folded,
+        creator=f"origamifab {__version__}",
+    )
+
+
+def _onto_sheet(V: np.ndarray, rim: np.ndarray, sheet_mm: float | None, margin_mm: float):
+    """Turn the pattern so its smallest containing square is axis-aligned, scale that square to
+    sheet_mm - 2 margin_mm (or keep units), centre it in the sheet; return (vertices, scale)."""
+    side, phi = smallest_square(rim)
+    scale = 1.0 if sheet_mm is None else (sheet_mm - 2 * margin_mm) / side
+    cph, sph = math.cos(phi), math.sin(phi)
+    out = scale * V @ np.array([[cph, sph], [-sph, cph]]).T
+    lo, hi = out.min(axis=0), out.max(axis=0)
+    out += margin_mm + 0.5 * (scale * side - (hi - lo)) - lo
+    return out, scale
+
+
+def _segments(layout: Layout, pts: _Points, fins: _Fins, tol: float):
+    """Every segment of the molecule mesh and its creases, before noding; also the mesh vertex of
+    every polygon corner and the fin frame of every ETM."""
     segs: list[_Segment] = []
     mesh_vertex: dict[int, int] = {}
     origin = np.asarray(layout.disk.vertex_origin)
-    fins = _Fins(layout)
-
-    # surface corners first (exact), then digon corners
-    corner_ids: list[list[int]] = []
+    poly_ids: dict[int, list[int]] = {}
+    # surface corners first (exact, never moved), then digon corners
     for p, poly in sorted(enumerate(layout.polygons), key=lambda e: e[1].kind != "surface"):
-        ids = [pts.add(c, exact=True) for c in poly.coords]
-        for v, disk_v in zip(ids, poly.corners):
+        poly_ids[p] = [pts.add(c, exact=True) for c in poly.coords]
+        for v, disk_v in zip(poly_ids[p], poly.corners):
             mesh_vertex.setdefault(v, int(origin[disk_v]))
-        corner_ids.append((p, ids))
-    poly_ids = dict(corner_ids)
 
-    surface_angle: dict[tuple[int, int], float] = {}  # (polygon, mesh edge key) -> fold angle
+    surface_angle: dict[tuple[int, tuple[int, int]], float] = {}  # (polygon, mesh edge) -> angle
     fin_frames: dict[int, tuple] = {}
     closed: set[int] = set()  # ETMs of zero width at both ends: their polygons meet directly
     for m, etm in enumerate(layout.edge_molecules):
@@ -230,11 +270,11 @@ def crease(layout: Layout, sheet_mm: float | None = DEFAULT_SHEET_MM,
         c = np.asarray(etm.corners, dtype=np.float64)
         if np.hypot(*(c[3] - c[0])) <= tol and np.hypot(*(c[2] - c[1])) <= tol:
             closed.add(m)
-            hinge = fins.hinge_angle(faces, A)
         for p in etm.polygons:
             poly = layout.polygons[p]
             if poly.kind == "surface":
-                surface_angle[(p, key)] = hinge if m in closed else fins.surface_angle(poly.element, A, T, d)
+                surface_angle[(p, key)] = (fins.hinge_angle(faces, A) if m in closed
+                                           else fins.surface_angle(poly.element, A, T, d))
 
     for p, poly in enumerate(layout.polygons):
         ids = poly_ids[p]
@@ -252,13 +292,13 @@ def crease(layout: Layout, sheet_mm: float | None = DEFAULT_SHEET_MM,
 
     for m, etm in enumerate(layout.edge_molecules):
         c = np.asarray(etm.corners, dtype=np.float64)
-        where = f"edge-tucking molecule {m} (mesh edge {etm.edge})"
         if etm.j < 0:  # boundary molecule: its side A0A1 is on the outline
-            where = f"boundary molecule {m} (at disk vertex {etm.i})"
-            segs.append(_Segment(pts.add(c[0]), pts.add(c[3]), "outline", 0.0, where))
+            segs.append(_Segment(pts.add(c[0]), pts.add(c[3]), "outline", 0.0,
+                                 f"boundary molecule {m} (at disk vertex {etm.i})"))
             continue
         if m in closed:
             continue
+        where = f"edge-tucking molecule {m} (mesh edge {etm.edge})"
         a0, b0, b1, a1 = (pts.add(q) for q in c)
         ma, mb = pts.add(0.5 * (c[0] + c[3])), pts.add(0.5 * (c[1] + c[2]))
         segs.append(_Segment(ma, mb, "valley", 180.0, where))
@@ -272,42 +312,7 @@ def crease(layout: Layout, sheet_mm: float | None = DEFAULT_SHEET_MM,
             segs.append(_Segment(pts.add(a), pts.add(b), "valley", 180.0, where))
         for a, b in fold.mountains:
             segs.append(_Segment(pts.add(a), pts.add(b), "mountain", -180.0, where))
-
-    V = pts.array()
-    edges, kinds, angles = _node(V, segs, pts, tol)
-    V = pts.array()
-    faces = _faces(V, edges)
-    kind_of, element_of, molecule_of, sources = _label(layout, V, faces, tol)
-    folded = _folded(layout, V, faces, kind_of, sources, molecule_of, mesh_vertex, fins, fin_frames)
-    _check_b_cycle(V, edges, kinds, faces)
-
-    # scale and turn into the sheet
-    rim = sorted({v for e, k in zip(edges, kinds) if k == "outline" for v in e})
-    side, phi = smallest_square(V[rim])
-    scale = 1.0 if sheet_mm is None else (sheet_mm - 2 * margin_mm) / side
-    if not scale > 0:
-        raise DesignError(f"--sheet {sheet_mm} mm leaves no room inside margins of {margin_mm} mm; "
-                          "give a larger sheet")
-    cph, sph = math.cos(phi), math.sin(phi)
-    rot = np.array([[cph, sph], [-sph, cph]])
-    out = scale * V @ rot.T
-    lo, hi = out.min(axis=0), out.max(axis=0)
-    square = scale * side
-    out += margin_mm + 0.5 * (square - (hi - lo)) - lo
-    return CreasePattern(
-        vertices=out,
-        edges=np.array(edges, dtype=np.int64).reshape(-1, 2),
-        assignment=[_ASSIGN[k] if k != "surface" else "M" if a < 0 else "V" if a > 0 else "F"
-                    for k, a in zip(kinds, angles)],
-        fold_angle=np.array(angles),
-        faces=faces,
-        face_kind=kind_of,
-        face_element=element_of,
-        face_molecule=molecule_of,
-        mesh_scale=scale,
-        folded=scale * folded,
-        creator=f"origamifab {__version__}",
-    )
+    return segs, mesh_vertex, fin_frames
 
 
 def _node(V: np.ndarray, segs: list[_Segment], pts: _Points, tol: float):
