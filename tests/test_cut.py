@@ -568,3 +568,25 @@ def test_root_is_a_file_face_number():
     assert disk.root_face == 10
     with pytest.raises(UserError, match=r"root face 6 does not exist; faces are numbered 0..5"):
         cut(split, root=6)
+
+
+@settings(max_examples=20, deadline=None)
+@given(
+    a=st.integers(1, 3),
+    b=st.integers(1, 3),
+    holes=st.integers(0, 2**9 - 1),
+    chains=st.booleans(),
+    count=st.integers(0, 12),
+)
+def test_random_slabs_of_any_genus(a, b, holes, chains, count):
+    """Slabs over a (2a+1) x (2b+1) grid with some of the a*b isolated cells removed: genus =
+    number of removed cells."""
+    mask = np.ones((2 * a + 1, 2 * b + 1), dtype=bool)
+    spots = [(2 * i + 1, 2 * j + 1) for i in range(a) for j in range(b)]
+    removed = [p for k, p in enumerate(spots) if holes >> k & 1]
+    for p in removed:
+        mask[p] = False
+    mesh = voxel_slab(mask, "slab")
+    assert Topology(mesh).genus == len(removed)
+    disk = cut(mesh, chains=chains, sharp_count=count)
+    check_disk(mesh, disk)
