@@ -17,19 +17,26 @@ def open_grbl(query: str = "", baud: int = 115200):
     return port, sim.device(name)
 
 
+_pending: dict[int, bytes] = {}  # bytes read past the last line returned, per port
+
+
 def lines_until(port, stop=("ok", "error"), wait: float = 2.0) -> list[str]:
-    out, buf = [], b""
+    out = []
+    buf = _pending.pop(id(port), b"")
     deadline = time.monotonic() + wait
-    while time.monotonic() < deadline:
-        buf += port.read(port.in_waiting or 1)
+    while True:
         while b"\n" in buf:
             line, buf = buf.split(b"\n", 1)
             text = line.strip().decode("latin-1")
             if text:
                 out.append(text)
                 if any(text.startswith(s) for s in stop):
+                    _pending[id(port)] = buf
                     return out
-    return out
+        if time.monotonic() >= deadline:
+            _pending[id(port)] = buf
+            return out
+        buf += port.read(port.in_waiting or 1)
 
 
 def ask(port, text: str) -> list[str]:

@@ -50,10 +50,10 @@ class GpglStreamer:
         if rec is None:
             raise DeviceError(f"{self.name} did not answer ESC ENQ within {self.timeout:g} s; check "
                               f"the cable and that the cutter is on")
-        text = rec.decode("latin-1").strip()
+        text = bytes(b for b in rec if b not in (0x11, 0x13)).decode("latin-1").strip()
         if text not in ("0", "1", "2", "3"):
-            raise DeviceError(f"{self.name} answered ESC ENQ with {rec.hex(' ')!s}, not a status; check "
-                              f"the baud rate and the cable")
+            raise DeviceError(f"{self.name} sent unexpected data ({rec.hex(' ')}) instead of a status "
+                              f"for ESC ENQ; check the baud rate and the cable")
         return int(text)
 
     def identify(self) -> str:

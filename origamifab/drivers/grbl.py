@@ -263,13 +263,14 @@ class Grbl:
     def stop(self) -> Status | None:
         """Stop now with the laser off: feed hold until still, then soft reset (M5, planner flushed).
 
+        Returns the status after the reset (its position is where the machine stopped), or None.
         Best effort: a device that is gone is left as it is (the caller reports the first fault)."""
         st = self.hold()
         try:
             self.reset()
+            return self.status()  # where it stopped: GRBL keeps the position through a reset
         except DeviceError:
-            pass
-        return st
+            return st
 
     # -- streaming ---------------------------------------------------------------------------
     def stream(self, lines: list[str], *, first: int = 0, side: str = "A",

@@ -54,8 +54,8 @@ class HpglStreamer:
             text = bytes(b for b in rec if b not in (0x11, 0x13, 0x0A)).decode("latin-1").strip()
             if text:
                 if any(not (" " <= c <= "~") for c in text):
-                    raise DeviceError(f"{self.name} answered {what} with noise "
-                                      f"({text.encode('latin-1').hex(' ')}); check the baud rate and the cable")
+                    raise DeviceError(f"{self.name} sent unexpected data ({text.encode('latin-1').hex(' ')}) "
+                                      f"in answer to {what}; check the baud rate and the cable")
                 return text
 
     def _number(self, question: bytes, what: str) -> int:
@@ -153,8 +153,12 @@ class HpglStreamer:
     def _finish(self) -> None:
         """Wait until the device has taken everything, then check for lost bytes."""
         size = self.buffer_size or self._number(ESC + b".L", "ESC.L (buffer size)")
-        while self.free_space() < size:
+        free, since = self.free_space(), time.monotonic()
+        while free < size and time.monotonic() - since < self.timeout:
             time.sleep(0.01)
+            now_free = self.free_space()
+            if now_free != free:
+                free, since = now_free, time.monotonic()
         code = self.io_error()
         if code == 16:
             raise DeviceError(f"{self.name} lost data (ESC.E error 16: buffer overflow); use XON/XOFF, "
@@ -162,3 +166,6 @@ class HpglStreamer:
         if code:
             raise DeviceError(f"{self.name} reported I/O error {code} (ESC.E; 15 is a framing or "
                               f"parity error: check the baud rate and parity)")
+        if free < size:
+            raise DeviceError(f"{self.name} stopped working through its buffer ({size - free} bytes "
+                              f"left for {self.timeout:g} s); check the device for an error or a pause")

@@ -181,7 +181,9 @@ class GpglSession:
 
     def __init__(self, port: Any, machine: Machine, options: SessionOptions):
         self.machine = machine
-        self.streamer = GpglStreamer(port, name=f"GP-GL ({machine.name})", timeout=options.timeout)
+        chunk = min(1024, machine.serial.buffer_size // 2) if machine.serial else 1024
+        self.streamer = GpglStreamer(port, name=f"GP-GL ({machine.name})", timeout=options.timeout,
+                                     chunk=chunk)
 
     def prepare(self) -> str:
         self.streamer.init()

@@ -10,6 +10,7 @@ On top of the buffer and executor of sim/plotter.py:
   and page set-up commands (FN, FU, TB, \\, Z, FE, FF...) accepted. Coordinates are y first, 20 units
   per mm. Tool-down moves are recorded in mm as (x, y).
 URL query: media=0 (no media loaded), name (FG answer), buffer (4096), baud (9600), bed=WxH,
+flow=none|xon (default none),
 travel (mm/s), silence=K, garbage=K, disconnect=N; `units` (default 20 per mm).
 """
 
@@ -24,6 +25,7 @@ ESC, EOT, ENQ, ETX = 0x1B, 0x04, 0x05, 0x03
 class GpglDevice(PlotterDevice):
     default_baud = 9600
     default_buffer = 4096
+    default_flow = "none"  # Silhouette (USB) and Graphtec on RTS/CTS send no XON/XOFF
 
     def __init__(self, options: dict[str, str]):
         super().__init__(options)

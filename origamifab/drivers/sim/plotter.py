@@ -25,13 +25,14 @@ class PlotterDevice(SimDevice):
     """Buffer + executor; subclasses split and execute their protocol's commands."""
 
     default_buffer = 1024
+    default_flow = "xon"  # query flow=xon|none: whether XON/XOFF bytes are sent (CTS always follows)
 
     def __init__(self, options: dict[str, str]):
         super().__init__(options)
         self.capacity = int_option(options, "buffer", self.default_buffer) or self.default_buffer
         self.xoff_at = int_option(options, "xoff_at", max(16, self.capacity // 8))
         self.xon_at = int_option(options, "xon_at", self.capacity // 2)
-        self.send_xon = options.get("flow", "xon") == "xon"
+        self.send_xon = options.get("flow", self.default_flow) == "xon"
         self.fault_silence = int_option(options, "silence", None)
         self.fault_garbage = int_option(options, "garbage", None)
         w, _, h = options.get("bed", "600x600").lower().partition("x")

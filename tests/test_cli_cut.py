@@ -1,0 +1,126 @@
+"""`origamifab cut` end to end against each simulated device, and `origamifab devices`."""
+
+from __future__ import annotations
+
+import re
+import time
+
+import pytest
+from click.testing import CliRunner
+
+import origamifab.drivers.sim as sim
+from origamifab.cli import main
+from origamifab.fab.machine import get_machine
+from origamifab.fab.plan import plan
+from origamifab.fab.source import load_pattern
+
+from _drivers_fixtures import device_segments, job_segments, pleat_fold, same_geometry
+
+
+@pytest.fixture(scope="module")
+def fold(tmp_path_factory):
+    return pleat_fold(tmp_path_factory.mktemp("cut") / "pleat.fold")
+
+
+def run(args, tmp_path):
+    return CliRunner().invoke(main, args + ["--preview", str(tmp_path / f"{uid()}.png")],
+                              catch_exceptions=False)
+
+
+def uid() -> str:
+    return f"c{time.monotonic_ns()}"
+
+
+@pytest.mark.parametrize("kind, machine", [("grbl", "grbl-laser"), ("hpgl", "hpgl-cutter"),
+                                           ("gpgl", "graphtec-ce")])
+def test_cut_runs_both_sides_as_planned(fold, tmp_path, kind, machine):
+    name = uid()
+    result = run(["cut", str(fold), "--machine", machine, "--device", f"sim://{kind}?speed=500&id={name}",
+                  "--yes", "--sides", "two"], tmp_path)
+    assert result.exit_code == 0, result.output
+    out = result.output
+    assert "preview" in out and "flip:" in out and "job done" in out
+    m = get_machine(machine)
+    job = plan(load_pattern(fold), m, sides="two")
+    dev = sim.device(name)
+    dev.finish()
+    done = device_segments(dev.burns if kind == "grbl" else dev.segments)
+    planned = device_segments([row for side in job.sides for row in job_segments(side)])
+    assert max(same_geometry(planned, done, m.resolution)) <= 2 * m.resolution
+    if kind == "grbl":
+        assert dev.rx_dropped == 0 and dev.errors == [] and dev.oks == dev.lines_received
+        assert dev.is_laser_off()
+    else:
+        assert dev.dropped == 0
+
+
+def test_cut_without_terminal_or_yes_refuses(fold, tmp_path):
+    result = run(["cut", str(fold), "--machine", "grbl-laser", "--device", "sim://grbl"], tmp_path)
+    assert result.exit_code == 2
+    assert "pass --yes" in result.output
+
+
+def test_cut_identifies_the_machine(fold, tmp_path):
+    result = run(["cut", str(fold), "--device", f"sim://grbl?speed=500&id={uid()}", "--yes"], tmp_path)
+    assert result.exit_code == 0, result.output
+    assert "machine profile grbl-laser" in result.output
+
+
+@pytest.mark.parametrize("query, words", [("error=20:20", "error:20"), ("alarm=20:1", "ALARM:1"),
+                                          ("silence=20", "stopped answering"), ("garbage=20", "not GRBL")])
+def test_cut_fault_exits_3_with_what_happened_and_how_to_resume(fold, tmp_path, query, words):
+    name = uid()
+    args = ["cut", str(fold), "--machine", "grbl-laser", "--device", f"sim://grbl?speed=500&id={name}&{query}",
+            "--yes", "--timeout", "0.4"]
+    result = run(args, tmp_path)
+    assert result.exit_code == 3
+    assert words in result.output
+    dev = sim.device(name)
+    dev.finish()
+    assert dev.is_laser_off()
+    m = re.search(r"resume with: (.*)$", result.output.strip())
+    assert m and "--start-line" in m.group(1) and "--start-side front" in m.group(1)
+
+
+def test_resume_command_finishes_the_job(fold, tmp_path):
+    first = uid()
+    args = ["cut", str(fold), "--machine", "grbl-laser", "--sides", "one", "--yes", "--timeout", "0.4",
+            "--device", f"sim://grbl?speed=500&id={first}&alarm=30:1"]
+    result = run(args, tmp_path)
+    assert result.exit_code == 3
+    line = int(re.search(r"--start-line (\d+)", result.output).group(1))
+    second = uid()
+    result = run(["cut", str(fold), "--machine", "grbl-laser", "--sides", "one", "--yes",
+                  "--device", f"sim://grbl?speed=500&id={second}", "--start-side", "front",
+                  "--start-line", str(line)], tmp_path)
+    assert result.exit_code == 0, result.output
+    d1, d2 = sim.device(first), sim.device(second)
+    d1.finish()
+    d2.finish()
+    job = plan(load_pattern(fold), get_machine("grbl-laser"), sides="one")
+    done = device_segments(d1.burns + d2.burns)
+    assert max(same_geometry(job_segments(job.sides[0]), done, 0.01)) <= 0.01
+
+
+def test_laser_mode_off_is_refused_before_anything_runs(fold, tmp_path):
+    name = uid()
+    result = run(["cut", str(fold), "--machine", "grbl-laser", "--yes",
+                  "--device", f"sim://grbl?speed=500&id={name}&laser=0"], tmp_path)
+    assert result.exit_code == 3
+    assert '"$32=1"' in result.output and "nothing was run" in result.output
+    assert sim.device(name).burns == []
+
+
+def test_check_and_frame_options(fold, tmp_path):
+    name = uid()
+    result = run(["cut", str(fold), "--machine", "grbl-laser", "--yes", "--check", "--frame", "--sides", "one",
+                  "--device", f"sim://grbl?speed=500&id={name}"], tmp_path)
+    assert result.exit_code == 0, result.output
+    assert "check mode   no errors" in result.output and "framing" in result.output
+
+
+def test_devices_lists_the_simulators():
+    result = CliRunner().invoke(main, ["devices"])
+    assert result.exit_code == 0
+    for url in ("sim://grbl", "sim://hpgl", "sim://gpgl"):
+        assert url in result.output

@@ -1,0 +1,136 @@
+"""HP-GL and GP-GL streamers against the simulated plotters: flow control, geometry, faults."""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import pytest
+
+import origamifab.drivers.sim as sim
+from origamifab.drivers.gpgl import commands as gpgl_commands
+from origamifab.drivers.hpgl import commands as hpgl_commands
+from origamifab.drivers.identify import identify, pick_machine
+from origamifab.drivers.plotter_stream import PlotterFault
+from origamifab.drivers.session import GpglSession, HpglSession, SessionOptions
+from origamifab.drivers.transport import open_port
+from origamifab.errors import DeviceError
+from origamifab.fab.machine import get_machine
+from origamifab.fab.plan import plan
+from origamifab.fab.source import load_pattern
+
+from _drivers_fixtures import device_segments, job_segments, pleat_fold, same_geometry
+
+HPGL = get_machine("hpgl-cutter")
+GRAPHTEC = get_machine("graphtec-ce")
+CAMEO = get_machine("silhouette-cameo")
+
+
+@pytest.fixture(scope="module")
+def fold(tmp_path_factory):
+    return pleat_fold(tmp_path_factory.mktemp("plot") / "pleat.fold")
+
+
+def with_flow(machine, flow: str, polling: bool = False, buffer: int | None = None):
+    serial = dataclasses.replace(machine.serial, flow_control=flow, buffer_polling=polling,
+                                 buffer_size=buffer or machine.serial.buffer_size)
+    return dataclasses.replace(machine, serial=serial)
+
+
+def open_session(kind, machine, query=""):
+    name = f"p{time.monotonic_ns()}"
+    port = open_port(f"sim://{kind}?speed=400&id={name}&{query}", machine)
+    cls = HpglSession if kind == "hpgl" else GpglSession
+    return cls(port, machine, SessionOptions(timeout=0.5)), sim.device(name)
+
+
+@pytest.mark.parametrize("flow, polling", [("xonxoff", False), ("rtscts", False), ("none", True)])
+def test_hpgl_flow_control_delivers_the_plan(fold, flow, polling):
+    m = with_flow(HPGL, flow, polling, buffer=256)
+    job = plan(load_pattern(fold), m, sides="one")
+    s, dev = open_session("hpgl", m)
+    assert s.prepare() == "7475A"
+    s.run(hpgl_commands(job, m, 0))
+    dev.finish()
+    assert dev.dropped == 0 and dev.io_error == 0 and dev.unknown == []
+    worst = max(same_geometry(job_segments(job.sides[0]), device_segments(dev.segments), m.resolution))
+    assert worst <= m.resolution
+
+
+def test_hpgl_without_flow_control_overflows_and_says_so(fold):
+    m = with_flow(HPGL, "none", False, buffer=128)
+    job = plan(load_pattern(fold), m, sides="one")
+    s, dev = open_session("hpgl", m)
+    s.prepare()
+    with pytest.raises(PlotterFault, match="error 16"):
+        s.run(hpgl_commands(job, m, 0))
+    assert dev.dropped > 0
+
+
+@pytest.mark.parametrize("machine", [GRAPHTEC, CAMEO], ids=["graphtec", "cameo"])
+def test_gpgl_delivers_the_plan(fold, machine):
+    job = plan(load_pattern(fold), machine, sides="one")
+    s, dev = open_session("gpgl", machine)
+    assert "CAMEO" in s.prepare()
+    s.run(gpgl_commands(job, machine, 0))
+    dev.finish()
+    assert dev.dropped == 0 and dev.inits == 1
+    worst = max(same_geometry(job_segments(job.sides[0]), device_segments(dev.segments), machine.resolution))
+    assert worst <= machine.resolution
+
+
+def test_gpgl_no_media_is_reported_as_such():
+    s, dev = open_session("gpgl", GRAPHTEC, "media=0")
+    with pytest.raises(DeviceError, match="no media loaded"):
+        s.prepare()
+
+
+@pytest.mark.parametrize("kind, query, words", [
+    ("hpgl", "silence=20", "did not answer|stopped taking data"),
+    ("hpgl", "garbage=20", "unexpected data"),
+    ("hpgl", "disconnect=300", "disconnected"),
+    ("gpgl", "silence=20", "did not answer ESC ENQ"),
+    ("gpgl", "garbage=20", "unexpected data"),
+    ("gpgl", "disconnect=300", "disconnected"),
+])
+def test_plotter_faults_end_in_a_clear_message(fold, kind, query, words):
+    m = with_flow(HPGL, "xonxoff", buffer=128) if kind == "hpgl" else GRAPHTEC
+    job = plan(load_pattern(fold), m, sides="one")
+    program = hpgl_commands(job, m, 0) if kind == "hpgl" else gpgl_commands(job, m, 0)
+    s, dev = open_session(kind, m, query)
+    s.prepare()
+    with pytest.raises(PlotterFault, match=words) as info:
+        s.run(program)
+    assert 1 <= info.value.resume_line <= info.value.total
+    dev.finish()
+    if kind == "hpgl" and not dev.silent and "disconnect" not in query:
+        assert not dev.down and not dev.buffer  # ESC.K then PU: buffer discarded, tool up
+
+
+@pytest.mark.parametrize("kind, machine", [("hpgl", HPGL), ("gpgl", GRAPHTEC)])
+def test_resume_from_a_command_completes_the_plan(fold, kind, machine):
+    job = plan(load_pattern(fold), machine, sides="one")
+    program = hpgl_commands(job, machine, 0) if kind == "hpgl" else gpgl_commands(job, machine, 0)
+    half = len(program) // 2
+    s1, dev1 = open_session(kind, machine)
+    s1.prepare()
+    s1.run(program[:half])
+    s2, dev2 = open_session(kind, machine)
+    s2.prepare()
+    s2.run(program, first=half)
+    dev1.finish()
+    dev2.finish()
+    done = device_segments(dev1.segments + dev2.segments)
+    assert max(same_geometry(job_segments(job.sides[0]), done, machine.resolution)) <= machine.resolution
+    assert dev2.segments and dev2.segments[0][:2] != (0.0, 0.0)  # moved tool-up to the resume point
+
+
+@pytest.mark.parametrize("url, protocol, profile", [
+    ("sim://grbl?speed=100", "gcode", "grbl-laser"),
+    ("sim://hpgl?speed=100", "hpgl", "hp7475a"),
+    ("sim://gpgl?speed=100", "gpgl", "silhouette-cameo"),
+])
+def test_identify_picks_the_profile(url, protocol, profile):
+    got, said = identify(url, timeout=0.5)
+    assert got == protocol
+    assert pick_machine(got, said, url).name == profile
