@@ -47,3 +47,24 @@ def test_hint_vertices():
     err = DesignError("whatever")
     err.vertices = (5, 7)
     assert hint_vertices(err) == [5, 7]
+
+
+def test_search_refines_the_best_cut():
+    import numpy as np
+
+    from origamifab.mesh.cut import angle_defects
+    from origamifab.mesh.topology import Topology
+    from test_cut import torus
+
+    mesh = torus(12, 6)
+    curved = set(np.flatnonzero(np.abs(angle_defects(Topology(mesh))) > 0.2).tolist())
+
+    def score(disk):  # the more strongly curved vertices on the cut, the better
+        return len(curved & on_cut(disk)) / len(curved)
+
+    short = search_cuts(mesh, score, max_trials=4)  # the distinct fixed settings only
+    long = search_cuts(mesh, score, max_trials=30)
+    assert long.efficiency > short.efficiency
+    best = next(t for t in long.trials if t.efficiency == long.efficiency)
+    assert best.settings["through"]  # found by refining, not among the fixed settings
+    check_disk(mesh, long.best)

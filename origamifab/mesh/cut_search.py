@@ -17,10 +17,13 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from ..errors import DesignError
-from .cut import CANDIDATE_SETTINGS, cut
+from .cut import CANDIDATE_SETTINGS, angle_defects, cut
 from .disk import Disk
 from .polymesh import PolyMesh
+from .topology import Topology
 
 _HINT = re.compile(r"cut through (?:mesh )?vertex (\d+)")
 _WHERE = re.compile(r"at (?:edge (\d+)-(\d+)|vertex (\d+))")
@@ -58,6 +61,17 @@ def hint_vertices(error: Exception) -> list[int]:
     return list(dict.fromkeys(found))
 
 
+def _neighbours(mesh: PolyMesh, disk: Disk, settings: dict, defect, count: int = 3) -> list[dict]:
+    """Settings near `settings`: the cut also through one of the `count` most curved interior
+    vertices (largest |angle defect|) not on it yet, or without one of its `through` vertices."""
+    through = tuple(settings["through"])
+    on_cut = {int(disk.vertex_origin[v]) for v in disk.boundary}
+    order = [int(v) for v in np.argsort(-np.abs(defect), kind="stable") if int(v) not in on_cut and np.isfinite(defect[v])]
+    more = [{**settings, "through": through + (v,)} for v in order[:count]]
+    fewer = [{**settings, "through": through[:k] + through[k + 1 :]} for k in range(len(through))]
+    return more + fewer
+
+
 def search_cuts(
     mesh: PolyMesh,
     score: Callable[[Disk], float],
@@ -66,17 +80,27 @@ def search_cuts(
     root: int | None = None,
     follow_hints: int = 3,
 ) -> SearchResult:
-    """Try up to `max_trials` cuts (within `time_budget` seconds if given; the settings of
-    cut.CANDIDATE_SETTINGS in order) and return the one with the highest score. A failure that
-    names a vertex queues the same settings with the cut also through that vertex (up to
-    `follow_hints` vertices added per starting setting)."""
+    """Try up to `max_trials` cuts (within `time_budget` seconds if given) and return the one with
+    the highest score: first the settings of cut.CANDIDATE_SETTINGS in order, then, while trials
+    remain, cuts near the best so far (through one more strongly curved vertex, or one fewer).
+    A failure that names a vertex queues the same settings with the cut also through that vertex
+    (up to `follow_hints` vertices added per starting setting)."""
     start = time.perf_counter()
     queue: list[dict] = [{**settings, "through": ()} for settings in CANDIDATE_SETTINGS]
     seen: set[tuple[tuple[int, int], ...]] = set()
     result = SearchResult(best=None, efficiency=None)
-    while queue and len(result.trials) < max_trials:
+    best_settings: dict | None = None
+    explored: set[tuple] = set()
+    defect = _interior_defects(mesh)
+    while len(result.trials) < max_trials:
         if time_budget is not None and time.perf_counter() - start > time_budget:
             break
+        if not queue:
+            key = tuple(sorted((k, str(v)) for k, v in (best_settings or {}).items()))
+            if result.best is None or key in explored:
+                break
+            explored.add(key)
+            queue = _neighbours(mesh, result.best, best_settings, defect)
         settings = queue.pop(0)
         disk = cut(mesh, root=root, **settings)
         if disk.cut_edges in seen:
@@ -95,5 +119,13 @@ def search_cuts(
             continue
         result.trials.append(Trial(settings, len(disk.cut_edges), value, None, time.perf_counter() - t0))
         if result.efficiency is None or value > result.efficiency:
-            result.best, result.efficiency = disk, value
+            result.best, result.efficiency, best_settings = disk, value, settings
     return result
+
+
+def _interior_defects(mesh: PolyMesh):
+    """Angle defect of every interior vertex; NaN on the boundary and where no face is."""
+    topo = Topology(mesh)
+    defect = angle_defects(topo)
+    used = np.bincount(topo.he.he_from, minlength=topo.n_vertices) > 0
+    return np.where(topo.boundary_vertex_mask | ~used, np.nan, defect)
