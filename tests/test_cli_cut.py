@@ -124,3 +124,21 @@ def test_devices_lists_the_simulators():
     assert result.exit_code == 0
     for url in ("sim://grbl", "sim://hpgl", "sim://gpgl"):
         assert url in result.output
+
+
+def test_ctrl_c_without_terminal_aborts_with_laser_off(fold, tmp_path, monkeypatch):
+    from origamifab.drivers import progress
+
+    def interrupt(self, p):
+        if p.done >= 10:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(progress.Bar, "__call__", interrupt)
+    name = uid()
+    result = run(["cut", str(fold), "--machine", "grbl-laser", "--yes", "--sides", "one",
+                  "--device", f"sim://grbl?speed=200&id={name}"], tmp_path)
+    assert result.exit_code == 3
+    assert "stopped by you (Ctrl-C)" in result.output and "--start-line" in result.output
+    dev = sim.device(name)
+    dev.finish()
+    assert dev.is_laser_off() and dev.alarms == []

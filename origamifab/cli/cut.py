@@ -89,7 +89,7 @@ def _resume_command(ctx_args: dict, side: str, line: int) -> str:
 def command(input_path, device, machine, yes, sides, scale, place, perforate, tolerance, start_line,
             start_side, frame, check, home, set_laser_mode, ignore_laser_mode, timeout, preview_path):
     """Plan INPUT (.fold or mesh), show the preview, then score it on the machine at --device."""
-    from ..drivers.identify import identify, pick_machine
+    from ..drivers.identify import identify, mismatch, pick_machine
     from ..drivers.progress import Bar
     from ..drivers.session import SESSIONS, SessionOptions
     from ..drivers.transport import open_port
@@ -144,6 +144,9 @@ def command(input_path, device, machine, yes, sides, scale, place, perforate, to
     try:
         said = session.prepare()
         click.echo(f"connected    {said}")
+        note = mismatch(m, said)
+        if note:
+            click.echo(f"warning: {note}", err=True)
         if check:
             if m.protocol == "gcode":
                 for i in range(first_side, len(programs)):

@@ -53,12 +53,25 @@ def identify(url: str, timeout: float = 2.5) -> tuple[str, str]:
                       f"the connection, or name the machine with --machine")
 
 
+def _matching(candidates: list[Machine], said: str) -> list[Machine]:
+    words = [w.lower() for w in said.replace("[", " ").replace("]", " ").split() if len(w) >= 4]
+    return [m for m in candidates
+            if any(w in (m.name + " " + m.description).lower().replace("-", "") for w in words)]
+
+
+def mismatch(machine: Machine, said: str) -> str | None:
+    """A note when the device's own name fits other profiles and not the one chosen."""
+    others = _matching([m for m in list_machines() if m.protocol == machine.protocol], said)
+    if others and machine.name not in [m.name for m in others]:
+        return (f"the device says {said!r}, which fits the profile {', '.join(m.name for m in others)} "
+                f"better than {machine.name}; check --machine")
+    return None
+
+
 def pick_machine(protocol: str, said: str, url: str) -> Machine:
     """The profile for a device that speaks `protocol` and identified itself as `said`."""
     candidates = [m for m in list_machines() if m.protocol == protocol]
-    words = [w.lower() for w in said.replace("[", " ").replace("]", " ").split() if len(w) >= 4]
-    matching = [m for m in candidates
-                if any(w in (m.name + " " + m.description).lower().replace("-", "") for w in words)]
+    matching = _matching(candidates, said)
     if len(matching) == 1:
         return matching[0]
     if len(candidates) == 1:

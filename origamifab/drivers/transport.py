@@ -37,11 +37,11 @@ def sim_url(url: str, machine: Machine | None, settings: SerialSettings) -> str:
     query = dict(urllib.parse.parse_qsl(parts.query, keep_blank_values=True))
     kind = (parts.hostname or "").lower()
     if machine is not None:
-        query.setdefault("bed", f"{machine.bed.width:g}x{machine.bed.height:g}")
+        query.setdefault("bed", f"{machine.bed.width!r}x{machine.bed.height!r}")
         if kind in ("hpgl", "gpgl"):
-            query.setdefault("units", f"{machine.per_mm:g}")
+            query.setdefault("units", repr(float(machine.per_mm)))
         if kind == "grbl" and machine.laser is not None:
-            query.setdefault("smax", f"{machine.laser.s_max:g}")
+            query.setdefault("smax", repr(float(machine.laser.s_max)))
     query.setdefault("baud", str(settings.baud))
     if kind in ("hpgl", "gpgl"):
         query.setdefault("buffer", str(settings.buffer_size))
@@ -74,6 +74,8 @@ def open_port(url: str, machine: Machine | None = None, *, protocol: str = "gcod
         raise UserError(f"cannot open {url}: {exc}; use a device path (/dev/ttyUSB0, COM3), "
                         f"socket://HOST:PORT, rfc2217://HOST:PORT, sim://grbl|hpgl|gpgl or usb://") from None
     except serial.SerialException as exc:
+        if url.lower().startswith("sim://"):  # a bad simulator name or option
+            raise UserError(f"cannot open {url}: {exc}") from None
         raise DeviceError(f"cannot open {url}: {exc}; check that the machine is connected and on, "
                           f"that no other program holds the port, and your permission to use it "
                           f"(on Linux: the dialout group)") from None
