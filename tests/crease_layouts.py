@@ -183,3 +183,34 @@ def flat_delaunay_disk(seed: int, n_boundary: int = 8) -> tuple[PolyMesh, np.nda
             s = s[[0, 2, 1]]
         faces.append(tuple(int(x) for x in s))
     return PolyMesh(np.c_[pts, np.zeros(len(pts))], faces), pts
+
+
+def split_etm(layout: Layout, m: int, t: float = 0.5) -> Layout:
+    """Edge splitting (Section 7) of the rectangular ETM m of an exploded layout: a digon at
+    fraction t across it, two ETMs of the same mesh edge, and a straight corner (exterior angle 0)
+    added to each of the two vertex-tucking molecules at its ends."""
+    etm = layout.edge_molecules[m]
+    a0, b0, b1, a1 = np.asarray(etm.corners, dtype=np.float64)
+    da, db = a0 + t * (a1 - a0), b0 + t * (b1 - b0)
+    layout.polygons.append(PlacedPolygon("digon", etm.edge, (etm.j, etm.i), np.array([db, da])))
+    d = len(layout.polygons) - 1
+    first = EdgeMolecule(etm.i, etm.j, etm.edge, (etm.polygons[0], d), 0.0, t * etm.w_ij, t * etm.w_ji,
+                         np.array([a0, b0, db, da]))
+    second = EdgeMolecule(etm.i, etm.j, etm.edge, (d, etm.polygons[1]), 0.0, (1 - t) * etm.w_ij,
+                          (1 - t) * etm.w_ji, np.array([da, db, b1, a1]))
+    layout.edge_molecules[m] = first
+    layout.edge_molecules.append(second)
+    for vtm in layout.vertex_molecules:
+        for p, q, new in ((a0, a1, da), (b0, b1, db)):
+            c = vtm.corners
+            at = [k for k in range(len(c)) if np.allclose(c[k], p, atol=1e-12)]
+            nxt = [k for k in range(len(c)) if np.allclose(c[k], q, atol=1e-12)]
+            if vtm.disk_vertex in (etm.i, etm.j) and at and nxt:
+                k, n = at[0], nxt[0]
+                pos = max(k, n) if abs(k - n) == 1 else 0 if {k, n} == {0, len(c) - 1} else None
+                if pos is not None:
+                    vtm.corners = np.insert(c, pos, new, axis=0) if pos else np.vstack([c, new])
+                    owners = list(vtm.corner_polygons)
+                    owners.insert(pos if pos else len(owners), d)
+                    vtm.corner_polygons = tuple(owners)
+    return layout

@@ -169,3 +169,40 @@ def test_circumcentre_inside_the_adjacent_etm(seed):
     cp = crease(layout)
     result = verify_pattern(cp, mesh)
     assert result.ok, result.summary()
+
+
+@pytest.mark.parametrize("make, which, t", [(hexagon_fan, "inner", 0.3), (hexagon_fan, "inner", 0.5),
+                                            (lambda: bent_grid(-50.0, 3), "inner", 0.4),
+                                            (lambda: bent_grid(-50.0, 3), 4, 0.5)])
+def test_split_edge_tucking_molecule(make, which, t):
+    """Edge splitting: a digon across an ETM makes two ETMs of one mesh edge, told apart by
+    their molecule ids, with the digon a mountain between them and a straight corner added to
+    the VTMs at both ends (Delaunay must not make a degenerate triangle of it)."""
+    from crease_layouts import split_etm
+    from origamifab.pattern.verify import verify_pattern
+
+    mesh, uv = make()
+    layout = exploded_layout(mesh, uv)
+    if which == "inner":
+        which = next(m for m, e in enumerate(layout.edge_molecules)
+                     if e.j >= 0 and all(layout.polygons[p].kind == "surface" for p in e.polygons))
+    edge = layout.edge_molecules[which].edge
+    split_etm(layout, which, t)
+    cp = crease(layout)
+    result = verify_pattern(cp, mesh)
+    assert result.ok, result.summary()
+    mols = {m for k, e, m in zip(cp.face_kind, cp.face_element, cp.face_molecule) if k == "edge-tuck" and e == edge}
+    assert len(mols) == 2
+    faces_at = {}
+    for f, (k, e, m) in enumerate(zip(cp.face_kind, cp.face_element, cp.face_molecule)):
+        if k == "edge-tuck" and e == edge:
+            faces_at.setdefault(m, []).append(f)
+    # the crease between the two molecules is a mountain on the digon
+    shared = set()
+    for f0 in faces_at[min(mols)]:
+        for f1 in faces_at[max(mols)]:
+            shared |= {tuple(sorted(p)) for p in zip(cp.faces[f0], cp.faces[f0][1:] + cp.faces[f0][:1])} & \
+                      {tuple(sorted(p)) for p in zip(cp.faces[f1], cp.faces[f1][1:] + cp.faces[f1][:1])}
+    edge_index = {tuple(sorted(e)): n for n, e in enumerate(cp.edges.tolist())}
+    assert shared and all(cp.assignment[edge_index[e]] == "M" and cp.fold_angle[edge_index[e]] == -180.0
+                          for e in shared)
