@@ -311,11 +311,14 @@ def _box_pairs(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     order = np.argsort(key, kind="stable")
     p, q = _group_pairs(key[order])
     a, b = box[order[p]], box[order[q]]
-    pair_key = np.unique(np.minimum(a, b) * n + np.maximum(a, b))
-    pairs = np.stack([pair_key // n, pair_key % n], axis=1)
-    pairs = pairs[pairs[:, 0] != pairs[:, 1]]
-    keep = ((lo[pairs[:, 0]] <= hi[pairs[:, 1]]) & (lo[pairs[:, 1]] <= hi[pairs[:, 0]])).all(axis=1)
-    return pairs[keep]
+    keep = ((lo[a] <= hi[b]) & (lo[b] <= hi[a])).all(axis=1)
+    # Two overlapping boxes share every cell their overlap covers; keep the pair only in the cell
+    # that holds the overlap's lowest corner, so that each pair is found once.
+    corner = np.maximum(c_lo[a], c_lo[b])
+    cell_key = (corner[:, 0] * size + corner[:, 1]) * size + corner[:, 2]
+    keep &= cell_key == key[order[p]]
+    a, b = a[keep], b[keep]
+    return np.stack([np.minimum(a, b), np.maximum(a, b)], axis=1)
 
 
 def _candidate_pairs(lo: np.ndarray, hi: np.ndarray, ids: np.ndarray, is_strip: np.ndarray) -> np.ndarray:
@@ -382,15 +385,23 @@ def _trim(mesh: PolyMesh, axis: np.ndarray, depth: np.ndarray, max_rounds: int) 
     depth = depth.copy()
     for rounds in range(max_rounds + 1):
         points = np.concatenate([mesh.vertices, mesh.vertices + depth[:, None] * axis])
+        tris = points[ids]
+        lo_now, hi_now = tris.min(axis=1), tris.max(axis=1)
         sub = pairs[test]
-        hit = _triangle_pairs_overlap(points[ids[sub[:, 0]]], points[ids[sub[:, 1]]], 0.0)
+        near = ((lo_now[sub[:, 0]] <= hi_now[sub[:, 1]]) & (lo_now[sub[:, 1]] <= hi_now[sub[:, 0]])).all(axis=1)
+        sub = sub[near]
+        hit = _triangle_pairs_overlap(tris[sub[:, 0]], tris[sub[:, 1]], 0.0)
         if not hit.any():
             return depth, rounds
         if rounds == max_rounds:
             break
         bad = sub[hit]
-        shrink = np.unique(np.concatenate([ends_of[bad[:, 0]].ravel(), ends_of[bad[:, 1]].ravel()]))
-        shrink = shrink[shrink >= 0]
+        # Shorten, per intersecting pair, the longest axis among its corners (the one that spears
+        # through; the others are left alone unless they are as long).
+        corners = np.concatenate([ends_of[bad[:, 0]], ends_of[bad[:, 1]]], axis=1)  # (B, 6)
+        length = np.where(corners >= 0, depth[np.maximum(corners, 0)], -1.0)
+        longest = length >= length.max(axis=1, keepdims=True) * (1 - 1e-9)
+        shrink = np.unique(corners[longest & (corners >= 0)])
         depth[shrink] *= SHRINK
         changed = np.zeros(nv + 1, dtype=bool)
         changed[shrink] = True
