@@ -78,3 +78,85 @@ def test_bad_urls_fail_with_what_to_do():
         open_port("/dev/does-not-exist-origamifab", get_machine("grbl-laser"))
     with pytest.raises(UserError, match="simulated device"):
         open_port("sim://plasma", get_machine("grbl-laser"))
+
+
+def test_usb_without_pyusb_says_how_to_install(monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "usb", None)
+    monkeypatch.setitem(sys.modules, "usb.core", None)
+    with pytest.raises(UserError, match=r"pip install 'origamifab\[usb\]'"):
+        open_port("usb://", get_machine("silhouette-cameo"))
+
+
+class _FakeUsb:
+    """A stand-in for pyusb whose one device is a simulated GP-GL cutter behind a bulk pipe."""
+
+    def __init__(self, url: str | None):
+        import types
+
+        self.port = serial.serial_for_url(url, baudrate=9600, timeout=0.05) if url else None
+        self.found: dict = {}
+        core = types.ModuleType("usb.core")
+        core.USBError = type("USBError", (Exception,), {})
+        core.USBTimeoutError = type("USBTimeoutError", (core.USBError,), {})
+        core.NoBackendError = type("NoBackendError", (Exception,), {})
+        core.find = self.find
+        util = types.ModuleType("usb.util")
+        util.dispose_resources = lambda dev: None
+        self.usb = types.ModuleType("usb")
+        self.usb.core, self.usb.util = core, util
+        self.core = core
+        self.idVendor, self.idProduct = 0x0B4D, 0x1121
+
+    def find(self, **query):
+        self.found = query
+        return self if self.port is not None else None
+
+    def is_kernel_driver_active(self, interface):
+        return False
+
+    def set_configuration(self):
+        pass
+
+    def write(self, endpoint, data, timeout=None):
+        assert endpoint == 0x01
+        return self.port.write(data)
+
+    def read(self, endpoint, size, timeout=None):
+        assert endpoint == 0x82
+        self.port.timeout = (timeout or 1) / 1000
+        data = self.port.read(size)
+        if not data:
+            raise self.core.USBTimeoutError("timed out")
+        return data
+
+    def install(self, monkeypatch):
+        import sys
+
+        monkeypatch.setitem(sys.modules, "usb", self.usb)
+        monkeypatch.setitem(sys.modules, "usb.core", self.usb.core)
+        monkeypatch.setitem(sys.modules, "usb.util", self.usb.util)
+
+
+def test_usb_reaches_a_silhouette_with_the_profiles_ids(monkeypatch):
+    from origamifab.drivers.session import GpglSession, SessionOptions
+
+    name = f"usb{time.monotonic_ns()}"
+    fake = _FakeUsb(f"sim://gpgl?speed=500&id={name}")
+    fake.install(monkeypatch)
+    m = get_machine("silhouette-cameo")
+    port = open_port("usb://", m)
+    assert fake.found == {"idVendor": m.usb.vendor_id, "idProduct": m.usb.product_id}
+    session = GpglSession(port, m, SessionOptions(timeout=1.0))
+    assert session.prepare().startswith("CAMEO")
+    session.run([b"!5\x03", b"FX10\x03", b"M100,200\x03", b"D100,400,300,400\x03"])
+    dev = sim.device(name)
+    dev.finish()
+    assert dev.segments == [(10.0, 5.0, 20.0, 5.0), (20.0, 5.0, 20.0, 15.0)]
+
+
+def test_usb_device_missing_is_a_device_error(monkeypatch):
+    _FakeUsb(None).install(monkeypatch)
+    with pytest.raises(DeviceError, match="is the cutter on and plugged in"):
+        open_port("usb://", get_machine("silhouette-cameo"))

@@ -2,8 +2,10 @@
 
 Place in the pipeline: the `send` stage for GP-GL machines; the commands come from the GP-GL
 encoder (drivers/gpgl.py). ESC EOT initialises; ESC ENQ is answered 0 ready, 1 moving, 2 no
-media (each followed by ETX). The job is written in chunks split at ETX, each sent only when the
-cutter is ready (its buffer has drained); "no media" is reported as such. FG names the firmware.
+media (each followed by ETX). The job is written in chunks split at ETX; on a line with flow
+control (RTS/CTS, XON/XOFF, or USB, whose writes wait for the device) they follow each other as
+the flow control allows, without it each waits until the cutter is ready (its buffer drained).
+"no media" is reported as such. FG names the firmware.
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ import time
 from typing import Any
 
 from ..errors import DeviceError
-from .plotter_stream import PlotterFault, PlotterStats, unexpected_input
+from .plotter_stream import PlotterFault, PlotterStats, unexpected_input, wait_drained
 from .progress import Progress, ProgressCallback
 from .serial_io import DeviceIO
 
@@ -33,11 +35,14 @@ def commands_of(program: list[str] | list[bytes] | str | bytes) -> list[bytes]:
 
 class GpglStreamer:
     def __init__(self, port: Any, *, name: str = "GP-GL cutter", timeout: float = 5.0,
-                 chunk: int = 1024):
+                 chunk: int = 1024, flow: str = "none"):
         self.io = DeviceIO(port, name)
         self.name = name
         self.timeout = timeout
         self.chunk = chunk
+        # "rtscts" / "xonxoff" (serial) and "usb" (bulk writes wait for the device) hold the
+        # host back by themselves; with "none" each chunk waits until the cutter is ready
+        self.flow = flow
 
     def init(self) -> None:
         self.io.discard_input()
@@ -92,10 +97,12 @@ class GpglStreamer:
             if preamble:
                 self.wait_ready()
                 self.io.write(b"".join(commands_of(list(preamble))))
+            self.wait_ready()
             while i < total:
                 try:
-                    self.wait_ready()
-                    noise = unexpected_input(self.io, allowed=b"")
+                    if self.flow == "none":
+                        self.wait_ready()
+                    noise = unexpected_input(self.io, allowed=b"\x11\x13")
                     if noise:
                         raise DeviceError(f"{self.name} sent unexpected data ({noise[:16].hex(' ')}); "
                                           f"check the baud rate and the cable")
@@ -105,6 +112,8 @@ class GpglStreamer:
                         batch += commands[j]
                         j += 1
                     self.io.write(bytes(batch))
+                    if self.flow != "none":
+                        wait_drained(self.io, self.chunk, self.timeout, "flow control")
                     stats.bytes += len(batch)
                     stats.commands += j - i
                     i = j

@@ -181,9 +181,12 @@ class GpglSession:
 
     def __init__(self, port: Any, machine: Machine, options: SessionOptions):
         self.machine = machine
+        from .usb_port import UsbPort
+
         chunk = min(1024, machine.serial.buffer_size // 2) if machine.serial else 1024
+        flow = "usb" if isinstance(port, UsbPort) else (machine.serial.flow_control if machine.serial else "none")
         self.streamer = GpglStreamer(port, name=f"GP-GL ({machine.name})", timeout=options.timeout,
-                                     chunk=chunk)
+                                     chunk=chunk, flow=flow)
 
     def prepare(self) -> str:
         self.streamer.init()

@@ -60,8 +60,7 @@ def open_port(url: str, machine: Machine | None = None, *, protocol: str = "gcod
     if url.lower().startswith("usb://"):
         from .usb_port import UsbPort
 
-        usb = machine.usb if machine is not None else None
-        return UsbPort.open_url(url, timeout=READ_TIMEOUT, usb=usb)
+        return UsbPort.open_url(url, timeout=READ_TIMEOUT, profile=machine.usb if machine is not None else None)
     s = settings or serial_settings(machine, protocol)
     if url.lower().startswith("sim://"):
         url = sim_url(url, machine, s)

@@ -30,19 +30,20 @@ class UsbPort:
         self.name = f"usb://{dev.idVendor:04x}:{dev.idProduct:04x}"
 
     @classmethod
-    def open_url(cls, url: str, timeout: float, usb: Any = None) -> "UsbPort":
+    def open_url(cls, url: str, timeout: float, profile: Any = None) -> "UsbPort":
+        """Open the device: `profile` is the machine's [usb] block (ids and endpoints), if any."""
         try:
             import usb.core  # type: ignore[import-not-found]
         except ImportError:
             raise UserError("usb:// needs pyusb: install it with  pip install 'origamifab[usb]'") from None
         host = urllib.parse.urlsplit(url).netloc
         query: dict[str, int] = {"idVendor": SILHOUETTE_VENDOR}
-        if usb is not None:  # the profile's [usb] block
-            query = {"idVendor": usb.vendor_id, "idProduct": usb.product_id}
+        if profile is not None:
+            query = {"idVendor": profile.vendor_id, "idProduct": profile.product_id}
         if host:
             try:
                 vendor, _, product = host.partition(":")
-                query["idVendor"] = int(vendor, 16)
+                query = {"idVendor": int(vendor, 16)}  # the URL's address wins over the profile's
                 if product:
                     query["idProduct"] = int(product, 16)
             except ValueError:
@@ -63,8 +64,8 @@ class UsbPort:
             dev.set_configuration()
         except usb.core.USBError as exc:
             raise DeviceError(f"cannot use the USB device ({exc}); check permissions (udev rule) and that no other program holds it") from None
-        if usb is not None:
-            return cls(dev, timeout, usb.endpoint_out, usb.endpoint_in)
+        if profile is not None:
+            return cls(dev, timeout, profile.endpoint_out, profile.endpoint_in)
         return cls(dev, timeout)
 
     def write(self, data: bytes) -> int:

@@ -175,9 +175,6 @@ class GrblDevice(SimDevice):
         data = text.encode("ascii") if isinstance(text, str) else text
         self.emit(data, t + self.latency)
 
-    def _moving(self) -> bool:
-        return bool(self.planner) and (not self.hold or self.now < self.hold_done_at)
-
     def _soft_reset(self, t: float) -> None:
         moving = bool(self.planner) and (not self.hold or t < self.hold_done_at) or self.state == "Home"
         self._stop_motion(t)

@@ -54,7 +54,6 @@ class PlotterDevice(SimDevice):
         self.segments: list[tuple[float, float, float, float]] = []
         self.outside = 0  # tool-down points outside the bed
         self.pos = (0.0, 0.0)
-        self.tool_down = False
 
     # -- subclass hooks ----------------------------------------------------------------------
     def intercept(self, byte: int, t: float) -> bool:

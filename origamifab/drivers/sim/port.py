@@ -237,7 +237,6 @@ class SimSerial(SerialBase):
     """A pyserial port whose far end is a firmware model (subclasses set `make_device`)."""
 
     make_device: Callable[[dict[str, str]], SimDevice]
-    kind = "sim"
 
     def __init__(self, *args, **kwargs):
         self.device: SimDevice | None = None

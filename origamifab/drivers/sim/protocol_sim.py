@@ -25,7 +25,7 @@ def _port_class(kind: str) -> type[SimSerial]:
         from .gpgl import make_device
     else:
         raise SerialException(f"unknown simulated device {kind!r}: use sim://grbl, sim://hpgl or sim://gpgl")
-    return type(f"Sim{kind.upper()}Serial", (SimSerial,), {"make_device": staticmethod(make_device), "kind": kind})
+    return type(f"Sim{kind.upper()}Serial", (SimSerial,), {"make_device": staticmethod(make_device)})
 
 
 def serial_class_for_url(url: str) -> tuple[str, type[SimSerial]]:
