@@ -91,3 +91,17 @@ def test_unknown_suffix_is_a_user_error(cp, tmp_path):
     with pytest.raises(UserError, match=r"\.fold, \.svg or \.dxf"):
         write_pattern(cp, tmp_path / "p.pdf")
     assert not list(tmp_path.iterdir())
+
+
+def test_outputs_get_the_usual_file_mode(cp, tmp_path):
+    """Atomic writing goes through a private temporary file; the result has the umask's mode."""
+    import os
+    import stat
+
+    mask = os.umask(0o022)
+    try:
+        for suffix in (".fold", ".svg", ".dxf"):
+            write_pattern(cp, tmp_path / f"p{suffix}")
+            assert stat.S_IMODE(os.stat(tmp_path / f"p{suffix}").st_mode) == 0o644
+    finally:
+        os.umask(mask)
