@@ -364,7 +364,7 @@ def test_user_cut_is_added_and_joined_to_the_boundary():
     assert cut_vertices & set(np.flatnonzero(Topology(mesh).boundary_vertex_mask).tolist())
 
 
-@pytest.mark.parametrize("spec", [["0 1"], [(1, 0)], ["0-1"]])
+@pytest.mark.parametrize("spec", [["0 1"], [(1, 0)], ["0-1"], [" 1 - 0 "], ["0,1"]])
 def test_user_cut_forms(spec):
     mesh = cube_quads()
     disk = cut(mesh, cuts=spec, sharp_count=0)
@@ -384,8 +384,9 @@ def test_bad_cut_edges_are_named():
     mesh = cube_quads()
     with pytest.raises(UserError, match=r"0-7 \(.*no face.*0-99 \(.*vertex 99 does not exist"):
         cut(mesh, cuts=["0-7", "0-1", "0-99"])  # 0-7 is a diagonal, 99 no vertex
-    with pytest.raises(UserError, match="cannot read"):
-        cut(mesh, cuts=["a-b"])
+    for text in ("a-b", "-1-2", "1--2", "1 2 3", "1-"):
+        with pytest.raises(UserError, match="cannot read"):
+            cut(mesh, cuts=[text])
 
 
 def test_a_separating_loop_is_refused():

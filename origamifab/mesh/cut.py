@@ -33,6 +33,7 @@ edges are the cut, completed only as far as the topology requires. Vertex indice
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -53,6 +54,9 @@ ROOT_WEIGHT = 3.0  # how strongly edge costs are raised near a user-chosen root 
 MIN_CLOSED_CUT = 2
 
 
+_EDGE_TEXT = re.compile(r"(\d+)\s*(?:-|,|\s)\s*(\d+)")
+
+
 @dataclass(frozen=True)
 class CutEdge:
     """A cut edge given by the user, with where it came from (for error messages)."""
@@ -68,12 +72,12 @@ def parse_cut_edge(text: str, source: str) -> CutEdge | None:
     body = text.split("#", 1)[0].strip()
     if not body:
         return None
-    parts = body.replace("-", " ").replace(",", " ").split()
-    if len(parts) != 2 or not all(p.isdigit() for p in parts):
+    match = _EDGE_TEXT.fullmatch(body)
+    if match is None:
         raise UserError(
             f"{source}: cannot read {body!r} as a cut edge; write two 0-based vertex indices as I-J or I J"
         )
-    return CutEdge(int(parts[0]), int(parts[1]), source)
+    return CutEdge(int(match[1]), int(match[2]), source)
 
 
 def read_cut_file(path: str | Path) -> list[CutEdge]:
