@@ -203,7 +203,7 @@ class _Tour:
         return math.hypot(a[0] - b[0], a[1] - b[1])
 
     def length(self) -> float:
-        return sum(self.d(self.pt_E(t - 1), self.pt_S(t)) for t in range(self.n))
+        return _length(self.p, self.start, self.seq, self.rev)
 
     # ---- 2-opt
     def reverse_delta(self, a: int, b: int) -> float:
@@ -342,6 +342,7 @@ def _descend(tour: "_Tour", start_with: list[int], deadline: float) -> int:
 
 
 def _length(ends, start, order, rev) -> float:
+    """Travel of a tour given as stroke order and reversal flags over the stroke ends."""
     here, total = start, 0.0
     for k, r in zip(order, rev):
         a, b = ends[2 * k + r], ends[2 * k + 1 - r]
