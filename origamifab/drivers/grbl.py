@@ -279,118 +279,19 @@ class Grbl:
         """Character-counting stream of lines[first:]; returns when every line is answered.
 
         With check=True (the controller in $C mode) errors are collected, not fatal."""
-        prepared = [strip_line(l) for l in lines]
-        total = len(lines)
-        for i, text in enumerate(prepared):
-            if len(text) >= 80:
-                raise DeviceError(f"line {i + 1} has {len(text)} characters; GRBL takes at most 79: "
-                                  f"{text[:40]}...")
-        todo = [i for i in range(first, total) if prepared[i]]
-        stats = StreamStats()
-        state = {"done": first}
-        t0 = time.monotonic()
-        self.io.last_rx = t0
-
-        def report() -> None:
-            if progress is not None:
-                pos = self.status_now.work_xy
-                progress(Progress(side=side, done=state["done"], total=total,
-                                  elapsed=time.monotonic() - t0, state=self.status_now.state, position=pos))
-
-        def fault(message: str, said: str, line_index: int) -> StreamFault:
-            st = self.stop()
-            resume = line_index
-            if st is not None and st.work_xy is not None:
-                resume = min(line_at(lines, st.work_xy, max(line_index - 1, 0)), line_index)
-            return StreamFault(message, said=said, resume_line=resume + 1, done=state["done"], total=total)
-
+        run = _Run(self, lines, first, side, progress, on_interrupt, check)
         try:
-            self._stream_loop(todo, prepared, lines, check, side, on_interrupt, stats, report, fault, state)
+            while run.k < len(run.todo) or run.sent:
+                try:
+                    run.step()
+                except KeyboardInterrupt:
+                    run.interrupted()
         except StreamFault:
             raise
         except DeviceError as exc:  # the port itself failed: nothing more can be sent
-            pos = self.status_now.work_xy
-            at = state["done"]
-            resume = min(line_at(lines, pos, max(at - 1, 0)), at) if pos is not None else at
-            raise StreamFault(str(exc), said="connection lost", resume_line=resume + 1,
-                              done=at, total=total) from None
-        stats.seconds = time.monotonic() - t0
-        return stats
-
-    def _stream_loop(self, todo, prepared, lines, check, side, on_interrupt, stats, report, fault, state):
-        sent: deque[tuple[int, int]] = deque()
-        inflight = 0
-        k = 0
-        total = len(lines)
-        next_poll = time.monotonic()
-        while k < len(todo) or sent:
-            done = state["done"]
-            try:
-                while k < len(todo):
-                    i = todo[k]
-                    data = prepared[i].encode("ascii", "replace") + b"\n"
-                    if inflight + len(data) > RX_BUFFER_SIZE - 1:
-                        break
-                    self.io.write(data)
-                    sent.append((i, len(data)))
-                    inflight += len(data)
-                    stats.bytes += len(data)
-                    k += 1
-                now = time.monotonic()
-                if now >= next_poll:
-                    self.io.write(b"?")
-                    next_poll = now + self.poll
-                got = self._backlog.popleft() if self._backlog else self._read(max(min(0.05, next_poll - now), 0.0))
-                if got is None:
-                    if time.monotonic() - self.io.last_rx > self.timeout:
-                        oldest = sent[0][0] if sent else done
-                        raise fault(str(self._silent(f"at line {oldest + 1} of {total}")),
-                                    "nothing", oldest)
-                    continue
-                kind, text = got
-                if kind in ("ok", "error"):
-                    if not sent:
-                        raise fault(f"{self.name} answered {text!r} with no line waiting; the "
-                                    f"stream is out of step", text, done)
-                    i, n = sent.popleft()
-                    inflight -= n
-                    stats.lines += 1
-                    if kind == "error":
-                        code = int(text[6:])
-                        if check:
-                            stats.errors.append((i + 1, prepared[i], code))
-                        else:
-                            raise fault(f"{self.name} answered error:{code} ({error_meaning(code)}) "
-                                        f"to line {i + 1} of {total}: {prepared[i]}", text, i)
-                    done = state["done"] = i + 1
-                    report()
-                elif kind == "alarm":
-                    code = int(text[6:])
-                    at = sent[0][0] if sent else done
-                    raise fault(f"{self.name} raised ALARM:{code} ({alarm_meaning(code)}) near line "
-                                f"{at + 1} of {total}", text, at)
-                elif kind == "status":
-                    if self.status_now.state.startswith("Alarm"):
-                        at = sent[0][0] if sent else done
-                        raise fault(f"{self.name} is in alarm near line {at + 1} of {total}",
-                                    text, at)
-                    report()
-                elif kind == "banner":
-                    at = sent[0][0] if sent else done
-                    raise fault(f"{self.name} reset itself during the job (power or USB glitch?) "
-                                f"near line {at + 1} of {total}", text, at)
-                elif kind == "garbage":
-                    at = sent[0][0] if sent else done
-                    raise fault(str(self._garbage(text)) + f" (near line {at + 1} of {total})", text, at)
-            except KeyboardInterrupt:
-                st = self.hold()
-                choice = on_interrupt(st or self.status_now) if on_interrupt else "abort"
-                if choice == "resume":
-                    self.io.write(b"~")
-                    self.io.last_rx = time.monotonic()
-                    continue
-                at = sent[0][0] if sent else done
-                raise fault(f"stopped by you (Ctrl-C) near line {at + 1} of {total}", "Ctrl-C", at) from None
+            raise run.fault(str(exc), "connection lost", run.done, stop=False) from None
+        run.stats.seconds = time.monotonic() - run.t0
+        return run.stats
 
     def stream_send_response(self, lines: list[str], *, progress: ProgressCallback | None = None,
                              side: str = "A") -> StreamStats:
@@ -432,3 +333,119 @@ class Grbl:
             if got and got[0] == "banner":
                 break
         return stats.errors
+
+
+class _Run:
+    """One character-counting stream: what is sent, what is answered, what to do with each answer."""
+
+    def __init__(self, grbl: Grbl, lines: list[str], first: int, side: str,
+                 progress: ProgressCallback | None, on_interrupt: Interrupt | None, check: bool):
+        self.g = grbl
+        self.lines = lines
+        self.prepared = [strip_line(line) for line in lines]
+        self.total = len(lines)
+        for i, text in enumerate(self.prepared):
+            if len(text) >= 80:
+                raise DeviceError(f"line {i + 1} has {len(text)} characters; GRBL takes at most 79: "
+                                  f"{text[:40]}...")
+        self.todo = [i for i in range(first, self.total) if self.prepared[i]]
+        self.side, self.progress, self.on_interrupt, self.check = side, progress, on_interrupt, check
+        self.stats = StreamStats()
+        self.sent: deque[tuple[int, int]] = deque()  # (line index, bytes) sent, not yet answered
+        self.inflight = 0  # their bytes: kept <= RX_BUFFER_SIZE - 1
+        self.k = 0  # next entry of todo to send
+        self.done = first  # lines[:done] are answered
+        self.t0 = time.monotonic()
+        self.next_poll = self.t0
+        grbl.io.last_rx = self.t0
+
+    def oldest(self) -> int:
+        """Index of the first line not yet answered."""
+        return self.sent[0][0] if self.sent else self.done
+
+    def report(self) -> None:
+        if self.progress is not None:
+            st = self.g.status_now
+            self.progress(Progress(side=self.side, done=self.done, total=self.total,
+                                   elapsed=time.monotonic() - self.t0, state=st.state, position=st.work_xy))
+
+    def fault(self, message: str, said: str, line_index: int, stop: bool = True) -> StreamFault:
+        """Stop the machine (laser off) and say where to resume: the line it was on when it stopped
+        (GRBL answers a line when it enters the planner, up to 15 moves before it runs)."""
+        st = self.g.stop() if stop else self.g.status_now
+        resume = line_index
+        if st is not None and st.work_xy is not None:
+            resume = min(line_at(self.lines, st.work_xy, max(line_index - 1, 0)), line_index)
+        return StreamFault(message, said=said, resume_line=resume + 1, done=self.done, total=self.total)
+
+    def fill(self) -> None:
+        while self.k < len(self.todo):
+            i = self.todo[self.k]
+            data = self.prepared[i].encode("ascii", "replace") + b"\n"
+            if self.inflight + len(data) > RX_BUFFER_SIZE - 1:
+                return
+            self.g.io.write(data)
+            self.sent.append((i, len(data)))
+            self.inflight += len(data)
+            self.stats.bytes += len(data)
+            self.k += 1
+
+    def step(self) -> None:
+        """Send what fits, poll the status when due, handle one answer."""
+        g = self.g
+        self.fill()
+        now = time.monotonic()
+        if now >= self.next_poll:
+            g.io.write(b"?")
+            self.next_poll = now + g.poll
+        got = g._backlog.popleft() if g._backlog else g._read(max(min(0.05, self.next_poll - now), 0.0))
+        if got is None:
+            if time.monotonic() - g.io.last_rx > g.timeout:
+                at = self.oldest()
+                raise self.fault(str(g._silent(f"at line {at + 1} of {self.total}")), "nothing", at)
+            return
+        kind, text = got
+        where = f"near line {self.oldest() + 1} of {self.total}"
+        if kind in ("ok", "error"):
+            self.answer(kind, text)
+        elif kind == "alarm":
+            code = int(text[6:])
+            raise self.fault(f"{g.name} raised ALARM:{code} ({alarm_meaning(code)}) {where}", text, self.oldest())
+        elif kind == "status":
+            if g.status_now.state.startswith("Alarm"):
+                raise self.fault(f"{g.name} is in alarm {where}", text, self.oldest())
+            self.report()
+        elif kind == "banner":
+            raise self.fault(f"{g.name} reset itself during the job (power or USB glitch?) {where}", text,
+                             self.oldest())
+        elif kind == "garbage":
+            raise self.fault(f"{g._garbage(text)} ({where})", text, self.oldest())
+
+    def answer(self, kind: str, text: str) -> None:
+        """An ok or error:N: it answers the oldest line sent."""
+        g = self.g
+        if not self.sent:
+            raise self.fault(f"{g.name} answered {text!r} with no line waiting; the stream is out of step",
+                             text, self.done)
+        i, n = self.sent.popleft()
+        self.inflight -= n
+        self.stats.lines += 1
+        if kind == "error":
+            code = int(text[6:])
+            if not self.check:
+                raise self.fault(f"{g.name} answered error:{code} ({error_meaning(code)}) to line {i + 1} "
+                                 f"of {self.total}: {self.prepared[i]}", text, i)
+            self.stats.errors.append((i + 1, self.prepared[i], code))
+        self.done = i + 1
+        self.report()
+
+    def interrupted(self) -> None:
+        """Ctrl-C: feed hold (the laser goes off), then resume or abort as `on_interrupt` says."""
+        st = self.g.hold()
+        choice = self.on_interrupt(st or self.g.status_now) if self.on_interrupt else "abort"
+        if choice == "resume":
+            self.g.io.write(b"~")
+            self.g.io.last_rx = time.monotonic()
+            return
+        at = self.oldest()
+        raise self.fault(f"stopped by you (Ctrl-C) near line {at + 1} of {self.total}", "Ctrl-C", at)
