@@ -336,3 +336,12 @@ def test_designed_pattern_end_to_end_through_gcode(tmp_path):
         assert covered(exp, drawn, 1e-3) <= 1e-3
     flat = expected_segments(cp, job, m, cp.edges_with("F"), "front")
     assert len(flat) and job.meta["creases"] == len(cp.edges_with("M", "V"))
+
+
+def test_export_warns_about_stale_files_of_another_side_count(tmp_path):
+    fold = write(waterbomb(), tmp_path / "w.fold")
+    out = tmp_path / "w.gcode"
+    r1 = CliRunner().invoke(main, ["export", str(fold), "-m", "grbl-laser", "--sides", "one", "-o", str(out)])
+    assert r1.exit_code == 0 and "warning" not in r1.output
+    r2 = CliRunner().invoke(main, ["export", str(fold), "-m", "grbl-laser", "--sides", "two", "-o", str(out)])
+    assert r2.exit_code == 0 and f"warning: {out} is left from an earlier export" in r2.output

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import click
 
 from ._job import build_job, job_options
@@ -29,3 +31,15 @@ def command(input_path, machine, sides, scale, place, perforate, tolerance, draw
         click.echo(f"wrote {f} ({what})")
     if len(job.sides) > 1 and len(files) > 1:
         click.echo(f"run {files[0].name} first, then: {job.sides[1].instruction}; then run {files[1].name}")
+    _warn_stale(Path(output), files)
+
+
+def _warn_stale(output: Path, files: list) -> None:
+    """Say so when files of an earlier export with the same name (but another side count) are
+    still there: they are not this job."""
+    from ..drivers.program import side_path
+
+    candidates = {output, side_path(output, "front", 2), side_path(output, "back", 2)}
+    for stale in sorted(candidates - set(files)):
+        if stale.exists():
+            click.echo(f"warning: {stale} is left from an earlier export, not this job; delete it", err=True)
