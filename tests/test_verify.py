@@ -105,6 +105,22 @@ def vtm_made_of_two_pieces(d):
     d["faces_origamifab:element"][other] = d["faces_origamifab:element"][vt[0]]
 
 
+def crease_marked_b(d):
+    e = d["edges_assignment"].index("V")
+    d["edges_assignment"][e] = "B"
+    d["edges_foldAngle"][e] = 0.0
+
+
+def outline_dented(d):
+    """An outline corner pulled towards the middle: the sheet is no longer convex."""
+    kinds = d["faces_origamifab:kind"]
+    surface = {v for f, k in zip(d["faces_vertices"], kinds) if k == "surface" for v in f}
+    rim = [v for (a, b), asg in zip(d["edges_vertices"], d["edges_assignment"]) if asg == "B" for v in (a, b)]
+    v = next(v for v in rim if v not in surface)
+    xy = np.array(d["vertices_coords"])
+    d["vertices_coords"][v] = (xy[v] + 0.1 * (xy.mean(axis=0) - xy[v])).tolist()
+
+
 def unit_cm(d):
     d["frame_unit"] = "cm"
 
@@ -124,6 +140,8 @@ def creator_missing(d):
     (folded_surface_vertex_off, "folded-form"),
     (etm_face_relabelled, "molecule"),
     (vtm_made_of_two_pieces, "molecule"),
+    (crease_marked_b, "outline"),
+    (outline_dented, "outline"),
     (unit_cm, "schema"),
     (creator_missing, "schema"),
 ])
