@@ -85,6 +85,13 @@ def test_every_fault_stops_with_the_laser_off(job, query, words):
     assert words in str(info.value)
     assert 1 <= info.value.resume_line <= info.value.total
     assert dev.is_laser_off()
+    # resuming where it says completes the job: nothing planned is left out
+    s2, dev2 = session()
+    s2.prepare()
+    s2.run(commands(job, MACHINE, 0), first=info.value.resume_line - 1)
+    dev2.finish()
+    planned = job_segments(job.sides[0])
+    assert same_geometry(planned, device_segments(dev.burns + dev2.burns), 0.01)[0] <= 0.01
 
 
 def test_refuses_without_laser_mode_and_can_set_it():

@@ -372,10 +372,12 @@ class _Run:
     def fault(self, message: str, said: str, line_index: int, stop: bool = True) -> StreamFault:
         """Stop the machine (laser off) and say where to resume: the line it was on when it stopped
         (GRBL answers a line when it enters the planner, up to 15 moves before it runs)."""
-        st = self.g.stop() if stop else self.g.status_now
+        st = (self.g.stop() if stop else None) or self.g.status_now  # else the last report: stale, so earlier
         resume = line_index
         if st is not None and st.work_xy is not None:
-            resume = min(line_at(self.lines, st.work_xy, max(line_index - 1, 0)), line_index)
+            # GRBL goes on after an error:N, so the machine may be past the line that failed
+            newest = self.sent[-1][0] if self.sent else max(self.done - 1, 0)
+            resume = min(line_at(self.lines, st.work_xy, newest), line_index)
         return StreamFault(message, said=said, resume_line=resume + 1, done=self.done, total=self.total)
 
     def fill(self) -> None:
