@@ -206,3 +206,41 @@ def test_split_edge_tucking_molecule(make, which, t):
     edge_index = {tuple(sorted(e)): n for n, e in enumerate(cp.edges.tolist())}
     assert shared and all(cp.assignment[edge_index[e]] == "M" and cp.fold_angle[edge_index[e]] == -180.0
                           for e in shared)
+
+
+def _dihedral(cp, face_f, face_g, u, v):
+    """Signed fold angle (degrees, FOLD sign) between faces f and g across edge u-v in the folded
+    form: valley (+) when g turns towards f's front (its normal from the vertex order)."""
+    def normal(face):
+        p = cp.folded[face]
+        n = np.cross(p, np.roll(p, -1, axis=0)).sum(axis=0)
+        return n / np.linalg.norm(n)
+
+    nf, ng = normal(face_f), normal(face_g)
+    angle = math.degrees(math.atan2(np.linalg.norm(np.cross(nf, ng)), nf @ ng))
+    side = (cp.folded[face_g].mean(axis=0) - cp.folded[u]) @ nf
+    return angle if side > 0 else -angle
+
+
+def test_fold_angles_agree_with_the_folded_form_on_etms(case):
+    """The folded form is exact where the fin model is: every surface-edge mountain and every
+    ETM axis valley is the dihedral angle of the folded form there."""
+    mesh, layout, cp, _ = case
+    sides = {}
+    for f, face in enumerate(cp.faces):
+        for a, b in zip(face, face[1:] + face[:1]):
+            sides.setdefault((min(a, b), max(a, b)), []).append(f)
+    checked = 0
+    for e, (a, b) in enumerate(cp.edges.tolist()):
+        fs = sides[(min(a, b), max(a, b))]
+        if len(fs) != 2:
+            continue
+        kinds = {cp.face_kind[f] for f in fs}
+        if kinds == {"surface", "edge-tuck"}:
+            f, g = sorted(fs, key=lambda x: cp.face_kind[x] != "surface")
+            assert _dihedral(cp, cp.faces[f], cp.faces[g], a, b) == pytest.approx(cp.fold_angle[e], abs=1e-6)
+            checked += 1
+        elif kinds == {"edge-tuck"} and cp.assignment[e] == "V" and len({cp.face_molecule[f] for f in fs}) == 1:
+            assert abs(_dihedral(cp, cp.faces[fs[0]], cp.faces[fs[1]], a, b)) == pytest.approx(180.0, abs=1e-6)
+            checked += 1
+    assert checked > 0
