@@ -26,6 +26,8 @@ CONDITIONS = {
     "9": ("phi <= gamma + pi/2 at each end (the paper's sufficient form of 9*)", False),
     "9*": ("the Voronoi vertices that two vertex molecules push into an edge molecule do not pass "
            "each other on its axis (the crossing that (9) guards against)", True),
+    "9o": ("the Delaunay angle over each outline side of a vertex molecule is at most pi/2 (its "
+           "Voronoi vertex stays on the sheet)", True),
     "19": ("Delaunay base angles >= -theta/2 (arcs for edge splitting stay inside)", False),
 }
 
@@ -164,6 +166,8 @@ def evaluate(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners: np.nda
     ks = np.flatnonzero(etm_side)
     where_side = lambda k: f"{_where_molecule(mm, m[ks[k]])} at {_where_vertex(mm, mm.fan_vertex[ks[k]])}"
     report["9"] = _entry(s9[ks], where_side, tol)
+    ko = np.flatnonzero((mm.mol_kind[m] == KIND_BOUNDARY) & np.isfinite(phi_d))
+    report["9o"] = _entry(0.5 * np.pi - phi_d[ko], lambda k: _where_molecule(mm, m[ko[k]]), tol)
     s9x = axis_room(mm, theta, w, phi_d)
     ii9 = np.flatnonzero(np.isfinite(s9x))
     report["9*"] = _entry(s9x[ii9] / mm.mean_edge_length, lambda k: _where_molecule(mm, ii9[k]), tol)

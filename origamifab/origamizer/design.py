@@ -49,29 +49,40 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     timings["cut"] = time.perf_counter() - t1
 
     t2 = time.perf_counter()
+    sheet = DEFAULT_SHEET_MM if sheet_mm is None else sheet_mm
     best = None
     errors: list[str] = []
     tried = []
+    crease_time = 0.0
     for disk in disks:
+        entry = {"cut_edges": len(disk.cut_edges), "valid": False}
+        tried.append(entry)
         try:
             layout = solve(disk, method=method, **solve_options)
         except DesignError as exc:
             errors.append(str(exc))
-            tried.append({"cut_edges": len(disk.cut_edges), "valid": False})
             continue
-        tried.append({"cut_edges": len(disk.cut_edges), "valid": True,
-                      "efficiency": layout.report["efficiency"]})
-        if best is None or layout.report["efficiency"] > best.report["efficiency"]:
-            best = layout
-    timings["solve"] = time.perf_counter() - t2
+        entry["efficiency"] = layout.report["efficiency"]
+        if best is not None and layout.report["efficiency"] <= best[0].report["efficiency"]:
+            continue
+        # the crease stage checks the whole planar crease graph (no crossings anywhere): a
+        # layout it refuses is not valid either
+        tc = time.perf_counter()
+        try:
+            cp = crease(layout, sheet_mm=sheet)
+        except DesignError as exc:
+            errors.append(str(exc))
+            continue
+        finally:
+            crease_time += time.perf_counter() - tc
+        entry["valid"] = True
+        best = (layout, cp)
+    timings["solve"] = time.perf_counter() - t2 - crease_time
+    timings["crease"] = crease_time
     if best is None:
         more = f" (and {len(errors) - 1} other cut(s) failed too)" if len(errors) > 1 else ""
         raise DesignError(errors[0] + more)
-
-    t3 = time.perf_counter()
-    sheet = DEFAULT_SHEET_MM if sheet_mm is None else sheet_mm
-    cp = crease(best, sheet_mm=sheet)
-    timings["crease"] = time.perf_counter() - t3
+    best, cp = best
     timings["total"] = time.perf_counter() - t0
 
     r = best.report

@@ -28,6 +28,8 @@ from .molecules import KIND_BOUNDARY, MoleculeMesh
 # The LP meets bounds to about 1e-7 and the projection onto (1) moves theta by as much: the
 # non-strict bounds (4) and the lower side of (8) are asked with this much to spare.
 _HAIR = 1e-6
+# how far below 3 pi / 2 the two outline corners of a boundary molecule must keep their sum
+OUTLINE_ROOM = 0.0
 
 
 @dataclass
@@ -63,7 +65,7 @@ def project_theta(mm: MoleculeMesh, theta: np.ndarray) -> np.ndarray:
     return theta + C.T @ splu(A).solve(mm.gauss_area - C @ theta)
 
 
-def _inequalities(mm: MoleculeMesh, extra_cols: int):
+def _inequalities(mm: MoleculeMesh, extra_cols: int, room: float | np.ndarray = OUTLINE_ROOM):
     """Rows of the inequalities (6) and (8) in the form A [theta, t, extra...] <= b."""
     M = mm.n_mol
     n = M + 1 + extra_cols
@@ -74,19 +76,40 @@ def _inequalities(mm: MoleculeMesh, extra_cols: int):
     t_col = sp.csr_matrix((np.ones(len(inner)), (np.arange(len(inner)), np.full(len(inner), M))), shape=(len(inner), n))
     tk = sp.csr_matrix((np.ones(K), (np.arange(K), np.full(K, M))), shape=(K, n))
     Tn = sp.hstack([T, sp.csr_matrix((K, 1 + extra_cols))]).tocsr()
+    R, r = outline_pair_rows(mm, room)
+    Rn = sp.hstack([R, sp.csr_matrix((R.shape[0], 1 + extra_cols))]).tocsr()
     A = sp.vstack([
         eye_inner + t_col,  # theta + t <= pi
         -eye_inner + t_col,  # -theta + t <= pi
         Tn + tk,  # Theta + t <= pi  ->  T theta + t <= pi - alpha
         -Tn,  # Theta >= 0  ->  -T theta <= alpha (less a hair, so rounding keeps it >= 0)
+        Rn,  # the two outline corners of a boundary molecule (condition 9o)
     ]).tocsr()
     b = np.concatenate([
         np.full(len(inner), np.pi),
         np.full(len(inner), np.pi),
         np.pi - mm.fan_alpha,
         mm.fan_alpha - _HAIR,
+        r,
     ])
     return A, b
+
+
+def outline_pair_rows(mm: MoleculeMesh, room: float | np.ndarray = OUTLINE_ROOM) -> tuple[sp.csr_matrix, np.ndarray]:
+    """Rows R theta <= r: at each boundary vertex, the exterior angles at the molecule's two
+    outline corners sum to at most 3 pi / 2 - room (room: a number, or one per disk vertex).
+    Necessary for condition 9o: a convex
+    molecule lies inside the triangle its outline side makes with the two adjacent sides, so it
+    sees the outline side under at least pi - psi_a - psi_b (psi = pi - Theta the interior
+    angles), and that must not exceed pi / 2. (A one-face boundary vertex's molecule is that
+    triangle, so there it is also sufficient.)"""
+    T = mm.exterior_rows
+    v = np.flatnonzero(mm.vertex_boundary)
+    first, last = mm.fan_start[v], mm.fan_start[v + 1] - 1
+    R = (T[first] + T[last]).tocsr()
+    room_v = np.broadcast_to(np.asarray(room, dtype=float), (mm.n_vert,))[v]
+    r = 1.5 * np.pi - room_v - mm.fan_alpha[first] - mm.fan_alpha[last]
+    return R, r
 
 
 def _bounds(mm: MoleculeMesh, extra: list[tuple[float | None, float | None]], t_low: float = 0.0):
@@ -97,27 +120,29 @@ def _bounds(mm: MoleculeMesh, extra: list[tuple[float | None, float | None]], t_
 
 def solve_theta(mm: MoleculeMesh, margin_fraction: float = 0.5, margin_cap: float = np.pi / 6,
                 target: np.ndarray | None = None, spread_weight: float = 1.0,
-                margin_floor: float = np.pi / 12) -> ThetaSolution:
+                margin_floor: float = np.pi / 12,
+                outline_room: float | np.ndarray = OUTLINE_ROOM) -> ThetaSolution:
     """Solve the rotation step; raise DesignError when (1), (4), (6), (8) have no solution.
 
-    target: the theta to stay close to (default: the even least-squares spread of (1))."""
+    target: the theta to stay close to (default: the even least-squares spread of (1)).
+    outline_room: see outline_pair_rows."""
     M = mm.n_mol
     C = mm.theta_rows
     g = mm.gauss_area
     ref = least_squares_theta(mm) if target is None else target
     t_ref = max(upper_margin(mm, ref), 0.0)
-    if theta_margin(mm, ref) >= -1e-12 and t_ref >= margin_floor:  # the target is valid as it is
+    if theta_margin(mm, ref, outline_room) >= -1e-12 and t_ref >= margin_floor:  # the target is valid as it is
         theta = project_theta(mm, ref)
-        return ThetaSolution(theta=theta, margin=theta_margin(mm, theta), max_margin=t_ref)
+        return ThetaSolution(theta=theta, margin=theta_margin(mm, theta, outline_room), max_margin=t_ref)
     # ask for the target's own margin on the sides that take one (the even spread is left alone
     # where it is valid), but at least margin_floor and at most margin_cap; only when that is
     # impossible, find the best margin and ask for margin_fraction of it
     want = min(margin_cap, max(t_ref, margin_floor))
-    res2 = _closest(mm, ref, want, spread_weight)
+    res2 = _closest(mm, ref, want, spread_weight, outline_room)
     t_max = want
     if res2.status != 0:
         A_eq = sp.hstack([C, sp.csr_matrix((C.shape[0], 1))]).tocsr()
-        A_ub, b_ub = _inequalities(mm, 0)
+        A_ub, b_ub = _inequalities(mm, 0, outline_room)
         c = np.zeros(M + 1)
         c[M] = -1.0
         res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=g,
@@ -125,21 +150,22 @@ def solve_theta(mm: MoleculeMesh, margin_fraction: float = 0.5, margin_cap: floa
         if res.status != 0 or res.x[M] < -1e-9:
             raise DesignError(_theta_failure(mm, res))
         t_max = float(res.x[M])
-        res2 = _closest(mm, ref, min(margin_fraction * t_max, want), spread_weight)
+        res2 = _closest(mm, ref, min(margin_fraction * t_max, want), spread_weight, outline_room)
         if res2.status != 0:
             res2 = res
     theta = project_theta(mm, res2.x[:M])
-    return ThetaSolution(theta=theta, margin=theta_margin(mm, theta), max_margin=t_max)
+    return ThetaSolution(theta=theta, margin=theta_margin(mm, theta, outline_room), max_margin=t_max)
 
 
-def _closest(mm: MoleculeMesh, ref: np.ndarray, t_req: float, spread_weight: float):
+def _closest(mm: MoleculeMesh, ref: np.ndarray, t_req: float, spread_weight: float,
+             room: float | np.ndarray = OUTLINE_ROOM):
     """The LP: theta satisfying (1), (4), (6), (8) with margin t_req, nearest to ref."""
     M = mm.n_mol
     C = mm.theta_rows
     g = mm.gauss_area
     # variables [theta (M), t, d (M), z] with z >= d >= |theta - ref|: minimise z + eps sum d
     # (the largest change first, so a needed change is spread over many molecules, not a few)
-    A_ub2, b_ub2 = _inequalities(mm, M + 1)
+    A_ub2, b_ub2 = _inequalities(mm, M + 1, room)
     I = sp.eye(M, format="csr")
     zero1 = sp.csr_matrix((M, 1))
     dev = sp.hstack([I, zero1, -I, zero1])
@@ -161,11 +187,13 @@ def upper_margin(mm: MoleculeMesh, theta: np.ndarray) -> float:
     return float(min((np.pi - np.abs(theta[inner])).min(initial=np.pi), (np.pi - big_theta).min()))
 
 
-def theta_margin(mm: MoleculeMesh, theta: np.ndarray) -> float:
+def theta_margin(mm: MoleculeMesh, theta: np.ndarray, room: float | np.ndarray = OUTLINE_ROOM) -> float:
     """The smallest slack of (4), (6), (8) (upper side margins as in the LP)."""
     inner = mm.mol_kind != KIND_BOUNDARY
     big_theta = mm.fan_alpha + mm.exterior_rows @ theta
-    parts = [np.pi - np.abs(theta[inner]), theta[~inner] - np.pi, np.pi - big_theta, big_theta]
+    R, r = outline_pair_rows(mm, room)
+    parts = [np.pi - np.abs(theta[inner]), theta[~inner] - np.pi, np.pi - big_theta, big_theta,
+             r - R @ theta]
     return float(min(p.min() for p in parts if len(p)))
 
 

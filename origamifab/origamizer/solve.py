@@ -14,7 +14,7 @@ baseline.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -24,10 +24,17 @@ from .conditions import evaluate, failing
 from .layout import EdgeMolecule, Layout, PlacedPolygon, VertexMolecule
 from .molecules import KIND_BOUNDARY, MoleculeMesh, build_molecules
 from .remap import remap_target
-from .rotation import least_squares_theta, solve_theta
+from .conditions import delaunay_side_angles
+from .rotation import OUTLINE_ROOM, least_squares_theta, solve_theta
 from .splitting import fix_condition_9
 from .translation import place_rotations, solve_translation
 from .voronoi_room import refine_for_crease_room
+
+
+# a translation whose sheet is this inefficient sends the solver on to remapping
+MIN_EFFICIENCY = 0.02
+# the most room (radians below 3 pi / 2) asked of a boundary vertex's two outline corners
+MAX_OUTLINE_ROOM = 0.45
 
 
 @dataclass
@@ -64,37 +71,71 @@ def _translate(mm: MoleculeMesh, theta: np.ndarray, delta: float):
     return tr
 
 
+def outline_failures(mm: MoleculeMesh, corners: np.ndarray) -> np.ndarray:
+    """Disk vertices whose molecule sees its outline side under more than pi / 2 (9o fails)."""
+    phi, _, _ = delaunay_side_angles(mm, corners)
+    k = np.flatnonzero((mm.mol_kind[mm.fan_mol] == KIND_BOUNDARY) & (phi > 0.5 * np.pi + 1e-9))
+    return np.unique(mm.fan_vertex[k])
+
+
+def _attempt(mm: MoleculeMesh, opts: SolveOptions, target: np.ndarray, delta: float,
+             room: np.ndarray, rounds: int = 5):
+    """Rotation then translation near `target`; where 9o fails, ask for more room at those
+    boundary vertices (outline_pair_rows) and go again. (theta, translation) or None."""
+    result = None
+    for n in range(rounds):
+        try:
+            ts = solve_theta(mm, opts.margin_fraction, opts.margin_cap, target=target, outline_room=room)
+        except DesignError:
+            if n > 0:
+                return result  # that much room is impossible: keep the last layout
+            # not even the first room: drop the outline rows (9o is then checked afterwards)
+            room[:] = -np.inf
+            ts = solve_theta(mm, opts.margin_fraction, opts.margin_cap, target=target, outline_room=room)
+        tr = _translate(mm, ts.theta, delta)
+        if tr.status != 0:
+            return result
+        result = (ts.theta, tr)
+        bad = outline_failures(mm, tr.corners)
+        if len(bad) == 0 or room[bad].min() >= MAX_OUTLINE_ROOM:
+            break
+        room[bad] = np.minimum(room[bad] + 0.1, MAX_OUTLINE_ROOM)
+    return result
+
+
 def map_lp(mm: MoleculeMesh, opts: SolveOptions) -> Mapping:
-    """Rotation LP then translation LP; remapping (with a bisection towards the even theta, for
-    compactness) when the translation has no solution."""
+    """Rotation LP then translation LP. Remapping (with a bisection towards the even theta, for
+    compactness) when the translation has no solution, or only one whose sheet is absurdly
+    large (efficiency below MIN_EFFICIENCY)."""
     delta = opts.min_width * mm.mean_edge_length
     ref = least_squares_theta(mm)
-    ts = solve_theta(mm, opts.margin_fraction, opts.margin_cap, target=ref)
-    tr = _translate(mm, ts.theta, delta)
-    if tr.status == 0:
-        return Mapping(mm, ts.theta, tr.w, tr.corners, tr.side, False, 0.0)
+    room = np.full(mm.n_vert, OUTLINE_ROOM)
+    first = _attempt(mm, opts, ref, delta, room)
+    efficiency = lambda tr: mm.surface_area / tr.side**2
+    if first is not None and efficiency(first[1]) >= MIN_EFFICIENCY:
+        theta, tr = first
+        return Mapping(mm, theta, tr.w, tr.corners, tr.side, False, 0.0)
     target = remap_target(mm, ref)
-    best = None
+    best = None if first is None else (0.0, *first)
     lo, hi = 0.0, 1.0
     for lam in [1.0] + [None] * opts.remap_steps:
         if lam is None:
             lam = 0.5 * (lo + hi)
-        ts_l = solve_theta(mm, opts.margin_fraction, opts.margin_cap, target=(1 - lam) * ref + lam * target)
-        tr_l = _translate(mm, ts_l.theta, delta)
-        if tr_l.status == 0:
+        got = _attempt(mm, opts, (1 - lam) * ref + lam * target, delta, room.copy())
+        if got is not None and efficiency(got[1]) >= MIN_EFFICIENCY:
             hi = lam
-            if best is None or tr_l.side < best[2].side:
-                best = (lam, ts_l, tr_l)
         else:
             lo = lam
-            if best is None:
-                break
+        if got is not None and (best is None or got[1].side < best[2].side):
+            best = (lam, *got)
+        if lam == 1.0 and got is None:
+            break
     if best is None:
         raise DesignError(
             "no translation satisfies conditions (2), (5), (7) even after remapping; "
             f"add a cut through {_worst_vertex(mm)} or choose another root face (--root)")
-    lam, ts_l, tr_l = best
-    return Mapping(mm, ts_l.theta, tr_l.w, tr_l.corners, tr_l.side, True, lam)
+    lam, theta, tr = best
+    return Mapping(mm, theta, tr.w, tr.corners, tr.side, lam > 0, lam)
 
 
 def _worst_vertex(mm: MoleculeMesh) -> str:
@@ -197,6 +238,20 @@ def solve(disk: Disk, method: str = "lp", **options) -> Layout:
     if unknown:
         raise UserError(f"unknown solve option(s) {', '.join(sorted(unknown))}")
     opts = SolveOptions(method=method, **options)
+    try:
+        return _solve(disk, opts)
+    except DesignError:
+        # quads and other convex polygons have fewer degrees of freedom than triangles: when
+        # they leave no valid layout, try again with every polygon triangulated (Section 5.2)
+        if opts.triangulate == "all" or all(len(f) == 3 for f in disk.faces):
+            raise
+        layout = _solve(disk, replace(opts, triangulate="all"))
+        layout.report["triangulated"] = "all (no layout with the polygons kept whole)"
+        return layout
+
+
+def _solve(disk: Disk, opts: SolveOptions) -> Layout:
+    method = opts.method
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     mm = build_molecules(disk, opts.triangulate)
@@ -234,6 +289,7 @@ def solve(disk: Disk, method: str = "lp", **options) -> Layout:
     timings["total"] = time.perf_counter() - t0
     report = {
         "method": method,
+        "triangulated": opts.triangulate,
         "conditions": conditions,
         "counts": {
             "faces": len(disk.faces),

@@ -124,18 +124,49 @@ def project_onto_molecules(A: sp.csr_matrix, b: np.ndarray, x: np.ndarray, root:
     return x
 
 
+def _with_outline_rows(mm: MoleculeMesh, theta: np.ndarray, A_ub, b_ub, n: int, kappa: float = 0.9):
+    """Elastic rows (a slack column each, appended after column n) keeping the Voronoi vertex
+    over each outline side of a boundary vertex molecule on the sheet (condition 9o): both neighbours of the outline side stand at least half its length
+    above it, w(i, o) / 2 <= kappa sin(psi) w_adjacent (psi the molecule's interior angle at the
+    outline corner, w_adjacent seen from i); by convexity every other corner then lies beyond
+    the line through the two neighbours, outside the circle on the outline side as diameter."""
+    P = mm.n_poly
+    big = mm.fan_alpha + mm.exterior_rows @ theta
+    k = np.flatnonzero(mm.poly_on_outline[mm.corner_poly[mm.fan_corner]])
+    sin_psi = np.sin(np.pi - big[k])
+    # the outline side is the bmol next to the corner (before or after it); the other side is
+    # the boundary-edge molecule
+    m_after, m_before = mm.fan_mol[k], mm.fan_mol[mm.fan_prev[k]]
+    after_is_bmol = mm.mol_kind[m_after] == KIND_BOUNDARY
+    bmol = np.where(after_is_bmol, m_after, m_before)
+    adj = np.where(after_is_bmol, m_before, m_after)
+    adj_sign = np.where(after_is_bmol, mm.fan_sign[mm.fan_prev[k]], mm.fan_sign[k])
+    offset = np.where(adj_sign < 0, 2 * mm.mol_len[adj] * np.sin(0.5 * theta[adj]), 0.0)
+    r = np.arange(len(k))
+    coef = kappa * sin_psi
+    rows = sp.csr_matrix((np.concatenate([np.full(len(k), 0.5), -coef, -np.ones(len(k))]),
+                          (np.concatenate([r, r, r]),
+                           np.concatenate([2 * P + bmol, 2 * P + adj, n + r]))),
+                         shape=(len(k), n + len(k)))
+    A_ub = sp.hstack([A_ub, sp.csr_matrix((A_ub.shape[0], len(k)))]).tocsr()
+    return sp.vstack([A_ub, rows]).tocsr(), np.concatenate([b_ub, coef * offset]), len(k)
+
+
 def solve_translation(mm: MoleculeMesh, theta: np.ndarray, pl: Placement,
                       delta: float, width_weight: float = 0.05,
                       w_upper: np.ndarray | None = None,
-                      extra_ub: tuple[sp.csr_matrix, np.ndarray] | None = None) -> TranslationSolution:
+                      extra_ub: tuple[sp.csr_matrix, np.ndarray] | None = None,
+                      outline_rows: bool = True, outline_penalty: float = 10.0) -> TranslationSolution:
     """Minimise the bounding square of the outline subject to the molecule equations and the
-    width bounds (w_upper: optional upper bounds on w(i, j); extra_ub: rows G t <= h over the
-    translations); status 2 when no translation exists for this theta."""
+    width bounds; status 2 when no translation exists for this theta.
+
+    w_upper: optional upper bounds on w(i, j). extra_ub: rows G x <= h over [t, w] (G may have
+    just the 2P translation columns). outline_rows: add the elastic rows of condition 9o (see
+    _with_outline_rows), their violation costing outline_penalty per unit length."""
     P, M = mm.n_poly, mm.n_mol
     A_mol, b_mol = molecule_system(mm, pl)
     n = 2 * P + M + 3  # ... s, xmin, ymin
     i_s, i_x, i_y = 2 * P + M, 2 * P + M + 1, 2 * P + M + 2
-    A_eq = sp.hstack([A_mol, sp.csr_matrix((2 * M, 3))]).tocsr()
     oc = outline_corners(mm)
     if len(oc) == 0:  # no boundary: cannot happen for a disk
         oc = np.arange(len(mm.corner_poly))
@@ -145,7 +176,7 @@ def solve_translation(mm: MoleculeMesh, theta: np.ndarray, pl: Placement,
     rows, cols, vals, rhs = [], [], [], []
     for d, i_min in ((0, i_x), (1, i_y)):
         off = pl.offsets[oc, d]
-        base = len(rhs) and sum(len(x) for x in rhs)
+        base = sum(len(x) for x in rhs)
         # min - t_p <= off
         rows += [base + r, base + r]
         cols += [np.full(k, i_min), 2 * pc + d]
@@ -164,17 +195,24 @@ def solve_translation(mm: MoleculeMesh, theta: np.ndarray, pl: Placement,
         G, h = extra_ub
         A_ub = sp.vstack([A_ub, sp.hstack([G, sp.csr_matrix((G.shape[0], n - G.shape[1]))])]).tocsr()
         b_ub = np.concatenate([b_ub, h])
+    n_slack = 0
+    if outline_rows:
+        A_ub, b_ub, n_slack = _with_outline_rows(mm, theta, A_ub, b_ub, n)
+    n_all = n + n_slack
+    A_eq = sp.hstack([A_mol, sp.csr_matrix((2 * M, n_all - (2 * P + M)))]).tocsr()
     lb = width_lower_bounds(mm, theta, delta)
-    bounds = np.empty((n, 2))
+    bounds = np.empty((n_all, 2))
     bounds[:, 0], bounds[:, 1] = -np.inf, np.inf
     bounds[2 * mm.root_poly: 2 * mm.root_poly + 2] = 0.0
     bounds[2 * P: 2 * P + M, 0] = lb
     if w_upper is not None:
         bounds[2 * P: 2 * P + M, 1] = np.maximum(w_upper, lb)
     bounds[i_s, 0] = 0.0
-    c = np.zeros(n)
+    bounds[n:, 0] = 0.0
+    c = np.zeros(n_all)
     c[i_s] = 1.0
     c[2 * P: 2 * P + M] = width_weight / max(M, 1)
+    c[n:] = outline_penalty
     res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_mol, bounds=bounds, method="highs")
     if res.status != 0:
         return TranslationSolution(np.zeros((P, 2)), np.zeros(M), np.zeros((len(mm.corner_poly), 2)),
