@@ -16,7 +16,7 @@ from click.testing import CliRunner
 from pygcode import Line
 
 from origamifab.cli import main
-from origamifab.drivers import gcode, gpgl, hpgl
+from origamifab.drivers import gpgl, hpgl
 from origamifab.drivers.program import join
 from origamifab.fab.export import export
 from origamifab.fab.machine import get_machine
@@ -301,17 +301,24 @@ def test_export_errors_are_one_line_exit_2_and_write_nothing(tmp_path, args, wor
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m.fold"]
 
 
-def test_mesh_input_without_design_pipeline_is_a_clear_error(tmp_path):
-    mesh = tmp_path / "cube.obj"
+def test_mesh_input_goes_through_the_design_pipeline(tmp_path):
+    mesh = tmp_path / "tri.obj"
     mesh.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
     r = CliRunner().invoke(main, ["export", str(mesh), "--machine", "hpgl-cutter", "-o", str(tmp_path / "c.hpgl")])
     try:
         import origamifab.origamizer.design  # noqa: F401
     except ImportError:
         assert r.exit_code == 2 and "give a .fold file" in r.output
-    else:
-        assert r.exit_code in (0, 1, 2)  # the design pipeline decides; no traceback either way
-        assert "Traceback" not in r.output
+        return
+    # one triangle: the design pipeline refuses it (exit 1 or 2), in one line, writing nothing
+    assert r.exit_code in (1, 2) and len(r.output.strip().splitlines()) == 1
+    assert not (tmp_path / "c.hpgl").exists()
+    r = CliRunner().invoke(main, ["export", str(EXAMPLES / "saddle.obj"), "--machine", "hpgl-cutter",
+                                  "-o", str(tmp_path / "s.hpgl")])
+    if r.exit_code == 1:
+        pytest.skip(f"the design pipeline makes no saddle pattern now: {r.output.strip()}")
+    assert r.exit_code == 0, r.output
+    assert (tmp_path / "s.front.hpgl").exists() and (tmp_path / "s.back.hpgl").exists()
 
 
 def test_designed_pattern_end_to_end_through_gcode(tmp_path):

@@ -18,7 +18,7 @@ from __future__ import annotations
 import difflib
 import os
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
@@ -124,7 +124,6 @@ class Machine:
     usb: UsbSettings | None = None
     laser: Laser | None = None
     source: str = ""  # file the profile came from
-    raw: dict = field(default_factory=dict, compare=False, repr=False)
 
     @property
     def resolution(self) -> float:
@@ -413,7 +412,6 @@ def parse_profile(data: dict, file: str) -> Machine:
         laser=None if laser is None else Laser(s_max=float(laser["s_max"]), s_min=float(laser["s_min"]),
                                                mode=laser["mode"]),
         source=file,
-        raw=data,
     )
 
 

@@ -73,9 +73,3 @@ def marks(machine: Machine, sheet: tuple[float, float, float, float]) -> list[np
     lower_left = np.array([[left, bottom + L], [left, bottom], [left + L, bottom]])
     return [square, upper_right, lower_left]
 
-
-def marks_frame(sheet: tuple[float, float, float, float], machine: Machine) -> tuple[float, float, float, float]:
-    """(x0, y0, x1, y1) of the rectangle the marks span (view frame)."""
-    g = machine.registration.mark_inset
-    x0, y0, x1, y1 = sheet
-    return x0 - g, y0 - g, x1 + g, y1 + g
