@@ -145,10 +145,7 @@ def render(job: Job, machine: Machine, path: str | Path) -> Path:
     suffix = Path(path).suffix.lower()
     if suffix not in (".png", ".svg"):
         raise UserError(f"{Path(path).name}: a preview is .png or .svg, not {suffix or '(no suffix)'!r}")
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    from matplotlib.figure import Figure
+    from matplotlib.figure import Figure  # no pyplot: the Agg canvas, whatever the user's backend
 
     n = len(job.sides)
     aspect = machine.bed.height / machine.bed.width
