@@ -129,3 +129,17 @@ def test_straight_corner_gives_no_degenerate_triangle():
     pts = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]])  # corner 1 straight
     tris = delaunay_convex(pts)
     assert len(tris) == 3 and all(area(pts[list(t)]) > 1e-12 for t in tris)
+
+
+def test_nearly_cocircular_and_nearly_right_angles_snap():
+    """A square off by 1e-9 has two circumcentres 1e-9 apart: with a snap of 1e-7 they are one
+    Voronoi vertex; a right triangle off by 1e-9 has its centre put on the hypotenuse's midpoint."""
+    sq = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0 + 1e-9], [0.0, 1.0]])
+    assert len(voronoi_fold(sq, 1e-12).centres) == 2
+    fold = voronoi_fold(sq, 1e-12, snap=1e-7)
+    assert len(fold.centres) == 1 and len(fold.mountains) == 4
+    right = np.array([[0.0, 0.0], [2.0, 0.0], [1e-9, 1.0]])
+    fold = voronoi_fold(right, 1e-12, snap=1e-7)
+    mid = 0.5 * (right[1] + right[2])
+    np.testing.assert_array_equal(fold.centres[0], mid)
+    assert all(np.linalg.norm(b - a) > 0 for a, b in fold.valleys)

@@ -45,6 +45,7 @@ from .voronoi import distinct_corners, voronoi_fold
 DEFAULT_SHEET_MM = 300.0
 DEFAULT_MARGIN_MM = 5.0
 MERGE_REL = 1e-8  # points closer than this times the layout's size are one point
+SNAP_REL = 1e-6  # Voronoi vertices this close (relative) to each other or to a side's midpoint merge
 
 # segment kinds: their assignment and the priority when two coincide
 _ASSIGN = {"outline": "B", "surface": "M", "digon": "M", "valley": "V", "mountain": "M", "border": "F"}
@@ -306,7 +307,7 @@ def _segments(layout: Layout, pts: _Points, fins: _Fins, tol: float):
                  _Segment(b0, mb, "border", 0.0, where), _Segment(mb, b1, "border", 0.0, where)]
 
     for t, vtm in enumerate(layout.vertex_molecules):
-        fold = voronoi_fold(vtm.corners, tol)
+        fold = voronoi_fold(vtm.corners, tol, snap=SNAP_REL / MERGE_REL * tol)
         where = f"vertex-tucking molecule {t} (mesh vertex {vtm.vertex})"
         for a, b in fold.valleys:
             segs.append(_Segment(pts.add(a), pts.add(b), "valley", 180.0, where))

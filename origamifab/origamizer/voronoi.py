@@ -83,12 +83,15 @@ def circumcentre(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     return a + np.array([v[1] * uu - u[1] * vv, u[0] * vv - v[0] * uu]) / d
 
 
-def voronoi_fold(corners: np.ndarray, tol: float) -> VoronoiFold:
+def voronoi_fold(corners: np.ndarray, tol: float, snap: float | None = None) -> VoronoiFold:
     """The Voronoi-folding creases of a convex VTM given by its corners (counter-clockwise).
 
-    `tol` is the distance below which two points are one (corners of a zero-width side,
-    circumcentres of cocircular corners).
+    `tol` is the distance below which two corners are one (a zero-width side). `snap` (default
+    tol) is the distance below which two circumcentres are one Voronoi vertex (cocircular
+    corners, also nearly so) and a circumcentre is put on a side's midpoint (a right angle, or
+    nearly): creases shorter than that are no use on paper and only make slivers.
     """
+    snap = tol if snap is None else snap
     pts = distinct_corners(np.asarray(corners, dtype=np.float64).reshape(-1, 2), tol)
     k = len(pts)
     if k < 3:
@@ -102,13 +105,18 @@ def voronoi_fold(corners: np.ndarray, tol: float) -> VoronoiFold:
     cluster = list(range(len(tris)))
     for t in range(len(tris)):
         for u in range(t):
-            if np.hypot(*(raw[t] - raw[u])) <= tol:
+            if np.hypot(*(raw[t] - raw[u])) <= snap:
                 cluster[t] = cluster[u]
                 break
     ids = sorted(set(cluster))
     index = {c: n for n, c in enumerate(ids)}
     centre_of = [index[cluster[t]] for t in range(len(tris))]
-    centres = raw[ids]
+    centres = raw[ids].copy()
+    mids = 0.5 * (pts + np.roll(pts, -1, axis=0))
+    for n, c in enumerate(centres):
+        gap = np.hypot(*(mids - c).T)
+        if gap.min() <= snap:
+            centres[n] = mids[int(np.argmin(gap))]
     radii = np.array([np.hypot(*(pts[tris[t][0]] - raw[t])) for t in ids])
     fold = VoronoiFold(pts, tris, centres, radii)
     # Delaunay edges -> the triangles on each side
@@ -131,6 +139,6 @@ def voronoi_fold(corners: np.ndarray, tol: float) -> VoronoiFold:
         else:  # a side of the molecule: to its midpoint, continued by the ETM axis
             mid = 0.5 * (pts[a] + pts[b])
             c = centres[centre_of[ts[0]]]
-            if np.hypot(*(c - mid)) > tol:
+            if np.hypot(*(c - mid)) > 0:
                 fold.valleys.append((c, mid))
     return fold
