@@ -22,12 +22,17 @@ def test_failures_naming_a_vertex_are_followed():
             raise DesignError("no valid layout: conditions fail: (9) at edge 16-17; add a cut through vertex 16")
         return 1.0 / len(disk.cut_edges)
 
-    result = search_cuts(mesh, score, max_trials=6)
+    result = search_cuts(mesh, score, max_trials=60)
     assert result.best is not None and 16 in on_cut(result.best)
     check_disk(mesh, result.best)
-    assert result.trials[0].error and result.trials[1].settings["through"] == (16,)
     assert result.efficiency == max(t.efficiency for t in result.trials if t.efficiency is not None)
-    assert len({d.cut_edges for d in calls}) == len(calls)  # no cut is scored twice
+    keys = [(d.cut_edges, d.root_face) for d in calls]
+    assert len(set(keys)) == len(keys)  # no cut is scored twice
+    # The hinted retries come after the fixed settings and the spread roots.
+    first_hint = next(k for k, t in enumerate(result.trials) if t.settings["through"])
+    assert all(t.error for t in result.trials[:first_hint])
+    assert result.trials[first_hint].settings["through"] == (16,)
+    assert len({t.settings["root"] for t in result.trials[:first_hint]}) > 1
 
 
 def test_best_score_wins_and_budget_is_kept():
@@ -36,6 +41,7 @@ def test_best_score_wins_and_budget_is_kept():
     assert len(result.trials) <= 3
     assert result.efficiency == -min(t.n_cut_edges for t in result.trials)
     nothing = search_cuts(mesh, lambda d: (_ for _ in ()).throw(DesignError("no layout")), max_trials=2)
+    assert len(nothing.trials) == 2
     assert nothing.best is None and all(t.error == "no layout" for t in nothing.trials)
 
 
@@ -68,3 +74,17 @@ def test_search_refines_the_best_cut():
     best = next(t for t in long.trials if t.efficiency == long.efficiency)
     assert best.settings["through"]  # found by refining, not among the fixed settings
     check_disk(mesh, long.best)
+
+
+def test_roots_are_spread_and_a_given_root_is_kept():
+    from origamifab.mesh.cut_search import diverse_roots
+    from test_cut import torus
+
+    mesh = torus(12, 6)
+    roots = diverse_roots(mesh, 5)
+    assert len(set(roots)) == 5 and all(0 <= r < mesh.n_faces for r in roots)
+    failing = lambda d: (_ for _ in ()).throw(DesignError("no layout"))  # noqa: E731
+    spread = search_cuts(mesh, failing, max_trials=30)
+    assert {t.settings["root"] for t in spread.trials} - {None}  # other roots were tried
+    kept = search_cuts(mesh, failing, max_trials=30, root=7)
+    assert {t.settings["root"] for t in kept.trials} == {7}

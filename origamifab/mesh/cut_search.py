@@ -72,40 +72,68 @@ def _neighbours(mesh: PolyMesh, disk: Disk, settings: dict, defect, count: int =
     return more + fewer
 
 
+def diverse_roots(mesh: PolyMesh, count: int) -> list[int]:
+    """`count` faces spread over the mesh (farthest-point sampling of face centroids, starting
+    from the face farthest from the centroid of all), as file face numbers."""
+    centres = np.array([mesh.vertices[list(f)].mean(axis=0) for f in mesh.faces])
+    chosen = [int(np.argmax(np.linalg.norm(centres - centres.mean(axis=0), axis=1)))]
+    dist = np.linalg.norm(centres - centres[chosen[0]], axis=1)
+    while len(chosen) < min(count, mesh.n_faces):
+        chosen.append(int(np.argmax(dist)))
+        dist = np.minimum(dist, np.linalg.norm(centres - centres[chosen[-1]], axis=1))
+    return list(dict.fromkeys(mesh.file_face(f) for f in chosen))
+
+
 def search_cuts(
     mesh: PolyMesh,
     score: Callable[[Disk], float],
     max_trials: int = 8,
     time_budget: float | None = None,
     root: int | None = None,
-    follow_hints: int = 3,
+    follow_hints: int = 2,
+    roots: int = 12,
 ) -> SearchResult:
     """Try up to `max_trials` cuts (within `time_budget` seconds if given) and return the one with
-    the highest score: first the settings of cut.CANDIDATE_SETTINGS in order, then, while trials
-    remain, cuts near the best so far (through one more strongly curved vertex, or one fewer).
-    A failure that names a vertex queues the same settings with the cut also through that vertex
-    (up to `follow_hints` vertices added per starting setting)."""
+    the highest score. In order: the settings of cut.CANDIDATE_SETTINGS; if none succeeded, the
+    first two of them with each of `roots` root faces spread over the mesh; the same settings
+    with the cut also through a vertex that a failure named (up to `follow_hints` vertices added
+    per starting setting); then, while trials remain, cuts near the best so far (through one
+    more strongly curved vertex, or one fewer, or with another of the spread roots). A root given
+    by the caller is kept throughout. (On the bunny the solver is very sensitive to the root:
+    3 roots in 94 gave valid patterns, efficiency 0.12 to 0.14.)"""
     start = time.perf_counter()
-    queue: list[dict] = [{**settings, "through": ()} for settings in CANDIDATE_SETTINGS]
-    seen: set[tuple[tuple[int, int], ...]] = set()
+    queue: list[dict] = [{**settings, "through": (), "root": root} for settings in CANDIDATE_SETTINGS]
+    seen: set[tuple] = set()
     result = SearchResult(best=None, efficiency=None)
     best_settings: dict | None = None
-    explored: set[tuple] = set()
+    explored: set[object] = set()
+    hinted: list[dict] = []  # retries through the vertices failures named, tried after the roots
     defect = _interior_defects(mesh)
+    spread = diverse_roots(mesh, roots) if root is None else []
     while len(result.trials) < max_trials:
         if time_budget is not None and time.perf_counter() - start > time_budget:
             break
         if not queue:
-            key = tuple(sorted((k, str(v)) for k, v in (best_settings or {}).items()))
-            if result.best is None or key in explored:
+            if result.best is None and "roots" not in explored and spread:
+                explored.add("roots")
+                queue = [{**s, "through": (), "root": r} for r in spread for s in CANDIDATE_SETTINGS[1::-1]]
+                continue
+            if hinted:
+                queue, hinted = hinted, []
+                continue
+            if result.best is None:
+                break
+            key = tuple(sorted((k, str(v)) for k, v in best_settings.items()))
+            if key in explored:
                 break
             explored.add(key)
             queue = _neighbours(mesh, result.best, best_settings, defect)
+            queue += [{**best_settings, "root": r} for r in spread if r != best_settings["root"]]
         settings = queue.pop(0)
-        disk = cut(mesh, root=root, **settings)
-        if disk.cut_edges in seen:
+        disk = cut(mesh, **settings)
+        if (disk.cut_edges, disk.root_face) in seen:
             continue
-        seen.add(disk.cut_edges)
+        seen.add((disk.cut_edges, disk.root_face))
         t0 = time.perf_counter()
         try:
             value = float(score(disk))
@@ -115,7 +143,7 @@ def search_cuts(
             on_cut = {int(disk.vertex_origin[v]) for v in disk.boundary}
             fresh = [v for v in hint_vertices(exc) if v not in on_cut and 0 <= v < mesh.n_vertices]
             if fresh and len(through) < follow_hints:
-                queue.insert(0, {**settings, "through": through + (fresh[0],)})
+                hinted.append({**settings, "through": through + (fresh[0],)})
             continue
         result.trials.append(Trial(settings, len(disk.cut_edges), value, None, time.perf_counter() - t0))
         if result.efficiency is None or value > result.efficiency:

@@ -78,7 +78,7 @@ def main() -> None:
                 value = efficiency(cut(mesh, **kwargs))
                 table[setting].append(value or 0.0)
                 row.append(value)
-            found = search_cuts(mesh, lambda d: solve(d).report["efficiency"], max_trials=16)
+            found = search_cuts(mesh, lambda d: solve(d).report["efficiency"], max_trials=40)
             table["search"].append(found.efficiency or 0.0)
             row.append(found.efficiency)
             cells = " ".join(f"{'-' if v is None else f'{v:.3f}':>9}" for v in row)
