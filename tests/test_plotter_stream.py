@@ -105,6 +105,13 @@ def test_plotter_faults_end_in_a_clear_message(fold, kind, query, words):
     dev.finish()
     if kind == "hpgl" and not dev.silent and "disconnect" not in query:
         assert not dev.down and not dev.buffer  # ESC.K then PU: buffer discarded, tool up
+    # resuming where it says leaves nothing planned out
+    s2, dev2 = open_session(kind, m)
+    s2.prepare()
+    s2.run(program, first=info.value.resume_line - 1)
+    dev2.finish()
+    done = device_segments(dev.segments + dev2.segments)
+    assert same_geometry(job_segments(job.sides[0]), done, m.resolution)[0] <= m.resolution
 
 
 @pytest.mark.parametrize("kind, machine", [("hpgl", HPGL), ("gpgl", GRAPHTEC)])

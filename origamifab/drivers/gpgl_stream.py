@@ -14,7 +14,7 @@ import time
 from typing import Any
 
 from ..errors import DeviceError
-from .plotter_stream import PlotterFault, PlotterStats, unexpected_input, wait_drained
+from .plotter_stream import Delivery, PlotterFault, PlotterStats, queued, unexpected_input, wait_drained
 from .progress import Progress, ProgressCallback
 from .serial_io import DeviceIO
 
@@ -35,7 +35,7 @@ def commands_of(program: list[str] | list[bytes] | str | bytes) -> list[bytes]:
 
 class GpglStreamer:
     def __init__(self, port: Any, *, name: str = "GP-GL cutter", timeout: float = 5.0,
-                 chunk: int = 1024, flow: str = "none"):
+                 chunk: int = 1024, flow: str = "none", poll: float = 0.5):
         self.io = DeviceIO(port, name)
         self.name = name
         self.timeout = timeout
@@ -43,6 +43,8 @@ class GpglStreamer:
         # "rtscts" / "xonxoff" (serial) and "usb" (bulk writes wait for the device) hold the
         # host back by themselves; with "none" each chunk waits until the cutter is ready
         self.flow = flow
+        self.poll = poll  # s between ESC ENQ checks while flow control paces the stream
+        self.delivery = Delivery([], 0)
 
     def init(self) -> None:
         self.io.discard_input()
@@ -70,13 +72,22 @@ class GpglStreamer:
 
     def wait_ready(self) -> None:
         while True:
-            code = self.status()
+            code = self.check()
             if code == READY:
                 return
+            time.sleep(0.02)
+
+    def check(self) -> int:
+        """ESC ENQ; "ready" means everything written so far has run; "no media" is a fault."""
+        while True:
+            code = self.status()
+            if code == READY:
+                self.delivery.device_holds(queued(self.io, 0))
+                return code
             if code == NO_MEDIA:
                 raise DeviceError(f"{self.name}: no media loaded (it answered 2 to ESC ENQ); load the "
                                   f"sheet on the mat and press the load button, then run again")
-            time.sleep(0.02)
+            return code
 
     def abort(self) -> None:
         try:
@@ -92,16 +103,21 @@ class GpglStreamer:
         total = len(commands)
         stats = PlotterStats()
         t0 = time.monotonic()
+        self.delivery = Delivery([len(c) for c in commands], first)
         i = first
         try:
             if preamble:
                 self.wait_ready()
                 self.io.write(b"".join(commands_of(list(preamble))))
             self.wait_ready()
+            next_check = time.monotonic() + self.poll
             while i < total:
                 try:
                     if self.flow == "none":
                         self.wait_ready()
+                    elif time.monotonic() >= next_check:
+                        self.check()
+                        next_check = time.monotonic() + self.poll
                     noise = unexpected_input(self.io, allowed=b"\x11\x13")
                     if noise:
                         raise DeviceError(f"{self.name} sent unexpected data ({noise[:16].hex(' ')}); "
@@ -112,6 +128,7 @@ class GpglStreamer:
                         batch += commands[j]
                         j += 1
                     self.io.write(bytes(batch))
+                    self.delivery.wrote(len(batch))
                     if self.flow != "none":
                         wait_drained(self.io, self.chunk, self.timeout, "flow control")
                     stats.bytes += len(batch)
@@ -123,15 +140,17 @@ class GpglStreamer:
                     choice = on_interrupt(None) if on_interrupt else "abort"
                     if choice != "resume":
                         self.abort()
+                        j = self.delivery.resume_index()
                         raise PlotterFault(f"stopped by you (Ctrl-C) at command {i + 1} of {total}",
-                                           said="Ctrl-C", resume_line=i + 1, done=i, total=total) from None
+                                           said="Ctrl-C", resume_line=j + 1, done=j, total=total) from None
             self.wait_ready()
         except PlotterFault:
             raise
         except DeviceError as exc:
             self.abort()
             where = f"at command {i + 1} of {total}" if i < total else f"after all {total} commands were sent"
-            raise PlotterFault(f"{exc} ({where})", said=str(exc), resume_line=min(i, total - 1) + 1,
-                               done=i, total=total) from None
+            j = self.delivery.resume_index()
+            raise PlotterFault(f"{exc} ({where})", said=str(exc), resume_line=j + 1, done=j,
+                               total=total) from None
         stats.seconds = time.monotonic() - t0
         return stats

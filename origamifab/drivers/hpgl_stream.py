@@ -6,7 +6,9 @@ encoder (drivers/hpgl.py). Flow control, as the profile says:
   is full; we write in chunks and wait for the OS queue to drain, with a timeout.
 - "poll": ask ESC.B (free buffer bytes) and send at most half of it, the classic safe scheme
   (REFERENCES.md, HPGL). Works on any line, even without handshake wires.
-At the end it waits for the buffer to empty and asks ESC.E: error 16 means bytes were lost.
+With flow control it still asks ESC.B every `poll` seconds: the answer shows the device is alive
+and how much of what was written it has taken, which is where a stopped job resumes. At the end
+it waits for the buffer to empty and asks ESC.E: error 16 means bytes were lost.
 Identification: OI answers the model (e.g. 7475A).
 """
 
@@ -16,7 +18,7 @@ import time
 from typing import Any
 
 from ..errors import DeviceError
-from .plotter_stream import PlotterFault, PlotterStats, unexpected_input, wait_drained
+from .plotter_stream import Delivery, PlotterFault, PlotterStats, queued, unexpected_input, wait_drained
 from .progress import Progress, ProgressCallback
 from .serial_io import DeviceIO
 
@@ -32,7 +34,7 @@ def commands_of(program: list[str] | str) -> list[str]:
 
 class HpglStreamer:
     def __init__(self, port: Any, *, flow: str = "xonxoff", name: str = "HP-GL device",
-                 timeout: float = 5.0, chunk: int = 64):
+                 timeout: float = 5.0, chunk: int = 64, poll: float = 0.5):
         if flow not in FLOW_CONTROL:
             raise DeviceError(f"unknown flow control {flow!r}; use one of {', '.join(FLOW_CONTROL)}")
         self.io = DeviceIO(port, name)
@@ -40,7 +42,10 @@ class HpglStreamer:
         self.flow = flow
         self.timeout = timeout
         self.chunk = chunk
-        self.buffer_size: int | None = None
+        self.poll = poll  # s between ESC.B checks when the line has flow control
+        self.buffer_size: int | None = None  # from ESC.L
+        self.delivery = Delivery([], 0)
+        self.last_batch = 0
 
     # -- questions ---------------------------------------------------------------------------
     def _answer(self, question: bytes, what: str) -> str:
@@ -93,16 +98,20 @@ class HpglStreamer:
         total = len(commands)
         stats = PlotterStats()
         t0 = time.monotonic()
-        if self.flow == "poll" and self.buffer_size is None:
-            self.buffer_size = self._number(ESC + b".L", "ESC.L (buffer size)")
+        self.delivery = Delivery([len(c) for c in commands], first)
         i = first
         try:
+            self.buffer_size = self._number(ESC + b".L", "ESC.L (buffer size)")
             if preamble:
                 self._budget()
                 self.io.write("".join(commands_of(list(preamble))).encode("ascii"))
+            next_check = time.monotonic() + self.poll
             while i < total:
                 try:
                     budget = self._budget()
+                    if self.flow != "poll" and time.monotonic() >= next_check:
+                        self._free()  # alive, and how far it got
+                        next_check = time.monotonic() + self.poll
                     batch = bytearray()
                     j = i
                     while j < total and (not batch or len(batch) + len(commands[j]) <= budget):
@@ -114,6 +123,8 @@ class HpglStreamer:
                             raise DeviceError(f"{self.name} sent unexpected data ({noise[:16].hex(' ')}); "
                                               f"check the baud rate and the cable")
                     self.io.write(bytes(batch))
+                    self.delivery.wrote(len(batch))
+                    self.last_batch = len(batch)
                     if self.flow in ("xonxoff", "rtscts"):
                         wait_drained(self.io, self.chunk, self.timeout, "flow control")
                     stats.bytes += len(batch)
@@ -125,25 +136,34 @@ class HpglStreamer:
                     choice = on_interrupt(None) if on_interrupt else "abort"
                     if choice != "resume":
                         self.abort()
+                        j = self.delivery.resume_index()
                         raise PlotterFault(f"stopped by you (Ctrl-C) at command {i + 1} of {total}",
-                                           said="Ctrl-C", resume_line=i + 1, done=i, total=total) from None
+                                           said="Ctrl-C", resume_line=j + 1, done=j, total=total) from None
             self._finish()
         except PlotterFault:
             raise
         except DeviceError as exc:
             self.abort()
             where = f"at command {i + 1} of {total}" if i < total else f"after all {total} commands were sent"
-            raise PlotterFault(f"{exc} ({where})", said=str(exc), resume_line=min(i, total - 1) + 1,
-                               done=i, total=total) from None
+            j = self.delivery.resume_index()
+            raise PlotterFault(f"{exc} ({where})", said=str(exc), resume_line=j + 1, done=j,
+                               total=total) from None
         stats.seconds = time.monotonic() - t0
         return stats
+
+    def _free(self) -> int:
+        """ESC.B, noting how much of what was written the device still holds."""
+        free = self.free_space()
+        if self.buffer_size:
+            self.delivery.device_holds(self.buffer_size - free + queued(self.io, self.last_batch))
+        return free
 
     def _budget(self) -> int:
         if self.flow != "poll":
             return self.chunk
         deadline = time.monotonic() + self.timeout * 60
         while True:
-            free = self.free_space()
+            free = self._free()
             if free >= 2 * self.chunk or (self.buffer_size and free >= self.buffer_size // 2):
                 return max(free // 2, 1)
             if time.monotonic() > deadline:
@@ -153,10 +173,10 @@ class HpglStreamer:
     def _finish(self) -> None:
         """Wait until the device has taken everything, then check for lost bytes."""
         size = self.buffer_size or self._number(ESC + b".L", "ESC.L (buffer size)")
-        free, since = self.free_space(), time.monotonic()
+        free, since = self._free(), time.monotonic()
         while free < size and time.monotonic() - since < self.timeout:
             time.sleep(0.01)
-            now_free = self.free_space()
+            now_free = self._free()
             if now_free != free:
                 free, since = now_free, time.monotonic()
         code = self.io_error()

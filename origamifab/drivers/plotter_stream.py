@@ -1,4 +1,4 @@
-"""Shared parts of the HP-GL and GP-GL streamers: waiting for the OS queue, stops, results.
+"""Shared parts of the HP-GL and GP-GL streamers: the OS queue, how far a stream got, faults.
 
 Place in the pipeline: the `send` stage for plotters and cutters (drivers/hpgl_stream.py,
 drivers/gpgl_stream.py). Plotters keep their own buffer; the host must not write faster than
@@ -7,6 +7,8 @@ the flow control allows, and must say clearly when the device stops taking data.
 
 from __future__ import annotations
 
+import bisect
+import itertools
 import time
 from dataclasses import dataclass
 
@@ -62,3 +64,39 @@ def unexpected_input(io: DeviceIO, allowed: bytes = b"\x11\x13") -> bytes:
     except OSError as exc:
         raise DeviceError(f"{io.name}: connection lost ({exc}); check the cable and power") from None
     return bytes(b for b in data if b not in allowed)
+
+
+
+class Delivery:
+    """How far a plotter stream got: bytes written, and bytes the device is known to have taken.
+
+    Offsets count the program's commands only. A stream that stops resumes at `resume_index`:
+    the command the device may have been running when it was last seen taking data (every
+    command after the last confirmed byte is redone: some tool-down work may run twice, none is
+    left out)."""
+
+    def __init__(self, lengths: list[int], first: int):
+        self.ends = list(itertools.accumulate(lengths))
+        self.first = first
+        self.written = self.ends[first - 1] if first > 0 else 0
+        self.confirmed = self.written
+
+    def wrote(self, n: int) -> None:
+        self.written += n
+
+    def device_holds(self, held: int) -> None:
+        """The device (with the OS queue) holds at most `held` of the bytes written."""
+        self.confirmed = max(self.confirmed, self.written - held)
+
+    def resume_index(self) -> int:
+        taken = bisect.bisect_right(self.ends, self.confirmed)  # commands wholly taken in
+        running = taken - 1 if taken else 0  # the last of them may still be running
+        return max(self.first, min(running, len(self.ends) - 1))
+
+
+def queued(io: DeviceIO, default: int) -> int:
+    """Bytes still in the OS output queue (`default` when the transport cannot tell)."""
+    try:
+        return int(io.port.out_waiting)
+    except (AttributeError, NotImplementedError, OSError):
+        return default

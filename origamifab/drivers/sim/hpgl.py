@@ -38,6 +38,7 @@ class HpglDevice(PlotterDevice):
         self.speed = 100.0  # mm/s (VS 10)
         self.force: float | None = None
         self.unknown: list[str] = []
+        self.continuing: bytes | None = None  # mnemonic of a command whose rest is still coming
 
     # -- device control ----------------------------------------------------------------------
     def intercept(self, byte: int, t: float) -> bool:
@@ -74,8 +75,10 @@ class HpglDevice(PlotterDevice):
             self.say(f"{8 if self.idle() else 0}\r".encode(), t)
         elif letter == "K":
             self.buffer.clear()
+            self.continuing = None
         elif letter == "R":
             self.buffer.clear()
+            self.continuing = None
             self._init()
 
     def on_overflow(self) -> None:
@@ -86,21 +89,33 @@ class HpglDevice(PlotterDevice):
 
     # -- buffered HP-GL ----------------------------------------------------------------------
     def split(self) -> tuple[bytes, int] | None:
+        """The next command, or its first complete coordinate pair: the firmware parses as bytes
+        come, so a PD longer than the buffer still runs (the rest continues as the same command)."""
         buf = self.buffer
         i = 0
-        while i < len(buf) and buf[i] in b" \r\n\t;":
-            i += 1
-        if i + 2 > len(buf):
-            return (b"", i) if i and i == len(buf) else None
-        start = i
-        i += 2
-        while i < len(buf):
-            c = buf[i]
-            if c == ord(";") or c == 0x0A:
-                return bytes(buf[start:i]), i + 1
-            if chr(c).isalpha():
-                return bytes(buf[start:i]), i
-            i += 1
+        if self.continuing is None:
+            while i < len(buf) and buf[i] in b" \r\n\t;":
+                i += 1
+            if i + 2 > len(buf):
+                return (b"", i) if i and i == len(buf) else None
+            start, name = i, bytes(buf[i:i + 2])
+            i += 2
+        else:
+            start, name = 0, self.continuing
+        j = i
+        while j < len(buf):
+            c = buf[j]
+            if c == ord(";") or c == 0x0A or chr(c).isalpha():
+                self.continuing = None
+                end = j + 1 if c in (ord(";"), 0x0A) else j
+                return name + bytes(buf[i:j]), end
+            j += 1
+        if name.upper() in (b"PU", b"PD", b"PA", b"PR"):
+            commas = [k for k in range(i, len(buf)) if buf[k] == ord(",")]
+            if len(commas) >= 2:  # one complete pair "x,y," can run now
+                cut = commas[1]
+                self.continuing = name
+                return name + bytes(buf[i:cut]), cut + 1
         return None
 
     def execute(self, command: bytes, t: float) -> float:
