@@ -290,6 +290,8 @@ class Grbl:
             raise
         except DeviceError as exc:  # the port itself failed: nothing more can be sent
             raise run.fault(str(exc), "connection lost", run.done, stop=False) from None
+        run.done = run.total  # lines after the last one sent are comments or blank
+        run.report()
         run.stats.seconds = time.monotonic() - run.t0
         return run.stats
 
