@@ -3,11 +3,13 @@
 Place in the pipeline: between `cut` and `solve`, for a caller (the `design` command) that wants
 the most efficient pattern rather than the first cut's. The paper's designer moved cuts by hand
 until the bunny's efficiency rose from 0.007 to 0.172 (Figure 24); this does the same by trial:
-it scores the candidate cuts of `candidate_cuts`, and where the solver fails and names a vertex
-("add a cut through vertex N"), it retries with the cut also running through that vertex.
+it scores the cuts of several settings (cut.CANDIDATE_SETTINGS), other root faces, the cut also
+through the vertices the solver names when it fails ("add a cut through vertex N"), and small
+changes to the best cut so far.
 
-The scoring function is passed in (it solves the disk and returns the efficiency, raising
-DesignError when there is no valid pattern), so this module does not depend on the solver.
+The scoring function is passed in (it solves the disk, and should also crease it, returning the
+efficiency and raising DesignError when there is no valid pattern), so this module does not
+depend on the solver.
 """
 
 from __future__ import annotations
@@ -42,6 +44,8 @@ class Trial:
 
 @dataclass
 class SearchResult:
+    """The best disk found (None if every trial failed), its score, and every trial."""
+
     best: Disk | None
     efficiency: float | None
     trials: list[Trial] = field(default_factory=list)
