@@ -591,7 +591,9 @@ def cut(
       from it. cuts: extra cut edges, as (i, j) pairs or "I-J" strings
       (0-based vertex indices), added to the automatic cut and joined to the rest of the boundary
       by shortest paths. cut_file: a file of cut edges that replaces the automatic choice of sharp
-      vertices (its edges are kept as given, completed only as the topology needs). force: cut a
+      vertices (its edges are kept as given, completed only as the topology needs: joined to
+      each other and to the boundary, loops round every handle, and on a closed surface at
+      least two edges). force: cut a
       mesh that is already a disk (through its sharp vertices). sharp_count, sharp_threshold: how
       many interior vertices, with at least how much angle defect (radians), the cut runs through.
       through: vertices the cut must pass through (joined to the rest by shortest paths), e.g.
