@@ -11,6 +11,8 @@ import time
 
 from typing import Any
 
+from serial import SerialTimeoutException
+
 from ..errors import DeviceError
 
 
@@ -26,13 +28,18 @@ class DeviceIO:
     def write(self, data: bytes) -> None:
         try:
             self.port.write(data)
+        except SerialTimeoutException:
+            raise DeviceError(f"{self.name} did not take data within the write timeout (its flow "
+                              f"control held the line); check the device for an error or a pause") from None
         except OSError as exc:  # serial.SerialException is an OSError
             raise DeviceError(f"{self.name}: connection lost while writing ({exc}); check the cable and power") from None
 
     def _fill(self, wait: float) -> bool:
         """Read what is waiting, or wait up to `wait` s for one byte. True if bytes came."""
         try:
-            self.port.timeout = max(wait, 0.0)
+            step = 0.0 if wait < 0.005 else 0.02  # the caller loops to its deadline
+            if self.port.timeout != step:  # on a real port each change is a tcsetattr
+                self.port.timeout = step
             n = self.port.in_waiting
             data = self.port.read(n if n else 1)
         except OSError as exc:  # serial.SerialException is an OSError
