@@ -6,7 +6,7 @@ import numpy as np
 from hypothesis import assume, given, settings, strategies as st
 from scipy.spatial import Delaunay
 
-from origamifab.origamizer.voronoi import circumcentre, delaunay_convex, voronoi_fold
+from origamifab.origamizer.voronoi import circumcentre, delaunay_polygon, voronoi_fold
 
 
 def regular(k: int, radius: float = 1.0, phase: float = 0.0) -> np.ndarray:
@@ -33,7 +33,7 @@ def convex_polygons(draw):
 @settings(max_examples=60, deadline=None)
 @given(convex_polygons())
 def test_delaunay_is_empty_circle_and_tiles(pts):
-    tris = delaunay_convex(pts)
+    tris = delaunay_polygon(pts)
     assert len(tris) == len(pts) - 2
     total = 0.0
     for a, b, c in tris:
@@ -50,7 +50,7 @@ def test_delaunay_is_empty_circle_and_tiles(pts):
 @settings(max_examples=30, deadline=None)
 @given(convex_polygons())
 def test_delaunay_matches_qhull_on_generic_points(pts):
-    tris = delaunay_convex(pts)
+    tris = delaunay_polygon(pts)
     for t in tris:  # generic: no fourth corner (nearly) on a triangle's circle
         cc = circumcentre(*pts[list(t)])
         d = np.linalg.norm(np.delete(pts, list(t), axis=0) - cc, axis=1)
@@ -107,12 +107,19 @@ def test_regular_hexagon_one_centre():
 
 
 def test_obtuse_triangle_centre_outside_across_long_side():
-    pts = np.array([[0.0, 0.0], [4.0, 0.0], [2.0, 0.5]])  # 2-0: the side opposite the obtuse corner
+    """phi > 90 deg opposite side 0-1: the circumcentre lies beyond it (in the adjacent ETM). The
+    Voronoi edge of corners 0, 1 starts there and runs outward along the ETM's axis; the stretch
+    from the side's midpoint to the centre is inside corner 2's cell, so no valley there."""
+    pts = np.array([[0.0, 0.0], [4.0, 0.0], [2.0, 0.5]])
     fold = voronoi_fold(pts, 1e-12)
     c = fold.centres[0]
     assert c[1] < 0  # beyond side 0-1, outside the molecule
     mids = [tuple(np.round(b, 12)) for _, b in fold.valleys]
-    assert (2.0, 0.0) in mids  # the valley to the long side's midpoint, on the axis x = 2
+    assert (2.0, 0.0) not in mids and len(fold.valleys) == 2  # valleys to the two short sides only
+    assert len(fold.beyond) == 1
+    mid, centre = fold.beyond[0]
+    np.testing.assert_allclose(mid, [2.0, 0.0])
+    np.testing.assert_allclose(centre, c)
 
 
 def test_zero_width_side_and_segment_molecule():
@@ -127,7 +134,7 @@ def test_zero_width_side_and_segment_molecule():
 
 def test_straight_corner_gives_no_degenerate_triangle():
     pts = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]])  # corner 1 straight
-    tris = delaunay_convex(pts)
+    tris = delaunay_polygon(pts)
     assert len(tris) == 3 and all(area(pts[list(t)]) > 1e-12 for t in tris)
 
 
@@ -143,3 +150,18 @@ def test_nearly_cocircular_and_nearly_right_angles_snap():
     mid = 0.5 * (right[1] + right[2])
     np.testing.assert_array_equal(fold.centres[0], mid)
     assert all(np.linalg.norm(b - a) > 0 for a, b in fold.valleys)
+
+
+def test_dented_molecule_is_triangulated_inside():
+    """A split digon's corner on the arc at an ETM's wide end dents the VTM (exterior angle < 0):
+    the triangulation stays inside the polygon."""
+    import shapely
+
+    pts = np.array([[0.0, 0.0], [1.0, 0.05], [2.0, 0.0], [2.0, 1.5], [0.0, 1.5]])  # corner 1 dented
+    tris = delaunay_polygon(pts)
+    poly = shapely.Polygon(pts)
+    assert len(tris) == 3
+    assert math.isclose(sum(area(pts[list(t)]) for t in tris), poly.area, rel_tol=1e-12)
+    for t in tris:
+        assert area(pts[list(t)]) > 0
+        assert poly.buffer(1e-12).contains(shapely.Polygon(pts[list(t)]))

@@ -236,3 +236,26 @@ def test_non_planar_file_face_covered_by_triangles():
     f = one_missing["faces_origamifab:kind"].index("surface")
     one_missing["faces_origamifab:kind"][f] = "vertex-tuck"  # one triangle no longer a copy
     assert "congruence" in verify_fold_dict(one_missing, quad).checks_failed()
+
+
+@pytest.mark.parametrize("split, assignment", [(True, "M"), (False, "M"), (True, "F")])
+def test_vtm_may_be_dented_only_at_a_split_digon(split, assignment):
+    """Edge splitting puts a digon's corner on the arc at an ETM's wide end, denting the VTM there
+    (Section 7.2): allowed where a split digon (a mountain between two edge-tucking molecules of
+    one mesh edge) ends, a violation anywhere else."""
+    from pathlib import Path
+
+    from origamifab.mesh.load import load_mesh
+    from origamifab.pattern.verify import verify_pattern
+
+    mesh = load_mesh(Path(__file__).resolve().parent.parent / "examples" / "cube.obj")
+    V = [[0, 0], [2, 0], [2, 2], [1, 1.8], [0, 2], [1, 3], [0, 3], [2, 3]]  # 3: the dent, 5: T
+    faces = [[0, 1, 2], [0, 2, 3], [0, 3, 4], [3, 5, 6, 4], [2, 7, 5, 3]]
+    sides = sorted({tuple(sorted(p)) for f in faces for p in zip(f, f[1:] + f[:1])})
+    asg = [assignment if e == (3, 5) else "F" for e in sides]
+    cp = CreasePattern(vertices=V, edges=sides, assignment=asg,
+                       fold_angle=[-180.0 if a == "M" else 0.0 for a in asg], faces=faces,
+                       face_kind=["vertex-tuck"] * 3 + ["edge-tuck"] * 2, face_element=[0, 0, 0, 5, 5],
+                       face_molecule=[200, 200, 200, 100, 101 if split else 100], mesh_scale=1.0)
+    failed = verify_pattern(cp, mesh).checks_failed()
+    assert ("vtm-convex" in failed) == (not (split and assignment == "M"))

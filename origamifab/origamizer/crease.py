@@ -72,11 +72,8 @@ class _Points:
         self.grid: dict[tuple[int, int], list[int]] = defaultdict(list)
         self.index: dict[tuple[float, float], int] = {}  # exact coordinates seen -> point
 
-    def add(self, p, exact: bool = False) -> int:
-        x, y = float(p[0]), float(p[1])
-        same = self.index.get((x, y))
-        if same is not None and (self.exact[same] or not exact):
-            return same
+    def find(self, x: float, y: float) -> int:
+        """The point within the tolerance of (x, y), or -1."""
         cx, cy = math.floor(x / self.cell), math.floor(y / self.cell)
         best, best_d = -1, self.tol
         coords = self.coords
@@ -87,6 +84,16 @@ class _Points:
                     d = math.hypot(q[0] - x, q[1] - y)
                     if d <= best_d:
                         best, best_d = i, d
+        return best
+
+    def add(self, p, exact: bool = False) -> int:
+        x, y = float(p[0]), float(p[1])
+        same = self.index.get((x, y))
+        if same is not None and (self.exact[same] or not exact):
+            return same
+        best = self.find(x, y)
+        coords = self.coords
+        cx, cy = math.floor(x / self.cell), math.floor(y / self.cell)
         if best >= 0:
             if exact and not self.exact[best]:
                 coords[best] = (x, y)
@@ -291,6 +298,19 @@ def _segments(layout: Layout, pts: _Points, fins: _Fins, tol: float):
             segs.append(_Segment(ids[n], ids[(n + 1) % k], "surface", surface_angle.get((p, key), -180.0),
                                  f"surface polygon {p} (mesh face {poly.element})"))
 
+    beyond_mid = _Points(tol)  # ETM end midpoints where a Voronoi vertex lies beyond the end ...
+    beyond_centre: list[int] = []  # ... and that vertex, where the ETM's axis valley starts
+    for t, vtm in enumerate(layout.vertex_molecules):
+        fold = voronoi_fold(vtm.corners, tol, snap=SNAP_REL / MERGE_REL * tol)
+        where = f"vertex-tucking molecule {t} (mesh vertex {vtm.vertex})"
+        for a, b in fold.valleys:
+            segs.append(_Segment(pts.add(a), pts.add(b), "valley", 180.0, where))
+        for a, b in fold.mountains:
+            segs.append(_Segment(pts.add(a), pts.add(b), "mountain", -180.0, where))
+        for mid, c in fold.beyond:
+            if beyond_mid.add(mid) == len(beyond_centre):
+                beyond_centre.append(pts.add(c))
+
     for m, etm in enumerate(layout.edge_molecules):
         c = np.asarray(etm.corners, dtype=np.float64)
         if etm.j < 0:  # boundary molecule: its side A0A1 is on the outline
@@ -301,18 +321,17 @@ def _segments(layout: Layout, pts: _Points, fins: _Fins, tol: float):
             continue
         where = f"edge-tucking molecule {m} (mesh edge {etm.edge})"
         a0, b0, b1, a1 = (pts.add(q) for q in c)
-        ma, mb = pts.add(0.5 * (c[0] + c[3])), pts.add(0.5 * (c[1] + c[2]))
-        segs.append(_Segment(ma, mb, "valley", 180.0, where))
-        segs += [_Segment(a0, ma, "border", 0.0, where), _Segment(ma, a1, "border", 0.0, where),
-                 _Segment(b0, mb, "border", 0.0, where), _Segment(mb, b1, "border", 0.0, where)]
+        axis = []
+        for x, y, mid in ((a0, a1, 0.5 * (c[0] + c[3])), (b0, b1, 0.5 * (c[1] + c[2]))):
+            n = beyond_mid.find(float(mid[0]), float(mid[1]))
+            if n >= 0:  # a Voronoi vertex beyond this end: the axis starts there
+                axis.append(beyond_centre[n])
+                segs.append(_Segment(x, y, "border", 0.0, where))
+            else:  # the end is flat on both sides of its midpoint, where the axis starts
+                axis.append(pts.add(mid))
+                segs += [_Segment(x, axis[-1], "border", 0.0, where), _Segment(axis[-1], y, "border", 0.0, where)]
+        segs.append(_Segment(axis[0], axis[1], "valley", 180.0, where))
 
-    for t, vtm in enumerate(layout.vertex_molecules):
-        fold = voronoi_fold(vtm.corners, tol, snap=SNAP_REL / MERGE_REL * tol)
-        where = f"vertex-tucking molecule {t} (mesh vertex {vtm.vertex})"
-        for a, b in fold.valleys:
-            segs.append(_Segment(pts.add(a), pts.add(b), "valley", 180.0, where))
-        for a, b in fold.mountains:
-            segs.append(_Segment(pts.add(a), pts.add(b), "mountain", -180.0, where))
     return segs, mesh_vertex, fin_frames
 
 

@@ -1,13 +1,18 @@
 """Voronoi folding of a vertex-tucking molecule (paper Section 3.2), used by `crease`.
 
-The corners of a convex vertex-tucking molecule (VTM) are the generating points. Their Delaunay
-triangulation gives the Voronoi vertices (the circumcentres); the creases are
+The corners of a vertex-tucking molecule (VTM) are the generating points: a convex polygon, or
+one dented where edge splitting put a digon's corners on the arc at an ETM's wide end (Section
+7.2). Their Delaunay triangulation (constrained to the polygon) gives the Voronoi vertices (the
+circumcentres); the creases are
 - valleys (+180) on the Voronoi edges: between the circumcentres of two Delaunay triangles that
   share a diagonal, and from the circumcentre of each triangle on a side of the molecule to the
   midpoint of that side (where it continues as the adjacent edge-tucking molecule's axis);
 - mountains from each Voronoi vertex to the corners of its Delaunay triangle(s).
 A circumcentre may lie outside the molecule, inside the adjacent edge-tucking molecule, when the
-angle opposite a side exceeds 90 degrees; condition (9) bounds how far. Cocircular corners (a
+angle phi opposite a side exceeds 90 degrees (condition (9) bounds how far). The Voronoi edge of
+that side's two corners then starts at the circumcentre and runs outward on the ETM's axis, and
+the stretch of axis between the side's midpoint and the circumcentre lies in the apex corner's
+cell: no valley there (`beyond` tells crease where the axis valley starts). Cocircular corners (a
 square VTM) give coincident circumcentres, merged here into one Voronoi vertex. Sides of zero
 width (w = 0, allowed on the sheet outline) give coincident corners, merged first; a molecule
 that is left with two distinct corners is a segment and becomes one mountain crease.
@@ -31,6 +36,8 @@ class VoronoiFold:
     radii: np.ndarray  # (c,) distance from each Voronoi vertex to its corners
     valleys: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
     mountains: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
+    # (side midpoint, Voronoi vertex beyond that side): where the adjacent ETM's axis must start
+    beyond: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
 
 
 def distinct_corners(corners: np.ndarray, tol: float) -> np.ndarray:
@@ -50,13 +57,21 @@ def _angle_at(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
     return math.atan2(abs(u[0] * v[1] - u[1] * v[0]), float(u @ v))
 
 
-def delaunay_convex(pts: np.ndarray) -> list[tuple[int, int, int]]:
-    """Delaunay triangulation of the corners of a convex polygon (counter-clockwise).
+def _cross(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
 
-    Each chord (i, j) takes as apex the corner between them that sees it under the largest
-    angle (its circle then holds no other corner); ties are cocircular corners, where either
-    choice is Delaunay. Straight corners (exterior angle 0) are handled: a nearer corner on
-    the same line always sees the chord under a larger angle than a farther one.
+
+def delaunay_polygon(pts: np.ndarray) -> list[tuple[int, int, int]]:
+    """Delaunay triangulation of the corners of a simple polygon (counter-clockwise), constrained
+    to the polygon: convex VTMs, and the slightly non-convex ones that edge splitting makes (a
+    split digon's corners on the arc at an ETM's wide end dent the VTM; Section 7.2).
+
+    Each chord (i, j) takes as apex, among the corners between them that form with it a
+    counter-clockwise triangle holding no other of those corners, the one that sees it under the
+    largest angle (for a convex polygon: every corner between, and the result is the Delaunay
+    triangulation; ties are cocircular corners, where either choice is Delaunay). Straight
+    corners (exterior angle 0) are handled: a nearer corner on the same line sees the chord under
+    a larger angle than a farther one.
     """
     k = len(pts)
     if k < 3:
@@ -68,7 +83,17 @@ def delaunay_convex(pts: np.ndarray) -> list[tuple[int, int, int]]:
         if j - i < 2:
             continue
         pi, pj = pts[i % k], pts[j % k]
-        m = max(range(i + 1, j), key=lambda c: _angle_at(pts[c], pi, pj))
+        chain = range(i + 1, j)
+
+        def fits(m: int) -> bool:
+            pm = pts[m]
+            if _cross(pi, pm, pj) <= 0:
+                return False
+            return not any(_cross(pi, pm, pts[c]) > 0 and _cross(pm, pj, pts[c]) > 0 and _cross(pj, pi, pts[c]) > 0
+                           for c in chain if c != m)
+
+        candidates = [m for m in chain if fits(m)] or list(chain)
+        m = max(candidates, key=lambda c: _angle_at(pts[c], pi, pj))
         tris.append((i % k, m, j % k))
         stack.append((i, m))
         stack.append((m, j))
@@ -99,7 +124,7 @@ def voronoi_fold(corners: np.ndarray, tol: float, snap: float | None = None) -> 
         if k == 2:
             fold.mountains.append((pts[0], pts[1]))
         return fold
-    tris = delaunay_convex(pts)
+    tris = delaunay_polygon(pts)
     raw = np.array([circumcentre(pts[a], pts[b], pts[c]) for a, b, c in tris])
     # merge coincident circumcentres (cocircular corners)
     cluster = list(range(len(tris)))
@@ -136,9 +161,15 @@ def voronoi_fold(corners: np.ndarray, tol: float, snap: float | None = None) -> 
             c0, c1 = centre_of[ts[0]], centre_of[ts[1]]
             if c0 != c1:
                 fold.valleys.append((centres[c0], centres[c1]))
-        else:  # a side of the molecule: to its midpoint, continued by the ETM axis
-            mid = 0.5 * (pts[a] + pts[b])
+        else:  # a side of the molecule
+            p, q = (pts[a], pts[b]) if (b - a) % k == 1 else (pts[b], pts[a])  # counter-clockwise
+            mid = 0.5 * (p + q)
             c = centres[centre_of[ts[0]]]
-            if np.hypot(*(c - mid)) > 0:
+            out = np.array([q[1] - p[1], p[0] - q[0]]) / np.hypot(*(q - p))
+            if (c - mid) @ out > 0:
+                # beyond the side (obtuse apex): the Voronoi edge of p, q starts at c and runs
+                # outward along the ETM's axis; between the midpoint and c lies the apex's cell
+                fold.beyond.append((mid, c))
+            elif np.hypot(*(c - mid)) > 0:  # to the midpoint, where the ETM's axis continues it
                 fold.valleys.append((c, mid))
     return fold

@@ -14,8 +14,9 @@ violation with where it is:
   the loader may have split into several mesh faces), every mesh face covered, and its
   folded-form vertices on the scaled mesh;
 - each edge-tucking molecule (its faces' union) an isosceles trapezoid whose legs are the mesh
-  edge and with min(A0B1, A1B0) >= AB; each vertex-tucking molecule convex; no valley on the
-  boundary of a molecule (an ETM's axis and a VTM's Voronoi edges lie inside it).
+  edge and with min(A0B1, A1B0) >= AB; each vertex-tucking molecule convex, except dented at the
+  ends of split digons (edge splitting puts them on the arc at an ETM's wide end, Section 7.2);
+  no valley on the boundary of a molecule (an ETM's axis and a VTM's Voronoi edges lie inside).
 """
 
 from __future__ import annotations
@@ -485,6 +486,9 @@ def _check_molecules(cp: CreasePattern, mesh: PolyMesh, face_polys: np.ndarray, 
     s = cp.mesh_scale or 1.0
     counts = {"edge-tuck": 0, "vertex-tuck": 0}
     edge_of = {(min(a, b), max(a, b)): i for i, (a, b) in enumerate(cp.edges.tolist())}
+    vertex_at = {tuple(p): v for v, p in enumerate(cp.vertices.tolist())}
+    split_ends = _split_digon_ends(cp, edge_of)
+    dented = 0
     for (kind, e, mol), faces in _molecule_groups(cp).items():
         if kind not in counts:
             continue
@@ -515,7 +519,13 @@ def _check_molecules(cp: CreasePattern, mesh: PolyMesh, face_polys: np.ndarray, 
         if kind == "vertex-tuck":
             hull = union.convex_hull.area
             if hull - union.area > 10 * REL * hull + 1e-13 * size * size:
-                r.add("vtm-convex", where, f"not convex (area {union.area:.6g} mm2, hull {hull:.6g})")
+                dents = _reflex_corners(corners, 10 * REL * max(local, 1e-300))
+                unsplit = [c for c in dents if vertex_at.get(tuple(c)) not in split_ends]
+                if unsplit:
+                    r.add("vtm-convex", where, f"not convex at ({unsplit[0][0]:.4f}, {unsplit[0][1]:.4f}) "
+                          f"(area {union.area:.6g} mm2, hull {hull:.6g}), and no split digon ends there")
+                else:
+                    dented += 1
             continue
         known = 0 <= e < len(mesh.edges)  # (an unknown element is reported by the schema check)
         ell = s * float(np.linalg.norm(np.subtract(*mesh.vertices[mesh.edges[e]]))) if known else None
@@ -523,6 +533,40 @@ def _check_molecules(cp: CreasePattern, mesh: PolyMesh, face_polys: np.ndarray, 
         if problem:
             r.add("etm-trapezoid", where, problem)
     r.stats.update(edge_tucks=counts["edge-tuck"], vertex_tucks=counts["vertex-tuck"])
+    if dented:
+        r.stats["vertex_tucks_dented_by_splits"] = dented
+
+
+def _reflex_corners(c: np.ndarray, tol: float) -> list[np.ndarray]:
+    """The corners of a counter-clockwise polygon where it turns right."""
+    out = []
+    for n in range(len(c)):
+        u, w = c[n] - c[n - 1], c[(n + 1) % len(c)] - c[n]
+        if u[0] * w[1] - u[1] * w[0] < -tol * (np.hypot(*u) + np.hypot(*w)):
+            out.append(c[n])
+    return out
+
+
+def _split_digon_ends(cp: CreasePattern, edge_of: dict[tuple[int, int], int]) -> set[int]:
+    """Vertices at the ends of split digons: mountains between two edge-tucking molecules of one
+    mesh edge. A VTM may be dented there (the digon's corner on the arc at the ETM's wide end,
+    Section 7.2); anywhere else a VTM must be convex."""
+    sides: dict[tuple[int, int], list[int]] = defaultdict(list)
+    for f, face in enumerate(cp.faces):
+        for a, b in zip(face, face[1:] + face[:1]):
+            sides[(min(a, b), max(a, b))].append(f)
+    kinds, elems = cp.face_kind or [], cp.face_element or []
+    mols = cp.face_molecule if cp.face_molecule is not None else [None] * len(cp.faces)
+    ends: set[int] = set()
+    for key, fs in sides.items():
+        e = edge_of.get(key)
+        if e is None or cp.assignment[e] != "M" or len(fs) != 2:
+            continue
+        f, g = fs
+        if (kinds[f] == kinds[g] == "edge-tuck" and elems[f] == elems[g]
+                and (mols[f] is None or mols[f] != mols[g])):
+            ends.update(key)
+    return ends
 
 
 def _trapezoid_problem(c: np.ndarray, leg: float | None, tol: float) -> str | None:
