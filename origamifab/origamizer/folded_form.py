@@ -1,0 +1,231 @@
+"""The exact folded form (issue 4 item 4): CreasePattern + input mesh -> CreasePattern whose
+foldedForm frame is isometric face by face, or a DesignError saying where it is not.
+
+Place in the pipeline: after `crease` (which writes an approximate folded form: surface faces
+exact, tucks as flat fins), before the writers.
+
+Method, from the crease pattern and the mesh only:
+- Fixed points: every corner of a surface face sits at s * its mesh vertex (snapped to the
+  nearest scaled mesh vertex; a corner that is on no mesh vertex keeps crease's exact position).
+- Flat valleys: a valley at +180 (ETM axes, Voronoi edges) folds flat, so the two faces beside it
+  are mirror images and each corner coincides with its mirror corner. Those corners are merged
+  into one unknown (union-find over the reflections). Solving with them apart is singular at the
+  solution (a flat fold is a bifurcation point of the distance equations: Gauss-Newton crawls).
+- Equations: for every face every pair of corners (sides and diagonals) keeps its length on the
+  sheet: r = (|X_a - X_b| - d_ab) / d_ab, a sparse system in the free points' coordinates.
+- Solver: Levenberg-Marquardt with a sparse normal matrix (scipy.sparse, LU) started from crease's
+  approximate form; stops at a largest relative residual below `tol` (1e-10).
+- Then every edge's fold angle is the signed dihedral angle of the folded faces (FOLD's sign) and
+  the result is checked (pattern.verify_folded): isometry, surface on the mesh, tucks inside and no
+  tuck face crossing a surface face (closed meshes), each assignment agreeing with its angle (an F
+  edge that the folded form bends becomes a crease of that sign). Any failure is a DesignError
+  naming the molecule.
+
+What this does NOT do (said plainly): the paper's crimp folds (4.3.2) and sink folds (4.3.3) are
+not added as creases. Without them the Voronoi-folded vertex tucks of our patterns cannot, in
+general, meet the edge tucks hanging from the mesh edges: on the examples (cube, octahedron,
+saddle, torus) the system above has no solution near crease's form (LM stalls at relative
+residuals 1e-3 .. 1), each vertex-tucking molecule is solvable alone but not together with its
+neighbours. fold_exact then raises DesignError naming the worst molecule; it succeeds where the
+folded form is exactly reachable (e.g. patterns whose tucks fold flat).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from ..errors import DesignError
+from ..mesh.polymesh import PolyMesh
+from ..pattern.crease_pattern import CreasePattern
+from ..pattern.verify_folded import (face_pairs, signed_fold_angles, check_angles, check_crossing,
+                                     check_inside, check_isometry, check_surface)
+
+TOL = 1e-10  # largest relative length residual accepted
+MERGE_REL = 1e-7  # mirror corners closer than this times the pattern size are the same corner
+
+
+def _find(parent: np.ndarray, a: int) -> int:
+    while parent[a] != a:
+        parent[a] = parent[parent[a]]
+        a = parent[a]
+    return a
+
+
+def surface_mask(cp: CreasePattern) -> np.ndarray:
+    """True for the corners of surface faces."""
+    mask = np.zeros(len(cp.vertices), dtype=bool)
+    for face, kind in zip(cp.faces, cp.face_kind):
+        if kind == "surface":
+            mask[face] = True
+    return mask
+
+
+def flat_classes(cp: CreasePattern, fixed: np.ndarray) -> np.ndarray:
+    """Class of every vertex: vertices that a flat valley makes coincide share a class; the root
+    of a class holding a fixed vertex is a fixed vertex."""
+    V = cp.vertices
+    size = float(np.ptp(V, axis=0).max())
+    tol = MERGE_REL * size
+    left: dict[tuple[int, int], int] = {}
+    for f, face in enumerate(cp.faces):
+        for a, b in zip(face, face[1:] + face[:1]):
+            left[(a, b)] = f
+    parent = np.arange(len(V))
+    flat = [e for e, (a, ang) in enumerate(zip(cp.assignment, cp.fold_angle)) if a == "V" and abs(ang - 180.0) < 1e-9]
+    for e in flat:
+        u, v = (int(x) for x in cp.edges[e])
+        f1, f2 = left.get((u, v)), left.get((v, u))
+        if f1 is None or f2 is None:
+            continue
+        p = V[u]
+        t = (V[v] - p) / np.linalg.norm(V[v] - p)
+        A = V[cp.faces[f1]] - p
+        mirrored = p + 2 * np.outer(A @ t, t) - A
+        dist = np.linalg.norm(mirrored[:, None] - V[cp.faces[f2]][None], axis=2)
+        for i, j in zip(*np.nonzero(dist < tol)):
+            a, b = _find(parent, cp.faces[f1][i]), _find(parent, cp.faces[f2][j])
+            if a != b:
+                if fixed[b]:
+                    a, b = b, a
+                parent[b] = a
+    return np.array([_find(parent, a) for a in range(len(V))])
+
+
+def _jacobian(P: np.ndarray, D: np.ndarray, L: np.ndarray, d: np.ndarray, col: np.ndarray, n_free: int):
+    import scipy.sparse as sp
+
+    rows, cols, vals = [], [], []
+    for side, sign in ((0, 1.0), (1, -1.0)):
+        c = col[P[:, side]]
+        m = np.flatnonzero(c >= 0)
+        g = sign * D[m] / (L[m] * d[m])[:, None]
+        for k in range(3):
+            rows.append(m)
+            cols.append(3 * c[m] + k)
+            vals.append(g[:, k])
+    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                         shape=(len(P), 3 * n_free))
+
+
+def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.ndarray,
+                        tol: float = TOL, max_iter: int = 100) -> tuple[np.ndarray, np.ndarray]:
+    """Minimise sum(((|X_a - X_b| - d) / d)^2) over the rows `free` of X; return (X, residuals)."""
+    import scipy.sparse as sp
+    from scipy.sparse.linalg import splu
+
+    col = -np.ones(len(X), dtype=np.int64)
+    col[free] = np.arange(len(free))
+
+    def residual(Y):
+        D = Y[P[:, 0]] - Y[P[:, 1]]
+        L = np.maximum(np.sqrt(np.einsum("ij,ij->i", D, D)), 1e-300)
+        return (L - d) / d, D, L
+
+    r, D, L = residual(X)
+    cost = float(r @ r)
+    if len(free) == 0:
+        return X, r
+    lam, nu = 1e-3, 2.0
+    eye = sp.identity(3 * len(free), format="csc")
+    for _ in range(max_iter):
+        if np.abs(r).max() < tol:
+            break
+        J = _jacobian(P, D, L, d, col, len(free))
+        A = (J.T @ J).tocsc()
+        g = J.T @ r
+        scale = float(A.diagonal().mean()) or 1.0
+        step = splu((A + lam * scale * eye).tocsc()).solve(-g)
+        Y = X.copy()
+        Y[free] += step.reshape(-1, 3)
+        rn, Dn, Ln = residual(Y)
+        cn = float(rn @ rn)
+        predicted = -float(2 * g @ step + step @ (A @ step))
+        if cn < cost:
+            rho = (cost - cn) / max(predicted, 1e-300)
+            X, r, D, L, cost = Y, rn, Dn, Ln, cn
+            lam *= max(1 / 3, 1 - (2 * rho - 1) ** 3)
+            nu = 2.0
+        else:
+            lam *= nu
+            nu *= 2.0
+            if lam > 1e12:
+                break
+    return X, r
+
+
+def _snap_surface(cp: CreasePattern, mesh: PolyMesh, X: np.ndarray, fixed: np.ndarray) -> None:
+    """Put every surface corner exactly on s * its (nearest) mesh vertex."""
+    from scipy.spatial import cKDTree
+
+    target = mesh.vertices * float(cp.mesh_scale)
+    size = float(np.ptp(target, axis=0).max()) or 1.0
+    dist, idx = cKDTree(target).query(X[fixed])
+    near = dist <= 1e-6 * size
+    rows = np.flatnonzero(fixed)[near]
+    X[rows] = target[idx[near]]
+
+
+def _molecule(cp: CreasePattern, f: int) -> str:
+    kind, el = cp.face_kind[f], cp.face_element[f]
+    return {"surface": f"surface face (mesh face {el})", "edge-tuck": f"edge molecule of mesh edge {el}",
+            "vertex-tuck": f"vertex molecule of mesh vertex {el}"}.get(kind, f"face {f}")
+
+
+def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: int = 100) -> CreasePattern:
+    """The pattern with an exact folded form and fold angles (see the module docstring), or a
+    DesignError naming the molecule where no exact folded form was found."""
+    if cp.folded is None or cp.mesh_scale is None or cp.face_kind is None:
+        raise DesignError("the crease pattern has no approximate folded form to start from; run crease first")
+    fixed = surface_mask(cp)
+    X = np.array(cp.folded, dtype=np.float64)
+    _snap_surface(cp, mesh, X, fixed)
+    cls = flat_classes(cp, fixed)
+    # start: each class at the mean of its members' approximate positions (fixed: the fixed one)
+    sums = np.zeros_like(X)
+    np.add.at(sums, cls, X)
+    counts = np.bincount(cls, minlength=len(X)).astype(float)
+    Xc = np.where(counts[:, None] > 0, sums / np.maximum(counts, 1)[:, None], X)
+    fixed_cls = np.zeros(len(X), dtype=bool)
+    fixed_cls[cls[fixed]] = True
+    Xc[cls[fixed]] = X[fixed]
+
+    pairs, owner = face_pairs(cp.faces)
+    if (cls[pairs[:, 0]] == cls[pairs[:, 1]]).any():
+        f = int(owner[np.flatnonzero(cls[pairs[:, 0]] == cls[pairs[:, 1]])[0]])
+        raise DesignError(f"two corners of one face must coincide when the valleys fold flat, in the "
+                          f"{_molecule(cp, f)}; the molecule is degenerate")
+    d = np.linalg.norm(cp.vertices[pairs[:, 0]] - cp.vertices[pairs[:, 1]], axis=1)
+    cp_pairs = np.sort(np.stack([cls[pairs[:, 0]], cls[pairs[:, 1]]], axis=1), axis=1)
+    keep = ~(fixed_cls[cp_pairs[:, 0]] & fixed_cls[cp_pairs[:, 1]])
+    uniq, first = np.unique(cp_pairs[keep], axis=0, return_index=True)
+    free = np.flatnonzero((counts > 0) & ~fixed_cls)
+    Y, r = levenberg_marquardt(Xc, free, uniq, d[keep][first], tol, max_iter)
+    out = Y[cls]
+
+    check = check_isometry(cp, out, rel_tol=max(tol, 1e-12) * 10)
+    if not check.ok:
+        f = int(check.where.split()[1]) if check.where.startswith("face ") else 0
+        raise DesignError(f"no exact folded form: faces stay stretched (largest relative length error "
+                          f"{check.worst:.2g}, {check.violations} faces) around the {_molecule(cp, f)}; "
+                          "the tucks need crimp/sink folds there (not implemented)")
+    angles = signed_fold_angles(cp.edges, cp.faces, out)
+    assignment = list(cp.assignment)
+    for e, a in enumerate(assignment):
+        if a == "F" and abs(angles[e]) > 1e-6:
+            assignment[e] = "V" if angles[e] > 0 else "M"
+        elif a == "F":
+            angles[e] = 0.0
+        elif a in ("B",):
+            angles[e] = 0.0
+        elif a in ("M", "V") and abs(abs(angles[e]) - 180.0) < 1e-6:
+            angles[e] = 180.0 if a == "V" else -180.0
+    result = replace(cp, folded=out, fold_angle=angles, assignment=assignment)
+    size = float(np.ptp(out, axis=0).max()) or 1.0
+    for c in (check_surface(result, out, mesh, 1e-9 * size), check_inside(result, out, mesh, 1e-9 * size),
+              check_crossing(result, out, 1e-9 * size), check_angles(result, out)):
+        if not c.ok:
+            raise DesignError(f"the exact folded form fails the {c.name} check ({c.violations}x) at {c.where}; "
+                              "the tucks need crimp/sink folds there (not implemented)")
+    return result

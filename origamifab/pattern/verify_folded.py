@@ -1,0 +1,371 @@
+"""Independent checks of a folded form (issue 4 item 4), from the written .fold file and the mesh.
+
+Place in the pipeline: beside pattern/verify.py (which checks the flat pattern); this module checks
+the foldedForm frame. It uses only what the file holds (vertices_coords of both frames,
+faces_vertices, edges, assignments, fold angles, faces_origamifab:kind/element,
+origamifab:meshScale) and the input mesh, never the solver's bookkeeping:
+
+- isometry: every pair of corners of every face (sides and diagonals) has the same length folded
+  as on the sheet, within `rel_tol` relative;
+- surface: every corner of a surface face lies on its input face scaled by meshScale;
+- inside (closed meshes): every tuck vertex lies inside the scaled solid (generalised winding
+  number >= 1/2) or on its surface (on a mesh edge or face);
+- crossing (closed meshes): no tuck face crosses a surface face (triangle against triangle, the two
+  intervals on the planes' common line overlapping by more than the tolerance; touching along a
+  shared edge or corner is not crossing);
+- angles: every crease's edges_foldAngle equals the signed dihedral angle of the folded form
+  (FOLD's sign: valley +, mountain -) and agrees with its assignment (M < 0, V > 0, F = 0; an
+  exactly flat fold, +-180, agrees with either).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..mesh.polymesh import PolyMesh
+from .crease_pattern import CreasePattern
+
+REL_TOL = 1e-6  # lengths, relative
+ANGLE_TOL_DEG = 1e-4  # fold angles, degrees
+
+
+@dataclass
+class FoldedCheck:
+    """The outcome of one check: its worst figure, where, and how many violations."""
+
+    name: str
+    ok: bool
+    worst: float | None = None
+    where: str = ""
+    violations: int = 0
+    skipped: str = ""
+
+    def line(self) -> str:
+        if self.skipped:
+            return f"{self.name}: skipped ({self.skipped})"
+        state = "ok" if self.ok else f"FAILS {self.violations}x"
+        worst = "" if self.worst is None else f", worst {self.worst:.3g}"
+        return f"{self.name}: {state}{worst}{' at ' + self.where if self.where else ''}"
+
+
+@dataclass
+class FoldedResult:
+    checks: list[FoldedCheck] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return all(c.ok for c in self.checks)
+
+    def check(self, name: str) -> FoldedCheck:
+        return next(c for c in self.checks if c.name == name)
+
+    def summary(self) -> str:
+        return "; ".join(c.line() for c in self.checks)
+
+
+# --------------------------------------------------------------------------- geometry
+def face_pairs(faces: list[list[int]]) -> tuple[np.ndarray, np.ndarray]:
+    """(pairs (p, 2), face of each pair): every pair of corners of every face."""
+    out, owner = [], []
+    for f, face in enumerate(faces):
+        k = len(face)
+        a, b = np.triu_indices(k, 1)
+        arr = np.asarray(face, dtype=np.int64)
+        out.append(np.stack([arr[a], arr[b]], axis=1))
+        owner.append(np.full(len(a), f))
+    if not out:
+        return np.zeros((0, 2), dtype=np.int64), np.zeros(0, dtype=np.int64)
+    return np.concatenate(out), np.concatenate(owner)
+
+
+def face_normals(faces: list[list[int]], X: np.ndarray) -> np.ndarray:
+    """Unit Newell normals of the faces at positions X (front side: counter-clockwise)."""
+    n = np.zeros((len(faces), 3))
+    by_k: dict[int, list[int]] = {}
+    for f, face in enumerate(faces):
+        by_k.setdefault(len(face), []).append(f)
+    for k, fs in by_k.items():
+        P = X[np.array([faces[f] for f in fs])]
+        n[fs] = np.cross(P, np.roll(P, -1, axis=1)).sum(axis=1)
+    length = np.linalg.norm(n, axis=1, keepdims=True)
+    return n / np.where(length > 0, length, 1.0)
+
+
+def signed_fold_angles(edges: np.ndarray, faces: list[list[int]], X: np.ndarray) -> np.ndarray:
+    """Signed dihedral angle (degrees, valley +, mountain -) of every edge at positions X; 0 for
+    an edge with fewer than two faces. For edge u->v with face f1 on its left on the sheet (u->v
+    in f1's counter-clockwise order) and f2 on its right: atan2(-(n1 x n2).e, n1.n2)."""
+    left: dict[tuple[int, int], int] = {}
+    for f, face in enumerate(faces):
+        for a, b in zip(face, face[1:] + face[:1]):
+            left[(a, b)] = f
+    n = face_normals(faces, X)
+    e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+    f1 = np.array([left.get((int(u), int(v)), -1) for u, v in e])
+    f2 = np.array([left.get((int(v), int(u)), -1) for u, v in e])
+    both = (f1 >= 0) & (f2 >= 0)
+    out = np.zeros(len(e))
+    if both.any():
+        n1, n2 = n[f1[both]], n[f2[both]]
+        d = X[e[both, 1]] - X[e[both, 0]]
+        d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-300)
+        s = -np.einsum("ij,ij->i", np.cross(n1, n2), d)
+        c = np.einsum("ij,ij->i", n1, n2)
+        out[both] = np.degrees(np.arctan2(s, c))
+    return out
+
+
+def winding_numbers(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    """Generalised winding number of closed triangle soup `tris` (t, 3, 3) at `points` (n, 3)
+    (Van Oosterom-Strackee solid angles / 4 pi), in blocks to bound memory."""
+    out = np.zeros(len(points))
+    block = max(1, 2_000_000 // max(len(tris), 1))
+    for s in range(0, len(points), block):
+        p = points[s:s + block, None, None, :]
+        a, b, c = (tris[None, :, k, :] - p[:, :, 0, :] for k in range(3))
+        la, lb, lc = (np.linalg.norm(v, axis=-1) for v in (a, b, c))
+        det = np.einsum("...k,...k->...", a, np.cross(b, c))
+        den = (la * lb * lc + np.einsum("...k,...k->...", a, b) * lc
+               + np.einsum("...k,...k->...", b, c) * la + np.einsum("...k,...k->...", c, a) * lb)
+        out[s:s + block] = np.arctan2(det, den).sum(axis=1) / (2 * np.pi)
+    return out
+
+
+def point_segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(n,) distance from each point to the nearest of the segments a[k]-b[k]."""
+    best = np.full(len(points), np.inf)
+    d = b - a
+    dd = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
+    block = max(1, 2_000_000 // max(len(a), 1))
+    for s in range(0, len(points), block):
+        p = points[s:s + block, None, :]
+        t = np.clip(np.einsum("nkj,kj->nk", p - a[None], d) / dd, 0.0, 1.0)
+        q = a[None] + t[..., None] * d[None]
+        best[s:s + block] = np.linalg.norm(p - q, axis=-1).min(axis=1)
+    return best
+
+
+def point_triangle_distance(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    """(n,) distance from each point to the nearest triangle (interior or sides)."""
+    a, b, c = tris[:, 0], tris[:, 1], tris[:, 2]
+    n = np.cross(b - a, c - a)
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+    edge = np.minimum.reduce([point_segment_distance(points, a, b), point_segment_distance(points, b, c),
+                              point_segment_distance(points, c, a)])
+    best = edge.copy()
+    block = max(1, 2_000_000 // max(len(tris), 1))
+    for s in range(0, len(points), block):
+        p = points[s:s + block, None, :]
+        h = np.einsum("nkj,kj->nk", p - a[None], n)
+        q = p - h[..., None] * n[None]
+        inside = np.ones(h.shape, dtype=bool)
+        for u, v in ((a, b), (b, c), (c, a)):
+            inside &= np.einsum("nkj,kj->nk", np.cross(v - u, q - u[None]), n) >= 0
+        plane = np.where(inside, np.abs(h), np.inf).min(axis=1)
+        best[s:s + block] = np.minimum(best[s:s + block], plane)
+    return best
+
+
+def crossing_pairs(ta: np.ndarray, tb: np.ndarray, tol: float) -> np.ndarray:
+    """Indices k where triangle ta[k] properly crosses tb[k] (see the module docstring)."""
+    if len(ta) == 0:
+        return np.zeros(0, dtype=np.int64)
+
+    def plane(t):
+        n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+        n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+        return n, np.einsum("ij,ij->i", n, t[:, 0])
+
+    na, ca = plane(ta)
+    nb, cb = plane(tb)
+    da = np.einsum("kvj,kj->kv", ta, nb) - cb[:, None]  # ta's corners against tb's plane
+    db = np.einsum("kvj,kj->kv", tb, na) - ca[:, None]
+    straddle = ((da.max(axis=1) > tol) & (da.min(axis=1) < -tol)
+                & (db.max(axis=1) > tol) & (db.min(axis=1) < -tol))
+    line = np.cross(na, nb)
+    line /= np.maximum(np.linalg.norm(line, axis=1, keepdims=True), 1e-300)
+
+    def interval(t, d):
+        lo = np.full(len(t), np.inf)
+        hi = np.full(len(t), -np.inf)
+        dz = np.where(np.abs(d) <= tol, 0.0, d)
+        for i, j in ((0, 1), (1, 2), (2, 0)):
+            on = dz[:, i] == 0
+            x = np.einsum("kj,kj->k", t[:, i], line)
+            lo = np.where(on, np.minimum(lo, x), lo)
+            hi = np.where(on, np.maximum(hi, x), hi)
+            cut = dz[:, i] * dz[:, j] < 0
+            w = np.where(cut, dz[:, i] / np.where(cut, dz[:, i] - dz[:, j], 1.0), 0.0)
+            p = t[:, i] + w[:, None] * (t[:, j] - t[:, i])
+            x = np.einsum("kj,kj->k", p, line)
+            lo = np.where(cut, np.minimum(lo, x), lo)
+            hi = np.where(cut, np.maximum(hi, x), hi)
+        return lo, hi
+
+    la, ha = interval(ta, da)
+    lb, hb = interval(tb, db)
+    overlap = np.minimum(ha, hb) - np.maximum(la, lb)
+    return np.flatnonzero(straddle & (overlap > tol))
+
+
+def fan_triangles(faces: list[list[int]], select: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(triangles (t, 3) of vertex indices, face of each) for the selected convex faces."""
+    tris, owner = [], []
+    for f in np.flatnonzero(select):
+        face = faces[f]
+        for k in range(1, len(face) - 1):
+            tris.append((face[0], face[k], face[k + 1]))
+            owner.append(f)
+    return np.array(tris, dtype=np.int64).reshape(-1, 3), np.array(owner, dtype=np.int64)
+
+
+def mesh_triangles(mesh: PolyMesh, scale: float) -> tuple[np.ndarray, np.ndarray]:
+    """(scaled fan triangles (t, 3, 3), file face of each) of the mesh."""
+    V = mesh.vertices * scale
+    tris, owner = [], []
+    for f, face in enumerate(mesh.faces):
+        for k in range(1, len(face) - 1):
+            tris.append((face[0], face[k], face[k + 1]))
+            owner.append(mesh.file_face(f))
+    return V[np.array(tris, dtype=np.int64).reshape(-1, 3)], np.array(owner, dtype=np.int64)
+
+
+def is_closed(mesh: PolyMesh) -> bool:
+    count: dict[tuple[int, int], int] = {}
+    for face in mesh.faces:
+        for a, b in zip(face, face[1:] + face[:1]):
+            key = (min(a, b), max(a, b))
+            count[key] = count.get(key, 0) + 1
+    return all(c == 2 for c in count.values())
+
+
+# --------------------------------------------------------------------------- the checks
+def _where_face(cp: CreasePattern, f: int) -> str:
+    kind = cp.face_kind[f] if cp.face_kind else "face"
+    el = cp.face_element[f] if cp.face_element else -1
+    what = {"surface": "mesh face", "edge-tuck": "mesh edge", "vertex-tuck": "mesh vertex"}.get(kind, "element")
+    return f"face {f} ({kind}, {what} {el})"
+
+
+def check_isometry(cp: CreasePattern, X: np.ndarray, rel_tol: float = REL_TOL) -> FoldedCheck:
+    pairs, owner = face_pairs(cp.faces)
+    d2 = np.linalg.norm(cp.vertices[pairs[:, 0]] - cp.vertices[pairs[:, 1]], axis=1)
+    d3 = np.linalg.norm(X[pairs[:, 0]] - X[pairs[:, 1]], axis=1)
+    err = np.abs(d3 - d2) / np.maximum(d2, 1e-300)
+    k = int(np.argmax(err)) if len(err) else 0
+    bad = err > rel_tol
+    worst = float(err[k]) if len(err) else 0.0
+    return FoldedCheck("isometry", not bad.any(), worst, _where_face(cp, int(owner[k])) if len(err) else "",
+                       int(len(np.unique(owner[bad]))))
+
+
+def check_surface(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, tol: float) -> FoldedCheck:
+    tris, owner = mesh_triangles(mesh, float(cp.mesh_scale))
+    kinds = np.array(cp.face_kind)
+    elements = np.array(cp.face_element)
+    worst, where, bad = 0.0, "", 0
+    for f in np.flatnonzero(kinds == "surface"):
+        mine = tris[owner == elements[f]]
+        if len(mine) == 0:
+            return FoldedCheck("surface", False, None, f"{_where_face(cp, int(f))}: no such mesh face", 1)
+        dist = point_triangle_distance(X[cp.faces[f]], mine).max()
+        if dist > worst:
+            worst, where = float(dist), _where_face(cp, int(f))
+        bad += int(dist > tol)
+    return FoldedCheck("surface", bad == 0, worst, where, bad)
+
+
+def tuck_vertices(cp: CreasePattern) -> np.ndarray:
+    on_surface = np.zeros(len(cp.vertices), dtype=bool)
+    for f, kind in zip(cp.faces, cp.face_kind):
+        if kind == "surface":
+            on_surface[f] = True
+    return np.flatnonzero(~on_surface)
+
+
+def check_inside(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, tol: float) -> FoldedCheck:
+    if not is_closed(mesh):
+        return FoldedCheck("inside", True, skipped="the mesh has a boundary")
+    tris, _ = mesh_triangles(mesh, float(cp.mesh_scale))
+    tv = tuck_vertices(cp)
+    if len(tv) == 0:
+        return FoldedCheck("inside", True, 0.0)
+    w = winding_numbers(X[tv], tris)
+    out = w < 0.5 - 1e-9
+    if out.any():
+        dist = point_triangle_distance(X[tv[out]], tris)
+        still = dist > tol
+        out[np.flatnonzero(out)[~still]] = False
+    k = int(np.argmin(w))
+    return FoldedCheck("inside", not out.any(), float(w[k]), f"vertex {int(tv[k])} (winding number)", int(out.sum()))
+
+
+def check_crossing(cp: CreasePattern, X: np.ndarray, tol: float) -> FoldedCheck:
+    kinds = np.array(cp.face_kind)
+    surf = kinds == "surface"
+    ts, _ = fan_triangles(cp.faces, surf)
+    tt, tt_face = fan_triangles(cp.faces, ~surf)
+    A, B = X[tt], X[ts]
+    lo_a, hi_a = A.min(axis=1), A.max(axis=1)
+    lo_b, hi_b = B.min(axis=1), B.max(axis=1)
+    ia, ib = [], []
+    block = max(1, 4_000_000 // max(len(B), 1))
+    for s in range(0, len(A), block):
+        hit = ((lo_a[s:s + block, None] <= hi_b[None] + tol) & (lo_b[None] <= hi_a[s:s + block, None] + tol)).all(axis=2)
+        i, j = np.nonzero(hit)
+        ia.append(i + s)
+        ib.append(j)
+    ia = np.concatenate(ia) if ia else np.zeros(0, dtype=np.int64)
+    ib = np.concatenate(ib) if ib else np.zeros(0, dtype=np.int64)
+    bad = crossing_pairs(A[ia], B[ib], tol)
+    where = _where_face(cp, int(tt_face[ia[bad[0]]])) if len(bad) else ""
+    return FoldedCheck("crossing", len(bad) == 0, None, where, int(len(np.unique(tt_face[ia[bad]]))))
+
+
+def check_angles(cp: CreasePattern, X: np.ndarray, angle_tol: float = ANGLE_TOL_DEG) -> FoldedCheck:
+    angle = signed_fold_angles(cp.edges, cp.faces, X)
+    assign = np.array(cp.assignment)
+    given = np.asarray(cp.fold_angle, dtype=np.float64)
+    flat = np.abs(np.abs(angle) - 180.0) <= angle_tol
+    wrong = np.zeros(len(angle), dtype=bool)
+    wrong |= (assign == "M") & ~(flat | (angle < -angle_tol))
+    wrong |= (assign == "V") & ~(flat | (angle > angle_tol))
+    wrong |= (assign == "F") & (np.abs(angle) > angle_tol)
+    creases = np.isin(assign, ["M", "V", "F"])
+    diff = np.abs((angle - given + 180.0) % 360.0 - 180.0)
+    diff = np.where(flat & (np.abs(np.abs(given) - 180.0) <= angle_tol), 0.0, diff)
+    wrong |= creases & (diff > angle_tol)
+    k = int(np.argmax(np.where(creases, diff, 0.0))) if len(diff) else 0
+    bad = np.flatnonzero(wrong)
+    e = int(bad[0]) if len(bad) else k
+    where = (f"edge {e} ({assign[e]}, file {given[e]:.4g} deg, folded {angle[e]:.4g} deg)" if len(angle) else "")
+    return FoldedCheck("angles", len(bad) == 0, float(diff[k]) if len(diff) else 0.0, where, int(len(bad)))
+
+
+def verify_folded(cp: CreasePattern, mesh: PolyMesh, rel_tol: float = REL_TOL) -> FoldedResult:
+    """All folded-form checks of a crease pattern against its input mesh."""
+    if cp.folded is None or cp.mesh_scale is None or cp.face_kind is None or cp.face_element is None:
+        return FoldedResult([FoldedCheck("folded form", False, where="the file has no foldedForm frame, "
+                                         "meshScale or face kinds/elements", violations=1)])
+    X = np.asarray(cp.folded, dtype=np.float64)
+    size = float(np.ptp(X, axis=0).max()) or 1.0
+    tol = rel_tol * size
+    return FoldedResult([check_isometry(cp, X, rel_tol), check_surface(cp, X, mesh, tol),
+                         check_inside(cp, X, mesh, tol), check_crossing(cp, X, tol), check_angles(cp, X)])
+
+
+def verify_folded_dict(data: dict[str, Any], mesh: PolyMesh) -> FoldedResult:
+    from .fold import from_fold_dict
+
+    return verify_folded(from_fold_dict(data), mesh)
+
+
+def verify_folded_file(path: str | os.PathLike[str], mesh: PolyMesh) -> FoldedResult:
+    """The checks from a written .fold file."""
+    from .fold import read_fold
+
+    return verify_folded(read_fold(path), mesh)

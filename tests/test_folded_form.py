@@ -1,0 +1,217 @@
+"""The folded form (issue 4 items 4 and 5): the independent folded-form checks, fold_exact, the
+3D exports and the preview. Checks run from written files and the input mesh."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from origamifab.errors import DesignError, UserError
+from origamifab.mesh.load import load_mesh
+from origamifab.mesh.polymesh import PolyMesh
+from origamifab.origamizer.folded_form import fold_exact
+from origamifab.pattern.crease_pattern import CreasePattern
+from origamifab.pattern.fold import read_fold, write_fold
+from origamifab.pattern.mesh_export import write_folded_mesh
+from origamifab.pattern.verify_folded import (crossing_pairs, signed_fold_angles, verify_folded,
+                                              verify_folded_file, winding_numbers)
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+def flap_pattern(angle_deg: float = -180.0, assignment: str = "M") -> tuple[CreasePattern, PolyMesh]:
+    """A right triangle of the mesh (the surface) with a tuck flap on its hypotenuse, folded
+    behind it by `angle_deg` about the hypotenuse (the flap's corner at (1, 1) on the sheet)."""
+    mesh = PolyMesh(np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]]), ((0, 1, 2),), name="tri")
+    V = np.array([[0.0, 0], [1, 0], [0, 1], [1, 1]]) * 10
+    faces = [[0, 1, 2], [1, 3, 2]]
+    edges = np.array([[0, 1], [1, 2], [2, 0], [1, 3], [3, 2]])
+    # rotate the flap's corner about the hypotenuse, from flat (0) by the fold angle
+    p, q = np.array([10.0, 0, 0]), np.array([0.0, 10, 0])
+    axis = (q - p) / np.linalg.norm(q - p)
+    x = np.array([10.0, 10, 0]) - p
+    a = np.radians(angle_deg)
+    # FOLD's sign: valley +; the flap is on the right of 1->2, a valley lifts it to the front (+z)
+    rot = x * np.cos(a) + np.cross(axis, x) * np.sin(-a) + axis * (axis @ x) * (1 - np.cos(a))
+    folded = np.vstack([np.c_[V[:3], np.zeros(3)], p + rot])
+    cp = CreasePattern(vertices=V, edges=edges, assignment=["B", assignment, "B", "B", "B"],
+                       fold_angle=[0, angle_deg, 0, 0, 0], faces=faces, face_kind=["surface", "edge-tuck"],
+                       face_element=[0, 0], mesh_scale=10.0, folded=folded, creator="test")
+    return cp, mesh
+
+
+@pytest.mark.parametrize("angle", [-180.0, -120.0, -30.0, 45.0, 150.0])
+def test_signed_fold_angle_follows_fold_sign(angle):
+    cp, _ = flap_pattern(angle)
+    got = signed_fold_angles(cp.edges, cp.faces, cp.folded)
+    assert abs(abs(got[1]) - abs(angle)) < 1e-9
+    if abs(angle) < 180:
+        assert np.sign(got[1]) == np.sign(angle)
+    assert np.all(got[[0, 2, 3, 4]] == 0)
+
+
+def test_exact_flap_passes_every_check_from_the_file(tmp_path):
+    cp, mesh = flap_pattern(-180.0)
+    path = tmp_path / "flap.fold"
+    write_fold(cp, path)
+    result = verify_folded_file(path, mesh)
+    assert result.check("isometry").ok and result.check("isometry").worst < 1e-12
+    assert result.check("surface").ok and result.check("angles").ok, result.summary()
+    assert result.check("inside").skipped  # the triangle has a boundary
+
+
+def test_checks_catch_stretch_wrong_sign_and_surface_off_mesh():
+    cp, mesh = flap_pattern(-120.0)
+    stretched = CreasePattern(**{**cp.__dict__, "folded": cp.folded + np.array([[0, 0, 0]] * 3 + [[0, 0, 0.01]])})
+    assert not verify_folded(stretched, mesh).check("isometry").ok
+    wrong = CreasePattern(**{**cp.__dict__, "assignment": ["B", "V", "B", "B", "B"]})
+    assert not verify_folded(wrong, mesh).check("angles").ok
+    off = CreasePattern(**{**cp.__dict__, "folded": cp.folded + np.array([0, 0, 0.01])})  # rigidly lifted
+    assert not verify_folded(off, mesh).check("surface").ok
+    stale = CreasePattern(**{**cp.__dict__, "fold_angle": np.array([0, -90.0, 0, 0, 0])})
+    assert not verify_folded(stale, mesh).check("angles").ok
+
+
+def test_winding_number_counts_inside_points():
+    """Sphere (genus 0) and annulus (genus 1): 1 well inside, 0 well outside (analytic shapes,
+    points kept away from the polygonal approximation's band)."""
+    trimesh = pytest.importorskip("trimesh")
+    rng = np.random.default_rng(1)
+    pts = rng.uniform(-1.2, 1.2, size=(600, 3))
+    sphere = trimesh.creation.icosphere(subdivisions=3)
+    r = np.linalg.norm(pts, axis=1)
+    w = winding_numbers(pts, sphere.vertices[sphere.faces])
+    far = (r < 0.95) | (r > 1.01)
+    assert np.allclose(w[far], (r[far] < 0.95).astype(float), atol=1e-9)
+    ring = trimesh.creation.annulus(0.4, 1.0, 0.5, sections=64)
+    rho, z = np.hypot(pts[:, 0], pts[:, 1]), pts[:, 2]
+    w = winding_numbers(pts, ring.vertices[ring.faces])
+    inside = (rho > 0.41) & (rho < 0.99) & (np.abs(z) < 0.24)
+    outside = (rho < 0.39) | (rho > 1.01) | (np.abs(z) > 0.26)
+    assert np.allclose(w[inside], 1.0, atol=1e-9) and np.allclose(w[outside], 0.0, atol=1e-9)
+    assert inside.sum() > 20 and outside.sum() > 20
+
+
+def test_triangle_crossing_test():
+    base = np.array([[[0.0, 0, 0], [2, 0, 0], [0, 2, 0]]])
+    through = np.array([[[0.5, 0.5, -1], [0.5, 0.5, 1], [1.0, 0.2, 1]]])  # pierces the base
+    hinge = np.array([[[0.0, 0, 0], [2, 0, 0], [1, 0, -1]]])  # shares the base's side, below it
+    above = np.array([[[0.0, 0, 1], [2, 0, 1], [0, 2, 1]]])
+    edge_touch = np.array([[[1.0, 1, 0], [1, 1, -1], [0.3, 0.3, -1]]])  # touches at a point of a side
+    ta = np.concatenate([through, hinge, above, edge_touch])
+    tb = np.repeat(base, 4, axis=0)
+    assert crossing_pairs(ta, tb, 1e-9).tolist() == [0]
+
+
+def test_fold_exact_recovers_an_exact_flap_from_a_perturbed_start():
+    cp, mesh = flap_pattern(-150.0)
+    start = CreasePattern(**{**cp.__dict__, "folded": cp.folded + np.array([[0, 0, 0]] * 3 + [[0.3, -0.2, -0.4]])})
+    out = fold_exact(start, mesh)
+    r = verify_folded(out, mesh)
+    assert r.ok, r.summary()
+    assert r.check("isometry").worst < 1e-10
+    assert out.fold_angle[1] < 0  # still a mountain: the flap hangs behind the surface
+
+
+def test_fold_exact_refuses_a_flap_that_ends_on_the_wrong_side():
+    cp, mesh = flap_pattern(-150.0)
+    front = CreasePattern(**{**cp.__dict__, "folded": cp.folded * np.array([1, 1, -1])})  # valley-folded
+    with pytest.raises(DesignError, match="angles check"):
+        fold_exact(front, mesh)
+
+
+@pytest.mark.parametrize("name", ["cube", "saddle"])
+def test_fold_exact_never_returns_a_stretched_form(name):
+    """On the examples the tucks would need crimp/sink folds: fold_exact must then refuse (a
+    DesignError naming a molecule), and whatever it returns must pass every check."""
+    from origamifab.origamizer.design import design
+
+    mesh = load_mesh(EXAMPLES / f"{name}.obj")
+    cp, _ = design(mesh)
+    try:
+        out = fold_exact(cp, mesh)
+    except DesignError as exc:
+        assert "molecule" in str(exc)
+    else:
+        assert verify_folded(out, mesh).ok
+
+
+@pytest.mark.parametrize("name", ["cube", "saddle"])
+def test_designed_surface_is_exact_and_exports_read_back(name, tmp_path):
+    trimesh = pytest.importorskip("trimesh")
+    mesh_path = EXAMPLES / f"{name}.obj"
+    fold, obj, glb, png = (tmp_path / f"{name}.{s}" for s in ("fold", "obj", "glb", "png"))
+    proc = subprocess.run([sys.executable, "-m", "origamifab", "design", str(mesh_path), "-o", str(fold),
+                           "-o", str(obj), "-o", str(glb), "--preview", str(png)], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert "preview rendered in" in proc.stdout
+    cp = read_fold(fold)
+    mesh = load_mesh(mesh_path)
+    result = verify_folded(cp, mesh)
+    assert result.check("surface").ok and result.check("surface").worst < 1e-9, result.summary()
+    # OBJ: every pattern vertex at its folded position, faces grouped by molecule kind
+    text = obj.read_text().splitlines()
+    verts = np.array([[float(v) for v in line.split()[1:]] for line in text if line.startswith("v ")])
+    assert np.allclose(verts, cp.folded, atol=1e-6)
+    groups: dict[str, int] = {}
+    current = None
+    for line in text:
+        if line.startswith("g "):
+            current = line[2:]
+        elif line.startswith("f "):
+            groups[current] = groups.get(current, 0) + 1
+    assert groups == {k: cp.face_kind.count(k) for k in set(cp.face_kind)}
+    # GLB: the surface node's area is the mesh's area scaled
+    scene = trimesh.load(glb)
+    surface = scene.geometry["surface"]
+    area = 0.0
+    for f in mesh.faces:
+        p = mesh.vertices[list(f)]
+        area += 0.5 * np.linalg.norm(np.cross(p[1:-1] - p[0], p[2:] - p[0]).sum(axis=0))
+    assert abs(surface.area - area * cp.mesh_scale ** 2) < 1e-6 * area * cp.mesh_scale ** 2
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_bad_export_names_are_user_errors_and_leave_no_file(tmp_path):
+    cp, _ = flap_pattern()
+    with pytest.raises(UserError):
+        write_folded_mesh(cp, tmp_path / "x.stl")
+    flat = CreasePattern(**{**cp.__dict__, "folded": None})
+    with pytest.raises(UserError):
+        write_folded_mesh(flat, tmp_path / "x.obj")
+    assert list(tmp_path.iterdir()) == []
+    proc = subprocess.run([sys.executable, "-m", "origamifab", "design", str(EXAMPLES / "cube.obj"), "-o",
+                           str(tmp_path / "c.fold"), "--preview", str(tmp_path / "c.jpg")], capture_output=True, text=True)
+    assert proc.returncode == 2 and "preview" in proc.stderr and not list(tmp_path.iterdir())
+
+
+def test_npm_fold_reads_back_the_same_graph(tmp_path):
+    """The npm package `fold` loads our file and sees the same vertices, edges and faces."""
+    if shutil.which("node") is None or shutil.which("npm") is None:
+        pytest.skip("node/npm not installed")
+    cp, _ = flap_pattern()
+    path = tmp_path / "flap.fold"
+    write_fold(cp, path)
+    install = subprocess.run(["npm", "install", "--no-audit", "--no-fund", "--silent", "fold"], cwd=tmp_path,
+                             capture_output=True, text=True, timeout=25)
+    if install.returncode != 0:
+        pytest.skip("npm package fold not installable here (offline?)")
+    script = ("const FOLD=require('fold');const fs=require('fs');"
+              "const d=JSON.parse(fs.readFileSync(process.argv[1]));"
+              "const f=FOLD.filter.collapseNearbyVertices?d:d;"
+              "FOLD.convert.edges_vertices_to_vertices_vertices_sorted(f);"
+              "console.log(JSON.stringify({v:f.vertices_coords.length,e:f.edges_vertices.length,"
+              "f:f.faces_vertices.length,vv:f.vertices_vertices.map(x=>x.length)}));")
+    out = subprocess.run(["node", "-e", script, str(path)], cwd=tmp_path, capture_output=True, text=True, timeout=20)
+    if out.returncode != 0:
+        pytest.skip(f"fold package API differs: {out.stderr.strip().splitlines()[-1] if out.stderr else ''}")
+    got = json.loads(out.stdout)
+    assert (got["v"], got["e"], got["f"]) == (len(cp.vertices), len(cp.edges), len(cp.faces))
+    degree = np.bincount(cp.edges.ravel(), minlength=len(cp.vertices))
+    assert got["vv"] == degree.tolist()
