@@ -1,0 +1,59 @@
+"""Benchmark of the folded form (issue 4): per example, the full design time, the exact folded form
+(fold_exact: time, and whether it folds or where it refuses), the folded-form checks and the
+preview render time. "isometry" is the worst relative length error of the folded form the
+pattern keeps (crease's approximate one where fold_exact refuses). Target: the bunny's design including the folded form within 1.5 s.
+
+Run: /tmp/venv/bin/python tests/bench/bench_folded.py [mesh names...]   (not collected by CI)
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+def main(names: list[str]) -> None:
+    from origamifab.errors import DesignError
+    from origamifab.mesh.load import load_mesh
+    from origamifab.origamizer.design import design
+    from origamifab.origamizer.folded_form import fold_exact
+    from origamifab.origamizer.preview3d import render_preview
+    from origamifab.pattern.verify_folded import verify_folded
+
+    print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs")
+    print(f"{'mesh':<11}{'faces':>6}{'cp verts':>9}{'design s':>9}{'fold s':>8}  {'exact':<6}"
+          f"{'isometry':>9}{'preview s':>10}  note")
+    for name in names:
+        mesh = load_mesh(EXAMPLES / f"{name}.obj")
+        t0 = time.perf_counter()
+        try:
+            cp, _ = design(mesh)
+        except DesignError as exc:
+            print(f"{name:<11}{mesh.n_faces:>6}{'-':>9}{time.perf_counter() - t0:>9.2f}{'-':>8}  {'-':<6}"
+                  f"{'-':>9}{'-':>10}  design fails: {str(exc)[:70]}")
+            continue
+        t_design = time.perf_counter() - t0
+        t1 = time.perf_counter()
+        note = ""
+        try:
+            cp = fold_exact(cp, mesh)
+            exact = "yes"
+        except DesignError as exc:
+            exact, note = "no", str(exc)[:90]
+        t_fold = time.perf_counter() - t1
+        iso = verify_folded(cp, mesh).check("isometry").worst
+        with tempfile.TemporaryDirectory() as tmp:
+            t_prev = render_preview(cp, Path(tmp) / "p.png")
+        print(f"{name:<11}{mesh.n_faces:>6}{len(cp.vertices):>9}{t_design:>9.2f}{t_fold:>8.2f}  {exact:<6}"
+              f"{iso:>9.2g}{t_prev:>10.2f}  {note}")
+    print("target: bunny design + folded form <= 1.5 s; preview of 374 triangles: a few seconds at most")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:] or ["cube", "octahedron", "saddle", "torus", "bump", "bunny"])
