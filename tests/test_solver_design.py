@@ -23,7 +23,7 @@ def run_cli(*args):
 def test_design_command_writes_verified_outputs(tmp_path):
     fold, svg, dxf, rep = (tmp_path / f"saddle.{s}" for s in ("fold", "svg", "dxf", "json"))
     proc = run_cli("design", str(EXAMPLES / "saddle.obj"), "-o", str(fold), "-o", str(svg),
-                   "-o", str(dxf), "--sheet", "200", "--report", str(rep))
+                   "-o", str(dxf), "--sheet", "200", "--trials", "3", "--report", str(rep))
     assert proc.returncode == 0, proc.stderr
     for p in (fold, svg, dxf, rep):
         assert p.exists() and p.stat().st_size > 0
@@ -65,8 +65,9 @@ def test_library_api_chain(tmp_path):
     cp = origamifab.crease(layout, sheet_mm=150)
     origamifab.write_fold(cp, tmp_path / "s.fold")
     assert verify_file(tmp_path / "s.fold", mesh).ok
-    cp2, report = origamifab.design(mesh, sheet_mm=150)
+    cp2, report = origamifab.design(mesh, sheet_mm=150, max_trials=3)
     assert report["efficiency"] >= layout.report["efficiency"] - 1e-12  # best of several cuts
+    assert len(report["cuts_tried"]) >= 1
     assert cp2.mesh_scale > 0
 
 

@@ -152,6 +152,29 @@ def unfold_polygon(points: np.ndarray) -> np.ndarray:
     return np.stack([p @ e1, p @ e2], axis=1)
 
 
+def _unfold_triangles(verts: np.ndarray, faces) -> dict[int, np.ndarray]:
+    """unfold_polygon for every triangle at once: {face index: (3, 2) coordinates}."""
+    idx = [f for f, face in enumerate(faces) if len(face) == 3]
+    if not idx:
+        return {}
+    tri = np.array([faces[f] for f in idx], dtype=np.int64)
+    a, b, c = verts[tri[:, 0]], verts[tri[:, 1]], verts[tri[:, 2]]
+    e1 = b - a
+    l1 = np.linalg.norm(e1, axis=1)
+    n = np.cross(e1, c - a)
+    area2 = np.linalg.norm(n, axis=1)
+    if (area2 == 0).any() or (l1 == 0).any():
+        raise UserError("a face has zero area; remove degenerate faces from the mesh")
+    u = e1 / l1[:, None]
+    v = np.cross(n / area2[:, None], u)
+    ac = c - a
+    uv = np.zeros((len(idx), 3, 2))
+    uv[:, 1, 0] = l1
+    uv[:, 2, 0] = np.einsum("kd,kd->k", ac, u)
+    uv[:, 2, 1] = np.einsum("kd,kd->k", ac, v)
+    return dict(zip(idx, uv))
+
+
 def is_planar(points: np.ndarray, rel: float = 1e-9) -> bool:
     """True when every corner lies on the polygon's mean plane (within rel times its size)."""
     normal = np.cross(points, np.roll(points, -1, axis=0)).sum(axis=0)
@@ -215,7 +238,13 @@ def build_molecules(disk: Disk, triangulate: str = "concave") -> MoleculeMesh:
     pieces: list[tuple[int, ...]] = []
     piece_face: list[int] = []
     piece_uv: list[np.ndarray] = []
+    tri_uv = _unfold_triangles(verts, disk.faces)
     for f, face in enumerate(disk.faces):
+        if len(face) == 3:
+            pieces.append(tuple(face))
+            piece_face.append(f)
+            piece_uv.append(tri_uv[f])
+            continue
         pts = verts[list(face)]
         uv = unfold_polygon(pts)
         angles = interior_angles(uv)

@@ -47,7 +47,8 @@ class SolveOptions:
     margin_fraction: float = 0.5  # rotation LP keeps this share of the best angular margin ...
     margin_cap: float = np.pi / 6  # ... but never asks for more than this (radians)
     remap_steps: int = 3  # bisection steps between the even theta and the remapped one
-    split: bool = True  # split edge-tucking molecules where (9) fails
+    split: bool = True  # split edge-tucking molecules where (9*) fails
+    refine_room: bool = False  # sequential LP on the linearised (9*)/(9o) before splitting
 
 
 @dataclass
@@ -61,12 +62,13 @@ class Mapping:
     side: float
     remapped: bool
     remap_blend: float
+    iterations: tuple[int, int] = (0, 0)  # descent steps (theta, w) of the paper's method
 
 
-def _translate(mm: MoleculeMesh, theta: np.ndarray, delta: float):
+def _translate(mm: MoleculeMesh, theta: np.ndarray, delta: float, refine: bool = False):
     pl = place_rotations(mm, theta)
     tr = solve_translation(mm, theta, pl, delta)
-    if tr.status == 0:
+    if tr.status == 0 and refine:
         tr = refine_for_crease_room(mm, theta, pl, delta, tr)
     return tr
 
@@ -92,7 +94,7 @@ def _attempt(mm: MoleculeMesh, opts: SolveOptions, target: np.ndarray, delta: fl
             # not even the first room: drop the outline rows (9o is then checked afterwards)
             room[:] = -np.inf
             ts = solve_theta(mm, opts.margin_fraction, opts.margin_cap, target=target, outline_room=room)
-        tr = _translate(mm, ts.theta, delta)
+        tr = _translate(mm, ts.theta, delta, opts.refine_room)
         if tr.status != 0:
             return result
         result = (ts.theta, tr)
@@ -305,6 +307,7 @@ def _solve(disk: Disk, opts: SolveOptions) -> Layout:
         "min_width": opts.min_width * mp.mm.mean_edge_length,
         "remapped": mp.remapped,
         "remap_blend": mp.remap_blend,
+        "descent_steps": list(mp.iterations),
         "timings": timings,
     }
     return build_layout(mp, disk, report)

@@ -1,17 +1,12 @@
-"""Making condition (9) hold: narrower edge-tucking molecules, then edge splitting (Section 7).
+"""Making condition (9*) hold by edge splitting (Section 7).
 
 Place in the pipeline: `solve` calls `fix_condition_9` when the evaluated layout violates (9).
 
-(9) fails where an edge-tucking molecule is wide for its length and the Delaunay triangle of the
-neighbouring vertex-tucking molecule is obtuse over it. First the translation LP is re-solved
-with upper bounds on the failing molecules' widths (nothing else changes; often enough). Where
-that is not possible, the molecule is split (Section 7.1): k - 1 digons are inserted between its
+(9*) fails where an edge-tucking molecule is wide for its length and the Delaunay triangles of
+the neighbouring vertex-tucking molecules are obtuse over it. The molecule is split (Section 7.1): k - 1 digons are inserted between its
 two polygons, on the arcs about the trapezoid's apex (parallel copies for theta = 0), giving k
 isosceles trapezoids with angle theta / k and widths w sin(theta / 2k) / sin(theta / 2). Splitting
-is local: no polygon moves. A split of a molecule with theta != 0 puts the digon corners of one
-vertex molecule on an arc (Theta = -|theta| / k there); (19), checked before the split, keeps
-that arc inside the Delaunay triangle, and (8) is then checked only for its upper side at those
-corners.
+is local: no polygon moves. Only rectangles (theta = 0) are split (see SMALL_THETA).
 """
 
 from __future__ import annotations
@@ -22,7 +17,12 @@ import numpy as np
 
 from .conditions import axis_room, delaunay_side_angles, evaluate
 from .molecules import KIND_BOUNDARY, MoleculeMesh
-from .translation import place_rotations, solve_translation
+
+# only a rectangle (|theta| below this) is split: its digons are parallel copies and no vertex
+# molecule becomes concave. Splitting a molecule with theta != 0 puts one end's digon corners on
+# an arc bulging into that vertex molecule, which is then not convex (the paper accepts this
+# under (19); our patterns keep every vertex molecule convex, as the verifier checks).
+SMALL_THETA = 1e-9
 
 
 def condition_9_failures(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray,
@@ -31,17 +31,6 @@ def condition_9_failures(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray,
     phi, _, _ = delaunay_side_angles(mm, corners)
     room = axis_room(mm, theta, w, phi)
     return np.flatnonzero(room < -tol * mm.mean_edge_length)
-
-
-def condition_19_slack(mm: MoleculeMesh, theta: np.ndarray, corners: np.ndarray) -> np.ndarray:
-    """(M,) smallest (19) slack over the two ends of each molecule (inf where not evaluated)."""
-    _, b0, b1 = delaunay_side_angles(mm, corners)
-    m = mm.fan_mol
-    s = np.minimum(b0, b1) + 0.5 * mm.fan_sign * theta[m]
-    out = np.full(mm.n_mol, np.inf)
-    ok = np.isfinite(s)
-    np.minimum.at(out, m[ok], s[ok])
-    return out
 
 
 def split_molecules(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners: np.ndarray,
@@ -183,34 +172,15 @@ def split_molecules(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners:
     return new_mm, np.array(theta_l), np.array(w_l), np.concatenate(new_corners), origin
 
 
-def narrow_widths(mp, delta: float, rounds: int = 4):
-    """Re-solve the translation LP with upper bounds on the widths of molecules that fail (9)."""
-    mm, theta = mp.mm, mp.theta
-    pl = place_rotations(mm, theta)
-    upper = np.full(mm.n_mol, np.inf)
-    for _ in range(rounds):
-        bad = condition_9_failures(mm, theta, mp.w, mp.corners)
-        if len(bad) == 0:
-            break
-        upper[bad] = 0.5 * mp.w[bad]
-        tr = solve_translation(mm, theta, pl, delta, w_upper=upper)
-        if tr.status != 0:
-            break
-        mp = replace(mp, w=tr.w, corners=tr.corners, side=tr.side)
-    return mp
-
-
 def fix_condition_9(mp, delta: float, max_parts: int = 64):
-    """Narrow, then split, until (9) holds or splitting cannot help. Returns (mapping, number of
-    molecules split, the (19) report entry taken before splitting, or None without splits)."""
-    mp = narrow_widths(mp, delta)
+    """Split until (9*) holds or splitting cannot help. Returns (mapping, number of molecules
+    split, the (19) report entry taken before splitting, or None without splits)."""
     base = (mp.mm, mp.theta, mp.w, mp.corners)
     bad = condition_9_failures(*base[:1], mp.theta, mp.w, mp.corners)
     if len(bad) == 0:
         return mp, 0, None
     before = evaluate(*base)["19"]
-    s19 = condition_19_slack(mp.mm, mp.theta, mp.corners)
-    splittable = lambda m: abs(base[1][m]) < 1e-9 or s19[m] >= 0
+    splittable = lambda m: abs(base[1][m]) < SMALL_THETA
     parts: dict[int, int] = {}
     result = base
     while True:
