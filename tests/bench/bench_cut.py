@@ -37,9 +37,24 @@ SETTINGS = {
 }
 
 
-def efficiency(disk) -> float | None:
+SOLVER_ERRORS: list[str] = []  # exceptions other than DesignError (solver bugs), shown at the end
+
+
+def score(disk) -> float:
+    """The solver's efficiency; a crash other than DesignError is recorded and counted as a
+    failure so that the table completes."""
     try:
         return float(solve(disk).report["efficiency"])
+    except DesignError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - a solver bug: report it, do not stop the benchmark
+        SOLVER_ERRORS.append(f"{type(exc).__name__}: {exc} (cut edges {list(disk.cut_edges)}, root {disk.root_face})")
+        raise DesignError(str(exc)) from exc
+
+
+def efficiency(disk) -> float | None:
+    try:
+        return score(disk)
     except DesignError:
         return None
 
@@ -78,13 +93,15 @@ def main() -> None:
                 value = efficiency(cut(mesh, **kwargs))
                 table[setting].append(value or 0.0)
                 row.append(value)
-            found = search_cuts(mesh, lambda d: solve(d).report["efficiency"], max_trials=40)
+            found = search_cuts(mesh, score, max_trials=40)
             table["search"].append(found.efficiency or 0.0)
             row.append(found.efficiency)
             cells = " ".join(f"{'-' if v is None else f'{v:.3f}':>9}" for v in row)
             print(f"{name:<14} {mesh.n_faces:>5} {cut_ms:>7.1f} {cells}", flush=True)
         means = " ".join(f"{np.mean(table[n]):>9.3f}" for n in names)
         print(f"{'mean (fail=0)':<14} {'':>5} {'':>7} {means}")
+    for text in dict.fromkeys(SOLVER_ERRORS):
+        print(f"solver error (counted as no pattern): {text}")
 
 
 if __name__ == "__main__":
