@@ -1,9 +1,9 @@
 """End to end: mesh -> cut -> solve -> crease -> .fold -> independent verify (issue 3's tests).
 
 A pattern is only ever written when it verifies. Where `solve` finds no layout the case is
-skipped (that is solve's test to fail); where `crease` refuses a solved layout (its Voronoi
-creases would leave the sheet or cross), the DesignError is the correct outcome and the case is an
-expected failure, naming why.
+skipped (that is solve's test to fail). A layout that solve returns satisfies the conditions, so
+crease must turn it into a pattern: a refusal there means the two disagree about a condition
+(e.g. (9) at a boundary molecule), and fails the test.
 """
 
 from pathlib import Path
@@ -29,10 +29,7 @@ def design_and_verify(mesh, disk, path):
         layout = solve(disk)
     except DesignError as exc:
         pytest.skip(f"solve found no layout: {exc}")
-    try:
-        cp = crease(layout)
-    except DesignError as exc:
-        pytest.xfail(f"crease refuses the layout: {exc}")
+    cp = crease(layout)
     write_fold(cp, path)
     result = verify_file(path, mesh)
     assert result.ok, result.summary()
@@ -58,11 +55,11 @@ def test_small_disks(mesh, tmp_path):
     design_and_verify(mesh, as_disk(mesh), tmp_path / "m.fold")
 
 
-@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=12, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(nx=st.integers(2, 4), ny=st.integers(2, 4),
        heights=st.lists(st.floats(-0.4, 0.4), min_size=25, max_size=25), quads=st.booleans())
 def test_random_height_fields(tmp_path_factory, nx, ny, heights, quads):
-    """crease either refuses (DesignError) or writes a pattern that verifies."""
+    """Every layout that solve returns becomes a pattern that verifies."""
     h = np.array(heights).reshape(5, 5)
     mesh = height_grid(nx, ny, lambda x, y: float(h[x, y]) if not quads else float(h[x, 0] + h[0, y]), quads=quads)
     path = tmp_path_factory.mktemp("hf") / "h.fold"
@@ -70,10 +67,7 @@ def test_random_height_fields(tmp_path_factory, nx, ny, heights, quads):
         layout = solve(as_disk(mesh))
     except DesignError:
         return  # no layout: nothing is written, nothing to verify
-    try:
-        cp = crease(layout)
-    except DesignError:
-        return  # refused: never an invalid pattern
+    cp = crease(layout)
     write_fold(cp, path)
     result = verify_file(path, mesh)
     assert result.ok, result.summary()
