@@ -33,8 +33,10 @@ from .voronoi_room import refine_for_crease_room
 
 # a translation whose sheet is this inefficient sends the solver on to remapping
 MIN_EFFICIENCY = 0.02
-# the most room (radians below 3 pi / 2) asked of a boundary vertex's two outline corners
+# the most room (radians below 3 pi / 2) asked of a boundary vertex's two outline corners, and
+# the step by which it grows where condition 9o fails
 MAX_OUTLINE_ROOM = 0.45
+ROOM_STEP = 0.1
 
 
 @dataclass
@@ -73,11 +75,12 @@ def _translate(mm: MoleculeMesh, theta: np.ndarray, delta: float, refine: bool =
     return tr
 
 
-def outline_failures(mm: MoleculeMesh, corners: np.ndarray) -> np.ndarray:
-    """Disk vertices whose molecule sees its outline side under more than pi / 2 (9o fails)."""
+def outline_failures(mm: MoleculeMesh, corners: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Disk vertices whose molecule sees its outline side under more than pi / 2 (9o fails),
+    and by how much (radians)."""
     phi, _, _ = delaunay_side_angles(mm, corners)
     k = np.flatnonzero((mm.mol_kind[mm.fan_mol] == KIND_BOUNDARY) & (phi > 0.5 * np.pi + 1e-9))
-    return np.unique(mm.fan_vertex[k])
+    return mm.fan_vertex[k], phi[k] - 0.5 * np.pi
 
 
 def _attempt(mm: MoleculeMesh, opts: SolveOptions, target: np.ndarray, delta: float,
@@ -98,10 +101,10 @@ def _attempt(mm: MoleculeMesh, opts: SolveOptions, target: np.ndarray, delta: fl
         if tr.status != 0:
             return result
         result = (ts.theta, tr)
-        bad = outline_failures(mm, tr.corners)
+        bad, excess = outline_failures(mm, tr.corners)
         if len(bad) == 0 or room[bad].min() >= MAX_OUTLINE_ROOM:
             break
-        room[bad] = np.minimum(room[bad] + 0.1, MAX_OUTLINE_ROOM)
+        room[bad] = np.minimum(np.maximum(room[bad], 0.0) + ROOM_STEP, MAX_OUTLINE_ROOM)
     return result
 
 
