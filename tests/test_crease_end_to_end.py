@@ -71,3 +71,22 @@ def test_random_height_fields(tmp_path_factory, nx, ny, heights, quads):
     write_fold(cp, path)
     result = verify_file(path, mesh)
     assert result.ok, result.summary()
+
+
+def _trimesh_solid(name: str):
+    import trimesh
+
+    from origamifab.mesh.polymesh import PolyMesh
+
+    tm = {"icosahedron": lambda: trimesh.creation.icosahedron(),
+          "box": lambda: trimesh.creation.box(),
+          "cylinder8": lambda: trimesh.creation.cylinder(1.0, 2.0, sections=8),
+          "cone7": lambda: trimesh.creation.cone(1.0, 1.5, sections=7)}[name]()
+    return PolyMesh(tm.vertices, [tuple(int(i) for i in f) for f in tm.faces], name=name)
+
+
+@pytest.mark.parametrize("name, root", [("icosahedron", 3), ("box", 0), ("cylinder8", 2), ("cone7", 0),
+                                        ("cone7", 4)])
+def test_closed_solids(name, root, tmp_path):
+    mesh = _trimesh_solid(name)
+    design_and_verify(mesh, cut(mesh, root=root), tmp_path / f"{name}.fold")
