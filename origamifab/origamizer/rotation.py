@@ -112,8 +112,11 @@ def outline_pair_rows(mm: MoleculeMesh, room: float | np.ndarray = OUTLINE_ROOM)
     return R, r
 
 
-def _bounds(mm: MoleculeMesh, extra: list[tuple[float | None, float | None]], t_low: float = 0.0):
+def _bounds(mm: MoleculeMesh, extra: list[tuple[float | None, float | None]], t_low: float = 0.0,
+            flat: np.ndarray | None = None):
     bounds = [(np.pi + _HAIR, 2 * np.pi) if k == KIND_BOUNDARY else (-np.pi, np.pi) for k in mm.mol_kind]
+    for m in ([] if flat is None else flat.tolist()):
+        bounds[m] = (0.0, 0.0)
     bounds.append((t_low, np.pi / 2))
     return bounds + extra
 
@@ -121,24 +124,27 @@ def _bounds(mm: MoleculeMesh, extra: list[tuple[float | None, float | None]], t_
 def solve_theta(mm: MoleculeMesh, margin_fraction: float = 0.5, margin_cap: float = np.pi / 6,
                 target: np.ndarray | None = None, spread_weight: float = 1.0,
                 margin_floor: float = np.pi / 12,
-                outline_room: float | np.ndarray = OUTLINE_ROOM) -> ThetaSolution:
+                outline_room: float | np.ndarray = OUTLINE_ROOM,
+                flat: np.ndarray | None = None) -> ThetaSolution:
     """Solve the rotation step; raise DesignError when (1), (4), (6), (8) have no solution.
 
     target: the theta to stay close to (default: the even least-squares spread of (1)).
-    outline_room: see outline_pair_rows."""
+    outline_room: see outline_pair_rows. flat: molecules held at theta = 0 (rectangles, which
+    edge splitting can divide without making a vertex molecule concave)."""
     M = mm.n_mol
     C = mm.theta_rows
     g = mm.gauss_area
     ref = least_squares_theta(mm) if target is None else target
     t_ref = max(upper_margin(mm, ref), 0.0)
-    if theta_margin(mm, ref, outline_room) >= -1e-12 and t_ref >= margin_floor:  # the target is valid as it is
+    flat_ok = flat is None or len(flat) == 0 or np.abs(ref[flat]).max() < 1e-12
+    if flat_ok and theta_margin(mm, ref, outline_room) >= -1e-12 and t_ref >= margin_floor:  # the target is valid as it is
         theta = project_theta(mm, ref)
         return ThetaSolution(theta=theta, margin=theta_margin(mm, theta, outline_room), max_margin=t_ref)
     # ask for the target's own margin on the sides that take one (the even spread is left alone
     # where it is valid), but at least margin_floor and at most margin_cap; only when that is
     # impossible, find the best margin and ask for margin_fraction of it
     want = min(margin_cap, max(t_ref, margin_floor))
-    res2 = _closest(mm, ref, want, spread_weight, outline_room)
+    res2 = _closest(mm, ref, want, spread_weight, outline_room, flat)
     t_max = want
     if res2.status != 0:
         A_eq = sp.hstack([C, sp.csr_matrix((C.shape[0], 1))]).tocsr()
@@ -146,11 +152,11 @@ def solve_theta(mm: MoleculeMesh, margin_fraction: float = 0.5, margin_cap: floa
         c = np.zeros(M + 1)
         c[M] = -1.0
         res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=g,
-                      bounds=_bounds(mm, [], t_low=-np.pi), method="highs")
+                      bounds=_bounds(mm, [], t_low=-np.pi, flat=flat), method="highs")
         if res.status != 0 or res.x[M] < -1e-9:
             raise DesignError(_theta_failure(mm, res))
         t_max = float(res.x[M])
-        res2 = _closest(mm, ref, min(margin_fraction * t_max, want), spread_weight, outline_room)
+        res2 = _closest(mm, ref, min(margin_fraction * t_max, want), spread_weight, outline_room, flat)
         if res2.status != 0:
             res2 = res
     theta = project_theta(mm, res2.x[:M])
@@ -158,7 +164,7 @@ def solve_theta(mm: MoleculeMesh, margin_fraction: float = 0.5, margin_cap: floa
 
 
 def _closest(mm: MoleculeMesh, ref: np.ndarray, t_req: float, spread_weight: float,
-             room: float | np.ndarray = OUTLINE_ROOM):
+             room: float | np.ndarray = OUTLINE_ROOM, flat: np.ndarray | None = None):
     """The LP: theta satisfying (1), (4), (6), (8) with margin t_req, nearest to ref."""
     M = mm.n_mol
     C = mm.theta_rows
@@ -176,7 +182,7 @@ def _closest(mm: MoleculeMesh, ref: np.ndarray, t_req: float, spread_weight: flo
     A_eq2 = sp.hstack([C, sp.csr_matrix((C.shape[0], 2 + M))]).tocsr()
     c2 = np.concatenate([np.zeros(M + 1), np.full(M, spread_weight / M), [1.0]])
     res2 = linprog(c2, A_ub=A_ub2, b_ub=b_ub2, A_eq=A_eq2, b_eq=g,
-                   bounds=_bounds(mm, [(0, None)] * (M + 1), t_low=t_req), method="highs")
+                   bounds=_bounds(mm, [(0, None)] * (M + 1), t_low=t_req, flat=flat), method="highs")
     return res2
 
 

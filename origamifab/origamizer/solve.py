@@ -26,7 +26,7 @@ from .molecules import KIND_BOUNDARY, MoleculeMesh, build_molecules
 from .remap import remap_target
 from .conditions import delaunay_side_angles
 from .rotation import OUTLINE_ROOM, least_squares_theta, solve_theta
-from .splitting import fix_condition_9
+from .splitting import SMALL_THETA, condition_9_failures, fix_condition_9
 from .translation import place_rotations, solve_translation
 from .voronoi_room import refine_for_crease_room
 
@@ -85,15 +85,19 @@ def outline_failures(mm: MoleculeMesh, corners: np.ndarray) -> tuple[np.ndarray,
 
 def _attempt(mm: MoleculeMesh, opts: SolveOptions, target: np.ndarray, delta: float,
              room: np.ndarray, rounds: int = 5):
-    """Rotation then translation near `target`; where 9o fails, ask for more room at those
-    boundary vertices (outline_pair_rows) and go again. (theta, translation) or None."""
+    """Rotation then translation near `target`, repeated: where 9o fails, more room at those
+    boundary vertices (outline_pair_rows); where 9* fails at a molecule with theta != 0, that
+    molecule is held at theta = 0 next time, so that edge splitting can divide it. Returns
+    (theta, translation) of the last round that had a translation, or None."""
     result = None
+    flat = np.zeros(0, dtype=np.int64)
     for n in range(rounds):
         try:
-            ts = solve_theta(mm, opts.margin_fraction, opts.margin_cap, target=target, outline_room=room)
+            ts = solve_theta(mm, opts.margin_fraction, opts.margin_cap, target=target,
+                             outline_room=room, flat=flat)
         except DesignError:
             if n > 0:
-                return result  # that much room is impossible: keep the last layout
+                return result  # that much is impossible: keep the last layout
             # not even the first room: drop the outline rows (9o is then checked afterwards)
             room[:] = -np.inf
             ts = solve_theta(mm, opts.margin_fraction, opts.margin_cap, target=target, outline_room=room)
@@ -101,10 +105,15 @@ def _attempt(mm: MoleculeMesh, opts: SolveOptions, target: np.ndarray, delta: fl
         if tr.status != 0:
             return result
         result = (ts.theta, tr)
-        bad, excess = outline_failures(mm, tr.corners)
-        if len(bad) == 0 or room[bad].min() >= MAX_OUTLINE_ROOM:
+        bad, _ = outline_failures(mm, tr.corners)
+        grow_room = len(bad) > 0 and room[bad].min() < MAX_OUTLINE_ROOM
+        if grow_room:
+            room[bad] = np.minimum(np.maximum(room[bad], 0.0) + ROOM_STEP, MAX_OUTLINE_ROOM)
+        tilted = condition_9_failures(mm, ts.theta, tr.w, tr.corners) if opts.split else np.zeros(0, int)
+        tilted = tilted[np.abs(ts.theta[tilted]) >= SMALL_THETA]
+        if not grow_room and len(tilted) == 0:
             break
-        room[bad] = np.minimum(np.maximum(room[bad], 0.0) + ROOM_STEP, MAX_OUTLINE_ROOM)
+        flat = np.union1d(flat, tilted)
     return result
 
 
