@@ -75,3 +75,21 @@ def test_import_is_light():
     code = "import sys, origamifab; print('numpy' in sys.modules, 'scipy' in sys.modules)"
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert proc.stdout.split() == ["False", "False"]
+
+
+@pytest.mark.parametrize("name", ["saddle", "bump", "cube", "octahedron", "torus"])
+def test_examples_end_to_end_verified(name, tmp_path):
+    """design -> .fold -> the independent verifier, on the example meshes (the automatic cut
+    search picks the cut); bunny is left out: see the solver report (no valid pattern yet)."""
+    import origamifab
+
+    mesh = load_mesh(EXAMPLES / f"{name}.obj")
+    cp, report = origamifab.design(mesh, max_trials=8)
+    path = tmp_path / f"{name}.fold"
+    origamifab.write_fold(cp, path)
+    result = verify_file(path, mesh)
+    assert result.ok, result.summary()
+    assert report["efficiency"] > 0.05
+    for key, entry in report["conditions"].items():
+        if entry["required"] and entry["min_slack"] is not None:
+            assert entry["min_slack"] >= -1e-9, key
