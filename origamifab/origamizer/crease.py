@@ -5,7 +5,10 @@ From the solved molecule mesh it builds one planar graph on the sheet:
 - each edge-tucking molecule (ETM) has a valley (+180) on its axis and mountains on the polygon
   edges A0B0, A1B1; it is split into faces by its axis and by any vertex-tucking creases that
   reach into it; its ends, where no crease lies, are flat (F) edges so that every face belongs to
-  one molecule;
+  one molecule. Where the Voronoi vertex of an end's Delaunay triangle lies beyond that end
+  (phi > 90 deg), the axis valley starts at that vertex (voronoi.py). An ETM of zero width at both
+  ends joins its two polygons directly: their shared edge folds by the mesh's own bend (F when
+  flat, V where concave, M where convex);
 - each vertex-tucking molecule (VTM) gets its Voronoi folding (voronoi.py);
 - a digon is a segment: a mountain where it splits an edge, on the outline (B) for a boundary digon;
 - the sheet outline is the cycle of B edges.
@@ -18,13 +21,13 @@ Fold angles: valleys +180. The mountain on a surface polygon's edge is the angle
 ETM behind the surface as a flat fin in the plane bisecting the mesh's dihedral angle there (-90 on
 a flat or boundary edge, -135 on a cube's edge); the Voronoi mountains and split digons are -180
 until the tuck proxy (issue 4) gives them. The folded form puts every polygon corner exactly on
-s * its mesh vertex, every ETM vertex on that fin (exactly isometric within the ETM), and every
-other VTM vertex on the inward vertex normal at its distance from the molecule's corners
-(approximate until issue 4).
+s * its mesh vertex, every ETM vertex on that fin (isometric within the ETM, but for the part a
+Voronoi vertex beyond its end gives to the VTM), and every other VTM vertex on the inward vertex
+normal at its distance from the molecule's corners (approximate until issue 4).
 
 Scale: the pattern is turned so that the smallest square containing the sheet is axis-aligned and
 scaled so that square has side sheet_mm - 2 margin_mm (default 300 mm and 5 mm: a 300 mm square
-sheet, which a 12-inch cutter and an A3 sheet take); sheet_mm=None keeps the mesh's units as mm.
+sheet, which a 12-inch (305 mm) cutting mat takes); sheet_mm=None keeps the mesh's units as mm.
 origamifab:meshScale = s, the folded form being s * the input coordinates.
 """
 
