@@ -42,7 +42,8 @@ class EdgeMolecule:
 
     i: int
     j: int
-    edge: int  # mesh edge index (PolyMesh.edges numbering), -1 for a boundary molecule
+    edge: int  # mesh edge index (PolyMesh.edges numbering), -1 for a boundary molecule (and for
+    # the diagonal of a concave or non-planar mesh face that solve triangulated: j >= 0 there)
     polygons: tuple[int, int]  # indices into Layout.polygons
     theta: float  # theta(i, j), radians
     w_ij: float  # |A0 A1|, the side shared with VTM(i)
