@@ -51,7 +51,7 @@ def summary_text(report: dict, outputs: list[str]) -> str:
               help="A file of cut edges (one I-J per line) that replaces the automatic cut.")
 @click.option("--method", type=click.Choice(["lp", "paper"]), default="lp", show_default=True,
               help="lp: our linear programs; paper: the paper's Algorithm 1 (penalty gradient descent).")
-@click.option("--trials", type=click.IntRange(min=1), default=24, show_default=True,
+@click.option("--trials", type=click.IntRange(min=1), default=8, show_default=True,
               help="How many automatic cuts (and roots) to try when no --cut/--cut-file is given; "
                    "the valid pattern with the highest efficiency wins.")
 @click.option("--report", "report_path", type=click.Path(dir_okay=False, path_type=str), default=None,

@@ -21,7 +21,7 @@ from ..mesh.polymesh import PolyMesh
 
 def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | None = None,
            root: int | None = None, cuts: Iterable[object] = (), cut_file: str | None = None,
-           method: str = "lp", max_trials: int = 24, time_budget: float | None = 30.0,
+           method: str = "lp", max_trials: int = 8, time_budget: float | None = 20.0,
            **solve_options):
     """Run load -> cut -> solve -> crease; return (CreasePattern, report).
 

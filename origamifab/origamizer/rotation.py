@@ -5,12 +5,15 @@ then works with theta fixed.
 
 Equality (1) is C_theta theta = g. The inequalities are linear in theta:
 (4) theta(i, o) >= pi for boundary molecules, (6) |theta(i, j)| <= pi - t for the others,
-(8) 0 <= Theta_m <= pi - t for every vertex-tucking corner (Theta = alpha + T theta, (3)).
-First LP: maximise the margin t. Second LP: keep t at least `margin_fraction` of its maximum and
-stay as close (L1) as possible to a reference theta that spreads each vertex's Gauss area evenly
-over its molecules (the least-squares solution of (1) with the boundary molecules nearly free),
-so trapezoids stay near rectangles where the surface is flat. The result is projected exactly
-onto (1) (the LP's equality tolerance is about 1e-9; the projection makes it 1e-15).
+(8) 0 <= Theta_m <= pi - t for every vertex-tucking corner (Theta = alpha + T theta, (3)), and
+at each boundary vertex the two outline corners' Theta sum to at most 3 pi / 2 - room (a
+necessary condition for 9o, see outline_pair_rows). The target is the even spread of (1)
+(least-norm theta on the edge-tucking molecules; the boundary molecules take the rest), kept as
+it is when it is valid with margin; otherwise the LP finds the valid theta nearest to it (the
+largest change first, then the sum of changes), with the margin t at least the target's own
+(and at least margin_floor, at most margin_cap); only when that is infeasible is the best
+margin found first and a fraction of it asked. The result is projected exactly onto (1) (the
+LP meets it to about 1e-9; the projection to 1e-15).
 """
 
 from __future__ import annotations

@@ -13,7 +13,10 @@ These rows are equation (2) written per molecule (each VTM closes because its co
 placed points). (5) and (7) are bounds on w: w(i, o) >= 0, and w(i, j) >= delta,
 w(j, i) = w(i, j) + 2 l sin(theta / 2) >= delta with delta the width margin. The objective is the
 side of the axis-aligned square holding every outline corner (the digons' corners), plus a small
-term on the total width, so the sheet is as compact as the margins allow.
+term on the total width, so the sheet is as compact as the margins allow. Elastic rows (paid for
+in the objective) keep each boundary vertex molecule tall enough over its outline side for its
+Voronoi vertex there to stay on the sheet (condition 9o). The LP's solution is projected onto the
+molecule equations so every trapezoid is exact to rounding.
 """
 
 from __future__ import annotations

@@ -87,29 +87,26 @@ def main() -> None:
         t_pa, r_pa = timed_solve(disk, "paper", repeat=1)
         print(f"{label:24} {t_lp:8.3f} {t_pa:8.3f} {t_lp / t_pa:9.2f}  {describe(r_lp)} / {describe(r_pa)}")
     print()
-    # file -> .fold, the whole pipeline (load, cut candidates, solve, crease, write)
-    print(f"{'file -> .fold':24} {'seconds':>8}  result")
-    for name in ("bunny", "saddle", "bump"):
-        with tempfile.TemporaryDirectory() as tmp:
-            t = time.perf_counter()
-            try:
-                cp, report = design(EXAMPLES / f"{name}.obj")
-                write_fold(cp, Path(tmp) / "out.fold")
-                what = f"efficiency {report['efficiency']:.3f}, cuts tried {len(report['cuts_tried'])}"
-            except DesignError as exc:
-                what = "no valid pattern: " + str(exc)[:70]
-            print(f"{name:24} {time.perf_counter() - t:8.3f}  {what}")
+    # file -> .fold, the whole pipeline (load, cut or cut search, solve, crease, write)
+    print(f"{'file -> .fold':24} {'trials':>6} {'seconds':>8}  result")
+    for name, trials in (("bunny", 1), ("bunny", 24), ("saddle", 1), ("saddle", 8), ("bump", 1),
+                         ("bump", 8), ("torus", 8), ("cube", 8)):
+        print(f"{name:24} {trials:6d} {fold_time(EXAMPLES / f'{name}.obj', trials)}")
     for n in (1000,):
         mesh = wave(n)
-        with tempfile.TemporaryDirectory() as tmp:
-            t = time.perf_counter()
-            try:
-                cp, report = design(mesh, candidates=1)
-                write_fold(cp, Path(tmp) / "out.fold")
-                what = f"efficiency {report['efficiency']:.3f}"
-            except DesignError as exc:
-                what = "no valid pattern: " + str(exc)[:70]
-            print(f"{mesh.name + ' (mesh)':24} {time.perf_counter() - t:8.3f}  {what}")
+        print(f"{mesh.name + ' (mesh)':24} {1:6d} {fold_time(mesh, 1)}")
+
+
+def fold_time(mesh_or_path, trials: int) -> str:
+    with tempfile.TemporaryDirectory() as tmp:
+        t = time.perf_counter()
+        try:
+            cp, report = design(mesh_or_path, max_trials=trials, time_budget=120)
+            write_fold(cp, Path(tmp) / "out.fold")
+            what = f"efficiency {report['efficiency']:.3f}, cuts tried {len(report['cuts_tried'])}"
+        except DesignError as exc:
+            what = "no valid pattern: " + str(exc)[:60]
+        return f"{time.perf_counter() - t:8.3f}  {what}"
 
 
 if __name__ == "__main__":
