@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-SUFFIXES = (".fold", ".svg", ".dxf")
+SUFFIXES = (".fold", ".svg", ".dxf", ".obj", ".glb")
 
 
 def _cut_edge(ctx: click.Context, param: click.Parameter, values: tuple[str, ...]):
@@ -40,7 +40,8 @@ def summary_text(report: dict, outputs: list[str]) -> str:
 @click.command(name="design")
 @click.argument("mesh", type=click.Path(dir_okay=False, path_type=str))
 @click.option("-o", "--output", "outputs", multiple=True, required=True, metavar="OUT",
-              help="Output file, .fold, .svg (Origami Simulator) or .dxf (mm); repeatable.")
+              help="Output file, .fold, .svg (Origami Simulator), .dxf (mm), or the folded form "
+                   "as a 3D mesh .obj/.glb; repeatable.")
 @click.option("--sheet", "sheet_mm", type=click.FloatRange(min=1.0, min_open=False), default=300.0,
               show_default=True, help="Side of the square sheet, in mm, that the pattern is scaled to fit.")
 @click.option("--root", type=click.IntRange(min=0), default=None,
@@ -51,13 +52,15 @@ def summary_text(report: dict, outputs: list[str]) -> str:
               help="A file of cut edges (one I-J per line) that replaces the automatic cut.")
 @click.option("--method", type=click.Choice(["lp", "paper"]), default="lp", show_default=True,
               help="lp: our linear programs; paper: the paper's Algorithm 1 (penalty gradient descent).")
+@click.option("--preview", "preview_path", type=click.Path(dir_okay=False, path_type=str), default=None,
+              help="Draw the folded model beside the crease pattern (.png, .svg or .pdf).")
 @click.option("--trials", type=click.IntRange(min=1), default=8, show_default=True,
               help="How many automatic cuts (and roots) to try when no --cut/--cut-file is given; "
                    "the valid pattern with the highest efficiency wins.")
 @click.option("--report", "report_path", type=click.Path(dir_okay=False, path_type=str), default=None,
               help="Write the JSON report (the summary's figures and every condition's slack).")
 def command(mesh: str, outputs: tuple[str, ...], sheet_mm: float, root, cuts, cut_file, method,
-            trials: int, report_path) -> None:
+            trials: int, report_path, preview_path=None) -> None:
     """Design the crease pattern that folds into MESH (Tachi's Origamizer).
 
     Prints faces, molecules, sheet size, efficiency and the time of each step. When no valid
@@ -74,11 +77,22 @@ def command(mesh: str, outputs: tuple[str, ...], sheet_mm: float, root, cuts, cu
 
     for out in outputs:
         if Path(out).suffix.lower() not in SUFFIXES:
-            raise UserError(f"{out}: unknown output type; give a .fold, .svg or .dxf file name")
+            raise UserError(f"{out}: unknown output type; give a .fold, .svg, .dxf, .obj or .glb file name")
+    if preview_path and Path(preview_path).suffix.lower() not in (".png", ".svg", ".pdf"):
+        raise UserError(f"{preview_path}: a preview is .png, .svg or .pdf")
     cp, report = design(mesh, sheet_mm=sheet_mm, root=root, cuts=cuts, cut_file=cut_file, method=method,
                         max_trials=trials)
     for out in outputs:
-        write_pattern(cp, out)
+        if Path(out).suffix.lower() in (".obj", ".glb"):
+            from ..pattern.mesh_export import write_folded_mesh
+            write_folded_mesh(cp, out)
+        else:
+            write_pattern(cp, out)
+    if preview_path:
+        from ..origamizer.preview3d import render_preview
+        seconds = render_preview(cp, preview_path, title=report["mesh"] or "")
+        click.echo(f"preview rendered in {seconds:.2f} s")
     if report_path:
         write_text(report_path, json.dumps(report, indent=2, default=float) + "\n")
-    click.echo(summary_text(report, list(outputs) + ([report_path] if report_path else [])))
+    click.echo(summary_text(report, list(outputs) + ([report_path] if report_path else [])
+                            + ([preview_path] if preview_path else [])))
