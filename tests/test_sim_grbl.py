@@ -56,8 +56,8 @@ def test_banner_build_info_and_settings():
 
 
 @pytest.mark.parametrize("line, code", [
-    ("G99", 20), ("M7.5", 23), ("M98", 20), ("G1 X", 2), ("G1 X10", 22), ("G0 X1 G1 Y1", 21), ("G4", 28),
-    ("$99=1", 3), ("$Q", 3), ("G0 " + "X1.000 " * 14, 11), ("G1 X1 X2 F100", 25), ("G2 F100 I1", 32),
+    ("G99", 20), ("M7.5", 23), ("M98", 20), ("G1 X", 2), ("G1 X10", 22), ("G0 X1 G1 Y1", 24), ("G0 X1 G17 G18", 21), ("G4", 28),
+    ("$99=1", 3), ("$Q", 2), ("G0 " + "X1.000 " * 14, 11), ("G1 X1 X2 F100", 25), ("G2 F100 I1", 26), ("G2 F100 Z1 I1", 32),
 ])
 def test_every_line_answers_the_real_error_code(line, code):
     port, dev = open_grbl()
@@ -69,14 +69,21 @@ def test_every_line_answers_the_real_error_code(line, code):
 def test_status_report_format_and_feed_hold_resume_reset():
     port, dev = open_grbl()
     lines_until(port, stop=("Grbl",))
-    port.write(b"?")
-    assert lines_until(port, stop=("<",)) == ["<Idle|MPos:0.000,0.000,0.000|FS:0,0>"]
+    reports = []
+    for _ in range(12):
+        port.write(b"?")
+        reports += lines_until(port, stop=("<",))
+    # as the firmware: WCO on the first report, overrides on the next, then every 10 when idle
+    assert reports[0] == "<Idle|MPos:0.000,0.000,0.000|FS:0,0|WCO:0.000,0.000,0.000>"
+    assert reports[1] == "<Idle|MPos:0.000,0.000,0.000|FS:0,0|Ov:100,100,100>"
+    assert reports[2] == "<Idle|MPos:0.000,0.000,0.000|FS:0,0>"
+    assert "WCO:" in reports[10] and "Ov:" in reports[11]
     assert ask(port, "G1 X300 F60")[-1] == "ok"  # 300 s of virtual motion
     port.write(b"!")
     time.sleep(0.01)
     port.write(b"?")
     report = lines_until(port, stop=("<",))[-1]
-    assert re.fullmatch(r"<Hold:[01]\|MPos:[\d.]+,0\.000,0\.000\|FS:\d+,0>", report)
+    assert re.fullmatch(r"<Hold:[01]\|MPos:[\d.]+,0\.000,0\.000\|FS:\d+,0(\|WCO:[\d.,]+)?(\|Ov:[\d,]+)?>", report)
     x = float(report.split("MPos:")[1].split(",")[0])
     assert 0 < x < 300
     port.write(b"~")

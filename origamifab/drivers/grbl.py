@@ -173,20 +173,28 @@ class Grbl:
         while time.monotonic() < deadline:
             got = self._read(deadline - time.monotonic())
             if got and got[0] == "banner":
-                self._read(0.05)  # the unlock hint follows the banner at once, when locked
-                return got[1]
+                # a board that resets when the port opens sends its own banner first: ours may
+                # follow; GRBL flushes its input when the reset takes effect, so wait for quiet
+                banner = got[1]
+                while (more := self._read(0.3)) is not None:
+                    if more[0] == "banner":
+                        banner = more[1]
+                return banner
         raise DeviceError(f"no GRBL banner within {self.timeout:g} s after a reset on {self.name}; "
                           f"check the port, the baud rate (115200 for GRBL) and that the controller "
                           f"runs GRBL")
 
     def status(self) -> Status:
-        """Ask `?` and wait for the report."""
-        self.io.write(b"?")
+        """Ask `?` and wait for the report (asking again every 0.5 s: GRBL may drop a `?`)."""
         deadline = time.monotonic() + self.timeout
-        while time.monotonic() < deadline:
-            got = self._read(deadline - time.monotonic())
+        ask = 0.0
+        while (now := time.monotonic()) < deadline:
+            if now >= ask:
+                self.io.write(b"?")
+                ask = now + 0.5
+            got = self._read(max(min(ask, deadline) - now, 0.0))
             if got is None:
-                break
+                continue
             kind, text = got
             if kind == "status":
                 return self.status_now

@@ -20,6 +20,7 @@ SUPPORTED_G = {0, 1, 2, 3, 4, 10, 17, 18, 19, 20, 21, 28, 30, 38.2, 38.3, 38.4, 
 SUPPORTED_M = {0, 1, 2, 3, 4, 5, 7, 8, 9, 30, 56}
 MOTION_G = {0, 1, 2, 3, 38.2, 38.3, 38.4, 38.5, 80}
 NON_MODAL_G = {4, 10, 28, 30, 53, 92, 92.1}
+AXIS_COMMANDS = {0, 1, 2, 3, 38.2, 38.3, 38.4, 38.5, 10, 28, 30, 92}  # each claims the axis words
 G_GROUPS = [MOTION_G, {90, 91}, {20, 21}, {93, 94}, {17, 18, 19}, {54, 55, 56, 57, 58, 59},
             NON_MODAL_G, {91.1}, {40}, {43.1, 49}, {61}]
 M_GROUPS = [{0, 1, 2, 30}, {3, 4, 5}, {7, 8, 9}, {56}]
@@ -115,6 +116,8 @@ def parse(line: str) -> Block:
             block.words[letter] = value
         else:
             raise BlockError(20)
+    if sum(1 for c in block.g if c in AXIS_COMMANDS) > 1:
+        raise BlockError(24)  # two commands that both use the axis words
     for groups, codes in ((G_GROUPS, block.g), (M_GROUPS, block.m)):
         for group in groups:
             if sum(1 for c in codes if c in group) > 1:

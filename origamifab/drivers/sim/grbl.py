@@ -156,6 +156,8 @@ class GrblDevice(SimDevice):
         self.errors: list[tuple[int, str, int]] = []  # (gcode line no, text, code)
         self.alarms: list[int] = []
         self.resets = 0
+        self.report_wco = 0  # reports until WCO: is sent again (first report after a reset has it)
+        self.report_ovr = 0  # reports until Ov: is sent again
 
     # -- power-up and reset ------------------------------------------------------------------
     def on_open(self, t: float) -> None:
@@ -179,6 +181,7 @@ class GrblDevice(SimDevice):
         moving = bool(self.planner) and (not self.hold or t < self.hold_done_at) or self.state == "Home"
         self._stop_motion(t)
         self.resets += 1
+        self.report_wco, self.report_ovr = 0, 0
         self.rx.clear()
         self.line.clear()
         self.pending.clear()
@@ -408,8 +411,23 @@ class GrblDevice(SimDevice):
         if int(self.settings[10]) & 2:
             fields.append(f"Bf:{PLANNER_BLOCKS - len(self.planner)},{RX_BUFFER_USABLE - len(self.rx)}")
         fields.append(f"FS:{feed:.0f},{power:.0f}")
-        if any(self.modal.offset):
+        busy = bool(self.planner) or self.state == "Home"
+        # WCO: on the first report after a reset, then every 10 (idle) or 30 (busy) reports;
+        # Ov: on the report after a WCO, then every 10 or 20; A: with the overrides when on
+        if self.report_wco > 0:
+            self.report_wco -= 1
+        else:
+            self.report_wco = 29 if busy else 9
+            if self.report_ovr == 0:
+                self.report_ovr = 1
             fields.append("WCO:" + ",".join(f"{v:.3f}" for v in self.modal.offset))
+        if self.report_ovr > 0:
+            self.report_ovr -= 1
+        else:
+            self.report_ovr = 19 if busy else 9
+            fields.append("Ov:100,100,100")
+            if self.spindle_out in (3, 4):
+                fields.append("A:S" if self.spindle_out == 3 else "A:C")
         return "<" + "|".join(fields) + ">"
 
     # -- lines -------------------------------------------------------------------------------
@@ -510,7 +528,9 @@ class GrblDevice(SimDevice):
                 raise BlockError(8)
             self.alarm_code = 0
             return [("home",)]
-        if "=" in cmd and cmd[0].isdigit():
+        if not cmd[0].isdigit():
+            raise BlockError(2)  # GRBL reads a setting number here
+        if "=" in cmd:
             key, _, value = cmd.partition("=")
             try:
                 k = int(key)
@@ -586,6 +606,8 @@ class GrblDevice(SimDevice):
             target_work = [m.position[i] + axes.get(a, 0.0) for i, a in enumerate("XYZ")]
         if motion in (1, 2, 3) and m.feed <= 0:
             raise BlockError(22)
+        if motion in (2, 3) and not axes:
+            raise BlockError(26)
         if motion in (2, 3) and "X" not in axes and "Y" not in axes:
             raise BlockError(32)
         if not axes:
