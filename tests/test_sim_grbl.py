@@ -167,3 +167,12 @@ def test_wrong_baud_rate_gives_noise():
     port, dev = open_grbl(baud=9600)
     data = port.read(30)
     assert data and b"Grbl" not in data
+
+
+def test_soft_reset_flushes_what_arrives_before_its_banner():
+    port, dev = open_grbl()
+    lines_until(port, stop=("Grbl",))
+    port.write(b"\x18G0 X5\n")  # no wait for the banner: the line is lost, as on the board
+    assert lines_until(port, stop=("Grbl",))[-1].startswith("Grbl 1.1h")
+    assert lines_until(port, wait=0.1) == []
+    assert dev.reset_flushed == len(b"G0 X5\n") and dev.lines_received == 0

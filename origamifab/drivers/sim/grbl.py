@@ -10,6 +10,8 @@ commands.md, settings.md, laser_mode.md):
   15-block planner, for a spindle change to sync, or for a dwell.
 - exactly one `ok` or `error:N` for every line, with GRBL's codes; real-time bytes `?` `!` `~`
   0x18 acted on at arrival, never buffered.
+- a soft reset (0x18, or leaving check mode) flushes what arrives before its banner: a driver
+  must wait for the banner before it sends again (`reset_flushed` counts the bytes lost).
 - motion in virtual time: each block takes length / feed (G0 at the $110/$111 rate;
   acceleration is not modelled); feed hold stops after a deceleration time (Hold:1, then
   Hold:0); a soft reset while moving raises ALARM:3.
@@ -55,6 +57,7 @@ DEFAULT_SETTINGS: dict[int, float] = {
 INTEGER_SETTINGS = {0, 1, 2, 3, 4, 5, 6, 10, 13, 20, 21, 22, 23, 26, 30, 31, 32}
 BOOLEAN_SETTINGS = {4, 5, 6, 13, 20, 21, 22, 32}
 SETTING_WRITE_TIME = 0.025  # EEPROM write: reception paused (bytes lost)
+RESET_TIME = 0.002  # a soft reset re-initialises for this long; input meanwhile is flushed
 
 
 @dataclass
@@ -156,6 +159,8 @@ class GrblDevice(SimDevice):
         self.errors: list[tuple[int, str, int]] = []  # (gcode line no, text, code)
         self.alarms: list[int] = []
         self.resets = 0
+        self.deaf_until = -1.0  # a soft reset is under way until then
+        self.reset_flushed = 0  # bytes lost to it
         self.report_wco = 0  # reports until WCO: is sent again (first report after a reset has it)
         self.report_ovr = 0  # reports until Ov: is sent again
 
@@ -198,7 +203,8 @@ class GrblDevice(SimDevice):
             self.state, self.alarm_code = "Alarm", 3
         elif self.state not in ("Alarm",):
             self.state = "Idle"
-        self._banner(t)
+        self.deaf_until = t + RESET_TIME  # input that arrives while it re-initialises is flushed
+        self._banner(self.deaf_until)
 
     def _stop_motion(self, t: float) -> None:
         """Kill the planner at time t, recording the part of the head block already done."""
@@ -235,6 +241,9 @@ class GrblDevice(SimDevice):
             return
         if byte == 0x18:
             self._soft_reset(t)
+            return
+        if t < self.deaf_until:
+            self.reset_flushed += 1
             return
         if self.critical:
             return  # only a reset is heard in a critical alarm
