@@ -142,3 +142,19 @@ def test_ctrl_c_without_terminal_aborts_with_laser_off(fold, tmp_path, monkeypat
     dev = sim.device(name)
     dev.finish()
     assert dev.is_laser_off() and dev.alarms == []
+
+
+def test_cut_without_machine_on_a_plotter_uses_its_units(fold, tmp_path):
+    """sim://hpgl answers OI with 7475A: the HP 7475A profile (1021 units per inch) is picked
+    and what the plotter drew matches the plan within its resolution."""
+    name = uid()
+    result = run(["cut", str(fold), "--device", f"sim://hpgl?speed=500&id={name}", "--yes"], tmp_path)
+    assert result.exit_code == 0, result.output
+    assert "machine profile hp7475a" in result.output
+    m = get_machine("hp7475a")
+    job = plan(load_pattern(fold), m)
+    dev = sim.device(name)
+    dev.finish()
+    planned = device_segments([row for side in job.sides for row in job_segments(side)])
+    assert max(same_geometry(planned, device_segments(dev.segments), m.resolution)) <= m.resolution
+    assert dev.outside == 0 and dev.dropped == 0
