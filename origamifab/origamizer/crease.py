@@ -157,6 +157,8 @@ class _Fins:
             pts = mesh.vertices[np.array([mesh.faces[fi] for fi in fis])]
             self.normals[fis] = np.cross(pts, np.roll(pts, -1, axis=1)).sum(axis=1)
             self.centroids[fis] = pts.mean(axis=1)
+        norms = np.linalg.norm(self.normals, axis=1, keepdims=True)
+        self.units = self.normals / np.where(norms > 0, norms, 1.0)
         self.edge_faces: dict[tuple[int, int], list[int]] = defaultdict(list)
         for fi, face in enumerate(mesh.faces):
             for a, b in zip(face, face[1:] + face[:1]):
@@ -171,18 +173,18 @@ class _Fins:
         """(A, T, d, faces): mesh point A of vertex i, unit T along AB, unit inward fin direction d,
         the mesh faces on the edge."""
         a, b = int(self.origin[etm.i]), int(self.origin[etm.j])
-        A, B = self.mesh.vertices[a], self.mesh.vertices[b]
-        T = (B - A) / np.linalg.norm(B - A)
+        A = self.mesh.vertices[a]
+        T = self.mesh.vertices[b] - A
+        T = T / math.sqrt(float(T @ T))
         faces = self.edge_faces.get((min(a, b), max(a, b)), [])
         if not faces:  # a diagonal of a triangulated face: the faces of its two polygons
             faces = [layout.polygons[p].element for p in etm.polygons if layout.polygons[p].kind == "surface"]
-        units = [self.normals[f] / np.linalg.norm(self.normals[f]) for f in faces[:2]]
-        total = np.sum(units, axis=0) if units else np.zeros(3)
-        if np.linalg.norm(total) < 1e-9 and units:
-            total = units[0]
+        total = self.units[faces[:2]].sum(axis=0) if faces else np.zeros(3)
+        if float(total @ total) < 1e-18 and faces:
+            total = self.units[faces[0]]
         d = -(total - (total @ T) * T)
-        d = d / np.linalg.norm(d) if np.linalg.norm(d) > 0 else d
-        return A, T, d, faces
+        length = math.sqrt(float(d @ d))
+        return A, T, (d / length if length > 0 else d), faces
 
     def hinge_angle(self, faces: list[int], A: np.ndarray) -> float:
         """Fold angle (degrees) between two faces joined directly (an ETM of zero width): the

@@ -42,14 +42,13 @@ class VoronoiFold:
 
 def distinct_corners(corners: np.ndarray, tol: float) -> np.ndarray:
     """The corners with cyclically consecutive coincident ones (zero-width sides) merged."""
-    pts = [np.asarray(p, dtype=np.float64) for p in corners]
-    out: list[np.ndarray] = []
-    for p in pts:
-        if not out or np.hypot(*(p - out[-1])) > tol:
-            out.append(p)
-    while len(out) > 1 and np.hypot(*(out[0] - out[-1])) <= tol:
+    out: list[tuple[float, float]] = []
+    for x, y in np.asarray(corners, dtype=np.float64).reshape(-1, 2).tolist():
+        if not out or math.hypot(x - out[-1][0], y - out[-1][1]) > tol:
+            out.append((x, y))
+    while len(out) > 1 and math.hypot(out[0][0] - out[-1][0], out[0][1] - out[-1][1]) <= tol:
         out.pop()
-    return np.array(out).reshape(-1, 2)
+    return np.array(out, dtype=np.float64).reshape(-1, 2)
 
 
 def _angle_at(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
@@ -126,11 +125,12 @@ def voronoi_fold(corners: np.ndarray, tol: float, snap: float | None = None) -> 
         return fold
     tris = delaunay_polygon(pts)
     raw = np.array([circumcentre(pts[a], pts[b], pts[c]) for a, b, c in tris])
+    rl = raw.tolist()
     # merge coincident circumcentres (cocircular corners)
     cluster = list(range(len(tris)))
     for t in range(len(tris)):
         for u in range(t):
-            if np.hypot(*(raw[t] - raw[u])) <= snap:
+            if math.hypot(rl[t][0] - rl[u][0], rl[t][1] - rl[u][1]) <= snap:
                 cluster[t] = cluster[u]
                 break
     ids = sorted(set(cluster))
@@ -138,11 +138,10 @@ def voronoi_fold(corners: np.ndarray, tol: float, snap: float | None = None) -> 
     centre_of = [index[cluster[t]] for t in range(len(tris))]
     centres = raw[ids].copy()
     mids = 0.5 * (pts + np.roll(pts, -1, axis=0))
-    for n, c in enumerate(centres):
-        gap = np.hypot(*(mids - c).T)
-        if gap.min() <= snap:
-            centres[n] = mids[int(np.argmin(gap))]
-    radii = np.array([np.hypot(*(pts[tris[t][0]] - raw[t])) for t in ids])
+    gaps = np.hypot(mids[None, :, 0] - centres[:, None, 0], mids[None, :, 1] - centres[:, None, 1])
+    for n in np.nonzero(gaps.min(axis=1) <= snap)[0]:
+        centres[n] = mids[int(np.argmin(gaps[n]))]
+    radii = np.hypot(*(pts[[tris[t][0] for t in ids]] - raw[ids]).T)
     fold = VoronoiFold(pts, tris, centres, radii)
     # Delaunay edges -> the triangles on each side
     sides: dict[tuple[int, int], list[int]] = {}
@@ -165,11 +164,10 @@ def voronoi_fold(corners: np.ndarray, tol: float, snap: float | None = None) -> 
             p, q = (pts[a], pts[b]) if (b - a) % k == 1 else (pts[b], pts[a])  # counter-clockwise
             mid = 0.5 * (p + q)
             c = centres[centre_of[ts[0]]]
-            out = np.array([q[1] - p[1], p[0] - q[0]]) / np.hypot(*(q - p))
-            if (c - mid) @ out > 0:
+            if (c[0] - mid[0]) * (q[1] - p[1]) - (c[1] - mid[1]) * (q[0] - p[0]) > 0:
                 # beyond the side (obtuse apex): the Voronoi edge of p, q starts at c and runs
                 # outward along the ETM's axis; between the midpoint and c lies the apex's cell
                 fold.beyond.append((mid, c))
-            elif np.hypot(*(c - mid)) > 0:  # to the midpoint, where the ETM's axis continues it
+            elif c[0] != mid[0] or c[1] != mid[1]:  # to the midpoint, where the ETM's axis continues it
                 fold.valleys.append((c, mid))
     return fold
