@@ -158,3 +158,23 @@ def test_cut_without_machine_on_a_plotter_uses_its_units(fold, tmp_path):
     planned = device_segments([row for side in job.sides for row in job_segments(side)])
     assert max(same_geometry(planned, device_segments(dev.segments), m.resolution)) <= m.resolution
     assert dev.outside == 0 and dev.dropped == 0
+
+
+def test_prompts_start_then_flip(fold, tmp_path, monkeypatch):
+    import origamifab.cli.cut as cut_cli
+
+    monkeypatch.setattr(cut_cli, "_interactive", lambda: True)
+    name = uid()
+    args = ["cut", str(fold), "--machine", "grbl-laser", "--sides", "two",
+            "--device", f"sim://grbl?speed=500&id={name}", "--preview", str(tmp_path / "p.png")]
+    result = CliRunner().invoke(main, args, input="n\n")
+    assert result.exit_code == 0 and "Start? [y/N]" in result.output and "not started" in result.output
+    assert sim.device(name).burns == []
+    name = uid()
+    args[args.index("--device") + 1] = f"sim://grbl?speed=500&id={name}"
+    result = CliRunner().invoke(main, args, input="y\nn\n")
+    assert result.exit_code == 3
+    assert "Ready? [y/N]" in result.output and "stopped before the back side at your request" in result.output
+    assert "nothing of the back side was run; resume with:" in result.output
+    assert "--start-side back --start-line 1" in result.output
+    assert sim.device(name).burns  # the front side ran

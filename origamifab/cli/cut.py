@@ -89,6 +89,7 @@ def _resume_command(ctx_args: dict, side: str, line: int) -> str:
 def command(input_path, device, machine, yes, sides, scale, place, perforate, tolerance, start_line,
             start_side, frame, check, home, set_laser_mode, ignore_laser_mode, timeout, preview_path):
     """Plan INPUT (.fold or mesh), show the preview, then score it on the machine at --device."""
+    from ..drivers.grbl import StreamFault
     from ..drivers.identify import identify, mismatch, pick_machine
     from ..drivers.progress import Bar
     from ..drivers.session import SESSIONS, SessionOptions
@@ -168,8 +169,8 @@ def command(input_path, device, machine, yes, sides, scale, place, perforate, to
                 if yes:
                     click.echo(f"flip: {text}")
                 elif not _confirm(f"{text}. Ready?"):
-                    raise DeviceError(f"stopped before the {side.name} side at your request; resume with: "
-                                      f"{_resume_command(args, side.name, 1)}")
+                    raise StreamFault(f"stopped before the {side.name} side at your request", said="",
+                                      resume_line=1, done=0, total=len(programs[i]))
             first = (start_line - 1) if (start_line and i == first_side) else 0
             started = True
             bar = Bar()
@@ -184,11 +185,12 @@ def command(input_path, device, machine, yes, sides, scale, place, perforate, to
         unit = "line" if m.protocol == "gcode" else "command"
         if not started:
             where = "; nothing was run"
-        elif resume is not None:
-            where = (f"; the {side_name} side stopped with {unit}s 1 to {resume - 1} of {total} done; "
-                     f"resume with: {_resume_command(args, side_name, resume)}")
-        else:
+        elif resume is None:
             where = f"; the {side_name} side stopped part-way"
+        else:
+            got = (f"nothing of the {side_name} side was run" if resume <= 1 else
+                   f"the {side_name} side got to {unit} {resume - 1} of {total}")
+            where = f"; {got}; resume with: {_resume_command(args, side_name, resume)}"
         raise DeviceError(f"{exc}{where}") from None
     finally:
         session.close()
