@@ -92,6 +92,7 @@ def test_gpgl_no_media_is_reported_as_such():
     ("gpgl", "silence=20", "did not answer ESC ENQ"),
     ("gpgl", "garbage=20", "unexpected data"),
     ("gpgl", "disconnect=300", "disconnected"),
+    ("gpgl", "unload=40", "no media loaded"),
 ])
 def test_plotter_faults_end_in_a_clear_message(fold, kind, query, words):
     m = with_flow(HPGL, "xonxoff", buffer=128) if kind == "hpgl" else GRAPHTEC

@@ -11,7 +11,8 @@ On top of the buffer and executor of sim/plotter.py:
   per mm. Tool-down moves are recorded in mm as (x, y).
 URL query: media=0 (no media loaded), name (FG answer), buffer (4096), baud (9600), bed=WxH,
 flow=none|xon (default none),
-travel (mm/s), silence=K, garbage=K, disconnect=N; `units` (default 20 per mm).
+travel (mm/s), silence=K, garbage=K, unload=K (media gone from command K on), disconnect=N;
+`units` (default 20 per mm).
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ class GpglDevice(PlotterDevice):
         super().__init__(options)
         self.units = float_option(options, "units", 20.0)
         self.media = bool(int_option(options, "media", 1))
+        self.fault_unload = int_option(options, "unload", None)
         self.firmware = options.get("name", "CAMEO 4 V1.10")
         self.after_esc = False
         self.speed = 100.0  # mm/s (!10)
@@ -65,6 +67,8 @@ class GpglDevice(PlotterDevice):
         return bytes(self.buffer[:i]), i + 1
 
     def execute(self, command: bytes, t: float) -> float:
+        if self.fault_unload is not None and self.commands >= self.fault_unload:
+            self.media = False  # the sheet was pulled out / the mat unloaded
         text = command.decode("latin-1").strip()
         if not text:
             return 0.0
