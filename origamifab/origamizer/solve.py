@@ -101,7 +101,7 @@ def _attempt(mm: MoleculeMesh, opts: SolveOptions, target: np.ndarray, delta: fl
             if n > 0:
                 return result  # that much is impossible: keep the last layout
             # not even the first room: drop the outline rows (9o is then checked afterwards)
-            room[:] = -np.inf
+            room[:] = -4 * np.pi  # never binding
             ts = solve_theta(mm, opts.margin_fraction, opts.margin_cap, target=target, outline_room=room)
         tr = _translate(mm, ts.theta, delta, opts.refine_room)
         if tr.status != 0:
