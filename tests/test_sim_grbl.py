@@ -57,7 +57,7 @@ def test_banner_build_info_and_settings():
 
 @pytest.mark.parametrize("line, code", [
     ("G99", 20), ("M7.5", 23), ("M98", 20), ("G1 X", 2), ("G1 X10", 22), ("G0 X1 G1 Y1", 24), ("G0 X1 G17 G18", 21), ("G4", 28),
-    ("$99=1", 3), ("$Q", 2), ("G0 " + "X1.000 " * 14, 11), ("G1 X1 X2 F100", 25), ("G2 F100 I1", 26), ("G2 F100 Z1 I1", 32),
+    ("$99=1", 3), ("$Q", 2), ("$$$", 3), ("$X1", 3), ("G0 " + "X1.000 " * 14, 11), ("G1 X1 X2 F100", 25), ("G2 F100 I1", 26), ("G2 F100 Z1 I1", 32),
 ])
 def test_every_line_answers_the_real_error_code(line, code):
     port, dev = open_grbl()

@@ -25,7 +25,8 @@ URL query options: speed (time factor), baud (default 115200), laser=0|1 ($32, d
 bed=WxH ($130/$131, default 400x400), smax ($30, default 1000), soft=0|1 (soft limits and
 homing enabled, default 1), lock=1 (start locked in alarm, as with homing init lock),
 parse_ms (time to parse and plan a line, default 0.2), latency (ms before the host sees a byte,
-e.g. USB frames; default 0), id (name in the registry).
+e.g. USB frames; default 0), id (name in the registry). Not modelled: acceleration, jogging
+($J= answers error:3), probing (error:20), overrides (accepted, no effect).
 Faults: error=K:N (line K answers error:N), alarm=K:N (ALARM:N at line K), garbage=K (noise
 bytes before line K's answer), silence=K (the firmware hangs at line K), disconnect=N bytes.
 K counts G-code lines (not $ commands) since power-up, from 1.
@@ -497,7 +498,15 @@ class GrblDevice(SimDevice):
         idle = self.state in ("Idle", "Alarm") and not self.planner and not self.hold
         if cmd == "":
             return [("reply", "[HLP:$$ $# $G $I $N $x=val $Nx=line $J=line $SLP $C $X $H ~ ! ? ctrl-x]\r\n")]
+        if cmd[:1] in ("$", "G", "C", "X") and len(cmd) > 1 and not cmd[0].isdigit():
+            raise BlockError(3)  # these take nothing after the letter
+        if cmd[:1] in ("#", "H", "I", "N", "S", "R", "J") and not idle:
+            raise BlockError(8)  # only when idle (or in an alarm)
+        if cmd[:1] == "J":
+            raise BlockError(3)  # jogging ($J=) is not modelled
         if cmd == "$":
+            if self.planner or self.hold:
+                raise BlockError(8)  # blocked during a cycle: it takes too long to print
             lines = []
             for k in sorted(self.settings):
                 v = self.settings[k]
