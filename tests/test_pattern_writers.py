@@ -65,6 +65,7 @@ def test_dxf_layers_units_and_lines(cp, tmp_path):
     path = tmp_path / "p.dxf"
     write_pattern(cp, path)
     doc = ezdxf.readfile(path)
+    assert not doc.audit().has_errors
     assert doc.header["$INSUNITS"] == 4
     layer_of = {"M": "MOUNTAIN", "V": "VALLEY", "B": "OUTLINE", "F": "FLAT"}
     for kind in set(cp.assignment):
