@@ -216,7 +216,8 @@ def solve_translation(mm: MoleculeMesh, theta: np.ndarray, pl: Placement,
     c[i_s] = 1.0
     c[2 * P: 2 * P + M] = width_weight / max(M, 1)
     c[n:] = outline_penalty
-    res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_mol, bounds=bounds, method="highs")
+    # interior point (with crossover): about twice as fast as simplex here from ~1000 faces on
+    res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_mol, bounds=bounds, method="highs-ipm")
     if res.status != 0:
         return TranslationSolution(np.zeros((P, 2)), np.zeros(M), np.zeros((len(mm.corner_poly), 2)),
                                    np.inf, int(res.status), res.message)
