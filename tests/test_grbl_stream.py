@@ -179,3 +179,19 @@ def test_ctrl_c_abort_leaves_laser_off_and_resume_covers_the_rest(job):
     dev2.finish()
     done = device_segments(first_part + dev2.burns)
     assert max(same_geometry(job_segments(job.sides[0]), done, 0.01)) <= 0.01
+
+
+def test_soft_limit_alarm_is_reported_at_once_with_the_laser_off():
+    name = f"sl{time.monotonic_ns()}"
+    port = serial.serial_for_url(f"sim://grbl?speed=1000&id={name}&bed=100x100", baudrate=115200, timeout=0.1)
+    g = Grbl(port, timeout=3.0)
+    g.reset()
+    lines = ["G21", "G90", "M4 S0", "G1 X50 Y10 S400 F3000", "G1 X150 Y10", "G1 X50 Y50", "M5"]
+    t0 = time.monotonic()
+    with pytest.raises(StreamFault, match=r"ALARM:2 \(soft limit") as info:
+        g.stream(lines)
+    assert time.monotonic() - t0 < 2.0  # no waiting for a status a critical alarm never sends
+    dev = sim.device(name)
+    dev.finish()
+    assert dev.is_laser_off() and dev.state == "Alarm" and not dev.critical  # reset, locked
+    assert info.value.resume_line <= 5

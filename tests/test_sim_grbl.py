@@ -103,8 +103,8 @@ def test_soft_limit_alarm_needs_reset_then_unlock():
     assert lines_until(port, stop=("[MSG",)) == ["ALARM:2", "[MSG:Reset to continue]"]
     port.write(b"G0 X1\n")
     assert lines_until(port, wait=0.2) == []  # a critical alarm hears nothing but a reset
-    port.write(b"\x18")
-    assert lines_until(port, stop=("[MSG",)) == ["Grbl 1.1h ['$' for help]", "[MSG:'$H'|'$X' to unlock]"]
+    port.write(b"\x18")  # as on the firmware, the line that hit the limit is answered now
+    assert lines_until(port, stop=("[MSG",)) == ["ok", "Grbl 1.1h ['$' for help]", "[MSG:'$H'|'$X' to unlock]"]
     assert ask(port, "G0 X1")[-1] == "error:9"
     ask(port, "$X")
     assert ask(port, "G0 X1")[-1] == "ok"

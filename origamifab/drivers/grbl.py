@@ -268,12 +268,13 @@ class Grbl:
             return None
         return None
 
-    def stop(self) -> Status | None:
+    def stop(self, hold: bool = True) -> Status | None:
         """Stop now with the laser off: feed hold until still, then soft reset (M5, planner flushed).
 
         Returns the status after the reset (its position is where the machine stopped), or None.
+        hold=False after an alarm: motion has stopped already (and a critical alarm answers no `?`).
         Best effort: a device that is gone is left as it is (the caller reports the first fault)."""
-        st = self.hold()
+        st = self.hold() if hold else None
         try:
             self.reset()
             return self.status()  # where it stopped: GRBL keeps the position through a reset
@@ -379,10 +380,11 @@ class _Run:
             self.progress(Progress(side=self.side, done=self.done, total=self.total,
                                    elapsed=time.monotonic() - self.t0, state=st.state, position=st.work_xy))
 
-    def fault(self, message: str, said: str, line_index: int, stop: bool = True) -> StreamFault:
+    def fault(self, message: str, said: str, line_index: int, stop: bool = True,
+              hold: bool = True) -> StreamFault:
         """Stop the machine (laser off) and say where to resume: the line it was on when it stopped
         (GRBL answers a line when it enters the planner, up to 15 moves before it runs)."""
-        st = (self.g.stop() if stop else None) or self.g.status_now  # else the last report: stale, so earlier
+        st = (self.g.stop(hold) if stop else None) or self.g.status_now  # else the last report: stale, so earlier
         resume = line_index
         if st is not None and st.work_xy is not None:
             # GRBL goes on after an error:N, so the machine may be past the line that failed
@@ -422,7 +424,8 @@ class _Run:
             self.answer(kind, text)
         elif kind == "alarm":
             code = int(text[6:])
-            raise self.fault(f"{g.name} raised ALARM:{code} ({alarm_meaning(code)}) {where}", text, self.oldest())
+            raise self.fault(f"{g.name} raised ALARM:{code} ({alarm_meaning(code)}) {where}", text, self.oldest(),
+                             hold=False)
         elif kind == "status":
             if g.status_now.state.startswith("Alarm"):
                 raise self.fault(f"{g.name} is in alarm {where}", text, self.oldest())

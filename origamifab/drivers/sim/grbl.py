@@ -161,6 +161,7 @@ class GrblDevice(SimDevice):
         self.alarms: list[int] = []
         self.resets = 0
         self.deaf_until = -1.0  # a soft reset is under way until then
+        self.ok_after_reset = False  # a soft-limit line is answered when the reset comes
         self.reset_flushed = 0  # bytes lost to it
         self.report_wco = 0  # reports until WCO: is sent again (first report after a reset has it)
         self.report_ovr = 0  # reports until Ov: is sent again
@@ -205,6 +206,9 @@ class GrblDevice(SimDevice):
         elif self.state not in ("Alarm",):
             self.state = "Idle"
         self.deaf_until = t + RESET_TIME  # input that arrives while it re-initialises is flushed
+        if self.ok_after_reset:
+            self.ok_after_reset = False
+            self._say("ok\r\n", t)
         self._banner(self.deaf_until)
 
     def _stop_motion(self, t: float) -> None:
@@ -644,6 +648,7 @@ class GrblDevice(SimDevice):
                 machine = [p[i] + m.offset[i] for i in range(3)]
                 if self.settings[20] and self._outside(machine):
                     self._raise_alarm(2, t, critical=True)
+                    self.ok_after_reset = True  # the line finishes (ok) once the reset ends the alarm loop
                     return None
             m.position = list(target_work)
             if not self.check_mode:
