@@ -176,3 +176,15 @@ def test_soft_reset_flushes_what_arrives_before_its_banner():
     assert lines_until(port, stop=("Grbl",))[-1].startswith("Grbl 1.1h")
     assert lines_until(port, wait=0.1) == []
     assert dev.reset_flushed == len(b"G0 X5\n") and dev.lines_received == 0
+
+
+def test_reset_sent_before_the_critical_message_is_forgotten():
+    port, dev = open_grbl("bed=100x100&speed=1")  # real time: the 50 ms window is wide enough
+    lines_until(port, stop=("Grbl",))
+    port.write(b"G0 X150\n")
+    assert lines_until(port, stop=("ALARM",)) == ["ALARM:2"]
+    port.write(b"\x18")  # too early
+    assert lines_until(port, stop=("Grbl",), wait=0.3) == ["[MSG:Reset to continue]"]
+    port.write(b"\x18")
+    assert lines_until(port, stop=("Grbl",))[-1].startswith("Grbl 1.1h")
+    assert dev.resets_ignored == 1

@@ -168,10 +168,15 @@ class Grbl:
         self.io.discard_input()
         self._backlog.clear()
         self.banner = ""
-        self.io.write(SOFT_RESET)
         deadline = time.monotonic() + self.timeout
-        while time.monotonic() < deadline:
-            got = self._read(deadline - time.monotonic())
+        again = 0.0
+        while (now := time.monotonic()) < deadline:
+            if now >= again:
+                # again each second: GRBL forgets a reset that comes while it enters a critical
+                # alarm (between ALARM:1/2 and [MSG:Reset to continue]), and a booting board too
+                self.io.write(SOFT_RESET)
+                again = now + 1.0
+            got = self._read(max(min(again, deadline) - now, 0.0))
             if got and got[0] == "banner":
                 # a board that resets when the port opens sends its own banner first: ours may
                 # follow; GRBL flushes its input when the reset takes effect, so wait for quiet

@@ -16,7 +16,8 @@ commands.md, settings.md, laser_mode.md):
   acceleration is not modelled); feed hold stops after a deceleration time (Hold:1, then
   Hold:0); a soft reset while moving raises ALARM:3.
 - soft limits ($20=1, a build with HOMING_FORCE_SET_ORIGIN: machine travel 0..$130 by 0..$131);
-  a target outside is ALARM:2, which needs a reset, then $X or $H.
+  a target outside is ALARM:2, which needs a reset (one sent before "[MSG:Reset to continue]"
+  is forgotten, as on the firmware), then $X or $H.
 - laser mode $32: in laser mode the laser fires only in G1/G2/G3 with M3/M4 and S > 0 (M4 off
   when stopped); without it M3 with S > 0 fires everywhere, even in G0 (`rapid_burns` counts).
 - records what it executed: `burns` are laser-on segments (x0, y0, x1, y1, S) in machine mm.
@@ -59,6 +60,7 @@ INTEGER_SETTINGS = {0, 1, 2, 3, 4, 5, 6, 10, 13, 20, 21, 22, 23, 26, 30, 31, 32}
 BOOLEAN_SETTINGS = {4, 5, 6, 13, 20, 21, 22, 32}
 SETTING_WRITE_TIME = 0.025  # EEPROM write: reception paused (bytes lost)
 RESET_TIME = 0.002  # a soft reset re-initialises for this long; input meanwhile is flushed
+CRITICAL_ENTRY = 0.05  # from ALARM:1/2 to [MSG:Reset to continue]; a reset in between is lost
 
 
 @dataclass
@@ -162,6 +164,8 @@ class GrblDevice(SimDevice):
         self.resets = 0
         self.deaf_until = -1.0  # a soft reset is under way until then
         self.ok_after_reset = False  # a soft-limit line is answered when the reset comes
+        self.critical_from = -1.0  # a critical alarm hears a reset only from then on
+        self.resets_ignored = 0
         self.reset_flushed = 0  # bytes lost to it
         self.report_wco = 0  # reports until WCO: is sent again (first report after a reset has it)
         self.report_ovr = 0  # reports until Ov: is sent again
@@ -237,7 +241,9 @@ class GrblDevice(SimDevice):
         self._say(f"ALARM:{code}\r\n", t)
         if critical:
             self.critical = True
-            self._say("[MSG:Reset to continue]\r\n", t)
+            # a reset that comes before this message is cleared and forgotten, as on the firmware
+            self.critical_from = t + CRITICAL_ENTRY
+            self._say("[MSG:Reset to continue]\r\n", self.critical_from)
 
     # -- bytes from the host -----------------------------------------------------------------
     def receive(self, byte: int, t: float) -> None:
@@ -245,6 +251,9 @@ class GrblDevice(SimDevice):
         if self.silent:
             return
         if byte == 0x18:
+            if self.critical and t < self.critical_from:
+                self.resets_ignored += 1
+                return
             self._soft_reset(t)
             return
         if t < self.deaf_until:
