@@ -67,7 +67,8 @@ def test_cut_identifies_the_machine(fold, tmp_path):
 
 
 @pytest.mark.parametrize("query, words", [("error=20:20", "error:20"), ("alarm=20:1", "ALARM:1"),
-                                          ("silence=20", "stopped answering"), ("garbage=20", "not GRBL")])
+                                          ("silence=20", "stopped answering"), ("garbage=20", "not GRBL"),
+                                          ("disconnect=700", "disconnected")])
 def test_cut_fault_exits_3_with_what_happened_and_how_to_resume(fold, tmp_path, query, words):
     name = uid()
     args = ["cut", str(fold), "--machine", "grbl-laser", "--device", f"sim://grbl?speed=500&id={name}&{query}",
@@ -79,7 +80,7 @@ def test_cut_fault_exits_3_with_what_happened_and_how_to_resume(fold, tmp_path, 
     dev.finish()
     assert dev.is_laser_off()
     m = re.search(r"resume with: (.*)$", result.output.strip())
-    assert m and "--start-line" in m.group(1) and "--start-side front" in m.group(1)
+    assert m and "--start-line" in m.group(1) and re.search(r"--start-side (front|back)", m.group(1))
 
 
 def test_resume_command_finishes_the_job(fold, tmp_path):
