@@ -14,7 +14,8 @@ import time
 from typing import Any
 
 from ..errors import DeviceError
-from .plotter_stream import Delivery, PlotterFault, PlotterStats, queued, unexpected_input, wait_drained
+from .plotter_stream import (Delivery, PlotterFault, PlotterStats, device_fault, queued,
+                             stopped_by_user, unexpected_input, wait_drained)
 from .progress import Progress, ProgressCallback
 from .serial_io import DeviceIO
 
@@ -139,18 +140,11 @@ class GpglStreamer:
                 except KeyboardInterrupt:
                     choice = on_interrupt(None) if on_interrupt else "abort"
                     if choice != "resume":
-                        self.abort()
-                        j = self.delivery.resume_index()
-                        raise PlotterFault(f"stopped by you (Ctrl-C) at command {i + 1} of {total}",
-                                           said="Ctrl-C", resume_line=j + 1, done=j, total=total) from None
+                        raise stopped_by_user(self, i, total) from None
             self.wait_ready()
         except PlotterFault:
             raise
         except DeviceError as exc:
-            self.abort()
-            where = f"at command {i + 1} of {total}" if i < total else f"after all {total} commands were sent"
-            j = self.delivery.resume_index()
-            raise PlotterFault(f"{exc} ({where})", said=str(exc), resume_line=j + 1, done=j,
-                               total=total) from None
+            raise device_fault(self, exc, i, total) from None
         stats.seconds = time.monotonic() - t0
         return stats

@@ -66,7 +66,6 @@ def unexpected_input(io: DeviceIO, allowed: bytes = b"\x11\x13") -> bytes:
     return bytes(b for b in data if b not in allowed)
 
 
-
 class Delivery:
     """How far a plotter stream got: bytes written, and bytes the device is known to have taken.
 
@@ -92,6 +91,22 @@ class Delivery:
         taken = bisect.bisect_right(self.ends, self.confirmed)  # commands wholly taken in
         running = taken - 1 if taken else 0  # the last of them may still be running
         return max(self.first, min(running, len(self.ends) - 1))
+
+
+def stopped_by_user(streamer, i: int, total: int) -> PlotterFault:
+    """Abort `streamer` after Ctrl-C at command i (0-based); the fault says where to resume."""
+    streamer.abort()
+    j = streamer.delivery.resume_index()
+    return PlotterFault(f"stopped by you (Ctrl-C) at command {i + 1} of {total}",
+                        said="Ctrl-C", resume_line=j + 1, done=j, total=total)
+
+
+def device_fault(streamer, exc: DeviceError, i: int, total: int) -> PlotterFault:
+    """Abort `streamer` after the device failed at command i; the fault says where to resume."""
+    streamer.abort()
+    where = f"at command {i + 1} of {total}" if i < total else f"after all {total} commands were sent"
+    j = streamer.delivery.resume_index()
+    return PlotterFault(f"{exc} ({where})", said=str(exc), resume_line=j + 1, done=j, total=total)
 
 
 def queued(io: DeviceIO, default: int) -> int:
