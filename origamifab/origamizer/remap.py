@@ -78,7 +78,6 @@ def remap_target(mm: MoleculeMesh, reference: np.ndarray, regularisation: float 
     mu = regularisation
     H = (T.T @ T + mu * sp.eye(M)).tocsr()
     rhs = T.T @ (big_theta - mm.fan_alpha) + mu * reference
-    V = C.shape[0]
     K = sp.bmat([[H, C.T], [C, None]]).tocsc()
     sol = spsolve(K, np.concatenate([rhs, mm.gauss_area]))
     return sol[:M]

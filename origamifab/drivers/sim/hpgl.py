@@ -98,10 +98,10 @@ class HpglDevice(PlotterDevice):
                 i += 1
             if i + 2 > len(buf):
                 return (b"", i) if i and i == len(buf) else None
-            start, name = i, bytes(buf[i:i + 2])
+            name = bytes(buf[i:i + 2])
             i += 2
         else:
-            start, name = 0, self.continuing
+            name = self.continuing
         j = i
         while j < len(buf):
             c = buf[j]
