@@ -36,7 +36,7 @@ def test_design_command_writes_verified_outputs(tmp_path):
     for step in ("load", "cut", "solve", "crease", "total"):
         assert report["timings"][step] >= 0
     for key, entry in report["conditions"].items():
-        if entry["required"]:
+        if entry["required"] and entry["min_slack"] is not None:  # None: nothing to check
             assert entry["min_slack"] >= -1e-9, key
     out = proc.stdout
     assert "efficiency" in out and "edge-tucking" in out and "vertex-tucking" in out and "ms" in out
@@ -80,7 +80,7 @@ def test_import_is_light():
 @pytest.mark.parametrize("name", ["saddle", "bump", "cube", "octahedron", "torus"])
 def test_examples_end_to_end_verified(name, tmp_path):
     """design -> .fold -> the independent verifier, on the example meshes (the automatic cut
-    search picks the cut); bunny is left out: see the solver report (no valid pattern yet)."""
+    search picks the cut); the bunny has its own test below (fewer trials, to stay quick)."""
     import origamifab
 
     mesh = load_mesh(EXAMPLES / f"{name}.obj")
@@ -90,6 +90,27 @@ def test_examples_end_to_end_verified(name, tmp_path):
     result = verify_file(path, mesh)
     assert result.ok, result.summary()
     assert report["efficiency"] > 0.05
+    for key, entry in report["conditions"].items():
+        if entry["required"] and entry["min_slack"] is not None:
+            assert entry["min_slack"] >= -1e-9, key
+
+
+def test_bunny_designs_and_verifies(tmp_path):
+    """The decimated Stanford bunny (374 triangles): its thin vertex molecules next to wide tucks
+    need edge splitting of tilted molecules (Section 7), which dents vertex molecules at the
+    split digons' ends. Three cut trials include one that solves; the written .fold passes the
+    independent verifier, dents and all."""
+    import origamifab
+
+    mesh = load_mesh(EXAMPLES / "bunny.obj")
+    cp, report = origamifab.design(mesh, max_trials=3)
+    path = tmp_path / "bunny.fold"
+    origamifab.write_fold(cp, path)
+    result = verify_file(path, mesh)
+    assert result.ok, result.summary()
+    assert report["faces"] == 374
+    assert report["molecules"]["splits"] > 0
+    assert report["efficiency"] >= 0.10
     for key, entry in report["conditions"].items():
         if entry["required"] and entry["min_slack"] is not None:
             assert entry["min_slack"] >= -1e-9, key

@@ -29,6 +29,8 @@ CONDITIONS = {
     "9o": ("the Delaunay angle over each outline side of a vertex molecule is at most pi/2 (its "
            "Voronoi vertex stays on the sheet)", True),
     "19": ("Delaunay base angles >= -theta/2 (arcs for edge splitting stay inside)", False),
+    "arcs": ("a vertex molecule dented by split digons is still a simple polygon (the digon corners "
+             "on the arcs cross none of its other sides)", True),
 }
 
 
@@ -122,6 +124,53 @@ def axis_room(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, phi: np.ndarra
     return np.where(mm.mol_kind == KIND_BOUNDARY, np.inf, room)
 
 
+def _split_corner(mm: MoleculeMesh) -> np.ndarray:
+    """(F,) True at the fan entries whose corner belongs to a digon inserted by edge splitting."""
+    p = mm.corner_poly[mm.fan_corner]
+    digon = np.array([k == "digon" for k in mm.poly_kind], dtype=bool)
+    return digon[p] & ~mm.poly_on_outline[p]
+
+
+def arc_clearance(mm: MoleculeMesh, corners: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(vertices, slack) for every vertex molecule with split-digon corners (the others are
+    convex by (7) and (8)) that has more than three distinct corners: the smallest distance
+    between two non-adjacent sides, in mean edge lengths, or minus the number of pairs of sides
+    that cross. (No entries, and a None slack in the report, when nothing is split.)"""
+    scale = mm.mean_edge_length
+    has = np.zeros(mm.n_vert, dtype=bool)
+    has[mm.fan_vertex[_split_corner(mm)]] = True
+    verts, slack = [], []
+    for v in np.flatnonzero(has).tolist():
+        pts = corners[mm.fan_corner[mm.fan_start[v]:mm.fan_start[v + 1]]]
+        keep = np.linalg.norm(pts - np.roll(pts, 1, axis=0), axis=1) > 1e-9 * scale
+        pts = pts[keep] if keep.any() else pts[:1]
+        k = len(pts)
+        if k < 4:  # a triangle (or less) is simple
+            continue
+        verts.append(v)
+        a, b = pts, np.roll(pts, -1, axis=0)
+        i, j = np.triu_indices(k, 2)
+        ok = ~((i == 0) & (j == k - 1))  # sides sharing a corner are adjacent
+        i, j = i[ok], j[ok]
+        cr = lambda o, p, q: (p[:, 0] - o[:, 0]) * (q[:, 1] - o[:, 1]) - (p[:, 1] - o[:, 1]) * (q[:, 0] - o[:, 0])
+        d1, d2 = cr(a[i], b[i], a[j]), cr(a[i], b[i], b[j])
+        d3, d4 = cr(a[j], b[j], a[i]), cr(a[j], b[j], b[i])
+        crossing = (d1 * d2 < 0) & (d3 * d4 < 0)
+        if crossing.any():
+            slack.append(-float(crossing.sum()))
+            continue
+
+        def point_side(p, s0, s1):
+            d = s1 - s0
+            t = np.clip(np.einsum("nd,nd->n", p - s0, d) / np.maximum(np.einsum("nd,nd->n", d, d), 1e-300), 0, 1)
+            return np.linalg.norm(s0 + t[:, None] * d - p, axis=1)
+
+        dist = np.minimum.reduce([point_side(a[i], a[j], b[j]), point_side(b[i], a[j], b[j]),
+                                  point_side(a[j], a[i], b[i]), point_side(b[j], a[i], b[i])])
+        slack.append(float(dist.min()) / scale)
+    return np.array(verts, dtype=np.int64), np.array(slack, dtype=float)
+
+
 def evaluate(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners: np.ndarray,
              tol: float = 1e-9) -> dict:
     """Every condition's minimum slack and where; `corners` are the placed polygon corners."""
@@ -151,8 +200,7 @@ def evaluate(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners: np.nda
     report["7"] = _entry(np.minimum(w, w_other)[ii] / mm.mean_edge_length,
                          lambda k: _where_molecule(mm, ii[k]), tol)
     # corners of digons inserted by edge splitting lie on arcs: only the upper side of (8) there
-    split_corner = ~mm.poly_on_outline[mm.corner_poly[mm.fan_corner]] & np.array(
-        [mm.poly_kind[p] == "digon" for p in mm.corner_poly[mm.fan_corner]], dtype=bool)
+    split_corner = _split_corner(mm)
     slack8 = np.where(split_corner, np.pi - big, np.minimum(big, np.pi - big))
     report["8"] = _entry(slack8, lambda k: _where_vertex(mm, mm.fan_vertex[k]), tol)
     # (9) and (19) on every vertex-molecule side that borders an edge-tucking molecule
@@ -172,6 +220,8 @@ def evaluate(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners: np.nda
     ii9 = np.flatnonzero(np.isfinite(s9x))
     report["9*"] = _entry(s9x[ii9] / mm.mean_edge_length, lambda k: _where_molecule(mm, ii9[k]), tol)
     report["19"] = _entry(s19[ks], where_side, tol)
+    av, aslack = arc_clearance(mm, corners)
+    report["arcs"] = _entry(aslack, lambda k: _where_vertex(mm, av[k]), tol)
     for key, entry in report.items():
         entry["condition"] = CONDITIONS[key][0]
         entry["required"] = CONDITIONS[key][1]

@@ -3,9 +3,9 @@
 Place in the pipeline: after `cut`, before `crease`. Steps: preprocessing (molecules.py), the
 rotation LP (rotation.py), the translation LP (translation.py), a few rounds that ask for more
 room where the outline condition 9o fails and hold at theta = 0 the molecules where 9* fails,
-remapping when the translation has no solution or an absurd one (remap.py), edge splitting of
-rectangles where 9* fails (splitting.py), the evaluation of every condition (conditions.py),
-then the sheet is turned so that the smallest square holding it is axis-aligned. When the
+remapping when the translation has no solution or an absurd one (remap.py), edge splitting where
+9* still fails (splitting.py: rectangles into parallel strips, tilted molecules on their apex
+arcs), the evaluation of every condition (conditions.py), then the sheet is turned so that the smallest square holding it is axis-aligned. When the
 polygons kept whole leave no valid layout, all of them are triangulated and solve tries again. A layout that violates a required condition is never returned: DesignError names
 the conditions, where they fail, and what to change.
 

@@ -6,7 +6,10 @@ Place in the pipeline: `solve` calls `fix_condition_9` when the evaluated layout
 the neighbouring vertex-tucking molecules are obtuse over it. The molecule is split (Section 7.1): k - 1 digons are inserted between its
 two polygons, on the arcs about the trapezoid's apex (parallel copies for theta = 0), giving k
 isosceles trapezoids with angle theta / k and widths w sin(theta / 2k) / sin(theta / 2). Splitting
-is local: no polygon moves. Only rectangles (theta = 0) are split (see SMALL_THETA).
+is local: no polygon moves. A rectangle (theta = 0) splits into parallel copies; a tilted molecule
+puts the digon corners at its wide end on an arc bulging into that vertex molecule, which is then
+dented there (the paper accepts this under (19)): conditions.py checks only the upper side of (8)
+at those corners, and the crease stage (voronoi.py) and the verifier accept dents exactly there.
 """
 
 from __future__ import annotations
@@ -18,10 +21,8 @@ import numpy as np
 from .conditions import axis_room, delaunay_side_angles, evaluate
 from .molecules import KIND_BOUNDARY, MoleculeMesh
 
-# only a rectangle (|theta| below this) is split: its digons are parallel copies and no vertex
-# molecule becomes concave. Splitting a molecule with theta != 0 puts one end's digon corners on
-# an arc bulging into that vertex molecule, which is then not convex (the paper accepts this
-# under (19); our patterns keep every vertex molecule convex, as the verifier checks).
+# below this |theta| a molecule is a rectangle: its split leaves every vertex molecule convex, so
+# solve first holds tilted molecules that fail (9*) at theta = 0 (see solve._attempt)
 SMALL_THETA = 1e-9
 
 
@@ -180,11 +181,10 @@ def fix_condition_9(mp, delta: float, max_parts: int = 64):
     if len(bad) == 0:
         return mp, 0, None
     before = evaluate(*base)["19"]
-    splittable = lambda m: abs(base[1][m]) < SMALL_THETA
     parts: dict[int, int] = {}
     result = base
     while True:
-        grow = [int(m) for m in bad if splittable(m)]
+        grow = [int(m) for m in bad]
         if not grow or any(parts.get(m, 1) * 2 > max_parts for m in grow):
             break
         for m in grow:
