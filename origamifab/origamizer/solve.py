@@ -67,6 +67,7 @@ class Mapping:
     remapped: bool
     remap_blend: float
     iterations: tuple[int, int] = (0, 0)  # descent steps (theta, w) of the paper's method
+    tilted_9: bool = False  # some round saw (9*) fail at a molecule with theta != 0
 
 
 def _translate(mm: MoleculeMesh, theta: np.ndarray, delta: float, refine: bool = False):
@@ -86,11 +87,13 @@ def outline_failures(mm: MoleculeMesh, corners: np.ndarray) -> tuple[np.ndarray,
 
 
 def _attempt(mm: MoleculeMesh, opts: SolveOptions, target: np.ndarray, delta: float,
-             room: np.ndarray, rounds: int = 5):
+             room: np.ndarray, rounds: int = 5, hold: bool = True, seen: list | None = None):
     """Rotation then translation near `target`, repeated: where 9o fails, more room at those
-    boundary vertices (outline_pair_rows); where 9* fails at a molecule with theta != 0, that
-    molecule is held at theta = 0 next time, so that edge splitting can divide it. Returns
-    (theta, translation) of the last round that had a translation, or None."""
+    boundary vertices (outline_pair_rows); with `hold`, where 9* fails at a molecule with
+    theta != 0, that molecule is held at theta = 0 next time, so that edge splitting can divide
+    it into parallel strips (without, splitting divides it on its apex arcs). Returns
+    (theta, translation) of the last round that had a translation, or None; appends True to
+    `seen` when some round had such a molecule (holding would change the result)."""
     result = None
     flat = np.zeros(0, dtype=np.int64)
     for n in range(rounds):
@@ -113,31 +116,36 @@ def _attempt(mm: MoleculeMesh, opts: SolveOptions, target: np.ndarray, delta: fl
             room[bad] = np.minimum(np.maximum(room[bad], 0.0) + ROOM_STEP, MAX_OUTLINE_ROOM)
         tilted = condition_9_failures(mm, ts.theta, tr.w, tr.corners) if opts.split else np.zeros(0, int)
         tilted = tilted[np.abs(ts.theta[tilted]) >= SMALL_THETA]
+        if len(tilted) and seen is not None:
+            seen.append(True)
+        if not hold:
+            tilted = tilted[:0]
         if not grow_room and len(tilted) == 0:
             break
         flat = np.union1d(flat, tilted)
     return result
 
 
-def map_lp(mm: MoleculeMesh, opts: SolveOptions) -> Mapping:
+def map_lp(mm: MoleculeMesh, opts: SolveOptions, hold: bool = True) -> Mapping:
     """Rotation LP then translation LP. Remapping (with a bisection towards the even theta, for
     compactness) when the translation has no solution, or only one whose sheet is absurdly
-    large (efficiency below MIN_EFFICIENCY)."""
+    large (efficiency below MIN_EFFICIENCY). hold: see _attempt."""
     delta = opts.min_width * mm.mean_edge_length
     ref = least_squares_theta(mm)
     room = np.full(mm.n_vert, OUTLINE_ROOM)
-    first = _attempt(mm, opts, ref, delta, room)
+    seen: list = []
+    first = _attempt(mm, opts, ref, delta, room, hold=hold, seen=seen)
     efficiency = lambda tr: mm.surface_area / tr.side**2
     if first is not None and efficiency(first[1]) >= MIN_EFFICIENCY:
         theta, tr = first
-        return Mapping(mm, theta, tr.w, tr.corners, tr.side, False, 0.0)
+        return Mapping(mm, theta, tr.w, tr.corners, tr.side, False, 0.0, tilted_9=bool(seen))
     target = remap_target(mm, ref)
     best = None if first is None else (0.0, *first)
     lo, hi = 0.0, 1.0
     for lam in [1.0] + [None] * opts.remap_steps:
         if lam is None:
             lam = 0.5 * (lo + hi)
-        got = _attempt(mm, opts, (1 - lam) * ref + lam * target, delta, room.copy())
+        got = _attempt(mm, opts, (1 - lam) * ref + lam * target, delta, room.copy(), hold=hold, seen=seen)
         if got is not None and efficiency(got[1]) >= MIN_EFFICIENCY:
             hi = lam
         else:
@@ -151,7 +159,7 @@ def map_lp(mm: MoleculeMesh, opts: SolveOptions) -> Mapping:
             "no translation satisfies conditions (2), (5), (7) even after remapping; "
             f"add a cut through {_worst_vertex(mm)} or choose another root face (--root)")
     lam, theta, tr = best
-    return Mapping(mm, theta, tr.w, tr.corners, tr.side, lam > 0, lam)
+    return Mapping(mm, theta, tr.w, tr.corners, tr.side, lam > 0, lam, tilted_9=bool(seen))
 
 
 def _worst_vertex(mm: MoleculeMesh) -> str:
@@ -272,32 +280,46 @@ def _solve(disk: Disk, opts: SolveOptions) -> Layout:
     t0 = time.perf_counter()
     mm = build_molecules(disk, opts.triangulate)
     timings["preprocess"] = time.perf_counter() - t0
-    t1 = time.perf_counter()
-    if method == "paper":
-        from .paper_method import map_paper
+    timings["mapping"] = timings["splitting"] = 0.0
+    # ours: first theta as the rotation LP gives it, split on the apex arcs where 9* fails; if
+    # 9* failed at a tilted molecule on the way, or a condition is left failing, again with such
+    # molecules held at theta = 0 (rectangles, split into parallel strips): either can give the
+    # smaller sheet (bump 0.34 held vs 0.30; a bunny cut 0.08 held vs 0.14); the smaller wins
+    best = None
+    for hold in ((None,) if method == "paper" else (False, True)):
+        t1 = time.perf_counter()
+        if method == "paper":
+            from .paper_method import map_paper
 
-        mp = map_paper(mm, opts)
-    else:
-        mp = map_lp(mm, opts)
-    timings["mapping"] = time.perf_counter() - t1
-    t2 = time.perf_counter()
-    conditions = evaluate(mp.mm, mp.theta, mp.w, mp.corners)
-    n_split = 0
-    if opts.split and "9*" in failing(conditions):
-        mp, n_split, before = fix_condition_9(mp, opts.min_width * mm.mean_edge_length)
+            mp = map_paper(mm, opts)
+        else:
+            mp = map_lp(mm, opts, hold=hold)
+        t2 = time.perf_counter()
+        timings["mapping"] += t2 - t1
         conditions = evaluate(mp.mm, mp.theta, mp.w, mp.corners)
-        if before is not None:  # the arcs of the split molecules were checked before splitting
-            conditions["19"] = before
-    timings["splitting"] = time.perf_counter() - t2
-    bad = failing(conditions)
+        n_split = 0
+        if opts.split and "9*" in failing(conditions):
+            mp, n_split, before = fix_condition_9(mp, opts.min_width * mm.mean_edge_length)
+            conditions = evaluate(mp.mm, mp.theta, mp.w, mp.corners)
+            if before is not None:  # the arcs of the split molecules were checked before splitting
+                conditions["19"] = before
+        timings["splitting"] += time.perf_counter() - t2
+        bad = failing(conditions)
+        if not bad:
+            square = smallest_square(outline_points(mp.mm, mp.corners))
+            if best is None or square[0] < best[3][0]:
+                best = (mp, conditions, n_split, square)
+        if best is not None and not mp.tilted_9:
+            break
+    if best is not None:
+        mp, conditions, n_split, (side, angle) = best
+        bad = []
     if bad:
         detail = "; ".join(f"({k}) at {conditions[k]['where']} (slack {conditions[k]['min_slack']:.3g})"
                            for k in bad)
         raise DesignError(f"no valid layout: conditions fail: {detail}; add a cut through "
                           f"{_worst_vertex(mp.mm)} or choose another root face (--root)")
     # turn the sheet so that its smallest containing square is axis-aligned
-    pts = outline_points(mp.mm, mp.corners)
-    side, angle = smallest_square(pts)
     c, s = np.cos(-angle), np.sin(-angle)
     rot = np.array([[c, -s], [s, c]])
     mp.corners = mp.corners @ rot.T
