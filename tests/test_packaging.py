@@ -56,3 +56,18 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path):
     assert result.returncode == 2
     assert len(result.stderr.strip().splitlines()) == 1
     assert "Traceback" not in result.stderr
+
+
+def test_readme_main_job_runs(tmp_path):
+    """The README's first quick-start command (after its install step) runs to the end."""
+    import shlex
+
+    readme = (EXAMPLES.parent / "README.md").read_text()
+    line = next(l for l in readme.splitlines() if "origamifab cut" in l and l.startswith("python3"))
+    args = shlex.split(line.split(".venv/bin/origamifab", 1)[1])
+    (tmp_path / "examples").mkdir()
+    shutil.copy(EXAMPLES / "bunny.obj", tmp_path / "examples" / "bunny.obj")
+    result = run(tmp_path, *args)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert "job done" in result.stdout
+    assert (tmp_path / "bunny.preview.png").stat().st_size > 10_000
