@@ -298,7 +298,9 @@ def _solve(disk: Disk, opts: SolveOptions) -> Layout:
         timings["mapping"] += t2 - t1
         conditions = evaluate(mp.mm, mp.theta, mp.w, mp.corners)
         n_split = 0
-        if opts.split and "9*" in failing(conditions):
+        # splitting mends only (9*) (it adds corners, so the angles over outline sides, 9o,
+        # can only grow): with anything else failing the layout is refused as it is
+        if opts.split and failing(conditions) == ["9*"]:
             mp, n_split, before = fix_condition_9(mp, opts.min_width * mm.mean_edge_length)
             conditions = evaluate(mp.mm, mp.theta, mp.w, mp.corners)
             if before is not None:  # the arcs of the split molecules were checked before splitting
@@ -309,8 +311,8 @@ def _solve(disk: Disk, opts: SolveOptions) -> Layout:
             square = smallest_square(outline_points(mp.mm, mp.corners))
             if best is None or square[0] < best[3][0]:
                 best = (mp, conditions, n_split, square)
-        if best is not None and not mp.tilted_9:
-            break
+        if not mp.tilted_9:
+            break  # holding would change nothing
     if best is not None:
         mp, conditions, n_split, (side, angle) = best
         bad = []
