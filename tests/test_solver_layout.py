@@ -115,6 +115,24 @@ def test_bad_options():
         solve(disk, no_such_option=1)
 
 
+def test_icosphere_short_cut_is_solved_or_refused():
+    """A closed icosphere opened by two cut edges: once crashed the rotation LP (inf in b_ub);
+    solve must return a valid layout or refuse with a DesignError naming a place."""
+    import trimesh
+
+    from origamifab.mesh.cut import cut
+    from origamifab.mesh.polymesh import PolyMesh
+
+    tm = trimesh.creation.icosphere(1)
+    mesh = PolyMesh(tm.vertices, [tuple(int(i) for i in f) for f in tm.faces], name="icosphere1")
+    try:
+        layout = solve(cut(mesh, root=25, cuts=[(25, 26), (26, 27)]))
+    except DesignError as exc:
+        assert "vertex" in str(exc) and "\n" not in str(exc)
+    else:
+        check_layout(layout)
+
+
 def test_impossible_cone_raises_design_error():
     """A vertex with Gauss area beyond what the tucks can absorb is refused, naming the place."""
     # Concave boundary all around a saddle-like fan with huge negative curvature

@@ -67,17 +67,38 @@ def delaunay_side_angles(mm: MoleculeMesh, corners: np.ndarray, with_apex: bool 
     """For every fan entry k, the triangle of the Delaunay triangulation of VTM(v)'s corners that
     stands on the side after corner k: its apex angle phi and base angles beta0, beta1 (nan where
     the side has zero length), and with_apex the apex's fan entry. For a convex polygon the apex
-    is the corner seeing the side under the largest angle."""
+    is the corner seeing the side under the largest angle. (Vertex molecules are taken in
+    groups of similar size: split molecules give a few with many corners.)"""
     sizes = np.diff(mm.fan_start)
+    n = len(mm.fan_corner)
+    phi, beta0, beta1 = np.full(n, np.nan), np.full(n, np.nan), np.full(n, np.nan)
+    apex_k = np.full(n, -1, dtype=np.int64)
+    group = np.ceil(np.log2(np.maximum(sizes, 8))).astype(np.int64)  # 8, 16, 32, ... corners
+    entry_group = group[mm.fan_vertex]
+    for g in np.unique(group).tolist():
+        verts = np.flatnonzero(group == g)
+        entries = np.flatnonzero(entry_group == g)
+        _side_angles(mm, corners, verts, entries, phi, beta0, beta1, apex_k)
+    if with_apex:
+        return phi, beta0, beta1, apex_k
+    return phi, beta0, beta1
+
+
+def _side_angles(mm: MoleculeMesh, corners: np.ndarray, verts: np.ndarray, entries: np.ndarray,
+                 phi_out, beta0_out, beta1_out, apex_out) -> None:
+    """delaunay_side_angles for the vertex molecules `verts` (their fan entries `entries`)."""
+    sizes = np.diff(mm.fan_start)[verts]
     kmax = int(sizes.max())
-    V = mm.n_vert
+    V = len(verts)
+    row_of = np.full(mm.n_vert, -1, dtype=np.int64)
+    row_of[verts] = np.arange(V)
+    row = row_of[mm.fan_vertex[entries]]
+    col = entries - mm.fan_start[mm.fan_vertex[entries]]
     pad = np.full((V, kmax, 2), np.nan)
-    col = np.arange(len(mm.fan_corner)) - mm.fan_start[mm.fan_vertex]
-    pad[mm.fan_vertex, col] = corners[mm.fan_corner]
+    pad[row, col] = corners[mm.fan_corner[entries]]
     a = pad  # side n from corner n ...
     b = np.roll(pad, -1, axis=1)  # ... to corner n+1 (wrapped per vertex below)
-    last = sizes - 1
-    b[np.arange(V), last] = pad[np.arange(V), 0]
+    b[np.arange(V), sizes - 1] = pad[np.arange(V), 0]
     scale = mm.mean_edge_length
     # candidate apex c for side n: (V, n, c)
     ca = a[:, :, None, :] - pad[:, None, :, :]
@@ -100,11 +121,12 @@ def delaunay_side_angles(mm: MoleculeMesh, corners: np.ndarray, with_apex: bool 
         beta0 = np.arccos(np.clip(np.einsum("vnd,vnd->vn", ab, ac) / (side_len * np.linalg.norm(ac, axis=-1)), -1, 1))
         beta1 = np.arccos(np.clip(np.einsum("vnd,vnd->vn", -ab, bc) / (side_len * np.linalg.norm(bc, axis=-1)), -1, 1))
     degenerate = (side_len < 1e-9 * scale) | ~np.isfinite(phi)
-    flat = lambda x: np.where(degenerate, np.nan, x)[mm.fan_vertex, col]
-    if with_apex:  # the apex as a fan entry index, -1 where the side is degenerate
-        apex_k = np.where(degenerate, -1, mm.fan_start[:-1][:, None] + apex)[mm.fan_vertex, col]
-        return flat(phi), flat(beta0), flat(beta1), apex_k
-    return flat(phi), flat(beta0), flat(beta1)
+    flat = lambda x: np.where(degenerate, np.nan, x)[row, col]
+    phi_out[entries] = flat(phi)
+    beta0_out[entries] = flat(beta0)
+    beta1_out[entries] = flat(beta1)
+    # the apex as a fan entry index, -1 where the side is degenerate
+    apex_out[entries] = np.where(degenerate, -1, mm.fan_start[verts][:, None] + apex)[row, col]
 
 
 def axis_room(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, phi: np.ndarray) -> np.ndarray:
