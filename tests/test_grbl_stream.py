@@ -195,3 +195,14 @@ def test_soft_limit_alarm_is_reported_at_once_with_the_laser_off():
     dev.finish()
     assert dev.is_laser_off() and dev.state == "Alarm" and not dev.critical  # reset, locked
     assert info.value.resume_line <= 5
+
+
+def test_resume_line_of_a_stop_just_before_a_line_end_is_that_line():
+    """Stopped 0.014 mm before the end of line 2: within reach of line 3's start, but line 2 is
+    not finished, so resuming must start at line 2 (nothing left out)."""
+    from origamifab.drivers.gcode_track import line_at
+
+    lines = ["G21 G90", "G0 X0 Y0", "G1 X10 Y0 S500", "G1 X10 Y10 S500", "M5"]
+    assert line_at(lines, (9.986, 0.0), last=4) == 2
+    assert line_at(lines, (10.0, 0.0), last=4) == 3  # line 2 done: resume at line 3
+    assert line_at(lines, (10.0, 5.0), last=4) == 3

@@ -161,13 +161,19 @@ def line_at(lines: list[str], position: tuple[float, float], last: int, window: 
     enters the planner, up to 15 blocks before it runs. Falls back to `last` - window."""
     st = states(lines[: last + 1])
     px, py = position
+    at_start = None  # a line the position lies just before: the line ending there may be unfinished
     for i in range(min(last, len(lines) - 1), max(-1, last - window), -1):
         a, b = st[i], st[i + 1]
         if (a.x, a.y) == (b.x, b.y):
             continue
         dx, dy = b.x - a.x, b.y - a.y
         t = ((px - a.x) * dx + (py - a.y) * dy) / (dx * dx + dy * dy)
-        t = min(max(t, 0.0), 1.0)
-        if math.hypot(a.x + t * dx - px, a.y + t * dy - py) <= tol:
-            return i if t < 1.0 - 1e-9 else i + 1
-    return max(0, last - window)
+        if math.hypot(a.x + min(max(t, 0.0), 1.0) * dx - px, a.y + min(max(t, 0.0), 1.0) * dy - py) > tol:
+            if at_start is not None:
+                return at_start
+            continue
+        if t <= 1e-9 and at_start is None:
+            at_start = i  # look one move further back before deciding
+            continue
+        return i if t < 1.0 - 1e-9 else i + 1
+    return at_start if at_start is not None else max(0, last - window)
