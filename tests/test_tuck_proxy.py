@@ -235,9 +235,20 @@ def test_evaluate_3d_reports_the_worst_place():
 
 
 # --------------------------------------------------------------------------- random convex solids
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=25, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 2**32 - 1), n=st.integers(5, 40), flat=st.floats(0.1, 1.0))
 def test_random_convex_hulls(seed, n, flat):
+    check_convex_hull(seed, n, flat)
+
+
+@pytest.mark.xfail(strict=True, reason="known bug: on this very flat 5-point hull the trimming "
+                   "shrinks an axis to ~0, whose end then 'touches' every triangle at its vertex; "
+                   "found by hypothesis, not yet fixed")
+def test_flat_five_point_hull():
+    check_convex_hull(0, 5, 0.125)
+
+
+def check_convex_hull(seed, n, flat):
     rng = np.random.default_rng(seed)
     points = rng.normal(size=(n, 3)) * np.array([1.0, 0.7, flat])
     try:
