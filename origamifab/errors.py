@@ -32,3 +32,15 @@ class DeviceError(OrigamifabError):
     """The device failed, stopped answering or reported a fault."""
 
     exit_code = 3
+
+
+class StreamFault(DeviceError):
+    """A stream to a device that stopped before its end (any protocol): what the device said,
+    how far it got, and `resume_line`, the 1-based line or command to start again from."""
+
+    def __init__(self, message: str, *, said: str, resume_line: int, done: int, total: int):
+        super().__init__(message)
+        self.said = said
+        self.resume_line = resume_line
+        self.done = done
+        self.total = total

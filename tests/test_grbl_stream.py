@@ -11,7 +11,8 @@ from hypothesis import strategies as st
 
 import origamifab.drivers.sim as sim
 from origamifab.drivers.gcode import commands
-from origamifab.drivers.grbl import Grbl, StreamFault
+from origamifab.drivers.grbl import Grbl
+from origamifab.errors import StreamFault
 from origamifab.drivers.session import GrblSession, SessionOptions
 from origamifab.drivers.transport import open_port
 from origamifab.errors import DeviceError

@@ -11,7 +11,7 @@ import origamifab.drivers.sim as sim
 from origamifab.drivers.gpgl import commands as gpgl_commands
 from origamifab.drivers.hpgl import commands as hpgl_commands
 from origamifab.drivers.identify import identify, pick_machine
-from origamifab.drivers.plotter_stream import PlotterFault
+from origamifab.errors import StreamFault
 from origamifab.drivers.session import GpglSession, HpglSession, SessionOptions
 from origamifab.drivers.transport import open_port
 from origamifab.errors import DeviceError
@@ -62,7 +62,7 @@ def test_hpgl_without_flow_control_overflows_and_says_so(fold):
     job = plan(load_pattern(fold), m, sides="one")
     s, dev = open_session("hpgl", m)
     s.prepare()
-    with pytest.raises(PlotterFault, match="error 16"):
+    with pytest.raises(StreamFault, match="error 16"):
         s.run(hpgl_commands(job, m, 0))
     assert dev.dropped > 0
 
@@ -100,7 +100,7 @@ def test_plotter_faults_end_in_a_clear_message(fold, kind, query, words):
     program = hpgl_commands(job, m, 0) if kind == "hpgl" else gpgl_commands(job, m, 0)
     s, dev = open_session(kind, m, query)
     s.prepare()
-    with pytest.raises(PlotterFault, match=words) as info:
+    with pytest.raises(StreamFault, match=words) as info:
         s.run(program)
     assert 1 <= info.value.resume_line <= info.value.total
     dev.finish()

@@ -89,7 +89,7 @@ def _resume_command(ctx_args: dict, side: str, line: int) -> str:
 def command(input_path, device, machine, yes, sides, scale, place, perforate, tolerance, start_line,
             start_side, frame, check, home, set_laser_mode, ignore_laser_mode, timeout, preview_path):
     """Plan INPUT (.fold or mesh), show the preview, then score it on the machine at --device."""
-    from ..drivers.grbl import StreamFault
+    from ..errors import StreamFault
     from ..drivers.identify import identify, mismatch, pick_machine
     from ..drivers.progress import Bar
     from ..drivers.session import SESSIONS, SessionOptions

@@ -13,8 +13,8 @@ from __future__ import annotations
 import time
 from typing import Any
 
-from ..errors import DeviceError
-from .plotter_stream import (Delivery, PlotterFault, PlotterStats, device_fault, queued,
+from ..errors import DeviceError, StreamFault
+from .plotter_stream import (Delivery, PlotterStats, device_fault, queued,
                              stopped_by_user, unexpected_input, wait_drained)
 from .progress import Progress, ProgressCallback
 from .serial_io import DeviceIO
@@ -142,7 +142,7 @@ class GpglStreamer:
                     if choice != "resume":
                         raise stopped_by_user(self, i, total) from None
             self.wait_ready()
-        except PlotterFault:
+        except StreamFault:
             raise
         except DeviceError as exc:
             raise device_fault(self, exc, i, total) from None

@@ -25,7 +25,7 @@ from typing import Callable
 
 import serial
 
-from ..errors import DeviceError
+from ..errors import DeviceError, StreamFault
 from .gcode_track import line_at, strip_line
 from .grbl_codes import alarm_meaning, error_meaning
 from .progress import Progress, ProgressCallback
@@ -33,17 +33,6 @@ from .serial_io import DeviceIO
 
 RX_BUFFER_SIZE = 128
 SOFT_RESET = b"\x18"
-
-
-class StreamFault(DeviceError):
-    """A stream that stopped before its end. `resume_line` (1-based) is where to start again."""
-
-    def __init__(self, message: str, *, said: str, resume_line: int, done: int, total: int):
-        super().__init__(message)
-        self.said = said
-        self.resume_line = resume_line
-        self.done = done
-        self.total = total
 
 
 class CommandError(DeviceError):

@@ -17,8 +17,8 @@ from __future__ import annotations
 import time
 from typing import Any
 
-from ..errors import DeviceError
-from .plotter_stream import (Delivery, PlotterFault, PlotterStats, device_fault, queued,
+from ..errors import DeviceError, StreamFault
+from .plotter_stream import (Delivery, PlotterStats, device_fault, queued,
                              stopped_by_user, unexpected_input, wait_drained)
 from .progress import Progress, ProgressCallback
 from .serial_io import DeviceIO
@@ -138,7 +138,7 @@ class HpglStreamer:
                     if choice != "resume":
                         raise stopped_by_user(self, i, total) from None
             self._finish()
-        except PlotterFault:
+        except StreamFault:
             raise
         except DeviceError as exc:
             raise device_fault(self, exc, i, total) from None

@@ -12,19 +12,8 @@ import itertools
 import time
 from dataclasses import dataclass
 
-from ..errors import DeviceError
+from ..errors import DeviceError, StreamFault
 from .serial_io import DeviceIO
-
-
-class PlotterFault(DeviceError):
-    """A plotter stream that stopped early; `resume_line` is the 1-based command to start from."""
-
-    def __init__(self, message: str, *, said: str, resume_line: int, done: int, total: int):
-        super().__init__(message)
-        self.said = said
-        self.resume_line = resume_line
-        self.done = done
-        self.total = total
 
 
 @dataclass
@@ -93,20 +82,20 @@ class Delivery:
         return max(self.first, min(running, len(self.ends) - 1))
 
 
-def stopped_by_user(streamer, i: int, total: int) -> PlotterFault:
+def stopped_by_user(streamer, i: int, total: int) -> StreamFault:
     """Abort `streamer` after Ctrl-C at command i (0-based); the fault says where to resume."""
     streamer.abort()
     j = streamer.delivery.resume_index()
-    return PlotterFault(f"stopped by you (Ctrl-C) at command {i + 1} of {total}",
+    return StreamFault(f"stopped by you (Ctrl-C) at command {i + 1} of {total}",
                         said="Ctrl-C", resume_line=j + 1, done=j, total=total)
 
 
-def device_fault(streamer, exc: DeviceError, i: int, total: int) -> PlotterFault:
+def device_fault(streamer, exc: DeviceError, i: int, total: int) -> StreamFault:
     """Abort `streamer` after the device failed at command i; the fault says where to resume."""
     streamer.abort()
     where = f"at command {i + 1} of {total}" if i < total else f"after all {total} commands were sent"
     j = streamer.delivery.resume_index()
-    return PlotterFault(f"{exc} ({where})", said=str(exc), resume_line=j + 1, done=j, total=total)
+    return StreamFault(f"{exc} ({where})", said=str(exc), resume_line=j + 1, done=j, total=total)
 
 
 def queued(io: DeviceIO, default: int) -> int:

@@ -4,7 +4,7 @@ Place in the pipeline: the `send` stage as the CLI (`origamifab cut`) and librar
 A Session wraps a streamer (grbl.Grbl, hpgl_stream.HpglStreamer, gpgl_stream.GpglStreamer) with
 what the machine profile says: flow control, the laser's S range, the bed. Programs are what the
 encoders return (lists of commands as bytes); `first` (0-based) resumes a program part-way, after
-re-sending the state in force there. Faults are StreamFault / PlotterFault (DeviceError) with the
+re-sending the state in force there. Faults are StreamFault (a DeviceError) with the
 line to resume from.
 """
 
@@ -13,15 +13,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable
 
-from ..errors import DeviceError
+from ..errors import DeviceError, StreamFault
 from ..fab.machine import Machine
 from . import gcode_track
 from .gpgl_stream import GpglStreamer
 from .gpgl_stream import commands_of as gpgl_commands
-from .grbl import CommandError, Grbl, StreamFault
+from .grbl import CommandError, Grbl
 from .hpgl_stream import HpglStreamer
 from .hpgl_stream import commands_of as hpgl_commands
-from .plotter_stream import PlotterFault
 from .progress import ProgressCallback
 from .resume import gpgl_preamble, hpgl_preamble
 
@@ -235,5 +234,5 @@ def open_session(url: str, machine: Machine, options: SessionOptions | None = No
     return SESSIONS[machine.protocol](port, machine, opts)
 
 
-__all__ = ["CommandError", "GpglSession", "GrblSession", "HpglSession", "PlotterFault", "SessionOptions",
+__all__ = ["CommandError", "GpglSession", "GrblSession", "HpglSession", "SessionOptions",
            "StreamFault", "open_session"]
