@@ -19,7 +19,7 @@ from dataclasses import replace
 import numpy as np
 
 from .conditions import axis_room, delaunay_side_angles, evaluate
-from .molecules import KIND_BOUNDARY, MoleculeMesh
+from .molecules import MoleculeMesh
 
 # below this |theta| a molecule is a rectangle: its split leaves every vertex molecule convex, so
 # solve first holds tilted molecules that fail (9*) at theta = 0 (see solve._attempt)
