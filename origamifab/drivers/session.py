@@ -23,6 +23,7 @@ from .hpgl_stream import HpglStreamer
 from .hpgl_stream import commands_of as hpgl_commands
 from .progress import ProgressCallback
 from .resume import gpgl_preamble, hpgl_preamble
+from .serial_io import DeviceIO
 
 Interrupt = Callable[[Any], str]
 
@@ -33,6 +34,14 @@ class SessionOptions:
     home: bool = False  # GRBL: home ($H) when the controller is locked after reset
     set_laser_mode: bool = False  # GRBL: write $32=1 when laser mode is off
     ignore_laser_mode: bool = False  # GRBL: run a laser job without laser mode
+
+
+def _close_quietly(io: DeviceIO) -> None:
+    """Close a session's port; a port that is already gone is not an error at this point."""
+    try:
+        io.port.close()
+    except OSError:
+        pass
 
 
 class GrblSession:
@@ -122,10 +131,7 @@ class GrblSession:
                               done=len(lines), total=len(lines)) from None
 
     def close(self) -> None:
-        try:
-            self.grbl.io.port.close()
-        except OSError:
-            pass
+        _close_quietly(self.grbl.io)
 
 
 class HpglSession:
@@ -167,10 +173,7 @@ class HpglSession:
                           on_interrupt=on_interrupt)
 
     def close(self) -> None:
-        try:
-            self.streamer.io.port.close()
-        except OSError:
-            pass
+        _close_quietly(self.streamer.io)
 
 
 class GpglSession:
@@ -216,10 +219,7 @@ class GpglSession:
                           on_interrupt=on_interrupt)
 
     def close(self) -> None:
-        try:
-            self.streamer.io.port.close()
-        except OSError:
-            pass
+        _close_quietly(self.streamer.io)
 
 
 SESSIONS = {"gcode": GrblSession, "hpgl": HpglSession, "gpgl": GpglSession}
