@@ -119,27 +119,52 @@ def test_fold_exact_recovers_an_exact_flap_from_a_perturbed_start():
     assert out.fold_angle[1] < 0  # still a mountain: the flap hangs behind the surface
 
 
-def test_fold_exact_refuses_a_flap_that_ends_on_the_wrong_side():
+def test_fold_exact_puts_a_flap_that_starts_in_front_behind_the_surface():
     cp, mesh = flap_pattern(-150.0)
     front = CreasePattern(**{**cp.__dict__, "folded": cp.folded * np.array([1, 1, -1])})  # valley-folded
-    with pytest.raises(DesignError, match="angles check"):
-        fold_exact(front, mesh)
+    out = fold_exact(front, mesh)
+    assert out.folded[3, 2] < 0  # behind the surface (the mesh's normal is +z)
+    assert out.assignment[1] == "M" and out.fold_angle[1] < 0
+    assert verify_folded(out, mesh).ok
 
 
-@pytest.mark.parametrize("name", ["cube", "saddle"])
-def test_fold_exact_never_returns_a_stretched_form(name):
-    """On the examples the tucks would need crimp/sink folds: fold_exact must then refuse (a
-    DesignError naming a molecule), and whatever it returns must pass every check."""
-    from origamifab.origamizer.design import design
+def test_fold_exact_refuses_a_tuck_that_cannot_hide():
+    """Two tuck faces pin the tuck corner at its flat position (its distances to all three surface
+    corners are fixed). Mesh vertex 1 also has a face hanging straight down from the hypotenuse,
+    and that flat position is 7 units in front of it: there is no way to hide the tuck."""
+    cp, _ = flap_pattern(-150.0)
+    mesh = PolyMesh(np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0.5, 0.5, -0.7]]), ((0, 1, 2), (2, 1, 3)), name="hinge")
+    pinned = CreasePattern(vertices=cp.vertices, edges=np.vstack([cp.edges, [[0, 3]]]), assignment=cp.assignment + ["M"],
+                           fold_angle=np.r_[cp.fold_angle, -90.0], faces=cp.faces + [[0, 1, 3]],
+                           face_kind=["surface", "vertex-tuck", "vertex-tuck"], face_element=[0, 1, 1],
+                           mesh_scale=10.0, folded=cp.folded, creator="test")
+    with pytest.raises(DesignError, match="in front of the surface"):
+        fold_exact(pinned, mesh)
+
+
+@pytest.mark.parametrize("name, settings", [("saddle", {})])
+def test_fold_exact_folds_a_designed_pattern_with_crimps(name, settings):
+    """With crimp creases (origamizer.crimp) a designed pattern folds exactly: every face isometric
+    within 1e-6, the surface on the mesh, tucks behind it (inside a closed mesh), no tuck face
+    crossing the surface, every crease's angle and assignment from the folded form; the crimps
+    add creases only inside tuck flaps (the surface polygons stay whole)."""
+    from origamifab.mesh.cut import cut
+    from origamifab.origamizer.crease import crease
+    from origamifab.origamizer.crimp import add_crimps
+    from origamifab.origamizer.solve import solve
 
     mesh = load_mesh(EXAMPLES / f"{name}.obj")
-    cp, _ = design(mesh)
-    try:
-        out = fold_exact(cp, mesh)
-    except DesignError as exc:
-        assert "molecule" in str(exc)
-    else:
-        assert verify_folded(out, mesh).ok
+    cp = crease(solve(cut(mesh, **settings)))
+    crimped = add_crimps(cp)
+    assert len(crimped.faces) > len(cp.faces) and crimped.assignment.count("U") > 0
+    def surface(p):
+        return sorted(map(tuple, (f for f, k in zip(p.faces, p.face_kind) if k == "surface")))
+    assert surface(crimped) == surface(cp)
+    out = fold_exact(crimped, mesh)
+    result = verify_folded(out, mesh)
+    assert result.ok, result.summary()
+    assert result.check("isometry").worst <= 1e-6
+    assert "U" not in out.assignment
 
 
 @pytest.mark.parametrize("name", ["cube", "saddle"])

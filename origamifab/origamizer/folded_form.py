@@ -32,7 +32,7 @@ folded form is exactly reachable (e.g. patterns whose tucks fold flat).
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -42,7 +42,10 @@ from ..pattern.crease_pattern import CreasePattern
 from ..pattern.verify_folded import (face_pairs, signed_fold_angles, check_angles, check_crossing,
                                      check_inside, check_isometry, check_surface)
 
-TOL = 1e-10  # largest relative length residual accepted
+TOL = 1e-8  # the solver stops at this largest relative length residual
+START_TOL = 1e-2  # the first solve (lengths alone) only needs to get this close
+ISOMETRY_TOL = 1e-6  # largest relative length error accepted (issue 4: every side and diagonal within 1e-6)
+MARGIN_REL = 1e-3  # tuck points stay this far (x the mean mesh edge) behind the surface planes
 MERGE_REL = 1e-7  # mirror corners closer than this times the pattern size are the same corner
 
 
@@ -109,30 +112,62 @@ def _jacobian(P: np.ndarray, D: np.ndarray, L: np.ndarray, d: np.ndarray, col: n
                          shape=(len(P), 3 * n_free))
 
 
+@dataclass(frozen=True)
+class HalfSpaces:
+    """Linear inequalities that keep tuck points behind the surface: for row k, point class
+    `point[k]` must satisfy normal[k] . X <= offset[k] (an inward margin included)."""
+
+    point: np.ndarray  # (k,) vertex class
+    normal: np.ndarray  # (k, 3) outward unit normal of a mesh face
+    offset: np.ndarray  # (k,) normal . (a point of the face) - margin
+    scale: float  # residuals are divided by this length (the mesh's mean edge, scaled)
+
+    @staticmethod
+    def none() -> "HalfSpaces":
+        return HalfSpaces(np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros(0), 1.0)
+
+
 def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.ndarray,
-                        tol: float = TOL, max_iter: int = 100) -> tuple[np.ndarray, np.ndarray]:
-    """Minimise sum(((|X_a - X_b| - d) / d)^2) over the rows `free` of X; return (X, residuals)."""
+                        tol: float = TOL, max_iter: int = 100,
+                        behind: HalfSpaces | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Minimise sum(((|X_a - X_b| - d) / d)^2) + sum(max(0, n.X_p - c) / scale)^2 over the rows
+    `free` of X (the second sum over the half-spaces `behind`); return (X, length residuals)."""
     import scipy.sparse as sp
     from scipy.sparse.linalg import splu
 
+    behind = behind or HalfSpaces.none()
     col = -np.ones(len(X), dtype=np.int64)
     col[free] = np.arange(len(free))
+    hs_col = col[behind.point]
+    hs = np.flatnonzero(hs_col >= 0)
 
     def residual(Y):
         D = Y[P[:, 0]] - Y[P[:, 1]]
         L = np.maximum(np.sqrt(np.einsum("ij,ij->i", D, D)), 1e-300)
-        return (L - d) / d, D, L
+        over = (np.einsum("ij,ij->i", behind.normal[hs], Y[behind.point[hs]]) - behind.offset[hs]) / behind.scale
+        return np.concatenate([(L - d) / d, np.maximum(over, 0.0)]), D, L
+
+    def jacobian(r, D, L):
+        J = _jacobian(P, D, L, d, col, len(free))
+        active = np.flatnonzero(r[len(P):] > 0)
+        if len(active) == 0:
+            return sp.vstack([J, sp.csr_matrix((len(hs), J.shape[1]))]).tocsr()
+        rows = np.repeat(active, 3)
+        cols = (3 * hs_col[hs[active]][:, None] + np.arange(3)).ravel()
+        vals = (behind.normal[hs[active]] / behind.scale).ravel()
+        H = sp.csr_matrix((vals, (rows, cols)), shape=(len(hs), J.shape[1]))
+        return sp.vstack([J, H]).tocsr()
 
     r, D, L = residual(X)
     cost = float(r @ r)
     if len(free) == 0:
-        return X, r
+        return X, r[: len(P)]
     lam, nu = 1e-3, 2.0
     eye = sp.identity(3 * len(free), format="csc")
     for _ in range(max_iter):
         if np.abs(r).max() < tol:
             break
-        J = _jacobian(P, D, L, d, col, len(free))
+        J = jacobian(r, D, L)
         A = (J.T @ J).tocsc()
         g = J.T @ r
         scale = float(A.diagonal().mean()) or 1.0
@@ -145,14 +180,56 @@ def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.nd
         if cn < cost:
             rho = (cost - cn) / max(predicted, 1e-300)
             X, r, D, L, cost = Y, rn, Dn, Ln, cn
-            lam *= max(1 / 3, 1 - (2 * rho - 1) ** 3)
+            lam = max(lam * max(1 / 3, 1 - (2 * rho - 1) ** 3), 1e-9)
             nu = 2.0
         else:
             lam *= nu
             nu *= 2.0
             if lam > 1e12:
                 break
-    return X, r
+    return X, r[: len(P)]
+
+
+def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_rel: float = MARGIN_REL) -> HalfSpaces:
+    """The half-spaces that keep each tuck point behind the surface near its element: a point of a
+    vertex tuck behind the plane of every mesh face around that vertex, a point of an edge tuck
+    behind the planes of the faces on that edge (margin: `margin_rel` x the scaled mean edge)."""
+    s = float(cp.mesh_scale)
+    V = mesh.vertices * s
+    normals = np.zeros((mesh.n_faces, 3))
+    around_vertex: list[list[int]] = [[] for _ in range(mesh.n_vertices)]
+    for f, face in enumerate(mesh.faces):
+        P = V[list(face)]
+        n = np.cross(P[1:-1] - P[0], P[2:] - P[0]).sum(axis=0)  # area vector of the polygon's fan
+        normals[f] = n / (np.linalg.norm(n) or 1.0)
+        for v in face:
+            around_vertex[v].append(f)
+    offsets = np.einsum("ij,ij->i", normals, np.array([V[list(f)].mean(axis=0) for f in mesh.faces]))
+    on_edge: dict[int, list[int]] = {}
+    for f, face in enumerate(mesh.faces):
+        for a, b in zip(face, face[1:] + face[:1]):
+            on_edge.setdefault(mesh.edge_index[(min(a, b), max(a, b))], []).append(f)
+    E = mesh.edges
+    scale = float(np.linalg.norm(V[E[:, 0]] - V[E[:, 1]], axis=1).mean()) if len(E) else 1.0
+    fixed_cls = np.zeros(len(cls), dtype=bool)
+    fixed_cls[cls[surface_mask(cp)]] = True
+    pairs: set[tuple[int, int]] = set()
+    for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
+        if el is None or el < 0:
+            continue
+        if kind == "vertex-tuck" and el < mesh.n_vertices:
+            planes = around_vertex[el]
+        elif kind == "edge-tuck":
+            planes = on_edge.get(el, [])
+        else:
+            continue
+        for v in face:
+            if not fixed_cls[cls[v]]:
+                pairs.update((int(cls[v]), f) for f in planes)
+    if not pairs:
+        return HalfSpaces.none()
+    arr = np.array(sorted(pairs), dtype=np.int64)
+    return HalfSpaces(arr[:, 0], normals[arr[:, 1]], offsets[arr[:, 1]] - margin_rel * scale, scale)
 
 
 def _snap_surface(cp: CreasePattern, mesh: PolyMesh, X: np.ndarray, fixed: np.ndarray) -> None:
@@ -171,6 +248,27 @@ def _molecule(cp: CreasePattern, f: int) -> str:
     kind, el = cp.face_kind[f], cp.face_element[f]
     return {"surface": f"surface face (mesh face {el})", "edge-tuck": f"edge molecule of mesh edge {el}",
             "vertex-tuck": f"vertex molecule of mesh vertex {el}"}.get(kind, f"face {f}")
+
+
+FLAT_DEG = 1e-4  # a fold within this of +-180 degrees is flat; within this of 0, unfolded
+
+
+def assignments_from_angles(designed: list[str], angles: np.ndarray) -> list[str]:
+    """Each crease's assignment from its folded dihedral angle (FOLD's sign): M below 0, V above,
+    F where it stays unfolded; B stays B. A flat fold (+-180: the two faces coincide, and their
+    order, which the positions cannot tell, decides the sign) keeps its designed assignment
+    unless that was F or U, which become V."""
+    out = []
+    for a, ang in zip(designed, angles):
+        if a == "B":
+            out.append("B")
+        elif abs(ang) < FLAT_DEG:
+            out.append("F")
+        elif 180.0 - abs(ang) < FLAT_DEG:
+            out.append(a if a in ("M", "V") else "V")
+        else:
+            out.append("V" if ang > 0 else "M")
+    return out
 
 
 def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: int = 100) -> CreasePattern:
@@ -199,28 +297,35 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     d = np.linalg.norm(cp.vertices[pairs[:, 0]] - cp.vertices[pairs[:, 1]], axis=1)
     cp_pairs = np.sort(np.stack([cls[pairs[:, 0]], cls[pairs[:, 1]]], axis=1), axis=1)
     keep = ~(fixed_cls[cp_pairs[:, 0]] & fixed_cls[cp_pairs[:, 1]])
-    uniq, first = np.unique(cp_pairs[keep], axis=0, return_index=True)
+    # one equation per pair of classes; where crease snapped a point (by < 1e-6 of the sheet) two
+    # mirror faces differ slightly, and the target is the mean of their lengths
+    uniq, inverse = np.unique(cp_pairs[keep], axis=0, return_inverse=True)
+    target = np.bincount(inverse.ravel(), weights=d[keep]) / np.bincount(inverse.ravel())
     free = np.flatnonzero((counts > 0) & ~fixed_cls)
-    Y, r = levenberg_marquardt(Xc, free, uniq, d[keep][first], tol, max_iter)
+    behind = tuck_half_spaces(cp, mesh, cls)
+    # first the lengths alone (from crease's approximate form), then with the tucks held behind
+    # the surface: started together, the half-spaces stall the solver far from any exact form
+    Y, r = levenberg_marquardt(Xc, free, uniq, target, START_TOL, max_iter)
+    Y, r = levenberg_marquardt(Y, free, uniq, target, tol, max_iter, behind)
     out = Y[cls]
+    if len(behind.point):
+        over = (np.einsum("ij,ij->i", behind.normal, Y[behind.point]) - behind.offset) / behind.scale
+        k = int(np.argmax(over))
+        if over[k] > 0.5 * MARGIN_REL:  # not even half the margin behind the surface plane
+            f = next(f for f, face in enumerate(cp.faces) if any(cls[v] == behind.point[k] for v in face)
+                     and cp.face_kind[f] != "surface")
+            raise DesignError(f"no exact folded form hides every tuck: the {_molecule(cp, f)} stays in front of "
+                              f"the surface, or on it (by {over[k] - MARGIN_REL:.2g} edge lengths); try another cut or root face")
 
-    check = check_isometry(cp, out, rel_tol=max(tol, 1e-12) * 10)
+    check = check_isometry(cp, out, rel_tol=ISOMETRY_TOL)
     if not check.ok:
         f = int(check.where.split()[1]) if check.where.startswith("face ") else 0
         raise DesignError(f"no exact folded form: faces stay stretched (largest relative length error "
                           f"{check.worst:.2g}, {check.violations} faces) around the {_molecule(cp, f)}; "
                           "the tucks need crimp/sink folds there (not implemented)")
     angles = signed_fold_angles(cp.edges, cp.faces, out)
-    assignment = list(cp.assignment)
-    for e, a in enumerate(assignment):
-        if a == "F" and abs(angles[e]) > 1e-6:
-            assignment[e] = "V" if angles[e] > 0 else "M"
-        elif a == "F":
-            angles[e] = 0.0
-        elif a in ("B",):
-            angles[e] = 0.0
-        elif a in ("M", "V") and abs(abs(angles[e]) - 180.0) < 1e-6:
-            angles[e] = 180.0 if a == "V" else -180.0
+    assignment = assignments_from_angles(cp.assignment, angles)
+    angles[np.array([a == "F" or a == "B" for a in assignment], dtype=bool)] = 0.0
     result = replace(cp, folded=out, fold_angle=angles, assignment=assignment)
     size = float(np.ptp(out, axis=0).max()) or 1.0
     for c in (check_surface(result, out, mesh, 1e-9 * size), check_inside(result, out, mesh, 1e-9 * size),

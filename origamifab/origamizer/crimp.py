@@ -1,0 +1,123 @@
+"""Crimp folds (paper Section 4.3.2, Figure 12): extra creases that let a folded tuck turn in its
+own plane so that its edges meet the surface edges and its inner side follows the joint axis.
+
+Place in the pipeline: after `crease`, before `folded_form.fold_exact`, which decides how far each
+crimp folds.
+
+Every vertex-tucking molecule is Voronoi-folded (crease.py): its faces are fans of triangles
+(A, X, Y) from a polygon corner A (which goes to the mesh vertex) to a Voronoi valley XY folded
+flat, so each triangle and its mirror across XY form a two-layer flap hinged at the corner A. A
+crimp of such a flap is a pair of creases from A to two points P1, P2 of XY in both layers (the
+mirror creases meet XY at the same points): folding the wedge A P1 P2 under turns the rest of the
+flap about A by up to twice the wedge's angle, which reduces the tuck angle but cannot increase
+it — exactly the freedom condition (10) asks for. The wedges here split every such flap's angle
+at A into `fractions`; how far each one folds (from not at all to flat) is the folded form's
+choice, so the crease assignment is left to it ("U" until then).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from ..pattern.crease_pattern import CreasePattern
+
+FRACTIONS = (1.0 / 3.0, 2.0 / 3.0)  # where the crimp creases meet the valley, along X -> Y
+
+
+def _flat_valleys(cp: CreasePattern) -> dict[tuple[int, int], int]:
+    out = {}
+    for e, ((a, b), asg, ang) in enumerate(zip(cp.edges.tolist(), cp.assignment, cp.fold_angle)):
+        if asg == "V" and abs(ang - 180.0) < 1e-9:
+            out[(a, b) if a < b else (b, a)] = e
+    return out
+
+
+def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> CreasePattern:
+    """The pattern with crimp creases in every tuck flap hinged at a mesh vertex (see the module
+    docstring): a tuck triangle (A, X, Y) whose corner A goes to a mesh vertex and whose side XY
+    is a flat valley is split by creases from A to points of XY at `fractions` along it; a fin
+    (an edge-tuck face with a side A B on a mesh edge and a flat valley side C D) gets creases
+    from A and from B to points of CD, A's on the half of CD nearer A, B's on the other half.
+    The points on a valley are shared with the mirror face across it."""
+    from .folded_form import flat_classes, surface_mask
+
+    if cp.face_kind is None:
+        return cp
+    surface = surface_mask(cp)
+    cls = flat_classes(cp, surface)
+    on_mesh = surface[cls]  # the vertices that fold onto a mesh vertex
+    valleys = _flat_valleys(cp)
+    V = [tuple(p) for p in cp.vertices.tolist()]
+    F = None if cp.folded is None else [tuple(p) for p in cp.folded.tolist()]
+    split_points: dict[tuple[int, int], dict[float, int]] = {}  # valley (a < b) -> {t from a: point}
+
+    def point_on(x: int, y: int, t: float) -> int:
+        """The point at fraction t from x to y on the valley xy (made once, shared)."""
+        a, b, u = (x, y, t) if x < y else (y, x, 1.0 - t)
+        made = split_points.setdefault((a, b), {})
+        u = round(u, 12)
+        if u not in made:
+            V.append(tuple((1 - u) * np.asarray(V[a]) + u * np.asarray(V[b])))
+            if F is not None:
+                F.append(tuple((1 - u) * np.asarray(F[a]) + u * np.asarray(F[b])))
+            made[u] = len(V) - 1
+        return made[u]
+
+    def is_valley(x: int, y: int) -> bool:
+        return (min(x, y), max(x, y)) in valleys
+
+    faces, kinds, elements, molecules = [], [], [], []
+    chords: list[tuple[int, int]] = []
+    for f, face in enumerate(cp.faces):
+        parts = [face]
+        n = len(face)
+        if cp.face_kind[f] in ("vertex-tuck", "edge-tuck"):
+            hinged = [k for k in range(n) if on_mesh[face[k]]]
+            if n == 3 and len(hinged) == 1:
+                k = hinged[0]
+                a, x, y = face[k], face[(k + 1) % 3], face[(k + 2) % 3]
+                if is_valley(x, y):
+                    chain = [x, *(point_on(x, y, t) for t in fractions), y]
+                    parts = [[a, chain[m], chain[m + 1]] for m in range(len(chain) - 1)]
+                    chords += [(a, p) for p in chain[1:-1]]
+            elif n == 4 and cp.face_kind[f] == "edge-tuck" and len(hinged) == 2:
+                k = next((k for k in hinged if (k + 1) % 4 in hinged), None)
+                if k is not None:
+                    a, b, c, d = (face[(k + m) % 4] for m in range(4))  # hinge a b, valley c d
+                    if is_valley(c, d):
+                        near_b = [point_on(c, d, t / 2) for t in fractions]  # c is b's end
+                        near_a = [point_on(c, d, 0.5 + t / 2) for t in fractions]
+                        parts = [[b, c, near_b[0]]]
+                        parts += [[b, p, q] for p, q in zip(near_b, near_b[1:])]
+                        parts += [[a, b, near_b[-1], near_a[0]]]
+                        parts += [[a, p, q] for p, q in zip(near_a, near_a[1:])]
+                        parts += [[a, near_a[-1], d]]
+                        chords += [(b, p) for p in near_b] + [(a, p) for p in near_a]
+        for part in parts:
+            faces.append(part)
+            kinds.append(cp.face_kind[f])
+            elements.append(cp.face_element[f] if cp.face_element is not None else -1)
+            molecules.append(cp.face_molecule[f] if cp.face_molecule is not None else -1)
+    if not split_points:
+        return cp
+    edges, assignment, angles = [], [], []
+    for (a, b), asg, ang in zip(cp.edges.tolist(), cp.assignment, cp.fold_angle.tolist()):
+        key = (a, b) if a < b else (b, a)
+        pieces = [(a, b)]
+        if key in split_points:
+            chain = [key[0], *(split_points[key][u] for u in sorted(split_points[key])), key[1]]
+            pieces = list(zip(chain, chain[1:]))
+        for piece in pieces:
+            edges.append(piece)
+            assignment.append(asg)
+            angles.append(ang)
+    for a, p in chords:
+        edges.append((a, p))
+        assignment.append("U")
+        angles.append(0.0)
+    return replace(cp, vertices=np.array(V), edges=np.array(edges), assignment=assignment,
+                   fold_angle=np.array(angles), faces=faces, face_kind=kinds, face_element=elements,
+                   face_molecule=molecules if cp.face_molecule is not None else None,
+                   folded=None if F is None else np.array(F))
