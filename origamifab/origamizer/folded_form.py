@@ -2,7 +2,8 @@
 foldedForm frame is isometric face by face, or a DesignError saying where it is not.
 
 Place in the pipeline: after `crease` (which writes an approximate folded form: surface faces
-exact, tucks as flat fins), before the writers.
+exact, tucks as flat fins) and `crimp.add_crimps` (the crimp creases that give the tucks room to
+turn), before the writers.
 
 Method, from the crease pattern and the mesh only:
 - Fixed points: every corner of a surface face sits at s * its mesh vertex (snapped to the
@@ -13,21 +14,25 @@ Method, from the crease pattern and the mesh only:
   solution (a flat fold is a bifurcation point of the distance equations: Gauss-Newton crawls).
 - Equations: for every face every pair of corners (sides and diagonals) keeps its length on the
   sheet: r = (|X_a - X_b| - d_ab) / d_ab, a sparse system in the free points' coordinates.
-- Solver: Levenberg-Marquardt with a sparse normal matrix (scipy.sparse, LU) started from crease's
-  approximate form; stops at a largest relative residual below `tol` (1e-10).
-- Then every edge's fold angle is the signed dihedral angle of the folded faces (FOLD's sign) and
-  the result is checked (pattern.verify_folded): isometry, surface on the mesh, tucks inside and no
-  tuck face crossing a surface face (closed meshes), each assignment agreeing with its angle (an F
-  edge that the folded form bends becomes a crease of that sign). Any failure is a DesignError
-  naming the molecule.
+- Tucks behind the surface: every point of a vertex tuck stays behind the plane of every mesh
+  face around its vertex, every point of an edge tuck behind the planes of the faces on its edge
+  (by MARGIN_REL of the mean edge): one-sided residuals max(0, n.X - c) / edge.
+- Solver: Levenberg-Marquardt with a sparse normal matrix (scipy.sparse, LU), first on the lengths
+  alone from crease's approximate form (to START_TOL), then with the half-spaces (to `tol`).
+- Then every edge's fold angle is the signed dihedral angle of the folded faces (FOLD's sign), its
+  assignment follows the sign (the crimp creases, "U" until now, get theirs here; a Voronoi
+  "mountain" the folded form bends the other way becomes a valley), and the result is checked
+  (pattern.verify_folded): isometry within 1e-6, surface on the mesh, tucks inside and no tuck
+  face crossing a surface face, each assignment agreeing with its angle. Any failure is a
+  DesignError naming the molecule.
 
-What this does NOT do (said plainly): the paper's crimp folds (4.3.2) and sink folds (4.3.3) are
-not added as creases. Without them the Voronoi-folded vertex tucks of our patterns cannot, in
-general, meet the edge tucks hanging from the mesh edges: on the examples (cube, octahedron,
-saddle, torus) the system above has no solution near crease's form (LM stalls at relative
-residuals 1e-3 .. 1), each vertex-tucking molecule is solvable alone but not together with its
-neighbours. fold_exact then raises DesignError naming the worst molecule; it succeeds where the
-folded form is exactly reachable (e.g. patterns whose tucks fold flat).
+What works and what does not (measured): with the crimps, the saddle (1797 free points, 2.5 s)
+and the cube with the chains cut (3.3 s) fold exactly; the cube's other cuts, the octahedron and
+the torus end with a tuck a little in front of a face plane (Levenberg-Marquardt stalls: the
+one-sided residuals make a local minimum, or the crimp wedges are too narrow there). The paper's
+sink folds (4.3.3) are not made: tuck depth is not limited beyond the half-spaces, so on a thin
+solid a tuck could reach through the far side (the inside check then refuses it). A flat crease
+(+-180) keeps its designed sign, because the layer order that decides it is not computed.
 """
 
 from __future__ import annotations
@@ -322,7 +327,7 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
         f = int(check.where.split()[1]) if check.where.startswith("face ") else 0
         raise DesignError(f"no exact folded form: faces stay stretched (largest relative length error "
                           f"{check.worst:.2g}, {check.violations} faces) around the {_molecule(cp, f)}; "
-                          "the tucks need crimp/sink folds there (not implemented)")
+                          "try another cut or root face")
     angles = signed_fold_angles(cp.edges, cp.faces, out)
     assignment = assignments_from_angles(cp.assignment, angles)
     angles[np.array([a == "F" or a == "B" for a in assignment], dtype=bool)] = 0.0
@@ -332,5 +337,5 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
               check_crossing(result, out, 1e-9 * size), check_angles(result, out)):
         if not c.ok:
             raise DesignError(f"the exact folded form fails the {c.name} check ({c.violations}x) at {c.where}; "
-                              "the tucks need crimp/sink folds there (not implemented)")
+                              "try another cut or root face")
     return result

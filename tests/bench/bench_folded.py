@@ -1,5 +1,5 @@
 """Benchmark of the folded form (issue 4): per example, the full design time, the exact folded form
-(fold_exact: time, and whether it folds or where it refuses), the folded-form checks and the
+(crimp creases + fold_exact: time, and whether it folds or where it refuses), the folded-form checks and the
 preview render time. "isometry" is the worst relative length error of the folded form the
 pattern keeps (crease's approximate one where fold_exact refuses). Target: the bunny's design including the folded form within 1.5 s.
 
@@ -22,6 +22,7 @@ def main(names: list[str]) -> None:
     from origamifab.errors import DesignError
     from origamifab.mesh.load import load_mesh
     from origamifab.origamizer.design import design
+    from origamifab.origamizer.crimp import add_crimps
     from origamifab.origamizer.folded_form import fold_exact
     from origamifab.origamizer.preview3d import render_preview
     from origamifab.pattern.verify_folded import verify_folded
@@ -42,7 +43,7 @@ def main(names: list[str]) -> None:
         t1 = time.perf_counter()
         note = ""
         try:
-            cp = fold_exact(cp, mesh)
+            cp = fold_exact(add_crimps(cp), mesh, max_iter=3000)
             exact = "yes"
         except DesignError as exc:
             exact, note = "no", str(exc)[:90]
