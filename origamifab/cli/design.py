@@ -54,13 +54,15 @@ def summary_text(report: dict, outputs: list[str]) -> str:
               help="lp: our linear programs; paper: the paper's Algorithm 1 (penalty gradient descent).")
 @click.option("--preview", "preview_path", type=click.Path(dir_okay=False, path_type=str), default=None,
               help="Draw the folded model beside the crease pattern (.png, .svg or .pdf).")
-@click.option("--trials", type=click.IntRange(min=1), default=8, show_default=True,
-              help="How many automatic cuts (and roots) to try when no --cut/--cut-file is given; "
-                   "the valid pattern with the highest efficiency wins.")
+@click.option("--trials", type=click.IntRange(min=1), default=None,
+              help="How many solves the automatic cut search makes when no --cut/--cut-file is "
+                   "given (more trials, more cuts and roots tried); cuts are tried best-predicted "
+                   "first and the valid pattern with the highest efficiency wins. Default: "
+                   "1200 // faces, between 1 and 8 (the bunny, 374 faces: 3).")
 @click.option("--report", "report_path", type=click.Path(dir_okay=False, path_type=str), default=None,
               help="Write the JSON report (the summary's figures and every condition's slack).")
 def command(mesh: str, outputs: tuple[str, ...], sheet_mm: float, root, cuts, cut_file, method,
-            trials: int, report_path, preview_path=None) -> None:
+            trials: int | None, report_path, preview_path=None) -> None:
     """Design the crease pattern that folds into MESH (Tachi's Origamizer).
 
     Prints faces, molecules, sheet size, efficiency and the time of each step. When no valid

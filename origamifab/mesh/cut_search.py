@@ -7,7 +7,13 @@ it scores the cuts of several settings (cut.CANDIDATE_SETTINGS), other root face
 through the vertices the solver names when it fails ("add a cut through vertex N"), and small
 changes to the best cut so far.
 
-The scoring function is passed in (it solves the disk, and should also crease it, returning the
+Scoring a cut (a full solve) is the expensive part, so the search is a fixed number of trials
+(no wall-clock budget: the same mesh gives the same result on a loaded machine) and the cut
+settings are tried best-predicted first: a cheap `rank` (for the design command, the margin
+that the even spread of the rotation step leaves, solve.rotation_margin) orders them, ties
+keeping the order of cut.CANDIDATE_SETTINGS.
+
+The scoring and ranking functions are passed in (score solves the disk, returning the
 efficiency and raising DesignError when there is no valid pattern), so this module does not
 depend on the solver.
 """
@@ -96,9 +102,12 @@ def search_cuts(
     root: int | None = None,
     follow_hints: int = 2,
     roots: int = 12,
+    rank: Callable[[Disk], float] | None = None,
 ) -> SearchResult:
-    """Try up to `max_trials` cuts (within `time_budget` seconds if given) and return the one with
-    the highest score. In order: the settings of cut.CANDIDATE_SETTINGS; if none succeeded, the
+    """Try up to `max_trials` cuts (within `time_budget` seconds if given: that makes the result
+    depend on the machine's speed, so the design command gives none) and return the one with
+    the highest score. In order: the settings of cut.CANDIDATE_SETTINGS (highest `rank` of their
+    disks first, when given); if none succeeded, the
     first two of them with each of `roots` root faces spread over the mesh; the same settings
     with the cut also through a vertex that a failure named (up to `follow_hints` vertices added
     per starting setting); then, while trials remain, cuts near the best so far (through one
@@ -107,6 +116,16 @@ def search_cuts(
     3 roots in 94 gave valid patterns, efficiency 0.12 to 0.14.)"""
     start = time.perf_counter()
     queue: list[dict] = [{**settings, "through": (), "root": root} for settings in CANDIDATE_SETTINGS]
+    made: dict[str, Disk] = {}
+
+    def make(settings: dict) -> Disk:
+        key = repr(sorted(settings.items()))
+        if key not in made:
+            made[key] = cut(mesh, **settings)
+        return made[key]
+
+    if rank is not None:
+        queue = _ranked(queue, make, rank)
     seen: set[tuple] = set()
     result = SearchResult(best=None, efficiency=None)
     best_settings: dict | None = None
@@ -134,7 +153,7 @@ def search_cuts(
             queue = _neighbours(mesh, result.best, best_settings, defect)
             queue += [{**best_settings, "root": r} for r in spread if r != best_settings["root"]]
         settings = queue.pop(0)
-        disk = cut(mesh, **settings)
+        disk = make(settings)
         if (disk.cut_edges, disk.root_face) in seen:
             continue
         seen.add((disk.cut_edges, disk.root_face))
@@ -153,6 +172,25 @@ def search_cuts(
         if result.efficiency is None or value > result.efficiency:
             result.best, result.efficiency, best_settings = disk, value, settings
     return result
+
+
+def _ranked(queue: list[dict], make: Callable[[dict], Disk], rank: Callable[[Disk], float]) -> list[dict]:
+    """The settings whose disks are distinct, highest rank first (stable: ties keep their order;
+    a disk whose rank cannot be computed goes last)."""
+    seen: set[tuple] = set()
+    scored = []
+    for k, settings in enumerate(queue):
+        disk = make(settings)
+        key = (disk.cut_edges, disk.root_face)
+        if key in seen:
+            continue
+        seen.add(key)
+        try:
+            value = float(rank(disk))
+        except DesignError:
+            value = -np.inf
+        scored.append((-value if np.isfinite(value) else np.inf, k, settings))
+    return [settings for _, _, settings in sorted(scored, key=lambda item: item[:2])]
 
 
 def _interior_defects(mesh: PolyMesh):

@@ -4,9 +4,13 @@ Place in the pipeline: what `origamifab design` runs, and what a library user ca
 mesh to a pattern in one step (each stage is also callable alone: load, cut, solve, crease).
 
 When the user fixes neither cut edges nor a cut file, the automatic cut is chosen for
-efficiency by trial (mesh.cut_search.search_cuts): each candidate disk is solved and creased,
-and the valid pattern with the highest efficiency is kept. The report holds the figures the command prints (faces, molecules, sheet,
-efficiency, per-step times) and every condition's slack.
+efficiency by trial (mesh.cut_search.search_cuts): the candidate cuts are ranked by the room
+their even rotation spread leaves (solve.rotation_margin, no LP), solved in that order (one
+pass, without holding tilted molecules), then the best valid ones are solved again holding
+them (solve.SolveOptions.hold) while trials remain; the most efficient layout that creases
+wins. A trial is one solve: the count is fixed (default_trials), never a wall-clock budget, so
+a mesh always gives the same pattern. The report holds the figures the command prints (faces,
+molecules, sheet, efficiency, per-step times) and every condition's slack.
 """
 
 from __future__ import annotations
@@ -19,24 +23,45 @@ from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
 
 
+# the default search solves about this many faces in all (bunny, 374 faces: 3 trials; a 1000-face
+# mesh: 1; small meshes: MAX_DEFAULT_TRIALS)
+DEFAULT_TRIAL_FACES = 1200
+MAX_DEFAULT_TRIALS = 12
+
+
+def default_trials(mesh: PolyMesh) -> int:
+    """How many solves the automatic cut search makes when the caller does not say:
+    DEFAULT_TRIAL_FACES // faces, at least 1, at most MAX_DEFAULT_TRIALS."""
+    return max(1, min(MAX_DEFAULT_TRIALS, DEFAULT_TRIAL_FACES // max(mesh.n_faces, 1)))
+
+
+def split_trials(trials: int) -> tuple[int, int]:
+    """(screening solves, held re-solves) of a search of `trials` solves: a third of what is
+    left after two screening solves is kept for solving the best cuts again holding tilted
+    molecules (3 -> (3, 0), 8 -> (6, 2), 24 -> (17, 7))."""
+    holds = max(0, (trials - 2) // 3)
+    return trials - holds, holds
+
+
 def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | None = None,
            root: int | None = None, cuts: Iterable[object] = (), cut_file: str | None = None,
-           method: str = "lp", max_trials: int = 8, time_budget: float | None = 20.0,
+           method: str = "lp", max_trials: int | None = None, time_budget: float | None = None,
            **solve_options):
     """Run load -> cut -> solve -> crease; return (CreasePattern, report).
 
     sheet_mm: side of the square sheet the pattern is scaled to (default: crease's default,
     300 mm). root, cuts, cut_file: as in mesh.cut.cut. method: "lp" (ours) or "paper".
-    max_trials, time_budget: how many automatic cuts to try, within how many seconds, when no
-    cuts are given (mesh.cut_search.search_cuts: candidate cuts, other roots, cuts through the
-    vertices a failure names; the valid pattern with the highest efficiency wins). Other
-    keyword options go to solve (see origamizer.solve.SolveOptions). Raises DesignError when no cut gives a valid
-    layout, UserError for bad input."""
+    max_trials: how many solves the automatic cut search makes when no cuts are given (default
+    default_trials(mesh)); see the module docstring. time_budget: an optional wall-clock limit
+    on the search in seconds (None, the default, keeps the result deterministic). Other keyword
+    options go to solve (see origamizer.solve.SolveOptions). Raises DesignError when no cut
+    gives a valid layout, UserError for bad input."""
     from ..mesh.cut import cut
     from ..mesh.cut_search import search_cuts
     from ..mesh.load import load_mesh
     from .crease import DEFAULT_SHEET_MM, crease
-    from .solve import solve
+    from .molecules import build_molecules
+    from .solve import rotation_margin, solve
 
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
@@ -46,47 +71,92 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     t1 = time.perf_counter()
     cuts = list(cuts)
     sheet = DEFAULT_SHEET_MM if sheet_mm is None else sheet_mm
+    trials = default_trials(mesh) if max_trials is None else max_trials
     crease_time = solve_time = 0.0
-    made: dict[int, tuple] = {}  # id(disk) -> (layout, pattern)
+    molecules: dict[int, object] = {}  # id(disk) -> its molecule mesh (built to rank it)
+    made: dict[int, tuple] = {}  # id(disk) -> (disk, layout)
+    # the search screens cuts in one pass and holds tilted molecules for the best ones after
+    two_step = method == "lp" and "hold" not in solve_options
 
-    def score(disk) -> float:
-        """Solve and crease one disk; its efficiency, or DesignError (the search goes on)."""
-        nonlocal crease_time, solve_time
+    def run_solve(disk, **extra):
+        nonlocal solve_time
         ts = time.perf_counter()
         try:
-            layout = solve(disk, method=method, **solve_options)
+            return solve(disk, method=method, molecules=molecules.get(id(disk)), **solve_options, **extra)
         finally:
             solve_time += time.perf_counter() - ts
-        tc = time.perf_counter()
+
+    def rank(disk) -> float:
+        mm = build_molecules(disk)
+        molecules[id(disk)] = mm
+        return rotation_margin(disk, mm)
+
+    failed: list = []  # disks that failed in the first pass where holding could change that
+
+    def score(disk) -> float:
+        """Solve one disk; its efficiency, or DesignError (the search goes on)."""
         try:
-            # the crease stage checks the whole planar crease graph (no crossing anywhere): a
-            # layout it refuses is not valid either
-            cp = crease(layout, sheet_mm=sheet)
-        finally:
-            crease_time += time.perf_counter() - tc
-        made[id(disk)] = (layout, cp)
+            layout = run_solve(disk, **({"hold": False} if two_step else {}))
+        except DesignError as exc:
+            if getattr(exc, "hold_would_change", False):
+                failed.append(disk)
+            raise
+        made[id(disk)] = (disk, layout)
         return layout.report["efficiency"]
 
-    if cuts or cut_file is not None or max_trials <= 1:
+    if cuts or cut_file is not None:
         disk = cut(mesh, root=root, cuts=cuts, cut_file=cut_file)
         timings["cut"] = time.perf_counter() - t1
-        score(disk)  # raises DesignError when there is no valid pattern
-        best_disk, tried = disk, [{"cut_edges": len(disk.cut_edges), "valid": True}]
+        layout = run_solve(disk)  # raises DesignError when there is no valid pattern
+        made[id(disk)] = (disk, layout)
+        tried = [{"cut_edges": len(disk.cut_edges), "valid": True}]
     else:
-        result = search_cuts(mesh, score, max_trials=max_trials, time_budget=time_budget, root=root)
-        timings["cut"] = time.perf_counter() - t1 - solve_time - crease_time
+        screen, holds = split_trials(trials) if two_step else (trials, 0)
+        result = search_cuts(mesh, score, max_trials=screen, time_budget=time_budget, root=root, rank=rank)
         tried = [{"cut_edges": tr.n_cut_edges, "valid": tr.efficiency is not None,
                   "efficiency": tr.efficiency, "seconds": tr.seconds} for tr in result.trials]
-        if result.best is None:
+        # the trials left: the best layouts again, then the cuts that failed, holding tilted
+        # molecules at theta = 0 where the first pass saw (9*) fail at them
+        left = holds + screen - len(result.trials)
+        ranked = sorted(made.items(), key=lambda kv: -kv[1][1].report["efficiency"])
+        again = [(key, disk) for key, (disk, layout) in ranked if layout.report.get("hold_would_change")]
+        again += [(id(disk), disk) for disk in failed]
+        for key, disk in again[:max(left, 0)]:
+            ts = time.perf_counter()
+            try:
+                held = run_solve(disk, hold=True)
+            except DesignError:
+                tried.append({"cut_edges": len(disk.cut_edges), "valid": False, "efficiency": None,
+                              "seconds": time.perf_counter() - ts, "held": True})
+                continue
+            tried.append({"cut_edges": len(disk.cut_edges), "valid": True, "seconds": time.perf_counter() - ts,
+                          "efficiency": held.report["efficiency"], "held": True})
+            if key not in made or held.report["efficiency"] > made[key][1].report["efficiency"]:
+                made[key] = (disk, held)
+        if not made:
             errors = [tr.error for tr in result.trials if tr.error]
             more = f" (and {len(errors) - 1} other cut(s) failed too)" if len(errors) > 1 else ""
             raise DesignError((errors[0] if errors else "no cut could be tried") + more)
-        best_disk = result.best
+        timings["cut"] = time.perf_counter() - t1 - solve_time
+    # the crease stage checks the whole planar crease graph (no crossing anywhere): a layout it
+    # refuses is not valid either, and the next most efficient one is creased
+    cp = best = None
+    refused = []
+    for disk, layout in sorted(made.values(), key=lambda dl: -dl[1].report["efficiency"]):
+        tc = time.perf_counter()
+        try:
+            cp, best = crease(layout, sheet_mm=sheet), layout
+        except DesignError as exc:
+            refused.append(str(exc))
+        finally:
+            crease_time += time.perf_counter() - tc
+        if cp is not None:
+            break
+    if cp is None:
+        raise DesignError(refused[0] + (f" (and {len(refused) - 1} other layout(s) too)" if len(refused) > 1 else ""))
     timings["solve"] = solve_time
     timings["crease"] = crease_time
-    best, cp = made[id(best_disk)]
     timings["total"] = time.perf_counter() - t0
-
     r = best.report
     lo_x, lo_y, hi_x, hi_y = cp.bounds()
     report = {

@@ -168,25 +168,52 @@ def solve_theta(mm: MoleculeMesh, margin_fraction: float = 0.5, margin_cap: floa
 
 def _closest(mm: MoleculeMesh, ref: np.ndarray, t_req: float, spread_weight: float,
              room: float | np.ndarray = OUTLINE_ROOM, flat: np.ndarray | None = None):
-    """The LP: theta satisfying (1), (4), (6), (8) with margin t_req, nearest to ref."""
+    """The LP: theta satisfying (1), (4), (6), (8) with margin t_req, nearest to ref.
+
+    theta = ref + p - q with p, q >= 0; minimise z + spread_weight / M * sum(p + q) with
+    z >= p + q for every molecule (the largest change first, so a needed change is spread over
+    many molecules, not a few). The margin t is a constant here (it only tightens rows, so the
+    LP over t would take t = t_req), which turns (4), (6) and the holding into bounds on p and
+    q. res.x[:M] is theta, res.x[M] = t_req, as in the margin LP."""
     M = mm.n_mol
-    C = mm.theta_rows
+    C = mm.theta_rows.tocsr()
     g = mm.gauss_area
-    # variables [theta (M), t, d (M), z] with z >= d >= |theta - ref|: minimise z + eps sum d
-    # (the largest change first, so a needed change is spread over many molecules, not a few)
-    A_ub2, b_ub2 = _inequalities(mm, M + 1, room)
+    T = mm.exterior_rows.tocsr()
+    boundary = mm.mol_kind == KIND_BOUNDARY
+    lo = np.where(boundary, np.pi + _HAIR, -np.pi + t_req)
+    hi = np.where(boundary, 2 * np.pi, np.pi - t_req)
+    if flat is not None and len(flat):
+        lo[flat] = hi[flat] = 0.0
+    # theta in [lo, hi] <=> p in [max(0, lo - ref), max(0, hi - ref)], q likewise (see above)
+    p_bounds = np.stack([np.maximum(0.0, lo - ref), np.maximum(0.0, hi - ref)], axis=1)
+    q_bounds = np.stack([np.maximum(0.0, ref - hi), np.maximum(0.0, ref - lo)], axis=1)
+    if (lo > hi + 1e-15).any():
+        return _Infeasible()
+    R, r = outline_pair_rows(mm, room)
     I = sp.eye(M, format="csr")
-    zero1 = sp.csr_matrix((M, 1))
-    dev = sp.hstack([I, zero1, -I, zero1])
-    dev2 = sp.hstack([-I, zero1, -I, zero1])
-    cap = sp.hstack([sp.csr_matrix((M, M + 1)), I, -sp.csr_matrix(np.ones((M, 1)))])
-    A_ub2 = sp.vstack([A_ub2, dev, dev2, cap]).tocsr()
-    b_ub2 = np.concatenate([b_ub2, ref, -ref, np.zeros(M)])
-    A_eq2 = sp.hstack([C, sp.csr_matrix((C.shape[0], 2 + M))]).tocsr()
-    c2 = np.concatenate([np.zeros(M + 1), np.full(M, spread_weight / M), [1.0]])
-    res2 = linprog(c2, A_ub=A_ub2, b_ub=b_ub2, A_eq=A_eq2, b_eq=g,
-                   bounds=_bounds(mm, [(0, None)] * (M + 1), t_low=t_req, flat=flat), method="highs")
-    return res2
+    big_ref = mm.fan_alpha + T @ ref
+    A_ub = sp.vstack([
+        sp.hstack([T, -T, sp.csr_matrix((T.shape[0], 1))]),  # Theta <= pi - t_req
+        sp.hstack([-T, T, sp.csr_matrix((T.shape[0], 1))]),  # Theta >= hair
+        sp.hstack([R, -R, sp.csr_matrix((R.shape[0], 1))]),  # outline pairs
+        sp.hstack([I, I, -sp.csr_matrix(np.ones((M, 1)))]),  # p + q <= z
+    ]).tocsr()
+    b_ub = np.concatenate([np.pi - t_req - big_ref, big_ref - _HAIR, r - R @ ref, np.zeros(M)])
+    A_eq = sp.hstack([C, -C, sp.csr_matrix((C.shape[0], 1))]).tocsr()
+    b_eq = g - C @ ref
+    c = np.concatenate([np.full(2 * M, spread_weight / M), [1.0]])
+    bounds = np.vstack([p_bounds, q_bounds, [[0.0, np.inf]]])
+    res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds, method="highs")
+    if res.status == 0:
+        res.x = np.concatenate([ref + res.x[:M] - res.x[M:2 * M], [t_req]])
+    return res
+
+
+class _Infeasible:
+    """What _closest returns when the bounds alone contradict each other."""
+
+    status = 2
+    message = "the bounds on theta are contradictory"
 
 
 def upper_margin(mm: MoleculeMesh, theta: np.ndarray) -> float:

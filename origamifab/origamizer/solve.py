@@ -27,7 +27,7 @@ from .layout import EdgeMolecule, Layout, PlacedPolygon, VertexMolecule
 from .molecules import KIND_BOUNDARY, MoleculeMesh, build_molecules
 from .remap import remap_target
 from .conditions import delaunay_side_angles
-from .rotation import OUTLINE_ROOM, least_squares_theta, solve_theta
+from .rotation import OUTLINE_ROOM, least_squares_theta, outline_pair_rows, solve_theta, upper_margin
 from .splitting import SMALL_THETA, condition_9_failures, fix_condition_9
 from .translation import place_rotations, solve_translation
 from .voronoi_room import refine_for_crease_room
@@ -53,6 +53,10 @@ class SolveOptions:
     remap_steps: int = 3  # bisection steps between the even theta and the remapped one
     split: bool = True  # split edge-tucking molecules where (9*) fails
     refine_room: bool = False  # sequential LP on the linearised (9*)/(9o) before splitting
+    # hold tilted molecules where (9*) fails at theta = 0 (see _attempt): None tries without,
+    # then with when that could change anything, and keeps the smaller sheet; False / True
+    # make one pass (the design search screens cuts without, then holds for the best ones)
+    hold: bool | None = None
 
 
 @dataclass
@@ -96,34 +100,46 @@ def _attempt(mm: MoleculeMesh, opts: SolveOptions, target: np.ndarray, delta: fl
     `seen` when some round had such a molecule (holding would change the result)."""
     result = None
     flat = np.zeros(0, dtype=np.int64)
+    ts = None
     for n in range(rounds):
-        try:
-            ts = solve_theta(mm, opts.margin_fraction, opts.margin_cap, target=target,
-                             outline_room=room, flat=flat)
-        except DesignError:
-            if n > 0:
-                return result  # that much is impossible: keep the last layout
-            # not even the first room: drop the outline rows (9o is then checked afterwards)
-            room[:] = -4 * np.pi  # never binding
-            ts = solve_theta(mm, opts.margin_fraction, opts.margin_cap, target=target, outline_room=room)
-        tr = _translate(mm, ts.theta, delta, opts.refine_room)
-        if tr.status != 0:
-            return result
-        result = (ts.theta, tr)
-        bad, _ = outline_failures(mm, tr.corners)
+        # an optimal theta that meets the grown room stays optimal (only outline rows changed),
+        # so that round would give the same theta and translation: it is not solved again
+        if ts is None or len(tilted) or not _meets_outline_rows(mm, ts.theta, room):
+            try:
+                ts = solve_theta(mm, opts.margin_fraction, opts.margin_cap, target=target,
+                                 outline_room=room, flat=flat)
+            except DesignError:
+                if n > 0:
+                    return result  # that much is impossible: keep the last layout
+                # not even the first room: drop the outline rows (9o is then checked afterwards)
+                room[:] = -4 * np.pi  # never binding
+                ts = solve_theta(mm, opts.margin_fraction, opts.margin_cap, target=target, outline_room=room)
+            tr = _translate(mm, ts.theta, delta, opts.refine_room)
+            if tr.status != 0:
+                return result
+            result = (ts.theta, tr)
+            if mm.surface_area / tr.side**2 < MIN_EFFICIENCY:
+                return result  # absurdly large already: map_lp remaps (fail fast, no more rounds)
+            bad, _ = outline_failures(mm, tr.corners)
+            tilted = condition_9_failures(mm, ts.theta, tr.w, tr.corners) if opts.split else np.zeros(0, int)
+            tilted = tilted[np.abs(ts.theta[tilted]) >= SMALL_THETA]
+            if len(tilted) and seen is not None:
+                seen.append(True)
+            if not hold:
+                tilted = tilted[:0]
         grow_room = len(bad) > 0 and room[bad].min() < MAX_OUTLINE_ROOM
         if grow_room:
             room[bad] = np.minimum(np.maximum(room[bad], 0.0) + ROOM_STEP, MAX_OUTLINE_ROOM)
-        tilted = condition_9_failures(mm, ts.theta, tr.w, tr.corners) if opts.split else np.zeros(0, int)
-        tilted = tilted[np.abs(ts.theta[tilted]) >= SMALL_THETA]
-        if len(tilted) and seen is not None:
-            seen.append(True)
-        if not hold:
-            tilted = tilted[:0]
         if not grow_room and len(tilted) == 0:
             break
         flat = np.union1d(flat, tilted)
     return result
+
+
+def _meets_outline_rows(mm: MoleculeMesh, theta: np.ndarray, room: np.ndarray) -> bool:
+    """theta satisfies the outline rows (outline_pair_rows) with this room."""
+    R, r = outline_pair_rows(mm, room)
+    return bool((R @ theta <= r + 1e-12).all())
 
 
 def map_lp(mm: MoleculeMesh, opts: SolveOptions, hold: bool = True) -> Mapping:
@@ -251,11 +267,21 @@ def build_layout(mp: Mapping, disk: Disk, report: dict) -> Layout:
                   report=report)
 
 
-def solve(disk: Disk, method: str = "lp", **options) -> Layout:
+def rotation_margin(disk: Disk, mm: MoleculeMesh | None = None) -> float:
+    """How much room the rotation step has on this disk: the smallest slack of (6) and of the
+    upper side of (8) under the even spread of (1) (rotation.least_squares_theta), no LP. A cut
+    that leaves a vertex-tucking corner near pi there forces large tucks; the cut search tries
+    the disks with the most room first. mm: the disk's molecule mesh if already built."""
+    mm = build_molecules(disk, "concave") if mm is None else mm
+    return upper_margin(mm, least_squares_theta(mm))
+
+
+def solve(disk: Disk, method: str = "lp", molecules: MoleculeMesh | None = None, **options) -> Layout:
     """Solve the molecule mesh of `disk` (Sections 5-7) and return the Layout (mesh units).
 
     Options: see SolveOptions (triangulate, min_width, margin_fraction, margin_cap, remap_steps,
-    split). Raises DesignError when no layout satisfying the conditions is found."""
+    split, hold). molecules: build_molecules(disk) (triangulate="concave") if the caller has it.
+    Raises DesignError when no layout satisfying the conditions is found."""
     if method not in ("lp", "paper"):
         raise UserError(f"unknown solve method {method!r}; use 'lp' or 'paper'")
     unknown = set(options) - set(SolveOptions.__dataclass_fields__)
@@ -263,22 +289,28 @@ def solve(disk: Disk, method: str = "lp", **options) -> Layout:
         raise UserError(f"unknown solve option(s) {', '.join(sorted(unknown))}")
     opts = SolveOptions(method=method, **options)
     try:
-        return _solve(disk, opts)
-    except DesignError:
+        return _solve(disk, opts, molecules if molecules is not None and molecules.disk is disk
+                      and opts.triangulate == "concave" else None)
+    except DesignError as first:
         # quads and other convex polygons have fewer degrees of freedom than triangles: when
         # they leave no valid layout, try again with every polygon triangulated (Section 5.2)
         if opts.triangulate == "all" or all(len(f) == 3 for f in disk.faces):
             raise
-        layout = _solve(disk, replace(opts, triangulate="all"))
+        try:
+            layout = _solve(disk, replace(opts, triangulate="all"))
+        except DesignError as second:
+            second.hold_would_change = (getattr(first, "hold_would_change", False)
+                                        or getattr(second, "hold_would_change", False))
+            raise
         layout.report["triangulated"] = "all (no layout with the polygons kept whole)"
         return layout
 
 
-def _solve(disk: Disk, opts: SolveOptions) -> Layout:
+def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> Layout:
     method = opts.method
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
-    mm = build_molecules(disk, opts.triangulate)
+    mm = build_molecules(disk, opts.triangulate) if mm is None else mm
     timings["preprocess"] = time.perf_counter() - t0
     timings["mapping"] = timings["splitting"] = 0.0
     # ours: first theta as the rotation LP gives it, split on the apex arcs where 9* fails; if
@@ -286,7 +318,9 @@ def _solve(disk: Disk, opts: SolveOptions) -> Layout:
     # molecules held at theta = 0 (rectangles, split into parallel strips): either can give the
     # smaller sheet (bump 0.34 held vs 0.30; a bunny cut 0.08 held vs 0.14); the smaller wins
     best = None
-    for hold in ((None,) if method == "paper" else (False, True)):
+    passes = (False, True) if opts.hold is None else (opts.hold,)
+    hold_changes = False
+    for hold in ((None,) if method == "paper" else passes):
         t1 = time.perf_counter()
         if method == "paper":
             from .paper_method import map_paper
@@ -311,6 +345,7 @@ def _solve(disk: Disk, opts: SolveOptions) -> Layout:
             square = smallest_square(outline_points(mp.mm, mp.corners))
             if best is None or square[0] < best[3][0]:
                 best = (mp, conditions, n_split, square)
+        hold_changes = hold_changes or (hold is False and mp.tilted_9)
         if not mp.tilted_9:
             break  # holding would change nothing
     if best is not None:
@@ -319,8 +354,10 @@ def _solve(disk: Disk, opts: SolveOptions) -> Layout:
     if bad:
         detail = "; ".join(f"({k}) at {conditions[k]['where']} (slack {conditions[k]['min_slack']:.3g})"
                            for k in bad)
-        raise DesignError(f"no valid layout: conditions fail: {detail}; add a cut through "
-                          f"{_worst_vertex(mp.mm)} or choose another root face (--root)")
+        error = DesignError(f"no valid layout: conditions fail: {detail}; add a cut through "
+                            f"{_worst_vertex(mp.mm)} or choose another root face (--root)")
+        error.hold_would_change = bool(hold_changes)  # a pass with hold=True might succeed
+        raise error
     # turn the sheet so that its smallest containing square is axis-aligned
     c, s = np.cos(-angle), np.sin(-angle)
     rot = np.array([[c, -s], [s, c]])
@@ -345,6 +382,7 @@ def _solve(disk: Disk, opts: SolveOptions) -> Layout:
         "min_width": opts.min_width * mp.mm.mean_edge_length,
         "remapped": mp.remapped,
         "remap_blend": mp.remap_blend,
+        "hold_would_change": bool(hold_changes),  # a pass with hold=True could give another sheet
         "descent_steps": list(mp.iterations),
         "timings": timings,
     }
