@@ -91,13 +91,15 @@ def outline_failures(mm: MoleculeMesh, corners: np.ndarray) -> tuple[np.ndarray,
 
 
 def _attempt(mm: MoleculeMesh, opts: SolveOptions, target: np.ndarray, delta: float,
-             room: np.ndarray, rounds: int = 5, hold: bool = True, seen: list | None = None):
+             room: np.ndarray, rounds: int = 5, hold: bool = True, seen: list | None = None,
+             memo: list | None = None):
     """Rotation then translation near `target`, repeated: where 9o fails, more room at those
     boundary vertices (outline_pair_rows); with `hold`, where 9* fails at a molecule with
     theta != 0, that molecule is held at theta = 0 next time, so that edge splitting can divide
     it into parallel strips (without, splitting divides it on its apex arcs). Returns
     (theta, translation) of the last round that had a translation, or None; appends True to
-    `seen` when some round had such a molecule (holding would change the result)."""
+    `seen` when some round had such a molecule (holding would change the result). memo: the
+    (theta, translation) pairs of earlier rounds, reused when theta comes out the same."""
     result = None
     flat = np.zeros(0, dtype=np.int64)
     ts = None
@@ -114,7 +116,13 @@ def _attempt(mm: MoleculeMesh, opts: SolveOptions, target: np.ndarray, delta: fl
                 # not even the first room: drop the outline rows (9o is then checked afterwards)
                 room[:] = -4 * np.pi  # never binding
                 ts = solve_theta(mm, opts.margin_fraction, opts.margin_cap, target=target, outline_room=room)
-            tr = _translate(mm, ts.theta, delta, opts.refine_room)
+            hit = next((m for m in (memo or ()) if np.abs(m[0] - ts.theta).max() <= 1e-13), None)
+            if hit is None:
+                tr = _translate(mm, ts.theta, delta, opts.refine_room)
+                if memo is not None:
+                    memo.append((ts.theta, tr))
+            else:  # the same theta as in an earlier attempt: the same translation
+                ts.theta, tr = hit
             if tr.status != 0:
                 return result
             result = (ts.theta, tr)
@@ -150,7 +158,8 @@ def map_lp(mm: MoleculeMesh, opts: SolveOptions, hold: bool = True) -> Mapping:
     ref = least_squares_theta(mm)
     room = np.full(mm.n_vert, OUTLINE_ROOM)
     seen: list = []
-    first = _attempt(mm, opts, ref, delta, room, hold=hold, seen=seen)
+    memo: list = []
+    first = _attempt(mm, opts, ref, delta, room, hold=hold, seen=seen, memo=memo)
     efficiency = lambda tr: mm.surface_area / tr.side**2
     if first is not None and efficiency(first[1]) >= MIN_EFFICIENCY:
         theta, tr = first
@@ -161,7 +170,7 @@ def map_lp(mm: MoleculeMesh, opts: SolveOptions, hold: bool = True) -> Mapping:
     for lam in [1.0] + [None] * opts.remap_steps:
         if lam is None:
             lam = 0.5 * (lo + hi)
-        got = _attempt(mm, opts, (1 - lam) * ref + lam * target, delta, room.copy(), hold=hold, seen=seen)
+        got = _attempt(mm, opts, (1 - lam) * ref + lam * target, delta, room.copy(), hold=hold, seen=seen, memo=memo)
         if got is not None and efficiency(got[1]) >= MIN_EFFICIENCY:
             hi = lam
         else:

@@ -17,6 +17,14 @@ term on the total width, so the sheet is as compact as the margins allow. Elasti
 in the objective) keep each boundary vertex molecule tall enough over its outline side for its
 Voronoi vertex there to stay on the sheet (condition 9o). The LP's solution is projected onto the
 molecule equations so every trapezoid is exact to rounding.
+
+The LP is solved in its widths-only form (reduced_translation_lp): the polygons and molecules
+make a planar graph whose bounded faces are the vertex-tucking molecules, so translations exist
+for given widths exactly when every VTM closes (equation (2), two rows per disk vertex, in w
+alone); only the digons' translations, which carry the outline, stay as variables, chained by
+the boundary molecules. Same feasible set and optimum as the full LP in (t, w) with about half
+the columns and a third of the rows (bunny 3x faster, 3000 faces 2x); the surface polygons'
+translations then follow from w along a spanning tree.
 """
 
 from __future__ import annotations
@@ -168,6 +176,9 @@ def solve_translation(mm: MoleculeMesh, theta: np.ndarray, pl: Placement,
     _with_outline_rows), their violation costing outline_penalty per unit length."""
     P, M = mm.n_poly, mm.n_mol
     A_mol, b_mol = molecule_system(mm, pl)
+    if extra_ub is None:
+        return _solve_reduced(mm, theta, pl, delta, width_weight, w_upper, outline_rows,
+                              outline_penalty, A_mol, b_mol)
     n = 2 * P + M + 3  # ... s, xmin, ymin
     i_s, i_x, i_y = 2 * P + M, 2 * P + M + 1, 2 * P + M + 2
     oc = outline_corners(mm)
@@ -226,3 +237,129 @@ def solve_translation(mm: MoleculeMesh, theta: np.ndarray, pl: Placement,
     w = x[2 * P:]
     corners = pl.offsets + t[mm.corner_poly]
     return TranslationSolution(t, w, corners, float(res.x[i_s]), 0, res.message)
+
+
+def _lp_method(n_columns: int) -> str:
+    """HiGHS dual simplex for small LPs, interior point (with crossover) from a few thousand
+    columns on, where it is about twice as fast here."""
+    return "highs-ds" if n_columns < 2500 else "highs-ipm"
+
+
+def reduced_translation_lp(mm: MoleculeMesh, theta: np.ndarray, pl: Placement, delta: float,
+                           width_weight: float = 0.05, w_upper: np.ndarray | None = None,
+                           outline_rows: bool = True, outline_penalty: float = 10.0):
+    """The translation LP in the widths-only form (module docstring). Columns: w (M), the
+    digons' translations (2 D, the first digon fixed at the origin), s, xmin, ymin, then the
+    elastic slacks of the 9o rows. Returns (c, A_ub, b_ub, A_eq, b_eq, bounds, digons)."""
+    P, M, V = mm.n_poly, mm.n_mol, mm.n_vert
+    b = pl.offsets[mm.mol_ci[:, 0]] - pl.offsets[mm.mol_ci[:, 1]]  # t_p1 - t_p0 = w n + b
+    fan_poly = mm.corner_poly[mm.fan_corner]
+    fm = mm.fan_mol
+    sign = np.where(mm.mol_p[fm, 0] == fan_poly, 1.0, -1.0)  # molecule traversed p0 -> p1
+    digons = np.flatnonzero(np.array([k == "digon" for k in mm.poly_kind]))
+    D = len(digons)
+    dpos = np.full(P, -1)
+    dpos[digons] = np.arange(D)
+    i_s, i_x, i_y = M + 2 * D, M + 2 * D + 1, M + 2 * D + 2
+    n = M + 2 * D + 3
+    # (2) per vertex: sum around the fan of sign (w n + b) = 0
+    rows = np.concatenate([2 * mm.fan_vertex, 2 * mm.fan_vertex + 1])
+    closure = sp.csr_matrix((np.concatenate([sign * pl.normals[fm, 0], sign * pl.normals[fm, 1]]),
+                             (rows, np.concatenate([fm, fm]))), shape=(2 * V, n))
+    closure_rhs = -np.bincount(rows, np.concatenate([sign * b[fm, 0], sign * b[fm, 1]]), minlength=2 * V)
+    # the digons chained by the boundary molecules (all but one: the last closes by (2))
+    bm = np.flatnonzero(mm.mol_kind == KIND_BOUNDARY)[:-1]
+    r = np.arange(len(bm))
+    q0, q1 = dpos[mm.mol_p[bm, 0]], dpos[mm.mol_p[bm, 1]]
+    chain = sp.csr_matrix((np.concatenate([np.ones(2 * len(bm)), -np.ones(2 * len(bm)),
+                                           -pl.normals[bm, 0], -pl.normals[bm, 1]]),
+                           (np.concatenate([2 * r, 2 * r + 1, 2 * r, 2 * r + 1, 2 * r, 2 * r + 1]),
+                            np.concatenate([M + 2 * q1, M + 2 * q1 + 1, M + 2 * q0, M + 2 * q0 + 1, bm, bm]))),
+                          shape=(2 * len(bm), n))
+    A_eq = sp.vstack([closure, chain]).tocsr()
+    b_eq = np.concatenate([closure_rhs, b[bm].reshape(-1)])
+    # the bounding square of the outline corners (the digons' corners)
+    oc = outline_corners(mm)
+    dc = dpos[mm.corner_poly[oc]]
+    k = len(oc)
+    rk = np.arange(k)
+    rows, cols, vals, rhs = [], [], [], []
+    for d, i_min in ((0, i_x), (1, i_y)):
+        off = pl.offsets[oc, d]
+        base = 2 * k * d
+        rows += [base + rk, base + rk]  # min - t_d <= off
+        cols += [np.full(k, i_min), M + 2 * dc + d]
+        vals += [np.ones(k), -np.ones(k)]
+        rows += [base + k + rk] * 3  # t_d - min - s <= -off
+        cols += [M + 2 * dc + d, np.full(k, i_min), np.full(k, i_s)]
+        vals += [np.ones(k), -np.ones(k), -np.ones(k)]
+        rhs += [off, -off]
+    A_ub = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(4 * k, n))
+    b_ub = np.concatenate(rhs)
+    n_slack = 0
+    if outline_rows:
+        # the same elastic rows as the full LP, over its columns 2P + m (w) and n_full + r
+        n_full = 2 * P + M + 3
+        A_o, b_o, n_slack = _with_outline_rows(mm, theta, sp.csr_matrix((0, n_full)), np.zeros(0), n_full)
+        A_o = A_o.tocoo()
+        col = np.where(A_o.col >= n_full, A_o.col - n_full + n, A_o.col - 2 * P)
+        A_o = sp.csr_matrix((A_o.data, (A_o.row, col)), shape=(A_o.shape[0], n + n_slack))
+        A_ub = sp.vstack([sp.hstack([A_ub, sp.csr_matrix((A_ub.shape[0], n_slack))]), A_o]).tocsr()
+        b_ub = np.concatenate([b_ub, b_o])
+        A_eq = sp.hstack([A_eq, sp.csr_matrix((A_eq.shape[0], n_slack))]).tocsr()
+    n_all = n + n_slack
+    lb = width_lower_bounds(mm, theta, delta)
+    bounds = np.empty((n_all, 2))
+    bounds[:, 0], bounds[:, 1] = -np.inf, np.inf
+    bounds[:M, 0] = lb
+    if w_upper is not None:
+        bounds[:M, 1] = np.maximum(w_upper, lb)
+    bounds[M: M + 2] = 0.0
+    bounds[i_s, 0] = 0.0
+    bounds[n:, 0] = 0.0
+    c = np.zeros(n_all)
+    c[i_s] = 1.0
+    c[:M] = width_weight / max(M, 1)
+    c[n:] = outline_penalty
+    return c, A_ub, b_ub, A_eq, b_eq, bounds, digons
+
+
+def translations_from_widths(mm: MoleculeMesh, pl: Placement, w: np.ndarray) -> np.ndarray:
+    """(P, 2) translations with the root polygon at the origin: t_p1 = t_p0 + w n + b along a
+    breadth-first spanning tree of the polygon-molecule graph."""
+    P, M = mm.n_poly, mm.n_mol
+    p0, p1 = mm.mol_p[:, 0], mm.mol_p[:, 1]
+    step = w[:, None] * pl.normals + pl.offsets[mm.mol_ci[:, 0]] - pl.offsets[mm.mol_ci[:, 1]]
+    graph = sp.csr_matrix((np.ones(2 * M), (np.concatenate([p0, p1]), np.concatenate([p1, p0]))), shape=(P, P))
+    order, pred = breadth_first_order(graph, mm.root_poly, directed=False)
+    # the molecule joining each polygon to its parent, and the sign of its step that way
+    delta = np.zeros((P, 2))
+    forward = pred[p1] == p0
+    delta[p1[forward]] = step[forward]
+    backward = (pred[p0] == p1) & ~forward
+    delta[p0[backward]] = -step[backward]
+    t = np.zeros((P, 2))
+    tl, dl, pl_ = t.tolist(), delta.tolist(), pred.tolist()
+    for node in order[1:].tolist():
+        parent = tl[pl_[node]]
+        d = dl[node]
+        tl[node] = [parent[0] + d[0], parent[1] + d[1]]
+    return np.array(tl, dtype=float).reshape(P, 2)
+
+
+def _solve_reduced(mm, theta, pl, delta, width_weight, w_upper, outline_rows, outline_penalty,
+                   A_mol, b_mol) -> TranslationSolution:
+    P, M = mm.n_poly, mm.n_mol
+    c, A_ub, b_ub, A_eq, b_eq, bounds, digons = reduced_translation_lp(
+        mm, theta, pl, delta, width_weight, w_upper, outline_rows, outline_penalty)
+    res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds,
+                  method=_lp_method(len(c)))
+    if res.status != 0:
+        return TranslationSolution(np.zeros((P, 2)), np.zeros(M), np.zeros((len(mm.corner_poly), 2)),
+                                   np.inf, int(res.status), res.message)
+    w = res.x[:M]
+    t = translations_from_widths(mm, pl, w)
+    x = project_onto_molecules(A_mol, b_mol, np.concatenate([t.reshape(-1), w]), mm.root_poly)
+    t = x[: 2 * P].reshape(P, 2)
+    corners = pl.offsets + t[mm.corner_poly]
+    return TranslationSolution(t, x[2 * P:], corners, float(res.x[M + 2 * len(digons)]), 0, res.message)
