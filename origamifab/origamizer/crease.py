@@ -351,7 +351,9 @@ def _node(V: np.ndarray, segs: list[_Segment], pts: _Points, tol: float):
     on: dict[int, set[int]] = defaultdict(set)  # segment -> interior points
     problems: list[str] = []
     ends = np.array([[s.a, s.b] for s in segs])
-    left, right = tree.query(lines, predicate="intersects")
+    # candidate pairs by bounding box only: the crossing test below decides (a shapely
+    # "intersects" predicate would find the same proper crossings, at several times the cost)
+    left, right = tree.query(lines)
     keep = left < right
     left, right = left[keep], right[keep]
     shared = ((ends[left, 0, None] == ends[right]) | (ends[left, 1, None] == ends[right])).any(axis=1)
@@ -410,34 +412,47 @@ def _node(V: np.ndarray, segs: list[_Segment], pts: _Points, tol: float):
 
 
 def _faces(V: np.ndarray, edges: list[tuple[int, int]]) -> list[list[int]]:
-    """The bounded faces of the planar graph, counter-clockwise (half-edge traversal)."""
-    P = V.tolist()
-    nbrs: dict[int, list[int]] = defaultdict(list)
-    for a, b in edges:
-        nbrs[a].append(b)
-        nbrs[b].append(a)
-    nxt: dict[tuple[int, int], tuple[int, int]] = {}
-    for v, ns in nbrs.items():
-        x, y = P[v]
-        ns.sort(key=lambda w: math.atan2(P[w][1] - y, P[w][0] - x))
-        # arriving at v from u, the face on the left continues to the neighbour before u
-        for k, u in enumerate(ns):
-            nxt[(u, v)] = (v, ns[k - 1])
-    seen: set[tuple[int, int]] = set()
+    """The bounded faces of the planar graph, counter-clockwise (half-edge traversal: arriving at
+    v from u, the face on the left continues to the neighbour of v just before u in angle)."""
+    E = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+    n = len(E)
+    he_from = np.concatenate([E[:, 0], E[:, 1]])
+    he_to = np.concatenate([E[:, 1], E[:, 0]])
+    twin = np.concatenate([np.arange(n, 2 * n), np.arange(n)])
+    # vertices in order of first appearance; around each, outgoing half-edges by angle
+    flat = E.reshape(-1)
+    first = np.full(len(V), len(flat), dtype=np.int64)
+    np.minimum.at(first, flat, np.arange(len(flat)))
+    d = V[he_to] - V[he_from]
+    angle = np.arctan2(d[:, 1], d[:, 0])
+    srt = np.lexsort((angle, first[he_from]))
+    deg = np.bincount(he_from, minlength=len(V))
+    used = np.flatnonzero(deg > 0)
+    order_v = used[np.argsort(first[used], kind="stable")]
+    start_of = np.zeros(len(V), dtype=np.int64)
+    start_of[order_v] = np.concatenate([[0], np.cumsum(deg[order_v])[:-1]])
+    pos = np.empty(2 * n, dtype=np.int64)
+    pos[srt] = np.arange(2 * n)
+    v = he_to
+    k = pos[twin] - start_of[v]  # index of v -> u among v's outgoing half-edges
+    nxt = srt[start_of[v] + (k - 1) % deg[v]]
+    nxt_l, from_l = nxt.tolist(), he_from.tolist()
+    seen = [False] * (2 * n)
     faces, outer = [], 0
-    for start in nxt:
-        if start in seen:
+    P = V.tolist()
+    for start in twin[srt].tolist():
+        if seen[start]:
             continue
         face, he = [], start
-        while he not in seen:
-            seen.add(he)
-            face.append(he[0])
-            he = nxt[he]
+        while not seen[he]:
+            seen[he] = True
+            face.append(from_l[he])
+            he = nxt_l[he]
         if he != start:
             raise DesignError("the crease graph is not planar; the layout is inconsistent")
         area = 0.0
-        for n in range(len(face)):
-            (x0, y0), (x1, y1) = P[face[n - 1]], P[face[n]]
+        for m in range(len(face)):
+            (x0, y0), (x1, y1) = P[face[m - 1]], P[face[m]]
             area += x0 * y1 - x1 * y0
         if area > 0:
             faces.append(face)

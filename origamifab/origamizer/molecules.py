@@ -352,7 +352,14 @@ def build_molecules(disk: Disk, triangulate: str = "concave") -> MoleculeMesh:
     mol_len[np.array(mol_kind) == KIND_BOUNDARY] = 0.0
 
     # ---- vertex fans
-    face_alpha = [interior_angles(uv) for uv in piece_uv]
+    # interior angle at every corner (interior_angles of each polygon, all at once)
+    local = np.arange(len(corner_vertex)) - corner_start[corner_poly]
+    size = sizes[corner_poly]
+    to_next = corner_uv[corner_start[corner_poly] + (local + 1) % size] - corner_uv
+    to_prev = corner_uv[corner_start[corner_poly] + (local - 1) % size] - corner_uv
+    corner_alpha = (np.arctan2(to_prev[:, 1], to_prev[:, 0]) - np.arctan2(to_next[:, 1], to_next[:, 0])) % (2 * np.pi)
+    corner_alpha_l = corner_alpha.tolist()
+    he_corner_l = he_corner.tolist()
     fan_start = [0]
     fan_corner, fan_alpha, fan_mol, fan_sign = [], [], [], []
     he_prev = he.he_prev
@@ -373,9 +380,8 @@ def build_molecules(disk: Disk, triangulate: str = "concave") -> MoleculeMesh:
             fan_mol.append(m)
             fan_sign.append(1 if mol_i_a[m] == v else -1)
         for h in fan:
-            f = int(he.he_face[h])
-            fan_corner.append(int(he_corner[h]))
-            fan_alpha.append(float(face_alpha[f][he.he_side[h]]))
+            fan_corner.append(he_corner_l[h])
+            fan_alpha.append(corner_alpha_l[he_corner_l[h]])
             m = int(mol_of_edge[he_edge[he_prev[h]]])
             fan_mol.append(m)
             fan_sign.append(1 if mol_i_a[m] == v else -1)
