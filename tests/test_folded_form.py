@@ -142,7 +142,7 @@ def test_fold_exact_refuses_a_tuck_that_cannot_hide():
         fold_exact(pinned, mesh)
 
 
-@pytest.mark.parametrize("name, settings", [("saddle", {})])
+@pytest.mark.parametrize("name, settings", [("saddle", {}), ("cube", {"force": True, "sharp_count": 8, "chains": True})])
 def test_fold_exact_folds_a_designed_pattern_with_crimps(name, settings):
     """With crimp creases (origamizer.crimp) a designed pattern folds exactly: every face isometric
     within 1e-6, the surface on the mesh, tucks behind it (inside a closed mesh), no tuck face

@@ -10,9 +10,10 @@ flat, so each triangle and its mirror across XY form a two-layer flap hinged at 
 crimp of such a flap is a pair of creases from A to two points P1, P2 of XY in both layers (the
 mirror creases meet XY at the same points): folding the wedge A P1 P2 under turns the rest of the
 flap about A by up to twice the wedge's angle, which reduces the tuck angle but cannot increase
-it — exactly the freedom condition (10) asks for. The wedges here split every such flap's angle
-at A into `fractions`; how far each one folds (from not at all to flat) is the folded form's
-choice, so the crease assignment is left to it ("U" until then).
+it — exactly the freedom condition (10) asks for. The creases split the flap's angle at A at
+`fractions` of it (by angle, not by length: a long narrow fin still gets a wide wedge at its
+end); how far each wedge folds (from not at all to flat) is the folded form's choice, so the
+crease assignment is left to it ("U" until then).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ import numpy as np
 
 from ..pattern.crease_pattern import CreasePattern
 
-FRACTIONS = (1.0 / 3.0, 2.0 / 3.0)  # where the crimp creases meet the valley, along X -> Y
+FRACTIONS = (1.0 / 3.0, 2.0 / 3.0)  # where the crimp creases split the flap's angle at its corner
 
 
 def _flat_valleys(cp: CreasePattern) -> dict[tuple[int, int], int]:
@@ -65,6 +66,18 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
             made[u] = len(V) - 1
         return made[u]
 
+    def at_angle(a: int, x: int, y: int, t: float) -> float:
+        """The fraction along x -> y where the ray from a turned by t x angle(x a y) meets xy."""
+        A, X, Y = (np.asarray(V[k]) for k in (a, x, y))
+        ux, uy = X - A, Y - A
+        total = np.arctan2(abs(ux[0] * uy[1] - ux[1] * uy[0]), ux @ uy)
+        sign = 1.0 if ux[0] * uy[1] - ux[1] * uy[0] > 0 else -1.0
+        phi = sign * t * total
+        ray = np.array([ux[0] * np.cos(phi) - ux[1] * np.sin(phi), ux[0] * np.sin(phi) + ux[1] * np.cos(phi)])
+        side = Y - X  # X + u side = A + s ray
+        m = np.array([[side[0], -ray[0]], [side[1], -ray[1]]])
+        return float(np.linalg.solve(m, A - X)[0])
+
     def is_valley(x: int, y: int) -> bool:
         return (min(x, y), max(x, y)) in valleys
 
@@ -79,7 +92,7 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
                 k = hinged[0]
                 a, x, y = face[k], face[(k + 1) % 3], face[(k + 2) % 3]
                 if is_valley(x, y):
-                    chain = [x, *(point_on(x, y, t) for t in fractions), y]
+                    chain = [x, *(point_on(x, y, at_angle(a, x, y, t)) for t in fractions), y]
                     parts = [[a, chain[m], chain[m + 1]] for m in range(len(chain) - 1)]
                     chords += [(a, p) for p in chain[1:-1]]
             elif n == 4 and cp.face_kind[f] == "edge-tuck" and len(hinged) == 2:
@@ -87,11 +100,13 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
                 if k is not None:
                     a, b, c, d = (face[(k + m) % 4] for m in range(4))  # hinge a b, valley c d
                     if is_valley(c, d):
-                        near_b = [point_on(c, d, t / 2) for t in fractions]  # c is b's end
-                        near_a = [point_on(c, d, 0.5 + t / 2) for t in fractions]
+                        mid = point_on(c, d, 0.5)  # c is b's end of the valley, d is a's
+                        near_b = [point_on(c, d, at_angle(b, c, mid, t) / 2) for t in fractions]
+                        near_a = [point_on(c, d, 1.0 - at_angle(a, d, mid, t) / 2) for t in fractions]
                         parts = [[b, c, near_b[0]]]
                         parts += [[b, p, q] for p, q in zip(near_b, near_b[1:])]
-                        parts += [[a, b, near_b[-1], near_a[0]]]
+                        near_a = near_a[::-1]  # in the order c -> d like near_b
+                        parts += [[a, b, near_b[-1], mid, near_a[0]]]
                         parts += [[a, p, q] for p, q in zip(near_a, near_a[1:])]
                         parts += [[a, near_a[-1], d]]
                         chords += [(b, p) for p in near_b] + [(a, p) for p in near_a]

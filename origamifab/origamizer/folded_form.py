@@ -44,12 +44,14 @@ import numpy as np
 from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
 from ..pattern.crease_pattern import CreasePattern
-from ..pattern.verify_folded import (face_pairs, signed_fold_angles, check_angles, check_crossing,
+from ..pattern.verify_folded import (face_pairs, signed_fold_angles, check_angles, check_crossing, is_closed,
+                                     mesh_triangles, winding_numbers,
                                      check_inside, check_isometry, check_surface)
 
 TOL = 1e-8  # the solver stops at this largest relative length residual
 START_TOL = 1e-2  # the first solve (lengths alone) only needs to get this close
 ISOMETRY_TOL = 1e-6  # largest relative length error accepted (issue 4: every side and diagonal within 1e-6)
+OUTSIDE_ROUNDS = 6  # rounds of holding points that reach through a closed solid behind its faces
 MARGIN_REL = 1e-3  # tuck points stay this far (x the mean mesh edge) behind the surface planes
 MERGE_REL = 1e-7  # mirror corners closer than this times the pattern size are the same corner
 
@@ -127,6 +129,10 @@ class HalfSpaces:
     offset: np.ndarray  # (k,) normal . (a point of the face) - margin
     scale: float  # residuals are divided by this length (the mesh's mean edge, scaled)
 
+    def extended(self, other: "HalfSpaces") -> "HalfSpaces":
+        return HalfSpaces(np.r_[self.point, other.point], np.vstack([self.normal, other.normal]),
+                          np.r_[self.offset, other.offset], self.scale)
+
     @staticmethod
     def none() -> "HalfSpaces":
         return HalfSpaces(np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros(0), 1.0)
@@ -195,21 +201,69 @@ def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.nd
     return X, r[: len(P)]
 
 
+def _face_planes(mesh: PolyMesh, scale: float) -> tuple[np.ndarray, np.ndarray]:
+    """(outward unit normal, normal . centroid) of every mesh face, scaled by `scale`."""
+    V = mesh.vertices * scale
+    normals = np.zeros((mesh.n_faces, 3))
+    for f, face in enumerate(mesh.faces):
+        P = V[list(face)]
+        n = np.cross(P[1:-1] - P[0], P[2:] - P[0]).sum(axis=0)  # area vector of the polygon's fan
+        normals[f] = n / (np.linalg.norm(n) or 1.0)
+    offsets = np.einsum("ij,ij->i", normals, np.array([V[list(f)].mean(axis=0) for f in mesh.faces]))
+    return normals, offsets
+
+
+def _triangle_distances(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    """(n, t) distance from every point to every triangle (its interior or its sides)."""
+    a, b, c = (tris[None, :, k] for k in range(3))
+    p = points[:, None]
+    n = np.cross(b - a, c - a)
+    n = n / np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-300)
+    h = np.einsum("ntk,ntk->nt", p - a, n)
+    q = p - h[..., None] * n
+    inside = np.ones(h.shape, dtype=bool)
+    for u, v in ((a, b), (b, c), (c, a)):
+        inside &= np.einsum("ntk,ntk->nt", np.cross(v - u, q - u), n) >= 0
+    best = np.where(inside, np.abs(h), np.inf)
+    for u, v in ((a, b), (b, c), (c, a)):
+        d = v - u
+        t = np.clip(np.einsum("ntk,ntk->nt", p - u, d) / np.maximum(np.einsum("ntk,ntk->nt", d, d), 1e-300), 0, 1)
+        best = np.minimum(best, np.linalg.norm(p - (u + t[..., None] * d), axis=-1))
+    return best
+
+
+def _outside_half_spaces(Y: np.ndarray, cls: np.ndarray, fixed_cls: np.ndarray, mesh: PolyMesh,
+                         scale: float, edge: float) -> HalfSpaces | None:
+    """For every free point outside the closed solid (winding number < 1/2, off the surface), the
+    half-space behind the mesh face nearest to it; None when every point is inside."""
+    points = np.unique(cls[~fixed_cls[cls]])
+    tris, _ = mesh_triangles(mesh, scale)
+    w = winding_numbers(Y[points], tris)
+    out = points[w < 0.5 - 1e-9]
+    if len(out) == 0:
+        return None
+    owner = np.array([f for f, face in enumerate(mesh.faces) for _ in range(len(face) - 2)])
+    dist = _triangle_distances(Y[out], tris)
+    tri = np.argmin(dist, axis=1)
+    far = dist[np.arange(len(out)), tri] > 1e-9 * edge
+    if not far.any():
+        return None
+    faces = owner[tri[far]]
+    normals, offsets = _face_planes(mesh, scale)
+    return HalfSpaces(out[far], normals[faces], offsets[faces] - MARGIN_REL * edge, edge)
+
+
 def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_rel: float = MARGIN_REL) -> HalfSpaces:
     """The half-spaces that keep each tuck point behind the surface near its element: a point of a
     vertex tuck behind the plane of every mesh face around that vertex, a point of an edge tuck
     behind the planes of the faces on that edge (margin: `margin_rel` x the scaled mean edge)."""
     s = float(cp.mesh_scale)
     V = mesh.vertices * s
-    normals = np.zeros((mesh.n_faces, 3))
+    normals, offsets = _face_planes(mesh, s)
     around_vertex: list[list[int]] = [[] for _ in range(mesh.n_vertices)]
     for f, face in enumerate(mesh.faces):
-        P = V[list(face)]
-        n = np.cross(P[1:-1] - P[0], P[2:] - P[0]).sum(axis=0)  # area vector of the polygon's fan
-        normals[f] = n / (np.linalg.norm(n) or 1.0)
         for v in face:
             around_vertex[v].append(f)
-    offsets = np.einsum("ij,ij->i", normals, np.array([V[list(f)].mean(axis=0) for f in mesh.faces]))
     on_edge: dict[int, list[int]] = {}
     for f, face in enumerate(mesh.faces):
         for a, b in zip(face, face[1:] + face[:1]):
@@ -312,6 +366,15 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     # the surface: started together, the half-spaces stall the solver far from any exact form
     Y, r = levenberg_marquardt(Xc, free, uniq, target, START_TOL, max_iter)
     Y, r = levenberg_marquardt(Y, free, uniq, target, tol, max_iter, behind)
+    if is_closed(mesh):
+        # tucks that reach through the solid elsewhere: hold each such point behind the face it
+        # came out of as well, and solve again (an active set, a few rounds)
+        for _ in range(OUTSIDE_ROUNDS):
+            more = _outside_half_spaces(Y, cls, fixed_cls, mesh, float(cp.mesh_scale), behind.scale)
+            if more is None:
+                break
+            behind = behind.extended(more)
+            Y, r = levenberg_marquardt(Y, free, uniq, target, tol, max_iter, behind)
     out = Y[cls]
     if len(behind.point):
         over = (np.einsum("ij,ij->i", behind.normal, Y[behind.point]) - behind.offset) / behind.scale
