@@ -48,6 +48,7 @@ from ..pattern.verify_folded import (face_pairs, signed_fold_angles, check_angle
                                      mesh_triangles, winding_numbers,
                                      check_inside, check_isometry, check_surface)
 
+MAX_ITER = 3000  # Levenberg-Marquardt steps per solve (near flat crimps it converges slowly)
 TOL = 1e-8  # the solver stops at this largest relative length residual
 START_TOL = 1e-2  # the first solve (lengths alone) only needs to get this close
 ISOMETRY_TOL = 1e-6  # largest relative length error accepted (issue 4: every side and diagonal within 1e-6)
@@ -330,7 +331,7 @@ def assignments_from_angles(designed: list[str], angles: np.ndarray) -> list[str
     return out
 
 
-def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: int = 100) -> CreasePattern:
+def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: int = MAX_ITER) -> CreasePattern:
     """The pattern with an exact folded form and fold angles (see the module docstring), or a
     DesignError naming the molecule where no exact folded form was found."""
     if cp.folded is None or cp.mesh_scale is None or cp.face_kind is None:
