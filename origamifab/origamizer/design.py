@@ -23,9 +23,9 @@ from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
 
 
-# the default search solves about this many faces in all (bunny, 374 faces: 3 trials; a 1000-face
+# the default search solves about this many faces in all (bunny, 374 faces: 2 trials; a 1000-face
 # mesh: 1; small meshes: MAX_DEFAULT_TRIALS)
-DEFAULT_TRIAL_FACES = 1200
+DEFAULT_TRIAL_FACES = 800
 MAX_DEFAULT_TRIALS = 12
 
 

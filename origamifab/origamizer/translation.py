@@ -240,9 +240,9 @@ def solve_translation(mm: MoleculeMesh, theta: np.ndarray, pl: Placement,
 
 
 def _lp_method(n_columns: int) -> str:
-    """HiGHS dual simplex for small LPs, interior point (with crossover) from a few thousand
-    columns on, where it is about twice as fast here."""
-    return "highs-ds" if n_columns < 2500 else "highs-ipm"
+    """HiGHS dual simplex for small LPs (bunny: 900 columns, 0.03 s against 0.05 s), interior
+    point (with crossover) from about 1200 columns on (1000 faces: 0.25 s against 0.3-0.47 s)."""
+    return "highs-ds" if n_columns < 1200 else "highs-ipm"
 
 
 def reduced_translation_lp(mm: MoleculeMesh, theta: np.ndarray, pl: Placement, delta: float,
