@@ -393,10 +393,13 @@ def _node(V: np.ndarray, segs: list[_Segment], pts: _Points, tol: float):
         on[n].add(x)
     best: dict[tuple[int, int], _Segment] = {}
     for n, seg in enumerate(segs):
-        a, b = V[seg.a], V[seg.b]
-        d = b - a
-        chain = sorted(on.get(n, ()), key=lambda x: float((V[x] - a) @ d))
-        chain = [seg.a] + chain + [seg.b]
+        inside = on.get(n)
+        if inside:
+            a, b = V[seg.a], V[seg.b]
+            d = b - a
+            chain = [seg.a] + sorted(inside, key=lambda x: float((V[x] - a) @ d)) + [seg.b]
+        else:
+            chain = [seg.a, seg.b]
         for x, y in zip(chain, chain[1:]):
             if x == y:
                 continue
@@ -567,12 +570,18 @@ def _fin_point(etm: EdgeMolecule, frame, p: np.ndarray) -> np.ndarray:
 
 def _check_b_cycle(V: np.ndarray, edges, kinds, faces) -> None:
     """The B edges must be exactly the boundary of the union of the faces."""
-    count: dict[tuple[int, int], int] = defaultdict(int)
-    for face in faces:
-        for a, b in zip(face, face[1:] + face[:1]):
-            count[(min(a, b), max(a, b))] += 1
-    for e, k in zip(edges, kinds):
-        if (k == "outline") != (count[e] == 1):
-            x, y = V[list(e)].mean(axis=0)
-            raise DesignError(f"the sheet outline and the edge of the tiling disagree near ({x:.4g}, {y:.4g}); "
-                              "the layout's outline is not its boundary")
+    flat = np.fromiter((v for face in faces for v in face), dtype=np.int64)
+    sizes = np.fromiter((len(face) for face in faces), dtype=np.int64, count=len(faces))
+    start = np.repeat(np.cumsum(sizes) - sizes, sizes)
+    nxt = flat[start + (np.arange(len(flat)) - start + 1) % np.repeat(sizes, sizes)]
+    n = len(V)
+    sides, count = np.unique(np.minimum(flat, nxt) * n + np.maximum(flat, nxt), return_counts=True)
+    E = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+    keys = E.min(axis=1) * n + E.max(axis=1)
+    at = np.clip(np.searchsorted(sides, keys), 0, max(len(sides) - 1, 0))
+    once = (sides[at] == keys) & (count[at] == 1) if len(sides) else np.zeros(len(E), dtype=bool)
+    wrong = np.flatnonzero(np.array([k == "outline" for k in kinds], dtype=bool) != once)
+    if len(wrong):
+        x, y = V[list(edges[int(wrong[0])])].mean(axis=0)
+        raise DesignError(f"the sheet outline and the edge of the tiling disagree near ({x:.4g}, {y:.4g}); "
+                          "the layout's outline is not its boundary")

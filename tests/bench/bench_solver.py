@@ -1,17 +1,22 @@
-"""Benchmark of the solve stage (issue 3): our LP method against the paper's Algorithm 1 on the
-same meshes and machine, file -> .fold times, growth with the face count, and the efficiency of
-the automatic cut on the bunny. Not run by CI:
+"""Benchmark of the solve stage (issue 3): the issue's targets in one table, our LP method against
+the paper's Algorithm 1 on the same meshes and machine, and the growth with the face count. Not
+run by CI:
 
-    /tmp/venv/bin/python tests/bench/bench_solver.py
+    /tmp/venv/bin/python tests/bench/bench_solver.py [--quick]
 
 Targets: bunny (374 triangles) file -> .fold <= 1 s; a 1000-triangle mesh <= 3 s; bunny
-efficiency with the automatic cut >= 0.10.
+efficiency with the automatic cut >= 0.10. "file -> .fold" is timed two ways: inside one Python
+process (design() + write_fold, the modules already imported), and as the command a user types
+(`origamifab design MESH -o OUT.fold` in a fresh process: interpreter start, imports of numpy,
+scipy and shapely, the summary). Each figure is the best of a few runs (the machine is shared).
+--quick leaves out the 3000-face mesh.
 """
 
 from __future__ import annotations
 
 import os
 import platform
+import subprocess
 import sys
 import tempfile
 import time
@@ -27,7 +32,7 @@ from _solver_meshes import as_disk, height_grid  # noqa: E402
 from origamifab.errors import DesignError  # noqa: E402
 from origamifab.mesh.cut import cut  # noqa: E402
 from origamifab.mesh.load import load_mesh  # noqa: E402
-from origamifab.origamizer.design import design  # noqa: E402
+from origamifab.origamizer.design import default_trials, design  # noqa: E402
 from origamifab.origamizer.solve import solve  # noqa: E402
 from origamifab.pattern.fold import write_fold  # noqa: E402
 
@@ -43,20 +48,9 @@ def machine() -> str:
                 break
     except OSError:
         pass
-    return f"{platform.system()} {platform.release()}, {cpu}, {os.cpu_count()} CPUs, Python {platform.python_version()}"
-
-
-def timed_solve(disk, method: str, repeat: int = 3):
-    """(best time, layout or the DesignError message)."""
-    best, result = float("inf"), None
-    for _ in range(repeat):
-        t = time.perf_counter()
-        try:
-            result = solve(disk, method=method)
-        except DesignError as exc:
-            result = str(exc)
-        best = min(best, time.perf_counter() - t)
-    return best, result
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    return (f"{platform.system()} {platform.release()}, {cpu}, {os.cpu_count()} CPUs, "
+            f"Python {platform.python_version()}, load average {load:.2f} at start")
 
 
 def wave(n_faces: int):
@@ -65,48 +59,131 @@ def wave(n_faces: int):
     return height_grid(k, k, lambda x, y: 0.35 * np.sin(0.6 * x) * np.cos(0.5 * y), name=f"wave{2 * k * k}")
 
 
+def timed(fn, repeat: int):
+    """(best time, result of the last run or the DesignError message)."""
+    best, result = float("inf"), None
+    for _ in range(repeat):
+        t = time.perf_counter()
+        try:
+            result = fn()
+        except DesignError as exc:
+            result = str(exc)
+        best = min(best, time.perf_counter() - t)
+    return best, result
+
+
 def describe(result) -> str:
     if isinstance(result, str):
-        return "no layout: " + result[:60]
+        return "no layout: " + result[:50]
     return f"valid, eff {result.report['efficiency']:.3f}, splits {result.report['counts']['splits']}"
 
 
+def file_to_fold(mesh_or_path, repeat: int, **options):
+    """design() + write_fold in this process: (best seconds, report or error text)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        def run():
+            cp, report = design(mesh_or_path, **options)
+            write_fold(cp, Path(tmp) / "out.fold")
+            return report
+        return timed(run, repeat)
+
+
+def command_seconds(mesh_path: Path, repeat: int = 3) -> float:
+    """`origamifab design MESH -o OUT.fold` in a fresh process, wall clock (best of repeat)."""
+    exe = Path(sys.executable).with_name("origamifab")
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "origamifab"]
+    best = float("inf")
+    with tempfile.TemporaryDirectory() as tmp:
+        for _ in range(repeat):
+            t = time.perf_counter()
+            proc = subprocess.run([*cmd, "design", str(mesh_path), "-o", str(Path(tmp) / "out.fold")],
+                                  capture_output=True, text=True)
+            best = min(best, time.perf_counter() - t)
+            if proc.returncode != 0:
+                raise SystemExit(f"design failed: {proc.stderr.strip()}")
+    return best
+
+
+def import_seconds() -> float:
+    """A fresh interpreter importing what the design command loads (numpy, scipy, shapely)."""
+    code = ("import numpy, scipy.sparse, scipy.sparse.linalg, scipy.sparse.csgraph, scipy.optimize, "
+            "scipy.spatial, shapely")
+    t = time.perf_counter()
+    subprocess.run([sys.executable, "-c", code], check=True)
+    return time.perf_counter() - t
+
+
+def chosen_disk(mesh):
+    """The disk the design command's cut search picks (through a cut file, so it is reproduced
+    exactly), for the per-solve comparison."""
+    _, report = design(mesh)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "cut.txt"
+        path.write_text("".join(f"{a}-{b}\n" for a, b in report["cut_edges"]))
+        return cut(mesh, root=report["root_face"], cut_file=path), report
+
+
 def main() -> None:
+    quick = "--quick" in sys.argv
     print(f"machine: {machine()}")
+    bunny_path = EXAMPLES / "bunny.obj"
+    bunny = load_mesh(bunny_path)
+    design(bunny)  # warm up: imports, caches
+
+    # ---- the issue's targets
+    t_bunny, rep_bunny = file_to_fold(bunny_path, repeat=3)
+    t_cmd = command_seconds(bunny_path)
+    t_imp = import_seconds()
+    sizes = [200, 1000] + ([] if quick else [3000])
+    growth = {}
+    for n in sizes:
+        mesh = wave(n)
+        growth[n] = (mesh, *file_to_fold(mesh, repeat=1 if n > 1500 else 2))
     print()
+    print("targets (file -> .fold = load, cut search, solve, crease, write; default --trials)")
+    print(f"{'target':44} {'measured':>12} {'goal':>8}  met")
+    eff = rep_bunny["efficiency"] if isinstance(rep_bunny, dict) else float("nan")
+    rows = [
+        (f"bunny {bunny.n_faces} f, file -> .fold in process", t_bunny, 1.0, "s"),
+        ("bunny, `origamifab design` command (wall)", t_cmd, 1.0, "s"),
+        ("  of which interpreter + imports", t_imp, None, "s"),
+        (f"{growth[1000][0].n_faces} faces, file -> .fold in process", growth[1000][1], 3.0, "s"),
+        ("bunny efficiency (automatic cut)", eff, 0.10, ""),
+    ]
+    for label, value, goal, unit in rows:
+        if goal is None:
+            print(f"{label:44} {value:10.3f} {unit:1} {'':>8}")
+            continue
+        met = value >= goal if label.startswith("bunny efficiency") else value <= goal
+        print(f"{label:44} {value:10.3f} {unit:1} {goal:8.2f}  {'yes' if met else 'NO'}")
+    print()
+    print("growth with the face count (file -> .fold in process, default trials)")
+    print(f"{'mesh':14} {'faces':>6} {'trials':>6} {'seconds':>8}  result")
+    print(f"{'bunny':14} {bunny.n_faces:6d} {default_trials(bunny):6d} {t_bunny:8.3f}  "
+          f"efficiency {eff:.3f}, cuts tried {len(rep_bunny['cuts_tried'])}")
+    for n in sizes:
+        mesh, t, rep = growth[n]
+        what = (f"efficiency {rep['efficiency']:.3f}, solve {rep['timings']['solve']:.2f} s, "
+                f"crease {rep['timings']['crease']:.2f} s" if isinstance(rep, dict) else rep[:60])
+        print(f"{mesh.name:14} {mesh.n_faces:6d} {default_trials(mesh):6d} {t:8.3f}  {what}")
+
+    # ---- per solve: our LP method against the paper's Algorithm 1
+    print()
+    print("one solve, same disk: our LP method against the paper's Algorithm 1")
     cases = []
-    for name in ("saddle", "bump", "cube", "octahedron", "torus", "bunny"):
+    for name in ("saddle", "bump", "cube", "octahedron", "torus"):
         mesh = load_mesh(EXAMPLES / f"{name}.obj")
         cases.append((f"{name} ({mesh.n_faces} f)", cut(mesh)))
-    for n in (200, 1000, 3000):
-        mesh = wave(n)
+    disk, _ = chosen_disk(bunny)
+    cases.append((f"bunny ({bunny.n_faces} f, chosen cut)", disk))
+    for n in sizes:
+        mesh = growth[n][0]
         cases.append((f"{mesh.name} ({mesh.n_faces} f)", as_disk(mesh)))
-    print(f"{'mesh':24} {'lp s':>8} {'paper s':>8} {'lp/paper':>9}  lp result / paper result")
+    print(f"{'mesh':30} {'lp s':>8} {'paper s':>8} {'lp/paper':>9}  lp result / paper result")
     for label, disk in cases:
-        t_lp, r_lp = timed_solve(disk, "lp", repeat=1 if len(disk.faces) > 1500 else 3)
-        t_pa, r_pa = timed_solve(disk, "paper", repeat=1)
-        print(f"{label:24} {t_lp:8.3f} {t_pa:8.3f} {t_lp / t_pa:9.2f}  {describe(r_lp)} / {describe(r_pa)}")
-    print()
-    # file -> .fold, the whole pipeline (load, cut or cut search, solve, crease, write)
-    print(f"{'file -> .fold':24} {'trials':>6} {'seconds':>8}  result")
-    for name, trials in (("bunny", 1), ("bunny", 24), ("saddle", 1), ("saddle", 8), ("bump", 1),
-                         ("bump", 8), ("torus", 8), ("cube", 8)):
-        print(f"{name:24} {trials:6d} {fold_time(EXAMPLES / f'{name}.obj', trials)}")
-    for n in (1000,):
-        mesh = wave(n)
-        print(f"{mesh.name + ' (mesh)':24} {1:6d} {fold_time(mesh, 1)}")
-
-
-def fold_time(mesh_or_path, trials: int) -> str:
-    with tempfile.TemporaryDirectory() as tmp:
-        t = time.perf_counter()
-        try:
-            cp, report = design(mesh_or_path, max_trials=trials, time_budget=120)
-            write_fold(cp, Path(tmp) / "out.fold")
-            what = f"efficiency {report['efficiency']:.3f}, cuts tried {len(report['cuts_tried'])}"
-        except DesignError as exc:
-            what = "no valid pattern: " + str(exc)[:60]
-        return f"{time.perf_counter() - t:8.3f}  {what}"
+        t_lp, r_lp = timed(lambda: solve(disk, method="lp"), repeat=1 if len(disk.faces) > 1500 else 3)
+        t_pa, r_pa = timed(lambda: solve(disk, method="paper"), repeat=1)
+        print(f"{label:30} {t_lp:8.3f} {t_pa:8.3f} {t_lp / t_pa:9.2f}  {describe(r_lp)} / {describe(r_pa)}")
 
 
 if __name__ == "__main__":
