@@ -128,12 +128,14 @@ class MoleculeMesh:
 
     @cached_property
     def surface_area(self) -> float:
-        area = 0.0
-        for kind, uv in zip(self.poly_kind, self.poly_uv):
-            if kind == "surface":
-                x, y = uv[:, 0], uv[:, 1]
-                area += 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
-        return area
+        """Total area of the surface polygons (shoelace over every corner at once)."""
+        surface = np.array([k == "surface" for k in self.poly_kind], dtype=bool)
+        start = self.corner_start[self.corner_poly]
+        size = np.diff(self.corner_start)[self.corner_poly]
+        nxt = start + (np.arange(len(self.corner_poly)) - start + 1) % size
+        u, v = self.corner_uv, self.corner_uv[nxt]
+        cross = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+        return 0.5 * float(cross[surface[self.corner_poly]].sum())
 
 
 def unfold_polygon(points: np.ndarray) -> np.ndarray:

@@ -173,14 +173,16 @@ def split_molecules(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners:
     return new_mm, np.array(theta_l), np.array(w_l), np.concatenate(new_corners), origin
 
 
-def fix_condition_9(mp, delta: float, max_parts: int = 64):
+def fix_condition_9(mp, delta: float, max_parts: int = 64, before: dict | None = None):
     """Split until (9*) holds or splitting cannot help. Returns (mapping, number of molecules
-    split, the (19) report entry taken before splitting, or None without splits)."""
+    split, the (19) report entry taken before splitting, or None without splits). before: that
+    entry, if the caller has evaluated the unsplit layout already."""
     base = (mp.mm, mp.theta, mp.w, mp.corners)
     bad = condition_9_failures(*base[:1], mp.theta, mp.w, mp.corners)
     if len(bad) == 0:
         return mp, 0, None
-    before = evaluate(*base)["19"]
+    if before is None:
+        before = evaluate(*base)["19"]
     parts: dict[int, int] = {}
     result = base
     while True:
