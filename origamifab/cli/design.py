@@ -57,8 +57,10 @@ def summary_text(report: dict, outputs: list[str]) -> str:
 @click.option("--trials", type=click.IntRange(min=1), default=None,
               help="How many solves the automatic cut search makes when no --cut/--cut-file is "
                    "given (more trials, more cuts and roots tried); cuts are tried best-predicted "
-                   "first and the valid pattern with the highest efficiency wins. Default: "
-                   "1200 // faces, between 1 and 8 (the bunny, 374 faces: 3).")
+                   "first (about a third of them, beyond two, re-solve the best holding tilted "
+                   "molecules) and the valid pattern with the highest efficiency wins. The same "
+                   "mesh always gives the same pattern. Default: 800 // faces, between 1 and 12 "
+                   "(the bunny, 374 faces: 2).")
 @click.option("--report", "report_path", type=click.Path(dir_okay=False, path_type=str), default=None,
               help="Write the JSON report (the summary's figures and every condition's slack).")
 def command(mesh: str, outputs: tuple[str, ...], sheet_mm: float, root, cuts, cut_file, method,
