@@ -92,14 +92,15 @@ def outline_failures(mm: MoleculeMesh, corners: np.ndarray) -> tuple[np.ndarray,
 
 def _attempt(mm: MoleculeMesh, opts: SolveOptions, target: np.ndarray, delta: float,
              room: np.ndarray, rounds: int = 5, hold: bool = True, seen: list | None = None,
-             memo: list | None = None):
+             memo: "_Memo | None" = None):
     """Rotation then translation near `target`, repeated: where 9o fails, more room at those
     boundary vertices (outline_pair_rows); with `hold`, where 9* fails at a molecule with
     theta != 0, that molecule is held at theta = 0 next time, so that edge splitting can divide
     it into parallel strips (without, splitting divides it on its apex arcs). Returns
     (theta, translation) of the last round that had a translation, or None; appends True to
     `seen` when some round had such a molecule (holding would change the result). memo: the
-    (theta, translation) pairs of earlier rounds, reused when theta comes out the same."""
+    LP results of earlier rounds and passes (_Memo), reused where they would repeat."""
+    memo = _Memo() if memo is None else memo
     result = None
     flat = np.zeros(0, dtype=np.int64)
     ts = None
@@ -108,21 +109,14 @@ def _attempt(mm: MoleculeMesh, opts: SolveOptions, target: np.ndarray, delta: fl
         # so that round would give the same theta and translation: it is not solved again
         if ts is None or len(tilted) or not _meets_outline_rows(mm, ts.theta, room):
             try:
-                ts = solve_theta(mm, opts.margin_fraction, opts.margin_cap, target=target,
-                                 outline_room=room, flat=flat)
+                ts = memo.theta(mm, opts, target, room, flat)
             except DesignError:
                 if n > 0:
                     return result  # that much is impossible: keep the last layout
                 # not even the first room: drop the outline rows (9o is then checked afterwards)
                 room[:] = -4 * np.pi  # never binding
-                ts = solve_theta(mm, opts.margin_fraction, opts.margin_cap, target=target, outline_room=room)
-            hit = next((m for m in (memo or ()) if np.abs(m[0] - ts.theta).max() <= 1e-13), None)
-            if hit is None:
-                tr = _translate(mm, ts.theta, delta, opts.refine_room)
-                if memo is not None:
-                    memo.append((ts.theta, tr))
-            else:  # the same theta as in an earlier attempt: the same translation
-                ts.theta, tr = hit
+                ts = memo.theta(mm, opts, target, room, None)
+            ts, tr = memo.translation(mm, opts, ts, delta)
             if tr.status != 0:
                 return result
             result = (ts.theta, tr)
@@ -144,13 +138,47 @@ def _attempt(mm: MoleculeMesh, opts: SolveOptions, target: np.ndarray, delta: fl
     return result
 
 
+class _Memo:
+    """LP results of one solve, reused when a later round or pass would solve the same LP: the
+    rotation LP by its inputs (target, room, held molecules), the translation by its theta (a
+    remapping attempt or the held pass often comes back to a theta seen before)."""
+
+    def __init__(self) -> None:
+        self._theta: dict[bytes, object] = {}
+        self._translations: list[tuple[np.ndarray, object]] = []
+
+    def theta(self, mm: MoleculeMesh, opts: SolveOptions, target: np.ndarray, room: np.ndarray,
+              flat: np.ndarray | None):
+        key = b"|".join([np.asarray(target, float).tobytes(), np.asarray(room, float).tobytes(),
+                         b"" if flat is None else np.asarray(flat, np.int64).tobytes()])
+        if key not in self._theta:
+            try:
+                self._theta[key] = solve_theta(mm, opts.margin_fraction, opts.margin_cap, target=target,
+                                               outline_room=room, flat=flat)
+            except DesignError as exc:
+                self._theta[key] = exc
+        got = self._theta[key]
+        if isinstance(got, DesignError):
+            raise got
+        return got
+
+    def translation(self, mm: MoleculeMesh, opts: SolveOptions, ts, delta: float):
+        """(ts, translation): the theta of an earlier translation when it is the same to 1e-13."""
+        for theta, tr in self._translations:
+            if np.abs(theta - ts.theta).max() <= 1e-13:
+                return replace(ts, theta=theta), tr
+        tr = _translate(mm, ts.theta, delta, opts.refine_room)
+        self._translations.append((ts.theta, tr))
+        return ts, tr
+
+
 def _meets_outline_rows(mm: MoleculeMesh, theta: np.ndarray, room: np.ndarray) -> bool:
     """theta satisfies the outline rows (outline_pair_rows) with this room."""
     R, r = outline_pair_rows(mm, room)
     return bool((R @ theta <= r + 1e-12).all())
 
 
-def map_lp(mm: MoleculeMesh, opts: SolveOptions, hold: bool = True) -> Mapping:
+def map_lp(mm: MoleculeMesh, opts: SolveOptions, hold: bool = True, memo: _Memo | None = None) -> Mapping:
     """Rotation LP then translation LP. Remapping (with a bisection towards the even theta, for
     compactness) when the translation has no solution, or only one whose sheet is absurdly
     large (efficiency below MIN_EFFICIENCY). hold: see _attempt."""
@@ -158,7 +186,7 @@ def map_lp(mm: MoleculeMesh, opts: SolveOptions, hold: bool = True) -> Mapping:
     ref = least_squares_theta(mm)
     room = np.full(mm.n_vert, OUTLINE_ROOM)
     seen: list = []
-    memo: list = []
+    memo = _Memo() if memo is None else memo
     first = _attempt(mm, opts, ref, delta, room, hold=hold, seen=seen, memo=memo)
     efficiency = lambda tr: mm.surface_area / tr.side**2
     if first is not None and efficiency(first[1]) >= MIN_EFFICIENCY:
@@ -328,6 +356,7 @@ def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> La
     # smaller sheet (bump 0.34 held vs 0.30; a bunny cut 0.08 held vs 0.14); the smaller wins
     best = None
     passes = (False, True) if opts.hold is None else (opts.hold,)
+    memo = _Memo()  # the held pass starts with the same LPs as the first
     hold_changes = False
     for hold in ((None,) if method == "paper" else passes):
         t1 = time.perf_counter()
@@ -336,7 +365,7 @@ def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> La
 
             mp = map_paper(mm, opts)
         else:
-            mp = map_lp(mm, opts, hold=hold)
+            mp = map_lp(mm, opts, hold=hold, memo=memo)
         t2 = time.perf_counter()
         timings["mapping"] += t2 - t1
         conditions = evaluate(mp.mm, mp.theta, mp.w, mp.corners)
