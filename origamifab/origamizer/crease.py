@@ -528,44 +528,51 @@ def _label(layout: Layout, V: np.ndarray, faces: list[list[int]], tol: float):
 
 def _folded(layout: Layout, V: np.ndarray, faces, kind_of, sources, molecule_of, mesh_vertex,
             fins: _Fins, fin_frames) -> np.ndarray:
-    """Folded-form positions in mesh units (see the module docstring)."""
+    """Folded-form positions in mesh units (see the module docstring): a polygon corner at its
+    mesh vertex, another point of an edge-tucking molecule (the first such face around it) on
+    that molecule's fin, any other point of a vertex-tucking molecule on the inward normal."""
     mesh = layout.disk.mesh
-    vertex_faces: dict[int, list[int]] = defaultdict(list)
-    for f, face in enumerate(faces):
-        for v in face:
-            vertex_faces[v].append(f)
     out = np.zeros((len(V), 3))
-    for v in range(len(V)):
-        if v in mesh_vertex:
-            out[v] = mesh.vertices[mesh_vertex[v]]
-            continue
-        fs = vertex_faces.get(v, [])
-        etm_faces = [f for f in fs if kind_of[f] == "edge-tuck"]
-        if etm_faces:
-            m = sources[molecule_of[etm_faces[0]]]
-            out[v] = _fin_point(layout.edge_molecules[m], fin_frames[m], V[v])
-            continue
-        vtm_faces = [f for f in fs if kind_of[f] == "vertex-tuck"]
-        if vtm_faces:
-            vtm = layout.vertex_molecules[sources[molecule_of[vtm_faces[0]]]]
-            r = float(np.min(np.linalg.norm(np.asarray(vtm.corners) - V[v], axis=1)))
-            out[v] = mesh.vertices[vtm.vertex] + r * fins.vertex_inward[vtm.vertex]
+    corner = np.fromiter(mesh_vertex.keys(), dtype=np.int64, count=len(mesh_vertex))
+    out[corner] = mesh.vertices[np.fromiter(mesh_vertex.values(), dtype=np.int64, count=len(mesh_vertex))]
+    flat = np.fromiter((v for face in faces for v in face), dtype=np.int64)
+    face_of = np.repeat(np.arange(len(faces)), [len(face) for face in faces])
+    kind = np.array([k == "edge-tuck" for k in kind_of], dtype=bool), np.array([k == "vertex-tuck" for k in kind_of], dtype=bool)
+    todo = np.ones(len(V), dtype=bool)
+    todo[corner] = False
+    firsts = []
+    for is_kind in kind:
+        first = np.full(len(V), len(faces), dtype=np.int64)
+        sel = is_kind[face_of]
+        np.minimum.at(first, flat[sel], face_of[sel])
+        firsts.append(first)
+    # points of edge-tucking molecules: where they go when the ETM is folded flat in half
+    # onto its fin (the half on their side of the axis' midpoint, laid along T and d)
+    v_e = np.flatnonzero(todo & (firsts[0] < len(faces)))
+    if len(v_e):
+        src = np.asarray(sources)[np.asarray(molecule_of)[firsts[0][v_e]]]
+        c = np.array([layout.edge_molecules[m].corners for m in src.tolist()], dtype=np.float64)
+        A = np.array([fin_frames[m][0] for m in src.tolist()])
+        T = np.array([fin_frames[m][1] for m in src.tolist()])
+        d = np.array([fin_frames[m][2] for m in src.tolist()])
+        p = V[v_e]
+        a0, b0, b1, a1 = c[:, 0], c[:, 1], c[:, 2], c[:, 3]
+        first_half = np.einsum("nd,nd->n", p - 0.5 * (a0 + a1), a1 - a0) <= 0
+        x0 = np.where(first_half[:, None], a0, a1)
+        y0 = np.where(first_half[:, None], b0, b1)
+        t = (y0 - x0) / np.linalg.norm(y0 - x0, axis=1)[:, None]
+        nrm = np.stack([-t[:, 1], t[:, 0]], axis=1)
+        flip = np.einsum("nd,nd->n", c.mean(axis=1) - x0, nrm) < 0
+        nrm[flip] = -nrm[flip]
+        out[v_e] = (A + np.einsum("nd,nd->n", p - x0, t)[:, None] * T
+                    + np.einsum("nd,nd->n", p - x0, nrm)[:, None] * d)
+        todo[v_e] = False
+    # other points of vertex-tucking molecules: on the inward normal at their distance from the corners
+    for v in np.flatnonzero(todo & (firsts[1] < len(faces))).tolist():
+        vtm = layout.vertex_molecules[sources[molecule_of[firsts[1][v]]]]
+        r = float(np.min(np.linalg.norm(np.asarray(vtm.corners) - V[v], axis=1)))
+        out[v] = mesh.vertices[vtm.vertex] + r * fins.vertex_inward[vtm.vertex]
     return out
-
-
-def _fin_point(etm: EdgeMolecule, frame, p: np.ndarray) -> np.ndarray:
-    """Where point p of the ETM goes when the ETM is folded flat in half onto its fin."""
-    A, T, d = frame
-    c = np.asarray(etm.corners, dtype=np.float64)
-    a0, b0, b1, a1 = c
-    axis_dir = a1 - a0
-    half = (a0, b0) if (p - 0.5 * (a0 + a1)) @ axis_dir <= 0 else (a1, b1)
-    x0, y0 = half
-    t = (y0 - x0) / np.linalg.norm(y0 - x0)
-    nrm = np.array([-t[1], t[0]])
-    if (c.mean(axis=0) - x0) @ nrm < 0:
-        nrm = -nrm
-    return A + ((p - x0) @ t) * T + ((p - x0) @ nrm) * d
 
 
 def _check_b_cycle(V: np.ndarray, edges, kinds, faces) -> None:
