@@ -179,11 +179,17 @@ def main() -> None:
     for n in sizes:
         mesh = growth[n][0]
         cases.append((f"{mesh.name} ({mesh.n_faces} f)", as_disk(mesh)))
-    print(f"{'mesh':30} {'lp s':>8} {'paper s':>8} {'lp/paper':>9}  lp result / paper result")
+    print("(lp: solve() as a library call gives it, both passes; lp 1: one pass, hold=False, as the")
+    print(" cut search's trials run it; paper: Algorithm 1, --method paper)")
+    print(f"{'mesh':30} {'lp s':>8} {'lp 1 s':>8} {'paper s':>8} {'lp/paper':>9} {'lp 1/paper':>10}  "
+          "lp result / paper result")
     for label, disk in cases:
-        t_lp, r_lp = timed(lambda: solve(disk, method="lp"), repeat=1 if len(disk.faces) > 1500 else 3)
+        repeat = 1 if len(disk.faces) > 1500 else 3
+        t_lp, r_lp = timed(lambda: solve(disk, method="lp"), repeat=repeat)
+        t_one, _ = timed(lambda: solve(disk, method="lp", hold=False), repeat=repeat)
         t_pa, r_pa = timed(lambda: solve(disk, method="paper"), repeat=1)
-        print(f"{label:30} {t_lp:8.3f} {t_pa:8.3f} {t_lp / t_pa:9.2f}  {describe(r_lp)} / {describe(r_pa)}")
+        print(f"{label:30} {t_lp:8.3f} {t_one:8.3f} {t_pa:8.3f} {t_lp / t_pa:9.2f} {t_one / t_pa:10.2f}  "
+              f"{describe(r_lp)} / {describe(r_pa)}")
 
 
 if __name__ == "__main__":
