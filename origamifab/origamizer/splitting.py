@@ -34,32 +34,45 @@ def condition_9_failures(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray,
     return np.flatnonzero(room < -tol * mm.mean_edge_length)
 
 
+def _as_lists(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray) -> dict:
+    """The molecule mesh's arrays as Python lists, the form split_molecules edits (built once
+    per unsplit layout: fix_condition_9 splits the same layout again with more parts)."""
+    lists = {
+        "poly_kind": list(mm.poly_kind), "poly_element": mm.poly_element.tolist(),
+        "poly_corners": list(mm.poly_corners), "poly_uv": list(mm.poly_uv),
+        "on_outline": mm.poly_on_outline.tolist(), "corner_vertex": mm.corner_vertex.tolist(),
+        "corner_poly": mm.corner_poly.tolist(), "mol_p": mm.mol_p.tolist(),
+        "mol_ci": mm.mol_ci.tolist(), "mol_cj": mm.mol_cj.tolist(), "mol_leg": mm.mol_leg.tolist(),
+        "theta": theta.tolist(), "w": w.tolist(),
+        "fans": [list(zip(mm.fan_corner[a:b].tolist(), mm.fan_alpha[a:b].tolist(),
+                          mm.fan_mol[a:b].tolist(), mm.fan_sign[a:b].tolist()))
+                 for a, b in zip(mm.fan_start[:-1], mm.fan_start[1:])],
+    }
+    for k in ("mol_kind", "mol_i", "mol_j", "mol_edge", "mol_len"):
+        lists[k] = getattr(mm, k).tolist()
+    return lists
+
+
 def split_molecules(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners: np.ndarray,
-                    parts: dict[int, int]):
+                    parts: dict[int, int], lists: dict | None = None):
     """Split molecule m into parts[m] molecules (Section 7.1). Returns the new molecule mesh
     and its theta, w, placed corners, and for every new molecule the molecule it is part of
-    (the old molecule m becomes the part next to p0; the others are appended in order)."""
-    poly_kind = list(mm.poly_kind)
-    poly_element = mm.poly_element.tolist()
-    poly_corners = list(mm.poly_corners)
-    poly_uv = list(mm.poly_uv)
-    on_outline = mm.poly_on_outline.tolist()
-    corner_vertex = mm.corner_vertex.tolist()
-    corner_poly = mm.corner_poly.tolist()
+    (the old molecule m becomes the part next to p0; the others are appended in order).
+    lists: _as_lists(mm, theta, w) if the caller has it (it is copied, not changed)."""
+    base = _as_lists(mm, theta, w) if lists is None else lists
+    # shallow copies: the lists grow and entries are replaced, no entry is changed in place
+    poly_kind, poly_element = list(base["poly_kind"]), list(base["poly_element"])
+    poly_corners, poly_uv = list(base["poly_corners"]), list(base["poly_uv"])
+    on_outline = list(base["on_outline"])
+    corner_vertex, corner_poly = list(base["corner_vertex"]), list(base["corner_poly"])
     corner_uv = [mm.corner_uv]
     new_corners = [corners]
     n_corner = len(corner_vertex)
-    cols = {k: getattr(mm, k).tolist() for k in
-            ("mol_kind", "mol_i", "mol_j", "mol_edge", "mol_len")}
-    mol_p = mm.mol_p.tolist()
-    mol_ci = mm.mol_ci.tolist()
-    mol_cj = mm.mol_cj.tolist()
-    mol_leg = mm.mol_leg.tolist()
-    theta_l = theta.tolist()
-    w_l = w.tolist()
-    fans = [list(zip(mm.fan_corner[a:b].tolist(), mm.fan_alpha[a:b].tolist(),
-                     mm.fan_mol[a:b].tolist(), mm.fan_sign[a:b].tolist()))
-            for a, b in zip(mm.fan_start[:-1], mm.fan_start[1:])]
+    cols = {k: list(base[k]) for k in ("mol_kind", "mol_i", "mol_j", "mol_edge", "mol_len")}
+    mol_p, mol_ci, mol_cj = list(base["mol_p"]), list(base["mol_ci"]), list(base["mol_cj"])
+    mol_leg = list(base["mol_leg"])
+    theta_l, w_l = list(base["theta"]), list(base["w"])
+    fans = list(base["fans"])
     for m, k in sorted(parts.items()):
         if k < 2:
             continue
@@ -185,13 +198,14 @@ def fix_condition_9(mp, delta: float, max_parts: int = 64, before: dict | None =
         before = evaluate(*base)["19"]
     parts: dict[int, int] = {}
     result = base
+    lists = _as_lists(mp.mm, mp.theta, mp.w)
     while True:
         grow = [int(m) for m in bad]
         if not grow or any(parts.get(m, 1) * 2 > max_parts for m in grow):
             break
         for m in grow:
             parts[m] = parts.get(m, 1) * 2
-        mm, theta, w, corners, origin = split_molecules(*base, parts)
+        mm, theta, w, corners, origin = split_molecules(*base, parts, lists=lists)
         result = (mm, theta, w, corners)
         still = condition_9_failures(mm, theta, w, corners)
         if len(still) == 0:
