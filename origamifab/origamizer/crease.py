@@ -406,7 +406,7 @@ def _node(V: np.ndarray, segs: list[_Segment], pts: _Points, tol: float):
             key = (min(x, y), max(x, y))
             old = best.get(key)
             if old is None or _PRIORITY[seg.kind] > _PRIORITY[old.kind]:
-                best[key] = _Segment(x, y, seg.kind, seg.angle, seg.where)
+                best[key] = seg  # (only its kind, angle and place are read from here on)
             elif _PRIORITY[seg.kind] == _PRIORITY[old.kind] and _ASSIGN[seg.kind] != _ASSIGN[old.kind]:
                 raise DesignError(f"a {seg.kind} crease of {seg.where} lies on a {old.kind} crease of "
                                   f"{old.where}; the layout is degenerate there")
