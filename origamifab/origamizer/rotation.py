@@ -14,6 +14,11 @@ largest change first, then the sum of changes), with the margin t at least the t
 (and at least margin_floor, at most margin_cap); only when that is infeasible is the best
 margin found first and a fraction of it asked. The result is projected exactly onto (1) (the
 LP meets it to about 1e-9; the projection to 1e-15).
+
+The nearest-theta LP has many optimal solutions (only the largest change and the sum of changes
+are priced); which vertex HiGHS returns is arbitrary but deterministic, and the translation's
+sheet depends on it: on the bunny's cuts the square's side differs by 5-10 % between two
+optimal thetas of equal objective. A tie-break that predicts the sheet would be worth having.
 """
 
 from __future__ import annotations
