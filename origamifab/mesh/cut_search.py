@@ -134,7 +134,7 @@ def search_cuts(
     defect = _interior_defects(mesh)
     spread = diverse_roots(mesh, roots) if root is None else []
     while len(result.trials) < max_trials:
-        if time_budget is not None and time.perf_counter() - start > time_budget:
+        if time_budget is not None and result.trials and time.perf_counter() - start > time_budget:
             break
         if not queue:
             if result.best is None and "roots" not in explored and spread:

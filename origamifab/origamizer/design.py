@@ -118,6 +118,8 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
         # the trials left: the best layouts again, then the cuts that failed, holding tilted
         # molecules at theta = 0 where the first pass saw (9*) fail at them
         left = holds + screen - len(result.trials)
+        if time_budget is not None and time.perf_counter() - t1 > time_budget:
+            left = 0
         ranked = sorted(made.items(), key=lambda kv: -kv[1][1].report["efficiency"])
         again = [(key, disk) for key, (disk, layout) in ranked if layout.report.get("hold_would_change")]
         again += [(id(disk), disk) for disk in failed]
