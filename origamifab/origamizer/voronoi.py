@@ -56,7 +56,7 @@ def _angle_at(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
     return math.atan2(abs(u[0] * v[1] - u[1] * v[0]), float(u @ v))
 
 
-def _cross(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+def _cross(o, a, b) -> float:
     return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
 
 
@@ -76,6 +76,7 @@ def delaunay_polygon(pts: np.ndarray) -> list[tuple[int, int, int]]:
     if k < 3:
         return []
     tris: list[tuple[int, int, int]] = []
+    pl = pts.tolist()  # Python floats: the same arithmetic as _cross on arrays, faster
     stack = [(1, k)]  # chord from corner 1 to corner k = 0, over corners 2 .. k-1
     while stack:
         i, j = stack.pop()
@@ -83,12 +84,13 @@ def delaunay_polygon(pts: np.ndarray) -> list[tuple[int, int, int]]:
             continue
         pi, pj = pts[i % k], pts[j % k]
         chain = range(i + 1, j)
+        qi, qj = pl[i % k], pl[j % k]
 
         def fits(m: int) -> bool:
-            pm = pts[m]
-            if _cross(pi, pm, pj) <= 0:
+            qm = pl[m]
+            if _cross(qi, qm, qj) <= 0:
                 return False
-            return not any(_cross(pi, pm, pts[c]) > 0 and _cross(pm, pj, pts[c]) > 0 and _cross(pj, pi, pts[c]) > 0
+            return not any(_cross(qi, qm, pl[c]) > 0 and _cross(qm, qj, pl[c]) > 0 and _cross(qj, qi, pl[c]) > 0
                            for c in chain if c != m)
 
         candidates = [m for m in chain if fits(m)] or list(chain)
