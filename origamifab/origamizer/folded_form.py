@@ -254,6 +254,55 @@ def _outside_half_spaces(Y: np.ndarray, cls: np.ndarray, fixed_cls: np.ndarray, 
     return HalfSpaces(out[far], normals[faces], offsets[faces] - MARGIN_REL * edge, edge)
 
 
+def _edge_faces(mesh: PolyMesh) -> dict[int, list[int]]:
+    """The mesh faces on every edge (PolyMesh.edges numbering)."""
+    on_edge: dict[int, list[int]] = {}
+    for f, face in enumerate(mesh.faces):
+        for a, b in zip(face, face[1:] + face[:1]):
+            on_edge.setdefault(mesh.edge_index[(min(a, b), max(a, b))], []).append(f)
+    return on_edge
+
+
+def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls: np.ndarray,
+                  X: np.ndarray) -> dict[int, np.ndarray]:
+    """Exact folded positions of the middle of every fin: an edge-tuck face hinged on its mesh edge
+    (a side whose two corners are on that edge's ends) none of whose other corners is in a vertex tuck —
+    after add_crimps, the part of the fin between its two crimped ends. It hangs as a flat fin in
+    the plane bisecting the mesh's dihedral angle at the edge (behind the face on a boundary edge),
+    like crease's approximate form; holding it there leaves each vertex's tuck to be solved on its
+    own. Returns {class: position}."""
+    normals, _ = _face_planes(mesh, float(cp.mesh_scale))
+    on_edge = _edge_faces(mesh)
+    in_vertex_tuck = np.zeros(len(cls), dtype=bool)
+    for face, kind in zip(cp.faces, cp.face_kind):
+        if kind == "vertex-tuck":
+            in_vertex_tuck[cls[face]] = True
+    out: dict[int, np.ndarray] = {}
+    for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
+        if kind != "edge-tuck" or el is None or el < 0 or el not in on_edge:
+            continue
+        if (in_vertex_tuck[cls[face]] & ~fixed_cls[cls[face]]).any():
+            continue
+        n = len(face)
+        hinge = next((k for k in range(n) if fixed_cls[cls[face[k]]] and fixed_cls[cls[face[(k + 1) % n]]]), None)
+        if hinge is None:
+            continue
+        a, b = face[hinge], face[(hinge + 1) % n]
+        A, B = X[cls[a]], X[cls[b]]
+        e = (B - A) / np.linalg.norm(B - A)
+        inward = -normals[on_edge[el]].sum(axis=0)
+        inward -= (inward @ e) * e
+        if np.linalg.norm(inward) < 1e-12:
+            continue
+        inward /= np.linalg.norm(inward)
+        ecp = (cp.vertices[b] - cp.vertices[a]) / np.linalg.norm(cp.vertices[b] - cp.vertices[a])
+        for v in face:
+            p = cp.vertices[v] - cp.vertices[a]
+            along, off = p @ ecp, abs(p[0] * ecp[1] - p[1] * ecp[0])
+            out[int(cls[v])] = A + along * e + off * inward
+    return out
+
+
 def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_rel: float = MARGIN_REL) -> HalfSpaces:
     """The half-spaces that keep each tuck point behind the surface near its element: a point of a
     vertex tuck behind the plane of every mesh face around that vertex, a point of an edge tuck
@@ -265,10 +314,7 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_
     for f, face in enumerate(mesh.faces):
         for v in face:
             around_vertex[v].append(f)
-    on_edge: dict[int, list[int]] = {}
-    for f, face in enumerate(mesh.faces):
-        for a, b in zip(face, face[1:] + face[:1]):
-            on_edge.setdefault(mesh.edge_index[(min(a, b), max(a, b))], []).append(f)
+    on_edge = _edge_faces(mesh)
     E = mesh.edges
     scale = float(np.linalg.norm(V[E[:, 0]] - V[E[:, 1]], axis=1).mean()) if len(E) else 1.0
     fixed_cls = np.zeros(len(cls), dtype=bool)
@@ -331,7 +377,38 @@ def assignments_from_angles(designed: list[str], angles: np.ndarray) -> list[str
     return out
 
 
-def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: int = MAX_ITER) -> CreasePattern:
+def _components(free: np.ndarray, pairs: np.ndarray, fixed: np.ndarray) -> list[np.ndarray]:
+    """The free classes split into the groups that share an equation (held fins cut the pattern
+    into one group per vertex tuck), so each is solved on its own."""
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import connected_components
+
+    n = len(fixed)
+    both = ~fixed[pairs[:, 0]] & ~fixed[pairs[:, 1]]
+    graph = sp.csr_matrix((np.ones(int(both.sum())), (pairs[both, 0], pairs[both, 1])), shape=(n, n))
+    _, label = connected_components(graph, directed=False)
+    order = np.argsort(label[free], kind="stable")
+    groups = np.split(free[order], np.flatnonzero(np.diff(label[free][order])) + 1)
+    return [g for g in groups if len(g)]
+
+
+def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray, behind: HalfSpaces,
+                tol: float, max_iter: int) -> np.ndarray:
+    """Solve one group of free classes: first its lengths alone (from the current positions), then
+    with its tuck points held behind the surface; started together, the half-spaces stall the
+    solver far from any exact form."""
+    inside = np.zeros(len(Y), dtype=bool)
+    inside[part] = True
+    rows = inside[pairs[:, 0]] | inside[pairs[:, 1]]
+    mine = inside[behind.point]
+    local = HalfSpaces(behind.point[mine], behind.normal[mine], behind.offset[mine], behind.scale)
+    Y, _ = levenberg_marquardt(Y, part, pairs[rows], target[rows], START_TOL, max_iter)
+    Y, _ = levenberg_marquardt(Y, part, pairs[rows], target[rows], tol, max_iter, local)
+    return Y
+
+
+def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: int = MAX_ITER,
+               hold_fins: bool = True) -> CreasePattern:
     """The pattern with an exact folded form and fold angles (see the module docstring), or a
     DesignError naming the molecule where no exact folded form was found."""
     if cp.folded is None or cp.mesh_scale is None or cp.face_kind is None:
@@ -348,6 +425,11 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     fixed_cls = np.zeros(len(X), dtype=bool)
     fixed_cls[cls[fixed]] = True
     Xc[cls[fixed]] = X[fixed]
+    if hold_fins:
+        for c, pos in fin_positions(cp, mesh, cls, fixed_cls.copy(), Xc).items():
+            if not fixed_cls[c]:
+                Xc[c] = pos
+                fixed_cls[c] = True
 
     pairs, owner = face_pairs(cp.faces)
     if (cls[pairs[:, 0]] == cls[pairs[:, 1]]).any():
@@ -363,19 +445,22 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     target = np.bincount(inverse.ravel(), weights=d[keep]) / np.bincount(inverse.ravel())
     free = np.flatnonzero((counts > 0) & ~fixed_cls)
     behind = tuck_half_spaces(cp, mesh, cls)
-    # first the lengths alone (from crease's approximate form), then with the tucks held behind
-    # the surface: started together, the half-spaces stall the solver far from any exact form
-    Y, r = levenberg_marquardt(Xc, free, uniq, target, START_TOL, max_iter)
-    Y, r = levenberg_marquardt(Y, free, uniq, target, tol, max_iter, behind)
+    parts = _components(free, uniq, fixed_cls)
+    Y = Xc.copy()
+    for part in parts:
+        Y = _solve_part(Y, part, uniq, target, behind, tol, max_iter)
     if is_closed(mesh):
         # tucks that reach through the solid elsewhere: hold each such point behind the face it
-        # came out of as well, and solve again (an active set, a few rounds)
+        # came out of as well, and solve its part again (an active set, a few rounds)
         for _ in range(OUTSIDE_ROUNDS):
             more = _outside_half_spaces(Y, cls, fixed_cls, mesh, float(cp.mesh_scale), behind.scale)
             if more is None:
                 break
             behind = behind.extended(more)
-            Y, r = levenberg_marquardt(Y, free, uniq, target, tol, max_iter, behind)
+            touched = set(more.point.tolist())
+            for part in parts:
+                if touched.intersection(part.tolist()):
+                    Y = _solve_part(Y, part, uniq, target, behind, tol, max_iter)
     out = Y[cls]
     if len(behind.point):
         over = (np.einsum("ij,ij->i", behind.normal, Y[behind.point]) - behind.offset) / behind.scale
