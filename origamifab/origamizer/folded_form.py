@@ -52,6 +52,8 @@ MAX_ITER = 3000  # Levenberg-Marquardt steps per solve (near flat crimps it conv
 TOL = 1e-8  # the solver stops at this largest relative length residual
 START_TOL = 1e-2  # the first solve (lengths alone) only needs to get this close
 ISOMETRY_TOL = 1e-6  # largest relative length error accepted (issue 4: every side and diagonal within 1e-6)
+STALL_STEPS = 200  # a solve that gains less than 1% in this many steps has stalled
+SECTOR_ROUNDS = 4  # re-choices of the faces over the tuck points at saddle vertices
 OUTSIDE_ROUNDS = 6  # rounds of holding points that reach through a closed solid behind its faces
 MARGIN_REL = 1e-3  # tuck points stay this far (x the mean mesh edge) behind the surface planes
 MERGE_REL = 1e-7  # mirror corners closer than this times the pattern size are the same corner
@@ -176,9 +178,14 @@ def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.nd
         return X, r[: len(P)]
     lam, nu = 1e-3, 2.0
     eye = sp.identity(3 * len(free), format="csc")
-    for _ in range(max_iter):
+    checkpoint = cost
+    for it in range(max_iter):
         if np.abs(r).max() < tol:
             break
+        if it and it % STALL_STEPS == 0:
+            if cost > 0.99 * checkpoint:  # stalled: less than 1% better in STALL_STEPS steps
+                break
+            checkpoint = cost
         J = jacobian(r, D, L)
         A = (J.T @ J).tocsc()
         g = J.T @ r
@@ -303,10 +310,26 @@ def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls:
     return out
 
 
-def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_rel: float = MARGIN_REL) -> HalfSpaces:
-    """The half-spaces that keep each tuck point behind the surface near its element: a point of a
-    vertex tuck behind the plane of every mesh face around that vertex, a point of an edge tuck
-    behind the planes of the faces on that edge (margin: `margin_rel` x the scaled mean edge)."""
+def _locally_convex(mesh: PolyMesh, around_vertex: list[list[int]], normals: np.ndarray, scale: float) -> np.ndarray:
+    """True for a vertex whose faces all have every other corner of the fan behind their plane
+    (near it the solid is the intersection of the faces' half-spaces)."""
+    V = mesh.vertices * scale
+    out = np.ones(mesh.n_vertices, dtype=bool)
+    for i, faces in enumerate(around_vertex):
+        ring = sorted({v for f in faces for v in mesh.faces[f]} - {i})
+        if ring:
+            h = (V[ring] - V[i]) @ normals[faces].T
+            out[i] = bool((h <= 1e-9 * np.abs(V[ring] - V[i]).max()).all())
+    return out
+
+
+def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray,
+                     margin_rel: float = MARGIN_REL) -> tuple[HalfSpaces, np.ndarray]:
+    """The half-spaces that keep each tuck point behind the surface near its element: a point of an
+    edge tuck behind the planes of the faces on that edge, a point of a vertex tuck at a locally
+    convex vertex behind the plane of every face around it (margin: `margin_rel` x the scaled
+    mean edge). At a saddle or concave vertex those planes cut through the solid, so its tuck
+    points are returned apart, as (class, vertex) rows, for sector_half_spaces."""
     s = float(cp.mesh_scale)
     V = mesh.vertices * s
     normals, offsets = _face_planes(mesh, s)
@@ -314,28 +337,54 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_
     for f, face in enumerate(mesh.faces):
         for v in face:
             around_vertex[v].append(f)
+    convex = _locally_convex(mesh, around_vertex, normals, s)
     on_edge = _edge_faces(mesh)
     E = mesh.edges
     scale = float(np.linalg.norm(V[E[:, 0]] - V[E[:, 1]], axis=1).mean()) if len(E) else 1.0
     fixed_cls = np.zeros(len(cls), dtype=bool)
     fixed_cls[cls[surface_mask(cp)]] = True
     pairs: set[tuple[int, int]] = set()
+    saddle: set[tuple[int, int]] = set()
     for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
         if el is None or el < 0:
             continue
+        free = [int(cls[v]) for v in face if not fixed_cls[cls[v]]]
         if kind == "vertex-tuck" and el < mesh.n_vertices:
-            planes = around_vertex[el]
+            if convex[el]:
+                pairs.update((c, f) for c in free for f in around_vertex[el])
+            else:
+                saddle.update((c, int(el)) for c in free)
         elif kind == "edge-tuck":
-            planes = on_edge.get(el, [])
-        else:
-            continue
-        for v in face:
-            if not fixed_cls[cls[v]]:
-                pairs.update((int(cls[v]), f) for f in planes)
-    if not pairs:
+            pairs.update((c, f) for c in free for f in on_edge.get(el, []))
+    arr = np.array(sorted(pairs), dtype=np.int64).reshape(-1, 2)
+    fixed = HalfSpaces(arr[:, 0], normals[arr[:, 1]], offsets[arr[:, 1]] - margin_rel * scale, scale)
+    return fixed, np.array(sorted(saddle), dtype=np.int64).reshape(-1, 2)
+
+
+def sector_half_spaces(Y: np.ndarray, saddle: np.ndarray, mesh: PolyMesh, scale: float, edge: float,
+                       margin_rel: float = MARGIN_REL) -> HalfSpaces:
+    """For tuck points (class, vertex) at saddle or concave vertices: the half-spaces of the faces
+    around the vertex that lie over each point where it is now (the point's direction from the
+    vertex, projected on the face's plane, falls within the face's corner), or, over none, of the
+    face it is most in front of."""
+    if len(saddle) == 0:
         return HalfSpaces.none()
-    arr = np.array(sorted(pairs), dtype=np.int64)
-    return HalfSpaces(arr[:, 0], normals[arr[:, 1]], offsets[arr[:, 1]] - margin_rel * scale, scale)
+    V = mesh.vertices * scale
+    normals, offsets = _face_planes(mesh, scale)
+    rows: list[tuple[int, int]] = []
+    corners: dict[int, list[tuple[int, np.ndarray, np.ndarray]]] = {}
+    for f, face in enumerate(mesh.faces):
+        for k, v in enumerate(face):
+            corners.setdefault(v, []).append((f, V[face[(k + 1) % len(face)]] - V[v], V[face[k - 1]] - V[v]))
+    for c, i in saddle.tolist():
+        u = Y[c] - V[i]
+        over = [f for f, e_next, e_prev in corners.get(i, [])
+                if np.cross(e_next, u) @ normals[f] >= 0 and np.cross(u, e_prev) @ normals[f] >= 0]
+        if not over and corners.get(i):
+            over = [max(corners[i], key=lambda t: float(normals[t[0]] @ u))[0]]
+        rows += [(c, f) for f in over]
+    arr = np.array(rows, dtype=np.int64).reshape(-1, 2)
+    return HalfSpaces(arr[:, 0], normals[arr[:, 1]], offsets[arr[:, 1]] - margin_rel * edge, edge)
 
 
 def _snap_surface(cp: CreasePattern, mesh: PolyMesh, X: np.ndarray, fixed: np.ndarray) -> None:
@@ -393,17 +442,26 @@ def _components(free: np.ndarray, pairs: np.ndarray, fixed: np.ndarray) -> list[
 
 
 def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray, behind: HalfSpaces,
-                tol: float, max_iter: int) -> np.ndarray:
+                saddle: np.ndarray, mesh: PolyMesh, scale: float, tol: float, max_iter: int) -> np.ndarray:
     """Solve one group of free classes: first its lengths alone (from the current positions), then
-    with its tuck points held behind the surface; started together, the half-spaces stall the
-    solver far from any exact form."""
+    with its tuck points held behind the surface (started together, the half-spaces stall the
+    solver far from any exact form); tuck points at saddle vertices are held behind the faces
+    over them, chosen again after each solve until the choice stays the same."""
     inside = np.zeros(len(Y), dtype=bool)
     inside[part] = True
     rows = inside[pairs[:, 0]] | inside[pairs[:, 1]]
     mine = inside[behind.point]
     local = HalfSpaces(behind.point[mine], behind.normal[mine], behind.offset[mine], behind.scale)
+    my_saddle = saddle[inside[saddle[:, 0]]] if len(saddle) else saddle
     Y, _ = levenberg_marquardt(Y, part, pairs[rows], target[rows], START_TOL, max_iter)
-    Y, _ = levenberg_marquardt(Y, part, pairs[rows], target[rows], tol, max_iter, local)
+    chosen = None
+    for _ in range(SECTOR_ROUNDS):
+        sector = sector_half_spaces(Y, my_saddle, mesh, scale, behind.scale)
+        key = (sector.point.tobytes(), sector.normal.tobytes())
+        if key == chosen:
+            break
+        chosen = key
+        Y, _ = levenberg_marquardt(Y, part, pairs[rows], target[rows], tol, max_iter, local.extended(sector))
     return Y
 
 
@@ -444,23 +502,25 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     uniq, inverse = np.unique(cp_pairs[keep], axis=0, return_inverse=True)
     target = np.bincount(inverse.ravel(), weights=d[keep]) / np.bincount(inverse.ravel())
     free = np.flatnonzero((counts > 0) & ~fixed_cls)
-    behind = tuck_half_spaces(cp, mesh, cls)
+    behind, saddle = tuck_half_spaces(cp, mesh, cls)
+    scale = float(cp.mesh_scale)
     parts = _components(free, uniq, fixed_cls)
     Y = Xc.copy()
     for part in parts:
-        Y = _solve_part(Y, part, uniq, target, behind, tol, max_iter)
+        Y = _solve_part(Y, part, uniq, target, behind, saddle, mesh, scale, tol, max_iter)
     if is_closed(mesh):
         # tucks that reach through the solid elsewhere: hold each such point behind the face it
         # came out of as well, and solve its part again (an active set, a few rounds)
         for _ in range(OUTSIDE_ROUNDS):
-            more = _outside_half_spaces(Y, cls, fixed_cls, mesh, float(cp.mesh_scale), behind.scale)
+            more = _outside_half_spaces(Y, cls, fixed_cls, mesh, scale, behind.scale)
             if more is None:
                 break
             behind = behind.extended(more)
             touched = set(more.point.tolist())
             for part in parts:
                 if touched.intersection(part.tolist()):
-                    Y = _solve_part(Y, part, uniq, target, behind, tol, max_iter)
+                    Y = _solve_part(Y, part, uniq, target, behind, saddle, mesh, scale, tol, max_iter)
+    behind = behind.extended(sector_half_spaces(Y, saddle, mesh, scale, behind.scale))
     out = Y[cls]
     if len(behind.point):
         over = (np.einsum("ij,ij->i", behind.normal, Y[behind.point]) - behind.offset) / behind.scale
