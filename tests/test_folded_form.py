@@ -240,3 +240,23 @@ def test_npm_fold_reads_back_the_same_graph(tmp_path):
     assert (got["v"], got["e"], got["f"]) == (len(cp.vertices), len(cp.edges), len(cp.faces))
     degree = np.bincount(cp.edges.ravel(), minlength=len(cp.vertices))
     assert got["vv"] == degree.tolist()
+
+
+def test_design_fold_exact_writes_a_pattern_both_verifiers_accept(tmp_path):
+    """`origamifab design --fold exact`: the .fold carries the crimped pattern with its exact
+    folded form; the flat-pattern verifier and the folded-form checks both accept it."""
+    from origamifab.pattern.verify import verify_file
+
+    mesh_path = EXAMPLES / "saddle.obj"
+    out = tmp_path / "saddle.fold"
+    proc = subprocess.run([sys.executable, "-m", "origamifab", "design", str(mesh_path), "-o", str(out),
+                           "--fold", "exact"], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert "folded form: exact" in proc.stdout
+    mesh = load_mesh(mesh_path)
+    flat = verify_file(out, mesh)
+    assert flat.ok, flat.summary()
+    cp = read_fold(out)
+    folded = verify_folded(cp, mesh)
+    assert folded.ok and folded.check("isometry").worst <= 1e-6, folded.summary()
+    assert set(cp.assignment) <= {"M", "V", "F", "B"}

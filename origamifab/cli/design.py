@@ -33,6 +33,12 @@ def summary_text(report: dict, outputs: list[str]) -> str:
     worst = [(k, e["min_slack"]) for k, e in report["conditions"].items()
              if e["required"] and e["min_slack"] is not None]
     lines.append("min slack: " + ", ".join(f"({k}) {s:.3g}" for k, s in worst))
+    folded = report.get("folded_form", {"form": "approximate"})
+    if folded["form"] == "exact":
+        lines.append(f"folded form: exact ({folded['edges_added']} crease edges added by crimps, "
+                     f"solved in {t['fold'] * 1000:.0f} ms)")
+    else:
+        lines.append("folded form: approximate (tucks as flat fins; --fold exact solves it)")
     lines += [f"wrote {o}" for o in outputs]
     return "\n".join(lines)
 
@@ -61,10 +67,14 @@ def summary_text(report: dict, outputs: list[str]) -> str:
                    "molecules) and the valid pattern with the highest efficiency wins. The same "
                    "mesh always gives the same pattern. Default: 800 // faces, between 1 and 12 "
                    "(the bunny, 374 faces: 2).")
+@click.option("--fold", "fold", type=click.Choice(["approximate", "exact"]), default="approximate", show_default=True,
+              help="The folded form the .fold file carries: approximate (surface exact, tucks as "
+                   "flat fins) or exact (crimp creases added, every face isometric within 1e-6, "
+                   "tucks behind the surface; exit 1 naming the molecule where that fails).")
 @click.option("--report", "report_path", type=click.Path(dir_okay=False, path_type=str), default=None,
               help="Write the JSON report (the summary's figures and every condition's slack).")
 def command(mesh: str, outputs: tuple[str, ...], sheet_mm: float, root, cuts, cut_file, method,
-            trials: int | None, report_path, preview_path=None) -> None:
+            trials: int | None, report_path, preview_path=None, fold: str = "approximate") -> None:
     """Design the crease pattern that folds into MESH (Tachi's Origamizer).
 
     Prints faces, molecules, sheet size, efficiency and the time of each step. When no valid
@@ -85,7 +95,7 @@ def command(mesh: str, outputs: tuple[str, ...], sheet_mm: float, root, cuts, cu
     if preview_path and Path(preview_path).suffix.lower() not in (".png", ".svg", ".pdf"):
         raise UserError(f"{preview_path}: a preview is .png, .svg or .pdf")
     cp, report = design(mesh, sheet_mm=sheet_mm, root=root, cuts=cuts, cut_file=cut_file, method=method,
-                        max_trials=trials)
+                        max_trials=trials, fold=fold)
     for out in outputs:
         if Path(out).suffix.lower() in (".obj", ".glb"):
             from ..pattern.mesh_export import write_folded_mesh

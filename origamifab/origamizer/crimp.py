@@ -25,6 +25,7 @@ import numpy as np
 from ..pattern.crease_pattern import CreasePattern
 
 FRACTIONS = (1.0 / 3.0, 2.0 / 3.0)  # where the crimp creases split the flap's angle at its corner
+END_GAP = 0.02  # no crimp crease meets its valley nearer an end than this fraction of it
 
 
 def _flat_valleys(cp: CreasePattern) -> dict[tuple[int, int], int]:
@@ -55,10 +56,14 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
     split_points: dict[tuple[int, int], dict[float, int]] = {}  # valley (a < b) -> {t from a: point}
 
     def point_on(x: int, y: int, t: float) -> int:
-        """The point at fraction t from x to y on the valley xy (made once, shared)."""
+        """The point at fraction t from x to y on the valley xy (made once, shared), kept
+        END_GAP away from the ends."""
+        t = min(max(t, END_GAP), 1.0 - END_GAP)
         a, b, u = (x, y, t) if x < y else (y, x, 1.0 - t)
         made = split_points.setdefault((a, b), {})
-        u = round(u, 12)
+        same = [k for k in made if abs(k - u) < 1e-9]  # the mirror face's point, found again
+        if same:
+            return made[same[0]]
         if u not in made:
             V.append(tuple((1 - u) * np.asarray(V[a]) + u * np.asarray(V[b])))
             if F is not None:

@@ -19,7 +19,7 @@ import os
 import time
 from typing import Iterable
 
-from ..errors import DesignError
+from ..errors import DesignError, UserError
 from ..mesh.polymesh import PolyMesh
 
 
@@ -46,14 +46,17 @@ def split_trials(trials: int) -> tuple[int, int]:
 def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | None = None,
            root: int | None = None, cuts: Iterable[object] = (), cut_file: str | None = None,
            method: str = "lp", max_trials: int | None = None, time_budget: float | None = None,
-           **solve_options):
+           fold: str = "approximate", **solve_options):
     """Run load -> cut -> solve -> crease; return (CreasePattern, report).
 
     sheet_mm: side of the square sheet the pattern is scaled to (default: crease's default,
     300 mm). root, cuts, cut_file: as in mesh.cut.cut. method: "lp" (ours) or "paper".
     max_trials: how many solves the automatic cut search makes when no cuts are given (default
     default_trials(mesh)); see the module docstring. time_budget: an optional wall-clock limit
-    on the search in seconds (None, the default, keeps the result deterministic). Other keyword
+    on the search in seconds (None, the default, keeps the result deterministic). fold:
+    "approximate" keeps crease's folded form (surface exact, tucks as flat fins); "exact" adds
+    the crimp creases (crimp.add_crimps) and solves the exact folded form (folded_form.fold_exact),
+    a DesignError naming the molecule when there is none. Other keyword
     options go to solve (see origamizer.solve.SolveOptions). Raises DesignError when no cut
     gives a valid layout, UserError for bad input."""
     from ..mesh.cut import cut
@@ -158,6 +161,18 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
         raise DesignError(refused[0] + (f" (and {len(refused) - 1} other layout(s) too)" if len(refused) > 1 else ""))
     timings["solve"] = solve_time
     timings["crease"] = crease_time
+    folded = {"form": "approximate"}
+    if fold == "exact":
+        from .crimp import add_crimps
+        from .folded_form import fold_exact
+
+        tf = time.perf_counter()
+        n_creases = len(cp.edges)
+        cp = fold_exact(add_crimps(cp), mesh)
+        timings["fold"] = time.perf_counter() - tf
+        folded = {"form": "exact", "edges_added": len(cp.edges) - n_creases}
+    elif fold != "approximate":
+        raise UserError(f"fold={fold!r}: give 'approximate' or 'exact'")
     timings["total"] = time.perf_counter() - t0
     r = best.report
     lo_x, lo_y, hi_x, hi_y = cp.bounds()
@@ -180,6 +195,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
         "conditions": r["conditions"],
         "remapped": r["remapped"],
         "cuts_tried": tried,
+        "folded_form": folded,
         "timings": {**timings, "solve_steps": r["timings"]},
     }
     return cp, report

@@ -540,6 +540,8 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     angles = signed_fold_angles(cp.edges, cp.faces, out)
     assignment = assignments_from_angles(cp.assignment, angles)
     angles[np.array([a == "F" or a == "B" for a in assignment], dtype=bool)] = 0.0
+    flat = 180.0 - np.abs(angles) < FLAT_DEG  # a flat fold's sign is its assignment's
+    angles[flat] = np.where(np.array(assignment)[flat] == "V", 180.0, -180.0)
     result = replace(cp, folded=out, fold_angle=angles, assignment=assignment)
     size = float(np.ptp(out, axis=0).max()) or 1.0
     for c in (check_surface(result, out, mesh, 1e-9 * size), check_inside(result, out, mesh, 1e-9 * size),

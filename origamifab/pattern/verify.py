@@ -499,11 +499,13 @@ def _check_molecules(cp: CreasePattern, mesh: PolyMesh, face_polys: np.ndarray, 
             face = cp.faces[f]
             for a, b in zip(face, face[1:] + face[:1]):
                 sides[(min(a, b), max(a, b))] += 1
+        # the flat valleys (axes, Voronoi edges) are inside molecules; an exact folded form may
+        # bend a molecule's border by less than that
         rim_valleys = [k for k, c in sides.items() if c == 1 and edge_of.get(k) is not None
-                       and cp.assignment[edge_of[k]] == "V"]
+                       and cp.assignment[edge_of[k]] == "V" and abs(cp.fold_angle[edge_of[k]]) >= 180.0 - 1e-6]
         if rim_valleys:
-            r.add("molecule", where, f"a valley lies on its boundary (edge {edge_of[rim_valleys[0]]}); "
-                  "valleys belong inside a molecule")
+            r.add("molecule", where, f"a flat valley lies on its boundary (edge {edge_of[rim_valleys[0]]}); "
+                  "those belong inside a molecule")
         union = shapely.unary_union(face_polys[faces])
         if union.geom_type != "Polygon":
             r.add("molecule", where, f"its faces {faces[:6]} do not form one polygon")
