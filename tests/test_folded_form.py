@@ -138,7 +138,7 @@ def test_fold_exact_refuses_a_tuck_that_cannot_hide():
                            fold_angle=np.r_[cp.fold_angle, -90.0], faces=cp.faces + [[0, 1, 3]],
                            face_kind=["surface", "vertex-tuck", "vertex-tuck"], face_element=[0, 1, 1],
                            mesh_scale=10.0, folded=cp.folded, creator="test")
-    with pytest.raises(DesignError, match="in front of the surface"):
+    with pytest.raises(DesignError, match="no exact folded form: the vertex molecule of mesh vertex 1 "):
         fold_exact(pinned, mesh)
 
 

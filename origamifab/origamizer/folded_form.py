@@ -426,6 +426,14 @@ def assignments_from_angles(designed: list[str], angles: np.ndarray) -> list[str
     return out
 
 
+def _tuck_face(cp: CreasePattern, cls: np.ndarray, part: np.ndarray) -> int:
+    """A face of the molecule that a group of classes belongs to (a vertex tuck if any)."""
+    mine = np.zeros(len(cls), dtype=bool)
+    mine[part] = True
+    faces = [f for f, face in enumerate(cp.faces) if cp.face_kind[f] != "surface" and mine[cls[face]].any()]
+    return next((f for f in faces if cp.face_kind[f] == "vertex-tuck"), faces[0] if faces else 0)
+
+
 def _components(free: np.ndarray, pairs: np.ndarray, fixed: np.ndarray) -> list[np.ndarray]:
     """The free classes split into the groups that share an equation (held fins cut the pattern
     into one group per vertex tuck), so each is solved on its own."""
@@ -461,8 +469,10 @@ def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.n
         if key == chosen:
             break
         chosen = key
-        Y, _ = levenberg_marquardt(Y, part, pairs[rows], target[rows], tol, max_iter, local.extended(sector))
-    return Y
+        held = local.extended(sector)
+        Y, r = levenberg_marquardt(Y, part, pairs[rows], target[rows], tol, max_iter, held)
+    over = (np.einsum("ij,ij->i", held.normal, Y[held.point]) - held.offset) / held.scale if len(held.point) else np.zeros(1)
+    return Y, float(np.abs(r).max()) if len(r) else 0.0, float(over.max()) - MARGIN_REL
 
 
 def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: int = MAX_ITER,
@@ -507,7 +517,12 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     parts = _components(free, uniq, fixed_cls)
     Y = Xc.copy()
     for part in parts:
-        Y = _solve_part(Y, part, uniq, target, behind, saddle, mesh, scale, tol, max_iter)
+        Y, worst, front = _solve_part(Y, part, uniq, target, behind, saddle, mesh, scale, tol, max_iter)
+        if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:  # fail fast, naming the vertex tuck
+            f = _tuck_face(cp, cls, part)
+            what = (f"stays stretched (largest relative length error {worst:.2g})" if worst > ISOMETRY_TOL
+                    else f"cannot hide behind the surface (a point stays {front:.2g} edge lengths in front of a face plane)")
+            raise DesignError(f"no exact folded form: the {_molecule(cp, f)} {what}; try another cut or root face")
     if is_closed(mesh):
         # tucks that reach through the solid elsewhere: hold each such point behind the face it
         # came out of as well, and solve its part again (an active set, a few rounds)
@@ -519,7 +534,7 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
             touched = set(more.point.tolist())
             for part in parts:
                 if touched.intersection(part.tolist()):
-                    Y = _solve_part(Y, part, uniq, target, behind, saddle, mesh, scale, tol, max_iter)
+                    Y = _solve_part(Y, part, uniq, target, behind, saddle, mesh, scale, tol, max_iter)[0]
     behind = behind.extended(sector_half_spaces(Y, saddle, mesh, scale, behind.scale))
     out = Y[cls]
     if len(behind.point):
