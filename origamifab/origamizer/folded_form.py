@@ -43,7 +43,9 @@ import numpy as np
 
 from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
+from ..mesh.topology import Topology
 from ..pattern.crease_pattern import CreasePattern
+from .tuck_proxy import joint_axes
 from ..pattern.verify_folded import (face_pairs, signed_fold_angles, check_angles, check_crossing, is_closed,
                                      mesh_triangles, winding_numbers,
                                      check_inside, check_isometry, check_surface)
@@ -362,11 +364,13 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray,
 
 
 def sector_half_spaces(Y: np.ndarray, saddle: np.ndarray, mesh: PolyMesh, scale: float, edge: float,
-                       margin_rel: float = MARGIN_REL) -> HalfSpaces:
-    """For tuck points (class, vertex) at saddle or concave vertices: the half-spaces of the faces
-    around the vertex that lie over each point where it is now (the point's direction from the
-    vertex, projected on the face's plane, falls within the face's corner), or, over none, of the
-    face it is most in front of."""
+                       axis: np.ndarray, margin_rel: float = MARGIN_REL) -> HalfSpaces:
+    """For tuck points (class, vertex) at saddle or concave vertices: the half-space of the face
+    around the vertex that lies over each point where it is now. Seen along the vertex's joint
+    axis (tuck_proxy.joint_axes: every face of the fan faces away from it where its margin is
+    positive) the fan is a height field, so the face over a point is the one whose corner holds
+    the point's direction projected along the axis; over none, the face it is most in front of.
+    `axis`: (V, 3) the joint axes."""
     if len(saddle) == 0:
         return HalfSpaces.none()
     V = mesh.vertices * scale
@@ -378,8 +382,9 @@ def sector_half_spaces(Y: np.ndarray, saddle: np.ndarray, mesh: PolyMesh, scale:
             corners.setdefault(v, []).append((f, V[face[(k + 1) % len(face)]] - V[v], V[face[k - 1]] - V[v]))
     for c, i in saddle.tolist():
         u = Y[c] - V[i]
+        out = -axis[i]
         over = [f for f, e_next, e_prev in corners.get(i, [])
-                if np.cross(e_next, u) @ normals[f] >= 0 and np.cross(u, e_prev) @ normals[f] >= 0]
+                if np.cross(e_next, u) @ out >= 0 and np.cross(u, e_prev) @ out >= 0]
         if not over and corners.get(i):
             over = [max(corners[i], key=lambda t: float(normals[t[0]] @ u))[0]]
         rows += [(c, f) for f in over]
@@ -450,7 +455,8 @@ def _components(free: np.ndarray, pairs: np.ndarray, fixed: np.ndarray) -> list[
 
 
 def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray, behind: HalfSpaces,
-                saddle: np.ndarray, mesh: PolyMesh, scale: float, tol: float, max_iter: int) -> np.ndarray:
+                saddle: np.ndarray, mesh: PolyMesh, scale: float, axis: np.ndarray, tol: float,
+                max_iter: int) -> tuple[np.ndarray, float, float]:
     """Solve one group of free classes: first its lengths alone (from the current positions), then
     with its tuck points held behind the surface (started together, the half-spaces stall the
     solver far from any exact form); tuck points at saddle vertices are held behind the faces
@@ -464,7 +470,7 @@ def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.n
     Y, _ = levenberg_marquardt(Y, part, pairs[rows], target[rows], START_TOL, max_iter)
     chosen = None
     for _ in range(SECTOR_ROUNDS):
-        sector = sector_half_spaces(Y, my_saddle, mesh, scale, behind.scale)
+        sector = sector_half_spaces(Y, my_saddle, mesh, scale, behind.scale, axis)
         key = (sector.point.tobytes(), sector.normal.tobytes())
         if key == chosen:
             break
@@ -514,10 +520,11 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     free = np.flatnonzero((counts > 0) & ~fixed_cls)
     behind, saddle = tuck_half_spaces(cp, mesh, cls)
     scale = float(cp.mesh_scale)
+    axis, _ = joint_axes(Topology(mesh))
     parts = _components(free, uniq, fixed_cls)
     Y = Xc.copy()
     for part in parts:
-        Y, worst, front = _solve_part(Y, part, uniq, target, behind, saddle, mesh, scale, tol, max_iter)
+        Y, worst, front = _solve_part(Y, part, uniq, target, behind, saddle, mesh, scale, axis, tol, max_iter)
         if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:  # fail fast, naming the vertex tuck
             f = _tuck_face(cp, cls, part)
             what = (f"stays stretched (largest relative length error {worst:.2g})" if worst > ISOMETRY_TOL
@@ -534,8 +541,8 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
             touched = set(more.point.tolist())
             for part in parts:
                 if touched.intersection(part.tolist()):
-                    Y = _solve_part(Y, part, uniq, target, behind, saddle, mesh, scale, tol, max_iter)[0]
-    behind = behind.extended(sector_half_spaces(Y, saddle, mesh, scale, behind.scale))
+                    Y = _solve_part(Y, part, uniq, target, behind, saddle, mesh, scale, axis, tol, max_iter)[0]
+    behind = behind.extended(sector_half_spaces(Y, saddle, mesh, scale, behind.scale, axis))
     out = Y[cls]
     if len(behind.point):
         over = (np.einsum("ij,ij->i", behind.normal, Y[behind.point]) - behind.offset) / behind.scale
