@@ -439,6 +439,21 @@ def _tuck_face(cp: CreasePattern, cls: np.ndarray, part: np.ndarray) -> int:
     return next((f for f in faces if cp.face_kind[f] == "vertex-tuck"), faces[0] if faces else 0)
 
 
+def _with_neighbours(part: np.ndarray, parts: list[np.ndarray], pairs: np.ndarray, held: np.ndarray) -> np.ndarray:
+    """The group `part` with the held fin classes it shares an equation with, and the groups on
+    the fins' other ends."""
+    mine = np.zeros(len(held), dtype=bool)
+    mine[part] = True
+    touch = mine[pairs[:, 0]] | mine[pairs[:, 1]]
+    fins = np.unique(pairs[touch][held[pairs[touch]]])
+    near = np.zeros(len(held), dtype=bool)
+    near[fins] = True
+    touch = near[pairs[:, 0]] | near[pairs[:, 1]]
+    reached = set(pairs[touch].ravel().tolist())
+    out = [part, fins] + [p for p in parts if p is not part and reached.intersection(p.tolist())]
+    return np.unique(np.concatenate(out))
+
+
 def _components(free: np.ndarray, pairs: np.ndarray, fixed: np.ndarray) -> list[np.ndarray]:
     """The free classes split into the groups that share an equation (held fins cut the pattern
     into one group per vertex tuck), so each is solved on its own."""
@@ -499,6 +514,7 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     fixed_cls = np.zeros(len(X), dtype=bool)
     fixed_cls[cls[fixed]] = True
     Xc[cls[fixed]] = X[fixed]
+    on_mesh = fixed_cls.copy()  # classes on a mesh vertex: never move
     if hold_fins:
         for c, pos in fin_positions(cp, mesh, cls, fixed_cls.copy(), Xc).items():
             if not fixed_cls[c]:
@@ -512,7 +528,7 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
                           f"{_molecule(cp, f)}; the molecule is degenerate")
     d = np.linalg.norm(cp.vertices[pairs[:, 0]] - cp.vertices[pairs[:, 1]], axis=1)
     cp_pairs = np.sort(np.stack([cls[pairs[:, 0]], cls[pairs[:, 1]]], axis=1), axis=1)
-    keep = ~(fixed_cls[cp_pairs[:, 0]] & fixed_cls[cp_pairs[:, 1]])
+    keep = ~(on_mesh[cp_pairs[:, 0]] & on_mesh[cp_pairs[:, 1]])
     # one equation per pair of classes; where crease snapped a point (by < 1e-6 of the sheet) two
     # mirror faces differ slightly, and the target is the mean of their lengths
     uniq, inverse = np.unique(cp_pairs[keep], axis=0, return_inverse=True)
@@ -525,6 +541,14 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     Y = Xc.copy()
     for part in parts:
         Y, worst, front = _solve_part(Y, part, uniq, target, behind, saddle, mesh, scale, axis, tol, max_iter)
+        if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:
+            # let the fins around this vertex tuck turn about their edges too, with the vertex
+            # tucks at their other ends
+            wider = _with_neighbours(part, parts, uniq, fixed_cls & ~on_mesh)
+            Y2, worst, front = _solve_part(Y, wider, uniq, target, behind, saddle, mesh, scale, axis, tol, max_iter)
+            if worst <= ISOMETRY_TOL and front <= -0.5 * MARGIN_REL:
+                Y = Y2
+                continue
         if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:  # fail fast, naming the vertex tuck
             f = _tuck_face(cp, cls, part)
             what = (f"stays stretched (largest relative length error {worst:.2g})" if worst > ISOMETRY_TOL
