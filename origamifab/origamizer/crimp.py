@@ -97,7 +97,7 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
                 k = hinged[0]
                 a, x, y = face[k], face[(k + 1) % 3], face[(k + 2) % 3]
                 if is_valley(x, y):
-                    chain = [x, *(point_on(x, y, at_angle(a, x, y, t)) for t in fractions), y]
+                    chain = list(dict.fromkeys([x, *(point_on(x, y, at_angle(a, x, y, t)) for t in fractions), y]))
                     parts = [[a, chain[m], chain[m + 1]] for m in range(len(chain) - 1)]
                     chords += [(a, p) for p in chain[1:-1]]
             elif n == 4 and cp.face_kind[f] == "edge-tuck" and len(hinged) == 2:
@@ -106,8 +106,10 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
                     a, b, c, d = (face[(k + m) % 4] for m in range(4))  # hinge a b, valley c d
                     if is_valley(c, d):
                         mid = point_on(c, d, 0.5)  # c is b's end of the valley, d is a's
-                        near_b = [point_on(c, d, at_angle(b, c, mid, t) / 2) for t in fractions]
-                        near_a = [point_on(c, d, 1.0 - at_angle(a, d, mid, t) / 2) for t in fractions]
+                        near_b = list(dict.fromkeys(point_on(c, d, min(at_angle(b, c, mid, t), 1 - 2 * END_GAP) / 2)
+                                                    for t in fractions))
+                        near_a = list(dict.fromkeys(point_on(c, d, 1.0 - min(at_angle(a, d, mid, t), 1 - 2 * END_GAP) / 2)
+                                                    for t in fractions))
                         parts = [[b, c, near_b[0]]]
                         parts += [[b, p, q] for p, q in zip(near_b, near_b[1:])]
                         near_a = near_a[::-1]  # in the order c -> d like near_b
