@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from origamifab.errors import DesignError, UserError
 from origamifab.mesh.load import load_mesh
@@ -142,19 +144,18 @@ def test_fold_exact_refuses_a_tuck_that_cannot_hide():
         fold_exact(pinned, mesh)
 
 
-@pytest.mark.parametrize("name, settings", [("saddle", {}), ("cube", {"force": True, "sharp_count": 8, "chains": True})])
-def test_fold_exact_folds_a_designed_pattern_with_crimps(name, settings):
-    """With crimp creases (origamizer.crimp) a designed pattern folds exactly: every face isometric
-    within 1e-6, the surface on the mesh, tucks behind it (inside a closed mesh), no tuck face
-    crossing the surface, every crease's angle and assignment from the folded form; the crimps
-    add creases only inside tuck flaps (the surface polygons stay whole)."""
-    from origamifab.mesh.cut import cut
-    from origamifab.origamizer.crease import crease
+@pytest.mark.parametrize("name", ["cube", "octahedron", "saddle", "bump"])
+def test_fold_exact_folds_a_designed_pattern_with_crimps(name):
+    """With crimp creases (origamizer.crimp) the designed examples fold exactly: every face
+    isometric within 1e-6, the surface on the mesh, tucks behind it (inside a closed mesh), no
+    tuck face crossing the surface, every crease's angle and assignment from the folded form; the
+    crimps add creases only inside tuck flaps (the surface polygons stay whole). (The torus folds
+    too, in ~20 s: tests/bench/bench_folded.py; the bunny does not yet.)"""
     from origamifab.origamizer.crimp import add_crimps
-    from origamifab.origamizer.solve import solve
+    from origamifab.origamizer.design import design
 
     mesh = load_mesh(EXAMPLES / f"{name}.obj")
-    cp = crease(solve(cut(mesh, **settings)))
+    cp, _ = design(mesh)
     crimped = add_crimps(cp)
     assert len(crimped.faces) > len(cp.faces) and crimped.assignment.count("U") > 0
     def surface(p):
@@ -260,3 +261,37 @@ def test_design_fold_exact_writes_a_pattern_both_verifiers_accept(tmp_path):
     folded = verify_folded(cp, mesh)
     assert folded.ok and folded.check("isometry").worst <= 1e-6, folded.summary()
     assert set(cp.assignment) <= {"M", "V", "F", "B"}
+
+
+def _random_heights(data):
+    from _solver_meshes import height_grid
+
+    n = 2
+    h = np.array(data.draw(st.lists(st.floats(-0.6, 0.6), min_size=(n + 1) ** 2, max_size=(n + 1) ** 2), label="z"))
+    return height_grid(n, n, z=lambda x, y: float(h[int(x) * (n + 1) + int(y)]), name="random heights")
+
+
+@settings(max_examples=4, deadline=None)
+@given(st.data())
+def test_fold_exact_on_random_height_fields_is_exact_or_refuses(data):
+    """Random triangulated height fields (open, convex and saddle vertices): fold_exact either
+    returns a folded form that passes every independent check, or refuses with a DesignError
+    naming a molecule; it never returns a stretched or visible tuck."""
+    from origamifab.mesh.cut import cut
+    from origamifab.origamizer.crease import crease
+    from origamifab.origamizer.crimp import add_crimps
+    from origamifab.origamizer.solve import solve
+
+    mesh = _random_heights(data)
+    try:
+        cp = crease(solve(cut(mesh)))
+    except DesignError:
+        return  # no valid flat pattern: not this test's business
+    try:
+        out = fold_exact(add_crimps(cp), mesh)
+    except DesignError as exc:
+        assert "molecule" in str(exc)
+        return
+    result = verify_folded(out, mesh)
+    assert result.ok, result.summary()
+    assert result.check("isometry").worst <= 1e-6
