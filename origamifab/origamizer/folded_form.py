@@ -439,6 +439,44 @@ def _tuck_face(cp: CreasePattern, cls: np.ndarray, part: np.ndarray) -> int:
     return next((f for f in faces if cp.face_kind[f] == "vertex-tuck"), faces[0] if faces else 0)
 
 
+def _umbrella_start(Y: np.ndarray, part: np.ndarray, cp: CreasePattern, cls: np.ndarray, on_mesh: np.ndarray,
+                    mesh: PolyMesh, axis: np.ndarray, spread: float = 0.3) -> np.ndarray:
+    """Positions for a group's points on an umbrella around the joint axis: each point at its
+    distance on the sheet from the nearest corner of its faces that goes to a mesh vertex, in the
+    direction of that vertex's axis tilted by `spread` towards the point's direction on the
+    sheet (so the pages keep their order around the axis)."""
+    Y = Y.copy()
+    members: dict[int, int] = {}
+    for v, c in enumerate(cls):
+        members.setdefault(int(c), v)
+    faces_of: dict[int, list[int]] = {}
+    mine = set(part.tolist())
+    for f, face in enumerate(cp.faces):
+        for v in face:
+            if int(cls[v]) in mine:
+                faces_of.setdefault(v, []).append(f)
+    Vm = mesh.vertices * float(cp.mesh_scale)
+    for c in part.tolist():
+        v = members[c]
+        corners = {w for f in faces_of.get(v, []) for w in cp.faces[f] if on_mesh[cls[w]]}
+        if not corners:
+            continue
+        k = min(corners, key=lambda w: float(np.linalg.norm(cp.vertices[w] - cp.vertices[v])))
+        i = int(np.argmin(np.linalg.norm(Vm - Y[cls[k]], axis=1)))
+        u = axis[i]
+        if not np.any(u):
+            continue
+        e1 = np.cross(u, [1.0, 0, 0] if abs(u[0]) < 0.9 else [0, 1.0, 0])
+        e1 /= np.linalg.norm(e1)
+        e2 = np.cross(u, e1)
+        d = cp.vertices[v] - cp.vertices[k]
+        r = float(np.linalg.norm(d))
+        phi = float(np.arctan2(d[1], d[0]))
+        direction = u + spread * (np.cos(phi) * e1 + np.sin(phi) * e2)
+        Y[c] = Y[cls[k]] + r * direction / np.linalg.norm(direction)
+    return Y
+
+
 def _with_neighbours(part: np.ndarray, parts: list[np.ndarray], pairs: np.ndarray, held: np.ndarray) -> np.ndarray:
     """The group `part` with the held fin classes it shares an equation with, and the groups on
     the fins' other ends."""
@@ -497,9 +535,10 @@ def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.n
 
 
 def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: int = MAX_ITER,
-               hold_fins: bool = True) -> CreasePattern:
+               hold_fins: bool = True, keep_going: bool = False) -> CreasePattern:
     """The pattern with an exact folded form and fold angles (see the module docstring), or a
-    DesignError naming the molecule where no exact folded form was found."""
+    DesignError naming the molecule where no exact folded form was found: the first vertex tuck
+    that fails, or with keep_going, after trying every one, also how many failed."""
     if cp.folded is None or cp.mesh_scale is None or cp.face_kind is None:
         raise DesignError("the crease pattern has no approximate folded form to start from; run crease first")
     fixed = surface_mask(cp)
@@ -539,8 +578,16 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     axis, _ = joint_axes(Topology(mesh))
     parts = _components(free, uniq, fixed_cls)
     Y = Xc.copy()
+    failures: list[str] = []
     for part in parts:
         Y, worst, front = _solve_part(Y, part, uniq, target, behind, saddle, mesh, scale, axis, tol, max_iter)
+        if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:
+            # start again from an umbrella around the joint axis
+            Y2, worst, front = _solve_part(_umbrella_start(Y, part, cp, cls, on_mesh, mesh, axis), part, uniq,
+                                           target, behind, saddle, mesh, scale, axis, tol, max_iter)
+            if worst <= ISOMETRY_TOL and front <= -0.5 * MARGIN_REL:
+                Y = Y2
+                continue
         if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:
             # let the fins around this vertex tuck turn about their edges too, with the vertex
             # tucks at their other ends
@@ -553,7 +600,12 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
             f = _tuck_face(cp, cls, part)
             what = (f"stays stretched (largest relative length error {worst:.2g})" if worst > ISOMETRY_TOL
                     else f"cannot hide behind the surface (a point stays {front:.2g} edge lengths in front of a face plane)")
-            raise DesignError(f"no exact folded form: the {_molecule(cp, f)} {what}; try another cut or root face")
+            failures.append(f"the {_molecule(cp, f)} {what}")
+            if not keep_going:
+                break
+    if failures:
+        more = f" (and {len(failures) - 1} other vertex tucks of {len(parts)})" if len(failures) > 1 else ""
+        raise DesignError(f"no exact folded form: {failures[0]}{more}; try another cut or root face")
     if is_closed(mesh):
         # tucks that reach through the solid elsewhere: hold each such point behind the face it
         # came out of as well, and solve its part again (an active set, a few rounds)
