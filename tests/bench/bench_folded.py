@@ -43,10 +43,10 @@ def main(names: list[str]) -> None:
         t1 = time.perf_counter()
         note = ""
         try:
-            cp = fold_exact(add_crimps(cp), mesh, max_iter=3000)
+            cp = fold_exact(add_crimps(cp), mesh, keep_going=True)
             exact = "yes"
         except DesignError as exc:
-            exact, note = "no", str(exc)[:90]
+            exact, note = "no", str(exc)[:170]
         t_fold = time.perf_counter() - t1
         iso = verify_folded(cp, mesh).check("isometry").worst
         with tempfile.TemporaryDirectory() as tmp:
