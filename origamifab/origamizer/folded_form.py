@@ -14,25 +14,32 @@ Method, from the crease pattern and the mesh only:
   solution (a flat fold is a bifurcation point of the distance equations: Gauss-Newton crawls).
 - Equations: for every face every pair of corners (sides and diagonals) keeps its length on the
   sheet: r = (|X_a - X_b| - d_ab) / d_ab, a sparse system in the free points' coordinates.
-- Tucks behind the surface: every point of a vertex tuck stays behind the plane of every mesh
-  face around its vertex, every point of an edge tuck behind the planes of the faces on its edge
-  (by MARGIN_REL of the mean edge): one-sided residuals max(0, n.X - c) / edge.
-- Solver: Levenberg-Marquardt with a sparse normal matrix (scipy.sparse, LU), first on the lengths
-  alone from crease's approximate form (to START_TOL), then with the half-spaces (to `tol`).
+- Tucks behind the surface: every point of an edge tuck stays behind the planes of the faces on
+  its edge; every point of a vertex tuck behind the plane of every face around its vertex where
+  that vertex is locally convex, and at a saddle behind the face over it seen along the joint
+  axis (re-chosen after each solve); all by MARGIN_REL of the mean edge, as one-sided residuals
+  max(0, n.X - c) / edge. On a closed mesh a point that still reaches through the solid is held
+  behind the face it came out of (an active set, OUTSIDE_ROUNDS rounds).
+- Decomposition: the middle of every fin (between its two crimped ends) is held flat in the plane
+  bisecting the mesh's dihedral angle (fin_positions); that splits the problem into one small
+  group of points per vertex tuck, each solved on its own by Levenberg-Marquardt (sparse normal
+  matrix, LU): first the lengths alone from crease's approximate form (to START_TOL), then with
+  the half-spaces (to `tol`). A group that fails is tried again from an umbrella around its joint
+  axis, then with the fins around it free to turn; then fold_exact stops with a DesignError
+  naming that vertex tuck (keep_going: after trying all, with how many failed).
 - Then every edge's fold angle is the signed dihedral angle of the folded faces (FOLD's sign), its
   assignment follows the sign (the crimp creases, "U" until now, get theirs here; a Voronoi
   "mountain" the folded form bends the other way becomes a valley), and the result is checked
   (pattern.verify_folded): isometry within 1e-6, surface on the mesh, tucks inside and no tuck
-  face crossing a surface face, each assignment agreeing with its angle. Any failure is a
-  DesignError naming the molecule.
+  face crossing a surface face, each assignment agreeing with its angle.
 
-What works and what does not (measured): with the crimps, the saddle (1797 free points, 2.5 s)
-and the cube with the chains cut (3.3 s) fold exactly; the cube's other cuts, the octahedron and
-the torus end with a tuck a little in front of a face plane (Levenberg-Marquardt stalls: the
-one-sided residuals make a local minimum, or the crimp wedges are too narrow there). The paper's
-sink folds (4.3.3) are not made: tuck depth is not limited beyond the half-spaces, so on a thin
-solid a tuck could reach through the far side (the inside check then refuses it). A flat crease
-(+-180) keeps its designed sign, because the layer order that decides it is not computed.
+What works and what does not (measured, tests/bench/bench_folded.py): the designed cube,
+octahedron, saddle, bump (0.3-2.2 s) and torus (~20 s, active-set rounds) fold exactly; random
+height fields fold about a third of the time; the bunny does not (34 of its 220 vertex tucks
+stay stretched or in front of a face: Levenberg-Marquardt stalls there, with the fins in the
+bisecting plane or free). The paper's sink folds (4.3.3) are not made: a tuck's depth is limited
+only by the half-spaces (and, on a closed mesh, by the inside check). A flat crease (+-180)
+keeps its designed sign, because the layer order that decides it is not computed.
 """
 
 from __future__ import annotations
@@ -45,10 +52,9 @@ from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
 from ..mesh.topology import Topology
 from ..pattern.crease_pattern import CreasePattern
+from ..pattern.verify_folded import (check_angles, check_crossing, check_inside, check_isometry, check_surface,
+                                     face_pairs, is_closed, mesh_triangles, signed_fold_angles, winding_numbers)
 from .tuck_proxy import joint_axes
-from ..pattern.verify_folded import (face_pairs, signed_fold_angles, check_angles, check_crossing, is_closed,
-                                     mesh_triangles, winding_numbers,
-                                     check_inside, check_isometry, check_surface)
 
 MAX_ITER = 3000  # Levenberg-Marquardt steps per solve (near flat crimps it converges slowly)
 TOL = 1e-8  # the solver stops at this largest relative length residual
