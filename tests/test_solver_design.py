@@ -114,3 +114,21 @@ def test_bunny_designs_and_verifies(tmp_path):
     for key, entry in report["conditions"].items():
         if entry["required"] and entry["min_slack"] is not None:
             assert entry["min_slack"] >= -1e-9, key
+
+
+def test_a_genus_two_slab_designs_end_to_end(tmp_path):
+    """A closed surface of genus 2 (a 5 x 3 slab with two holes): cut to a disk through both
+    handles, solved, creased, written, and accepted by the independent verifier."""
+    from _meshes import voxels
+
+    from origamifab.mesh.topology import Topology
+    from origamifab.origamizer.design import design
+    from origamifab.pattern.fold import write_fold
+
+    mesh = voxels({(x, y, 0) for x in range(5) for y in range(3)} - {(1, 1, 0), (3, 1, 0)}, name="genus2")
+    assert Topology(mesh).genus == 2
+    cp, report = design(mesh)
+    assert report["efficiency"] > 0.05
+    write_fold(cp, tmp_path / "g2.fold")
+    result = verify_file(tmp_path / "g2.fold", mesh)
+    assert result.ok, result.summary()
