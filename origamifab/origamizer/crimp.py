@@ -38,8 +38,9 @@ def _flat_valleys(cp: CreasePattern) -> dict[tuple[int, int], int]:
 
 def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> CreasePattern:
     """The pattern with crimp creases in every tuck flap hinged at a mesh vertex (see the module
-    docstring): a tuck triangle (A, X, Y) whose corner A goes to a mesh vertex and whose side XY
-    is a flat valley is split by creases from A to points of XY at `fractions` along it; a fin
+    docstring): a tuck face with one corner A that goes to a mesh vertex and a flat valley XY
+    across from it (the longest, if several) is split by creases from A to points of XY that
+    divide the angle X A Y at `fractions`; a fin
     (an edge-tuck face with a side A B on a mesh edge and a flat valley side C D) gets creases
     from A and from B to points of CD, A's on the half of CD nearer A, B's on the other half.
     The points on a valley are shared with the mirror face across it."""
@@ -93,12 +94,18 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
         n = len(face)
         if cp.face_kind[f] in ("vertex-tuck", "edge-tuck"):
             hinged = [k for k in range(n) if on_mesh[face[k]]]
-            if n == 3 and len(hinged) == 1:
+            if len(hinged) == 1:
+                # a flap (A, ..., X, Y, ...) with the flat valley XY across from its corner A
                 k = hinged[0]
-                a, x, y = face[k], face[(k + 1) % 3], face[(k + 2) % 3]
-                if is_valley(x, y):
+                ring = [face[(k + m) % n] for m in range(n)]  # A first
+                sides = [m for m in range(1, n - 1) if is_valley(ring[m], ring[m + 1])]
+                if sides:
+                    m = max(sides, key=lambda m: float(np.linalg.norm(np.subtract(V[ring[m]], V[ring[m + 1]]))))
+                    a, x, y = ring[0], ring[m], ring[m + 1]
                     chain = list(dict.fromkeys([x, *(point_on(x, y, at_angle(a, x, y, t)) for t in fractions), y]))
-                    parts = [[a, chain[m], chain[m + 1]] for m in range(len(chain) - 1)]
+                    parts = [[a, *ring[1:m], chain[0], chain[1]]]
+                    parts += [[a, chain[q], chain[q + 1]] for q in range(1, len(chain) - 2)]
+                    parts += [[a, chain[-2], chain[-1], *ring[m + 2:]]]
                     chords += [(a, p) for p in chain[1:-1]]
             elif n == 4 and cp.face_kind[f] == "edge-tuck" and len(hinged) == 2:
                 k = next((k for k in hinged if (k + 1) % 4 in hinged), None)
