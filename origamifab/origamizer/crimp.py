@@ -36,6 +36,19 @@ def _flat_valleys(cp: CreasePattern) -> dict[tuple[int, int], int]:
     return out
 
 
+def _through_points(face: list[int], chains: dict[tuple[int, int], list[int]]) -> list[int]:
+    """The face with the points made on its sides inserted in order (a face across a split valley
+    from a crimped flap gets them too)."""
+    out: list[int] = []
+    for a, b in zip(face, face[1:] + face[:1]):
+        chain = chains.get((a, b) if a < b else (b, a))
+        out.append(a)
+        if chain is not None:
+            inner = chain[1:-1] if chain[0] == a else chain[-2:0:-1]
+            out += [p for p in inner if p not in face]
+    return out
+
+
 def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> CreasePattern:
     """The pattern with crimp creases in every tuck flap hinged at a mesh vertex (see the module
     docstring): a tuck face with one corner A that goes to a mesh vertex and a flat valley XY
@@ -131,13 +144,14 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
             molecules.append(cp.face_molecule[f] if cp.face_molecule is not None else -1)
     if not split_points:
         return cp
+    chains = {key: [key[0], *(pts[u] for u in sorted(pts)), key[1]] for key, pts in split_points.items()}
+    faces = [_through_points(face, chains) for face in faces]
     edges, assignment, angles = [], [], []
     for (a, b), asg, ang in zip(cp.edges.tolist(), cp.assignment, cp.fold_angle.tolist()):
         key = (a, b) if a < b else (b, a)
         pieces = [(a, b)]
-        if key in split_points:
-            chain = [key[0], *(split_points[key][u] for u in sorted(split_points[key])), key[1]]
-            pieces = list(zip(chain, chain[1:]))
+        if key in chains:
+            pieces = list(zip(chains[key], chains[key][1:]))
         for piece in pieces:
             edges.append(piece)
             assignment.append(asg)
