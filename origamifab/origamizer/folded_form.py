@@ -35,9 +35,10 @@ Method, from the crease pattern and the mesh only:
 
 What works and what does not (measured, tests/bench/bench_folded.py): the designed cube,
 octahedron, saddle, bump (0.3-2.2 s) and torus (~20 s, active-set rounds) fold exactly; random
-height fields fold about a third of the time; the bunny does not (34 of its 220 vertex tucks
-stay stretched or in front of a face: Levenberg-Marquardt stalls there, with the fins in the
-bisecting plane or free). The paper's sink folds (4.3.3) are not made: a tuck's depth is limited
+height fields fold about a third of the time; the bunny does not: 11 of its 220 vertex tucks
+stay stretched (Levenberg-Marquardt and scipy's least_squares both stall, with the fins in the
+bisecting plane or free). The one looked at (vertex 5) is on the cut, where the boundary
+molecules and digon tucks have no crimps. The paper's sink folds (4.3.3) are not made: a tuck's depth is limited
 only by the half-spaces (and, on a closed mesh, by the inside check). A flat crease (+-180)
 keeps its designed sign, because the layer order that decides it is not computed.
 """
