@@ -250,7 +250,7 @@ def _triangle_distances(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
 
 
 def _outside_half_spaces(Y: np.ndarray, cls: np.ndarray, fixed_cls: np.ndarray, mesh: PolyMesh,
-                         scale: float, edge: float) -> HalfSpaces | None:
+                         scale: float, surface: ScaledSurface) -> HalfSpaces | None:
     """For every free point outside the closed solid (winding number < 1/2, off the surface), the
     half-space behind the mesh face nearest to it; None when every point is inside."""
     points = np.unique(cls[~fixed_cls[cls]])
@@ -262,12 +262,12 @@ def _outside_half_spaces(Y: np.ndarray, cls: np.ndarray, fixed_cls: np.ndarray, 
     owner = np.array([f for f, face in enumerate(mesh.faces) for _ in range(len(face) - 2)])
     dist = _triangle_distances(Y[out], tris)
     tri = np.argmin(dist, axis=1)
+    edge = surface.edge
     far = dist[np.arange(len(out)), tri] > 1e-9 * edge
     if not far.any():
         return None
     faces = owner[tri[far]]
-    normals, offsets = _face_planes(mesh, scale)
-    return HalfSpaces(out[far], normals[faces], offsets[faces] - MARGIN_REL * edge, edge)
+    return HalfSpaces(out[far], surface.normals[faces], surface.offsets[faces] - MARGIN_REL * edge, edge)
 
 
 def _edge_faces(mesh: PolyMesh) -> dict[int, list[int]]:
@@ -370,33 +370,52 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray,
     return fixed, np.array(sorted(saddle), dtype=np.int64).reshape(-1, 2)
 
 
-def sector_half_spaces(Y: np.ndarray, saddle: np.ndarray, mesh: PolyMesh, scale: float, edge: float,
-                       axis: np.ndarray, margin_rel: float = MARGIN_REL) -> HalfSpaces:
+@dataclass(frozen=True)
+class ScaledSurface:
+    """The scaled mesh as the half-space choices read it, built once per fold_exact: vertices,
+    face planes, every vertex's corners (face, side to the next corner, side to the previous
+    one), the joint axes and the mean edge length."""
+
+    vertices: np.ndarray
+    normals: np.ndarray
+    offsets: np.ndarray
+    corners: dict[int, list[tuple[int, np.ndarray, np.ndarray]]]
+    axis: np.ndarray  # (V, 3) tuck_proxy.joint_axes
+    edge: float
+
+    @staticmethod
+    def of(mesh: PolyMesh, scale: float, edge: float) -> "ScaledSurface":
+        V = mesh.vertices * scale
+        normals, offsets = _face_planes(mesh, scale)
+        corners: dict[int, list[tuple[int, np.ndarray, np.ndarray]]] = {}
+        for f, face in enumerate(mesh.faces):
+            for k, v in enumerate(face):
+                corners.setdefault(v, []).append((f, V[face[(k + 1) % len(face)]] - V[v], V[face[k - 1]] - V[v]))
+        return ScaledSurface(V, normals, offsets, corners, joint_axes(Topology(mesh))[0], edge)
+
+
+def sector_half_spaces(Y: np.ndarray, saddle: np.ndarray, surface: ScaledSurface,
+                       margin_rel: float = MARGIN_REL) -> HalfSpaces:
     """For tuck points (class, vertex) at saddle or concave vertices: the half-space of the face
     around the vertex that lies over each point where it is now. Seen along the vertex's joint
     axis (tuck_proxy.joint_axes: every face of the fan faces away from it where its margin is
     positive) the fan is a height field, so the face over a point is the one whose corner holds
-    the point's direction projected along the axis; over none, the face it is most in front of.
-    `axis`: (V, 3) the joint axes."""
+    the point's direction projected along the axis; over none, the face it is most in front of."""
     if len(saddle) == 0:
         return HalfSpaces.none()
-    V = mesh.vertices * scale
-    normals, offsets = _face_planes(mesh, scale)
+    normals, corners = surface.normals, surface.corners
     rows: list[tuple[int, int]] = []
-    corners: dict[int, list[tuple[int, np.ndarray, np.ndarray]]] = {}
-    for f, face in enumerate(mesh.faces):
-        for k, v in enumerate(face):
-            corners.setdefault(v, []).append((f, V[face[(k + 1) % len(face)]] - V[v], V[face[k - 1]] - V[v]))
     for c, i in saddle.tolist():
-        u = Y[c] - V[i]
-        out = -axis[i]
+        u = Y[c] - surface.vertices[i]
+        out = -surface.axis[i]
         over = [f for f, e_next, e_prev in corners.get(i, [])
                 if np.cross(e_next, u) @ out >= 0 and np.cross(u, e_prev) @ out >= 0]
         if not over and corners.get(i):
             over = [max(corners[i], key=lambda t: float(normals[t[0]] @ u))[0]]
         rows += [(c, f) for f in over]
     arr = np.array(rows, dtype=np.int64).reshape(-1, 2)
-    return HalfSpaces(arr[:, 0], normals[arr[:, 1]], offsets[arr[:, 1]] - margin_rel * edge, edge)
+    return HalfSpaces(arr[:, 0], normals[arr[:, 1]], surface.offsets[arr[:, 1]] - margin_rel * surface.edge,
+                      surface.edge)
 
 
 def _snap_surface(cp: CreasePattern, mesh: PolyMesh, X: np.ndarray, fixed: np.ndarray) -> None:
@@ -515,7 +534,7 @@ def _components(free: np.ndarray, pairs: np.ndarray, fixed: np.ndarray) -> list[
 
 
 def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray, behind: HalfSpaces,
-                saddle: np.ndarray, mesh: PolyMesh, scale: float, axis: np.ndarray, tol: float,
+                saddle: np.ndarray, surface: ScaledSurface, tol: float,
                 max_iter: int) -> tuple[np.ndarray, float, float]:
     """Solve one group of free classes: first its lengths alone (from the current positions), then
     with its tuck points held behind the surface (started together, the half-spaces stall the
@@ -530,7 +549,7 @@ def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.n
     Y, _ = levenberg_marquardt(Y, part, pairs[rows], target[rows], START_TOL, max_iter)
     chosen = None
     for _ in range(SECTOR_ROUNDS):
-        sector = sector_half_spaces(Y, my_saddle, mesh, scale, behind.scale, axis)
+        sector = sector_half_spaces(Y, my_saddle, surface)
         key = (sector.point.tobytes(), sector.normal.tobytes())
         if key == chosen:
             break
@@ -582,16 +601,16 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     free = np.flatnonzero((counts > 0) & ~fixed_cls)
     behind, saddle = tuck_half_spaces(cp, mesh, cls)
     scale = float(cp.mesh_scale)
-    axis, _ = joint_axes(Topology(mesh))
+    surface = ScaledSurface.of(mesh, scale, behind.scale)
     parts = _components(free, uniq, fixed_cls)
     Y = Xc.copy()
     failures: list[str] = []
     for part in parts:
-        Y, worst, front = _solve_part(Y, part, uniq, target, behind, saddle, mesh, scale, axis, tol, max_iter)
+        Y, worst, front = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter)
         if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:
             # start again from an umbrella around the joint axis
-            Y2, worst, front = _solve_part(_umbrella_start(Y, part, cp, cls, on_mesh, mesh, axis), part, uniq,
-                                           target, behind, saddle, mesh, scale, axis, tol, max_iter)
+            Y2, worst, front = _solve_part(_umbrella_start(Y, part, cp, cls, on_mesh, mesh, surface.axis), part, uniq,
+                                           target, behind, saddle, surface, tol, max_iter)
             if worst <= ISOMETRY_TOL and front <= -0.5 * MARGIN_REL:
                 Y = Y2
                 continue
@@ -599,7 +618,7 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
             # let the fins around this vertex tuck turn about their edges too, with the vertex
             # tucks at their other ends
             wider = _with_neighbours(part, parts, uniq, fixed_cls & ~on_mesh)
-            Y2, worst, front = _solve_part(Y, wider, uniq, target, behind, saddle, mesh, scale, axis, tol, max_iter)
+            Y2, worst, front = _solve_part(Y, wider, uniq, target, behind, saddle, surface, tol, max_iter)
             if worst <= ISOMETRY_TOL and front <= -0.5 * MARGIN_REL:
                 Y = Y2
                 continue
@@ -617,15 +636,15 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
         # tucks that reach through the solid elsewhere: hold each such point behind the face it
         # came out of as well, and solve its part again (an active set, a few rounds)
         for _ in range(OUTSIDE_ROUNDS):
-            more = _outside_half_spaces(Y, cls, fixed_cls, mesh, scale, behind.scale)
+            more = _outside_half_spaces(Y, cls, fixed_cls, mesh, scale, surface)
             if more is None:
                 break
             behind = behind.extended(more)
             touched = set(more.point.tolist())
             for part in parts:
                 if touched.intersection(part.tolist()):
-                    Y = _solve_part(Y, part, uniq, target, behind, saddle, mesh, scale, axis, tol, max_iter)[0]
-    behind = behind.extended(sector_half_spaces(Y, saddle, mesh, scale, behind.scale, axis))
+                    Y = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter)[0]
+    behind = behind.extended(sector_half_spaces(Y, saddle, surface))
     out = Y[cls]
     if len(behind.point):
         over = (np.einsum("ij,ij->i", behind.normal, Y[behind.point]) - behind.offset) / behind.scale
