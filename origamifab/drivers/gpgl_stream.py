@@ -14,7 +14,7 @@ import time
 from typing import Any
 
 from ..errors import DeviceError, StreamFault
-from .plotter_stream import (Delivery, PlotterStats, device_fault, queued,
+from .plotter_stream import (Delivery, PlotterStats, count_batch, device_fault, queued, take_batch,
                              stopped_by_user, unexpected_input, wait_drained)
 from .progress import Progress, ProgressCallback
 from .serial_io import DeviceIO
@@ -123,17 +123,12 @@ class GpglStreamer:
                     if noise:
                         raise DeviceError(f"{self.name} sent unexpected data ({noise[:16].hex(' ')}); "
                                           f"check the baud rate and the cable")
-                    batch = bytearray()
-                    j = i
-                    while j < total and (not batch or len(batch) + len(commands[j]) <= self.chunk):
-                        batch += commands[j]
-                        j += 1
-                    self.io.write(bytes(batch))
+                    batch, j = take_batch(commands, i, self.chunk)
+                    self.io.write(batch)
                     self.delivery.wrote(len(batch))
                     if self.flow != "none":
                         wait_drained(self.io, self.chunk, self.timeout, "flow control")
-                    stats.bytes += len(batch)
-                    stats.commands += j - i
+                    count_batch(stats, batch, i, j)
                     i = j
                     if progress is not None:
                         progress(Progress(side=side, done=i, total=total, elapsed=time.monotonic() - t0))

@@ -18,7 +18,7 @@ import time
 from typing import Any
 
 from ..errors import DeviceError, StreamFault
-from .plotter_stream import (Delivery, PlotterStats, device_fault, queued,
+from .plotter_stream import (Delivery, PlotterStats, count_batch, device_fault, queued, take_batch,
                              stopped_by_user, unexpected_input, wait_drained)
 from .progress import Progress, ProgressCallback
 from .serial_io import DeviceIO
@@ -113,23 +113,18 @@ class HpglStreamer:
                     if self.flow != "poll" and time.monotonic() >= next_check:
                         self._free()  # alive, and how far it got
                         next_check = time.monotonic() + self.poll
-                    batch = bytearray()
-                    j = i
-                    while j < total and (not batch or len(batch) + len(commands[j]) <= budget):
-                        batch += commands[j].encode("ascii")
-                        j += 1
+                    batch, j = take_batch(commands, i, budget)
                     if self.flow != "poll":
                         noise = unexpected_input(self.io)
                         if noise:
                             raise DeviceError(f"{self.name} sent unexpected data ({noise[:16].hex(' ')}); "
                                               f"check the baud rate and the cable")
-                    self.io.write(bytes(batch))
+                    self.io.write(batch)
                     self.delivery.wrote(len(batch))
                     self.last_batch = len(batch)
                     if self.flow in ("xonxoff", "rtscts"):
                         wait_drained(self.io, self.chunk, self.timeout, "flow control")
-                    stats.bytes += len(batch)
-                    stats.commands += j - i
+                    count_batch(stats, batch, i, j)
                     i = j
                     if progress is not None:
                         progress(Progress(side=side, done=i, total=total, elapsed=time.monotonic() - t0))

@@ -23,6 +23,24 @@ class PlotterStats:
     seconds: float = 0.0
 
 
+def take_batch(commands: list[str] | list[bytes], i: int, limit: int) -> tuple[bytes, int]:
+    """commands[i:j] as bytes, as many whole commands as fit in `limit` bytes (at least one),
+    and j."""
+    batch = bytearray()
+    j = i
+    while j < len(commands) and (not batch or len(batch) + len(commands[j]) <= limit):
+        c = commands[j]
+        batch += c.encode("ascii") if isinstance(c, str) else c
+        j += 1
+    return bytes(batch), j
+
+
+def count_batch(stats: PlotterStats, batch: bytes, i: int, j: int) -> None:
+    """Add a written batch (commands i..j-1) to the stream's figures."""
+    stats.bytes += len(batch)
+    stats.commands += j - i
+
+
 def wait_drained(io: DeviceIO, keep: int, timeout: float, what: str) -> None:
     """Wait until at most `keep` bytes wait in the OS output queue (the device's flow control
     holds them back); DeviceError after `timeout` s without progress."""
