@@ -208,12 +208,12 @@ def test_convex_meshes_pass_the_necessary_conditions():
 
 def test_condition_slacks_are_vectorised_formulas():
     rng = np.random.default_rng(1)
-    phi, theta, tau, w, alpha, d = (rng.uniform(0.1, 2.0, 50) for _ in range(6))
+    phi, theta, tau, w, d = (rng.uniform(0.1, 2.0, 50) for _ in range(5))
     s10 = tuck_angle_slack(phi, theta, tau)
-    s11 = tuck_width_slack(w, tau, alpha, d)
+    s11 = tuck_width_slack(w, tau, theta, d)
     for k in range(50):
         assert math.isclose(s10[k], math.pi - tau[k] - (phi[k] - theta[k] / 2))
-        assert math.isclose(s11[k], 2 * math.sin(tau[k] - alpha[k] / 2) * d[k] - w[k])
+        assert math.isclose(s11[k], 2 * math.sin(tau[k] - theta[k] / 2) * d[k] - w[k])
 
 
 def test_evaluate_3d_reports_the_worst_place():
@@ -226,12 +226,13 @@ def test_evaluate_3d_reports_the_worst_place():
     phi = np.full(n, 0.5)
     phi[4] = 3.0  # too wide a Delaunay angle at one molecule
     w = np.zeros(n)
-    alpha = np.full(n, np.pi / 2)
-    report = evaluate_3d(proxy, i, j, theta, phi, w, alpha)
+    report = evaluate_3d(proxy, i, j, theta, phi, w)
     assert report["10"]["where"] == f"edge {i[4]}-{j[4]} at vertex {i[4]}"
     assert report["10"]["violations"] == 1
     assert math.isclose(report["10"]["min_slack"], np.pi - proxy.tau[4, 0] - 3.0)
-    assert report["11"]["violations"] == 0  # zero width always fits (tau' > alpha / 2 at a cube corner)
+    assert report["11"]["violations"] == 0  # zero width always fits (tau' > theta / 2 = 0)
+    wide = evaluate_3d(proxy, i, j, theta, phi, np.full(n, 10.0))  # wider than twice any axis
+    assert wide["11"]["violations"] == n
 
 
 # --------------------------------------------------------------------------- random convex solids

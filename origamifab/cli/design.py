@@ -17,6 +17,24 @@ def _cut_edge(ctx: click.Context, param: click.Parameter, values: tuple[str, ...
     return edges
 
 
+TUCK_CONDITIONS = ("10", "11", "13", "14")  # the 3D conditions on the tuck proxy
+
+
+def tuck_line(conditions: dict) -> str:
+    """One line for the 3D conditions: each one's minimum slack and whether it holds (a required
+    one always does in a returned layout; (10) and (11) are reported, not enforced)."""
+    parts = []
+    for key in TUCK_CONDITIONS:
+        entry = conditions.get(key)
+        if entry is None or entry["min_slack"] is None:
+            continue
+        state = "ok" if entry["violations"] == 0 else f"fails at {entry['violations']} ({entry['where']})"
+        parts.append(f"({key}) slack {entry['min_slack']:.3g} {state}")
+    if not parts:
+        return ""
+    return "3D conditions: " + ", ".join(parts) + "; (10), (11) reported, not enforced"
+
+
 def summary_text(report: dict, outputs: list[str]) -> str:
     """The short summary the command prints (also a library helper for the same text)."""
     m = report["molecules"]
@@ -31,8 +49,11 @@ def summary_text(report: dict, outputs: list[str]) -> str:
         "time: " + ", ".join(f"{k} {t[k] * 1000:.0f} ms" for k in ("load", "cut", "solve", "crease", "total")),
     ]
     worst = [(k, e["min_slack"]) for k, e in report["conditions"].items()
-             if e["required"] and e["min_slack"] is not None]
+             if e["required"] and e["min_slack"] is not None and k not in TUCK_CONDITIONS]
     lines.append("min slack: " + ", ".join(f"({k}) {s:.3g}" for k, s in worst))
+    tucks = tuck_line(report["conditions"])
+    if tucks:
+        lines.append(tucks)
     folded = report.get("folded_form", {"form": "approximate"})
     if folded["form"] == "exact":
         lines.append(f"folded form: exact ({folded['edges_added']} crease edges added by crimps, "
@@ -71,10 +92,14 @@ def summary_text(report: dict, outputs: list[str]) -> str:
               help="The folded form the .fold file carries: approximate (surface exact, tucks as "
                    "flat fins) or exact (crimp creases added, every face isometric within 1e-6, "
                    "tucks behind the surface; exit 1 naming the molecule where that fails).")
+@click.option("--flip-tucks", is_flag=True, default=False,
+              help="For a surface with a boundary: fold the tucks to the side the face normals "
+                   "point to instead of behind the surface (the paper's Figure 20 (b)).")
 @click.option("--report", "report_path", type=click.Path(dir_okay=False, path_type=str), default=None,
               help="Write the JSON report (the summary's figures and every condition's slack).")
 def command(mesh: str, outputs: tuple[str, ...], sheet_mm: float, root, cuts, cut_file, method,
-            trials: int | None, report_path, preview_path=None, fold: str = "approximate") -> None:
+            trials: int | None, report_path, preview_path=None, fold: str = "approximate",
+            flip_tucks: bool = False) -> None:
     """Design the crease pattern that folds into MESH (Tachi's Origamizer).
 
     Prints faces, molecules, sheet size, efficiency and the time of each step. When no valid
@@ -95,7 +120,7 @@ def command(mesh: str, outputs: tuple[str, ...], sheet_mm: float, root, cuts, cu
     if preview_path and Path(preview_path).suffix.lower() not in (".png", ".svg", ".pdf"):
         raise UserError(f"{preview_path}: a preview is .png, .svg or .pdf")
     cp, report = design(mesh, sheet_mm=sheet_mm, root=root, cuts=cuts, cut_file=cut_file, method=method,
-                        max_trials=trials, fold=fold)
+                        max_trials=trials, fold=fold, **({"flip_tucks": True} if flip_tucks else {}))
     for out in outputs:
         if Path(out).suffix.lower() in (".obj", ".glb"):
             from ..pattern.mesh_export import write_folded_mesh

@@ -1,7 +1,9 @@
-"""Evaluation of the 2D conditions of the paper on a solved molecule mesh: (1), (2), (4)-(9), (19).
+"""Evaluation of the conditions of the paper on a solved molecule mesh: the 2D ones (1), (2),
+(4)-(9), (19), and with the tuck proxy (tuck_proxy.py) the 3D ones (10), (11), (13), (14).
 
 Place in the pipeline: `solve` evaluates every condition on its result (the report, and the
 refusal to return a layout that violates one); the paper method and the benchmarks use it too.
+(13) and (14) depend on the polygons alone: `solve` checks them (corner_conditions) before any LP.
 
 Each condition gives its minimum slack (>= 0 means satisfied; equalities give minus their largest
 residual) and where it occurs, in mesh terms (a vertex, an edge i-j), plus the number of places
@@ -13,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from .molecules import KIND_BOUNDARY, MoleculeMesh
+from .tuck_proxy import TuckProxy, corner_slacks, evaluate_3d, slack_entry
 
 # condition -> (what it says, whether it is required of every returned layout)
 CONDITIONS = {
@@ -29,6 +32,12 @@ CONDITIONS = {
     "9o": ("the Delaunay angle over each outline side of a vertex molecule is at most pi/2 (its "
            "Voronoi vertex stays on the sheet)", True),
     "19": ("Delaunay base angles >= -theta/2 (arcs for edge splitting stay inside)", False),
+    "10": ("phi - theta/2 <= pi - tau' at both ends of every edge-tucking molecule (tuck angle: "
+           "crimps can turn the tuck onto the joint axis of the tuck proxy)", False),
+    "11": ("w <= 2 sin(tau' - theta/2) d' at both ends of every edge-tucking molecule (tuck width: "
+           "the crease folded onto the joint axis fits its depth d')", False),
+    "13": ("tau'(i, j0) + tau'(i, j1) < 2 pi - alpha at every polygon corner (necessary for 10)", True),
+    "14": ("max(tau'(i, j0), tau'(i, j1)) < pi at every polygon corner (necessary for 10)", True),
     "arcs": ("a vertex molecule dented by split digons is still a simple polygon (the digon corners "
              "on the arcs cross none of its other sides)", True),
 }
@@ -254,3 +263,52 @@ def failing(report: dict, tol: float = 1e-9) -> list[str]:
     """Names of the required conditions that the report shows violated."""
     return [k for k, e in report.items()
             if e["required"] and e["min_slack"] is not None and e["min_slack"] < -tol]
+
+
+def corner_conditions(mm: MoleculeMesh, proxy: TuckProxy, tol: float = 1e-9) -> dict:
+    """(13) and (14) at every corner of the surface polygons the molecule mesh uses (faces, or
+    their pieces where a face is triangulated), with the corner angle of the unfolded polygon.
+    Both inequalities are strict: zero slack is a violation. They depend on no LP variable."""
+    surface = np.array([k == "surface" for k in mm.poly_kind], dtype=bool)
+    c = np.flatnonzero(surface[mm.corner_poly])
+    p = mm.corner_poly[c]
+    start, size = mm.corner_start[p], np.diff(mm.corner_start)[p]
+    local = c - start
+    nxt, prv = start + (local + 1) % size, start + (local - 1) % size
+    to_next = mm.corner_uv[nxt] - mm.corner_uv[c]
+    to_prev = mm.corner_uv[prv] - mm.corner_uv[c]
+    alpha = (np.arctan2(to_prev[:, 1], to_prev[:, 0]) - np.arctan2(to_next[:, 1], to_next[:, 0])) % (2 * np.pi)
+    origin = np.asarray(mm.disk.vertex_origin, dtype=np.int64)
+    i, j0, j1 = origin[mm.corner_vertex[c]], origin[mm.corner_vertex[nxt]], origin[mm.corner_vertex[prv]]
+    s13, s14 = corner_slacks(proxy, i, j0, j1, alpha)
+    where = lambda k: f"vertex {int(i[k])} in face {int(mm.poly_element[p[k]])}"  # noqa: E731
+    report = {"13": slack_entry(s13, where, tol, strict=True), "14": slack_entry(s14, where, tol, strict=True)}
+    for key, entry in report.items():
+        entry["condition"] = CONDITIONS[key][0]
+        entry["required"] = CONDITIONS[key][1]
+    return report
+
+
+def tuck_conditions(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners: np.ndarray,
+                    proxy: TuckProxy, tol: float = 1e-9) -> dict:
+    """(10), (11), (13), (14) in the format of `evaluate`. (10) and (11) at every side of a vertex
+    molecule VTM(i) that borders an edge-tucking molecule ETM(i, j) (both ends of each, the
+    pieces of a split molecule each on its own, the molecules on the disk's boundary edges too;
+    not the boundary molecules ETM(i, o), which stand on no mesh edge; sides of zero width are
+    skipped, as in (9)): theta, w as seen from i, phi the apex angle of the Delaunay triangle of
+    VTM(i)'s corners on that side (delaunay_side_angles), tau'(i, j) and d'(i) of the proxy."""
+    theta_v, w_v = vertex_sides(mm, theta, w)
+    phi_d, _, _ = delaunay_side_angles(mm, corners)
+    m = mm.fan_mol
+    ks = np.flatnonzero((mm.mol_kind[m] != KIND_BOUNDARY) & np.isfinite(phi_d))
+    origin = np.asarray(mm.disk.vertex_origin, dtype=np.int64)
+    v = mm.fan_vertex[ks]
+    other = np.where(mm.fan_sign[ks] > 0, mm.mol_j[m[ks]], mm.mol_i[m[ks]])
+    where = lambda k: f"{_where_molecule(mm, m[ks[k]])} at {_where_vertex(mm, v[k])}"  # noqa: E731
+    report = evaluate_3d(proxy, origin[v], origin[other], theta_v[ks], phi_d[ks], w_v[ks],
+                         scale=mm.mean_edge_length, tol=tol, where=where)
+    report.update(corner_conditions(mm, proxy, tol))
+    for key, entry in report.items():
+        entry["condition"] = CONDITIONS[key][0]
+        entry["required"] = CONDITIONS[key][1]
+    return report

@@ -57,7 +57,8 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     "approximate" keeps crease's folded form (surface exact, tucks as flat fins); "exact" adds
     the crimp creases (crimp.add_crimps) and solves the exact folded form (folded_form.fold_exact),
     a DesignError naming the molecule when there is none. Other keyword
-    options go to solve (see origamizer.solve.SolveOptions). Raises DesignError when no cut
+    options go to solve (see origamizer.solve.SolveOptions; flip_tucks=True folds the tucks of a
+    surface with boundary to the other side). Raises DesignError when no cut
     gives a valid layout, UserError for bad input."""
     from ..mesh.cut import cut
     from ..mesh.cut_search import search_cuts
@@ -193,6 +194,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
         "mesh_scale": cp.mesh_scale,
         "efficiency": r["efficiency"],
         "conditions": r["conditions"],
+        "tuck_proxy": r["tuck_proxy"],
         "remapped": r["remapped"],
         "cuts_tried": tried,
         "folded_form": folded,

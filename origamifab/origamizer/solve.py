@@ -5,7 +5,9 @@ rotation LP (rotation.py), the translation LP (translation.py), a few rounds tha
 room where the outline condition 9o fails and hold at theta = 0 the molecules where 9* fails,
 remapping when the translation has no solution or an absurd one (remap.py), edge splitting where
 9* still fails (splitting.py: rectangles into parallel strips, tilted molecules on their apex
-arcs), the evaluation of every condition (conditions.py), then the sheet is turned so that the smallest square holding it is axis-aligned. When the
+arcs), the evaluation of every condition (conditions.py; the 3D ones (10), (11), (13), (14) on
+the tuck proxy of the input mesh, tuck_proxy.py: (13) and (14) are checked before any LP, since
+they depend on the polygons alone), then the sheet is turned so that the smallest square holding it is axis-aligned. When the
 polygons kept whole leave no valid layout, all of them are triangulated and solve tries again. A layout that violates a required condition is never returned: DesignError names
 the conditions, where they fail, and what to change.
 
@@ -22,7 +24,7 @@ import numpy as np
 
 from ..errors import DesignError, UserError
 from ..mesh.disk import Disk
-from .conditions import evaluate, failing
+from .conditions import corner_conditions, evaluate, failing, tuck_conditions
 from .layout import EdgeMolecule, Layout, PlacedPolygon, VertexMolecule
 from .molecules import KIND_BOUNDARY, MoleculeMesh, build_molecules
 from .remap import remap_target
@@ -30,6 +32,7 @@ from .conditions import delaunay_side_angles
 from .rotation import OUTLINE_ROOM, least_squares_theta, outline_pair_rows, solve_theta, upper_margin
 from .splitting import SMALL_THETA, condition_9_failures, fix_condition_9
 from .translation import place_rotations, solve_translation
+from .tuck_proxy import TuckProxy, tuck_proxy
 from .voronoi_room import refine_for_crease_room
 
 
@@ -57,6 +60,9 @@ class SolveOptions:
     # then with when that could change anything, and keeps the smaller sheet; False / True
     # make one pass (the design search screens cuts without, then holds for the best ones)
     hold: bool | None = None
+    # tucks on the other side of a surface with boundary (paper Figure 20 (b)): the tuck proxy's
+    # joint axes point along the outward normals instead of against them
+    flip_tucks: bool = False
 
 
 @dataclass
@@ -313,11 +319,38 @@ def rotation_margin(disk: Disk, mm: MoleculeMesh | None = None) -> float:
     return upper_margin(mm, least_squares_theta(mm))
 
 
+_PROXIES: list[tuple[object, bool, TuckProxy]] = []  # the last few tuck proxies built, by mesh
+_PROXY_CACHE_SIZE = 4
+
+
+def mesh_tuck_proxy(mesh, flip: bool = False) -> TuckProxy:
+    """The tuck proxy of `mesh` (tuck_proxy.tuck_proxy), built once per mesh object and side: the
+    cut search solves several disks of one mesh. flip on a closed mesh is a UserError (its tucks
+    must go inside the solid)."""
+    for known, side, proxy in _PROXIES:
+        if known is mesh and side == flip:
+            return proxy
+    if flip and not _has_boundary(mesh):
+        raise UserError("flipped tucks need a surface with a boundary: a closed mesh folds its "
+                        "tucks inside; leave out --flip-tucks")
+    proxy = tuck_proxy(mesh, flip=flip)
+    _PROXIES.append((mesh, flip, proxy))
+    del _PROXIES[:-_PROXY_CACHE_SIZE]
+    return proxy
+
+
+def _has_boundary(mesh) -> bool:
+    """Some edge of the mesh is used by one face only."""
+    ids = np.array([mesh.edge_index[(a, b) if a < b else (b, a)] for f in mesh.faces
+                    for a, b in zip(f, f[1:] + f[:1])], dtype=np.int64)
+    return bool((np.bincount(ids, minlength=len(mesh.edges)) == 1).any())
+
+
 def solve(disk: Disk, method: str = "lp", molecules: MoleculeMesh | None = None, **options) -> Layout:
     """Solve the molecule mesh of `disk` (Sections 5-7) and return the Layout (mesh units).
 
     Options: see SolveOptions (triangulate, min_width, margin_fraction, margin_cap, remap_steps,
-    split, hold). molecules: build_molecules(disk) (triangulate="concave") if the caller has it.
+    split, hold, flip_tucks). molecules: build_molecules(disk) (triangulate="concave") if the caller has it.
     Raises DesignError when no layout satisfying the conditions is found."""
     if method not in ("lp", "paper"):
         raise UserError(f"unknown solve method {method!r}; use 'lp' or 'paper'")
@@ -349,6 +382,17 @@ def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> La
     t0 = time.perf_counter()
     mm = build_molecules(disk, opts.triangulate) if mm is None else mm
     timings["preprocess"] = time.perf_counter() - t0
+    t_proxy = time.perf_counter()
+    proxy = mesh_tuck_proxy(disk.mesh, opts.flip_tucks)
+    corners_3d = corner_conditions(mm, proxy)
+    timings["tuck_proxy"] = time.perf_counter() - t_proxy
+    for key in ("13", "14"):
+        entry = corners_3d[key]
+        if entry["violations"]:
+            raise DesignError(
+                f"condition ({key}) fails at {entry['where']} (slack {entry['min_slack']:.3g}): the tuck "
+                f"proxy's joint axis there leaves no room to tuck that corner; triangulate the face "
+                f"(a concave corner) or cut through that vertex")
     timings["mapping"] = timings["splitting"] = 0.0
     # ours: first theta as the rotation LP gives it, split on the apex arcs where 9* fails; if
     # 9* failed at a tilted molecule on the way, or a condition is left failing, again with such
@@ -397,6 +441,9 @@ def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> La
                             f"{_worst_vertex(mp.mm)} or choose another root face (--root)")
         error.hold_would_change = bool(hold_changes)  # a pass with hold=True might succeed
         raise error
+    t3 = time.perf_counter()
+    conditions.update(tuck_conditions(mp.mm, mp.theta, mp.w, mp.corners, proxy))
+    timings["tuck_proxy"] += time.perf_counter() - t3
     # turn the sheet so that its smallest containing square is axis-aligned
     c, s = np.cos(-angle), np.sin(-angle)
     rot = np.array([[c, -s], [s, c]])
@@ -423,6 +470,12 @@ def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> La
         "remap_blend": mp.remap_blend,
         "hold_would_change": bool(hold_changes),  # a pass with hold=True could give another sheet
         "descent_steps": list(mp.iterations),
+        "tuck_proxy": {
+            "side": "flipped (along the outward normals)" if proxy.flip else "behind the surface",
+            "offset": proxy.offset,
+            "trim_rounds": proxy.trim_rounds,
+            "min_depth": float(proxy.depth[proxy.depth > 0].min()) if (proxy.depth > 0).any() else 0.0,
+        },
         "timings": timings,
     }
     return build_layout(mp, disk, report)

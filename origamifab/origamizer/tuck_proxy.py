@@ -23,13 +23,27 @@ Surfaces with a boundary: the tucks go behind the surface, the side opposite the
 given by the face orientation (Figure 20 (a)); `flip=True` puts them on the other side (Figure 20
 (b)) — every axis is reversed and tau' becomes pi - tau'.
 
-Conditions (angles in radians, lengths in mesh units; slack >= 0 means satisfied):
-- (10) phi(i, j) - theta(i, j) / 2 <= pi - tau'(i, j)
-- (11) w(i, j) <= 2 sin(tau'(i, j) - alpha(i, j) / 2) d'(i), as the paper prints it; alpha(i, j) is
-  the sector angle of the face before edge ij counter-clockwise around i.
+Conditions (angles in radians, lengths in mesh units; slack >= 0 means satisfied), for the
+edge-tucking molecule ETM(i, j) seen from vertex i (theta, w as seen from i: the trapezoid widens
+away from i when theta > 0):
+- (10) phi(i, j) - theta(i, j) / 2 <= pi - tau'(i, j): the potential tuck angle
+  tau = pi - phi + theta / 2 (the angle at the corner A of VTM(i) between the leg A B, on edge ij,
+  and the crease from A to the Voronoi vertex O of the Delaunay triangle over ETM(i, j)'s side:
+  pi / 2 + theta / 2 inside the trapezoid plus pi / 2 - phi inside that triangle) is at least
+  tau'(i, j), because crimps can only reduce it.
+- (11) w(i, j) <= 2 sin(tau'(i, j) - theta(i, j) / 2) d'(i). The paper prints alpha(i, j) where
+  we put theta(i, j); derivation (tuck_width_slack): after the crimps the crease of the tuck flap
+  that leaves A at angle tau' from the leg lies on the joint axis; it ends where it meets the
+  flap's folded edge, the trapezoid's axis line (at distance w / 2 from A, at angle theta / 2 to
+  the leg), so its length is d_edge = (w / 2) / sin(tau' - theta / 2), and d_edge <= d'(i) is
+  (11). Where (10) holds the crease meets that line inside the flap (on the trapezoid's axis, or
+  on the Voronoi valley M O that continues it into VTM(i)). A flat vertex (tau' = pi / 2,
+  theta = 0) gives w / 2 <= d': the fin of depth w / 2 fits the proxy.
 - (13) tau'(i, j0) + tau'(i, j1) < 2 pi - alpha, (14) max(tau'(i, j0), tau'(i, j1)) < pi, at the
-  corner of a face at vertex i between its edges ij0 and ij1 (alpha its corner angle); the paper
-  needs them at concave corners, and Section 7.2 at every corner once molecules are split.
+  corner of a polygon at vertex i between its edges ij0 and ij1 (alpha its corner angle). By the
+  triangle inequality on the sphere tau'(i, j0) + tau'(i, j1) >= 2 pi - alpha at a reflex corner
+  (alpha > pi), so (13) fails at every concave corner (why Section 5.2 triangulates them); at a
+  convex corner it fails only when the axis lies in the polygon's plane.
 """
 
 from __future__ import annotations
@@ -45,6 +59,7 @@ from ..mesh.topology import Topology
 OFFSET = 1.0  # default offset depth, in mean edge lengths
 MAX_STRETCH = 3.0  # an axis is at most this many offsets long
 SHRINK = 0.6  # factor applied to the axes of intersecting triangles per trimming round
+HIT_SHARE = 0.5  # an axis starts at most this share of the way to the surface it points at
 
 
 @dataclass(frozen=True)
@@ -82,18 +97,16 @@ class TuckProxy:
         return _angle(self.axis[i], self.mesh.vertices[j] - self.mesh.vertices[i])
 
     def necessary_conditions(self) -> dict[str, dict]:
-        """(13) and (14) at every face corner: {"13": entry, "14": entry, ...} in the format of
-        conditions.evaluate (min_slack, where, violations), each also restricted to the concave
-        corners ("13 concave", "14 concave")."""
-        t0 = self.tau_prime(self.corner_vertex, self.corner_next)
-        t1 = self.tau_prime(self.corner_vertex, self.corner_prev)
-        s13 = 2 * np.pi - self.corner_alpha - (t0 + t1)
-        s14 = np.pi - np.maximum(t0, t1)
+        """(13) and (14) at every face corner of the mesh: {"13": entry, "14": entry, ...} in the
+        format of conditions.evaluate (min_slack, where, violations; both are strict, so a zero
+        slack is a violation), each also restricted to the concave corners ("13 concave",
+        "14 concave")."""
+        s13, s14 = corner_slacks(self, self.corner_vertex, self.corner_next, self.corner_prev, self.corner_alpha)
         where = self._where_corner
         concave = np.flatnonzero(self.corner_alpha > np.pi)
-        report = {"13": slack_entry(s13, where), "14": slack_entry(s14, where)}
-        report["13 concave"] = slack_entry(s13[concave], lambda k: where(int(concave[k])))
-        report["14 concave"] = slack_entry(s14[concave], lambda k: where(int(concave[k])))
+        report = {"13": slack_entry(s13, where, strict=True), "14": slack_entry(s14, where, strict=True)}
+        report["13 concave"] = slack_entry(s13[concave], lambda k: where(int(concave[k])), strict=True)
+        report["14 concave"] = slack_entry(s14[concave], lambda k: where(int(concave[k])), strict=True)
         return report
 
     def _where_corner(self, k: int) -> str:
@@ -106,19 +119,42 @@ def tuck_angle_slack(phi: np.ndarray, theta: np.ndarray, tau_prime: np.ndarray) 
     return (np.pi - np.asarray(tau_prime)) - (np.asarray(phi) - 0.5 * np.asarray(theta))
 
 
-def tuck_width_slack(w: np.ndarray, tau_prime: np.ndarray, alpha: np.ndarray, depth: np.ndarray) -> np.ndarray:
-    """Slack of (11): 2 sin(tau' - alpha / 2) d' - w, elementwise (mesh units)."""
-    return 2.0 * np.sin(np.asarray(tau_prime) - 0.5 * np.asarray(alpha)) * np.asarray(depth) - np.asarray(w)
+def tuck_width_slack(w: np.ndarray, tau_prime: np.ndarray, theta: np.ndarray, depth: np.ndarray) -> np.ndarray:
+    """Slack of (11): d'(i) - d_edge(i, j) expressed as a width, 2 sin(tau' - theta / 2) d' - w
+    (mesh units), elementwise. theta(i, j) and w(i, j) as seen from i.
+
+    Derivation: in the flat-folded flap at the corner A (vertex i) the leg A B runs along edge ij
+    and the flap's folded edge is the trapezoid's axis, at angle theta / 2 to the leg and at
+    distance w / 2 from A (the midpoint M of the side of width w is on it and A M is perpendicular
+    to it). The crimps turn the flap so that the crease leaving A at angle tau' from the leg lies on
+    the joint axis; that crease reaches the folded edge after d_edge = (w / 2) / sin(tau' - theta / 2).
+    d_edge <= d' is w <= 2 sin(tau' - theta / 2) d' (the paper's (11) with its alpha read as theta:
+    with the face's sector angle a flat vertex would give w <= 2 sin(pi / 2 - alpha / 2) d' instead
+    of the fin depth w / 2 <= d'). Where sin(tau' - theta / 2) <= 0 the crease never meets the folded
+    edge: any width > 0 fails."""
+    return 2.0 * np.sin(np.asarray(tau_prime) - 0.5 * np.asarray(theta)) * np.asarray(depth) - np.asarray(w)
 
 
-def slack_entry(slack: np.ndarray, where: Callable[[int], str], tol: float = 1e-9) -> dict:
-    """{"min_slack", "where", "violations"} of a slack array (NaN entries are ignored)."""
+def corner_slacks(proxy: "TuckProxy", i: np.ndarray, j0: np.ndarray, j1: np.ndarray,
+                  alpha: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Slacks of (13) and (14) at polygon corners: vertex i between its neighbours j0 and j1 (mesh
+    vertices; any polygon, e.g. a piece of a triangulated face), corner angle alpha."""
+    t0 = proxy.tau_prime(i, j0)
+    t1 = proxy.tau_prime(i, j1)
+    return 2 * np.pi - np.asarray(alpha) - (t0 + t1), np.pi - np.maximum(t0, t1)
+
+
+def slack_entry(slack: np.ndarray, where: Callable[[int], str], tol: float = 1e-9, strict: bool = False) -> dict:
+    """{"min_slack", "where", "violations"} of a slack array (NaN entries are ignored). A place
+    violates the condition when its slack is below -tol, or with `strict` (a strict inequality)
+    at most tol."""
     slack = np.asarray(slack, dtype=float)
     ok = np.flatnonzero(np.isfinite(slack))
     if len(ok) == 0:
         return {"min_slack": None, "where": None, "violations": 0}
     k = int(ok[np.argmin(slack[ok])])
-    return {"min_slack": float(slack[k]), "where": where(k), "violations": int((slack[ok] < -tol).sum())}
+    bad = slack[ok] <= tol if strict else slack[ok] < -tol
+    return {"min_slack": float(slack[k]), "where": where(k), "violations": int(bad.sum())}
 
 
 def evaluate_3d(
@@ -128,25 +164,27 @@ def evaluate_3d(
     theta: np.ndarray,
     phi: np.ndarray,
     w: np.ndarray,
-    alpha: np.ndarray,
     scale: float | None = None,
     tol: float = 1e-9,
+    where: Callable[[int], str] | None = None,
 ) -> dict[str, dict]:
     """Conditions (10) and (11) for edge-tucking molecules ETM(i, j) seen from vertex i: arrays of
-    mesh vertices i, j and, per entry, theta(i, j), phi(i, j) (the Delaunay apex angle on the side
-    of VTM(i) shared with ETM(i, j)), w(i, j) and alpha(i, j). Width slack is divided by `scale`
-    (default: the mean edge length) like the other length conditions."""
+    mesh vertices i, j and, per entry, theta(i, j), w(i, j) (both as seen from i), and phi(i, j)
+    (the Delaunay apex angle on the side of VTM(i) shared with ETM(i, j)). Width slack is divided
+    by `scale` (default: the mean edge length) like the other length conditions. where(k) names
+    entry k (default: "edge i-j at vertex i")."""
     i = np.asarray(i, dtype=np.int64)
     j = np.asarray(j, dtype=np.int64)
     tau = proxy.tau_prime(i, j)
     if scale is None:
         scale = mean_edge_length(proxy.mesh)
     s10 = tuck_angle_slack(phi, theta, tau)
-    s11 = tuck_width_slack(w, tau, alpha, proxy.depth[i]) / scale
-    where = lambda k: f"edge {int(i[k])}-{int(j[k])} at vertex {int(i[k])}"  # noqa: E731
+    s11 = tuck_width_slack(w, tau, theta, proxy.depth[i]) / scale
+    if where is None:
+        where = lambda k: f"edge {int(i[k])}-{int(j[k])} at vertex {int(i[k])}"  # noqa: E731
     return {
         "10": {**slack_entry(s10, where, tol), "condition": "phi - theta/2 <= pi - tau' (tuck angle)"},
-        "11": {**slack_entry(s11, where, tol), "condition": "w <= 2 sin(tau' - alpha/2) d' (tuck width)"},
+        "11": {**slack_entry(s11, where, tol), "condition": "w <= 2 sin(tau' - theta/2) d' (tuck width)"},
     }
 
 
@@ -360,6 +398,44 @@ def intersecting_pairs(mesh: PolyMesh, ends: np.ndarray, tol: float = 0.0) -> np
     return np.stack([ids[pairs[:, 0]], ids[pairs[:, 1]]], axis=1)
 
 
+def first_hits(mesh: PolyMesh, axis: np.ndarray, depth: np.ndarray) -> np.ndarray:
+    """(V,) distance along each joint axis, within its first `depth`, to the first surface
+    triangle that does not touch its vertex (inf where there is none). An axis that reaches the
+    far side of a thin part would be trimmed anyway; stopping it short of that surface first
+    leaves the trimming a few pairs instead of thousands (bunny: 220 ms -> see the bench)."""
+    nv = mesh.n_vertices
+    p = mesh.vertices
+    q = p + depth[:, None] * axis
+    tri_ids = surface_triangles(mesh)
+    tris = p[tri_ids]
+    lo = np.concatenate([np.minimum(p, q), tris.min(axis=1)])
+    hi = np.concatenate([np.maximum(p, q), tris.max(axis=1)])
+    pairs = _box_pairs(lo, hi)
+    a, b = pairs[:, 0], pairs[:, 1]  # a < b: a segment (a < nv) against a triangle (b >= nv)
+    keep = (a < nv) & (b >= nv)
+    v, t = a[keep], b[keep] - nv
+    keep = (tri_ids[t] != v[:, None]).all(axis=1)
+    v, t = v[keep], t[keep]
+    hit = np.full(nv, np.inf)
+    if len(v) == 0:
+        return hit
+    d = axis[v]
+    e1 = tris[t, 1] - tris[t, 0]
+    e2 = tris[t, 2] - tris[t, 0]
+    h = np.cross(d, e2)
+    det = np.einsum("ij,ij->i", e1, h)
+    ok = np.abs(det) > 1e-12 * np.einsum("ij,ij->i", e1, e1)
+    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+    sv = p[v] - tris[t, 0]
+    u = inv * np.einsum("ij,ij->i", sv, h)
+    qv = np.cross(sv, e1)
+    w = inv * np.einsum("ij,ij->i", d, qv)
+    dist = inv * np.einsum("ij,ij->i", e2, qv)
+    inside = ok & (u >= 0) & (w >= 0) & (u + w <= 1) & (dist > 0)
+    np.minimum.at(hit, v[inside], dist[inside])
+    return hit
+
+
 def _trim(mesh: PolyMesh, axis: np.ndarray, depth: np.ndarray, max_rounds: int) -> tuple[np.ndarray, int]:
     """Shorten the axes of intersecting triangles until no two triangles that share no corner
     intersect. Shortening an axis only shrinks a strip within the hull of its first extent, so the
@@ -442,6 +518,7 @@ def tuck_proxy(
     axis, margin = joint_axes(topo, flip)
     depth = offset / np.maximum(margin, 1.0 / max_stretch)
     depth = np.where(np.linalg.norm(axis, axis=1) > 0, depth, 0.0)
+    depth = np.minimum(depth, HIT_SHARE * first_hits(mesh, axis, depth))
     depth, rounds = _trim(mesh, axis, depth, max_rounds)
     e = mesh.edges
     tau = np.stack(
