@@ -34,6 +34,7 @@ from origamifab.mesh.cut import cut  # noqa: E402
 from origamifab.mesh.load import load_mesh  # noqa: E402
 from origamifab.origamizer.design import default_trials, design  # noqa: E402
 from origamifab.origamizer.solve import solve  # noqa: E402
+from origamifab.origamizer.tuck_proxy import tuck_proxy  # noqa: E402
 from origamifab.pattern.fold import write_fold  # noqa: E402
 
 EXAMPLES = HERE.parent.parent / "examples"
@@ -134,6 +135,7 @@ def main() -> None:
     t_bunny, rep_bunny = file_to_fold(bunny_path, repeat=3)
     t_cmd = command_seconds(bunny_path)
     t_imp = import_seconds()
+    t_proxy, _ = timed(lambda: tuck_proxy(bunny), repeat=3)
     sizes = [200, 1000] + ([] if quick else [3000])
     growth = {}
     for n in sizes:
@@ -147,6 +149,7 @@ def main() -> None:
         (f"bunny {bunny.n_faces} f, file -> .fold in process", t_bunny, 1.0, "s"),
         ("bunny, `origamifab design` command (wall)", t_cmd, 1.0, "s"),
         ("  of which interpreter + imports", t_imp, None, "s"),
+        ("bunny tuck proxy (once per design)", t_proxy, None, "s"),
         (f"{growth[1000][0].n_faces} faces, file -> .fold in process", growth[1000][1], 3.0, "s"),
         ("bunny efficiency (automatic cut)", eff, 0.10, ""),
     ]
@@ -161,6 +164,10 @@ def main() -> None:
     print(f"{'mesh':14} {'faces':>6} {'trials':>6} {'seconds':>8}  result")
     print(f"{'bunny':14} {bunny.n_faces:6d} {default_trials(bunny):6d} {t_bunny:8.3f}  "
           f"efficiency {eff:.3f}, cuts tried {len(rep_bunny['cuts_tried'])}")
+    if isinstance(rep_bunny, dict):
+        c = rep_bunny["conditions"]
+        print("  bunny 3D conditions (min slack / places failing): " + ", ".join(
+            f"({k}) {c[k]['min_slack']:.3g} / {c[k]['violations']}" for k in ("10", "11", "13", "14")))
     for n in sizes:
         mesh, t, rep = growth[n]
         what = (f"efficiency {rep['efficiency']:.3f}, solve {rep['timings']['solve']:.2f} s, "
