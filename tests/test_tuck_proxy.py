@@ -242,10 +242,10 @@ def test_random_convex_hulls(seed, n, flat):
     check_convex_hull(seed, n, flat)
 
 
-@pytest.mark.xfail(strict=True, reason="known bug: on this very flat 5-point hull the trimming "
-                   "shrinks an axis to ~0, whose end then 'touches' every triangle at its vertex; "
-                   "found by hypothesis, not yet fixed")
 def test_flat_five_point_hull():
+    """Found by hypothesis: at the flat tip of this hull the gradient method's min-norm point had
+    not converged in 300 steps and gave an axis in front of a face (margin -0.006), which the
+    trimming could only shrink to nothing. The exact fallback (Wolfe) gives margin 0.018."""
     check_convex_hull(0, 5, 0.125)
 
 

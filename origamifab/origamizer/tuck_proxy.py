@@ -222,7 +222,58 @@ def _project_simplex(y: np.ndarray) -> np.ndarray:
 
 def _min_norm_points(points: np.ndarray, iterations: int = 300) -> np.ndarray:
     """(N, 3): the point of smallest norm in the convex hull of each row's points (N, k, 3), by
-    accelerated projected gradient on the barycentric weights."""
+    accelerated projected gradient on the barycentric weights; a row whose result fails the
+    optimality test (x is the min-norm point iff p . x >= |x|^2 for every point p) is solved
+    again exactly (_wolfe): a very flat convex corner converges too slowly for the gradient."""
+    x = _min_norm_gradient(points, iterations)
+    sq = np.einsum("nd,nd->n", x, x)
+    worst = np.einsum("nkd,nd->nk", points, x).min(axis=1)
+    for r in np.flatnonzero(worst < sq - 1e-12).tolist():
+        exact = _wolfe(points[r])
+        if exact @ exact < sq[r]:
+            x[r] = exact
+    return x
+
+
+def _wolfe(points: np.ndarray, max_steps: int = 100) -> np.ndarray:
+    """The point of smallest norm in the convex hull of a few points (k, 3): Wolfe's algorithm
+    (1976): grow a corral S by the point most opposed to x, move x to the affine minimum of S,
+    and where that leaves the hull step back to its border and drop the points at zero weight."""
+    pts = np.unique(points, axis=0)
+    S = [int(np.argmin(np.einsum("kd,kd->k", pts, pts)))]
+    lam = np.array([1.0])
+    x = pts[S[0]].copy()
+    scale = max(float(np.einsum("kd,kd->k", pts, pts).max()), 1e-300)
+    for _ in range(max_steps):
+        j = int(np.argmin(pts @ x))
+        if x @ x - pts[j] @ x <= 1e-15 * scale or j in S:
+            break
+        S.append(j)
+        lam = np.append(lam, 0.0)
+        while True:
+            P = pts[S]
+            m = len(S)
+            A = np.zeros((m + 1, m + 1))
+            A[:m, :m] = P @ P.T
+            A[:m, m] = A[m, :m] = 1.0
+            rhs = np.zeros(m + 1)
+            rhs[m] = 1.0
+            mu = np.linalg.lstsq(A, rhs, rcond=None)[0][:m]
+            if (mu > 1e-15).all():
+                lam = mu
+                break
+            neg = mu <= 1e-15
+            step = np.min(lam[neg] / np.maximum(lam[neg] - mu[neg], 1e-300))
+            lam = lam + step * (mu - lam)
+            keep = lam > 1e-15
+            S = [v for v, k in zip(S, keep) if k]
+            lam = lam[keep] / lam[keep].sum()
+        x = lam @ pts[S]
+    return x
+
+
+def _min_norm_gradient(points: np.ndarray, iterations: int) -> np.ndarray:
+    """The accelerated projected gradient of _min_norm_points, all rows at once."""
     n, k, _ = points.shape
     lam = np.full((n, k), 1.0 / k)
     gram = np.einsum("nid,njd->nij", points, points)
