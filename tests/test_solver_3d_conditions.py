@@ -139,6 +139,52 @@ def test_width_condition_is_the_crease_on_the_joint_axis():
     assert math.isclose(tuck_width_slack(0.6, math.pi / 2, 0.0, 0.3), 0.0, abs_tol=1e-12)
 
 
+def _circumcentre(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    d = 2 * (a[0] * (b[1] - c[1]) + b[0] * (c[1] - a[1]) + c[0] * (a[1] - b[1]))
+    sa, sb, sc = a @ a, b @ b, c @ c
+    return np.array([sa * (b[1] - c[1]) + sb * (c[1] - a[1]) + sc * (a[1] - b[1]),
+                     sa * (c[0] - b[0]) + sb * (a[0] - c[0]) + sc * (b[0] - a[0])]) / d
+
+
+def test_potential_tuck_angle_is_the_angle_to_the_voronoi_vertex():
+    """(10)'s tau = pi - phi + theta / 2, measured on the layout: at the corner A of VTM(i) on a
+    side bordering ETM(i, j), the angle between the leg A B (the copy of edge ij) and the crease
+    from A to the circumcentre of the Delaunay triangle over that side. This checks the reading of
+    phi (the apex on VTM(i)'s side) and of theta's sign seen from i."""
+    mesh = height_grid(3, 3, lambda x, y: 0.3 * math.sin(x) * math.cos(0.8 * y))
+    layout = solve(as_disk(mesh))
+    ems = layout.edge_molecules
+    checked = 0
+    for vm in layout.vertex_molecules:
+        c = vm.corners
+        n = len(c)
+        for k, m in enumerate(vm.molecules):
+            em = ems[m]
+            if em.j < 0:
+                continue
+            a, b = c[k], c[(k + 1) % n]
+            if np.linalg.norm(b - a) < 1e-6:
+                continue
+            others = [p for p in c if min(np.linalg.norm(p - a), np.linalg.norm(p - b)) > 1e-9]
+            angles = [_angle(a - p, b - p) for p in others]
+            apex = others[int(np.argmax(angles))]
+            phi = max(angles)
+            mine = em.i == vm.disk_vertex
+            theta = em.theta if mine else -em.theta
+            quad = em.corners  # copies of i in p0, j in p0, j in p1, i in p1
+            corner, leg_end = (quad[0], quad[1]) if mine else (quad[1], quad[0])
+            if np.linalg.norm(corner - a) > 1e-9 and np.linalg.norm(corner - b) > 1e-9:
+                corner, leg_end = (quad[3], quad[2]) if mine else (quad[2], quad[3])
+            assert min(np.linalg.norm(corner - a), np.linalg.norm(corner - b)) < 1e-9
+            tau = math.pi - phi + theta / 2
+            if not 0.05 < tau < math.pi - 0.05:
+                continue
+            voronoi = _circumcentre(a, b, apex)
+            assert math.isclose(_angle(leg_end - corner, voronoi - corner), tau, abs_tol=1e-7)
+            checked += 1
+    assert checked > 20
+
+
 # --------------------------------------------------------------------------- generated height fields
 @settings(max_examples=8, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(nx=st.integers(2, 4), ny=st.integers(2, 4), a=st.floats(-0.5, 0.5), b=st.floats(0.3, 1.5),
@@ -223,7 +269,7 @@ def test_a_concave_corner_fails_13():
     assert report["13"]["violations"] == 0 and report["14"]["violations"] == 0
 
 
-# --------------------------------------------------------------------------- summary
+# --------------------------------------------------------------------------- summary and command
 def test_summary_has_one_line_for_the_3d_conditions():
     mesh = load_mesh(EXAMPLES / "octahedron.obj")
     layout = solve(cut(mesh))
@@ -232,3 +278,25 @@ def test_summary_has_one_line_for_the_3d_conditions():
     for key in KEYS:
         assert f"({key}) slack" in line
     assert "\n" not in line
+
+
+def test_command_prints_and_reports_the_3d_conditions(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    run = lambda *a: subprocess.run([sys.executable, "-m", "origamifab", "design", *a],  # noqa: E731
+                                    capture_output=True, text=True)
+    rep = tmp_path / "r.json"
+    proc = run(str(EXAMPLES / "saddle.obj"), "-o", str(tmp_path / "s.fold"), "--trials", "1",
+               "--report", str(rep), "--flip-tucks")
+    assert proc.returncode == 0, proc.stderr
+    lines = [line for line in proc.stdout.splitlines() if line.startswith("3D conditions:")]
+    assert len(lines) == 1 and "(13) slack" in lines[0]
+    report = json.loads(rep.read_text())
+    for key in KEYS:
+        assert report["conditions"][key]["min_slack"] is not None
+    assert report["tuck_proxy"]["side"].startswith("flipped")
+    proc = run(str(EXAMPLES / "cube.obj"), "-o", str(tmp_path / "c.fold"), "--flip-tucks")
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "c.fold").exists()
