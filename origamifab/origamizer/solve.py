@@ -475,6 +475,9 @@ def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> La
             "offset": proxy.offset,
             "trim_rounds": proxy.trim_rounds,
             "min_depth": float(proxy.depth[proxy.depth > 0].min()) if (proxy.depth > 0).any() else 0.0,
+            # sine of the smallest angle between a joint axis and the plane of a face at its
+            # vertex; negative where no direction is behind every face (a wild saddle)
+            "min_margin": float(proxy.margin[proxy.depth > 0].min()) if (proxy.depth > 0).any() else 0.0,
         },
         "timings": timings,
     }
