@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -25,7 +26,7 @@ from origamifab.origamizer.solve import solve
 from origamifab.origamizer.tuck_proxy import tuck_proxy, tuck_width_slack
 from origamifab.cli.design import summary_text, tuck_line
 
-EXAMPLES = __import__("pathlib").Path(__file__).resolve().parents[1] / "examples"
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 KEYS = ("10", "11", "13", "14")
 
 
