@@ -223,14 +223,18 @@ def _project_simplex(y: np.ndarray) -> np.ndarray:
 def _min_norm_points(points: np.ndarray, iterations: int = 300) -> np.ndarray:
     """(N, 3): the point of smallest norm in the convex hull of each row's points (N, k, 3), by
     accelerated projected gradient on the barycentric weights; a row whose result fails the
-    optimality test (x is the min-norm point iff p . x >= |x|^2 for every point p) is solved
-    again exactly (_wolfe): a very flat convex corner converges too slowly for the gradient."""
+    optimality test (x is the min-norm point iff p . x >= |x|^2 for every point p) while its
+    direction is hardly or not at all behind every point's plane is solved again exactly
+    (_wolfe): a very flat convex corner converges too slowly for the gradient."""
     x = _min_norm_gradient(points, iterations)
     sq = np.einsum("nd,nd->n", x, x)
     worst = np.einsum("nkd,nd->nk", points, x).min(axis=1)
-    for r in np.flatnonzero(worst < sq - 1e-12).tolist():
+    # only where the direction's margin (worst / |x|) is near zero or negative does the slow
+    # convergence matter (the bunny has none: most of its rows are 1e-5 from converged)
+    unsure = (worst < sq - 1e-9) & (worst < 1e-3 * np.sqrt(sq))
+    for r in np.flatnonzero(unsure).tolist():  # the points are unit normals
         exact = _wolfe(points[r])
-        if exact @ exact < sq[r]:
+        if 1e-18 < exact @ exact < sq[r]:  # (the origin in the hull: no direction; left alone)
             x[r] = exact
     return x
 
@@ -487,6 +491,26 @@ def first_hits(mesh: PolyMesh, axis: np.ndarray, depth: np.ndarray) -> np.ndarra
     return hit
 
 
+def _strip_pairs(strip_lo: np.ndarray, strip_hi: np.ndarray, surf_lo: np.ndarray, surf_hi: np.ndarray,
+                 ids: np.ndarray) -> np.ndarray:
+    """_candidate_pairs for the trimming, where both triangles of a strip have the strip's box:
+    the boxes are paired once per strip (E strip boxes and the surface triangles' boxes), then
+    every pair of strips gives its four triangle pairs and a strip and a surface triangle two.
+    Triangle t < E is the first triangle of strip t, E + t its second, 2E + k surface triangle k
+    (proxy_triangles)."""
+    n_e = len(strip_lo)
+    pairs = _box_pairs(np.concatenate([strip_lo, surf_lo]), np.concatenate([strip_hi, surf_hi]))
+    a, b = pairs[:, 0], pairs[:, 1]
+    a, b = a[a < n_e], b[a < n_e]  # a < b: a strip, b a strip or a surface triangle
+    strip_b = b < n_e
+    sa, sb = a[strip_b], b[strip_b]
+    fa, fb = a[~strip_b], b[~strip_b] + n_e  # unit n_e + k is triangle 2 n_e + k
+    first = np.concatenate([sa, sa, sa + n_e, sa + n_e, fa, fa + n_e])
+    second = np.concatenate([sb, sb + n_e, sb, sb + n_e, fb, fb])
+    share = (ids[first][:, :, None] == ids[second][:, None, :]).any(axis=(1, 2))
+    return np.stack([first[~share], second[~share]], axis=1)
+
+
 def _trim(mesh: PolyMesh, axis: np.ndarray, depth: np.ndarray, max_rounds: int) -> tuple[np.ndarray, int]:
     """Shorten the axes of intersecting triangles until no two triangles that share no corner
     intersect. Shortening an axis only shrinks a strip within the hull of its first extent, so the
@@ -504,9 +528,7 @@ def _trim(mesh: PolyMesh, axis: np.ndarray, depth: np.ndarray, max_rounds: int) 
     strip_hi = np.full((len(mesh.edges), 3), -np.inf)
     np.minimum.at(strip_lo, strip_of, lo[:n_strip])
     np.maximum.at(strip_hi, strip_of, hi[:n_strip])
-    lo[:n_strip] = strip_lo[strip_of]
-    hi[:n_strip] = strip_hi[strip_of]
-    pairs = _candidate_pairs(lo, hi, ids, is_strip)
+    pairs = _strip_pairs(strip_lo, strip_hi, lo[n_strip:], hi[n_strip:], ids)
     ends_of = np.where(ids >= nv, ids - nv, -1)  # (T, 3) vertex whose axis end each corner is
     test = np.ones(len(pairs), dtype=bool)
     depth = depth.copy()
