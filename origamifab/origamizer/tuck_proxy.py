@@ -1,8 +1,9 @@
 """The tuck proxy (paper Section 4.3.1) and the 3D conditions it gives: (10), (11), (13), (14).
 
-Place in the pipeline: part of `solve`, built from the input mesh alone (pure geometry, no layout):
-the solver adds the 3D conditions to its constraints and report; the folded form (`crease`) folds
-every tuck into the proxy.
+Place in the pipeline: part of `solve`, built from the input mesh alone (pure geometry, no layout;
+once per mesh, solve.mesh_tuck_proxy): solve refuses a layout whose polygons fail (13) or (14)
+and reports (10) and (11) on its result (conditions.tuck_conditions); the exact folded form
+(folded_form.py) uses the joint axes.
 
 Construction:
 - Joint axes: from each vertex a ray is shot inward, in the direction that makes the largest
@@ -11,9 +12,11 @@ Construction:
   convex hull). At a flat or symmetric convex vertex this is the negative vertex normal; at a saddle
   it is the direction that is most clearly behind every face. Where no direction is behind all the
   faces (a wild saddle) the negative area-weighted normal is used (whichever of the two has the
-  larger margin).
+  larger margin). The min-norm point is found by a projected gradient, exactly (Wolfe) where that
+  leaves the margin near zero.
 - Trimming: the axis ends on an inward offset of the surface at depth `offset` (locally, at
-  distance `offset` from the nearest face plane), capped at `max_stretch * offset`; then every
+  distance `offset` from the nearest face plane), capped at `max_stretch * offset` and at
+  HIT_SHARE of the way to the first surface triangle it points at (first_hits); then every
   pair of proxy triangles that share no corner (strip against strip, strip against surface) is
   tested for intersection, and the axes of intersecting triangles are shortened until none is left.
 - Strips: edge ij gives the quad v_i, v_j, v_j + d'(j) a_j, v_i + d'(i) a_i, as two triangles.
