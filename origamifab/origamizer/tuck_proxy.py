@@ -460,7 +460,8 @@ def first_hits(mesh: PolyMesh, axis: np.ndarray, depth: np.ndarray) -> np.ndarra
     """(V,) distance along each joint axis, within its first `depth`, to the first surface
     triangle that does not touch its vertex (inf where there is none). An axis that reaches the
     far side of a thin part would be trimmed anyway; stopping it short of that surface first
-    leaves the trimming a few pairs instead of thousands (bunny: 220 ms -> see the bench)."""
+    leaves the trimming fewer pairs and rounds (bunny: 25k candidate pairs instead of 36k, 6
+    rounds instead of 9)."""
     nv = mesh.n_vertices
     p = mesh.vertices
     q = p + depth[:, None] * axis
