@@ -161,6 +161,9 @@ def test_fold_exact_folds_a_designed_pattern_with_crimps(name):
     def surface(p):
         return sorted(map(tuple, (f for f, k in zip(p.faces, p.face_kind) if k == "surface")))
     assert surface(crimped) == surface(cp)
+    edges = {tuple(sorted(e)) for e in crimped.edges.tolist()}
+    sides = {tuple(sorted((a, b))) for face in crimped.faces for a, b in zip(face, face[1:] + face[:1])}
+    assert sides == edges  # every face side is a crease edge and every edge a face side
     out = fold_exact(crimped, mesh)
     result = verify_folded(out, mesh)
     assert result.ok, result.summary()

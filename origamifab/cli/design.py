@@ -56,8 +56,11 @@ def summary_text(report: dict, outputs: list[str]) -> str:
         lines.append(tucks)
     folded = report.get("folded_form", {"form": "approximate"})
     if folded["form"] == "exact":
-        lines.append(f"folded form: exact ({folded['edges_added']} crease edges added by crimps, "
-                     f"solved in {t['fold'] * 1000:.0f} ms)")
+        c12 = folded["conditions"]["12"]
+        depth = ("ok" if not c12["violations"] else f"fails at {c12['violations']} ({c12['where']})")
+        lines.append(f"folded form: exact ({folded['edges_added']} crease edges added by crimps and "
+                     f"{folded['sunk']} sink folds, solved in {t['fold'] * 1000:.0f} ms); "
+                     f"(12) tuck depth slack {c12['min_slack']:.3g} {depth}")
     else:
         lines.append("folded form: approximate (tucks as flat fins; --fold exact solves it)")
     lines += [f"wrote {o}" for o in outputs]

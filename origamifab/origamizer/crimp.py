@@ -26,6 +26,7 @@ from ..pattern.crease_pattern import CreasePattern
 
 FRACTIONS = (1.0 / 3.0, 2.0 / 3.0)  # where the crimp creases split the flap's angle at its corner
 END_GAP = 0.02  # no crimp crease meets its valley nearer an end than this fraction of it
+SAME_REL = 1e-6  # two points on a valley closer than this (x the sheet's size) are one point
 
 
 def _flat_valleys(cp: CreasePattern) -> dict[tuple[int, int], int]:
@@ -36,16 +37,28 @@ def _flat_valleys(cp: CreasePattern) -> dict[tuple[int, int], int]:
     return out
 
 
-def _through_points(face: list[int], chains: dict[tuple[int, int], list[int]]) -> list[int]:
+def _chain_places(chains: dict[tuple[int, int], list[int]]) -> dict[int, list[tuple[list[int], int]]]:
+    """Every point of a split valley's chain -> [(chain, its index in it)]."""
+    place: dict[int, list[tuple[list[int], int]]] = {}
+    for chain in chains.values():
+        for k, v in enumerate(chain):
+            place.setdefault(v, []).append((chain, k))
+    return place
+
+
+def _through_points(face: list[int], place: dict[int, list[tuple[list[int], int]]]) -> list[int]:
     """The face with the points made on its sides inserted in order (a face across a split valley
-    from a crimped flap gets them too)."""
+    from a crimped flap gets them too, and so does a face whose side is a piece of such a valley,
+    between two points of its chain); `place` is _chain_places of the chains."""
     out: list[int] = []
     for a, b in zip(face, face[1:] + face[:1]):
-        chain = chains.get((a, b) if a < b else (b, a))
         out.append(a)
-        if chain is not None:
-            inner = chain[1:-1] if chain[0] == a else chain[-2:0:-1]
-            out += [p for p in inner if p not in face]
+        for chain, ka in place.get(a, []):
+            kb = next((k for c, k in place.get(b, []) if c is chain), None)
+            if kb is not None:
+                inner = chain[ka + 1:kb] if ka < kb else chain[kb + 1:ka][::-1]
+                out += [p for p in inner if p not in face]
+                break
     return out
 
 
@@ -66,6 +79,7 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
     on_mesh = surface[cls]  # the vertices that fold onto a mesh vertex
     valleys = _flat_valleys(cp)
     V = [tuple(p) for p in cp.vertices.tolist()]
+    size = float(np.ptp(cp.vertices, axis=0).max())
     F = None if cp.folded is None else [tuple(p) for p in cp.folded.tolist()]
     split_points: dict[tuple[int, int], dict[float, int]] = {}  # valley (a < b) -> {t from a: point}
 
@@ -75,7 +89,10 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
         t = min(max(t, END_GAP), 1.0 - END_GAP)
         a, b, u = (x, y, t) if x < y else (y, x, 1.0 - t)
         made = split_points.setdefault((a, b), {})
-        same = [k for k in made if abs(k - u) < 1e-9]  # the mirror face's point, found again
+        # the mirror face's point, found again (or one within SAME_REL of the sheet: crease snapped
+        # the mirror corners by up to that much)
+        room = SAME_REL * size / max(float(np.linalg.norm(np.subtract(V[a], V[b]))), 1e-300)
+        same = [k for k in made if abs(k - u) < room]
         if same:
             return made[same[0]]
         if u not in made:
@@ -145,7 +162,8 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
     if not split_points:
         return cp
     chains = {key: [key[0], *(pts[u] for u in sorted(pts)), key[1]] for key, pts in split_points.items()}
-    faces = [_through_points(face, chains) for face in faces]
+    place = _chain_places(chains)
+    faces = [_through_points(face, place) for face in faces]
     edges, assignment, angles = [], [], []
     for (a, b), asg, ang in zip(cp.edges.tolist(), cp.assignment, cp.fold_angle.tolist()):
         key = (a, b) if a < b else (b, a)

@@ -55,8 +55,9 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     default_trials(mesh)); see the module docstring. time_budget: an optional wall-clock limit
     on the search in seconds (None, the default, keeps the result deterministic). fold:
     "approximate" keeps crease's folded form (surface exact, tucks as flat fins); "exact" adds
-    the crimp creases (crimp.add_crimps) and solves the exact folded form (folded_form.fold_exact),
-    a DesignError naming the molecule when there is none. Other keyword
+    the crimp creases (crimp.add_crimps), solves the exact folded form (folded_form.fold_exact),
+    a DesignError naming the molecule when there is none, and sinks the tucks deeper than the
+    tuck proxy (sink.sink_folds; the report's folded_form gets condition (12)). Other keyword
     options go to solve (see origamizer.solve.SolveOptions; flip_tucks=True folds the tucks of a
     surface with boundary to the other side). Raises DesignError when no cut
     gives a valid layout, UserError for bad input."""
@@ -166,12 +167,14 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     if fold == "exact":
         from .crimp import add_crimps
         from .folded_form import fold_exact
+        from .sink import sink_folds
 
         tf = time.perf_counter()
         n_creases = len(cp.edges)
-        cp = fold_exact(add_crimps(cp), mesh)
+        cp, sink = sink_folds(fold_exact(add_crimps(cp), mesh), mesh)
         timings["fold"] = time.perf_counter() - tf
-        folded = {"form": "exact", "edges_added": len(cp.edges) - n_creases}
+        folded = {"form": "exact", "edges_added": len(cp.edges) - n_creases, "sunk": sink["sunk"],
+                  "conditions": {"12": sink["12"]}}
     elif fold != "approximate":
         raise UserError(f"fold={fold!r}: give 'approximate' or 'exact'")
     timings["total"] = time.perf_counter() - t0

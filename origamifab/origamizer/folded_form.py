@@ -661,15 +661,24 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
         raise DesignError(f"no exact folded form: faces stay stretched (largest relative length error "
                           f"{check.worst:.2g}, {check.violations} faces) around the {_molecule(cp, f)}; "
                           "try another cut or root face")
-    angles = signed_fold_angles(cp.edges, cp.faces, out)
+    return with_fold_angles(cp, out, mesh)
+
+
+def with_fold_angles(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh) -> CreasePattern:
+    """The pattern with the exact folded form X (one 3D point per vertex), every edge's fold angle
+    the signed dihedral angle of X and its assignment following the sign (assignments_from_angles),
+    after the independent checks (pattern.verify_folded: surface on the mesh, tucks inside a closed
+    mesh, no tuck face crossing a surface face, angles and assignments agreeing); a DesignError
+    naming the failed check otherwise."""
+    angles = signed_fold_angles(cp.edges, cp.faces, X)
     assignment = assignments_from_angles(cp.assignment, angles)
     angles[np.array([a == "F" or a == "B" for a in assignment], dtype=bool)] = 0.0
     flat = 180.0 - np.abs(angles) < FLAT_DEG  # a flat fold's sign is its assignment's
     angles[flat] = np.where(np.array(assignment)[flat] == "V", 180.0, -180.0)
-    result = replace(cp, folded=out, fold_angle=angles, assignment=assignment)
-    size = float(np.ptp(out, axis=0).max()) or 1.0
-    for c in (check_surface(result, out, mesh, 1e-9 * size), check_inside(result, out, mesh, 1e-9 * size),
-              check_crossing(result, out, 1e-9 * size), check_angles(result, out)):
+    result = replace(cp, folded=X, fold_angle=angles, assignment=assignment)
+    size = float(np.ptp(X, axis=0).max()) or 1.0
+    for c in (check_surface(result, X, mesh, 1e-9 * size), check_inside(result, X, mesh, 1e-9 * size),
+              check_crossing(result, X, 1e-9 * size), check_angles(result, X)):
         if not c.ok:
             raise DesignError(f"the exact folded form fails the {c.name} check ({c.violations}x) at {c.where}; "
                               "try another cut or root face")

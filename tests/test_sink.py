@@ -1,0 +1,88 @@
+"""Sink folds (origamizer.sink, paper Section 4.3.3) and condition (12) on the designed examples:
+checked from the written .fold file and the input mesh."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from origamifab.mesh.load import load_mesh
+from origamifab.origamizer.tuck_proxy import mean_edge_length, tuck_proxy
+from origamifab.pattern.fold import read_fold
+from origamifab.pattern.verify import verify_file
+from origamifab.pattern.verify_folded import verify_folded
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+def _depths(cp, mesh):
+    """(tuck depth, border depth, proxy depth) of every mesh vertex with a vertex tuck, from the
+    pattern's folded form: the deepest corner of its vertex-tuck faces along the joint axis, the
+    deepest corner they share with another face, and d'(i), all in pattern units."""
+    proxy = tuck_proxy(mesh)
+    s = float(cp.mesh_scale)
+    origin = mesh.vertices * s
+    X = cp.folded
+    tuck, border, has = np.zeros(mesh.n_vertices), np.zeros(mesh.n_vertices), np.zeros(mesh.n_vertices, bool)
+    mine = [np.zeros(len(X), bool) for _ in range(mesh.n_vertices)]
+    used = np.zeros((mesh.n_vertices, len(X)), bool)
+    for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
+        if kind == "vertex-tuck":
+            mine[el][face] = True
+            has[el] = True
+        for i in range(mesh.n_vertices):
+            if not (kind == "vertex-tuck" and el == i):
+                used[i, face] = True
+    for i in np.flatnonzero(has):
+        z = (X - origin[i]) @ proxy.axis[i]
+        tuck[i] = z[mine[i]].max()
+        shared = mine[i] & used[i]
+        border[i] = z[shared].max() if shared.any() else 0.0
+    return tuck, border, proxy.depth * s, has
+
+
+@pytest.mark.parametrize("name", ["cube", "octahedron"])
+def test_design_sinks_tucks_to_the_proxy_or_their_border(name, tmp_path):
+    """After `design --fold exact` every vertex tuck is no deeper than the larger of d'(i) and its
+    border with the edge tucks (the paper's max d_edge); the cube's and octahedron's tucks are
+    deeper than d' before, so some are sunk; the sunk pattern passes both verifiers; the reported
+    (12) is the one recomputed from the file."""
+    mesh_path = EXAMPLES / f"{name}.obj"
+    out, report = tmp_path / f"{name}.fold", tmp_path / f"{name}.json"
+    proc = subprocess.run([sys.executable, "-m", "origamifab", "design", str(mesh_path), "-o", str(out),
+                           "--fold", "exact", "--report", str(report)], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    import json
+
+    folded = json.loads(report.read_text())["folded_form"]
+    assert folded["sunk"] >= 1
+    assert f"{folded['sunk']} sink folds" in proc.stdout and "(12) tuck depth slack" in proc.stdout
+    mesh = load_mesh(mesh_path)
+    assert verify_file(out, mesh).ok
+    cp = read_fold(out)
+    check = verify_folded(cp, mesh)
+    assert check.ok and check.check("isometry").worst <= 1e-6, check.summary()
+    tuck, border, proxy, has = _depths(cp, mesh)
+    size = float(np.ptp(cp.folded, axis=0).max())
+    assert (tuck[has] <= np.maximum(proxy[has], border[has]) + 1e-7 * size).all()
+    slack = (proxy - tuck)[has] / (mean_edge_length(mesh) * float(cp.mesh_scale))
+    c12 = folded["conditions"]["12"]
+    assert c12["min_slack"] == pytest.approx(slack.min(), abs=1e-6)
+    assert c12["violations"] == int((slack < -1e-7).sum())
+    # where (12) still fails, the tuck's border with its edge tucks is already deeper than d' (11)
+    failing = np.flatnonzero(has)[slack < -1e-7]
+    assert (border[failing] > proxy[failing]).all()
+
+
+def test_saddle_needs_no_sink(tmp_path):
+    """The saddle's tucks are within the proxy: nothing is sunk and (12) holds everywhere."""
+    from origamifab.origamizer.design import design
+
+    _, report = design(EXAMPLES / "saddle.obj", fold="exact")
+    folded = report["folded_form"]
+    assert folded["sunk"] == 0
+    assert folded["conditions"]["12"]["violations"] == 0 and folded["conditions"]["12"]["min_slack"] > 0
