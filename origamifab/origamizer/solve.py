@@ -109,6 +109,7 @@ def _attempt(mm: MoleculeMesh, opts: SolveOptions, target: np.ndarray, delta: fl
     memo = _Memo() if memo is None else memo
     result = None
     flat = np.zeros(0, dtype=np.int64)
+    tilted = np.zeros(0, dtype=np.int64)  # the molecules condition (9*) tilted in the last round
     ts = None
     for n in range(rounds):
         # an optimal theta that meets the grown room stays optimal (only outline rows changed),
