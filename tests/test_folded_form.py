@@ -298,3 +298,31 @@ def test_fold_exact_on_random_height_fields_is_exact_or_refuses(data):
     result = verify_folded(out, mesh)
     assert result.ok, result.summary()
     assert result.check("isometry").worst <= 1e-6
+
+
+def test_flipped_tucks_fold_exactly_on_the_other_side(tmp_path):
+    """`design --fold exact --flip-tucks` on a surface with a boundary: the file says so
+    (origamifab:tucks), both verifiers accept it against the mesh as given, and every tuck point is
+    on the side the face normals point to (the saddle is a height field with normals up: above it)."""
+    from scipy.interpolate import LinearNDInterpolator
+
+    from origamifab.pattern.verify import verify_file
+
+    mesh_path = EXAMPLES / "saddle.obj"
+    out = tmp_path / "flipped.fold"
+    proc = subprocess.run([sys.executable, "-m", "origamifab", "design", str(mesh_path), "-o", str(out),
+                           "--fold", "exact", "--flip-tucks", "--trials", "1"], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    mesh = load_mesh(mesh_path)
+    assert verify_file(out, mesh).ok
+    cp = read_fold(out)
+    assert cp.tucks_flipped
+    folded = verify_folded(cp, mesh)
+    assert folded.ok and folded.check("isometry").worst <= 1e-6, folded.summary()
+    V = mesh.vertices * cp.mesh_scale
+    normal = np.cross(V[mesh.faces[0][1]] - V[mesh.faces[0][0]], V[mesh.faces[0][2]] - V[mesh.faces[0][0]])
+    assert normal[2] > 0
+    tuck = np.unique(np.concatenate([f for f, k in zip(cp.faces, cp.face_kind) if k != "surface"]))
+    height = cp.folded[tuck, 2] - LinearNDInterpolator(V[:, :2], V[:, 2])(cp.folded[tuck, :2])
+    height = height[np.isfinite(height)]
+    assert len(height) > 100 and (height > -1e-6 * float(np.ptp(V))).all() and (height > 1e-6).sum() > 100

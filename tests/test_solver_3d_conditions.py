@@ -216,14 +216,19 @@ def test_split_bunny_reports_what_the_layout_gives():
 
 
 def test_flip_changes_the_side_and_the_angles():
+    """Flipped tucks are the design of the mesh with its orientation reversed: its proxy is the
+    original's flipped one, and the solve's conditions are measured against it."""
+    from origamifab.origamizer.design import design, flipped_tucks
+
     mesh = pyramid_fan(5, 0.5)
-    layout = solve(as_disk(mesh), flip_tucks=True)
     proxy = tuck_proxy(mesh, flip=True)
     assert np.allclose(proxy.axis[0], [0, 0, 1], atol=1e-9)
-    assert_report_matches(layout, proxy)
-    assert layout.report["tuck_proxy"]["side"].startswith("flipped")
+    assert np.allclose(tuck_proxy(flipped_tucks(mesh)).axis, proxy.axis, atol=1e-12)
+    assert_report_matches(solve(as_disk(flipped_tucks(mesh))), proxy)
+    _, report = design(mesh, flip_tucks=True)
+    assert report["tuck_proxy"]["side"].startswith("flipped")
     with pytest.raises(UserError, match="closed mesh"):
-        solve(cut(load_mesh(EXAMPLES / "octahedron.obj")), flip_tucks=True)
+        design(load_mesh(EXAMPLES / "octahedron.obj"), flip_tucks=True)
 
 
 # --------------------------------------------------------------------------- (13), (14) refuse

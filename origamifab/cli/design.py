@@ -97,7 +97,8 @@ def summary_text(report: dict, outputs: list[str]) -> str:
                    "tucks behind the surface; exit 1 naming the molecule where that fails).")
 @click.option("--flip-tucks", is_flag=True, default=False,
               help="For a surface with a boundary: fold the tucks to the side the face normals "
-                   "point to instead of behind the surface (the paper's Figure 20 (b)).")
+                   "point to instead of behind the surface (the paper's Figure 20 (b)); the pattern "
+                   "is then the mirror image, folded with its other side showing.")
 @click.option("--report", "report_path", type=click.Path(dir_okay=False, path_type=str), default=None,
               help="Write the JSON report (the summary's figures and every condition's slack).")
 def command(mesh: str, outputs: tuple[str, ...], sheet_mm: float, root, cuts, cut_file, method,
@@ -123,7 +124,7 @@ def command(mesh: str, outputs: tuple[str, ...], sheet_mm: float, root, cuts, cu
     if preview_path and Path(preview_path).suffix.lower() not in (".png", ".svg", ".pdf"):
         raise UserError(f"{preview_path}: a preview is .png, .svg or .pdf")
     cp, report = design(mesh, sheet_mm=sheet_mm, root=root, cuts=cuts, cut_file=cut_file, method=method,
-                        max_trials=trials, fold=fold, **({"flip_tucks": True} if flip_tucks else {}))
+                        max_trials=trials, fold=fold, flip_tucks=flip_tucks)
     for out in outputs:
         if Path(out).suffix.lower() in (".obj", ".glb"):
             from ..pattern.mesh_export import write_folded_mesh

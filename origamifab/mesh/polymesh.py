@@ -6,7 +6,7 @@ outside, polygons kept as polygons (no triangulation on load).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 import numpy as np
@@ -38,6 +38,10 @@ class PolyMesh:
     def file_face(self, f: int) -> int:
         """The index, in the input file, of the face that face f comes from."""
         return f if self.face_origin is None else self.face_origin[f]
+
+    def reversed(self) -> "PolyMesh":
+        """The mesh with every face's orientation reversed (its normals point the other way)."""
+        return replace(self, faces=tuple(tuple(reversed(f)) for f in self.faces))
 
     @property
     def n_vertices(self) -> int:

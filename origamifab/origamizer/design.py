@@ -21,6 +21,7 @@ from typing import Iterable
 
 from ..errors import DesignError, UserError
 from ..mesh.polymesh import PolyMesh
+from ..pattern.crease_pattern import TUCKS_KEY
 
 
 # the default search solves about this many faces in all (bunny, 374 faces: 2 trials; a 1000-face
@@ -43,10 +44,21 @@ def split_trials(trials: int) -> tuple[int, int]:
     return trials - holds, holds
 
 
+def flipped_tucks(mesh: PolyMesh) -> PolyMesh:
+    """The mesh with every face's orientation reversed: its design puts the tucks on the other
+    side of the surface. A closed mesh is a UserError (its tucks must go inside the solid)."""
+    from ..mesh.topology import Topology
+
+    if not Topology(mesh).boundary_edge_mask.any():
+        raise UserError("flipped tucks need a surface with a boundary: a closed mesh folds its tucks "
+                        "inside; leave out --flip-tucks")
+    return mesh.reversed()
+
+
 def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | None = None,
            root: int | None = None, cuts: Iterable[object] = (), cut_file: str | None = None,
            method: str = "lp", max_trials: int | None = None, time_budget: float | None = None,
-           fold: str = "approximate", **solve_options):
+           fold: str = "approximate", flip_tucks: bool = False, **solve_options):
     """Run load -> cut -> solve -> crease; return (CreasePattern, report).
 
     sheet_mm: side of the square sheet the pattern is scaled to (default: crease's default,
@@ -57,10 +69,12 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     "approximate" keeps crease's folded form (surface exact, tucks as flat fins); "exact" adds
     the crimp creases (crimp.add_crimps), solves the exact folded form (folded_form.fold_exact),
     a DesignError naming the molecule when there is none, and sinks the tucks deeper than the
-    tuck proxy (sink.sink_folds; the report's folded_form gets condition (12)). Other keyword
-    options go to solve (see origamizer.solve.SolveOptions; flip_tucks=True folds the tucks of a
-    surface with boundary to the other side). Raises DesignError when no cut
-    gives a valid layout, UserError for bad input."""
+    tuck proxy (sink.sink_folds; the report's folded_form gets condition (12)). flip_tucks: for
+    a surface with a boundary, put the tucks on the side its face normals point to (the paper's
+    Figure 20 (b)): the design of the mesh with its orientation reversed (flipped_tucks), so the
+    pattern is the mirror image and its other side shows. Other keyword options go to solve (see
+    origamizer.solve.SolveOptions). Raises DesignError when no cut gives a valid layout,
+    UserError for bad input."""
     from ..mesh.cut import cut
     from ..mesh.cut_search import search_cuts
     from ..mesh.load import load_mesh
@@ -71,6 +85,8 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     mesh = mesh_or_path if isinstance(mesh_or_path, PolyMesh) else load_mesh(mesh_or_path)
+    if flip_tucks:
+        mesh = flipped_tucks(mesh)
     timings["load"] = time.perf_counter() - t0
 
     t1 = time.perf_counter()
@@ -177,6 +193,8 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
                   "conditions": {"12": sink["12"]}}
     elif fold != "approximate":
         raise UserError(f"fold={fold!r}: give 'approximate' or 'exact'")
+    if flip_tucks:
+        cp.extra[TUCKS_KEY] = "flipped"
     timings["total"] = time.perf_counter() - t0
     r = best.report
     lo_x, lo_y, hi_x, hi_y = cp.bounds()
@@ -197,10 +215,11 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
         "mesh_scale": cp.mesh_scale,
         "efficiency": r["efficiency"],
         "conditions": r["conditions"],
-        "tuck_proxy": r["tuck_proxy"],
         "remapped": r["remapped"],
         "cuts_tried": tried,
         "folded_form": folded,
+        "tuck_proxy": {**r["tuck_proxy"], "side": "flipped (to the side the face normals point to)"
+                       if flip_tucks else r["tuck_proxy"]["side"]},
         "timings": {**timings, "solve_steps": r["timings"]},
     }
     return cp, report

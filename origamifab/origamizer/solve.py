@@ -60,9 +60,6 @@ class SolveOptions:
     # then with when that could change anything, and keeps the smaller sheet; False / True
     # make one pass (the design search screens cuts without, then holds for the best ones)
     hold: bool | None = None
-    # tucks on the other side of a surface with boundary (paper Figure 20 (b)): the tuck proxy's
-    # joint axes point along the outward normals instead of against them
-    flip_tucks: bool = False
 
 
 @dataclass
@@ -320,38 +317,29 @@ def rotation_margin(disk: Disk, mm: MoleculeMesh | None = None) -> float:
     return upper_margin(mm, least_squares_theta(mm))
 
 
-_PROXIES: list[tuple[object, bool, TuckProxy]] = []  # the last few tuck proxies built, by mesh
+_PROXIES: list[tuple[object, TuckProxy]] = []  # the last few tuck proxies built, by mesh
 _PROXY_CACHE_SIZE = 4
 
 
-def mesh_tuck_proxy(mesh, flip: bool = False) -> TuckProxy:
-    """The tuck proxy of `mesh` (tuck_proxy.tuck_proxy), built once per mesh object and side: the
-    cut search solves several disks of one mesh. flip on a closed mesh is a UserError (its tucks
-    must go inside the solid)."""
-    for known, side, proxy in _PROXIES:
-        if known is mesh and side == flip:
+def mesh_tuck_proxy(mesh) -> TuckProxy:
+    """The tuck proxy of `mesh` (tuck_proxy.tuck_proxy, tucks behind the surface), built once per
+    mesh object: the cut search solves several disks of one mesh. (Tucks on the other side of a
+    surface with a boundary are the design of the mesh with its orientation reversed:
+    design.flipped_tucks.)"""
+    for known, proxy in _PROXIES:
+        if known is mesh:
             return proxy
-    if flip and not _has_boundary(mesh):
-        raise UserError("flipped tucks need a surface with a boundary: a closed mesh folds its "
-                        "tucks inside; leave out --flip-tucks")
-    proxy = tuck_proxy(mesh, flip=flip)
-    _PROXIES.append((mesh, flip, proxy))
+    proxy = tuck_proxy(mesh)
+    _PROXIES.append((mesh, proxy))
     del _PROXIES[:-_PROXY_CACHE_SIZE]
     return proxy
-
-
-def _has_boundary(mesh) -> bool:
-    """Some edge of the mesh is used by one face only."""
-    ids = np.array([mesh.edge_index[(a, b) if a < b else (b, a)] for f in mesh.faces
-                    for a, b in zip(f, f[1:] + f[:1])], dtype=np.int64)
-    return bool((np.bincount(ids, minlength=len(mesh.edges)) == 1).any())
 
 
 def solve(disk: Disk, method: str = "lp", molecules: MoleculeMesh | None = None, **options) -> Layout:
     """Solve the molecule mesh of `disk` (Sections 5-7) and return the Layout (mesh units).
 
     Options: see SolveOptions (triangulate, min_width, margin_fraction, margin_cap, remap_steps,
-    split, hold, flip_tucks). molecules: build_molecules(disk) (triangulate="concave") if the caller has it.
+    split, hold). molecules: build_molecules(disk) (triangulate="concave") if the caller has it.
     Raises DesignError when no layout satisfying the conditions is found."""
     if method not in ("lp", "paper"):
         raise UserError(f"unknown solve method {method!r}; use 'lp' or 'paper'")
@@ -384,7 +372,7 @@ def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> La
     mm = build_molecules(disk, opts.triangulate) if mm is None else mm
     timings["preprocess"] = time.perf_counter() - t0
     t_proxy = time.perf_counter()
-    proxy = mesh_tuck_proxy(disk.mesh, opts.flip_tucks)
+    proxy = mesh_tuck_proxy(disk.mesh)
     corners_3d = corner_conditions(mm, proxy)
     timings["tuck_proxy"] = time.perf_counter() - t_proxy
     for key in ("13", "14"):

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 ASSIGNMENTS = ("B", "M", "V", "F", "U", "C")
+TUCKS_KEY = "origamifab:tucks"  # file metadata: "flipped" when the tucks go to the side the normals point to
 
 
 @dataclass
@@ -38,6 +39,13 @@ class CreasePattern:
         self.assignment = [str(a) for a in self.assignment]
         if self.folded is not None:
             self.folded = np.asarray(self.folded, dtype=np.float64).reshape(-1, 3)
+
+    @property
+    def tucks_flipped(self) -> bool:
+        """The pattern folds its tucks to the side the mesh's face normals point to (design
+        flip_tucks, the file's origamifab:tucks = "flipped"): it is the design of the mesh with
+        its orientation reversed, and is checked against that."""
+        return self.extra.get(TUCKS_KEY) == "flipped"
 
     def edges_with(self, *kinds: str) -> np.ndarray:
         """Indices of the edges whose assignment is one of `kinds`."""
