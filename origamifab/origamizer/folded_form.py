@@ -34,13 +34,21 @@ Method, from the crease pattern and the mesh only:
   face crossing a surface face, each assignment agreeing with its angle.
 
 What works and what does not (measured, tests/bench/bench_folded.py): the designed cube,
-octahedron, saddle, bump (0.3-2.2 s) and torus (~20 s, active-set rounds) fold exactly; random
+octahedron, saddle, bump (0.4-2 s) and torus (~9 s, active-set rounds) fold exactly; random
 height fields fold about a third of the time; the bunny does not: 11 of its 220 vertex tucks
-stay stretched (Levenberg-Marquardt and scipy's least_squares both stall, with the fins in the
-bisecting plane or free). The one looked at (vertex 5) is on the cut, where the boundary
-molecules and digon tucks have no crimps. The paper's sink folds (4.3.3) are not made: a tuck's depth is limited
-only by the half-spaces (and, on a closed mesh, by the inside check). A flat crease (+-180)
-keeps its designed sign, because the layer order that decides it is not computed.
+stay stretched, even from the lengths alone (no half-spaces), so this is geometry, not the
+solver. 7 of the 11, and every failure seen on random 2 x 2 height fields, are at vertices on the
+disk's boundary (the cut or the mesh's boundary). There the vertex tuck lies between the fins of
+two boundary edges, whose far sides are the outline's digons, so nothing else closes it: with
+the fins held flat the tuck's corner angle at the face corner, sigma = 2 pi - alpha - tau0 -
+tau1 (tau: each fin's angle at the corner), must be at least the angle in space between the two
+fin ends, which on a flat surface along a straight boundary (alpha = pi) is pi - tau0 - tau1 =
+sigma for any common turn of the fins (no slack at all) and where the surface bends can be more. Crimps only reduce tau, which only widens that
+angle. The paper's own route (fin ends on the joint axis) needs condition (10), tau >= tau',
+which the layout LPs report but do not enforce. The other 4 (bunny vertices 44, 122, 123, 145)
+are tucks whose Voronoi valleys run on into the neighbouring edge tucks. Tucks deeper than the
+tuck proxy are sink-folded afterwards (sink.py). A flat crease (+-180) keeps its designed sign,
+because the layer order that decides it is not computed.
 """
 
 from __future__ import annotations

@@ -1,6 +1,7 @@
 """Benchmark of the folded form (issue 4): per example, the full design time, the exact folded form
-(crimp creases + fold_exact: time, and whether it folds or where it refuses), the folded-form checks and the
-preview render time. "isometry" is the worst relative length error of the folded form the
+(crimp creases + fold_exact: time, and whether it folds or where it refuses), the sink folds (time,
+tucks sunk, condition (12)'s smallest slack and failures), the folded-form checks and the preview
+render time. "isometry" is the worst relative length error of the folded form the
 pattern keeps (crease's approximate one where fold_exact refuses). Target: the bunny's design including the folded form within 1.5 s.
 
 Run: /tmp/venv/bin/python tests/bench/bench_folded.py [mesh names...]   (not collected by CI)
@@ -25,11 +26,12 @@ def main(names: list[str]) -> None:
     from origamifab.origamizer.crimp import add_crimps
     from origamifab.origamizer.folded_form import fold_exact
     from origamifab.origamizer.preview3d import render_preview
+    from origamifab.origamizer.sink import sink_folds
     from origamifab.pattern.verify_folded import verify_folded
 
     print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs")
     print(f"{'mesh':<11}{'faces':>6}{'cp verts':>9}{'design s':>9}{'fold s':>8}  {'exact':<6}"
-          f"{'isometry':>9}{'preview s':>10}  note")
+          f"{'isometry':>9}{'sink s':>7}{'sunk':>5}{'(12) slack':>11}{'preview s':>10}  note")
     for name in names:
         mesh = load_mesh(EXAMPLES / f"{name}.obj")
         t0 = time.perf_counter()
@@ -37,23 +39,29 @@ def main(names: list[str]) -> None:
             cp, _ = design(mesh)
         except DesignError as exc:
             print(f"{name:<11}{mesh.n_faces:>6}{'-':>9}{time.perf_counter() - t0:>9.2f}{'-':>8}  {'-':<6}"
-                  f"{'-':>9}{'-':>10}  design fails: {str(exc)[:70]}")
+                  f"{'-':>9}{'-':>7}{'-':>5}{'-':>11}{'-':>10}  design fails: {str(exc)[:70]}")
             continue
         t_design = time.perf_counter() - t0
         t1 = time.perf_counter()
-        note = ""
+        note, sink = "", ("-", "-", "-")
         try:
             cp = fold_exact(add_crimps(cp), mesh, keep_going=True)
             exact = "yes"
         except DesignError as exc:
             exact, note = "no", str(exc)[:170]
         t_fold = time.perf_counter() - t1
+        if exact == "yes":
+            t2 = time.perf_counter()
+            cp, rep = sink_folds(cp, mesh)
+            c12 = rep["12"]
+            sink = (f"{time.perf_counter() - t2:.2f}", str(rep["sunk"]), f"{c12['min_slack']:.3g}/{c12['violations']}")
         iso = verify_folded(cp, mesh).check("isometry").worst
         with tempfile.TemporaryDirectory() as tmp:
             t_prev = render_preview(cp, Path(tmp) / "p.png")
         print(f"{name:<11}{mesh.n_faces:>6}{len(cp.vertices):>9}{t_design:>9.2f}{t_fold:>8.2f}  {exact:<6}"
-              f"{iso:>9.2g}{t_prev:>10.2f}  {note}")
+              f"{iso:>9.2g}{sink[0]:>7}{sink[1]:>5}{sink[2]:>11}{t_prev:>10.2f}  {note}")
     print("target: bunny design + folded form <= 1.5 s; preview of 374 triangles: a few seconds at most")
+    print("(12) slack: d'(i) - d_vert(i) in mean edge lengths after the sinks, smallest / how many vertices fail")
 
 
 if __name__ == "__main__":
