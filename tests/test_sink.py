@@ -86,3 +86,26 @@ def test_saddle_needs_no_sink(tmp_path):
     folded = report["folded_form"]
     assert folded["sunk"] == 0
     assert folded["conditions"]["12"]["violations"] == 0 and folded["conditions"]["12"]["min_slack"] > 0
+
+
+def test_a_layout_that_does_not_fold_gives_way_to_the_next(monkeypatch):
+    """design(fold="exact") takes the layouts in efficiency order: where the most efficient one
+    has no exact folded form, the next one is folded, and the report says one was refused."""
+    from origamifab.errors import DesignError
+    from origamifab.origamizer import folded_form
+    from origamifab.origamizer.design import design
+
+    _, plain = design(EXAMPLES / "cube.obj")
+    real, calls = folded_form.fold_exact, []
+
+    def first_fails(cp, mesh, *args, **kwargs):
+        calls.append(len(cp.vertices))
+        if len(calls) == 1:
+            raise DesignError("no exact folded form: the vertex molecule of mesh vertex 0 stays stretched")
+        return real(cp, mesh, *args, **kwargs)
+
+    monkeypatch.setattr(folded_form, "fold_exact", first_fails)
+    _, report = design(EXAMPLES / "cube.obj", fold="exact")
+    assert len(calls) == 2 and report["folded_form"]["layouts_refused"] == 1
+    assert report["efficiency"] <= plain["efficiency"]  # the runner-up, not the best
+    assert report["folded_form"]["form"] == "exact"

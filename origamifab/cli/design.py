@@ -61,6 +61,8 @@ def summary_text(report: dict, outputs: list[str]) -> str:
         lines.append(f"folded form: exact ({folded['edges_added']} crease edges added by crimps and "
                      f"{folded['sunk']} sink folds, solved in {t['fold'] * 1000:.0f} ms); "
                      f"(12) tuck depth slack {c12['min_slack']:.3g} {depth}")
+        if folded.get("layouts_refused"):
+            lines.append(f"  ({folded['layouts_refused']} more efficient layout(s) refused: no exact folded form)")
     else:
         lines.append("folded form: approximate (tucks as flat fins; --fold exact solves it)")
     lines += [f"wrote {o}" for o in outputs]

@@ -55,6 +55,19 @@ def flipped_tucks(mesh: PolyMesh) -> PolyMesh:
     return mesh.reversed()
 
 
+def _fold_exactly(cp, mesh: PolyMesh):
+    """The pattern with crimps, its exact folded form and sink folds, and the report's
+    folded_form entry; DesignError where it does not fold exactly."""
+    from .crimp import add_crimps
+    from .folded_form import fold_exact
+    from .sink import sink_folds
+
+    n_creases = len(cp.edges)
+    out, sink = sink_folds(fold_exact(add_crimps(cp), mesh), mesh)
+    return out, {"form": "exact", "edges_added": len(out.edges) - n_creases, "sunk": sink["sunk"],
+                 "conditions": {"12": sink["12"]}}
+
+
 def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | None = None,
            root: int | None = None, cuts: Iterable[object] = (), cut_file: str | None = None,
            method: str = "lp", max_trials: int | None = None, time_budget: float | None = None,
@@ -68,8 +81,9 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     on the search in seconds (None, the default, keeps the result deterministic). fold:
     "approximate" keeps crease's folded form (surface exact, tucks as flat fins); "exact" adds
     the crimp creases (crimp.add_crimps), solves the exact folded form (folded_form.fold_exact),
-    a DesignError naming the molecule when there is none, and sinks the tucks deeper than the
-    tuck proxy (sink.sink_folds; the report's folded_form gets condition (12)). flip_tucks: for
+    and sinks the tucks deeper than the tuck proxy (sink.sink_folds; the report's folded_form
+    gets condition (12)); a layout that does not fold exactly gives way to the next most
+    efficient one, and when none folds the DesignError names the molecule of the first. flip_tucks: for
     a surface with a boundary, put the tucks on the side its face normals point to (the paper's
     Figure 20 (b)): the design of the mesh with its orientation reversed (flipped_tucks), so the
     pattern is the mirror image and its other side shows. Other keyword options go to solve (see
@@ -161,38 +175,42 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
             more = f" (and {len(errors) - 1} other cut(s) failed too)" if len(errors) > 1 else ""
             raise DesignError((errors[0] if errors else "no cut could be tried") + more)
         timings["cut"] = time.perf_counter() - t1 - solve_time
+    if fold not in ("approximate", "exact"):
+        raise UserError(f"fold={fold!r}: give 'approximate' or 'exact'")
     # the crease stage checks the whole planar crease graph (no crossing anywhere): a layout it
-    # refuses is not valid either, and the next most efficient one is creased
+    # refuses is not valid either, and the next most efficient one is creased; with the exact
+    # folded form, so is a layout that does not fold exactly
     cp = best = None
     refused = []
+    fold_time = 0.0
+    folded: dict = {"form": "approximate"}
     for disk, layout in sorted(made.values(), key=lambda dl: -dl[1].report["efficiency"]):
         tc = time.perf_counter()
         try:
-            cp, best = crease(layout, sheet_mm=sheet), layout
+            flat = crease(layout, sheet_mm=sheet)
         except DesignError as exc:
             refused.append(str(exc))
+            continue
         finally:
             crease_time += time.perf_counter() - tc
-        if cp is not None:
-            break
+        if fold == "exact":
+            tf = time.perf_counter()
+            try:
+                flat, folded = _fold_exactly(flat, mesh)
+            except DesignError as exc:
+                refused.append(str(exc))
+                continue
+            finally:
+                fold_time += time.perf_counter() - tf
+        cp, best = flat, layout
+        break
     if cp is None:
         raise DesignError(refused[0] + (f" (and {len(refused) - 1} other layout(s) too)" if len(refused) > 1 else ""))
     timings["solve"] = solve_time
     timings["crease"] = crease_time
-    folded = {"form": "approximate"}
     if fold == "exact":
-        from .crimp import add_crimps
-        from .folded_form import fold_exact
-        from .sink import sink_folds
-
-        tf = time.perf_counter()
-        n_creases = len(cp.edges)
-        cp, sink = sink_folds(fold_exact(add_crimps(cp), mesh), mesh)
-        timings["fold"] = time.perf_counter() - tf
-        folded = {"form": "exact", "edges_added": len(cp.edges) - n_creases, "sunk": sink["sunk"],
-                  "conditions": {"12": sink["12"]}}
-    elif fold != "approximate":
-        raise UserError(f"fold={fold!r}: give 'approximate' or 'exact'")
+        timings["fold"] = fold_time
+        folded["layouts_refused"] = len(refused)
     if flip_tucks:
         cp.extra[TUCKS_KEY] = "flipped"
     timings["total"] = time.perf_counter() - t0
