@@ -326,3 +326,26 @@ def test_flipped_tucks_fold_exactly_on_the_other_side(tmp_path):
     height = cp.folded[tuck, 2] - LinearNDInterpolator(V[:, :2], V[:, 2])(cp.folded[tuck, :2])
     height = height[np.isfinite(height)]
     assert len(height) > 100 and (height > -1e-6 * float(np.ptp(V))).all() and (height > 1e-6).sum() > 100
+
+
+def test_a_boundary_tuck_folds_once_its_fins_turn(monkeypatch):
+    """A height field whose tuck at boundary vertex 3 has no exact form with the boundary fins
+    straight behind their faces (there the tuck's corner angle is less than the angle between the
+    fins' ends): turning the fins lets it fold, and the result passes every check."""
+    from _solver_meshes import height_grid
+
+    from origamifab.mesh.cut import cut
+    from origamifab.origamizer import folded_form
+    from origamifab.origamizer.crease import crease
+    from origamifab.origamizer.crimp import add_crimps
+    from origamifab.origamizer.solve import solve
+
+    h = [-0.24, -0.093, -0.566, -0.451, 0.205, 0.177, 0.138, -0.14, 0.597]
+    mesh = height_grid(2, 2, z=lambda x, y: h[int(x) * 3 + int(y)], name="heights")
+    crimped = add_crimps(crease(solve(cut(mesh))))
+    out = fold_exact(crimped, mesh)
+    result = verify_folded(out, mesh)
+    assert result.ok and result.check("isometry").worst <= 1e-6, result.summary()
+    monkeypatch.setattr(folded_form, "BOUNDARY_TURNS", ())
+    with pytest.raises(DesignError, match="vertex 3"):
+        fold_exact(crimped, mesh)

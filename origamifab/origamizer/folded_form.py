@@ -25,7 +25,10 @@ Method, from the crease pattern and the mesh only:
   group of points per vertex tuck, each solved on its own by Levenberg-Marquardt (sparse normal
   matrix, LU): first the lengths alone from crease's approximate form (to START_TOL), then with
   the half-spaces (to `tol`). A group that fails is tried again from an umbrella around its joint
-  axis, then with the fins around it free to turn; then fold_exact stops with a DesignError
+  axis; on the disk's boundary (a boundary edge, or a copy of a cut edge, whose fin's far side is
+  on the sheet's outline) with those fins turned by BOUNDARY_TURNS towards or away from their
+  faces, the groups at the fins' other ends solved again; then with the fins around it free to
+  turn; then fold_exact stops with a DesignError
   naming that vertex tuck (keep_going: after trying all, with how many failed).
 - Then every edge's fold angle is the signed dihedral angle of the folded faces (FOLD's sign), its
   assignment follows the sign (the crimp creases, "U" until now, get theirs here; a Voronoi
@@ -34,16 +37,17 @@ Method, from the crease pattern and the mesh only:
   face crossing a surface face, each assignment agreeing with its angle.
 
 What works and what does not (measured, tests/bench/bench_folded.py): the designed cube,
-octahedron, saddle, bump (0.4-2 s) and torus (~9 s, active-set rounds) fold exactly; random
-height fields fold about a third of the time; the bunny does not: 11 of its 220 vertex tucks
-stay stretched, even from the lengths alone (no half-spaces), so this is geometry, not the
-solver. 7 of the 11, and every failure seen on random 2 x 2 height fields, are at vertices on the
-disk's boundary (the cut or the mesh's boundary). There the vertex tuck lies between the fins of
-two boundary edges, whose far sides are the outline's digons, so nothing else closes it: with
-the fins held flat the tuck's corner angle at the face corner, sigma = 2 pi - alpha - tau0 -
-tau1 (tau: each fin's angle at the corner), must be at least the angle in space between the two
-fin ends, which on a flat surface along a straight boundary (alpha = pi) is pi - tau0 - tau1 =
-sigma for any common turn of the fins (no slack at all) and where the surface bends can be more. Crimps only reduce tau, which only widens that
+octahedron, saddle, bump (0.4-2 s) and torus (~9 s, active-set rounds) fold exactly; 9 of 12
+random 2 x 2 height fields fold (5 before the boundary fins were turned); the bunny does not: 9
+of its 220 vertex tucks stay stretched, even from the lengths alone (no half-spaces), so this is
+geometry, not the solver. 5 of the 9, and every failure seen on random height fields, are at
+vertices on the disk's boundary (the cut or the mesh's boundary). There the vertex tuck lies
+between the fins of two boundary edges, whose far sides are the outline's digons, so nothing
+else closes it: with the fins held flat the tuck's corner angle at the face corner, sigma = 2 pi
+- alpha - tau0 - tau1 (tau: each fin's angle at the corner), must be at least the angle in space
+between the two fin ends, which on a flat surface along a straight boundary (alpha = pi) is pi -
+tau0 - tau1 = sigma for any common turn of the fins (no slack at all); where the surface bends,
+turning the fins can win the slack, or not. Crimps only reduce tau, which only widens that
 angle. The paper's own route (fin ends on the joint axis) needs condition (10), tau >= tau',
 which the layout LPs report but do not enforce. The other 4 (bunny vertices 44, 122, 123, 145)
 are tucks whose Voronoi valleys run on into the neighbouring edge tucks. Tucks deeper than the
@@ -73,7 +77,8 @@ STALL_STEPS = 200  # a solve that gains less than 1% in this many steps has stal
 SECTOR_ROUNDS = 4  # re-choices of the faces over the tuck points at saddle vertices
 OUTSIDE_ROUNDS = 6  # rounds of holding points that reach through a closed solid behind its faces
 MARGIN_REL = 1e-3  # tuck points stay this far (x the mean mesh edge) behind the surface planes
-MERGE_REL = 1e-7  # mirror corners closer than this times the pattern size are the same corner
+MERGE_REL = 1e-7
+BOUNDARY_TURNS = (0.5, -0.5, 1.0, -1.0)  # radians: turns tried for the fins on boundary edges  # mirror corners closer than this times the pattern size are the same corner
 
 
 def _find(parent: np.ndarray, a: int) -> int:
@@ -288,13 +293,26 @@ def _edge_faces(mesh: PolyMesh) -> dict[int, list[int]]:
 
 
 def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls: np.ndarray,
-                  X: np.ndarray) -> dict[int, np.ndarray]:
+                  X: np.ndarray, turns: dict[tuple[int, int], float] | None = None,
+                  edge_of: dict[int, tuple[int, int]] | None = None) -> dict[int, np.ndarray]:
     """Exact folded positions of the middle of every fin: an edge-tuck face hinged on its mesh edge
     (a side whose two corners are on that edge's ends) none of whose other corners is in a vertex tuck —
     after add_crimps, the part of the fin between its two crimped ends. It hangs as a flat fin in
     the plane bisecting the mesh's dihedral angle at the edge (behind the face on a boundary edge),
     like crease's approximate form; holding it there leaves each vertex's tuck to be solved on its
-    own. Returns {class: position}."""
+    own. A fin on the disk's boundary (on a boundary edge, or on one copy of a cut edge: its far
+    side is on the sheet's outline) is keyed (mesh edge, its face); turns: {key: angle} turns it
+    from that plane towards its face (negative: away from it) by the angle. Returns {class:
+    position}; edge_of, when given, gets the key of every free class of a fin on the disk's
+    boundary."""
+    turns = turns or {}
+    outline = {tuple(sorted((int(cls[a]), int(cls[b])))) for (a, b), asg in zip(cp.edges.tolist(), cp.assignment)
+               if asg == "B"}
+    face_of_side = {}  # the classes of a surface polygon's side -> its mesh face
+    for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
+        if kind == "surface":
+            for a, b in zip(face, face[1:] + face[:1]):
+                face_of_side[tuple(sorted((int(cls[a]), int(cls[b]))))] = el
     normals, _ = _face_planes(mesh, float(cp.mesh_scale))
     on_edge = _edge_faces(mesh)
     in_vertex_tuck = np.zeros(len(cls), dtype=bool)
@@ -319,6 +337,19 @@ def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls:
         if np.linalg.norm(inward) < 1e-12:
             continue
         inward /= np.linalg.norm(inward)
+        side = tuple(sorted((int(cls[a]), int(cls[b]))))
+        own = on_edge[el][0] if len(on_edge[el]) == 1 else face_of_side.get(side) if side in outline else None
+        if own is not None:
+            turn = turns.get((int(el), int(own)), 0.0)
+            if turn:
+                face_centre = mesh.vertices[list(mesh.faces[own])].mean(axis=0) * float(cp.mesh_scale)
+                under = face_centre - A
+                under -= (under @ e) * e
+                under /= np.linalg.norm(under)
+                inward = np.cos(turn) * inward + np.sin(turn) * under
+                inward /= np.linalg.norm(inward)
+            if edge_of is not None:
+                edge_of.update((int(cls[v]), (int(el), int(own))) for v in face if not fixed_cls[cls[v]])
         ecp = (cp.vertices[b] - cp.vertices[a]) / np.linalg.norm(cp.vertices[b] - cp.vertices[a])
         for v in face:
             p = cp.vertices[v] - cp.vertices[a]
@@ -568,6 +599,46 @@ def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.n
     return Y, float(np.abs(r).max()) if len(r) else 0.0, float(over.max()) - MARGIN_REL
 
 
+def _turned_boundary_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], pairs: np.ndarray,
+                          target: np.ndarray, behind: HalfSpaces, saddle: np.ndarray, surface: ScaledSurface,
+                          tol: float, max_iter: int, cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray,
+                          on_mesh: np.ndarray, start: np.ndarray,
+                          boundary_fin: dict[int, tuple[int, int]]) -> np.ndarray | None:
+    """The folded form with the fins on the disk's boundary next to a vertex tuck that failed
+    turned by one of BOUNDARY_TURNS (towards their face or away from it), where the tuck then
+    folds and so do the other tucks those fins touch; None where no turn does."""
+    mine = np.zeros(len(Y), dtype=bool)
+    mine[part] = True
+    touch = mine[pairs[:, 0]] | mine[pairs[:, 1]]
+    edges = sorted({boundary_fin[c] for c in pairs[touch].ravel().tolist() if c in boundary_fin})
+    if not edges:
+        return None
+    ok = lambda worst, front: worst <= ISOMETRY_TOL and front <= -0.5 * MARGIN_REL  # noqa: E731
+    for turn in BOUNDARY_TURNS:
+        moved = {c: pos for c, pos in fin_positions(cp, mesh, cls, on_mesh, start, turns=dict.fromkeys(edges, turn)).items()
+                 if boundary_fin.get(c) in edges}
+        Z = Y.copy()
+        for c, pos in moved.items():
+            Z[c] = pos
+        Z, worst, front = _solve_part(Z, part, pairs, target, behind, saddle, surface, tol, max_iter)
+        if not ok(worst, front):
+            continue
+        # the tucks at the fins' other ends, solved again with the fins where they are now
+        near = np.zeros(len(Y), dtype=bool)
+        near[list(moved)] = True
+        reach = near[pairs[:, 0]] | near[pairs[:, 1]]
+        reached = set(pairs[reach].ravel().tolist())
+        for other in parts:
+            if other is part or not reached.intersection(other.tolist()):
+                continue
+            Z, worst, front = _solve_part(Z, other, pairs, target, behind, saddle, surface, tol, max_iter)
+            if not ok(worst, front):
+                break
+        else:
+            return Z
+    return None
+
+
 def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: int = MAX_ITER,
                hold_fins: bool = True, keep_going: bool = False) -> CreasePattern:
     """The pattern with an exact folded form and fold angles (see the module docstring), or a
@@ -588,8 +659,9 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     fixed_cls[cls[fixed]] = True
     Xc[cls[fixed]] = X[fixed]
     on_mesh = fixed_cls.copy()  # classes on a mesh vertex: never move
+    boundary_fin: dict[int, tuple[int, int]] = {}  # class of a fin on the disk's boundary -> its key
     if hold_fins:
-        for c, pos in fin_positions(cp, mesh, cls, fixed_cls.copy(), Xc).items():
+        for c, pos in fin_positions(cp, mesh, cls, on_mesh, Xc, edge_of=boundary_fin).items():
             if not fixed_cls[c]:
                 Xc[c] = pos
                 fixed_cls[c] = True
@@ -613,6 +685,7 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     parts = _components(free, uniq, fixed_cls)
     Y = Xc.copy()
     failures: list[str] = []
+    failed_at: list[str] = []  # the mesh vertex of each failed tuck
     for part in parts:
         Y, worst, front = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter)
         if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:
@@ -620,6 +693,13 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
             Y2, worst, front = _solve_part(_umbrella_start(Y, part, cp, cls, on_mesh, mesh, surface.axis), part, uniq,
                                            target, behind, saddle, surface, tol, max_iter)
             if worst <= ISOMETRY_TOL and front <= -0.5 * MARGIN_REL:
+                Y = Y2
+                continue
+        if (worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL) and boundary_fin:
+            # on the disk's boundary: turn the fins on the boundary edges and cut edges around it
+            Y2 = _turned_boundary_fins(Y, part, parts, uniq, target, behind, saddle, surface, tol, max_iter,
+                                       cp, mesh, cls, on_mesh, Xc, boundary_fin)
+            if Y2 is not None:
                 Y = Y2
                 continue
         if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:
@@ -635,10 +715,12 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
             what = (f"stays stretched (largest relative length error {worst:.2g})" if worst > ISOMETRY_TOL
                     else f"cannot hide behind the surface (a point stays {front:.2g} edge lengths in front of a face plane)")
             failures.append(f"the {_molecule(cp, f)} {what}")
+            failed_at.append(str(cp.face_element[f]))
             if not keep_going:
                 break
     if failures:
-        more = f" (and {len(failures) - 1} other vertex tucks of {len(parts)})" if len(failures) > 1 else ""
+        more = (f" (and {len(failures) - 1} other vertex tucks of {len(parts)}, at mesh vertices "
+                f"{', '.join(failed_at[1:])})" if len(failures) > 1 else "")
         raise DesignError(f"no exact folded form: {failures[0]}{more}; try another cut or root face")
     if is_closed(mesh):
         # tucks that reach through the solid elsewhere: hold each such point behind the face it
