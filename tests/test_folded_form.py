@@ -349,3 +349,18 @@ def test_a_boundary_tuck_folds_once_its_fins_turn(monkeypatch):
     monkeypatch.setattr(folded_form, "BOUNDARY_TURNS", ())
     with pytest.raises(DesignError, match="vertex 3"):
         fold_exact(crimped, mesh)
+
+
+def test_a_generated_closed_box_folds_exactly_with_its_tucks_inside(tmp_path):
+    """A box of two unit cubes (voxels, 10 quads, closed, not an example): `design` with the exact
+    folded form writes a .fold whose folded form passes every check from the file, tucks inside."""
+    from _meshes import voxels
+
+    from origamifab.origamizer.design import design
+
+    mesh = voxels({(0, 0, 0), (1, 0, 0)}, name="bar")
+    cp, report = design(mesh, fold="exact")
+    write_fold(cp, tmp_path / "bar.fold")
+    result = verify_folded_file(tmp_path / "bar.fold", mesh)
+    assert result.ok and result.check("isometry").worst <= 1e-6, result.summary()
+    assert result.check("inside").ok and report["folded_form"]["sunk"] >= 1
