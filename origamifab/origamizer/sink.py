@@ -91,8 +91,8 @@ class _Sink:
         return region
 
     def apply(self, i: int, origin: np.ndarray, axis: np.ndarray, h: float) -> bool:
-        """Sink vertex i's tuck at depth h (see the module docstring); False, changing nothing,
-        when it cannot be done here."""
+        """Sink vertex i's tuck at depth h (see the module docstring); False when it cannot be
+        done here (the lists may then hold new points: the caller drops this _Sink)."""
         z = (self.X - origin) @ axis
         eps = SIDE_REL * max(h, 1e-300)
         side = np.where(z > h + eps, 1, np.where(z < h - eps, -1, 0))
