@@ -128,20 +128,31 @@ def flat_classes(cp: CreasePattern, fixed: np.ndarray) -> np.ndarray:
     return np.array([_find(parent, a) for a in range(len(V))])
 
 
-def _jacobian(P: np.ndarray, D: np.ndarray, L: np.ndarray, d: np.ndarray, col: np.ndarray, n_free: int):
-    import scipy.sparse as sp
+class _Jacobian:
+    """The Jacobian of the length residuals and the half-space rows of levenberg_marquardt, as one
+    CSR matrix whose structure is built once per solve (every row of a pair holds the three
+    coordinates of each free end; a half-space row the three of its point, zero while inactive):
+    each step only refills its values."""
 
-    rows, cols, vals = [], [], []
-    for side, sign in ((0, 1.0), (1, -1.0)):
-        c = col[P[:, side]]
-        m = np.flatnonzero(c >= 0)
-        g = sign * D[m] / (L[m] * d[m])[:, None]
-        for k in range(3):
-            rows.append(m)
-            cols.append(3 * c[m] + k)
-            vals.append(g[:, k])
-    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                         shape=(len(P), 3 * n_free))
+    def __init__(self, P: np.ndarray, col: np.ndarray, hs_col: np.ndarray, n_free: int) -> None:
+        ends = col[P]  # (m, 2) unknown of each end, -1 when fixed
+        per_row = np.concatenate([3 * (ends >= 0).sum(axis=1), np.full(len(hs_col), 3)])
+        self.indptr = np.concatenate([[0], np.cumsum(per_row)])
+        cols = np.where(ends >= 0, 3 * ends, -1)[:, :, None] + np.arange(3)  # (m, 2, 3)
+        self.pair_mask = np.repeat(ends >= 0, 3, axis=1)  # (m, 6): which of the six entries exist
+        hs_cols = 3 * hs_col[:, None] + np.arange(3)
+        self.indices = np.concatenate([cols.reshape(len(P), 6)[self.pair_mask], hs_cols.ravel()])
+        self.n_pair_values = int(self.pair_mask.sum())
+        self.shape = (len(P) + len(hs_col), 3 * n_free)
+
+    def matrix(self, D: np.ndarray, L: np.ndarray, d: np.ndarray, hs_values: np.ndarray):
+        """The Jacobian at lengths D, L (targets d); hs_values (k, 3): each half-space row."""
+        import scipy.sparse as sp
+
+        g = D / (L * d)[:, None]
+        pair = np.concatenate([g, -g], axis=1)[self.pair_mask]
+        data = np.concatenate([pair, hs_values.ravel()])
+        return sp.csr_matrix((data, self.indices, self.indptr), shape=self.shape)
 
 
 @dataclass(frozen=True)
@@ -183,16 +194,12 @@ def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.nd
         over = (np.einsum("ij,ij->i", behind.normal[hs], Y[behind.point[hs]]) - behind.offset[hs]) / behind.scale
         return np.concatenate([(L - d) / d, np.maximum(over, 0.0)]), D, L
 
+    structure = _Jacobian(P, col, hs_col[hs], len(free))
+    hs_normal = behind.normal[hs] / behind.scale
+
     def jacobian(r, D, L):
-        J = _jacobian(P, D, L, d, col, len(free))
-        active = np.flatnonzero(r[len(P):] > 0)
-        if len(active) == 0:
-            return sp.vstack([J, sp.csr_matrix((len(hs), J.shape[1]))]).tocsr()
-        rows = np.repeat(active, 3)
-        cols = (3 * hs_col[hs[active]][:, None] + np.arange(3)).ravel()
-        vals = (behind.normal[hs[active]] / behind.scale).ravel()
-        H = sp.csr_matrix((vals, (rows, cols)), shape=(len(hs), J.shape[1]))
-        return sp.vstack([J, H]).tocsr()
+        active = (r[len(P):] > 0)[:, None]
+        return structure.matrix(D, L, d, np.where(active, hs_normal, 0.0))
 
     r, D, L = residual(X)
     cost = float(r @ r)
