@@ -37,7 +37,7 @@ Method, from the crease pattern and the mesh only:
   face crossing a surface face, each assignment agreeing with its angle.
 
 What works and what does not (measured, tests/bench/bench_folded.py): the designed cube,
-octahedron, saddle, bump (0.4-2 s) and torus (~9 s, active-set rounds) fold exactly; 9 of 12
+octahedron, saddle, bump (0.4-2 s) and torus (~6 s, active-set rounds) fold exactly; 9 of 12
 random 2 x 2 height fields fold (5 before the boundary fins were turned); the bunny does not: 9
 of its 220 vertex tucks stay stretched, even from the lengths alone (no half-spaces), so this is
 geometry, not the solver. 5 of the 9, and every failure seen on random height fields, are at
