@@ -220,11 +220,18 @@ def test_bad_export_names_are_user_errors_and_leave_no_file(tmp_path):
     assert proc.returncode == 2 and "preview" in proc.stderr and not list(tmp_path.iterdir())
 
 
-def test_npm_fold_reads_back_the_same_graph(tmp_path):
-    """The npm package `fold` loads our file and sees the same vertices, edges and faces."""
+@pytest.mark.parametrize("source", ["flap", "cube exact"])
+def test_npm_fold_reads_back_the_same_graph(tmp_path, source):
+    """The npm package `fold` loads our file (a hand-made flap, and the designed cube with its
+    crimps, sinks and exact folded form) and sees the same vertices, edges and faces."""
     if shutil.which("node") is None or shutil.which("npm") is None:
         pytest.skip("node/npm not installed")
-    cp, _ = flap_pattern()
+    if source == "flap":
+        cp, _ = flap_pattern()
+    else:
+        from origamifab.origamizer.design import design
+
+        cp, _ = design(EXAMPLES / "cube.obj", fold="exact")
     path = tmp_path / "flap.fold"
     write_fold(cp, path)
     install = subprocess.run(["npm", "install", "--no-audit", "--no-fund", "--silent", "fold"], cwd=tmp_path,
