@@ -35,6 +35,20 @@ def _angle(a: np.ndarray, b: np.ndarray) -> float:
     return math.acos(max(-1.0, min(1.0, float(a @ b) / float(np.linalg.norm(a) * np.linalg.norm(b)))))
 
 
+def _etm_sides(layout, min_length: float):
+    """(vertex molecule, its edge molecule on the side, the side's ends a, b) for every side of a
+    vertex molecule that borders an edge-tucking molecule (not a boundary molecule, which stands
+    on no mesh edge) and is at least min_length long."""
+    ems = layout.edge_molecules
+    for vm in layout.vertex_molecules:
+        c = vm.corners
+        for k, m in enumerate(vm.molecules):
+            em = ems[m]
+            a, b = c[k], c[(k + 1) % len(c)]
+            if em.j >= 0 and np.linalg.norm(b - a) >= min_length:
+                yield vm, em, a, b
+
+
 def recompute_10_11(layout, proxy) -> dict[str, tuple[float, int]]:
     """(min slack, violations) of (10) and (11) from the Layout alone: every side of a vertex
     molecule that borders an edge-tucking molecule, phi the largest angle under which another
@@ -46,25 +60,16 @@ def recompute_10_11(layout, proxy) -> dict[str, tuple[float, int]]:
     lengths = [np.linalg.norm(verts[origin[e.i]] - verts[origin[e.j]]) for e in ems if e.j >= 0]
     scale = float(np.mean(lengths))
     s10, s11 = [], []
-    for vm in layout.vertex_molecules:
-        c = vm.corners
-        n = len(c)
-        for k, m in enumerate(vm.molecules):
-            em = ems[m]
-            if em.j < 0:
-                continue  # a boundary molecule stands on no mesh edge
-            a, b = c[k], c[(k + 1) % n]
-            if np.linalg.norm(b - a) < 1e-9 * scale:
-                continue
-            phi = max(_angle(a - p, b - p) for p in c
-                      if np.linalg.norm(a - p) >= 1e-9 * scale and np.linalg.norm(b - p) >= 1e-9 * scale)
-            mine = em.i == vm.disk_vertex
-            theta = em.theta if mine else -em.theta
-            w = em.w_ij if mine else em.w_ji
-            i, j = vm.vertex, int(origin[em.j if mine else em.i])
-            tau = _angle(proxy.axis[i], verts[j] - verts[i])
-            s10.append(math.pi - tau - (phi - theta / 2))
-            s11.append((2 * math.sin(tau - theta / 2) * proxy.depth[i] - w) / scale)
+    for vm, em, a, b in _etm_sides(layout, 1e-9 * scale):
+        phi = max(_angle(a - p, b - p) for p in vm.corners
+                  if np.linalg.norm(a - p) >= 1e-9 * scale and np.linalg.norm(b - p) >= 1e-9 * scale)
+        mine = em.i == vm.disk_vertex
+        theta = em.theta if mine else -em.theta
+        w = em.w_ij if mine else em.w_ji
+        i, j = vm.vertex, int(origin[em.j if mine else em.i])
+        tau = _angle(proxy.axis[i], verts[j] - verts[i])
+        s10.append(math.pi - tau - (phi - theta / 2))
+        s11.append((2 * math.sin(tau - theta / 2) * proxy.depth[i] - w) / scale)
     return {"10": (min(s10), sum(s < -1e-9 for s in s10)), "11": (min(s11), sum(s < -1e-9 for s in s11))}
 
 
@@ -154,35 +159,25 @@ def test_potential_tuck_angle_is_the_angle_to_the_voronoi_vertex():
     phi (the apex on VTM(i)'s side) and of theta's sign seen from i."""
     mesh = height_grid(3, 3, lambda x, y: 0.3 * math.sin(x) * math.cos(0.8 * y))
     layout = solve(as_disk(mesh))
-    ems = layout.edge_molecules
     checked = 0
-    for vm in layout.vertex_molecules:
-        c = vm.corners
-        n = len(c)
-        for k, m in enumerate(vm.molecules):
-            em = ems[m]
-            if em.j < 0:
-                continue
-            a, b = c[k], c[(k + 1) % n]
-            if np.linalg.norm(b - a) < 1e-6:
-                continue
-            others = [p for p in c if min(np.linalg.norm(p - a), np.linalg.norm(p - b)) > 1e-9]
-            angles = [_angle(a - p, b - p) for p in others]
-            apex = others[int(np.argmax(angles))]
-            phi = max(angles)
-            mine = em.i == vm.disk_vertex
-            theta = em.theta if mine else -em.theta
-            quad = em.corners  # copies of i in p0, j in p0, j in p1, i in p1
-            corner, leg_end = (quad[0], quad[1]) if mine else (quad[1], quad[0])
-            if np.linalg.norm(corner - a) > 1e-9 and np.linalg.norm(corner - b) > 1e-9:
-                corner, leg_end = (quad[3], quad[2]) if mine else (quad[2], quad[3])
-            assert min(np.linalg.norm(corner - a), np.linalg.norm(corner - b)) < 1e-9
-            tau = math.pi - phi + theta / 2
-            if not 0.05 < tau < math.pi - 0.05:
-                continue
-            voronoi = _circumcentre(a, b, apex)
-            assert math.isclose(_angle(leg_end - corner, voronoi - corner), tau, abs_tol=1e-7)
-            checked += 1
+    for vm, em, a, b in _etm_sides(layout, 1e-6):
+        others = [p for p in vm.corners if min(np.linalg.norm(p - a), np.linalg.norm(p - b)) > 1e-9]
+        angles = [_angle(a - p, b - p) for p in others]
+        apex = others[int(np.argmax(angles))]
+        phi = max(angles)
+        mine = em.i == vm.disk_vertex
+        theta = em.theta if mine else -em.theta
+        quad = em.corners  # copies of i in p0, j in p0, j in p1, i in p1
+        corner, leg_end = (quad[0], quad[1]) if mine else (quad[1], quad[0])
+        if np.linalg.norm(corner - a) > 1e-9 and np.linalg.norm(corner - b) > 1e-9:
+            corner, leg_end = (quad[3], quad[2]) if mine else (quad[2], quad[3])
+        assert min(np.linalg.norm(corner - a), np.linalg.norm(corner - b)) < 1e-9
+        tau = math.pi - phi + theta / 2
+        if not 0.05 < tau < math.pi - 0.05:
+            continue
+        voronoi = _circumcentre(a, b, apex)
+        assert math.isclose(_angle(leg_end - corner, voronoi - corner), tau, abs_tol=1e-7)
+        checked += 1
     assert checked > 20
 
 
