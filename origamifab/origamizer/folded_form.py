@@ -77,8 +77,8 @@ STALL_STEPS = 200  # a solve that gains less than 1% in this many steps has stal
 SECTOR_ROUNDS = 4  # re-choices of the faces over the tuck points at saddle vertices
 OUTSIDE_ROUNDS = 6  # rounds of holding points that reach through a closed solid behind its faces
 MARGIN_REL = 1e-3  # tuck points stay this far (x the mean mesh edge) behind the surface planes
-MERGE_REL = 1e-7
-BOUNDARY_TURNS = (0.5, -0.5, 1.0, -1.0)  # radians: turns tried for the fins on boundary edges  # mirror corners closer than this times the pattern size are the same corner
+MERGE_REL = 1e-7  # mirror corners closer than this times the pattern size are the same corner
+BOUNDARY_TURNS = (0.5, -0.5, 1.0, -1.0)  # radians: turns tried for the fins on the disk's boundary
 
 
 def _find(parent: np.ndarray, a: int) -> int:
@@ -622,8 +622,8 @@ def _turned_boundary_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarra
         return None
     ok = lambda worst, front: worst <= ISOMETRY_TOL and front <= -0.5 * MARGIN_REL  # noqa: E731
     for turn in BOUNDARY_TURNS:
-        moved = {c: pos for c, pos in fin_positions(cp, mesh, cls, on_mesh, start, turns=dict.fromkeys(edges, turn)).items()
-                 if boundary_fin.get(c) in edges}
+        turned = fin_positions(cp, mesh, cls, on_mesh, start, turns=dict.fromkeys(edges, turn))
+        moved = {c: pos for c, pos in turned.items() if boundary_fin.get(c) in edges}
         Z = Y.copy()
         for c, pos in moved.items():
             Z[c] = pos
