@@ -354,7 +354,7 @@ def test_a_boundary_tuck_folds_once_its_fins_turn(monkeypatch):
     result = verify_folded(out, mesh)
     assert result.ok and result.check("isometry").worst <= 1e-6, result.summary()
     monkeypatch.setattr(folded_form, "BOUNDARY_TURNS", ())
-    with pytest.raises(DesignError, match="vertex 3"):
+    with pytest.raises(DesignError, match="vertex 3 .*on the disk's boundary.*avoids that vertex"):
         fold_exact(crimped, mesh)
 
 

@@ -606,6 +606,15 @@ def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.n
     return Y, float(np.abs(r).max()) if len(r) else 0.0, float(over.max()) - MARGIN_REL
 
 
+def _boundary_fins_of(part: np.ndarray, pairs: np.ndarray,
+                      boundary_fin: dict[int, tuple[int, int]]) -> list[tuple[int, int]]:
+    """The keys of the fins on the disk's boundary that share an equation with a group."""
+    mine = np.zeros(int(pairs.max(initial=0)) + 1, dtype=bool)
+    mine[part[part < len(mine)]] = True
+    touch = mine[pairs[:, 0]] | mine[pairs[:, 1]]
+    return sorted({boundary_fin[c] for c in pairs[touch].ravel().tolist() if c in boundary_fin})
+
+
 def _turned_boundary_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], pairs: np.ndarray,
                           target: np.ndarray, behind: HalfSpaces, saddle: np.ndarray, surface: ScaledSurface,
                           tol: float, max_iter: int, cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray,
@@ -614,10 +623,7 @@ def _turned_boundary_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarra
     """The folded form with the fins on the disk's boundary next to a vertex tuck that failed
     turned by one of BOUNDARY_TURNS (towards their face or away from it), where the tuck then
     folds and so do the other tucks those fins touch; None where no turn does."""
-    mine = np.zeros(len(Y), dtype=bool)
-    mine[part] = True
-    touch = mine[pairs[:, 0]] | mine[pairs[:, 1]]
-    edges = sorted({boundary_fin[c] for c in pairs[touch].ravel().tolist() if c in boundary_fin})
+    edges = _boundary_fins_of(part, pairs, boundary_fin)
     if not edges:
         return None
     ok = lambda worst, front: worst <= ISOMETRY_TOL and front <= -0.5 * MARGIN_REL  # noqa: E731
@@ -693,6 +699,7 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     Y = Xc.copy()
     failures: list[str] = []
     failed_at: list[str] = []  # the mesh vertex of each failed tuck
+    hint = "try another cut or root face, or --fold approximate"
     for part in parts:
         Y, worst, front = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter)
         if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:
@@ -721,6 +728,9 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
             f = _tuck_face(cp, cls, part)
             what = (f"stays stretched (largest relative length error {worst:.2g})" if worst > ISOMETRY_TOL
                     else f"cannot hide behind the surface (a point stays {front:.2g} edge lengths in front of a face plane)")
+            if not failures and _boundary_fins_of(part, uniq, boundary_fin):
+                what += " on the disk's boundary (the cut or the surface's edge), where a tuck has the least room"
+                hint = "try a cut that avoids that vertex, another root face, or --fold approximate"
             failures.append(f"the {_molecule(cp, f)} {what}")
             failed_at.append(str(cp.face_element[f]))
             if not keep_going:
@@ -728,7 +738,7 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     if failures:
         more = (f" (and {len(failures) - 1} other vertex tucks of {len(parts)}, at mesh vertices "
                 f"{', '.join(failed_at[1:])})" if len(failures) > 1 else "")
-        raise DesignError(f"no exact folded form: {failures[0]}{more}; try another cut or root face")
+        raise DesignError(f"no exact folded form: {failures[0]}{more}; {hint}")
     if is_closed(mesh):
         # tucks that reach through the solid elsewhere: hold each such point behind the face it
         # came out of as well, and solve its part again (an active set, a few rounds)
