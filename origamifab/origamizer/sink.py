@@ -29,7 +29,8 @@ from ..mesh.polymesh import PolyMesh
 from ..pattern.crease_pattern import CreasePattern
 from ..pattern.verify_folded import check_isometry
 from .folded_form import ISOMETRY_TOL, with_fold_angles
-from .tuck_proxy import mean_edge_length, slack_entry, tuck_proxy
+from .solve import mesh_tuck_proxy
+from .tuck_proxy import mean_edge_length, slack_entry
 
 SIDE_REL = 1e-9  # a point within this (x the depth) of the plane is on it
 
@@ -179,7 +180,7 @@ def sink_folds(cp: CreasePattern, mesh: PolyMesh) -> tuple[CreasePattern, dict]:
     mean edge lengths."""
     if cp.folded is None or cp.mesh_scale is None or cp.face_kind is None:
         raise DesignError("sink folds need an exact folded form; run fold_exact first")
-    proxy = tuck_proxy(mesh)
+    proxy = mesh_tuck_proxy(mesh)  # the one the solve built for this mesh
     s = float(cp.mesh_scale)
     origin, axis, proxy_depth = mesh.vertices * s, proxy.axis, proxy.depth * s
     X = np.array(cp.folded, dtype=np.float64)
