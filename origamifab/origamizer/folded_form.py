@@ -73,6 +73,7 @@ MAX_ITER = 3000  # Levenberg-Marquardt steps per solve (near flat crimps it conv
 TOL = 1e-8  # the solver stops at this largest relative length residual
 START_TOL = 1e-2  # the first solve (lengths alone) only needs to get this close
 ISOMETRY_TOL = 1e-6  # largest relative length error accepted (issue 4: every side and diagonal within 1e-6)
+DENSE_MAX = 600  # groups with fewer unknowns are solved with dense normal equations
 STALL_STEPS = 200  # a solve that gains less than 1% in this many steps has stalled
 SECTOR_ROUNDS = 4  # re-choices of the faces over the tuck points at saddle vertices
 OUTSIDE_ROUNDS = 6  # rounds of holding points that reach through a closed solid behind its faces
@@ -144,15 +145,28 @@ class _Jacobian:
         self.indices = np.concatenate([cols.reshape(len(P), 6)[self.pair_mask], hs_cols.ravel()])
         self.n_pair_values = int(self.pair_mask.sum())
         self.shape = (len(P) + len(hs_col), 3 * n_free)
+        self.rows: np.ndarray | None = None  # row of every entry, built for the dense form
 
-    def matrix(self, D: np.ndarray, L: np.ndarray, d: np.ndarray, hs_values: np.ndarray):
-        """The Jacobian at lengths D, L (targets d); hs_values (k, 3): each half-space row."""
-        import scipy.sparse as sp
-
+    def values(self, D: np.ndarray, L: np.ndarray, d: np.ndarray, hs_values: np.ndarray) -> np.ndarray:
+        """The nonzero entries, row by row, at lengths D, L (targets d); hs_values (k, 3): each
+        half-space row."""
         g = D / (L * d)[:, None]
         pair = np.concatenate([g, -g], axis=1)[self.pair_mask]
-        data = np.concatenate([pair, hs_values.ravel()])
+        return np.concatenate([pair, hs_values.ravel()])
+
+    def matrix(self, data: np.ndarray):
+        """The Jacobian as a CSR matrix."""
+        import scipy.sparse as sp
+
         return sp.csr_matrix((data, self.indices, self.indptr), shape=self.shape)
+
+    def dense(self, data: np.ndarray) -> np.ndarray:
+        """The Jacobian as a dense array (for small groups)."""
+        if self.rows is None:
+            self.rows = np.repeat(np.arange(self.shape[0]), np.diff(self.indptr))
+        J = np.zeros(self.shape)
+        J[self.rows, self.indices] = data
+        return J
 
 
 @dataclass(frozen=True)
@@ -197,17 +211,30 @@ def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.nd
     structure = _Jacobian(P, col, hs_col[hs], len(free))
     hs_normal = behind.normal[hs] / behind.scale
 
-    def jacobian(r, D, L):
+    def normal_equations(r, D, L):
+        """J^T J (dense for a small group, where building sparse matrices costs more than the
+        algebra) and J^T r at the current point."""
         active = (r[len(P):] > 0)[:, None]
-        return structure.matrix(D, L, d, np.where(active, hs_normal, 0.0))
+        data = structure.values(D, L, d, np.where(active, hs_normal, 0.0))
+        if n < DENSE_MAX:
+            J = structure.dense(data)
+            return J.T @ J, J.T @ r
+        J = structure.matrix(data)
+        return (J.T @ J).tocsc(), J.T @ r
+
+    def solve(A, lam_scaled, g):
+        if n < DENSE_MAX:
+            return np.linalg.solve(A + lam_scaled * np.eye(n), -g)
+        return splu((A + lam_scaled * sp.identity(n, format="csc")).tocsc()).solve(-g)
 
     r, D, L = residual(X)
     cost = float(r @ r)
     if len(free) == 0:
         return X, r[: len(P)]
+    n = 3 * len(free)
     lam, nu = 1e-3, 2.0
-    eye = sp.identity(3 * len(free), format="csc")
     checkpoint = cost
+    A, g = normal_equations(r, D, L)  # refreshed after every accepted step only
     for it in range(max_iter):
         if np.abs(r).max() < tol:
             break
@@ -215,11 +242,8 @@ def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.nd
             if cost > 0.99 * checkpoint:  # stalled: less than 1% better in STALL_STEPS steps
                 break
             checkpoint = cost
-        J = jacobian(r, D, L)
-        A = (J.T @ J).tocsc()
-        g = J.T @ r
         scale = float(A.diagonal().mean()) or 1.0
-        step = splu((A + lam * scale * eye).tocsc()).solve(-g)
+        step = solve(A, lam * scale, g)
         Y = X.copy()
         Y[free] += step.reshape(-1, 3)
         rn, Dn, Ln = residual(Y)
@@ -230,6 +254,7 @@ def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.nd
             X, r, D, L, cost = Y, rn, Dn, Ln, cn
             lam = max(lam * max(1 / 3, 1 - (2 * rho - 1) ** 3), 1e-9)
             nu = 2.0
+            A, g = normal_equations(r, D, L)
         else:
             lam *= nu
             nu *= 2.0
