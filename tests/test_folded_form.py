@@ -358,6 +358,29 @@ def test_a_boundary_tuck_folds_once_its_fins_turn(monkeypatch):
         fold_exact(crimped, mesh)
 
 
+def test_a_tuck_that_levenberg_marquardt_folds_flat_folds_from_a_restart(monkeypatch):
+    """A height field whose tuck at corner vertex 2 Levenberg-Marquardt drives into a local
+    minimum from every start it has (crimps folded fully back, stretched by 3%): the dogleg
+    restarts find its exact form, which passes every check; without restarts (and with the
+    fins' turns, which do not help here) it is refused, naming that vertex."""
+    from _solver_meshes import height_grid
+
+    from origamifab.mesh.cut import cut
+    from origamifab.origamizer import folded_form
+    from origamifab.origamizer.crease import crease
+    from origamifab.origamizer.crimp import add_crimps
+    from origamifab.origamizer.solve import solve
+
+    h = [0.512909, 0.561511, -0.582352, 0.436368, 0.577434, 0.548652, -0.421483, 0.567155, 0.467923]
+    mesh = height_grid(2, 2, z=lambda x, y: h[int(x) * 3 + int(y)], name="heights")
+    crimped = add_crimps(crease(solve(cut(mesh))))
+    result = verify_folded(fold_exact(crimped, mesh), mesh)
+    assert result.ok and result.check("isometry").worst <= 1e-6, result.summary()
+    monkeypatch.setattr(folded_form, "RESTARTS", 0)
+    with pytest.raises(DesignError, match="vertex 2 "):
+        fold_exact(crimped, mesh)
+
+
 def test_a_generated_closed_box_folds_exactly_with_its_tucks_inside(tmp_path):
     """A box of two unit cubes (voxels, 10 quads, closed, not an example): `design` with the exact
     folded form writes a .fold whose folded form passes every check from the file, tucks inside."""

@@ -25,7 +25,10 @@ Method, from the crease pattern and the mesh only:
   group of points per vertex tuck, each solved on its own by Levenberg-Marquardt (sparse normal
   matrix, LU): first the lengths alone from crease's approximate form (to START_TOL), then with
   the half-spaces (to `tol`). A group that fails is tried again from an umbrella around its joint
-  axis; on the disk's boundary (a boundary edge, or a copy of a cut edge, whose fin's far side is
+  axis; then from RESTARTS seeded random perturbations, its lengths solved by a dogleg trust
+  region (scipy's least_squares, "dogbox"), which escapes the flat folds that trap
+  Levenberg-Marquardt (crimps folded fully back; a failing group's local minimum is often one);
+  on the disk's boundary (a boundary edge, or a copy of a cut edge, whose fin's far side is
   on the sheet's outline) with those fins turned by BOUNDARY_TURNS towards or away from their
   faces, the groups at the fins' other ends solved again; then with the fins around it free to
   turn; then fold_exact stops with a DesignError
@@ -37,20 +40,17 @@ Method, from the crease pattern and the mesh only:
   face crossing a surface face, each assignment agreeing with its angle.
 
 What works and what does not (measured, tests/bench/bench_folded.py): the designed cube,
-octahedron, saddle, bump (0.4-2 s) and torus (~6 s, active-set rounds) fold exactly; 9 of 12
-random 2 x 2 height fields fold (5 before the boundary fins were turned); the bunny does not: 9
-of its 220 vertex tucks stay stretched, even from the lengths alone (no half-spaces), so this is
-geometry, not the solver. 5 of the 9, and every failure seen on random height fields, are at
-vertices on the disk's boundary (the cut or the mesh's boundary). There the vertex tuck lies
-between the fins of two boundary edges, whose far sides are the outline's digons, so nothing
-else closes it: with the fins held flat the tuck's corner angle at the face corner, sigma = 2 pi
-- alpha - tau0 - tau1 (tau: each fin's angle at the corner), must be at least the angle in space
-between the two fin ends, which on a flat surface along a straight boundary (alpha = pi) is pi -
-tau0 - tau1 = sigma for any common turn of the fins (no slack at all); where the surface bends,
-turning the fins can win the slack, or not. Crimps only reduce tau, which only widens that
-angle. The paper's own route (fin ends on the joint axis) needs condition (10), tau >= tau',
-which the layout LPs report but do not enforce. The other 4 (bunny vertices 44, 122, 123, 145)
-are tucks whose Voronoi valleys run on into the neighbouring edge tucks. Tucks deeper than the
+octahedron, saddle, bump (0.1-1 s) and torus (~2.3 s, active-set rounds) fold exactly; so do 11
+of 12 random 2 x 2 height fields (5 before the boundary fins were turned, 9 before the
+restarts). The twelfth fails at a boundary tuck that is a long thin spike between two wide
+boundary fins (stretched 60%, from every start tried). The bunny does not fold: 9 of its 220
+vertex tucks stay stretched (0.5% to 75%), and neither restarts nor turns help. That Levenberg-
+Marquardt stays stretched from crease's form, even on the lengths alone, does not show that no
+exact form exists: two of the random fields' tucks did exactly that and fold from a restart.
+Whether the bunny's tucks have an exact form is open. A sufficient condition the
+layout could enforce is not known either. The paper's route (fin ends on the joint axis) needs
+condition (10), tau >= tau', which the layout LPs report but do not enforce, and the random
+fields fold with it violated at most vertices. Tucks deeper than the
 tuck proxy are sink-folded afterwards (sink.py). A flat crease (+-180) keeps its designed sign,
 because the layer order that decides it is not computed.
 """
@@ -73,6 +73,9 @@ MAX_ITER = 3000  # Levenberg-Marquardt steps per solve (near flat crimps it conv
 TOL = 1e-8  # the solver stops at this largest relative length residual
 START_TOL = 1e-2  # the first solve (lengths alone) only needs to get this close
 ISOMETRY_TOL = 1e-6  # largest relative length error accepted (issue 4: every side and diagonal within 1e-6)
+RESTARTS = 6  # random starts tried for a group that fails from its own
+RESTART_NFEV = 2000  # dogleg evaluations per random start
+RESTART_MAX_POINTS = 40  # larger groups are not restarted (each start costs seconds; none has helped)
 DENSE_MAX = 600  # groups with fewer unknowns are solved with dense normal equations
 STALL_STEPS = 200  # a solve that gains less than 1% in this many steps has stalled
 SECTOR_ROUNDS = 4  # re-choices of the faces over the tuck points at saddle vertices
@@ -631,6 +634,63 @@ def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.n
     return Y, float(np.abs(r).max()) if len(r) else 0.0, float(over.max()) - MARGIN_REL
 
 
+def dogleg_lengths(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.ndarray,
+                   max_nfev: int = RESTART_NFEV) -> tuple[np.ndarray, np.ndarray]:
+    """The lengths alone (as levenberg_marquardt without half-spaces) by scipy's dogleg trust-region
+    solver (least_squares, method="dogbox"): from a perturbed start it escapes the flat folds
+    that trap Levenberg-Marquardt (crimps folded fully back). Returns (X, length residuals)."""
+    from scipy.optimize import least_squares
+
+    col = -np.ones(len(X), dtype=np.int64)
+    col[free] = np.arange(len(free))
+    structure = _Jacobian(P, col, np.zeros(0, dtype=np.int64), len(free))
+    base = X.copy()
+
+    def lengths(z):
+        Y = base.copy()
+        Y[free] = z.reshape(-1, 3)
+        D = Y[P[:, 0]] - Y[P[:, 1]]
+        return D, np.maximum(np.sqrt(np.einsum("ij,ij->i", D, D)), 1e-300)
+
+    def residual(z):
+        _, L = lengths(z)
+        return (L - d) / d
+
+    def jacobian(z):
+        D, L = lengths(z)
+        return structure.dense(structure.values(D, L, d, np.zeros((0, 3))))
+
+    sol = least_squares(residual, X[free].ravel(), jac=jacobian, method="dogbox", xtol=1e-15, ftol=1e-15,
+                        gtol=1e-15, max_nfev=max_nfev)
+    base[free] = sol.x.reshape(-1, 3)
+    return base, sol.fun
+
+
+def _restarted(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray, behind: HalfSpaces,
+               saddle: np.ndarray, surface: ScaledSurface, tol: float, max_iter: int,
+               seed: int) -> np.ndarray | None:
+    """The group solved from RESTARTS random perturbations of its positions (by 1% to 30% of the
+    mean edge; seeded, so a design is reproducible): the lengths by dogleg_lengths, then
+    _solve_part with the half-spaces. The first start that folds exactly, or None (or at once
+    for a group of more than RESTART_MAX_POINTS points)."""
+    if len(part) > RESTART_MAX_POINTS:
+        return None
+    rng = np.random.default_rng(seed)
+    inside = np.zeros(len(Y), dtype=bool)
+    inside[part] = True
+    rows = inside[pairs[:, 0]] | inside[pairs[:, 1]]
+    for _ in range(RESTARTS):
+        Z = Y.copy()
+        Z[part] += rng.normal(0.0, rng.uniform(0.01, 0.3) * surface.edge, (len(part), 3))
+        Z, r = dogleg_lengths(Z, part, pairs[rows], target[rows])
+        if np.abs(r).max() > START_TOL:
+            continue
+        Z, worst, front = _solve_part(Z, part, pairs, target, behind, saddle, surface, tol, max_iter)
+        if worst <= ISOMETRY_TOL and front <= -0.5 * MARGIN_REL:
+            return Z
+    return None
+
+
 def _boundary_fins_of(part: np.ndarray, pairs: np.ndarray,
                       boundary_fin: dict[int, tuple[int, int]]) -> list[tuple[int, int]]:
     """The keys of the fins on the disk's boundary that share an equation with a group."""
@@ -732,6 +792,12 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
             Y2, worst, front = _solve_part(_umbrella_start(Y, part, cp, cls, on_mesh, mesh, surface.axis), part, uniq,
                                            target, behind, saddle, surface, tol, max_iter)
             if worst <= ISOMETRY_TOL and front <= -0.5 * MARGIN_REL:
+                Y = Y2
+                continue
+        if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:
+            # start again from random perturbations (the failure is often a flat-folded trap)
+            Y2 = _restarted(Y, part, uniq, target, behind, saddle, surface, tol, max_iter, seed=int(part[0]))
+            if Y2 is not None:
                 Y = Y2
                 continue
         if (worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL) and boundary_fin:
