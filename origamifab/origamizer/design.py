@@ -83,7 +83,8 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     the crimp creases (crimp.add_crimps), solves the exact folded form (folded_form.fold_exact),
     and sinks the tucks deeper than the tuck proxy (sink.sink_folds; the report's folded_form
     gets condition (12)); a layout that does not fold exactly gives way to the next most
-    efficient one, and when none folds the DesignError names the molecule of the first. flip_tucks: for
+    efficient one (until the tuck at the same mesh vertex fails in two layouts in a row), and when
+    none folds the DesignError names the molecule of the first. flip_tucks: for
     a surface with a boundary, put the tucks on the side its face normals point to (the paper's
     Figure 20 (b)): the design of the mesh with its orientation reversed (flipped_tucks), so the
     pattern is the mirror image and its other side shows. Other keyword options go to solve (see
@@ -184,6 +185,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     refused = []
     fold_time = 0.0
     folded: dict = {"form": "approximate"}
+    last_vertex = stopped = None  # the mesh vertex of the last layout's failing tuck
     for disk, layout in sorted(made.values(), key=lambda dl: -dl[1].report["efficiency"]):
         tc = time.perf_counter()
         try:
@@ -199,13 +201,22 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
                 flat, folded = _fold_exactly(flat, mesh)
             except DesignError as exc:
                 refused.append(str(exc))
+                at = getattr(exc, "mesh_vertex", None)
+                if at is not None and at == last_vertex:
+                    stopped = at  # the same tuck fails in two layouts in a row: it is the mesh, not the layout
+                    break
+                last_vertex = at
                 continue
             finally:
                 fold_time += time.perf_counter() - tf
         cp, best = flat, layout
         break
     if cp is None:
-        raise DesignError(refused[0] + (f" (and {len(refused) - 1} other layout(s) too)" if len(refused) > 1 else ""))
+        more = f" (and {len(refused) - 1} other layout(s) too)" if len(refused) > 1 else ""
+        if stopped is not None:
+            more += (f"; the tuck at mesh vertex {stopped} failed in two layouts in a row, so the others "
+                     "were not tried")
+        raise DesignError(refused[0] + more)
     timings["solve"] = solve_time
     timings["crease"] = crease_time
     if fold == "exact":

@@ -829,7 +829,9 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     if failures:
         more = (f" (and {len(failures) - 1} other vertex tucks of {len(parts)}, at mesh vertices "
                 f"{', '.join(failed_at[1:])})" if len(failures) > 1 else "")
-        raise DesignError(f"no exact folded form: {failures[0]}{more}; {hint}")
+        error = DesignError(f"no exact folded form: {failures[0]}{more}; {hint}")
+        error.mesh_vertex = int(failed_at[0])  # design stops trying layouts when this repeats
+        raise error
     if is_closed(mesh):
         # tucks that reach through the solid elsewhere: hold each such point behind the face it
         # came out of as well, and solve its part again (an active set, a few rounds)
