@@ -114,10 +114,10 @@ def test_a_layout_that_does_not_fold_gives_way_to_the_next(monkeypatch):
 def test_layouts_stop_when_the_same_tuck_fails_twice_in_a_row(monkeypatch):
     """A tuck that fails at the same mesh vertex in two layouts in a row is the mesh's, not the
     layout's: design(fold="exact") stops there and says so; where the failing vertex changes it
-    goes on to the next layout."""
+    goes on, up to EXACT_LAYOUTS layouts."""
     from origamifab.errors import DesignError
     from origamifab.origamizer import folded_form
-    from origamifab.origamizer.design import design
+    from origamifab.origamizer.design import EXACT_LAYOUTS, design
 
     calls = []
 
@@ -132,11 +132,11 @@ def test_layouts_stop_when_the_same_tuck_fails_twice_in_a_row(monkeypatch):
 
     monkeypatch.setattr(folded_form, "fold_exact", fails_at([4] * 20))
     with pytest.raises(DesignError, match=r"vertex 4 stays stretched \(and 1 other layout\(s\) too\); the tuck at "
-                                          r"mesh vertex 4 failed in two layouts in a row"):
+                                          r"mesh vertex 4 failed in the last two, so no more layouts were tried"):
         design(EXAMPLES / "cube.obj", fold="exact", max_trials=6)
     assert len(calls) == 2
     calls.clear()
     monkeypatch.setattr(folded_form, "fold_exact", fails_at([4, 5, 6, 7, 0, 1, 2, 3] * 3))
     with pytest.raises(DesignError, match="vertex 4 stays stretched") as failed:
         design(EXAMPLES / "cube.obj", fold="exact", max_trials=6)
-    assert len(calls) > 2 and "in a row" not in str(failed.value)
+    assert len(calls) == EXACT_LAYOUTS and f"{EXACT_LAYOUTS} layouts failed, so no more layouts were tried" in str(failed.value)

@@ -28,6 +28,7 @@ from ..pattern.crease_pattern import TUCKS_KEY
 # mesh: 1; small meshes: MAX_DEFAULT_TRIALS)
 DEFAULT_TRIAL_FACES = 800
 MAX_DEFAULT_TRIALS = 12
+EXACT_LAYOUTS = 3  # design(fold="exact") folds at most this many layouts (a failing one costs seconds)
 
 
 def default_trials(mesh: PolyMesh) -> int:
@@ -83,8 +84,8 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     the crimp creases (crimp.add_crimps), solves the exact folded form (folded_form.fold_exact),
     and sinks the tucks deeper than the tuck proxy (sink.sink_folds; the report's folded_form
     gets condition (12)); a layout that does not fold exactly gives way to the next most
-    efficient one (until the tuck at the same mesh vertex fails in two layouts in a row), and when
-    none folds the DesignError names the molecule of the first. flip_tucks: for
+    efficient one (at most EXACT_LAYOUTS of them, and not after the tuck at the same mesh vertex
+    failed in two in a row), and when none folds the DesignError names the molecule of the first. flip_tucks: for
     a surface with a boundary, put the tucks on the side its face normals point to (the paper's
     Figure 20 (b)): the design of the mesh with its orientation reversed (flipped_tucks), so the
     pattern is the mirror image and its other side shows. Other keyword options go to solve (see
@@ -185,13 +186,15 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     refused = []
     fold_time = 0.0
     folded: dict = {"form": "approximate"}
-    last_vertex = stopped = None  # the mesh vertex of the last layout's failing tuck
+    last_vertex = stopped = None  # the mesh vertex of the last layout's failing tuck; why the search stopped
+    crease_refused = 0
     for disk, layout in sorted(made.values(), key=lambda dl: -dl[1].report["efficiency"]):
         tc = time.perf_counter()
         try:
             flat = crease(layout, sheet_mm=sheet)
         except DesignError as exc:
             refused.append(str(exc))
+            crease_refused += 1
             continue
         finally:
             crease_time += time.perf_counter() - tc
@@ -203,7 +206,10 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
                 refused.append(str(exc))
                 at = getattr(exc, "mesh_vertex", None)
                 if at is not None and at == last_vertex:
-                    stopped = at  # the same tuck fails in two layouts in a row: it is the mesh, not the layout
+                    stopped = f"the tuck at mesh vertex {at} failed in the last two"  # the mesh's, not the layout's
+                    break
+                if len(refused) - crease_refused >= EXACT_LAYOUTS:
+                    stopped = f"{EXACT_LAYOUTS} layouts failed"
                     break
                 last_vertex = at
                 continue
@@ -214,8 +220,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     if cp is None:
         more = f" (and {len(refused) - 1} other layout(s) too)" if len(refused) > 1 else ""
         if stopped is not None:
-            more += (f"; the tuck at mesh vertex {stopped} failed in two layouts in a row, so the others "
-                     "were not tried")
+            more += f"; {stopped}, so no more layouts were tried"
         raise DesignError(refused[0] + more)
     timings["solve"] = solve_time
     timings["crease"] = crease_time
