@@ -21,7 +21,8 @@ Method, from the crease pattern and the mesh only:
   max(0, n.X - c) / edge. On a closed mesh a point that still reaches through the solid is held
   behind the face it came out of (an active set, OUTSIDE_ROUNDS rounds).
 - Decomposition: the middle of every fin (between its two crimped ends) is held flat in the plane
-  bisecting the mesh's dihedral angle (fin_positions); that splits the problem into one small
+  bisecting the mesh's dihedral angle (fin_positions; on the diagonal of a face that solve
+  triangulated, straight behind that face); that splits the problem into one small
   group of points per vertex tuck, each solved on its own by Levenberg-Marquardt (sparse normal
   matrix, LU): first the lengths alone from crease's approximate form (to START_TOL), then with
   the half-spaces (to `tol`). A group that fails is tried again from an umbrella around its joint
@@ -75,7 +76,7 @@ START_TOL = 1e-2  # the first solve (lengths alone) only needs to get this close
 ISOMETRY_TOL = 1e-6  # largest relative length error accepted (issue 4: every side and diagonal within 1e-6)
 RESTARTS = 6  # random starts tried for a group that fails from its own
 RESTART_NFEV = 2000  # dogleg evaluations per random start
-RESTART_MAX_POINTS = 40  # larger groups are not restarted (each start costs seconds; none has helped)
+RESTART_MAX_POINTS = 30  # larger groups are not restarted (each start costs seconds; none has helped)
 DENSE_MAX = 600  # groups with fewer unknowns are solved with dense normal equations
 STALL_STEPS = 200  # a solve that gains less than 1% in this many steps has stalled
 SECTOR_ROUNDS = 4  # re-choices of the faces over the tuck points at saddle vertices
@@ -356,7 +357,7 @@ def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls:
             in_vertex_tuck[cls[face]] = True
     out: dict[int, np.ndarray] = {}
     for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
-        if kind != "edge-tuck" or el is None or el < 0 or el not in on_edge:
+        if kind != "edge-tuck" or el is None or (el >= 0 and el not in on_edge):
             continue
         if (in_vertex_tuck[cls[face]] & ~fixed_cls[cls[face]]).any():
             continue
@@ -367,13 +368,18 @@ def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls:
         a, b = face[hinge], face[(hinge + 1) % n]
         A, B = X[cls[a]], X[cls[b]]
         e = (B - A) / np.linalg.norm(B - A)
-        inward = -normals[on_edge[el]].sum(axis=0)
+        side = tuple(sorted((int(cls[a]), int(cls[b]))))
+        if el < 0:  # on the diagonal of a face that solve triangulated: straight behind that face
+            if side not in face_of_side:
+                continue
+            inward = -normals[face_of_side[side]]
+        else:
+            inward = -normals[on_edge[el]].sum(axis=0)
         inward -= (inward @ e) * e
         if np.linalg.norm(inward) < 1e-12:
             continue
         inward /= np.linalg.norm(inward)
-        side = tuple(sorted((int(cls[a]), int(cls[b]))))
-        own = on_edge[el][0] if len(on_edge[el]) == 1 else face_of_side.get(side) if side in outline else None
+        own = None if el < 0 else on_edge[el][0] if len(on_edge[el]) == 1 else face_of_side.get(side) if side in outline else None
         if own is not None:
             turn = turns.get((int(el), int(own)), 0.0)
             if turn:

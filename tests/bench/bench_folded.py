@@ -4,7 +4,9 @@ tucks sunk, condition (12)'s smallest slack and failures), the folded-form check
 render time. "isometry" is the worst relative length error of the folded form the
 pattern keeps (crease's approximate one where fold_exact refuses). Target: the bunny's design including the folded form within 1.5 s.
 
-Run: /tmp/venv/bin/python tests/bench/bench_folded.py [mesh names...]   (not collected by CI)
+Run: /tmp/venv/bin/python tests/bench/bench_folded.py [--keep-going] [mesh names...]   (not collected
+by CI). A fold that fails stops at its first failing tuck, as the command does; with --keep-going it
+tries every tuck and counts the failures (the bunny: about 10 minutes).
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from pathlib import Path
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
-def main(names: list[str]) -> None:
+def main(names: list[str], keep_going: bool = False) -> None:
     from origamifab.errors import DesignError
     from origamifab.mesh.load import load_mesh
     from origamifab.origamizer.design import design
@@ -45,7 +47,7 @@ def main(names: list[str]) -> None:
         t1 = time.perf_counter()
         note, sink = "", ("-", "-", "-")
         try:
-            cp = fold_exact(add_crimps(cp), mesh, keep_going=True)
+            cp = fold_exact(add_crimps(cp), mesh, keep_going=keep_going)
             exact = "yes"
         except DesignError as exc:
             exact, note = "no", str(exc)[:170]
@@ -65,4 +67,5 @@ def main(names: list[str]) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:] or ["cube", "octahedron", "saddle", "torus", "bump", "bunny"])
+    args = [a for a in sys.argv[1:] if a != "--keep-going"]
+    main(args or ["cube", "octahedron", "saddle", "torus", "bump", "bunny"], keep_going="--keep-going" in sys.argv[1:])
