@@ -23,8 +23,8 @@ Method, from the crease pattern and the mesh only:
 - Decomposition: the middle of every fin (between its two crimped ends) is held flat in the plane
   bisecting the mesh's dihedral angle (fin_positions; on the diagonal of a face that solve
   triangulated, straight behind that face); that splits the problem into one small
-  group of points per vertex tuck, each solved on its own by Levenberg-Marquardt (sparse normal
-  matrix, LU): first the lengths alone from crease's approximate form (to START_TOL), then with
+  group of points per vertex tuck, each solved on its own by Levenberg-Marquardt (normal
+  equations, dense below DENSE_MAX unknowns, sparse LU above): first the lengths alone from crease's approximate form (to START_TOL), then with
   the half-spaces (to `tol`). A group that fails is tried again from an umbrella around its joint
   axis; then from RESTARTS seeded random perturbations, its lengths solved by a dogleg trust
   region (scipy's least_squares, "dogbox"), which escapes the flat folds that trap
@@ -76,7 +76,7 @@ START_TOL = 1e-2  # the first solve (lengths alone) only needs to get this close
 ISOMETRY_TOL = 1e-6  # largest relative length error accepted (issue 4: every side and diagonal within 1e-6)
 RESTARTS = 6  # random starts tried for a group that fails from its own
 RESTART_NFEV = 2000  # dogleg evaluations per random start
-RESTART_MAX_POINTS = 30  # larger groups are not restarted (each start costs seconds; none has helped)
+RESTART_MAX_POINTS = 30  # larger groups are not restarted (a start costs seconds there; none helped the bunny)
 DENSE_MAX = 600  # groups with fewer unknowns are solved with dense normal equations
 STALL_STEPS = 200  # a solve that gains less than 1% in this many steps has stalled
 SECTOR_ROUNDS = 4  # re-choices of the faces over the tuck points at saddle vertices
