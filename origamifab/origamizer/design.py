@@ -187,14 +187,13 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     fold_time = 0.0
     folded: dict = {"form": "approximate"}
     last_vertex = stopped = None  # the mesh vertex of the last layout's failing tuck; why the search stopped
-    crease_refused = 0
+    fold_failures = 0
     for disk, layout in sorted(made.values(), key=lambda dl: -dl[1].report["efficiency"]):
         tc = time.perf_counter()
         try:
             flat = crease(layout, sheet_mm=sheet)
         except DesignError as exc:
             refused.append(str(exc))
-            crease_refused += 1
             continue
         finally:
             crease_time += time.perf_counter() - tc
@@ -204,11 +203,12 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
                 flat, folded = _fold_exactly(flat, mesh)
             except DesignError as exc:
                 refused.append(str(exc))
+                fold_failures += 1
                 at = getattr(exc, "mesh_vertex", None)
                 if at is not None and at == last_vertex:
                     stopped = f"the tuck at mesh vertex {at} failed in the last two"  # the mesh's, not the layout's
                     break
-                if len(refused) - crease_refused >= EXACT_LAYOUTS:
+                if fold_failures >= EXACT_LAYOUTS:
                     stopped = f"{EXACT_LAYOUTS} layouts failed"
                     break
                 last_vertex = at
