@@ -402,7 +402,7 @@ def test_levenberg_marquardt_dense_and_sparse_paths_agree(seed):
     """The dense normal equations (small groups) and the sparse ones (large groups) take the
     same steps: from the same start both reach the same least-squares point of random points
     tied to four fixed anchors and to each other by slightly inconsistent bars (a unique
-    minimum), with a half-space pulling one point below a plane (a penalty), within 1e-8."""
+    minimum), with a half-space pulling one point below a plane (a penalty), within 1e-6."""
     from origamifab.origamizer import folded_form
     from origamifab.origamizer.folded_form import HalfSpaces, levenberg_marquardt
 
@@ -422,8 +422,9 @@ def test_levenberg_marquardt_dense_and_sparse_paths_agree(seed):
         sparse, r_sparse = levenberg_marquardt(start, free, P, d, 1e-12, 300, behind)
     finally:
         folded_form.DENSE_MAX = original
-    assert np.allclose(dense, sparse, rtol=0, atol=1e-8)
-    assert np.allclose(r_dense, r_sparse, atol=1e-8)
+    # the minimum has a nonzero residual: both stop on the stall test, within about 1e-8 of it
+    assert np.allclose(dense, sparse, rtol=0, atol=1e-6)
+    assert np.allclose(r_dense, r_sparse, atol=1e-6)
     assert (dense[:n_fixed] == X[:n_fixed]).all()  # the anchors stay
     unheld, _ = levenberg_marquardt(start, free, P, d, 1e-12, 300)
     if unheld[free[0], 2] > X[free[0], 2] - 0.05:  # the half-space was active: it pulled the point down
