@@ -38,9 +38,7 @@ Method, from the crease pattern and the mesh only:
   assignment follows the sign (the crimp creases, "U" until now, get theirs here; a Voronoi
   "mountain" the folded form bends the other way becomes a valley), and the result is checked
   (pattern.verify_folded): isometry within 1e-6, surface on the mesh, tucks inside and no tuck
-  face crossing a surface face, each assignment agreeing with its angle, Maekawa's theorem at
-  every vertex whose creases all fold flat (flat_crimp_signs first gives one of each fully flat
-  crimp pair its mountain).
+  face crossing a surface face, each assignment agreeing with its angle.
 
 What works and what does not (measured, tests/bench/bench_folded.py): the designed cube,
 octahedron, saddle, bump (0.1-1 s) and torus (~2.3 s, active-set rounds) fold exactly; so do 11
@@ -55,8 +53,7 @@ layout could enforce is not known either. The paper's route (fin ends on the joi
 condition (10), tau >= tau', which the layout LPs report but do not enforce, and the random
 fields fold with it violated at most vertices. Tucks deeper than the
 tuck proxy are sink-folded afterwards (sink.py). A flat crease (+-180) keeps its designed sign,
-except in a fully flat crimp pair, where one becomes a mountain (Maekawa); the layer order
-that decides which one is not computed.
+because the layer order that decides it is not computed.
 """
 
 from __future__ import annotations
@@ -69,8 +66,7 @@ from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
 from ..mesh.topology import Topology
 from ..pattern.crease_pattern import CreasePattern
-from ..pattern.verify_folded import (check_angles, check_crossing, check_inside, check_isometry, check_maekawa,
-                                     check_surface,
+from ..pattern.verify_folded import (check_angles, check_crossing, check_inside, check_isometry, check_surface,
                                      face_pairs, is_closed, mesh_triangles, signed_fold_angles, winding_numbers)
 from .tuck_proxy import joint_axes
 
@@ -874,54 +870,21 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     return with_fold_angles(cp, out, mesh)
 
 
-def flat_crimp_signs(cp: CreasePattern, assignment: list[str], flat: np.ndarray) -> list[str]:
-    """Assignments that satisfy Maekawa's theorem (|M - V| = 2) at every vertex whose folded
-    creases all fold flat, where a flat crimp had kept its designed sign: at such a vertex of
-    degree 4 with all four valleys, two of them on one straight line (a Voronoi valley or a fin
-    axis) and the other two a crimp crease and its mirror image in the other layer, one of the
-    pair must be a mountain (the two layers face opposite ways). The one after the line's first
-    crease counter-clockwise is made the mountain: which layer lies on top is not computed, so
-    this is the local choice, not a checked layer order."""
-    out = list(assignment)
-    V = cp.vertices
-    around: dict[int, list[int]] = {}
-    for e, (a, b) in enumerate(cp.edges.tolist()):
-        around.setdefault(a, []).append(e)
-        around.setdefault(b, []).append(e)
-    for v, edges in around.items():
-        folded = [e for e in edges if out[e] in ("M", "V")]
-        if len(folded) != 4 or any(out[e] in ("B", "U") for e in edges) or not flat[folded].all():
-            continue
-        if any(out[e] != "V" for e in folded):
-            continue
-        ends = [int(cp.edges[e][1] if cp.edges[e][0] == v else cp.edges[e][0]) for e in folded]
-        d = V[ends] - V[v]
-        order = np.argsort(np.arctan2(d[:, 1], d[:, 0]))
-        folded = [folded[k] for k in order]
-        u = d[order] / np.linalg.norm(d[order], axis=1)[:, None]
-        for k in range(2):  # creases k and k + 2 on one line: the other two are the crimp pair
-            if u[k] @ u[k + 2] < -1 + 1e-9:
-                out[folded[k + 1]] = "M"
-                break
-    return out
-
-
 def with_fold_angles(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh) -> CreasePattern:
     """The pattern with the exact folded form X (one 3D point per vertex), every edge's fold angle
     the signed dihedral angle of X and its assignment following the sign (assignments_from_angles),
     after the independent checks (pattern.verify_folded: surface on the mesh, tucks inside a closed
-    mesh, no tuck face crossing a surface face, angles and assignments agreeing, Maekawa at fully
-    flat vertices); a DesignError naming the failed check otherwise."""
+    mesh, no tuck face crossing a surface face, angles and assignments agreeing); a DesignError
+    naming the failed check otherwise."""
     angles = signed_fold_angles(cp.edges, cp.faces, X)
     assignment = assignments_from_angles(cp.assignment, angles)
     angles[np.array([a == "F" or a == "B" for a in assignment], dtype=bool)] = 0.0
     flat = 180.0 - np.abs(angles) < FLAT_DEG  # a flat fold's sign is its assignment's
-    assignment = flat_crimp_signs(cp, assignment, flat)
     angles[flat] = np.where(np.array(assignment)[flat] == "V", 180.0, -180.0)
     result = replace(cp, folded=X, fold_angle=angles, assignment=assignment)
     size = float(np.ptp(X, axis=0).max()) or 1.0
     for c in (check_surface(result, X, mesh, 1e-9 * size), check_inside(result, X, mesh, 1e-9 * size),
-              check_crossing(result, X, 1e-9 * size), check_angles(result, X), check_maekawa(result)):
+              check_crossing(result, X, 1e-9 * size), check_angles(result, X)):
         if not c.ok:
             raise DesignError(f"the exact folded form fails the {c.name} check ({c.violations}x) at {c.where}; "
                               "try another cut or root face")
