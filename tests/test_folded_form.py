@@ -429,3 +429,51 @@ def test_levenberg_marquardt_dense_and_sparse_paths_agree(seed):
     unheld, _ = levenberg_marquardt(start, free, P, d, 1e-12, 300)
     if unheld[free[0], 2] > X[free[0], 2] - 0.05:  # the half-space was active: it pulled the point down
         assert dense[free[0], 2] < unheld[free[0], 2]
+
+
+def _crimp_vertex(assignment: list[str]) -> "CreasePattern":
+    """A flat-folded degree-4 vertex as a flat crimp leaves it: a straight valley through the
+    centre (edges 0 and 2) and a crimp crease with its mirror image (edges 1 and 3), all at 180
+    degrees, ending on the outline of a square."""
+    from origamifab.pattern.crease_pattern import CreasePattern
+
+    c = np.array([0.0, 0.0])
+    ends = [(-1.0, 0.0), (0.3, 1.0), (1.0, 0.0), (0.3, -1.0)]  # on the square's sides
+    corners = [(-1.0, 1.0), (1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)]
+    vertices = np.vstack([c, ends, corners])
+    outline = [1, 5, 2, 6, 3, 7, 4, 8]  # round the square, through the crease ends
+    edges = [(0, k) for k in range(1, 5)] + list(zip(outline, outline[1:] + outline[:1]))
+    return CreasePattern(vertices, edges, assignment + ["B"] * 8, [180.0 if a == "V" else -180.0 for a in assignment]
+                         + [0.0] * 8)
+
+
+def test_maekawa_check_refuses_a_flat_vertex_with_four_valleys():
+    """check_maekawa: at a vertex whose creases all fold flat, #M - #V must be +-2; four valleys
+    (what a fully flat crimp kept from its design) is refused, one of the crimp pair a mountain
+    passes, and flat_crimp_signs makes that choice (on the crimp pair, not on the straight valley)."""
+    from origamifab.origamizer.folded_form import flat_crimp_signs
+    from origamifab.pattern.verify_folded import check_maekawa
+
+    four = _crimp_vertex(["V", "V", "V", "V"])
+    check = check_maekawa(four)
+    assert not check.ok and check.violations == 1 and check.where.startswith("vertex 0")
+    assert check_maekawa(_crimp_vertex(["V", "M", "V", "V"])).ok
+    fixed = flat_crimp_signs(four, four.assignment, np.abs(np.abs(four.fold_angle) - 180) < 1e-9)
+    assert fixed[0] == fixed[2] == "V" and sorted(fixed[1:4:2]) == ["M", "V"]
+    assert check_maekawa(_crimp_vertex(fixed[:4])).ok
+
+
+def test_flat_crimp_pairs_of_the_saddle_get_a_mountain(monkeypatch):
+    """The saddle's exact fold has vertices where a straight valley and a fully flat crimp pair
+    meet, all four valleys as designed (Maekawa fails there: the report counts them); with
+    flat_crimp_signs none is left, and the pattern still passes every folded-form check."""
+    from origamifab.origamizer import folded_form
+    from origamifab.origamizer.design import design
+
+    mesh = load_mesh(EXAMPLES / "saddle.obj")
+    _, report = design(mesh, fold="exact", max_trials=1)
+    assert report["folded_form"]["maekawa"]["violations"] == 0
+    monkeypatch.setattr(folded_form, "flat_crimp_signs", lambda cp, assignment, flat: list(assignment))
+    cp, kept = design(mesh, fold="exact", max_trials=1)
+    assert kept["folded_form"]["maekawa"]["violations"] >= 1
+    assert verify_folded(cp, mesh).ok  # the verdict does not include Maekawa (reported only)

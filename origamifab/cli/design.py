@@ -61,6 +61,10 @@ def summary_text(report: dict, outputs: list[str]) -> str:
         lines.append(f"folded form: exact ({folded['edges_added']} crease edges added by crimps and "
                      f"{folded['sunk']} sink folds, solved in {t['fold'] * 1000:.0f} ms); "
                      f"(12) tuck depth slack {c12['min_slack']:.3g} {depth}")
+        if folded.get("maekawa", {}).get("violations"):
+            lines.append(f"  ({folded['maekawa']['violations']} fully flat vertex(es) break Maekawa's theorem, first "
+                         f"{folded['maekawa']['where']}: the signs of flat creases there need a layer order, "
+                         "which is not computed)")
         if folded.get("layouts_refused"):
             lines.append(f"  ({folded['layouts_refused']} more efficient layout(s) refused: no exact folded form)")
     else:

@@ -58,15 +58,20 @@ def flipped_tucks(mesh: PolyMesh) -> PolyMesh:
 
 def _fold_exactly(cp, mesh: PolyMesh):
     """The pattern with crimps, its exact folded form and sink folds, and the report's
-    folded_form entry; DesignError where it does not fold exactly."""
+    folded_form entry (with the fully flat vertices where Maekawa's theorem fails, which the
+    signs of flat creases leave: pattern.verify_folded.check_maekawa); DesignError where it does
+    not fold exactly."""
+    from ..pattern.verify_folded import check_maekawa
     from .crimp import add_crimps
     from .folded_form import fold_exact
     from .sink import sink_folds
 
     n_creases = len(cp.edges)
     out, sink = sink_folds(fold_exact(add_crimps(cp), mesh), mesh)
+    maekawa = check_maekawa(out)
     return out, {"form": "exact", "edges_added": len(out.edges) - n_creases, "sunk": sink["sunk"],
-                 "conditions": {"12": sink["12"]}}
+                 "conditions": {"12": sink["12"]},
+                 "maekawa": {"violations": maekawa.violations, "where": maekawa.where}}
 
 
 def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | None = None,

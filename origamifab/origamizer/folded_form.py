@@ -38,7 +38,8 @@ Method, from the crease pattern and the mesh only:
   assignment follows the sign (the crimp creases, "U" until now, get theirs here; a Voronoi
   "mountain" the folded form bends the other way becomes a valley), and the result is checked
   (pattern.verify_folded): isometry within 1e-6, surface on the mesh, tucks inside and no tuck
-  face crossing a surface face, each assignment agreeing with its angle.
+  face crossing a surface face, each assignment agreeing with its angle (flat_crimp_signs first
+  gives one of each fully flat crimp pair its mountain, for Maekawa's theorem).
 
 What works and what does not (measured, tests/bench/bench_folded.py): the designed cube,
 octahedron, saddle, bump (0.1-1 s) and torus (~2.3 s, active-set rounds) fold exactly; so do 11
@@ -53,7 +54,8 @@ layout could enforce is not known either. The paper's route (fin ends on the joi
 condition (10), tau >= tau', which the layout LPs report but do not enforce, and the random
 fields fold with it violated at most vertices. Tucks deeper than the
 tuck proxy are sink-folded afterwards (sink.py). A flat crease (+-180) keeps its designed sign,
-because the layer order that decides it is not computed.
+except in a fully flat crimp pair, where one becomes a mountain (Maekawa); the layer order
+that decides which one is not computed, and Maekawa is reported (check_maekawa), not enforced.
 """
 
 from __future__ import annotations
@@ -870,6 +872,47 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     return with_fold_angles(cp, out, mesh)
 
 
+def flat_crimp_signs(cp: CreasePattern, assignment: list[str], flat: np.ndarray) -> list[str]:
+    """Assignments that satisfy Maekawa's theorem (|M - V| = 2) at every vertex whose folded
+    creases all fold flat, where a flat crimp had kept its designed sign: at such a vertex of
+    degree 4 with all four valleys, two of them on one straight line (a Voronoi valley or a fin
+    axis) and the other two a crimp crease and its mirror image in the other layer, one of the
+    pair must be a mountain (the two layers face opposite ways). The first of the pair,
+    counter-clockwise after the line, whose other end is not itself a fully flat vertex is made
+    the mountain (where both ends are, nothing is changed: the flip would have to run on along
+    the lines). Which layer lies on top is not computed, so this is the local choice, not a
+    checked layer order; check_maekawa counts what is left."""
+    out = list(assignment)
+    V = cp.vertices
+    around: dict[int, list[int]] = {}
+    for e, (a, b) in enumerate(cp.edges.tolist()):
+        around.setdefault(a, []).append(e)
+        around.setdefault(b, []).append(e)
+
+    def all_flat(v: int) -> bool:
+        folded = [e for e in around[v] if out[e] in ("M", "V")]
+        return bool(folded) and "B" not in (out[e] for e in around[v]) and bool(flat[folded].all())
+
+    for v, edges in around.items():
+        folded = [e for e in edges if out[e] in ("M", "V")]
+        if len(folded) != 4 or not all_flat(v) or any(out[e] != "V" for e in folded):
+            continue
+        ends = [int(cp.edges[e][1] if cp.edges[e][0] == v else cp.edges[e][0]) for e in folded]
+        d = V[ends] - V[v]
+        order = np.argsort(np.arctan2(d[:, 1], d[:, 0]))
+        folded, ends = [folded[k] for k in order], [ends[k] for k in order]
+        u = d[order] / np.linalg.norm(d[order], axis=1)[:, None]
+        lines = [k for k in range(2) if u[k] @ u[k + 2] < -1 + 1e-9]  # creases k, k + 2 on one line
+        if len(lines) != 1:
+            continue  # no straight line through v, or two crossing: not a crimp pair
+        # the pair's crease whose other end is not itself fully flat (flipping one that is would
+        # break Maekawa, or a straight valley, there)
+        pair = [k for k in (lines[0] + 1, (lines[0] + 3) % 4) if not all_flat(ends[k])]
+        if pair:
+            out[folded[pair[0]]] = "M"
+    return out
+
+
 def with_fold_angles(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh) -> CreasePattern:
     """The pattern with the exact folded form X (one 3D point per vertex), every edge's fold angle
     the signed dihedral angle of X and its assignment following the sign (assignments_from_angles),
@@ -880,6 +923,7 @@ def with_fold_angles(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh) -> Crease
     assignment = assignments_from_angles(cp.assignment, angles)
     angles[np.array([a == "F" or a == "B" for a in assignment], dtype=bool)] = 0.0
     flat = 180.0 - np.abs(angles) < FLAT_DEG  # a flat fold's sign is its assignment's
+    assignment = flat_crimp_signs(cp, assignment, flat)
     angles[flat] = np.where(np.array(assignment)[flat] == "V", 180.0, -180.0)
     result = replace(cp, folded=X, fold_angle=angles, assignment=assignment)
     size = float(np.ptp(X, axis=0).max()) or 1.0

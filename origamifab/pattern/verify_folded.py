@@ -15,7 +15,11 @@ origamifab:meshScale) and the input mesh, never the solver's bookkeeping:
   shared edge or corner is not crossing);
 - angles: every crease's edges_foldAngle equals the signed dihedral angle of the folded form
   (FOLD's sign: valley +, mountain -) and agrees with its assignment (M < 0, V > 0, F = 0; an
-  exactly flat fold, +-180, agrees with either).
+  exactly flat fold, +-180, agrees with either);
+- maekawa (check_maekawa; reported in the design's report, not part of verify_folded's verdict,
+  since the sign of a flat crease needs the layer order, which is not computed): at every vertex
+  off the outline whose folded creases all fold flat (+-180 in the file), the numbers of
+  mountains and valleys differ by exactly two.
 """
 
 from __future__ import annotations
@@ -344,6 +348,26 @@ def check_angles(cp: CreasePattern, X: np.ndarray, angle_tol: float = ANGLE_TOL_
     e = int(bad[0]) if len(bad) else k
     where = (f"edge {e} ({assign[e]}, file {given[e]:.4g} deg, folded {angle[e]:.4g} deg)" if len(angle) else "")
     return FoldedCheck("angles", len(bad) == 0, float(diff[k]) if len(diff) else 0.0, where, int(len(bad)))
+
+
+def check_maekawa(cp: CreasePattern, angle_tol: float = ANGLE_TOL_DEG) -> FoldedCheck:
+    """Maekawa's theorem at every vertex off the outline whose folded creases (M, V) all fold
+    flat (the file's fold angle +-180): the mountains and valleys there differ by exactly two,
+    as at every vertex of a flat fold."""
+    assign = np.array(cp.assignment)
+    flat = np.abs(np.abs(np.asarray(cp.fold_angle, dtype=np.float64)) - 180.0) <= angle_tol
+    ends = np.asarray(cp.edges, dtype=np.int64).ravel()
+    n = len(cp.vertices)
+
+    def count(mask: np.ndarray) -> np.ndarray:
+        return np.bincount(ends[np.repeat(mask, 2)], minlength=n)
+
+    folded = np.isin(assign, ["M", "V"])
+    at_flat = (count(folded) > 0) & (count(folded & ~flat) == 0) & (count(assign == "B") == 0)
+    excess = np.abs(count(assign == "M") - count(assign == "V"))
+    bad = np.flatnonzero(at_flat & (excess != 2))
+    where = f"vertex {int(bad[0])} ({int(excess[bad[0]])} more of one kind than the other)" if len(bad) else ""
+    return FoldedCheck("maekawa", len(bad) == 0, None, where, int(len(bad)))
 
 
 def verify_folded(cp: CreasePattern, mesh: PolyMesh, rel_tol: float = REL_TOL) -> FoldedResult:
