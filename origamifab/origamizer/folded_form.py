@@ -24,7 +24,8 @@ Method, from the crease pattern and the mesh only:
   bisecting the mesh's dihedral angle (fin_positions; on the diagonal of a face that solve
   triangulated, straight behind that face); that splits the problem into one small
   group of points per vertex tuck, each solved on its own by Levenberg-Marquardt (normal
-  equations, dense below DENSE_MAX unknowns, sparse LU above): first the lengths alone from crease's approximate form (to START_TOL), then with
+  equations, dense below DENSE_MAX unknowns, sparse LU above): first the lengths alone from
+  crease's approximate form (to START_TOL), then with
   the half-spaces (to `tol`). A group that fails is tried again from an umbrella around its joint
   axis; then from RESTARTS seeded random perturbations, its lengths solved by a dogleg trust
   region (scipy's least_squares, "dogbox"), which escapes the flat folds that trap
@@ -69,7 +70,8 @@ from ..mesh.polymesh import PolyMesh
 from ..mesh.topology import Topology
 from ..pattern.crease_pattern import CreasePattern
 from ..pattern.verify_folded import (check_angles, check_crossing, check_inside, check_isometry, check_surface,
-                                     face_pairs, is_closed, mesh_triangles, signed_fold_angles, winding_numbers)
+                                     face_pairs, fully_flat_vertices, is_closed, mesh_triangles, signed_fold_angles,
+                                     winding_numbers)
 from .tuck_proxy import joint_axes
 
 MAX_ITER = 3000  # Levenberg-Marquardt steps per solve (near flat crimps it converges slowly)
@@ -381,7 +383,10 @@ def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls:
         if np.linalg.norm(inward) < 1e-12:
             continue
         inward /= np.linalg.norm(inward)
-        own = None if el < 0 else on_edge[el][0] if len(on_edge[el]) == 1 else face_of_side.get(side) if side in outline else None
+        if el < 0:
+            own = None  # a diagonal is on no boundary
+        else:
+            own = on_edge[el][0] if len(on_edge[el]) == 1 else face_of_side.get(side) if side in outline else None
         if own is not None:
             turn = turns.get((int(el), int(own)), 0.0)
             if turn:
@@ -585,16 +590,19 @@ def _umbrella_start(Y: np.ndarray, part: np.ndarray, cp: CreasePattern, cls: np.
     return Y
 
 
+def _touching(pairs: np.ndarray, classes: np.ndarray) -> np.ndarray:
+    """True for the equations (rows of pairs) that involve any of `classes`."""
+    mask = np.zeros(int(max(pairs.max(initial=0), np.max(classes, initial=0))) + 1, dtype=bool)
+    mask[classes] = True
+    return mask[pairs[:, 0]] | mask[pairs[:, 1]]
+
+
 def _with_neighbours(part: np.ndarray, parts: list[np.ndarray], pairs: np.ndarray, held: np.ndarray) -> np.ndarray:
     """The group `part` with the held fin classes it shares an equation with, and the groups on
     the fins' other ends."""
-    mine = np.zeros(len(held), dtype=bool)
-    mine[part] = True
-    touch = mine[pairs[:, 0]] | mine[pairs[:, 1]]
+    touch = _touching(pairs, part)
     fins = np.unique(pairs[touch][held[pairs[touch]]])
-    near = np.zeros(len(held), dtype=bool)
-    near[fins] = True
-    touch = near[pairs[:, 0]] | near[pairs[:, 1]]
+    touch = _touching(pairs, fins)
     reached = set(pairs[touch].ravel().tolist())
     out = [part, fins] + [p for p in parts if p is not part and reached.intersection(p.tolist())]
     return np.unique(np.concatenate(out))
@@ -624,7 +632,7 @@ def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.n
     over them, chosen again after each solve until the choice stays the same."""
     inside = np.zeros(len(Y), dtype=bool)
     inside[part] = True
-    rows = inside[pairs[:, 0]] | inside[pairs[:, 1]]
+    rows = _touching(pairs, part)
     mine = inside[behind.point]
     local = HalfSpaces(behind.point[mine], behind.normal[mine], behind.offset[mine], behind.scale)
     my_saddle = saddle[inside[saddle[:, 0]]] if len(saddle) else saddle
@@ -684,9 +692,7 @@ def _restarted(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.nd
     if len(part) > RESTART_MAX_POINTS:
         return None
     rng = np.random.default_rng(seed)
-    inside = np.zeros(len(Y), dtype=bool)
-    inside[part] = True
-    rows = inside[pairs[:, 0]] | inside[pairs[:, 1]]
+    rows = _touching(pairs, part)
     for _ in range(RESTARTS):
         Z = Y.copy()
         Z[part] += rng.normal(0.0, rng.uniform(0.01, 0.3) * surface.edge, (len(part), 3))
@@ -702,9 +708,7 @@ def _restarted(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.nd
 def _boundary_fins_of(part: np.ndarray, pairs: np.ndarray,
                       boundary_fin: dict[int, tuple[int, int]]) -> list[tuple[int, int]]:
     """The keys of the fins on the disk's boundary that share an equation with a group."""
-    mine = np.zeros(int(pairs.max(initial=0)) + 1, dtype=bool)
-    mine[part[part < len(mine)]] = True
-    touch = mine[pairs[:, 0]] | mine[pairs[:, 1]]
+    touch = _touching(pairs, part)
     return sorted({boundary_fin[c] for c in pairs[touch].ravel().tolist() if c in boundary_fin})
 
 
@@ -730,10 +734,7 @@ def _turned_boundary_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarra
         if not ok(worst, front):
             continue
         # the tucks at the fins' other ends, solved again with the fins where they are now
-        near = np.zeros(len(Y), dtype=bool)
-        near[list(moved)] = True
-        reach = near[pairs[:, 0]] | near[pairs[:, 1]]
-        reached = set(pairs[reach].ravel().tolist())
+        reached = set(pairs[_touching(pairs, np.array(list(moved), dtype=np.int64))].ravel().tolist())
         for other in parts:
             if other is part or not reached.intersection(other.tolist()):
                 continue
@@ -888,14 +889,11 @@ def flat_crimp_signs(cp: CreasePattern, assignment: list[str], flat: np.ndarray)
     for e, (a, b) in enumerate(cp.edges.tolist()):
         around.setdefault(a, []).append(e)
         around.setdefault(b, []).append(e)
-
-    def all_flat(v: int) -> bool:
-        folded = [e for e in around[v] if out[e] in ("M", "V")]
-        return bool(folded) and "B" not in (out[e] for e in around[v]) and bool(flat[folded].all())
-
+    # flipping V to M keeps every crease folded, so which vertices are fully flat stays the same
+    all_flat = fully_flat_vertices(cp.edges, np.array(out), flat, len(V))
     for v, edges in around.items():
         folded = [e for e in edges if out[e] in ("M", "V")]
-        if len(folded) != 4 or not all_flat(v) or any(out[e] != "V" for e in folded):
+        if len(folded) != 4 or not all_flat[v] or any(out[e] != "V" for e in folded):
             continue
         ends = [int(cp.edges[e][1] if cp.edges[e][0] == v else cp.edges[e][0]) for e in folded]
         d = V[ends] - V[v]
@@ -907,7 +905,7 @@ def flat_crimp_signs(cp: CreasePattern, assignment: list[str], flat: np.ndarray)
             continue  # no straight line through v, or two crossing: not a crimp pair
         # the pair's crease whose other end is not itself fully flat (flipping one that is would
         # break Maekawa, or a straight valley, there)
-        pair = [k for k in (lines[0] + 1, (lines[0] + 3) % 4) if not all_flat(ends[k])]
+        pair = [k for k in (lines[0] + 1, (lines[0] + 3) % 4) if not all_flat[ends[k]]]
         if pair:
             out[folded[pair[0]]] = "M"
     return out

@@ -350,22 +350,28 @@ def check_angles(cp: CreasePattern, X: np.ndarray, angle_tol: float = ANGLE_TOL_
     return FoldedCheck("angles", len(bad) == 0, float(diff[k]) if len(diff) else 0.0, where, int(len(bad)))
 
 
+def _count_at(edges: np.ndarray, mask: np.ndarray, n: int) -> np.ndarray:
+    """For each of n vertices, how many of the edges selected by mask end there."""
+    return np.bincount(np.asarray(edges, dtype=np.int64)[mask].ravel(), minlength=n)
+
+
+def fully_flat_vertices(edges: np.ndarray, assign: np.ndarray, flat: np.ndarray, n: int) -> np.ndarray:
+    """True for the vertices off the outline (no B edge) with at least one folded crease (M, V)
+    whose folded creases all fold flat (flat: per edge)."""
+    folded = np.isin(assign, ["M", "V"])
+    return ((_count_at(edges, folded, n) > 0) & (_count_at(edges, folded & ~flat, n) == 0)
+            & (_count_at(edges, assign == "B", n) == 0))
+
+
 def check_maekawa(cp: CreasePattern, angle_tol: float = ANGLE_TOL_DEG) -> FoldedCheck:
     """Maekawa's theorem at every vertex off the outline whose folded creases (M, V) all fold
     flat (the file's fold angle +-180): the mountains and valleys there differ by exactly two,
     as at every vertex of a flat fold."""
     assign = np.array(cp.assignment)
     flat = np.abs(np.abs(np.asarray(cp.fold_angle, dtype=np.float64)) - 180.0) <= angle_tol
-    ends = np.asarray(cp.edges, dtype=np.int64).ravel()
     n = len(cp.vertices)
-
-    def count(mask: np.ndarray) -> np.ndarray:
-        return np.bincount(ends[np.repeat(mask, 2)], minlength=n)
-
-    folded = np.isin(assign, ["M", "V"])
-    at_flat = (count(folded) > 0) & (count(folded & ~flat) == 0) & (count(assign == "B") == 0)
-    excess = np.abs(count(assign == "M") - count(assign == "V"))
-    bad = np.flatnonzero(at_flat & (excess != 2))
+    excess = np.abs(_count_at(cp.edges, assign == "M", n) - _count_at(cp.edges, assign == "V", n))
+    bad = np.flatnonzero(fully_flat_vertices(cp.edges, assign, flat, n) & (excess != 2))
     where = f"vertex {int(bad[0])} ({int(excess[bad[0]])} more of one kind than the other)" if len(bad) else ""
     return FoldedCheck("maekawa", len(bad) == 0, None, where, int(len(bad)))
 
