@@ -45,9 +45,10 @@ def test_layout_is_valid(name):
     # every face of the mesh appears as a surface polygon (whole, or its triangles)
     covered = {p.element for p in layout.polygons if p.kind == "surface"}
     assert covered == set(range(mesh.n_faces))
-    # one digon per boundary edge, all on the outline
+    # one digon on the outline per boundary edge; the others (inside) come from edge splitting
     digons = [p for p in layout.polygons if p.kind == "digon"]
-    assert len(digons) == len(layout.disk.boundary) and all(p.on_outline for p in digons)
+    assert sum(p.on_outline for p in digons) == len(layout.disk.boundary)
+    assert (len(digons) > len(layout.disk.boundary)) == (report["counts"]["splits"] > 0)
 
 
 @pytest.mark.parametrize("name", sorted(HARD))

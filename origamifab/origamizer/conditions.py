@@ -138,6 +138,14 @@ def _side_angles(mm: MoleculeMesh, corners: np.ndarray, verts: np.ndarray, entri
     apex_out[entries] = np.where(degenerate, -1, mm.fan_start[verts][:, None] + apex)[row, col]
 
 
+def outline_failures(mm: MoleculeMesh, corners: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Disk vertices whose molecule sees its outline side under more than pi / 2 (9o fails),
+    and by how much (radians)."""
+    phi, _, _ = delaunay_side_angles(mm, corners)
+    k = np.flatnonzero((mm.mol_kind[mm.fan_mol] == KIND_BOUNDARY) & (phi > 0.5 * np.pi + 1e-9))
+    return mm.fan_vertex[k], phi[k] - 0.5 * np.pi
+
+
 def axis_room(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, phi: np.ndarray) -> np.ndarray:
     """(M,) for each edge-tucking molecule, its axis length minus how far the two neighbouring
     vertex molecules' boundary Voronoi vertices reach into it (inf for boundary molecules).
@@ -289,6 +297,18 @@ def corner_conditions(mm: MoleculeMesh, proxy: TuckProxy, tol: float = 1e-9) -> 
     return report
 
 
+def tuck_sides(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners: np.ndarray) -> dict:
+    """The sides of the vertex molecules that (10) and (11) are evaluated at (see tuck_conditions):
+    fan entries ks, their vertex v and the molecule's other vertex (disk numbering), theta, w
+    as seen from v and the Delaunay apex angle phi over the side."""
+    theta_v, w_v = vertex_sides(mm, theta, w)
+    phi_d, _, _ = delaunay_side_angles(mm, corners)
+    m = mm.fan_mol
+    ks = np.flatnonzero((mm.mol_kind[m] != KIND_BOUNDARY) & np.isfinite(phi_d))
+    other = np.where(mm.fan_sign[ks] > 0, mm.mol_j[m[ks]], mm.mol_i[m[ks]])
+    return {"ks": ks, "v": mm.fan_vertex[ks], "other": other, "theta": theta_v[ks], "w": w_v[ks], "phi": phi_d[ks]}
+
+
 def tuck_conditions(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners: np.ndarray,
                     proxy: TuckProxy, tol: float = 1e-9) -> dict:
     """(10), (11), (13), (14) in the format of `evaluate`. (10) and (11) at every side of a vertex
@@ -297,15 +317,11 @@ def tuck_conditions(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners:
     not the boundary molecules ETM(i, o), which stand on no mesh edge; sides of zero width are
     skipped, as in (9)): theta, w as seen from i, phi the apex angle of the Delaunay triangle of
     VTM(i)'s corners on that side (delaunay_side_angles), tau'(i, j) and d'(i) of the proxy."""
-    theta_v, w_v = vertex_sides(mm, theta, w)
-    phi_d, _, _ = delaunay_side_angles(mm, corners)
-    m = mm.fan_mol
-    ks = np.flatnonzero((mm.mol_kind[m] != KIND_BOUNDARY) & np.isfinite(phi_d))
+    sides = tuck_sides(mm, theta, w, corners)
     origin = np.asarray(mm.disk.vertex_origin, dtype=np.int64)
-    v = mm.fan_vertex[ks]
-    other = np.where(mm.fan_sign[ks] > 0, mm.mol_j[m[ks]], mm.mol_i[m[ks]])
+    m, ks, v = mm.fan_mol, sides["ks"], sides["v"]
     where = lambda k: f"{_where_molecule(mm, m[ks[k]])} at {_where_vertex(mm, v[k])}"  # noqa: E731
-    report = evaluate_3d(proxy, origin[v], origin[other], theta_v[ks], phi_d[ks], w_v[ks],
+    report = evaluate_3d(proxy, origin[v], origin[sides["other"]], sides["theta"], sides["phi"], sides["w"],
                          scale=mm.mean_edge_length, tol=tol, where=where)
     report.update(corner_conditions(mm, proxy, tol))
     for key, entry in report.items():

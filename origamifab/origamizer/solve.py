@@ -24,13 +24,13 @@ import numpy as np
 
 from ..errors import DesignError, UserError
 from ..mesh.disk import Disk
-from .conditions import corner_conditions, evaluate, failing, tuck_conditions
+from .conditions import corner_conditions, evaluate, failing, outline_failures, tuck_conditions
 from .layout import EdgeMolecule, Layout, PlacedPolygon, VertexMolecule
 from .molecules import KIND_BOUNDARY, MoleculeMesh, build_molecules
 from .remap import remap_target
 from .conditions import delaunay_side_angles
 from .rotation import OUTLINE_ROOM, least_squares_theta, outline_pair_rows, solve_theta, upper_margin
-from .splitting import SMALL_THETA, condition_9_failures, fix_condition_9
+from .splitting import SMALL_THETA, condition_9_failures, fix_condition_9, fix_condition_10
 from .translation import place_rotations, solve_translation
 from .tuck_proxy import TuckProxy, tuck_proxy
 from .voronoi_room import refine_for_crease_room
@@ -55,6 +55,7 @@ class SolveOptions:
     margin_cap: float = np.pi / 6  # ... but never asks for more than this (radians)
     remap_steps: int = 3  # bisection steps between the even theta and the remapped one
     split: bool = True  # split edge-tucking molecules where (9*) fails
+    split_10: bool = True  # and where the tuck angle condition (10) fails, where that keeps the layout valid
     refine_room: bool = False  # sequential LP on the linearised (9*)/(9o) before splitting
     # hold tilted molecules where (9*) fails at theta = 0 (see _attempt): None tries without,
     # then with when that could change anything, and keeps the smaller sheet; False / True
@@ -83,14 +84,6 @@ def _translate(mm: MoleculeMesh, theta: np.ndarray, delta: float, refine: bool =
     if tr.status == 0 and refine:
         tr = refine_for_crease_room(mm, theta, pl, delta, tr)
     return tr
-
-
-def outline_failures(mm: MoleculeMesh, corners: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Disk vertices whose molecule sees its outline side under more than pi / 2 (9o fails),
-    and by how much (radians)."""
-    phi, _, _ = delaunay_side_angles(mm, corners)
-    k = np.flatnonzero((mm.mol_kind[mm.fan_mol] == KIND_BOUNDARY) & (phi > 0.5 * np.pi + 1e-9))
-    return mm.fan_vertex[k], phi[k] - 0.5 * np.pi
 
 
 def _attempt(mm: MoleculeMesh, opts: SolveOptions, target: np.ndarray, delta: float,
@@ -423,6 +416,13 @@ def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> La
     if best is not None:
         mp, conditions, n_split, (side, angle) = best
         bad = []
+        if opts.split_10:
+            mp10, n10 = fix_condition_10(mp, proxy)
+            if n10:
+                after = evaluate(mp10.mm, mp10.theta, mp10.w, mp10.corners)
+                if not failing(after):
+                    after["19"] = conditions["19"]
+                    mp, conditions, n_split = mp10, after, n_split + n10
     if bad:
         detail = "; ".join(f"({k}) at {conditions[k]['where']} (slack {conditions[k]['min_slack']:.3g})"
                            for k in bad)

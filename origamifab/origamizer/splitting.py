@@ -18,12 +18,14 @@ from dataclasses import replace
 
 import numpy as np
 
-from .conditions import axis_room, delaunay_side_angles, evaluate
+from .conditions import axis_room, delaunay_side_angles, evaluate, outline_failures, tuck_sides
 from .molecules import MoleculeMesh
+from .tuck_proxy import TuckProxy, tuck_angle_slack
 
 # below this |theta| a molecule is a rectangle: its split leaves every vertex molecule convex, so
 # solve first holds tilted molecules that fail (9*) at theta = 0 (see solve._attempt)
 SMALL_THETA = 1e-9
+MAX_PARTS_10 = 8  # an edge molecule is split into at most this many for (10)
 
 
 def condition_9_failures(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray,
@@ -213,3 +215,47 @@ def fix_condition_9(mp, delta: float, max_parts: int = 64, before: dict | None =
         bad = np.unique(origin[still])
     mm, theta, w, corners = result
     return replace(mp, mm=mm, theta=theta, w=w, corners=corners), len(parts), before
+
+
+def condition_10_failures(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners: np.ndarray,
+                          proxy: TuckProxy, tol: float = 1e-9) -> np.ndarray:
+    """Edge molecules at one of whose ends the tuck angle condition (10) fails."""
+    sides = tuck_sides(mm, theta, w, corners)
+    origin = np.asarray(mm.disk.vertex_origin, dtype=np.int64)
+    tau = proxy.tau_prime(origin[sides["v"]], origin[sides["other"]])
+    slack = tuck_angle_slack(sides["phi"], sides["theta"], tau)
+    return np.unique(mm.fan_mol[sides["ks"][slack < -tol]])
+
+
+def fix_condition_10(mp, proxy: TuckProxy, max_parts: int = MAX_PARTS_10):
+    """Split the edge molecules where the tuck angle condition (10) fails (Section 7.2: thinner
+    molecules see their vertex molecules' sides under smaller Delaunay angles phi), doubling the
+    parts until (10) holds there or a molecule would have more than max_parts. The molecules at a
+    vertex where the split makes (9o) or (9*) fail are left whole. Returns (mapping,
+    number of molecules split)."""
+    base = (mp.mm, mp.theta, mp.w, mp.corners)
+    lists = _as_lists(mp.mm, mp.theta, mp.w)
+    first = condition_10_failures(*base, proxy)
+    whole = np.zeros(mp.mm.n_vert, dtype=bool)  # vertices whose molecules stay whole
+    while True:
+        parts: dict[int, int] = {}
+        result = base
+        bad = first[~whole[mp.mm.mol_i[first]] & ~whole[mp.mm.mol_j[first]]]
+        while len(bad):
+            grow = [int(m) for m in bad if parts.get(int(m), 1) * 2 <= max_parts]
+            if not grow:
+                break
+            for m in grow:
+                parts[m] = parts.get(m, 1) * 2
+            mm, theta, w, corners, origin = split_molecules(*base, parts, lists=lists)
+            result = (mm, theta, w, corners)
+            bad = np.unique(origin[condition_10_failures(mm, theta, w, corners, proxy)])
+            bad = bad[~whole[mp.mm.mol_i[bad]] & ~whole[mp.mm.mol_j[bad]]]
+        crossed = condition_9_failures(*result)
+        over = np.concatenate([outline_failures(result[0], result[3])[0], result[0].mol_i[crossed],
+                               result[0].mol_j[crossed]])
+        if not len(over) or whole[over].all():
+            break
+        whole[over] = True
+    mm, theta, w, corners = result
+    return replace(mp, mm=mm, theta=theta, w=w, corners=corners), len(parts)
