@@ -73,3 +73,32 @@ def test_arcs_condition_catches_a_crossing():
     verts, slack = arc_clearance(new_mm, bad)
     assert slack[list(verts).index(v)] < 0
     assert evaluate(new_mm, theta, w, bad)["arcs"]["violations"] >= 1
+
+
+@pytest.mark.parametrize("name", ["cube", "bump"])
+def test_split_for_the_tuck_angle_condition(name, tmp_path):
+    """split_10 splits the edge molecules where (10) fails: fewer places fail it (the cube's two
+    none), every required condition still holds, and the crease pattern verifies."""
+    from pathlib import Path
+
+    from _layout_checks import check_layout
+    from origamifab.mesh.cut import cut
+    from origamifab.mesh.load import load_mesh
+    from origamifab.origamizer.crease import crease
+    from origamifab.origamizer.solve import solve
+    from origamifab.pattern.fold import write_fold
+    from origamifab.pattern.verify import verify_file
+
+    mesh = load_mesh(Path(__file__).resolve().parents[1] / "examples" / f"{name}.obj")
+    plain = solve(cut(mesh))
+    split = solve(cut(mesh), split_10=True)
+    check_layout(split)
+    before, after = plain.report["conditions"]["10"], split.report["conditions"]["10"]
+    assert before["violations"] > 0 and split.report["counts"]["splits"] > 0
+    assert after["violations"] < before["violations"]
+    if name == "cube":
+        assert after["violations"] == 0 and after["min_slack"] > 0
+    assert not [k for k, c in split.report["conditions"].items() if c.get("required") and c["violations"]]
+    write_fold(crease(split), tmp_path / "split.fold")
+    result = verify_file(tmp_path / "split.fold", mesh)
+    assert result.ok, result.summary()

@@ -28,7 +28,6 @@ from .conditions import corner_conditions, evaluate, failing, outline_failures, 
 from .layout import EdgeMolecule, Layout, PlacedPolygon, VertexMolecule
 from .molecules import KIND_BOUNDARY, MoleculeMesh, build_molecules
 from .remap import remap_target
-from .conditions import delaunay_side_angles
 from .rotation import OUTLINE_ROOM, least_squares_theta, outline_pair_rows, solve_theta, upper_margin
 from .splitting import SMALL_THETA, condition_9_failures, fix_condition_9, fix_condition_10
 from .translation import place_rotations, solve_translation
@@ -55,7 +54,9 @@ class SolveOptions:
     margin_cap: float = np.pi / 6  # ... but never asks for more than this (radians)
     remap_steps: int = 3  # bisection steps between the even theta and the remapped one
     split: bool = True  # split edge-tucking molecules where (9*) fails
-    split_10: bool = True  # and where the tuck angle condition (10) fails, where that keeps the layout valid
+    split_10: bool = False  # and where the tuck angle condition (10) fails, where that keeps the layout valid
+    # (design turns it on for the exact folded form: the bunny's failing tucks 9 -> 1-2, its solve 0.25 -> 0.55 s)
+    whole_10: tuple[int, ...] = ()  # mesh vertices whose edge molecules are not split for (10)
     refine_room: bool = False  # sequential LP on the linearised (9*)/(9o) before splitting
     # hold tilted molecules where (9*) fails at theta = 0 (see _attempt): None tries without,
     # then with when that could change anything, and keeps the smaller sheet; False / True
@@ -417,7 +418,7 @@ def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> La
         mp, conditions, n_split, (side, angle) = best
         bad = []
         if opts.split_10:
-            mp10, n10 = fix_condition_10(mp, proxy)
+            mp10, n10 = fix_condition_10(mp, proxy, opts.whole_10)
             if n10:
                 after = evaluate(mp10.mm, mp10.theta, mp10.w, mp10.corners)
                 if not failing(after):
