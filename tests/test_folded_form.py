@@ -477,3 +477,26 @@ def test_flat_crimp_pairs_of_the_saddle_get_a_mountain(monkeypatch):
     cp, kept = design(mesh, fold="exact", max_trials=1)
     assert kept["folded_form"]["maekawa"]["violations"] >= 1
     assert verify_folded(cp, mesh).ok  # the verdict does not include Maekawa (reported only)
+
+
+def test_a_tuck_closer_to_the_surface_than_the_margin_folds_with_a_smaller_one():
+    """A point whose exact place is 5e-4 edges behind a face plane stays stretched when held
+    MARGIN_REL (1e-3) behind it, and is exact with the smaller margin 3e-4 (fold_exact's
+    SMALL_MARGINS), which reports how far behind it is."""
+    from origamifab.origamizer import folded_form as ff
+
+    depth = 5e-4
+    P = np.array([0.3, 0.3, -depth])
+    # fixed points on the plane and one above the free point, which starts in front
+    X = np.array([[0.0, 0, 0], [1, 0, 0], [0.3, 0.3, 1], [0.3, 0.3, 0.2]])
+    target = np.linalg.norm(X[:3] - P, axis=1)
+    pairs = np.array([[0, 3], [1, 3], [2, 3]])
+    behind = ff.HalfSpaces(np.array([3]), np.array([[0.0, 0, 1]]), np.array([-ff.MARGIN_REL]), 1.0)
+    surface = ff.ScaledSurface(X[:3], np.array([[0.0, 0, 1]]), np.zeros(1), {}, np.zeros((3, 3)), 1.0)
+    part = np.array([3])
+    none = np.zeros((0, 2), dtype=np.int64)
+    _, worst, front = ff._solve_part(X, part, pairs, target, behind, none, surface, 1e-10, 500)
+    assert worst > 1e-4  # the residuals of the lengths and of the margin share the difference
+    Y, worst, front = ff._solve_part(X, part, pairs, target, behind, none, surface, 1e-10, 500, margin=3e-4)
+    assert worst < 1e-8 and np.allclose(Y[3], P, atol=1e-8) and front == pytest.approx(-depth, abs=1e-8)
+    assert 3e-4 in ff.SMALL_MARGINS

@@ -27,7 +27,8 @@ Method, from the crease pattern and the mesh only:
   equations, dense below DENSE_MAX unknowns, sparse LU above): first the lengths alone from
   crease's approximate form (to START_TOL), then with
   the half-spaces (to `tol`). A group that fails is tried again from an umbrella around its joint
-  axis; then from RESTARTS seeded random perturbations, its lengths solved by a dogleg trust
+  axis; then held by SMALL_MARGINS behind the surface (a tuck whose exact form lies closer to it
+  than MARGIN_REL; the genus-2 slab's vertex 13); then from RESTARTS seeded random perturbations, its lengths solved by a dogleg trust
   region (scipy's least_squares, "dogbox"), which escapes the flat folds that trap
   Levenberg-Marquardt (crimps folded fully back; a failing group's local minimum is often one);
   on the disk's boundary (a boundary edge, or a copy of a cut edge, whose fin's far side is
@@ -46,14 +47,13 @@ What works and what does not (measured, tests/bench/bench_folded.py): the design
 octahedron, saddle, bump (0.1-1 s) and torus (~2.3 s, active-set rounds) fold exactly; so do 11
 of 12 random 2 x 2 height fields (5 before the boundary fins were turned, 9 before the
 restarts). The twelfth fails at a boundary tuck that is a long thin spike between two wide
-boundary fins (stretched 60%, from every start tried). The bunny does not fold: 9 of its 220
-vertex tucks stay stretched (0.5% to 75%), and neither restarts nor turns help. That Levenberg-
-Marquardt stays stretched from crease's form, even on the lengths alone, does not show that no
-exact form exists: two of the random fields' tucks did exactly that and fold from a restart.
-Whether the bunny's tucks have an exact form is open. A sufficient condition the
-layout could enforce is not known either. The paper's route (fin ends on the joint axis) needs
-condition (10), tau >= tau', which the layout LPs report but do not enforce, and the random
-fields fold with it violated at most vertices. Tucks deeper than the
+boundary fins (stretched 60%, from every start tried). Condition (10), tau >= tau' (the paper's
+route: fin ends on the joint axis), is not needed everywhere (the random fields fold with it
+violated at most vertices), but where it fails badly tucks rarely fold: the bunny's 9 failing
+tucks (of 220) were all at vertices with (10) below -0.3. design --fold exact therefore splits
+the edge molecules where (10) fails (solve's split_10, Section 7.2), and then 1 bunny tuck fails
+(vertex 29, on the cut: the end of a thin split fin stays 0.003 edges in front of a face; its
+lengths alone do have an exact form). Whether that one has an exact form is open. Tucks deeper than the
 tuck proxy are sink-folded afterwards (sink.py). A flat crease (+-180) keeps its designed sign,
 except in a fully flat crimp pair, where one becomes a mountain (Maekawa); the layer order
 that decides which one is not computed, and Maekawa is reported (check_maekawa), not enforced.
@@ -86,6 +86,7 @@ STALL_STEPS = 200  # a solve that gains less than 1% in this many steps has stal
 SECTOR_ROUNDS = 4  # re-choices of the faces over the tuck points at saddle vertices
 OUTSIDE_ROUNDS = 6  # rounds of holding points that reach through a closed solid behind its faces
 MARGIN_REL = 1e-3  # tuck points stay this far (x the mean mesh edge) behind the surface planes
+SMALL_MARGINS = (3e-4, 1e-4, 3e-5)  # tried for a tuck that fails with MARGIN_REL (it lies closer to the surface)
 MERGE_REL = 1e-7  # mirror corners closer than this times the pattern size are the same corner
 BOUNDARY_TURNS = (0.5, -0.5, 1.0, -1.0)  # radians: turns tried for the fins on the disk's boundary
 
@@ -625,21 +626,25 @@ def _components(free: np.ndarray, pairs: np.ndarray, fixed: np.ndarray) -> list[
 
 def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray, behind: HalfSpaces,
                 saddle: np.ndarray, surface: ScaledSurface, tol: float,
-                max_iter: int) -> tuple[np.ndarray, float, float]:
+                max_iter: int, margin: float = MARGIN_REL) -> tuple[np.ndarray, float, float]:
     """Solve one group of free classes: first its lengths alone (from the current positions), then
     with its tuck points held behind the surface (started together, the half-spaces stall the
     solver far from any exact form); tuck points at saddle vertices are held behind the faces
-    over them, chosen again after each solve until the choice stays the same."""
+    over them, chosen again after each solve until the choice stays the same. `behind` holds
+    them MARGIN_REL (x the mean edge) behind the face planes, here `margin` instead. Returns
+    (positions, largest relative length error, how far the point nearest the surface is in
+    front of its plane, in mean edges: at most -margin / 2 is behind)."""
     inside = np.zeros(len(Y), dtype=bool)
     inside[part] = True
     rows = _touching(pairs, part)
     mine = inside[behind.point]
-    local = HalfSpaces(behind.point[mine], behind.normal[mine], behind.offset[mine], behind.scale)
+    local = HalfSpaces(behind.point[mine], behind.normal[mine],
+                       behind.offset[mine] + (MARGIN_REL - margin) * behind.scale, behind.scale)
     my_saddle = saddle[inside[saddle[:, 0]]] if len(saddle) else saddle
     Y, _ = levenberg_marquardt(Y, part, pairs[rows], target[rows], START_TOL, max_iter)
     chosen = None
     for _ in range(SECTOR_ROUNDS):
-        sector = sector_half_spaces(Y, my_saddle, surface)
+        sector = sector_half_spaces(Y, my_saddle, surface, margin)
         key = (sector.point.tobytes(), sector.normal.tobytes())
         if key == chosen:
             break
@@ -647,7 +652,7 @@ def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.n
         held = local.extended(sector)
         Y, r = levenberg_marquardt(Y, part, pairs[rows], target[rows], tol, max_iter, held)
     over = (np.einsum("ij,ij->i", held.normal, Y[held.point]) - held.offset) / held.scale if len(held.point) else np.zeros(1)
-    return Y, float(np.abs(r).max()) if len(r) else 0.0, float(over.max()) - MARGIN_REL
+    return Y, float(np.abs(r).max()) if len(r) else 0.0, float(over.max()) - margin
 
 
 def dogleg_lengths(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.ndarray,
@@ -794,7 +799,9 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     failures: list[str] = []
     failed_at: list[str] = []  # the mesh vertex of each failed tuck
     hint = "try another cut or root face, or --fold approximate"
-    for part in parts:
+    margins: dict[int, float] = {}  # group -> the smaller margin it folded with
+    point_margin = np.full(len(Y), MARGIN_REL)
+    for k, part in enumerate(parts):
         Y, worst, front = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter)
         if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:
             # start again from an umbrella around the joint axis
@@ -802,6 +809,16 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
                                            target, behind, saddle, surface, tol, max_iter)
             if worst <= ISOMETRY_TOL and front <= -0.5 * MARGIN_REL:
                 Y = Y2
+                continue
+        if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:
+            # a tuck that must lie closer to the surface than the margin: smaller margins
+            for margin in SMALL_MARGINS:
+                Y2, worst2, front2 = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter, margin)
+                if worst2 <= ISOMETRY_TOL and front2 <= -0.5 * margin:
+                    Y, margins[k] = Y2, margin
+                    point_margin[part] = margin
+                    break
+            if k in margins:
                 continue
         if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:
             # start again from random perturbations (the failure is often a flat-folded trap)
@@ -850,19 +867,21 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
                 break
             behind = behind.extended(more)
             touched = set(more.point.tolist())
-            for part in parts:
+            for k, part in enumerate(parts):
                 if touched.intersection(part.tolist()):
-                    Y = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter)[0]
+                    Y = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter,
+                                    margins.get(k, MARGIN_REL))[0]
     behind = behind.extended(sector_half_spaces(Y, saddle, surface))
     out = Y[cls]
     if len(behind.point):
         over = (np.einsum("ij,ij->i", behind.normal, Y[behind.point]) - behind.offset) / behind.scale
+        over += 0.5 * point_margin[behind.point] - MARGIN_REL  # > 0: not even half its margin behind the plane
         k = int(np.argmax(over))
-        if over[k] > 0.5 * MARGIN_REL:  # not even half the margin behind the surface plane
+        if over[k] > 0:
             f = next(f for f, face in enumerate(cp.faces) if any(cls[v] == behind.point[k] for v in face)
                      and cp.face_kind[f] != "surface")
             raise DesignError(f"no exact folded form hides every tuck: the {_molecule(cp, f)} stays in front of "
-                              f"the surface, or on it (by {over[k] - MARGIN_REL:.2g} edge lengths); try another cut or root face")
+                              f"the surface, or on it (by {over[k] - 0.5 * point_margin[behind.point[k]]:.2g} edge lengths); try another cut or root face")
 
     check = check_isometry(cp, out, rel_tol=ISOMETRY_TOL)
     if not check.ok:

@@ -55,8 +55,7 @@ class SolveOptions:
     remap_steps: int = 3  # bisection steps between the even theta and the remapped one
     split: bool = True  # split edge-tucking molecules where (9*) fails
     split_10: bool = False  # and where the tuck angle condition (10) fails, where that keeps the layout valid
-    # (design turns it on for the exact folded form: the bunny's failing tucks 9 -> 1-2, its solve 0.25 -> 0.55 s)
-    whole_10: tuple[int, ...] = ()  # mesh vertices whose edge molecules are not split for (10)
+    # (design turns it on for the exact folded form: the bunny's failing tucks 9 of 220 -> 1, its solve 0.25 -> 0.55 s)
     refine_room: bool = False  # sequential LP on the linearised (9*)/(9o) before splitting
     # hold tilted molecules where (9*) fails at theta = 0 (see _attempt): None tries without,
     # then with when that could change anything, and keeps the smaller sheet; False / True
@@ -382,6 +381,7 @@ def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> La
     # molecules held at theta = 0 (rectangles, split into parallel strips): either can give the
     # smaller sheet (bump 0.34 held vs 0.30; a bunny cut 0.08 held vs 0.14); the smaller wins
     best = None
+    split_10: list[int] = []  # the mesh vertices at the ends of the molecules split for (10)
     passes = (False, True) if opts.hold is None else (opts.hold,)
     memo = _Memo()  # the held pass starts with the same LPs as the first
     hold_changes = False
@@ -418,12 +418,12 @@ def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> La
         mp, conditions, n_split, (side, angle) = best
         bad = []
         if opts.split_10:
-            mp10, n10 = fix_condition_10(mp, proxy, opts.whole_10)
+            mp10, n10, ends = fix_condition_10(mp, proxy)
             if n10:
                 after = evaluate(mp10.mm, mp10.theta, mp10.w, mp10.corners)
                 if not failing(after):
                     after["19"] = conditions["19"]
-                    mp, conditions, n_split = mp10, after, n_split + n10
+                    mp, conditions, n_split, split_10 = mp10, after, n_split + n10, ends
     if bad:
         detail = "; ".join(f"({k}) at {conditions[k]['where']} (slack {conditions[k]['min_slack']:.3g})"
                            for k in bad)
@@ -458,6 +458,7 @@ def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> La
         "min_width": opts.min_width * mp.mm.mean_edge_length,
         "remapped": mp.remapped,
         "remap_blend": mp.remap_blend,
+        "split_10": split_10,
         "hold_would_change": bool(hold_changes),  # a pass with hold=True could give another sheet
         "descent_steps": list(mp.iterations),
         "tuck_proxy": {

@@ -227,16 +227,16 @@ def condition_10_failures(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, co
     return np.unique(mm.fan_mol[sides["ks"][slack < -tol]])
 
 
-def fix_condition_10(mp, proxy: TuckProxy, keep_whole: tuple[int, ...] = (), max_parts: int = MAX_PARTS_10):
+def fix_condition_10(mp, proxy: TuckProxy, max_parts: int = MAX_PARTS_10):
     """Split the edge molecules where the tuck angle condition (10) fails (Section 7.2: thinner
     molecules see their vertex molecules' sides under smaller Delaunay angles phi), doubling the
     parts until (10) holds there or a molecule would have more than max_parts. The molecules at a
-    vertex where the split makes (9o) or (9*) fail are left whole, and so are those at the mesh
-    vertices keep_whole. Returns (mapping, number of molecules split)."""
+    vertex where the split makes (9o) or (9*) fail are left whole. Returns (mapping, number of
+    molecules split, the mesh vertices at their ends)."""
     base = (mp.mm, mp.theta, mp.w, mp.corners)
     lists = _as_lists(mp.mm, mp.theta, mp.w)
     first = condition_10_failures(*base, proxy)
-    whole = np.isin(mp.mm.disk.vertex_origin, keep_whole)  # disk vertices whose molecules stay whole
+    whole = np.zeros(mp.mm.n_vert, dtype=bool)  # disk vertices whose molecules stay whole
     while True:
         parts: dict[int, int] = {}
         result = base
@@ -258,4 +258,5 @@ def fix_condition_10(mp, proxy: TuckProxy, keep_whole: tuple[int, ...] = (), max
             break
         whole[over] = True
     mm, theta, w, corners = result
-    return replace(mp, mm=mm, theta=theta, w=w, corners=corners), len(parts)
+    ends = [int(mp.mm.disk.vertex_origin[v]) for m in parts for v in (mp.mm.mol_i[m], mp.mm.mol_j[m])]
+    return replace(mp, mm=mm, theta=theta, w=w, corners=corners), len(parts), sorted(set(ends))

@@ -38,7 +38,7 @@ def main(names: list[str], keep_going: bool = False) -> None:
         mesh = load_mesh(EXAMPLES / f"{name}.obj")
         t0 = time.perf_counter()
         try:
-            cp, _ = design(mesh)
+            cp, _ = design(mesh, split_10=True)  # the layout design --fold exact folds
         except DesignError as exc:
             print(f"{name:<11}{mesh.n_faces:>6}{'-':>9}{time.perf_counter() - t0:>9.2f}{'-':>8}  {'-':<6}"
                   f"{'-':>9}{'-':>7}{'-':>5}{'-':>11}{'-':>10}  design fails: {str(exc)[:70]}")
