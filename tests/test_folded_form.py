@@ -500,3 +500,29 @@ def test_a_tuck_closer_to_the_surface_than_the_margin_folds_with_a_smaller_one()
     Y, worst, front = ff._solve_part(X, part, pairs, target, behind, none, surface, 1e-10, 500, margin=3e-4)
     assert worst < 1e-8 and np.allclose(Y[3], P, atol=1e-8) and front == pytest.approx(-depth, abs=1e-8)
     assert 3e-4 in ff.SMALL_MARGINS
+
+
+def test_a_tuck_that_cannot_be_held_inside_the_solid_fails_at_once(monkeypatch):
+    """On a closed mesh a tuck point that reaches through the solid elsewhere is held behind the
+    face it came out of; where its tuck cannot fold so, fold_exact says so at once, naming it,
+    instead of going on with more rounds."""
+    from origamifab.origamizer import folded_form as ff
+    from origamifab.origamizer.crimp import add_crimps
+    from origamifab.origamizer.design import design
+
+    mesh = load_mesh(EXAMPLES / "cube.obj")
+    cp, _ = design(mesh, split_10=True)
+    rounds = []
+
+    def impossible(Y, cls, fixed_cls, mesh, scale, surface):
+        """The first free point held a whole mesh size behind the plane of face 0."""
+        rounds.append(1)
+        point = np.unique(cls[~fixed_cls[cls]])[:1]
+        n = surface.normals[:1]
+        return ff.HalfSpaces(point, n, surface.offsets[:1] - 10 * surface.edge * len(mesh.faces), surface.edge)
+
+    monkeypatch.setattr(ff, "_outside_half_spaces", impossible)
+    with pytest.raises(DesignError, match=r"keeps every tuck inside the solid: the (vertex|edge) molecule of mesh "
+                                          r"(vertex|edge) \d+ reaches through the surface elsewhere"):
+        ff.fold_exact(add_crimps(cp), mesh)
+    assert len(rounds) == 1

@@ -869,8 +869,15 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
             touched = set(more.point.tolist())
             for k, part in enumerate(parts):
                 if touched.intersection(part.tolist()):
-                    Y = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter,
-                                    margins.get(k, MARGIN_REL))[0]
+                    margin = margins.get(k, MARGIN_REL)
+                    Y, worst, front = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter,
+                                                  margin)
+                    if worst > ISOMETRY_TOL or front > -0.5 * margin:  # fail fast: no later round mends it
+                        f = _tuck_face(cp, cls, part)
+                        raise DesignError(f"no exact folded form keeps every tuck inside the solid: the "
+                                          f"{_molecule(cp, f)} reaches through the surface elsewhere and, held "
+                                          f"behind it, stays stretched (largest relative length error "
+                                          f"{worst:.2g}); try another cut or root face, or --fold approximate")
     behind = behind.extended(sector_half_spaces(Y, saddle, surface))
     out = Y[cls]
     if len(behind.point):
