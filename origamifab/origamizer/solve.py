@@ -5,7 +5,7 @@ rotation LP (rotation.py), the translation LP (translation.py), a few rounds tha
 room where the outline condition 9o fails and hold at theta = 0 the molecules where 9* fails,
 remapping when the translation has no solution or an absurd one (remap.py), edge splitting where
 9* still fails (splitting.py: rectangles into parallel strips, tilted molecules on their apex
-arcs), the evaluation of every condition (conditions.py; the 3D ones (10), (11), (13), (14) on
+arcs) and, with split_10, where the tuck angle condition (10) fails, the evaluation of every condition (conditions.py; the 3D ones (10), (11), (13), (14) on
 the tuck proxy of the input mesh, tuck_proxy.py: (13) and (14) are checked before any LP, since
 they depend on the polygons alone), then the sheet is turned so that the smallest square holding it is axis-aligned. When the
 polygons kept whole leave no valid layout, all of them are triangulated and solve tries again. A layout that violates a required condition is never returned: DesignError names

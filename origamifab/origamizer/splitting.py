@@ -1,6 +1,7 @@
-"""Making condition (9*) hold by edge splitting (Section 7).
+"""Making conditions (9*) and (10) hold by edge splitting (Section 7).
 
-Place in the pipeline: `solve` calls `fix_condition_9` when the evaluated layout violates (9).
+Place in the pipeline: `solve` calls `fix_condition_9` when the evaluated layout violates (9),
+and with split_10 (design --fold exact) `fix_condition_10` on the layout it returns.
 
 (9*) fails where an edge-tucking molecule is wide for its length and the Delaunay triangles of
 the neighbouring vertex-tucking molecules are obtuse over it. The molecule is split (Section 7.1): k - 1 digons are inserted between its
