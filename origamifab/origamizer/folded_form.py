@@ -28,7 +28,8 @@ Method, from the crease pattern and the mesh only:
   crease's approximate form (to START_TOL), then with
   the half-spaces (to `tol`). A group that fails is tried again from an umbrella around its joint
   axis; then held by SMALL_MARGINS behind the surface (a tuck whose exact form lies closer to it
-  than MARGIN_REL; the genus-2 slab's vertex 13); then from RESTARTS seeded random perturbations, its lengths solved by a dogleg trust
+  than MARGIN_REL; the genus-2 slab's vertex 13); then from RESTARTS seeded random
+  perturbations, its lengths solved by a dogleg trust
   region (scipy's least_squares, "dogbox"), which escapes the flat folds that trap
   Levenberg-Marquardt (crimps folded fully back; a failing group's local minimum is often one);
   on the disk's boundary (a boundary edge, or a copy of a cut edge, whose fin's far side is
@@ -874,10 +875,11 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
                                                   margin)
                     if worst > ISOMETRY_TOL or front > -0.5 * margin:  # fail fast: no later round mends it
                         f = _tuck_face(cp, cls, part)
+                        what = (f"stays stretched (largest relative length error {worst:.2g})" if worst > ISOMETRY_TOL
+                                else f"stays in front of a face plane (by {front:.2g} edge lengths)")
                         raise DesignError(f"no exact folded form keeps every tuck inside the solid: the "
                                           f"{_molecule(cp, f)} reaches through the surface elsewhere and, held "
-                                          f"behind it, stays stretched (largest relative length error "
-                                          f"{worst:.2g}); try another cut or root face, or --fold approximate")
+                                          f"behind it, {what}; try another cut or root face, or --fold approximate")
     behind = behind.extended(sector_half_spaces(Y, saddle, surface))
     out = Y[cls]
     if len(behind.point):
