@@ -28,7 +28,7 @@ def test_tilted_split_keeps_corners_on_the_apex_arcs(k):
     m = int(inner[np.argmax(np.abs(mp.theta[inner]))])
     th = mp.theta[m]
     A0, A1 = mp.corners[mm.mol_ci[m, 0]], mp.corners[mm.mol_ci[m, 1]]
-    B0, B1 = mp.corners[mm.mol_cj[m, 0]], mp.corners[mm.mol_cj[m, 1]]
+    B1 = mp.corners[mm.mol_cj[m, 1]]
     new_mm, theta, w, corners, origin = split_molecules(mm, mp.theta, mp.w, mp.corners, {m: k})
     parts = np.flatnonzero(origin == m)
     assert len(parts) == k and new_mm.n_mol == mm.n_mol + k - 1
