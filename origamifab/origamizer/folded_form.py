@@ -800,9 +800,8 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     failures: list[str] = []
     failed_at: list[str] = []  # the mesh vertex of each failed tuck
     hint = "try another cut or root face, or --fold approximate"
-    margins: dict[int, float] = {}  # group -> the smaller margin it folded with
-    point_margin = np.full(len(Y), MARGIN_REL)
-    for k, part in enumerate(parts):
+    point_margin = np.full(len(Y), MARGIN_REL)  # how far behind the surface each class is held
+    for part in parts:
         Y, worst, front = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter)
         if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:
             # start again from an umbrella around the joint axis
@@ -816,10 +815,9 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
             for margin in SMALL_MARGINS:
                 Y2, worst2, front2 = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter, margin)
                 if worst2 <= ISOMETRY_TOL and front2 <= -0.5 * margin:
-                    Y, margins[k] = Y2, margin
-                    point_margin[part] = margin
+                    Y, point_margin[part] = Y2, margin
                     break
-            if k in margins:
+            if point_margin[part[0]] < MARGIN_REL:
                 continue
         if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:
             # start again from random perturbations (the failure is often a flat-folded trap)
@@ -868,9 +866,9 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
                 break
             behind = behind.extended(more)
             touched = set(more.point.tolist())
-            for k, part in enumerate(parts):
+            for part in parts:
                 if touched.intersection(part.tolist()):
-                    margin = margins.get(k, MARGIN_REL)
+                    margin = float(point_margin[part[0]])
                     Y, worst, front = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter,
                                                   margin)
                     if worst > ISOMETRY_TOL or front > -0.5 * margin:  # fail fast: no later round mends it

@@ -5,9 +5,9 @@ rotation LP (rotation.py), the translation LP (translation.py), a few rounds tha
 room where the outline condition 9o fails and hold at theta = 0 the molecules where 9* fails,
 remapping when the translation has no solution or an absurd one (remap.py), edge splitting where
 9* still fails (splitting.py: rectangles into parallel strips, tilted molecules on their apex
-arcs) and, with split_10, where the tuck angle condition (10) fails, the evaluation of every condition (conditions.py; the 3D ones (10), (11), (13), (14) on
-the tuck proxy of the input mesh, tuck_proxy.py: (13) and (14) are checked before any LP, since
-they depend on the polygons alone), then the sheet is turned so that the smallest square holding it is axis-aligned. When the
+arcs) and, with split_10, where the tuck angle condition (10) fails, the evaluation of every
+condition (conditions.py; the 3D ones (10), (11), (13), (14) on the tuck proxy of the input
+mesh, tuck_proxy.py: (13) and (14) are checked before any LP, since they depend on the polygons alone), then the sheet is turned so that the smallest square holding it is axis-aligned. When the
 polygons kept whole leave no valid layout, all of them are triangulated and solve tries again. A layout that violates a required condition is never returned: DesignError names
 the conditions, where they fail, and what to change.
 
@@ -381,7 +381,6 @@ def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> La
     # molecules held at theta = 0 (rectangles, split into parallel strips): either can give the
     # smaller sheet (bump 0.34 held vs 0.30; a bunny cut 0.08 held vs 0.14); the smaller wins
     best = None
-    split_10: list[int] = []  # the mesh vertices at the ends of the molecules split for (10)
     passes = (False, True) if opts.hold is None else (opts.hold,)
     memo = _Memo()  # the held pass starts with the same LPs as the first
     hold_changes = False
@@ -418,12 +417,12 @@ def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> La
         mp, conditions, n_split, (side, angle) = best
         bad = []
         if opts.split_10:
-            mp10, n10, ends = fix_condition_10(mp, proxy)
+            mp10, n10 = fix_condition_10(mp, proxy)
             if n10:
                 after = evaluate(mp10.mm, mp10.theta, mp10.w, mp10.corners)
                 if not failing(after):
                     after["19"] = conditions["19"]
-                    mp, conditions, n_split, split_10 = mp10, after, n_split + n10, ends
+                    mp, conditions, n_split = mp10, after, n_split + n10
     if bad:
         detail = "; ".join(f"({k}) at {conditions[k]['where']} (slack {conditions[k]['min_slack']:.3g})"
                            for k in bad)
@@ -458,7 +457,6 @@ def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> La
         "min_width": opts.min_width * mp.mm.mean_edge_length,
         "remapped": mp.remapped,
         "remap_blend": mp.remap_blend,
-        "split_10": split_10,
         "hold_would_change": bool(hold_changes),  # a pass with hold=True could give another sheet
         "descent_steps": list(mp.iterations),
         "tuck_proxy": {

@@ -233,7 +233,7 @@ def fix_condition_10(mp, proxy: TuckProxy, max_parts: int = MAX_PARTS_10):
     molecules see their vertex molecules' sides under smaller Delaunay angles phi), doubling the
     parts until (10) holds there or a molecule would have more than max_parts. The molecules at a
     vertex where the split makes (9o) or (9*) fail are left whole. Returns (mapping, number of
-    molecules split, the mesh vertices at their ends)."""
+    molecules split)."""
     base = (mp.mm, mp.theta, mp.w, mp.corners)
     lists = _as_lists(mp.mm, mp.theta, mp.w)
     first = condition_10_failures(*base, proxy)
@@ -259,5 +259,4 @@ def fix_condition_10(mp, proxy: TuckProxy, max_parts: int = MAX_PARTS_10):
             break
         whole[over] = True
     mm, theta, w, corners = result
-    ends = [int(mp.mm.disk.vertex_origin[v]) for m in parts for v in (mp.mm.mol_i[m], mp.mm.mol_j[m])]
-    return replace(mp, mm=mm, theta=theta, w=w, corners=corners), len(parts), sorted(set(ends))
+    return replace(mp, mm=mm, theta=theta, w=w, corners=corners), len(parts)
