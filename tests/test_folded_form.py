@@ -398,12 +398,14 @@ def test_a_generated_closed_box_folds_exactly_with_its_tucks_inside(tmp_path):
 
 @settings(max_examples=10, deadline=None)
 @given(st.integers(0, 2**32 - 1))
-def test_levenberg_marquardt_dense_and_sparse_paths_agree(seed):
-    """The dense normal equations (small groups) and the sparse ones (large groups) take the
-    same steps: from the same start both reach the same least-squares point of random points
-    tied to four fixed anchors and to each other by slightly inconsistent bars (a unique
-    minimum), with a half-space pulling one point below a plane (a penalty), within 1e-6."""
-    from origamifab.origamizer import folded_form
+def test_levenberg_marquardt_reaches_the_least_squares_point(seed):
+    """The banded Levenberg-Marquardt (points in reverse Cuthill-McKee order, the normal equations
+    summed from the Jacobian's nonzeros) reaches the least-squares point that scipy's
+    least_squares reaches: random points tied to four fixed anchors and to each other by slightly
+    inconsistent bars (a unique minimum), with a half-space pulling one point below a plane (a
+    penalty), within 1e-6; the free points given in any order."""
+    from scipy.optimize import least_squares
+
     from origamifab.origamizer.folded_form import HalfSpaces, levenberg_marquardt
 
     rng = np.random.default_rng(seed)
@@ -412,23 +414,26 @@ def test_levenberg_marquardt_dense_and_sparse_paths_agree(seed):
     free = np.arange(n_fixed, n_fixed + n_free)
     P = np.array([(a, f) for f in free for a in range(n_fixed)] + [(f, f + 1) for f in free[:-1]])
     d = np.linalg.norm(X[P[:, 0]] - X[P[:, 1]], axis=1) * rng.uniform(0.98, 1.02, len(P))
-    behind = HalfSpaces(np.array([free[0]]), np.array([[0.0, 0.0, 1.0]]), np.array([X[free[0], 2] - 0.05]), 1.0)
+    plane = X[free[0], 2] - 0.05
+    behind = HalfSpaces(np.array([free[0]]), np.array([[0.0, 0.0, 1.0]]), np.array([plane]), 1.0)
     start = X.copy()
     start[free] += rng.normal(0, 0.05, (n_free, 3))
-    dense, r_dense = levenberg_marquardt(start, free, P, d, 1e-12, 300, behind)
-    original = folded_form.DENSE_MAX
-    try:
-        folded_form.DENSE_MAX = 0
-        sparse, r_sparse = levenberg_marquardt(start, free, P, d, 1e-12, 300, behind)
-    finally:
-        folded_form.DENSE_MAX = original
-    # the minimum has a nonzero residual: both stop on the stall test, within about 1e-8 of it
-    assert np.allclose(dense, sparse, rtol=0, atol=1e-6)
-    assert np.allclose(r_dense, r_sparse, atol=1e-6)
-    assert (dense[:n_fixed] == X[:n_fixed]).all()  # the anchors stay
+    ours, r_ours = levenberg_marquardt(start, rng.permutation(free), P, d, 1e-12, 300, behind)
+
+    def residual(z):
+        Y = X.copy()
+        Y[free] = z.reshape(-1, 3)
+        L = np.linalg.norm(Y[P[:, 0]] - Y[P[:, 1]], axis=1)
+        return np.r_[(L - d) / d, max(Y[free[0], 2] - plane, 0.0)]
+
+    reference = least_squares(residual, start[free].ravel(), xtol=1e-15, ftol=1e-15, gtol=1e-15).x
+    # the minimum has a nonzero residual: ours stops on the stall test, within about 1e-8 of it
+    assert np.allclose(ours[free], reference.reshape(-1, 3), rtol=0, atol=1e-6)
+    assert np.allclose(r_ours, residual(reference)[: len(P)], atol=1e-6)
+    assert (ours[:n_fixed] == X[:n_fixed]).all()  # the anchors stay
     unheld, _ = levenberg_marquardt(start, free, P, d, 1e-12, 300)
-    if unheld[free[0], 2] > X[free[0], 2] - 0.05:  # the half-space was active: it pulled the point down
-        assert dense[free[0], 2] < unheld[free[0], 2]
+    if unheld[free[0], 2] > plane:  # the half-space was active: it pulled the point down
+        assert ours[free[0], 2] < unheld[free[0], 2]
 
 
 def _crimp_vertex(assignment: list[str]) -> "CreasePattern":

@@ -23,8 +23,9 @@ Method, from the crease pattern and the mesh only:
 - Decomposition: the middle of every fin (between its two crimped ends) is held flat in the plane
   bisecting the mesh's dihedral angle (fin_positions; on the diagonal of a face that solve
   triangulated, straight behind that face); that splits the problem into one small
-  group of points per vertex tuck, each solved on its own by Levenberg-Marquardt (normal
-  equations, dense below DENSE_MAX unknowns, sparse LU above): first the lengths alone from
+  group of points per vertex tuck, each solved on its own by Levenberg-Marquardt (a group is a
+  strip of faces: in reverse Cuthill-McKee order its normal equations are banded, solved by
+  banded Cholesky): first the lengths alone from
   crease's approximate form (to START_TOL), then with
   the half-spaces (to `tol`). A group that fails is tried again from an umbrella around its joint
   axis; then held by SMALL_MARGINS behind the surface (a tuck whose exact form lies closer to it
@@ -82,7 +83,6 @@ ISOMETRY_TOL = 1e-6  # largest relative length error accepted (issue 4: every si
 RESTARTS = 6  # random starts tried for a group that fails from its own
 RESTART_NFEV = 2000  # dogleg evaluations per random start
 RESTART_MAX_POINTS = 30  # larger groups are not restarted (a start costs seconds there; none helped the bunny)
-DENSE_MAX = 600  # groups with fewer unknowns are solved with dense normal equations
 STALL_STEPS = 200  # a solve that gains less than 1% in this many steps has stalled
 SECTOR_ROUNDS = 4  # re-choices of the faces over the tuck points at saddle vertices
 OUTSIDE_ROUNDS = 6  # rounds of holding points that reach through a closed solid behind its faces
@@ -140,10 +140,10 @@ def flat_classes(cp: CreasePattern, fixed: np.ndarray) -> np.ndarray:
 
 
 class _Jacobian:
-    """The Jacobian of the length residuals and the half-space rows of levenberg_marquardt, as one
-    CSR matrix whose structure is built once per solve (every row of a pair holds the three
-    coordinates of each free end; a half-space row the three of its point, zero while inactive):
-    each step only refills its values."""
+    """The Jacobian of the length residuals and the half-space rows of levenberg_marquardt, its
+    nonzeros row by row (CSR layout) in a structure built once per solve (every row of a pair
+    holds the three coordinates of each free end; a half-space row the three of its point, zero
+    while inactive): each step only refills its values."""
 
     def __init__(self, P: np.ndarray, col: np.ndarray, hs_col: np.ndarray, n_free: int) -> None:
         ends = col[P]  # (m, 2) unknown of each end, -1 when fixed
@@ -155,7 +155,8 @@ class _Jacobian:
         self.indices = np.concatenate([cols.reshape(len(P), 6)[self.pair_mask], hs_cols.ravel()])
         self.n_pair_values = int(self.pair_mask.sum())
         self.shape = (len(P) + len(hs_col), 3 * n_free)
-        self.rows: np.ndarray | None = None  # row of every entry, built for the dense form
+        self.rows = np.repeat(np.arange(self.shape[0]), per_row)  # the row of every entry
+        self.products: list[tuple[np.ndarray, np.ndarray, np.ndarray]] | None = None  # for banded_gram()
 
     def values(self, D: np.ndarray, L: np.ndarray, d: np.ndarray, hs_values: np.ndarray) -> np.ndarray:
         """The nonzero entries, row by row, at lengths D, L (targets d); hs_values (k, 3): each
@@ -164,19 +165,55 @@ class _Jacobian:
         pair = np.concatenate([g, -g], axis=1)[self.pair_mask]
         return np.concatenate([pair, hs_values.ravel()])
 
-    def matrix(self, data: np.ndarray):
-        """The Jacobian as a CSR matrix."""
-        import scipy.sparse as sp
-
-        return sp.csr_matrix((data, self.indices, self.indptr), shape=self.shape)
-
     def dense(self, data: np.ndarray) -> np.ndarray:
-        """The Jacobian as a dense array (for small groups)."""
-        if self.rows is None:
-            self.rows = np.repeat(np.arange(self.shape[0]), np.diff(self.indptr))
+        """The Jacobian as a dense array (for scipy's least_squares)."""
         J = np.zeros(self.shape)
         J[self.rows, self.indices] = data
         return J
+
+    def banded_gram(self, data: np.ndarray, r: np.ndarray, band: int) -> tuple[np.ndarray, np.ndarray]:
+        """J^T J in the upper banded form of scipy.linalg.solveh_banded (row band + i - j, column
+        j holds entry (i, j), i <= j; every entry lies within `band` of the diagonal) and J^T r,
+        summed row by row from the nonzeros (a row has at most six)."""
+        n = self.shape[1]
+        if self.products is None:
+            self.products = []
+            sizes = np.diff(self.indptr)
+            for size in np.unique(sizes[sizes > 0]):
+                entries = self.indptr[:-1][sizes == size][:, None] + np.arange(size)  # (rows, size)
+                p = np.repeat(entries, size, axis=1).ravel()
+                q = np.tile(entries, (1, size)).ravel()
+                i, j = self.indices[p], self.indices[q]
+                upper = i <= j
+                self.products.append((p[upper], q[upper], (band + i[upper] - j[upper]) * n + j[upper]))
+        ab = np.zeros((band + 1) * n)
+        for p, q, flat in self.products:
+            ab += np.bincount(flat, weights=data[p] * data[q], minlength=len(ab))
+        g = np.bincount(self.indices, weights=data * r[self.rows], minlength=n)
+        return ab.reshape(band + 1, n), g
+
+    def times(self, data: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """J x."""
+        return np.bincount(self.rows, weights=data * x[self.indices], minlength=self.shape[0])
+
+
+def _band_order(P: np.ndarray, free: np.ndarray, n_points: int) -> tuple[np.ndarray, int]:
+    """The free points in reverse Cuthill-McKee order of the bars between them, and the
+    bandwidth of J^T J's unknowns in that order (three per point). A tuck group is a strip of
+    faces, so the band is narrow (the bunny's groups of up to 313 points: at most 21 points)."""
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+    local = -np.ones(n_points, dtype=np.int64)
+    local[free] = np.arange(len(free))
+    ends = local[P]
+    ends = ends[(ends >= 0).all(axis=1)]
+    graph = sp.coo_matrix((np.ones(len(ends)), (ends[:, 0], ends[:, 1])), shape=(len(free),) * 2).tocsr()
+    order = reverse_cuthill_mckee(graph + graph.T, symmetric_mode=True)
+    position = np.empty(len(free), dtype=np.int64)
+    position[order] = np.arange(len(free))
+    width = int(np.abs(position[ends[:, 0]] - position[ends[:, 1]]).max(initial=0))
+    return free[order], 3 * width + 2
 
 
 @dataclass(frozen=True)
@@ -203,14 +240,18 @@ def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.nd
                         behind: HalfSpaces | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Minimise sum(((|X_a - X_b| - d) / d)^2) + sum(max(0, n.X_p - c) / scale)^2 over the rows
     `free` of X (the second sum over the half-spaces `behind`); return (X, length residuals)."""
-    import scipy.sparse as sp
-    from scipy.sparse.linalg import splu
+    from scipy.linalg import solveh_banded
 
     behind = behind or HalfSpaces.none()
+    if len(free) == 0:
+        return X, (np.linalg.norm(X[P[:, 0]] - X[P[:, 1]], axis=1) - d) / d
+    free, band = _band_order(P, free, len(X))
     col = -np.ones(len(X), dtype=np.int64)
     col[free] = np.arange(len(free))
     hs_col = col[behind.point]
     hs = np.flatnonzero(hs_col >= 0)
+    n = 3 * len(free)
+    band = min(band, n - 1)
 
     def residual(Y):
         D = Y[P[:, 0]] - Y[P[:, 1]]
@@ -222,29 +263,16 @@ def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.nd
     hs_normal = behind.normal[hs] / behind.scale
 
     def normal_equations(r, D, L):
-        """J^T J (dense for a small group, where building sparse matrices costs more than the
-        algebra) and J^T r at the current point."""
+        """The Jacobian's nonzeros, J^T J (banded) and J^T r at the current point."""
         active = (r[len(P):] > 0)[:, None]
         data = structure.values(D, L, d, np.where(active, hs_normal, 0.0))
-        if n < DENSE_MAX:
-            J = structure.dense(data)
-            return J.T @ J, J.T @ r
-        J = structure.matrix(data)
-        return (J.T @ J).tocsc(), J.T @ r
-
-    def solve(A, lam_scaled, g):
-        if n < DENSE_MAX:
-            return np.linalg.solve(A + lam_scaled * np.eye(n), -g)
-        return splu((A + lam_scaled * sp.identity(n, format="csc")).tocsc()).solve(-g)
+        return (data, *structure.banded_gram(data, r, band))
 
     r, D, L = residual(X)
     cost = float(r @ r)
-    if len(free) == 0:
-        return X, r[: len(P)]
-    n = 3 * len(free)
     lam, nu = 1e-3, 2.0
     checkpoint = cost
-    A, g = normal_equations(r, D, L)  # refreshed after every accepted step only
+    data, A, g = normal_equations(r, D, L)  # refreshed after every accepted step only
     for it in range(max_iter):
         if np.abs(r).max() < tol:
             break
@@ -252,19 +280,21 @@ def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.nd
             if cost > 0.99 * checkpoint:  # stalled: less than 1% better in STALL_STEPS steps
                 break
             checkpoint = cost
-        scale = float(A.diagonal().mean()) or 1.0
-        step = solve(A, lam * scale, g)
+        damped = A.copy()  # A + lam * mean(diag A) I, symmetric positive definite: banded Cholesky
+        damped[band] += lam * (float(A[band].mean()) or 1.0)
+        step = solveh_banded(damped, -g, check_finite=False)
         Y = X.copy()
         Y[free] += step.reshape(-1, 3)
         rn, Dn, Ln = residual(Y)
         cn = float(rn @ rn)
-        predicted = -float(2 * g @ step + step @ (A @ step))
+        Js = structure.times(data, step)
+        predicted = -float(2 * g @ step + Js @ Js)
         if cn < cost:
             rho = (cost - cn) / max(predicted, 1e-300)
             X, r, D, L, cost = Y, rn, Dn, Ln, cn
             lam = max(lam * max(1 / 3, 1 - (2 * rho - 1) ** 3), 1e-9)
             nu = 2.0
-            A, g = normal_equations(r, D, L)
+            data, A, g = normal_equations(r, D, L)
         else:
             lam *= nu
             nu *= 2.0
