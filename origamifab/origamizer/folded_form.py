@@ -76,7 +76,7 @@ from ..pattern.verify_folded import (check_angles, check_crossing, check_inside,
                                      winding_numbers)
 from .tuck_proxy import joint_axes
 
-MAX_ITER = 3000  # Levenberg-Marquardt steps per solve (near flat crimps it converges slowly)
+MAX_ITER = 20000  # Levenberg-Marquardt steps per solve (near flat crimps it converges slowly; a stalled solve stops earlier)
 TOL = 1e-8  # the solver stops at this largest relative length residual
 START_TOL = 1e-2  # the first solve (lengths alone) only needs to get this close
 ISOMETRY_TOL = 1e-6  # largest relative length error accepted (issue 4: every side and diagonal within 1e-6)
