@@ -359,10 +359,11 @@ def test_a_boundary_tuck_folds_once_its_fins_turn(monkeypatch):
 
 
 def test_a_tuck_that_levenberg_marquardt_folds_flat_folds_from_a_restart(monkeypatch):
-    """A height field whose tuck at corner vertex 2 Levenberg-Marquardt drives into a local
-    minimum from every start it has (crimps folded fully back, stretched by 3%): the dogleg
-    restarts find its exact form, which passes every check; without restarts (and with the
-    fins' turns, which do not help here) it is refused, naming that vertex."""
+    """A height field whose tuck at corner vertex 2 Levenberg-Marquardt, within 3000 steps,
+    drives into a local minimum from every start it has (crimps folded fully back, stretched by
+    3%): the dogleg restarts find its exact form, which passes every check; without restarts (and
+    with the fins' turns, which do not help here) it is refused, naming that vertex. With the
+    default budget (MAX_ITER) Levenberg-Marquardt alone crawls out of that minimum too."""
     from _solver_meshes import height_grid
 
     from origamifab.mesh.cut import cut
@@ -374,11 +375,13 @@ def test_a_tuck_that_levenberg_marquardt_folds_flat_folds_from_a_restart(monkeyp
     h = [0.512909, 0.561511, -0.582352, 0.436368, 0.577434, 0.548652, -0.421483, 0.567155, 0.467923]
     mesh = height_grid(2, 2, z=lambda x, y: h[int(x) * 3 + int(y)], name="heights")
     crimped = add_crimps(crease(solve(cut(mesh))))
-    result = verify_folded(fold_exact(crimped, mesh), mesh)
+    result = verify_folded(fold_exact(crimped, mesh, max_iter=3000), mesh)
     assert result.ok and result.check("isometry").worst <= 1e-6, result.summary()
     monkeypatch.setattr(folded_form, "RESTARTS", 0)
     with pytest.raises(DesignError, match="vertex 2 "):
-        fold_exact(crimped, mesh)
+        fold_exact(crimped, mesh, max_iter=3000)
+    result = verify_folded(fold_exact(crimped, mesh), mesh)
+    assert result.ok and result.check("isometry").worst <= 1e-6, result.summary()
 
 
 def test_a_generated_closed_box_folds_exactly_with_its_tucks_inside(tmp_path):
