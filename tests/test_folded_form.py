@@ -354,6 +354,7 @@ def test_a_boundary_tuck_folds_once_its_fins_turn(monkeypatch):
     result = verify_folded(out, mesh)
     assert result.ok and result.check("isometry").worst <= 1e-6, result.summary()
     monkeypatch.setattr(folded_form, "BOUNDARY_TURNS", ())
+    monkeypatch.setattr(folded_form, "FIN_TURNS", ())  # (one fin turned, it folds but crosses a face)
     with pytest.raises(DesignError, match="vertex 3 .*on the disk's boundary.*avoids that vertex"):
         fold_exact(crimped, mesh)
 
@@ -534,3 +535,27 @@ def test_a_tuck_that_cannot_be_held_inside_the_solid_fails_at_once(monkeypatch):
                                           r"(vertex|edge) \d+ reaches through the surface elsewhere"):
         ff.fold_exact(add_crimps(cp), mesh)
     assert len(rounds) == 1
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(0.3, 3.0), st.floats(-2.0, 2.0))
+def test_a_fin_turns_only_as_far_as_it_stays_behind_both_faces(dihedral, turn):
+    """A fin between two faces (interior angle `dihedral` about the z axis) turned from their
+    bisecting plane towards the first face: the direction is a unit vector across the edge that
+    stays FIN_CLEARANCE behind both faces' planes, and is the full turn wherever that one does."""
+    from origamifab.origamizer.folded_form import FIN_CLEARANCE, _turned_within
+
+    u1 = np.array([np.cos(dihedral / 2), np.sin(dihedral / 2), 0.0])  # into face 1, from the edge
+    u2 = np.array([np.cos(dihedral / 2), -np.sin(dihedral / 2), 0.0])  # into face 2
+    n1 = np.cross([0.0, 0.0, 1.0], u1)  # outward normals: the solid lies towards +x
+    n2 = np.cross(u2, [0.0, 0.0, 1.0])
+    inward = np.array([1.0, 0.0, 0.0])
+    d = _turned_within(inward, u1, turn, np.array([n1, n2]))
+    assert abs(np.linalg.norm(d) - 1) < 1e-12 and abs(d[2]) < 1e-12
+    if np.sin(dihedral / 2) > FIN_CLEARANCE:  # the bisecting plane itself is clear
+        assert (np.array([n1, n2]) @ d < -FIN_CLEARANCE + 1e-12).all()
+    full = np.cos(turn) * inward + np.sin(turn) * u1
+    full /= np.linalg.norm(full)
+    if (np.array([n1, n2]) @ full < -FIN_CLEARANCE).all():
+        assert np.allclose(d, full, atol=1e-12)
+    assert np.sign(np.cross(inward, d)[2]) in (0.0, np.sign(turn))  # turned the way asked, if at all

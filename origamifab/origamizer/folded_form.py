@@ -36,7 +36,11 @@ Method, from the crease pattern and the mesh only:
   on the disk's boundary (a boundary edge, or a copy of a cut edge, whose fin's far side is
   on the sheet's outline) with those fins turned by BOUNDARY_TURNS towards or away from their
   faces, the groups at the fins' other ends solved again; then with the fins around it free to
-  turn; then fold_exact stops with a DesignError
+  turn; then with one fin next to it, or two, turned about its edge by FIN_TURNS (a fin between
+  two faces only as far as it stays behind both), the tucks at the fins' other ends solved again
+  (the bunny's vertex 29: a point of a thin split fin's end in front of a face; vertex 192: two
+  fins whose bisecting planes leave the tuck between them too little paper); then fold_exact
+  stops with a DesignError
   naming that vertex tuck (keep_going: after trying all, with how many failed).
 - Then every edge's fold angle is the signed dihedral angle of the folded faces (FOLD's sign), its
   assignment follows the sign (the crimp creases, "U" until now, get theirs here; a Voronoi
@@ -53,9 +57,11 @@ boundary fins (stretched 60%, from every start tried). Condition (10), tau >= ta
 route: fin ends on the joint axis), is not needed everywhere (the random fields fold with it
 violated at most vertices), but where it fails badly tucks rarely fold: the bunny's 9 failing
 tucks (of 220) were all at vertices with (10) below -0.3. design --fold exact therefore splits
-the edge molecules where (10) fails (solve's split_10, Section 7.2), and then 1 bunny tuck fails
-(vertex 29, on the cut: the end of a thin split fin stays 0.003 edges in front of a face; its
-lengths alone do have an exact form). Whether that one has an exact form is open. Tucks deeper than the
+the edge molecules where (10) fails (solve's split_10, Section 7.2); with the fin turns every
+bunny tuck then folds behind the planes of its faces, and the bunny fails at the crossing
+check: 656 tuck faces (most at vertices 77, 74, 36, far from the turned fins) cross surface
+faces. The half-spaces hold tuck points behind planes, not tuck faces behind the surface; where
+the surface is not convex that is not enough. Tucks deeper than the
 tuck proxy are sink-folded afterwards (sink.py). A flat crease (+-180) keeps its designed sign,
 except in a fully flat crimp pair, where one becomes a mountain (Maekawa); the layer order
 that decides which one is not computed, and Maekawa is reported (check_maekawa), not enforced.
@@ -90,6 +96,10 @@ MARGIN_REL = 1e-3  # tuck points stay this far (x the mean mesh edge) behind the
 SMALL_MARGINS = (3e-4, 1e-4, 3e-5)  # tried for a tuck that fails with MARGIN_REL (it lies closer to the surface)
 MERGE_REL = 1e-7  # mirror corners closer than this times the pattern size are the same corner
 BOUNDARY_TURNS = (0.5, -0.5, 1.0, -1.0)  # radians: turns tried for the fins on the disk's boundary
+FIN_TURNS = (0.45, -0.45, 0.9, -0.9)  # radians: turns tried for one or two fins next to a failed tuck
+FIN_CLEARANCE = 0.05  # a fin between two faces turns only while this far behind both (a sine)
+MAX_FIN_CHOICES = 32  # turns of the fins next to a failed tuck tried at most (singles first)
+TURN_ITER = 3000  # Levenberg-Marquardt steps for a tuck with its fins turned
 
 
 def _find(parent: np.ndarray, a: int) -> int:
@@ -364,19 +374,42 @@ def _edge_faces(mesh: PolyMesh) -> dict[int, list[int]]:
     return on_edge
 
 
+def _turned_within(inward: np.ndarray, under: np.ndarray, turn: float, planes: np.ndarray | None) -> np.ndarray:
+    """The unit direction `inward` turned towards `under` (both at right angles to a fin's edge) by
+    `turn` radians; where planes (outward normals of the two faces a fin lies between) is given,
+    by as much of the turn as keeps it FIN_CLEARANCE (a sine) behind both (bisection)."""
+    def direction(t: float) -> np.ndarray:
+        d = np.cos(t) * inward + np.sin(t) * under
+        return d / np.linalg.norm(d)
+
+    def clear(t: float) -> bool:
+        return planes is None or bool((planes @ direction(t) < -FIN_CLEARANCE).all())
+
+    if clear(turn):
+        return direction(turn)
+    low, high = 0.0, turn
+    for _ in range(30):
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if clear(mid) else (low, mid)
+    return direction(low) if clear(low) else inward
+
+
 def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls: np.ndarray,
                   X: np.ndarray, turns: dict[tuple[int, int], float] | None = None,
-                  edge_of: dict[int, tuple[int, int]] | None = None) -> dict[int, np.ndarray]:
+                  edge_of: dict[int, tuple[int, int]] | None = None,
+                  boundary: set[tuple[int, int]] | None = None) -> dict[int, np.ndarray]:
     """Exact folded positions of the middle of every fin: an edge-tuck face hinged on its mesh edge
     (a side whose two corners are on that edge's ends) none of whose other corners is in a vertex tuck —
     after add_crimps, the part of the fin between its two crimped ends. It hangs as a flat fin in
     the plane bisecting the mesh's dihedral angle at the edge (behind the face on a boundary edge),
     like crease's approximate form; holding it there leaves each vertex's tuck to be solved on its
     own. A fin on the disk's boundary (on a boundary edge, or on one copy of a cut edge: its far
-    side is on the sheet's outline) is keyed (mesh edge, its face); turns: {key: angle} turns it
-    from that plane towards its face (negative: away from it) by the angle. Returns {class:
-    position}; edge_of, when given, gets the key of every free class of a fin on the disk's
-    boundary."""
+    side is on the sheet's outline) is keyed (mesh edge, its face), any other fin (mesh edge, the
+    first face on the edge); turns: {key: angle} turns it from that plane towards that face
+    (negative: away from it) by the angle; a fin between two faces (a cut edge's too) at most as
+    far as it stays behind both (by FIN_CLEARANCE, as a sine). Returns
+    {class: position}; edge_of, when given, gets the key of every free class of every fin on a
+    mesh edge, boundary the keys of the fins on the disk's boundary."""
     turns = turns or {}
     outline = {tuple(sorted((int(cls[a]), int(cls[b])))) for (a, b), asg in zip(cp.edges.tolist(), cp.assignment)
                if asg == "B"}
@@ -415,21 +448,20 @@ def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls:
         if np.linalg.norm(inward) < 1e-12:
             continue
         inward /= np.linalg.norm(inward)
-        if el < 0:
-            own = None  # a diagonal is on no boundary
-        else:
-            own = on_edge[el][0] if len(on_edge[el]) == 1 else face_of_side.get(side) if side in outline else None
-        if own is not None:
+        if el >= 0:  # (a diagonal's fin is not keyed)
+            on_boundary = len(on_edge[el]) == 1 or side in outline
+            own = on_edge[el][0] if len(on_edge[el]) == 1 else face_of_side.get(side, on_edge[el][0])
             turn = turns.get((int(el), int(own)), 0.0)
             if turn:
                 face_centre = mesh.vertices[list(mesh.faces[own])].mean(axis=0) * float(cp.mesh_scale)
                 under = face_centre - A
                 under -= (under @ e) * e
                 under /= np.linalg.norm(under)
-                inward = np.cos(turn) * inward + np.sin(turn) * under
-                inward /= np.linalg.norm(inward)
+                inward = _turned_within(inward, under, turn, normals[on_edge[el]] if len(on_edge[el]) > 1 else None)
             if edge_of is not None:
                 edge_of.update((int(cls[v]), (int(el), int(own))) for v in face if not fixed_cls[cls[v]])
+            if boundary is not None and on_boundary:
+                boundary.add((int(el), int(own)))
         ecp = (cp.vertices[b] - cp.vertices[a]) / np.linalg.norm(cp.vertices[b] - cp.vertices[a])
         for v in face:
             p = cp.vertices[v] - cp.vertices[a]
@@ -741,32 +773,40 @@ def _restarted(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.nd
     return None
 
 
-def _boundary_fins_of(part: np.ndarray, pairs: np.ndarray,
-                      boundary_fin: dict[int, tuple[int, int]]) -> list[tuple[int, int]]:
-    """The keys of the fins on the disk's boundary that share an equation with a group."""
+def _fins_of(part: np.ndarray, pairs: np.ndarray, fin_key: dict[int, tuple[int, int]]) -> list[tuple[int, int]]:
+    """The keys (fin_key: class -> key) of the fins that share an equation with a group."""
     touch = _touching(pairs, part)
-    return sorted({boundary_fin[c] for c in pairs[touch].ravel().tolist() if c in boundary_fin})
+    return sorted({fin_key[c] for c in pairs[touch].ravel().tolist() if c in fin_key})
 
 
-def _turned_boundary_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], pairs: np.ndarray,
-                          target: np.ndarray, behind: HalfSpaces, saddle: np.ndarray, surface: ScaledSurface,
-                          tol: float, max_iter: int, cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray,
-                          on_mesh: np.ndarray, start: np.ndarray,
-                          boundary_fin: dict[int, tuple[int, int]]) -> np.ndarray | None:
-    """The folded form with the fins on the disk's boundary next to a vertex tuck that failed
-    turned by one of BOUNDARY_TURNS (towards their face or away from it), where the tuck then
-    folds and so do the other tucks those fins touch; None where no turn does."""
-    edges = _boundary_fins_of(part, pairs, boundary_fin)
-    if not edges:
-        return None
+def _fin_choices(fins: list[tuple[int, int]]) -> list[dict[tuple[int, int], float]]:
+    """Turns to try for the fins next to a failed tuck: each fin alone by each of FIN_TURNS, then
+    each pair of them by each pair of turns, at most MAX_FIN_CHOICES in all."""
+    from itertools import combinations, product
+
+    singles = [{f: t} for f in fins for t in FIN_TURNS]
+    pairs = [dict(zip(two, turns)) for two in combinations(fins, 2) for turns in product(FIN_TURNS, repeat=2)]
+    return (singles + pairs)[:MAX_FIN_CHOICES]
+
+
+def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], pairs: np.ndarray,
+                 target: np.ndarray, behind: HalfSpaces, saddle: np.ndarray, surface: ScaledSurface,
+                 tol: float, max_iter: int, cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray,
+                 on_mesh: np.ndarray, start: np.ndarray, fin_key: dict[int, tuple[int, int]],
+                 choices: list[dict[tuple[int, int], float]]) -> np.ndarray | None:
+    """The folded form with the fins next to a vertex tuck that failed turned by the first of
+    `choices` ({fin key: angle}, see fin_positions) with which the tuck folds (solved in at most
+    TURN_ITER steps) and so do the other tucks those fins touch (from where they are, then from
+    the umbrella); None where no choice does."""
     ok = lambda worst, front: worst <= ISOMETRY_TOL and front <= -0.5 * MARGIN_REL  # noqa: E731
-    for turn in BOUNDARY_TURNS:
-        turned = fin_positions(cp, mesh, cls, on_mesh, start, turns=dict.fromkeys(edges, turn))
-        moved = {c: pos for c, pos in turned.items() if boundary_fin.get(c) in edges}
+    for turns in choices:
+        turned = fin_positions(cp, mesh, cls, on_mesh, start, turns=turns)
+        moved = {c: pos for c, pos in turned.items() if fin_key.get(c) in turns}
         Z = Y.copy()
+        Z[part] = start[part]  # the tuck from crease's form again, not from where it failed
         for c, pos in moved.items():
             Z[c] = pos
-        Z, worst, front = _solve_part(Z, part, pairs, target, behind, saddle, surface, tol, max_iter)
+        Z, worst, front = _solve_part(Z, part, pairs, target, behind, saddle, surface, tol, min(max_iter, TURN_ITER))
         if not ok(worst, front):
             continue
         # the tucks at the fins' other ends, solved again with the fins where they are now
@@ -774,9 +814,13 @@ def _turned_boundary_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarra
         for other in parts:
             if other is part or not reached.intersection(other.tolist()):
                 continue
-            Z, worst, front = _solve_part(Z, other, pairs, target, behind, saddle, surface, tol, max_iter)
+            Z2, worst, front = _solve_part(Z, other, pairs, target, behind, saddle, surface, tol, max_iter)
+            if not ok(worst, front):  # from the umbrella, as fold_exact's second try
+                umbrella = _umbrella_start(Z, other, cp, cls, on_mesh, mesh, surface.axis)
+                Z2, worst, front = _solve_part(umbrella, other, pairs, target, behind, saddle, surface, tol, max_iter)
             if not ok(worst, front):
                 break
+            Z = Z2
         else:
             return Z
     return None
@@ -802,12 +846,14 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     fixed_cls[cls[fixed]] = True
     Xc[cls[fixed]] = X[fixed]
     on_mesh = fixed_cls.copy()  # classes on a mesh vertex: never move
-    boundary_fin: dict[int, tuple[int, int]] = {}  # class of a fin on the disk's boundary -> its key
+    fin_key: dict[int, tuple[int, int]] = {}  # class of a fin -> its key (fin_positions)
+    boundary_keys: set[tuple[int, int]] = set()  # the keys of the fins on the disk's boundary
     if hold_fins:
-        for c, pos in fin_positions(cp, mesh, cls, on_mesh, Xc, edge_of=boundary_fin).items():
+        for c, pos in fin_positions(cp, mesh, cls, on_mesh, Xc, edge_of=fin_key, boundary=boundary_keys).items():
             if not fixed_cls[c]:
                 Xc[c] = pos
                 fixed_cls[c] = True
+    boundary_fin = {c: key for c, key in fin_key.items() if key in boundary_keys}
 
     pairs, owner = face_pairs(cp.faces)
     if (cls[pairs[:, 0]] == cls[pairs[:, 1]]).any():
@@ -855,10 +901,11 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
             if Y2 is not None:
                 Y = Y2
                 continue
-        if (worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL) and boundary_fin:
+        edges = _fins_of(part, uniq, boundary_fin) if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL else []
+        if edges:
             # on the disk's boundary: turn the fins on the boundary edges and cut edges around it
-            Y2 = _turned_boundary_fins(Y, part, parts, uniq, target, behind, saddle, surface, tol, max_iter,
-                                       cp, mesh, cls, on_mesh, Xc, boundary_fin)
+            Y2 = _turned_fins(Y, part, parts, uniq, target, behind, saddle, surface, tol, max_iter, cp, mesh, cls,
+                              on_mesh, Xc, fin_key, [dict.fromkeys(edges, turn) for turn in BOUNDARY_TURNS])
             if Y2 is not None:
                 Y = Y2
                 continue
@@ -870,11 +917,20 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
             if worst <= ISOMETRY_TOL and front <= -0.5 * MARGIN_REL:
                 Y = Y2
                 continue
+        if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:
+            # turn one or two of the fins next to it (held in its edge's bisecting plane, a fin can
+            # leave the tuck too little paper, or hold one of its points in front of a face: the
+            # bunny's vertices 192 and 29)
+            Y2 = _turned_fins(Y, part, parts, uniq, target, behind, saddle, surface, tol, max_iter, cp, mesh, cls,
+                              on_mesh, Xc, fin_key, _fin_choices(_fins_of(part, uniq, fin_key)))
+            if Y2 is not None:
+                Y = Y2
+                continue
         if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:  # fail fast, naming the vertex tuck
             f = _tuck_face(cp, cls, part)
             what = (f"stays stretched (largest relative length error {worst:.2g})" if worst > ISOMETRY_TOL
                     else f"cannot hide behind the surface (a point stays {front:.2g} edge lengths in front of a face plane)")
-            if not failures and _boundary_fins_of(part, uniq, boundary_fin):
+            if not failures and edges:
                 what += " on the disk's boundary (the cut or the surface's edge), where a tuck has the least room"
                 hint = "try a cut that avoids that vertex, another root face, or --fold approximate"
             failures.append(f"the {_molecule(cp, f)} {what}")
