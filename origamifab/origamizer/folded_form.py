@@ -35,11 +35,11 @@ Method, from the crease pattern and the mesh only:
   Levenberg-Marquardt (crimps folded fully back; a failing group's local minimum is often one);
   on the disk's boundary (a boundary edge, or a copy of a cut edge, whose fin's far side is
   on the sheet's outline) with those fins turned by BOUNDARY_TURNS towards or away from their
-  faces, the groups at the fins' other ends solved again; then with the fins around it free to
-  turn; then with one fin next to it, or two, turned about its edge by FIN_TURNS (a fin between
+  faces (a cut edge's fin only as far as it stays behind both faces: the bunny's vertex 192,
+  whose fins' bisecting planes leave the tuck between them too little paper), the groups at
+  the fins' other ends solved again; then with the fins around it free to turn; then with one fin next to it, or two, turned about its edge by FIN_TURNS (a fin between
   two faces only as far as it stays behind both), the tucks at the fins' other ends solved again
-  (the bunny's vertex 29: a point of a thin split fin's end in front of a face; vertex 192: two
-  fins whose bisecting planes leave the tuck between them too little paper); then fold_exact
+  (the bunny's vertex 29: a point of a thin split fin's end in front of a face); then fold_exact
   stops with a DesignError
   naming that vertex tuck (keep_going: after trying all, with how many failed).
 - Then every edge's fold angle is the signed dihedral angle of the folded faces (FOLD's sign), its
@@ -82,7 +82,7 @@ from ..pattern.verify_folded import (check_angles, check_crossing, check_inside,
                                      winding_numbers)
 from .tuck_proxy import joint_axes
 
-MAX_ITER = 20000  # Levenberg-Marquardt steps per solve (near flat crimps it converges slowly; a stalled solve stops earlier)
+MAX_ITER = 20000  # Levenberg-Marquardt steps per solve (slow near flat crimps; a stalled one stops sooner)
 TOL = 1e-8  # the solver stops at this largest relative length residual
 START_TOL = 1e-2  # the first solve (lengths alone) only needs to get this close
 ISOMETRY_TOL = 1e-6  # largest relative length error accepted (issue 4: every side and diagonal within 1e-6)
@@ -163,7 +163,6 @@ class _Jacobian:
         self.pair_mask = np.repeat(ends >= 0, 3, axis=1)  # (m, 6): which of the six entries exist
         hs_cols = 3 * hs_col[:, None] + np.arange(3)
         self.indices = np.concatenate([cols.reshape(len(P), 6)[self.pair_mask], hs_cols.ravel()])
-        self.n_pair_values = int(self.pair_mask.sum())
         self.shape = (len(P) + len(hs_col), 3 * n_free)
         self.rows = np.repeat(np.arange(self.shape[0]), per_row)  # the row of every entry
         self.products: list[tuple[np.ndarray, np.ndarray, np.ndarray]] | None = None  # for banded_gram()
