@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from _meshes import BROKEN_OBJ, cube, grid, obj_text, torus
+from _meshes import BROKEN_OBJ, cube, grid, torus
 from origamifab.errors import UserError
 from origamifab.mesh.load import load_mesh
 from origamifab.mesh.polymesh import PolyMesh

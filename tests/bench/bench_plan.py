@@ -84,7 +84,6 @@ def measure(name: str, cp: CreasePattern) -> tuple[float, float]:
     ours = greedy = two = 0.0
     t_vg = t_v2 = 0.0
     strokes_total = 0
-    start = np.zeros(2)
     for side in job.sides:
         for p in side.passes:
             if len(p.strokes) < 3:
