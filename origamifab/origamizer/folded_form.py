@@ -686,6 +686,12 @@ def _components(free: np.ndarray, pairs: np.ndarray, fixed: np.ndarray) -> list[
     return [g for g in groups if len(g)]
 
 
+def _folds(worst: float, front: float, margin: float = MARGIN_REL) -> bool:
+    """Whether a group solved by _solve_part folds exactly: every length within ISOMETRY_TOL and
+    every held point at least half its margin behind its plane."""
+    return worst <= ISOMETRY_TOL and front <= -0.5 * margin
+
+
 def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray, behind: HalfSpaces,
                 saddle: np.ndarray, surface: ScaledSurface, tol: float,
                 max_iter: int, margin: float = MARGIN_REL) -> tuple[np.ndarray, float, float]:
@@ -767,7 +773,7 @@ def _restarted(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.nd
         if np.abs(r).max() > START_TOL:
             continue
         Z, worst, front = _solve_part(Z, part, pairs, target, behind, saddle, surface, tol, max_iter)
-        if worst <= ISOMETRY_TOL and front <= -0.5 * MARGIN_REL:
+        if _folds(worst, front):
             return Z
     return None
 
@@ -797,7 +803,6 @@ def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], pairs
     `choices` ({fin key: angle}, see fin_positions) with which the tuck folds (solved in at most
     TURN_ITER steps) and so do the other tucks those fins touch (from where they are, then from
     the umbrella); None where no choice does."""
-    ok = lambda worst, front: worst <= ISOMETRY_TOL and front <= -0.5 * MARGIN_REL  # noqa: E731
     for turns in choices:
         turned = fin_positions(cp, mesh, cls, on_mesh, start, turns=turns)
         moved = {c: pos for c, pos in turned.items() if fin_key.get(c) in turns}
@@ -806,7 +811,7 @@ def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], pairs
         for c, pos in moved.items():
             Z[c] = pos
         Z, worst, front = _solve_part(Z, part, pairs, target, behind, saddle, surface, tol, min(max_iter, TURN_ITER))
-        if not ok(worst, front):
+        if not _folds(worst, front):
             continue
         # the tucks at the fins' other ends, solved again with the fins where they are now
         reached = set(pairs[_touching(pairs, np.array(list(moved), dtype=np.int64))].ravel().tolist())
@@ -814,10 +819,10 @@ def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], pairs
             if other is part or not reached.intersection(other.tolist()):
                 continue
             Z2, worst, front = _solve_part(Z, other, pairs, target, behind, saddle, surface, tol, max_iter)
-            if not ok(worst, front):  # from the umbrella, as fold_exact's second try
+            if not _folds(worst, front):  # from the umbrella, as fold_exact's second try
                 umbrella = _umbrella_start(Z, other, cp, cls, on_mesh, mesh, surface.axis)
                 Z2, worst, front = _solve_part(umbrella, other, pairs, target, behind, saddle, surface, tol, max_iter)
-            if not ok(worst, front):
+            if not _folds(worst, front):
                 break
             Z = Z2
         else:
@@ -878,29 +883,29 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     point_margin = np.full(len(Y), MARGIN_REL)  # how far behind the surface each class is held
     for part in parts:
         Y, worst, front = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter)
-        if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:
+        if not _folds(worst, front):
             # start again from an umbrella around the joint axis
             Y2, worst, front = _solve_part(_umbrella_start(Y, part, cp, cls, on_mesh, mesh, surface.axis), part, uniq,
                                            target, behind, saddle, surface, tol, max_iter)
-            if worst <= ISOMETRY_TOL and front <= -0.5 * MARGIN_REL:
+            if _folds(worst, front):
                 Y = Y2
                 continue
-        if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:
+        if not _folds(worst, front):
             # a tuck that must lie closer to the surface than the margin: smaller margins
             for margin in SMALL_MARGINS:
                 Y2, worst2, front2 = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter, margin)
-                if worst2 <= ISOMETRY_TOL and front2 <= -0.5 * margin:
+                if _folds(worst2, front2, margin):
                     Y, point_margin[part] = Y2, margin
                     break
             if point_margin[part[0]] < MARGIN_REL:
                 continue
-        if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:
+        if not _folds(worst, front):
             # start again from random perturbations (the failure is often a flat-folded trap)
             Y2 = _restarted(Y, part, uniq, target, behind, saddle, surface, tol, max_iter, seed=int(part[0]))
             if Y2 is not None:
                 Y = Y2
                 continue
-        edges = _fins_of(part, uniq, boundary_fin) if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL else []
+        edges = _fins_of(part, uniq, boundary_fin) if not _folds(worst, front) else []
         if edges:
             # on the disk's boundary: turn the fins on the boundary edges and cut edges around it
             Y2 = _turned_fins(Y, part, parts, uniq, target, behind, saddle, surface, tol, max_iter, cp, mesh, cls,
@@ -908,24 +913,23 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
             if Y2 is not None:
                 Y = Y2
                 continue
-        if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:
+        if not _folds(worst, front):
             # let the fins around this vertex tuck turn about their edges too, with the vertex
             # tucks at their other ends
             wider = _with_neighbours(part, parts, uniq, fixed_cls & ~on_mesh)
             Y2, worst, front = _solve_part(Y, wider, uniq, target, behind, saddle, surface, tol, max_iter)
-            if worst <= ISOMETRY_TOL and front <= -0.5 * MARGIN_REL:
+            if _folds(worst, front):
                 Y = Y2
                 continue
-        if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:
+        if not _folds(worst, front):
             # turn one or two of the fins next to it (held in its edge's bisecting plane, a fin can
-            # leave the tuck too little paper, or hold one of its points in front of a face: the
-            # bunny's vertices 192 and 29)
+            # hold a point of the tuck in front of a face: the bunny's vertex 29)
             Y2 = _turned_fins(Y, part, parts, uniq, target, behind, saddle, surface, tol, max_iter, cp, mesh, cls,
                               on_mesh, Xc, fin_key, _fin_choices(_fins_of(part, uniq, fin_key)))
             if Y2 is not None:
                 Y = Y2
                 continue
-        if worst > ISOMETRY_TOL or front > -0.5 * MARGIN_REL:  # fail fast, naming the vertex tuck
+        if not _folds(worst, front):  # fail fast, naming the vertex tuck
             f = _tuck_face(cp, cls, part)
             what = (f"stays stretched (largest relative length error {worst:.2g})" if worst > ISOMETRY_TOL
                     else f"cannot hide behind the surface (a point stays {front:.2g} edge lengths in front of a face plane)")
@@ -956,7 +960,7 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
                     margin = float(point_margin[part[0]])
                     Y, worst, front = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter,
                                                   margin)
-                    if worst > ISOMETRY_TOL or front > -0.5 * margin:  # fail fast: no later round mends it
+                    if not _folds(worst, front, margin):  # fail fast: no later round mends it
                         f = _tuck_face(cp, cls, part)
                         what = (f"stays stretched (largest relative length error {worst:.2g})" if worst > ISOMETRY_TOL
                                 else f"stays in front of a face plane (by {front:.2g} edge lengths)")

@@ -55,7 +55,7 @@ class SolveOptions:
     remap_steps: int = 3  # bisection steps between the even theta and the remapped one
     split: bool = True  # split edge-tucking molecules where (9*) fails
     split_10: bool = False  # and where the tuck angle condition (10) fails, where that keeps the layout valid
-    # (design turns it on for the exact folded form: the bunny's failing tucks 9 of 220 -> 1, its solve 0.25 -> 0.55 s)
+    # (design turns it on for the exact folded form: the bunny's failing tucks 9 of 220 -> 3, its solve 0.25 -> 0.55 s)
     refine_room: bool = False  # sequential LP on the linearised (9*)/(9o) before splitting
     # hold tilted molecules where (9*) fails at theta = 0 (see _attempt): None tries without,
     # then with when that could change anything, and keeps the smaller sheet; False / True
