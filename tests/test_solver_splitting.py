@@ -102,3 +102,52 @@ def test_split_for_the_tuck_angle_condition(name, tmp_path):
     write_fold(crease(split), tmp_path / "split.fold")
     result = verify_file(tmp_path / "split.fold", mesh)
     assert result.ok, result.summary()
+
+
+def test_split_for_the_width_condition(tmp_path):
+    """split_11 splits the edge molecules where (11) fails into the fewest pieces that fit the tuck
+    proxy: on the torus's layout (77 sides fail it whole) every side holds (11) after, every
+    required condition still holds and the crease pattern verifies; one piece fewer, each split
+    molecule has a side that fails (11) again, as tuck_conditions evaluates it."""
+    from pathlib import Path
+
+    from origamifab.mesh.cut import cut
+    from origamifab.mesh.load import load_mesh
+    from origamifab.origamizer.conditions import tuck_conditions, tuck_sides
+    from origamifab.origamizer.design import design
+    from origamifab.origamizer.solve import mesh_tuck_proxy
+    from origamifab.origamizer.splitting import condition_11_parts
+    from origamifab.origamizer.tuck_proxy import tuck_width_slack
+    from origamifab.pattern.fold import write_fold
+    from origamifab.pattern.verify import verify_file
+
+    mesh = load_mesh(Path(__file__).resolve().parents[1] / "examples" / "torus.obj")
+    _, plain = design(mesh)
+    cp, split = design(mesh, split_11=True)
+    before, after = plain["conditions"]["11"], split["conditions"]["11"]
+    assert before["violations"] > 0 and split["molecules"]["splits"] > plain["molecules"]["splits"]
+    assert after["violations"] == 0 and after["min_slack"] >= 0
+    assert not [k for k, c in split["conditions"].items() if c.get("required") and c["violations"]]
+    write_fold(cp, tmp_path / "split.fold")
+    result = verify_file(tmp_path / "split.fold", mesh)
+    assert result.ok, result.summary()
+
+    # minimality, from the unsplit mapping: k - 1 pieces leave a side of every such molecule failing
+    mp = map_lp(build_molecules(cut(mesh), "concave"), SolveOptions())
+    proxy = mesh_tuck_proxy(mesh)
+    need = condition_11_parts(mp.mm, mp.theta, mp.w, proxy)
+    assert need and max(need.values()) >= 3
+    for fewer in (False, True):
+        parts = {m: k - 1 if fewer else k for m, k in need.items()}
+        mm, theta, w, corners, origin = split_molecules(mp.mm, mp.theta, mp.w, mp.corners, parts)
+        sides = tuck_sides(mm, theta, w, corners)
+        o = np.asarray(mm.disk.vertex_origin)
+        slack = tuck_width_slack(sides["w"], proxy.tau_prime(o[sides["v"]], o[sides["other"]]), sides["theta"],
+                                 proxy.depth[o[sides["v"]]])
+        failing = set(origin[mm.fan_mol[sides["ks"][slack < -1e-9]]].tolist())
+        if fewer:
+            assert failing >= set(need)
+        else:
+            assert not failing & set(need)
+            assert tuck_conditions(mm, theta, w, corners, proxy)["11"]["violations"] == len(
+                [1 for s, m in zip(slack, origin[mm.fan_mol[sides["ks"]]]) if s < -1e-9])

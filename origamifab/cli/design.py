@@ -22,7 +22,8 @@ TUCK_CONDITIONS = ("10", "11", "13", "14")  # the 3D conditions on the tuck prox
 
 def tuck_line(conditions: dict) -> str:
     """One line for the 3D conditions: each one's minimum slack and whether it holds (a required
-    one always does in a returned layout; (10) and (11) are reported, not enforced)."""
+    one always does in a returned layout; (10) and (11) are not required: design --fold exact
+    splits edge molecules where they fail, where the layout stays valid)."""
     parts = []
     for key in TUCK_CONDITIONS:
         entry = conditions.get(key)
@@ -32,7 +33,7 @@ def tuck_line(conditions: dict) -> str:
         parts.append(f"({key}) slack {entry['min_slack']:.3g} {state}")
     if not parts:
         return ""
-    return "3D conditions: " + ", ".join(parts) + "; (10), (11) reported, not enforced"
+    return "3D conditions: " + ", ".join(parts) + "; (10), (11) not required"
 
 
 def summary_text(report: dict, outputs: list[str]) -> str:

@@ -88,8 +88,8 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     "approximate" keeps crease's folded form (surface exact, tucks as flat fins); "exact" adds
     the crimp creases (crimp.add_crimps), solves the exact folded form (folded_form.fold_exact),
     and sinks the tucks deeper than the tuck proxy (sink.sink_folds; the report's folded_form
-    gets condition (12)), and splits the edge molecules where (10) fails (solve's split_10,
-    unless given); a layout that does not fold exactly gives way to the next most
+    gets condition (12)), and splits the edge molecules where (11) or (10) fails (solve's
+    split_11 and split_10, unless given); a layout that does not fold exactly gives way to the next most
     efficient one (at most EXACT_LAYOUTS of them, and not after the tuck at the same mesh vertex
     failed in two in a row), and when none folds the DesignError names the molecule of the first. flip_tucks: for
     a surface with a boundary, put the tucks on the side its face normals point to (the paper's
@@ -106,7 +106,8 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
 
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
-    if fold == "exact":  # tucks where (10) fails rarely fold exactly: split their edge molecules
+    if fold == "exact":  # split the edge molecules where (11) or (10) fails: such tucks rarely fit
+        solve_options.setdefault("split_11", True)
         solve_options.setdefault("split_10", True)
     mesh = mesh_or_path if isinstance(mesh_or_path, PolyMesh) else load_mesh(mesh_or_path)
     if flip_tucks:

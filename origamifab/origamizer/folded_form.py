@@ -834,7 +834,19 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
                hold_fins: bool = True, keep_going: bool = False) -> CreasePattern:
     """The pattern with an exact folded form and fold angles (see the module docstring), or a
     DesignError naming the molecule where no exact folded form was found: the first vertex tuck
-    that fails, or with keep_going, after trying every one, also how many failed."""
+    that fails, or with keep_going, after trying every one, also how many failed.
+
+    BLAS runs on one thread here: the groups' banded systems are small, and OpenBLAS's threads
+    only cost time on them (the torus's split layout: 5 s on one thread, 21 s on two with another
+    job running)."""
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _fold_exact(cp, mesh, tol, max_iter, hold_fins, keep_going)
+
+
+def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, hold_fins: bool,
+                keep_going: bool) -> CreasePattern:
     if cp.folded is None or cp.mesh_scale is None or cp.face_kind is None:
         raise DesignError("the crease pattern has no approximate folded form to start from; run crease first")
     fixed = surface_mask(cp)

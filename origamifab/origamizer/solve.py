@@ -5,7 +5,8 @@ rotation LP (rotation.py), the translation LP (translation.py), a few rounds tha
 room where the outline condition 9o fails and hold at theta = 0 the molecules where 9* fails,
 remapping when the translation has no solution or an absurd one (remap.py), edge splitting where
 9* still fails (splitting.py: rectangles into parallel strips, tilted molecules on their apex
-arcs) and, with split_10, where the tuck angle condition (10) fails, the evaluation of every
+arcs), with split_11 where the width condition (11) fails (into pieces narrow enough for the
+tuck proxy), with split_10 where the tuck angle condition (10) fails, the evaluation of every
 condition (conditions.py; the 3D ones (10), (11), (13), (14) on the tuck proxy of the input
 mesh, tuck_proxy.py: (13) and (14) are checked before any LP, since they depend on the polygons alone), then the sheet is turned so that the smallest square holding it is axis-aligned. When the
 polygons kept whole leave no valid layout, all of them are triangulated and solve tries again. A layout that violates a required condition is never returned: DesignError names
@@ -29,7 +30,7 @@ from .layout import EdgeMolecule, Layout, PlacedPolygon, VertexMolecule
 from .molecules import KIND_BOUNDARY, MoleculeMesh, build_molecules
 from .remap import remap_target
 from .rotation import OUTLINE_ROOM, least_squares_theta, outline_pair_rows, solve_theta, upper_margin
-from .splitting import SMALL_THETA, condition_9_failures, fix_condition_9, fix_condition_10
+from .splitting import SMALL_THETA, condition_9_failures, fix_condition_9, fix_condition_10, fix_condition_11
 from .translation import place_rotations, solve_translation
 from .tuck_proxy import TuckProxy, tuck_proxy
 from .voronoi_room import refine_for_crease_room
@@ -55,6 +56,7 @@ class SolveOptions:
     remap_steps: int = 3  # bisection steps between the even theta and the remapped one
     split: bool = True  # split edge-tucking molecules where (9*) fails
     split_10: bool = False  # and where the tuck angle condition (10) fails, where that keeps the layout valid
+    split_11: bool = False  # and where the width condition (11) fails, likewise
     # (design turns it on for the exact folded form: the bunny's failing tucks 9 of 220 -> 3, its solve 0.25 -> 0.55 s)
     refine_room: bool = False  # sequential LP on the linearised (9*)/(9o) before splitting
     # hold tilted molecules where (9*) fails at theta = 0 (see _attempt): None tries without,
@@ -416,6 +418,13 @@ def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> La
     if best is not None:
         mp, conditions, n_split, (side, angle) = best
         bad = []
+        if opts.split_11:
+            mp11, n11 = fix_condition_11(mp, proxy)
+            if n11:
+                after = evaluate(mp11.mm, mp11.theta, mp11.w, mp11.corners)
+                if not failing(after):
+                    after["19"] = conditions["19"]
+                    mp, conditions, n_split = mp11, after, n_split + n11
         if opts.split_10:
             mp10, n10 = fix_condition_10(mp, proxy)
             if n10:

@@ -1,7 +1,9 @@
-"""Making conditions (9*) and (10) hold by edge splitting (Section 7).
+"""Making conditions (9*), (10) and (11) hold by edge splitting (Section 7).
 
 Place in the pipeline: `solve` calls `fix_condition_9` when the evaluated layout violates (9),
-and with split_10 (design --fold exact) `fix_condition_10` on the layout it returns.
+and with split_11 and split_10 (design --fold exact) `fix_condition_11`, then
+`fix_condition_10`, on the layout it returns ((10) after (11): the pieces of (11)'s split change
+the Delaunay angles (10) depends on, and (10)'s pieces are narrower still).
 
 (9*) fails where an edge-tucking molecule is wide for its length and the Delaunay triangles of
 the neighbouring vertex-tucking molecules are obtuse over it. The molecule is split (Section 7.1): k - 1 digons are inserted between its
@@ -19,14 +21,15 @@ from dataclasses import replace
 
 import numpy as np
 
-from .conditions import axis_room, delaunay_side_angles, evaluate, outline_failures, tuck_sides
-from .molecules import MoleculeMesh
-from .tuck_proxy import TuckProxy, tuck_angle_slack
+from .conditions import arc_clearance, axis_room, delaunay_side_angles, evaluate, outline_failures, tuck_sides
+from .molecules import KIND_BOUNDARY, MoleculeMesh
+from .tuck_proxy import TuckProxy, tuck_angle_slack, tuck_width_slack
 
 # below this |theta| a molecule is a rectangle: its split leaves every vertex molecule convex, so
 # solve first holds tilted molecules that fail (9*) at theta = 0 (see solve._attempt)
 SMALL_THETA = 1e-9
 MAX_PARTS_10 = 8  # an edge molecule is split into at most this many for (10)
+MAX_PARTS_11 = 32  # and into at most this many for (11)
 
 
 def condition_9_failures(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray,
@@ -252,9 +255,58 @@ def fix_condition_10(mp, proxy: TuckProxy, max_parts: int = MAX_PARTS_10):
             result = (mm, theta, w, corners)
             bad = np.unique(origin[condition_10_failures(mm, theta, w, corners, proxy)])
             bad = bad[~whole[mp.mm.mol_i[bad]] & ~whole[mp.mm.mol_j[bad]]]
-        crossed = condition_9_failures(*result)
-        over = np.concatenate([outline_failures(result[0], result[3])[0], result[0].mol_i[crossed],
-                               result[0].mol_j[crossed]])
+        over = _spoiled_vertices(*result)
+        if not len(over) or whole[over].all():
+            break
+        whole[over] = True
+    mm, theta, w, corners = result
+    return replace(mp, mm=mm, theta=theta, w=w, corners=corners), len(parts)
+
+
+def _spoiled_vertices(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """The disk vertices where a split layout fails (9o), (9*) or the arcs condition (with
+    repeats): their molecules are left whole."""
+    crossed = condition_9_failures(mm, theta, w, corners)
+    arcs, slack = arc_clearance(mm, corners)
+    return np.concatenate([outline_failures(mm, corners)[0], mm.mol_i[crossed], mm.mol_j[crossed],
+                           arcs[slack < 0]]).astype(np.int64)
+
+
+def condition_11_parts(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, proxy: TuckProxy,
+                       max_parts: int = MAX_PARTS_11, tol: float = 1e-9) -> dict[int, int]:
+    """For every edge molecule where the width condition (11) fails at one of its ends, the
+    fewest parts k <= max_parts whose pieces (angle theta / k, widths w sin(theta / 2k) /
+    sin(theta / 2) at i and that plus 2 l sin(theta / 2k) at j) satisfy it at both ends (or
+    max_parts where none does). Every piece fits as k grows: its widths shrink like 1 / k."""
+    edge = np.flatnonzero(mm.mol_kind != KIND_BOUNDARY)
+    origin = np.asarray(mm.disk.vertex_origin, dtype=np.int64)
+    i, j = origin[mm.mol_i[edge]], origin[mm.mol_j[edge]]
+    th, wm, ell = theta[edge], w[edge], mm.mol_len[edge]
+    k = np.arange(1, max_parts + 1, dtype=float)[:, None]
+    small = np.abs(th) < SMALL_THETA
+    ratio = np.where(small, 1.0 / k, np.sin(th / (2 * k)) / np.where(small, 1.0, np.sin(th / 2)))
+    w_i = wm * ratio
+    w_j = w_i + 2 * ell * np.sin(th / (2 * k))
+    s_i = tuck_width_slack(w_i, proxy.tau_prime(i, j), th / k, proxy.depth[i])
+    s_j = tuck_width_slack(w_j, proxy.tau_prime(j, i), -th / k, proxy.depth[j])
+    fits = (s_i >= -tol * mm.mean_edge_length) & (s_j >= -tol * mm.mean_edge_length)
+    need = np.where(fits.any(axis=0), fits.argmax(axis=0) + 1, max_parts)
+    return {int(m): int(n) for m, n in zip(edge, need) if n > 1}
+
+
+def fix_condition_11(mp, proxy: TuckProxy, max_parts: int = MAX_PARTS_11):
+    """Split the edge molecules where the width condition (11) fails into pieces narrow enough
+    for the tuck proxy (Section 7.1: 'sufficiently narrow edge-tucking molecules, which satisfy
+    (9) and (11)'). The molecules at a vertex where the split makes (9o), (9*) or the arcs fail
+    are left whole. Returns (mapping, number of molecules split)."""
+    base = (mp.mm, mp.theta, mp.w, mp.corners)
+    lists = _as_lists(mp.mm, mp.theta, mp.w)
+    need = condition_11_parts(mp.mm, mp.theta, mp.w, proxy, max_parts)
+    whole = np.zeros(mp.mm.n_vert, dtype=bool)  # disk vertices whose molecules stay whole
+    while True:
+        parts = {m: k for m, k in need.items() if not whole[mp.mm.mol_i[m]] and not whole[mp.mm.mol_j[m]]}
+        result = split_molecules(*base, parts, lists=lists)[:4] if parts else base
+        over = _spoiled_vertices(*result)
         if not len(over) or whole[over].all():
             break
         whole[over] = True
