@@ -140,3 +140,48 @@ def test_layouts_stop_when_the_same_tuck_fails_twice_in_a_row(monkeypatch):
     with pytest.raises(DesignError, match="vertex 4 stays stretched") as failed:
         design(EXAMPLES / "cube.obj", fold="exact", max_trials=6)
     assert len(calls) == EXACT_LAYOUTS and f"{EXACT_LAYOUTS} layouts failed, so no more layouts were tried" in str(failed.value)
+
+
+def test_a_tuck_deeper_than_two_proxies_is_sunk_back_and_forth(monkeypatch):
+    """The cube's exact fold with a tuck proxy 0.3 as deep (so vertex tucks reach to 1.7 times the
+    sink depth h) and SINK_TOP = 0.8: every point of a sunk tuck that was beyond h is folded back
+    and forth between 0.8 h and h (the accordion of open sinks: each point's depth is the triangle
+    wave of its old depth, its offset from the axis unchanged), more than one plane was needed,
+    and the sunk pattern passes every folded-form check with faces isometric within 1e-6."""
+    from dataclasses import replace
+
+    from origamifab.origamizer import sink
+    from origamifab.origamizer.crimp import add_crimps
+    from origamifab.origamizer.design import design
+    from origamifab.origamizer.folded_form import fold_exact
+    from origamifab.origamizer.solve import mesh_tuck_proxy
+
+    mesh = load_mesh(EXAMPLES / "cube.obj")
+    cp, _ = design(mesh, split_10=True, split_11=True)
+    folded = fold_exact(add_crimps(cp), mesh, hidden=False)
+    real = mesh_tuck_proxy(mesh)
+    shallow = replace(real, depth=0.3 * real.depth)
+    monkeypatch.setattr(sink, "mesh_tuck_proxy", lambda m: shallow)
+    monkeypatch.setattr(sink, "SINK_TOP", 0.8)
+    out, report = sink.sink_folds(folded, mesh)
+    assert report["sunk"] >= 1
+    s = float(folded.mesh_scale)
+    origin, X0, X1 = mesh.vertices * s, folded.folded, out.folded[: len(folded.vertices)]
+    planes = 0
+    for i in range(mesh.n_vertices):
+        a = real.axis[i]
+        h = max(shallow.depth[i] * s, sink._border_depth(folded, X0, i, origin[i], a))
+        mine = np.unique(np.concatenate([f for f, k, el in zip(folded.faces, folded.face_kind, folded.face_element)
+                                         if k == "vertex-tuck" and el == i]))
+        z0, z1 = (X0[mine] - origin[i]) @ a, (X1[mine] - origin[i]) @ a
+        if z0.max() <= h * (1 + 1e-9) or np.allclose(X0[mine], X1[mine]):
+            continue  # not sunk
+        u, p = z0 - h, 0.2 * h
+        k = np.floor(u / p)
+        wave = np.where(u <= 0, z0, np.where(k % 2 == 0, h - (u - k * p), 0.8 * h + (u - k * p)))
+        assert np.allclose(z1, wave, atol=1e-9 * s)
+        assert np.allclose(X1[mine] - z1[:, None] * a, X0[mine] - z0[:, None] * a, atol=1e-9 * s)
+        planes = max(planes, int(np.ceil(u.max() / p)))
+    assert planes >= 2
+    check = verify_folded(out, mesh)
+    assert check.ok and check.check("isometry").worst <= 1e-6, check.summary()

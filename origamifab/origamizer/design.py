@@ -63,11 +63,12 @@ def _fold_exactly(cp, mesh: PolyMesh):
     not fold exactly."""
     from ..pattern.verify_folded import check_maekawa
     from .crimp import add_crimps
-    from .folded_form import fold_exact
+    from .folded_form import check_hidden, fold_exact
     from .sink import sink_folds
 
     n_creases = len(cp.edges)
-    out, sink = sink_folds(fold_exact(add_crimps(cp), mesh), mesh)
+    out, sink = sink_folds(fold_exact(add_crimps(cp), mesh, hidden=False), mesh)
+    check_hidden(out, mesh)  # after the sinks, which hide tucks that reach through the surface
     maekawa = check_maekawa(out)
     return out, {"form": "exact", "edges_added": len(out.edges) - n_creases, "sunk": sink["sunk"],
                  "conditions": {"12": sink["12"]},

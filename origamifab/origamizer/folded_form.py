@@ -42,11 +42,14 @@ Method, from the crease pattern and the mesh only:
   (the bunny's vertex 29: a point of a thin split fin's end in front of a face); then fold_exact
   stops with a DesignError
   naming that vertex tuck (keep_going: after trying all, with how many failed).
+- Then every group is polished to POLISH_TOL (at most POLISH_ITER steps, lengths alone: the sinks'
+  cuts make thin faces whose diagonals magnify length errors 100-fold).
 - Then every edge's fold angle is the signed dihedral angle of the folded faces (FOLD's sign), its
   assignment follows the sign (the crimp creases, "U" until now, get theirs here; a Voronoi
   "mountain" the folded form bends the other way becomes a valley), and the result is checked
   (pattern.verify_folded): isometry within 1e-6, surface on the mesh, tucks inside and no tuck
-  face crossing a surface face, each assignment agreeing with its angle (flat_crimp_signs first
+  face crossing a surface face (check_hidden; with hidden=False left to the caller: design runs
+  them after the sink folds), each assignment agreeing with its angle (flat_crimp_signs first
   gives one of each fully flat crimp pair its mountain, for Maekawa's theorem).
 
 What works and what does not (measured, tests/bench/bench_folded.py): the designed cube,
@@ -84,6 +87,7 @@ from .tuck_proxy import joint_axes
 
 MAX_ITER = 20000  # Levenberg-Marquardt steps per solve (slow near flat crimps; a stalled one stops sooner)
 TOL = 1e-8  # the solver stops at this largest relative length residual
+POLISH_TOL, POLISH_ITER = 1e-10, 100  # then every group is polished to this, in at most so many steps
 START_TOL = 1e-2  # the first solve (lengths alone) only needs to get this close
 ISOMETRY_TOL = 1e-6  # largest relative length error accepted (issue 4: every side and diagonal within 1e-6)
 RESTARTS = 6  # random starts tried for a group that fails from its own
@@ -831,10 +835,12 @@ def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], pairs
 
 
 def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: int = MAX_ITER,
-               hold_fins: bool = True, keep_going: bool = False) -> CreasePattern:
+               hold_fins: bool = True, keep_going: bool = False, hidden: bool = True) -> CreasePattern:
     """The pattern with an exact folded form and fold angles (see the module docstring), or a
     DesignError naming the molecule where no exact folded form was found: the first vertex tuck
-    that fails, or with keep_going, after trying every one, also how many failed.
+    that fails, or with keep_going, after trying every one, also how many failed. hidden=False
+    leaves out the checks that the tucks are hidden (check_hidden; design runs them after the
+    sink folds, which can hide a tuck that reaches through the surface).
 
     BLAS runs on one thread here: the groups' banded systems are small, and OpenBLAS's threads
     only cost time on them (the torus's split layout: 5 s on one thread, 21 s on two with another
@@ -842,11 +848,11 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
     from threadpoolctl import threadpool_limits
 
     with threadpool_limits(limits=1, user_api="blas"):
-        return _fold_exact(cp, mesh, tol, max_iter, hold_fins, keep_going)
+        return _fold_exact(cp, mesh, tol, max_iter, hold_fins, keep_going, hidden)
 
 
 def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, hold_fins: bool,
-                keep_going: bool) -> CreasePattern:
+                keep_going: bool, hidden: bool) -> CreasePattern:
     if cp.folded is None or cp.mesh_scale is None or cp.face_kind is None:
         raise DesignError("the crease pattern has no approximate folded form to start from; run crease first")
     fixed = surface_mask(cp)
@@ -979,6 +985,9 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
                         raise DesignError(f"no exact folded form keeps every tuck inside the solid: the "
                                           f"{_molecule(cp, f)} reaches through the surface elsewhere and, held "
                                           f"behind it, {what}; try another cut or root face, or --fold approximate")
+    for part in parts:  # polish: the sinks' cuts make thin faces, whose diagonals magnify errors
+        rows = _touching(uniq, part)
+        Y, _ = levenberg_marquardt(Y, part, uniq[rows], target[rows], POLISH_TOL, POLISH_ITER)
     behind = behind.extended(sector_half_spaces(Y, saddle, surface))
     out = Y[cls]
     if len(behind.point):
@@ -997,7 +1006,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
         raise DesignError(f"no exact folded form: faces stay stretched (largest relative length error "
                           f"{check.worst:.2g}, {check.violations} faces) around the {_molecule(cp, f)}; "
                           "try another cut or root face")
-    return with_fold_angles(cp, out, mesh)
+    return with_fold_angles(cp, out, mesh, hidden)
 
 
 def flat_crimp_signs(cp: CreasePattern, assignment: list[str], flat: np.ndarray) -> list[str]:
@@ -1038,11 +1047,11 @@ def flat_crimp_signs(cp: CreasePattern, assignment: list[str], flat: np.ndarray)
     return out
 
 
-def with_fold_angles(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh) -> CreasePattern:
+def with_fold_angles(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, hidden: bool = True) -> CreasePattern:
     """The pattern with the exact folded form X (one 3D point per vertex), every edge's fold angle
     the signed dihedral angle of X and its assignment following the sign (assignments_from_angles),
-    after the independent checks (pattern.verify_folded: surface on the mesh, tucks inside a closed
-    mesh, no tuck face crossing a surface face, angles and assignments agreeing); a DesignError
+    after the independent checks (pattern.verify_folded: surface on the mesh, angles and
+    assignments agreeing and, unless hidden=False, the tucks hidden: check_hidden); a DesignError
     naming the failed check otherwise."""
     angles = signed_fold_angles(cp.edges, cp.faces, X)
     assignment = assignments_from_angles(cp.assignment, angles)
@@ -1052,9 +1061,22 @@ def with_fold_angles(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh) -> Crease
     angles[flat] = np.where(np.array(assignment)[flat] == "V", 180.0, -180.0)
     result = replace(cp, folded=X, fold_angle=angles, assignment=assignment)
     size = float(np.ptp(X, axis=0).max()) or 1.0
-    for c in (check_surface(result, X, mesh, 1e-9 * size), check_inside(result, X, mesh, 1e-9 * size),
-              check_crossing(result, X, 1e-9 * size), check_angles(result, X)):
+    _raise_failed(check_surface(result, X, mesh, 1e-9 * size), check_angles(result, X))
+    if hidden:
+        check_hidden(result, mesh)
+    return result
+
+
+def check_hidden(cp: CreasePattern, mesh: PolyMesh) -> None:
+    """The DesignError of the first failing check of the folded form's tucks: inside a closed mesh
+    (check_inside), no tuck face crossing a surface face (check_crossing)."""
+    X = np.asarray(cp.folded, dtype=np.float64)
+    size = float(np.ptp(X, axis=0).max()) or 1.0
+    _raise_failed(check_inside(cp, X, mesh, 1e-9 * size), check_crossing(cp, X, 1e-9 * size))
+
+
+def _raise_failed(*checks) -> None:
+    for c in checks:
         if not c.ok:
             raise DesignError(f"the exact folded form fails the {c.name} check ({c.violations}x) at {c.where}; "
                               "try another cut or root face")
-    return result

@@ -1,7 +1,8 @@
 """Sink folds (paper Section 4.3.3, Figure 13): condition (12), the vertex tuck within the proxy.
 
-Place in the pipeline: after `folded_form.fold_exact`, on its exact folded form; `design
---fold exact` runs it and reports condition (12).
+Place in the pipeline: after `folded_form.fold_exact` (run with hidden=False), on its exact folded
+form; `design --fold exact` runs it, reports condition (12), and then checks that every tuck is
+hidden (folded_form.check_hidden): a sink can hide a tuck that reached through the surface.
 
 (12) asks that the depth d_vert(i) of the folded vertex tuck at mesh vertex i (the largest
 distance from the vertex, along its joint axis, of a point of the tuck) be at most the tuck
@@ -9,13 +10,17 @@ proxy's depth d'(i). Where it is deeper, the tuck is open-sunk about the plane p
 the joint axis at depth h = d'(i): every point of the tuck beyond the plane is reflected about
 it, which is an isometry on each face, and every face that the plane crosses is split along it by
 a new crease (the creases on the plane of reflection, whose assignments come out alike, as the
-paper's open sink has them). The part beyond the plane must be the vertex tuck's own: when the
-region beyond the plane reaches a surface corner, another vertex's tuck, or a face the plane
-crosses more than twice, or when the sunk form fails the folded-form checks (a tuck poking
-through the surface), that vertex is left as it was and (12) is reported violated there.
-
-A reflected point at depth z comes back to 2 h - z; one sink brings any tuck up to 2 d'(i) deep
-within d'(i), which is what the examples need (the designed cube's tucks are 1.47 d' deep).
+paper's open sink has them). One reflection brings a point at depth z to 2 h - z, which is above
+the surface where z > 2 h; a deeper tuck (the bunny's reach 13 d') is sunk again and again, about
+the planes h + n p (p = h - SINK_TOP h, n = 1, 2, ...), folded back and forth between the depths h
+and SINK_TOP h like an accordion: the part between two planes is reflected or moved along the
+axis, again an isometry. The part beyond the plane must be the vertex tuck's own: when the
+region beyond the plane reaches a surface corner, another vertex's tuck, or a face a plane
+crosses more than twice, or when the sunk form fails the folded-form checks (isometry, surface,
+angles) or shows its tuck more (more of its faces crossing a surface face, more tuck points
+outside a closed solid) than before, that vertex is left as it was and (12) is reported violated
+there. The cuts make thin faces, whose diagonals magnify the solve's length errors: fold_exact
+polishes every group to POLISH_TOL for them.
 """
 
 from __future__ import annotations
@@ -27,12 +32,13 @@ import numpy as np
 from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
 from ..pattern.crease_pattern import CreasePattern
-from ..pattern.verify_folded import check_isometry
+from ..pattern.verify_folded import check_inside, check_isometry, crossing_faces
 from .folded_form import ISOMETRY_TOL, with_fold_angles
 from .solve import mesh_tuck_proxy
 from .tuck_proxy import mean_edge_length, slack_entry
 
 SIDE_REL = 1e-9  # a point within this (x the depth) of the plane is on it
+SINK_TOP = 0.5  # a tuck deeper than 2 h - top is folded back and forth between h and top = this x h
 
 
 def tuck_depths(cp: CreasePattern, X: np.ndarray, axis: np.ndarray, origin: np.ndarray) -> np.ndarray:
@@ -66,6 +72,7 @@ class _Sink:
         self.kind, self.element = list(cp.face_kind), list(cp.face_element)
         self.molecule = None if cp.face_molecule is None else list(cp.face_molecule)
         self.edges = [tuple(e) for e in cp.edges.tolist()]
+        self.number = {(min(a, b), max(a, b)): k for k, (a, b) in enumerate(self.edges)}  # edge -> index
         self.assignment = list(cp.assignment)
         self.angle = list(cp.fold_angle.tolist())
 
@@ -77,28 +84,56 @@ class _Sink:
     def region(self, i: int, side: np.ndarray) -> list[int] | None:
         """Vertex i's tuck faces with a corner beyond the plane; None when a corner beyond it is
         also a corner of another face (the plane does not cut the tuck off from the rest)."""
-        mine = [f for f, (k, el) in enumerate(zip(self.kind, self.element)) if k == "vertex-tuck" and el == i]
-        inside = np.zeros(len(self.kind), dtype=bool)
-        inside[mine] = True
+        corners = np.concatenate([np.asarray(face, dtype=np.int64) for face in self.faces])
+        owner = np.repeat(np.arange(len(self.faces)), [len(face) for face in self.faces])
+        mine = np.array([k == "vertex-tuck" and el == i for k, el in zip(self.kind, self.element)], dtype=bool)
         beyond = side > 0
-        region = [f for f in mine if beyond[self.faces[f]].any()]
+        region = mine & (np.bincount(owner, weights=beyond[corners], minlength=len(self.faces)) > 0)
         cut_off = np.zeros(len(side), dtype=bool)
-        for f in region:
-            cut_off[self.faces[f]] = True
+        cut_off[corners[region[owner]]] = True
         cut_off &= beyond
-        for f, face in enumerate(self.faces):
-            if not inside[f] and cut_off[face].any():
-                return None
-        return region
+        if (cut_off[corners] & ~mine[owner]).any():
+            return None
+        return np.flatnonzero(region).tolist()
 
-    def apply(self, i: int, origin: np.ndarray, axis: np.ndarray, h: float) -> bool:
-        """Sink vertex i's tuck at depth h (see the module docstring); False when it cannot be
+    def apply(self, i: int, origin: np.ndarray, axis: np.ndarray, h: float, top: float) -> bool:
+        """Sink vertex i's tuck at depth h (see the module docstring): every point of it beyond h is
+        folded back and forth between the depths h and top (open sinks about the planes h, h + p,
+        h + 2 p, ..., p = h - top, each face they cross split along them); False when it cannot be
         done here (the lists may then hold new points: the caller drops this _Sink)."""
         z = (self.X - origin) @ axis
+        p = h - top
+        deepest = max(float(z[face].max()) for face, k, el in zip(self.faces, self.kind, self.element)
+                      if k == "vertex-tuck" and el == i)
+        for n in range(max(1, int(np.ceil((deepest - h) / p)))):
+            if not self._split(i, z, h + n * p):
+                return False
+            z = (self.X - origin) @ axis  # with the points the split added
+        mine = sorted({v for face, k, el in zip(self.faces, self.kind, self.element) if k == "vertex-tuck" and el == i
+                       for v in face})
+        u = z[mine] - h
+        beyond = u > SIDE_REL * h
+        k = np.floor(u / p)
+        wave = np.where(k % 2 == 0, h - (u - k * p), top + (u - k * p))
+        self.X[np.array(mine)[beyond]] += (wave - z[mine])[beyond, None] * axis
+        return True
+
+    def _edge(self, k: int, edge: tuple[int, int]) -> None:
+        """Set edge k (k = len(edges): append it)."""
+        if k == len(self.edges):
+            self.edges.append(edge)
+        else:
+            self.edges[k] = edge
+        self.number[(min(edge), max(edge))] = k
+
+    def _split(self, i: int, z: np.ndarray, h: float) -> bool:
+        """Split vertex i's tuck faces that the plane at depth h (z: every point's depth) crosses
+        along it, with a new crease there; False when the plane does not cut the part of the tuck
+        beyond it off from the rest, or crosses one of its faces more than once."""
         eps = SIDE_REL * max(h, 1e-300)
         side = np.where(z > h + eps, 1, np.where(z < h - eps, -1, 0))
         region = self.region(i, side)
-        if not region:
+        if region is None:
             return False
         cut: dict[tuple[int, int], int] = {}  # edge (a < b) crossed by the plane -> its new point
         pieces: dict[int, tuple[list[int], list[int]]] = {}
@@ -117,7 +152,7 @@ class _Sink:
                         side = np.append(side, 0)
                     ring.append(cut[key])
             if not (side[ring] > 0).any() or not (side[ring] < 0).any():
-                continue  # wholly beyond (or on) the plane: reflected, not split
+                continue  # wholly on one side of the plane (or on it): not split
             on = [k for k, v in enumerate(ring) if side[v] == 0]
             signs = [side[v] for v in ring if side[v] != 0]
             if sum(s != t for s, t in zip(signs, signs[1:] + signs[:1])) != 2 or len(on) != 2:
@@ -127,13 +162,12 @@ class _Sink:
             if len(part1) < 3 or len(part2) < 3:
                 return False
             pieces[f] = (part1, part2) if (side[part1] >= 0).all() else (part2, part1)
-        # commit: split the crossed edges and faces, add the creases on the plane, reflect
-        number = {(min(a, b), max(a, b)): k for k, (a, b) in enumerate(self.edges)}
+        # commit: split the crossed edges and faces, add the creases on the plane
         for key, p in cut.items():
-            e = number[key]
+            e = self.number.pop(key)
             a, b = self.edges[e]
-            self.edges[e] = (a, p)
-            self.edges.append((p, b))
+            self._edge(e, (a, p))
+            self._edge(len(self.edges), (p, b))
             self.assignment.append(self.assignment[e])
             self.angle.append(self.angle[e])
         for f, (outer, inner) in pieces.items():
@@ -143,34 +177,51 @@ class _Sink:
             self.element.append(self.element[f])
             if self.molecule is not None:
                 self.molecule.append(self.molecule[f])
-            self.edges.append((outer[0], outer[-1]))
+            self._edge(len(self.edges), (outer[0], outer[-1]))
             self.assignment.append("U")
             self.angle.append(0.0)
-        for face in [self.faces[f] if f not in pieces else pieces[f][0] for f in region]:
-            for v in face:
-                if side[v] > 0:
-                    side[v] = 0  # reflected once
-                    self.X[v] -= 2.0 * (z[v] - h) * axis
         return True
 
 
 def _sunk(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, deep: list[tuple[int, float]], origin: np.ndarray,
-          axis: np.ndarray) -> tuple[CreasePattern, int] | None:
-    """The pattern with the tucks `deep` (vertex, depth) sunk and its folded form checked, with how
-    many were sunk; None when one cannot be sunk or the result fails a check."""
-    if not deep:
-        return cp, 0
+          axis: np.ndarray, before: dict[int, int]) -> tuple[CreasePattern | None, list[int]]:
+    """(The pattern with the tucks `deep` (vertex, depth) sunk and its folded form checked, []),
+    or (None, the vertices to leave out): the one whose sink cannot be done, the one whose tuck
+    fails the isometry check, or those whose tucks show more than `before` (vertex -> count,
+    -1 -> tuck points outside; _shown); none where the failed check names no sunk vertex."""
     step = _Sink(cp, X)
     for i, h in deep:
-        if not step.apply(i, origin[i], axis[i], h):
-            return None
+        if not step.apply(i, origin[i], axis[i], h, SINK_TOP * h):
+            return None, [i]
     try:
-        trial = with_fold_angles(step.pattern(cp), step.X, mesh)
+        trial = with_fold_angles(step.pattern(cp), step.X, mesh, hidden=False)
     except DesignError:
-        return None  # a sunk tuck would show or cross the surface
-    if not check_isometry(trial, trial.folded, rel_tol=ISOMETRY_TOL).ok:
-        return None
-    return trial, len(deep)
+        return None, []
+    vertices = sorted({i for i, _ in deep})
+    iso = check_isometry(trial, trial.folded, rel_tol=ISOMETRY_TOL)
+    if not iso.ok:
+        f = int(iso.where.split()[1]) if iso.where.startswith("face ") else -1
+        named = f >= 0 and trial.face_kind[f] == "vertex-tuck" and trial.face_element[f] in vertices
+        return None, [int(trial.face_element[f])] if named else []
+    now = _shown(trial, mesh, vertices)
+    if now[-1] > before[-1]:
+        return None, []
+    worse = [v for v, n in zip(vertices, now[:-1].tolist()) if n > before[v]]
+    return (None, worse) if worse else (trial, [])
+
+
+def _shown(cp: CreasePattern, mesh: PolyMesh, vertices: list[int]) -> np.ndarray:
+    """For each of `vertices`, how many faces of its vertex tuck cross a surface face; last, how
+    many tuck points lie outside a closed mesh (pattern.verify_folded)."""
+    X = np.asarray(cp.folded, dtype=np.float64)
+    tol = 1e-9 * (float(np.ptp(X, axis=0).max()) or 1.0)
+    mine = {v: k for k, v in enumerate(vertices)}
+    among = np.array([kind == "vertex-tuck" and el in mine for kind, el in zip(cp.face_kind, cp.face_element)])
+    count = np.zeros(len(vertices) + 1, dtype=np.int64)
+    for f in crossing_faces(cp, X, tol, among).tolist():
+        count[mine[cp.face_element[f]]] += 1
+    count[-1] = check_inside(cp, X, mesh, tol).violations
+    return count
 
 
 def sink_folds(cp: CreasePattern, mesh: PolyMesh) -> tuple[CreasePattern, dict]:
@@ -190,16 +241,22 @@ def sink_folds(cp: CreasePattern, mesh: PolyMesh) -> tuple[CreasePattern, dict]:
         h = max(float(proxy_depth[i]), _border_depth(cp, X, i, origin[i], axis[i]))
         if depth[i] > h * (1 + 1e-9):  # else its border with the fins is as deep as it: (11) fails there
             deep.append((i, h))
-    # all at once, checked once; where that fails, one vertex at a time
-    both = _sunk(cp, X, mesh, deep, origin, axis)
-    if both is not None:
-        cp, sunk = both
-    else:
-        sunk = 0
-        for i, h in deep:
-            one = _sunk(cp, cp.folded, mesh, [(i, h)], origin, axis)
-            if one is not None:
-                cp, sunk = one[0], sunk + 1
+    shown = _shown(cp, mesh, [i for i, _ in deep])
+    before = {**{i: int(n) for (i, _), n in zip(deep, shown[:-1])}, -1: int(shown[-1])}
+    # all at once, leaving out the tucks a check names each time; where one names none, one at a time
+    sunk, todo = 0, deep
+    while todo:
+        trial, drop = _sunk(cp, X, mesh, todo, origin, axis, before)
+        if trial is not None:
+            cp, sunk = trial, len(todo)
+            break
+        if not drop:
+            for i, h in todo:
+                one, _ = _sunk(cp, cp.folded, mesh, [(i, h)], origin, axis, before)
+                if one is not None:
+                    cp, sunk = one, sunk + 1
+            break
+        todo = [(i, h) for i, h in todo if i not in drop]
     X = cp.folded
     depth = tuck_depths(cp, X, axis, origin)
     has_tuck = np.zeros(mesh.n_vertices, dtype=bool)

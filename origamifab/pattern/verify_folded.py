@@ -73,17 +73,22 @@ class FoldedResult:
 
 # --------------------------------------------------------------------------- geometry
 def face_pairs(faces: list[list[int]]) -> tuple[np.ndarray, np.ndarray]:
-    """(pairs (p, 2), face of each pair): every pair of corners of every face."""
-    out, owner = [], []
+    """(pairs (p, 2), face of each pair): every pair of corners of every face (faces in order,
+    each face's pairs in np.triu_indices order)."""
+    by_k: dict[int, list[int]] = {}
     for f, face in enumerate(faces):
-        k = len(face)
+        by_k.setdefault(len(face), []).append(f)
+    out, owner = [], []
+    for k, fs in by_k.items():
         a, b = np.triu_indices(k, 1)
-        arr = np.asarray(face, dtype=np.int64)
-        out.append(np.stack([arr[a], arr[b]], axis=1))
-        owner.append(np.full(len(a), f))
+        F = np.array([faces[f] for f in fs], dtype=np.int64).reshape(len(fs), k)
+        out.append(np.stack([F[:, a], F[:, b]], axis=2).reshape(-1, 2))
+        owner.append(np.repeat(np.array(fs, dtype=np.int64), len(a)))
     if not out:
         return np.zeros((0, 2), dtype=np.int64), np.zeros(0, dtype=np.int64)
-    return np.concatenate(out), np.concatenate(owner)
+    pairs, owner_all = np.concatenate(out), np.concatenate(owner)
+    order = np.argsort(owner_all, kind="stable")
+    return pairs[order], owner_all[order]
 
 
 def face_normals(faces: list[list[int]], X: np.ndarray) -> np.ndarray:
@@ -103,14 +108,35 @@ def signed_fold_angles(edges: np.ndarray, faces: list[list[int]], X: np.ndarray)
     """Signed dihedral angle (degrees, valley +, mountain -) of every edge at positions X; 0 for
     an edge with fewer than two faces. For edge u->v with face f1 on its left on the sheet (u->v
     in f1's counter-clockwise order) and f2 on its right: atan2(-(n1 x n2).e, n1.n2)."""
-    left: dict[tuple[int, int], int] = {}
-    for f, face in enumerate(faces):
-        for a, b in zip(face, face[1:] + face[:1]):
-            left[(a, b)] = f
     n = face_normals(faces, X)
     e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
-    f1 = np.array([left.get((int(u), int(v)), -1) for u, v in e])
-    f2 = np.array([left.get((int(v), int(u)), -1) for u, v in e])
+    # the face on the left of every directed side a -> b, looked up by the key a * N + b
+    tails, heads, owner = [], [], []
+    by_k: dict[int, list[int]] = {}
+    for f, face in enumerate(faces):
+        by_k.setdefault(len(face), []).append(f)
+    for k, fs in by_k.items():
+        F = np.array([faces[f] for f in fs], dtype=np.int64).reshape(len(fs), k)
+        tails.append(F.ravel())
+        heads.append(np.roll(F, -1, axis=1).ravel())
+        owner.append(np.repeat(np.array(fs, dtype=np.int64), k))
+    N = int(max(len(X), int(e.max()) + 1 if len(e) else 0))
+    if tails:
+        keys = np.concatenate(tails) * N + np.concatenate(heads)
+        owner_all = np.concatenate(owner)
+        order = np.argsort(keys, kind="stable")
+        keys, owner_all = keys[order], owner_all[order]
+    else:
+        keys = owner_all = np.zeros(0, dtype=np.int64)
+
+    def left_of(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        if not len(keys):
+            return np.full(len(u), -1, dtype=np.int64)
+        want = u * N + v
+        k = np.minimum(np.searchsorted(keys, want), len(keys) - 1)
+        return np.where(keys[k] == want, owner_all[k], -1)
+
+    f1, f2 = left_of(e[:, 0], e[:, 1]), left_of(e[:, 1], e[:, 0])
     both = (f1 >= 0) & (f2 >= 0)
     out = np.zeros(len(e))
     if both.any():
@@ -308,11 +334,12 @@ def check_inside(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, tol: float) -
     return FoldedCheck("inside", not out.any(), float(w[k]), f"vertex {int(tv[k])} (winding number)", int(out.sum()))
 
 
-def check_crossing(cp: CreasePattern, X: np.ndarray, tol: float) -> FoldedCheck:
-    kinds = np.array(cp.face_kind)
-    surf = kinds == "surface"
+def crossing_faces(cp: CreasePattern, X: np.ndarray, tol: float, among: np.ndarray | None = None) -> np.ndarray:
+    """The tuck faces (every face not of kind "surface"; with `among`, a boolean mask over the
+    faces, only those of them) that properly cross a surface face, in order."""
+    surf = np.array(cp.face_kind) == "surface"
     ts, _ = fan_triangles(cp.faces, surf)
-    tt, tt_face = fan_triangles(cp.faces, ~surf)
+    tt, tt_face = fan_triangles(cp.faces, ~surf if among is None else ~surf & among)
     A, B = X[tt], X[ts]
     lo_a, hi_a = A.min(axis=1), A.max(axis=1)
     lo_b, hi_b = B.min(axis=1), B.max(axis=1)
@@ -325,9 +352,13 @@ def check_crossing(cp: CreasePattern, X: np.ndarray, tol: float) -> FoldedCheck:
         ib.append(j)
     ia = np.concatenate(ia) if ia else np.zeros(0, dtype=np.int64)
     ib = np.concatenate(ib) if ib else np.zeros(0, dtype=np.int64)
-    bad = crossing_pairs(A[ia], B[ib], tol)
-    where = _where_face(cp, int(tt_face[ia[bad[0]]])) if len(bad) else ""
-    return FoldedCheck("crossing", len(bad) == 0, None, where, int(len(np.unique(tt_face[ia[bad]]))))
+    return np.unique(tt_face[ia[crossing_pairs(A[ia], B[ib], tol)]])
+
+
+def check_crossing(cp: CreasePattern, X: np.ndarray, tol: float) -> FoldedCheck:
+    bad = crossing_faces(cp, X, tol)
+    where = _where_face(cp, int(bad[0])) if len(bad) else ""
+    return FoldedCheck("crossing", len(bad) == 0, None, where, int(len(bad)))
 
 
 def check_angles(cp: CreasePattern, X: np.ndarray, angle_tol: float = ANGLE_TOL_DEG) -> FoldedCheck:
