@@ -559,3 +559,41 @@ def test_a_fin_turns_only_as_far_as_it_stays_behind_both_faces(dihedral, turn):
     if (np.array([n1, n2]) @ full < -FIN_CLEARANCE).all():
         assert np.allclose(d, full, atol=1e-12)
     assert np.sign(np.cross(inward, d)[2]) in (0.0, np.sign(turn))  # turned the way asked, if at all
+
+
+def test_saddle_tucks_fold_within_the_cone_of_their_fan():
+    """At a saddle vertex whose joint axis is behind every face around it, the vertex tuck is
+    solved first behind all of those faces (the cone below every plane of the fan, which is below
+    the surface there): on the saddle example every such tuck folds that way, each of its own
+    points (not shared with a fin or a surface face) at least half the margin behind every plane
+    of the fan, and the fold passes every check."""
+    from origamifab.mesh.topology import Topology
+    from origamifab.origamizer import folded_form as ff
+    from origamifab.origamizer.crimp import add_crimps
+    from origamifab.origamizer.design import design
+
+    mesh = load_mesh(EXAMPLES / "saddle.obj")
+    cp, _ = design(mesh, split_10=True, split_11=True)
+    out = fold_exact(add_crimps(cp), mesh)
+    s = float(out.mesh_scale)
+    normals, offsets = ff._face_planes(mesh, s)
+    around = [[f for f, face in enumerate(mesh.faces) if v in face] for v in range(mesh.n_vertices)]
+    convex = ff._locally_convex(mesh, around, normals, s)
+    axis = ff.joint_axes(Topology(mesh))[0]
+    edge = float(np.linalg.norm(np.diff(mesh.vertices[mesh.edges] * s, axis=1), axis=2).mean())
+    shared = np.zeros(len(out.vertices), dtype=bool)
+    for face, kind in zip(out.faces, out.face_kind):
+        shared[face] |= kind != "vertex-tuck"
+    coned = 0
+    for v in np.flatnonzero(~convex):
+        fan = around[v]
+        own = [f for f, k, el in zip(out.faces, out.face_kind, out.face_element) if k == "vertex-tuck" and el == v]
+        if (normals[fan] @ axis[v]).max() >= 0 or not own:
+            continue
+        points = np.unique(np.concatenate(own))
+        points = points[~shared[points]]
+        over = (out.folded[points] @ normals[fan].T - offsets[fan]) / edge
+        assert over.max() <= -0.5 * ff.MARGIN_REL, f"vertex {v}"
+        coned += 1
+    assert coned >= 20
+    assert verify_folded(out, mesh).ok

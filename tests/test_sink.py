@@ -144,7 +144,7 @@ def test_layouts_stop_when_the_same_tuck_fails_twice_in_a_row(monkeypatch):
 
 def test_a_tuck_deeper_than_two_proxies_is_sunk_back_and_forth(monkeypatch):
     """The cube's exact fold with a tuck proxy 0.3 as deep (so vertex tucks reach to 1.7 times the
-    sink depth h) and SINK_TOP = 0.8: every point of a sunk tuck that was beyond h is folded back
+    sink depth h) and SINK_TOPS = (0.8,): every point of a sunk tuck that was beyond h is folded back
     and forth between 0.8 h and h (the accordion of open sinks: each point's depth is the triangle
     wave of its old depth, its offset from the axis unchanged), more than one plane was needed,
     and the sunk pattern passes every folded-form check with faces isometric within 1e-6."""
@@ -162,7 +162,7 @@ def test_a_tuck_deeper_than_two_proxies_is_sunk_back_and_forth(monkeypatch):
     real = mesh_tuck_proxy(mesh)
     shallow = replace(real, depth=0.3 * real.depth)
     monkeypatch.setattr(sink, "mesh_tuck_proxy", lambda m: shallow)
-    monkeypatch.setattr(sink, "SINK_TOP", 0.8)
+    monkeypatch.setattr(sink, "SINK_TOPS", (0.8,))
     out, report = sink.sink_folds(folded, mesh)
     assert report["sunk"] >= 1
     s = float(folded.mesh_scale)

@@ -16,8 +16,11 @@ Method, from the crease pattern and the mesh only:
   sheet: r = (|X_a - X_b| - d_ab) / d_ab, a sparse system in the free points' coordinates.
 - Tucks behind the surface: every point of an edge tuck stays behind the planes of the faces on
   its edge; every point of a vertex tuck behind the plane of every face around its vertex where
-  that vertex is locally convex, and at a saddle behind the face over it seen along the joint
-  axis (re-chosen after each solve); all by MARGIN_REL of the mean edge, as one-sided residuals
+  that vertex is locally convex; at a saddle first behind every face around it too (the cone
+  that holds its joint axis: below every plane of the fan is below the surface), and where that
+  tuck does not fold, behind the face over each point seen along the joint axis (re-chosen after
+  each solve: between two points each behind the face over it, a tuck face can still cross a
+  face of the fan, the bunny's vertices 1, 74, 77); all by MARGIN_REL of the mean edge, as one-sided residuals
   max(0, n.X - c) / edge. On a closed mesh a point that still reaches through the solid is held
   behind the face it came out of (an active set, OUTSIDE_ROUNDS rounds).
 - Decomposition: the middle of every fin (between its two crimped ends) is held flat in the plane
@@ -487,12 +490,14 @@ def _locally_convex(mesh: PolyMesh, around_vertex: list[list[int]], normals: np.
 
 
 def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray,
-                     margin_rel: float = MARGIN_REL) -> tuple[HalfSpaces, np.ndarray]:
+                     margin_rel: float = MARGIN_REL) -> tuple[HalfSpaces, np.ndarray, HalfSpaces]:
     """The half-spaces that keep each tuck point behind the surface near its element: a point of an
     edge tuck behind the planes of the faces on that edge, a point of a vertex tuck at a locally
     convex vertex behind the plane of every face around it (margin: `margin_rel` x the scaled
-    mean edge). At a saddle or concave vertex those planes cut through the solid, so its tuck
-    points are returned apart, as (class, vertex) rows, for sector_half_spaces."""
+    mean edge). At a saddle or concave vertex those planes cut through the solid far off, so its
+    tuck points are returned apart, as (class, vertex) rows, for sector_half_spaces, and with the
+    cone: the half-spaces of every face around it where its joint axis is behind all of them
+    (below every plane of the fan is below the surface there, but a tuck may need more room)."""
     s = float(cp.mesh_scale)
     V = mesh.vertices * s
     normals, offsets = _face_planes(mesh, s)
@@ -506,8 +511,10 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray,
     scale = float(np.linalg.norm(V[E[:, 0]] - V[E[:, 1]], axis=1).mean()) if len(E) else 1.0
     fixed_cls = np.zeros(len(cls), dtype=bool)
     fixed_cls[cls[surface_mask(cp)]] = True
+    axis = joint_axes(Topology(mesh))[0]
     pairs: set[tuple[int, int]] = set()
     saddle: set[tuple[int, int]] = set()
+    cone: set[tuple[int, int]] = set()
     for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
         if el is None or el < 0:
             continue
@@ -517,11 +524,16 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray,
                 pairs.update((c, f) for c in free for f in around_vertex[el])
             else:
                 saddle.update((c, int(el)) for c in free)
+                if around_vertex[el] and (normals[around_vertex[el]] @ axis[el]).max() < 0:
+                    cone.update((c, f) for c in free for f in around_vertex[el])
         elif kind == "edge-tuck":
             pairs.update((c, f) for c in free for f in on_edge.get(el, []))
-    arr = np.array(sorted(pairs), dtype=np.int64).reshape(-1, 2)
-    fixed = HalfSpaces(arr[:, 0], normals[arr[:, 1]], offsets[arr[:, 1]] - margin_rel * scale, scale)
-    return fixed, np.array(sorted(saddle), dtype=np.int64).reshape(-1, 2)
+
+    def rows(chosen: set[tuple[int, int]]) -> HalfSpaces:
+        arr = np.array(sorted(chosen), dtype=np.int64).reshape(-1, 2)
+        return HalfSpaces(arr[:, 0], normals[arr[:, 1]], offsets[arr[:, 1]] - margin_rel * scale, scale)
+
+    return rows(pairs), np.array(sorted(saddle), dtype=np.int64).reshape(-1, 2), rows(cone)
 
 
 @dataclass(frozen=True)
@@ -890,7 +902,9 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
     uniq, inverse = np.unique(cp_pairs[keep], axis=0, return_inverse=True)
     target = np.bincount(inverse.ravel(), weights=d[keep]) / np.bincount(inverse.ravel())
     free = np.flatnonzero((counts > 0) & ~fixed_cls)
-    behind, saddle = tuck_half_spaces(cp, mesh, cls)
+    behind, saddle, cone = tuck_half_spaces(cp, mesh, cls)
+    in_cone = np.zeros(len(Xc), dtype=bool)
+    in_cone[cone.point] = True
     scale = float(cp.mesh_scale)
     surface = ScaledSurface.of(mesh, scale, behind.scale)
     parts = _components(free, uniq, fixed_cls)
@@ -899,7 +913,16 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
     failed_at: list[str] = []  # the mesh vertex of each failed tuck
     hint = "try another cut or root face, or --fold approximate"
     point_margin = np.full(len(Y), MARGIN_REL)  # how far behind the surface each class is held
+    coned = np.zeros(len(Y), dtype=bool)  # classes of the groups folded within their saddles' cones
     for part in parts:
+        if in_cone[part].any():
+            # a saddle's tuck: first within the cone, behind every face around it (else it can
+            # cross a face of its own fan between two points each behind the face over it)
+            Y2, worst, front = _solve_part(Y, part, uniq, target, behind.extended(cone), saddle, surface, tol,
+                                           max_iter)
+            if _folds(worst, front):
+                Y, coned[part] = Y2, True
+                continue
         Y, worst, front = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter)
         if not _folds(worst, front):
             # start again from an umbrella around the joint axis
@@ -976,7 +999,8 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
             for part in parts:
                 if touched.intersection(part.tolist()):
                     margin = float(point_margin[part[0]])
-                    Y, worst, front = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter,
+                    held = behind.extended(cone) if coned[part[0]] else behind
+                    Y, worst, front = _solve_part(Y, part, uniq, target, held, saddle, surface, tol, max_iter,
                                                   margin)
                     if not _folds(worst, front, margin):  # fail fast: no later round mends it
                         f = _tuck_face(cp, cls, part)

@@ -12,9 +12,10 @@ it, which is an isometry on each face, and every face that the plane crosses is 
 a new crease (the creases on the plane of reflection, whose assignments come out alike, as the
 paper's open sink has them). One reflection brings a point at depth z to 2 h - z, which is above
 the surface where z > 2 h; a deeper tuck (the bunny's reach 13 d') is sunk again and again, about
-the planes h + n p (p = h - SINK_TOP h, n = 1, 2, ...), folded back and forth between the depths h
-and SINK_TOP h like an accordion: the part between two planes is reflected or moved along the
-axis, again an isometry. The part beyond the plane must be the vertex tuck's own: when the
+the planes h + n p (p = h - top, n = 1, 2, ...), folded back and forth between the depths h and
+top = SINK_TOPS[0] h like an accordion: the part between two planes is reflected or moved along
+the axis, again an isometry (a tuck that shows more that way is tried again with the deeper top
+SINK_TOPS[1] h: more layers, each narrower, nearer the proxy's end). The part beyond the plane must be the vertex tuck's own: when the
 region beyond the plane reaches a surface corner, another vertex's tuck, or a face a plane
 crosses more than twice, or when the sunk form fails the folded-form checks (isometry, surface,
 angles) or shows its tuck more (more of its faces crossing a surface face, more tuck points
@@ -38,7 +39,7 @@ from .solve import mesh_tuck_proxy
 from .tuck_proxy import mean_edge_length, slack_entry
 
 SIDE_REL = 1e-9  # a point within this (x the depth) of the plane is on it
-SINK_TOP = 0.5  # a tuck deeper than 2 h - top is folded back and forth between h and top = this x h
+SINK_TOPS = (0.5, 0.8)  # a tuck deeper than 2 h - top is folded back and forth between h and top = this x h
 
 
 def tuck_depths(cp: CreasePattern, X: np.ndarray, axis: np.ndarray, origin: np.ndarray) -> np.ndarray:
@@ -184,14 +185,15 @@ class _Sink:
 
 
 def _sunk(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, deep: list[tuple[int, float]], origin: np.ndarray,
-          axis: np.ndarray, before: dict[int, int]) -> tuple[CreasePattern | None, list[int]]:
-    """(The pattern with the tucks `deep` (vertex, depth) sunk and its folded form checked, []),
-    or (None, the vertices to leave out): the one whose sink cannot be done, the one whose tuck
-    fails the isometry check, or those whose tucks show more than `before` (vertex -> count,
-    -1 -> tuck points outside; _shown); none where the failed check names no sunk vertex."""
+          axis: np.ndarray, top: float, before: dict[int, int]) -> tuple[CreasePattern | None, list[int]]:
+    """(The pattern with the tucks `deep` (vertex, depth) sunk, folded back and forth between the
+    depths h and top x h, and its folded form checked, []), or (None, the vertices to leave out):
+    the one whose sink cannot be done, the one whose tuck fails the isometry check, or those whose
+    tucks show more than `before` (vertex -> count, -1 -> tuck points outside; _shown); none
+    where the failed check names no sunk vertex."""
     step = _Sink(cp, X)
     for i, h in deep:
-        if not step.apply(i, origin[i], axis[i], h, SINK_TOP * h):
+        if not step.apply(i, origin[i], axis[i], h, top * h):
             return None, [i]
     try:
         trial = with_fold_angles(step.pattern(cp), step.X, mesh, hidden=False)
@@ -208,6 +210,28 @@ def _sunk(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, deep: list[tuple[int
         return None, []
     worse = [v for v, n in zip(vertices, now[:-1].tolist()) if n > before[v]]
     return (None, worse) if worse else (trial, [])
+
+
+def _sink_all(cp: CreasePattern, mesh: PolyMesh, deep: list[tuple[int, float]], origin: np.ndarray,
+              axis: np.ndarray, top: float, before: dict[int, int]) -> tuple[CreasePattern, set[int]]:
+    """The pattern with as many of the tucks `deep` sunk (top: a share of SINK_TOPS) as pass _sunk's checks,
+    and which: all at once, leaving out the tucks a check names each time; where one names none,
+    one at a time."""
+    todo = deep
+    while todo:
+        trial, drop = _sunk(cp, cp.folded, mesh, todo, origin, axis, top, before)
+        if trial is not None:
+            return trial, {i for i, _ in todo}
+        if not drop:
+            sunk = set()
+            for i, h in todo:
+                one, _ = _sunk(cp, cp.folded, mesh, [(i, h)], origin, axis, top, before)
+                if one is not None:
+                    cp = one
+                    sunk.add(i)
+            return cp, sunk
+        todo = [(i, h) for i, h in todo if i not in drop]
+    return cp, set()
 
 
 def _shown(cp: CreasePattern, mesh: PolyMesh, vertices: list[int]) -> np.ndarray:
@@ -243,20 +267,10 @@ def sink_folds(cp: CreasePattern, mesh: PolyMesh) -> tuple[CreasePattern, dict]:
             deep.append((i, h))
     shown = _shown(cp, mesh, [i for i, _ in deep])
     before = {**{i: int(n) for (i, _), n in zip(deep, shown[:-1])}, -1: int(shown[-1])}
-    # all at once, leaving out the tucks a check names each time; where one names none, one at a time
-    sunk, todo = 0, deep
-    while todo:
-        trial, drop = _sunk(cp, X, mesh, todo, origin, axis, before)
-        if trial is not None:
-            cp, sunk = trial, len(todo)
-            break
-        if not drop:
-            for i, h in todo:
-                one, _ = _sunk(cp, cp.folded, mesh, [(i, h)], origin, axis, before)
-                if one is not None:
-                    cp, sunk = one, sunk + 1
-            break
-        todo = [(i, h) for i, h in todo if i not in drop]
+    sunk: set[int] = set()
+    for top in SINK_TOPS:  # a tuck that shows more at one top is tried again with a deeper one
+        cp, now = _sink_all(cp, mesh, [(i, h) for i, h in deep if i not in sunk], origin, axis, top, before)
+        sunk |= now
     X = cp.folded
     depth = tuck_depths(cp, X, axis, origin)
     has_tuck = np.zeros(mesh.n_vertices, dtype=bool)
@@ -265,4 +279,4 @@ def sink_folds(cp: CreasePattern, mesh: PolyMesh) -> tuple[CreasePattern, dict]:
             has_tuck[el] = True
     slack = np.where(has_tuck, (proxy_depth - depth) / (mean_edge_length(mesh) * s), np.nan)
     entry = slack_entry(slack, lambda k: f"vertex {k}", tol=1e-7)
-    return cp, {"sunk": sunk, "12": {**entry, "condition": "d_vert <= d' (vertex tuck depth, after sink folds)"}}
+    return cp, {"sunk": len(sunk), "12": {**entry, "condition": "d_vert <= d' (vertex tuck depth, after sink folds)"}}

@@ -18,7 +18,9 @@ Construction:
   distance `offset` from the nearest face plane), capped at `max_stretch * offset` and at
   HIT_SHARE of the way to the first surface triangle it points at (first_hits); then every
   pair of proxy triangles that share no corner (strip against strip, strip against surface) is
-  tested for intersection, and the axes of intersecting triangles are shortened until none is left.
+  tested for intersection, and the axes of intersecting triangles are shortened until none is left
+  (an axis still in an intersection after max_rounds shrinks, which happens where shrunk axis
+  ends touch a surface triangle's corners, gets depth 0: no room for a tuck there).
 - Strips: edge ij gives the quad v_i, v_j, v_j + d'(j) a_j, v_i + d'(i) a_i, as two triangles.
 - d'(i) is the trimmed axis length; tau'(i, j) the angle at v_i between the axis and edge ij.
 
@@ -546,8 +548,6 @@ def _trim(mesh: PolyMesh, axis: np.ndarray, depth: np.ndarray, max_rounds: int) 
         hit = _triangle_pairs_overlap(tris[sub[:, 0]], tris[sub[:, 1]], 0.0)
         if not hit.any():
             return depth, rounds
-        if rounds == max_rounds:
-            break
         bad = sub[hit]
         # Shorten, per intersecting pair, the longest axis among its corners (the one that spears
         # through; the others are left alone unless they are as long).
@@ -555,12 +555,14 @@ def _trim(mesh: PolyMesh, axis: np.ndarray, depth: np.ndarray, max_rounds: int) 
         length = np.where(corners >= 0, depth[np.maximum(corners, 0)], -1.0)
         longest = length >= length.max(axis=1, keepdims=True) * (1 - 1e-9)
         shrink = np.unique(corners[longest & (corners >= 0)])
-        depth[shrink] *= SHRINK
+        # still touching after max_rounds shrinks (a strip whose axis ends have shrunk onto the
+        # corners of a surface triangle it shares no corner with): no proxy depth there
+        depth[shrink] = depth[shrink] * SHRINK if rounds < max_rounds else 0.0
         changed = np.zeros(nv + 1, dtype=bool)
         changed[shrink] = True
         touched = changed[ends_of].any(axis=1)  # (T,) triangles with a shortened axis
         test = touched[pairs[:, 0]] | touched[pairs[:, 1]]
-    raise AssertionError(f"tuck proxy still intersects itself after {max_rounds} trimming rounds")
+    return depth, max_rounds
 
 
 # --------------------------------------------------------------------------- the proxy

@@ -1,6 +1,7 @@
 """Benchmark of the folded form (issue 4): per example, the full design time, the exact folded form
 (crimp creases + fold_exact: time, and whether it folds or where it refuses), the sink folds (time,
-tucks sunk, condition (12)'s smallest slack and failures), the folded-form checks and the preview
+tucks sunk, condition (12)'s smallest slack and failures), whether the tucks are then hidden
+(check_hidden: "no" with the failed check in the note), the folded-form checks and the preview
 render time. "isometry" is the worst relative length error of the folded form the
 pattern keeps (crease's approximate one where fold_exact refuses). Target: the bunny's design including the folded form within 1.5 s.
 
@@ -26,7 +27,7 @@ def main(names: list[str], keep_going: bool = False) -> None:
     from origamifab.mesh.load import load_mesh
     from origamifab.origamizer.design import design
     from origamifab.origamizer.crimp import add_crimps
-    from origamifab.origamizer.folded_form import fold_exact
+    from origamifab.origamizer.folded_form import check_hidden, fold_exact
     from origamifab.origamizer.preview3d import render_preview
     from origamifab.origamizer.sink import sink_folds
     from origamifab.pattern.verify_folded import verify_folded
@@ -38,7 +39,7 @@ def main(names: list[str], keep_going: bool = False) -> None:
         mesh = load_mesh(EXAMPLES / f"{name}.obj")
         t0 = time.perf_counter()
         try:
-            cp, _ = design(mesh, split_10=True)  # the layout design --fold exact folds
+            cp, _ = design(mesh, split_10=True, split_11=True)  # the layout design --fold exact folds
         except DesignError as exc:
             print(f"{name:<11}{mesh.n_faces:>6}{'-':>9}{time.perf_counter() - t0:>9.2f}{'-':>8}  {'-':<6}"
                   f"{'-':>9}{'-':>7}{'-':>5}{'-':>11}{'-':>10}  design fails: {str(exc)[:70]}")
@@ -47,7 +48,7 @@ def main(names: list[str], keep_going: bool = False) -> None:
         t1 = time.perf_counter()
         note, sink = "", ("-", "-", "-")
         try:
-            cp = fold_exact(add_crimps(cp), mesh, keep_going=keep_going)
+            cp = fold_exact(add_crimps(cp), mesh, keep_going=keep_going, hidden=False)
             exact = "yes"
         except DesignError as exc:
             exact, note = "no", str(exc)[:170]
@@ -57,6 +58,10 @@ def main(names: list[str], keep_going: bool = False) -> None:
             cp, rep = sink_folds(cp, mesh)
             c12 = rep["12"]
             sink = (f"{time.perf_counter() - t2:.2f}", str(rep["sunk"]), f"{c12['min_slack']:.3g}/{c12['violations']}")
+            try:
+                check_hidden(cp, mesh)  # as design does, after the sinks
+            except DesignError as exc:
+                exact, note = "no", str(exc)[:170]
         iso = verify_folded(cp, mesh).check("isometry").worst
         with tempfile.TemporaryDirectory() as tmp:
             t_prev = render_preview(cp, Path(tmp) / "p.png")
