@@ -56,21 +56,22 @@ Method, from the crease pattern and the mesh only:
   gives one of each fully flat crimp pair its mountain, for Maekawa's theorem).
 
 What works and what does not (measured, tests/bench/bench_folded.py): the designed cube,
-octahedron, saddle, bump (0.1-1 s) and torus (~2.3 s, active-set rounds) fold exactly; so do 11
-of 12 random 2 x 2 height fields (5 before the boundary fins were turned, 9 before the
-restarts). The twelfth fails at a boundary tuck that is a long thin spike between two wide
-boundary fins (stretched 60%, from every start tried). Condition (10), tau >= tau' (the paper's
-route: fin ends on the joint axis), is not needed everywhere (the random fields fold with it
-violated at most vertices), but where it fails badly tucks rarely fold: the bunny's 9 failing
-tucks (of 220) were all at vertices with (10) below -0.3. design --fold exact therefore splits
-the edge molecules where (10) fails (solve's split_10, Section 7.2); with the fin turns every
-bunny tuck then folds behind the planes of its faces, and the bunny fails at the crossing
-check: 656 tuck faces (most at vertices 77, 74, 36, far from the turned fins) cross surface
-faces. The half-spaces hold tuck points behind planes, not tuck faces behind the surface; where
-the surface is not convex that is not enough. Tucks deeper than the
-tuck proxy are sink-folded afterwards (sink.py). A flat crease (+-180) keeps its designed sign,
-except in a fully flat crimp pair, where one becomes a mountain (Maekawa); the layer order
-that decides which one is not computed, and Maekawa is reported (check_maekawa), not enforced.
+octahedron, saddle, bump (0.1-1 s) and torus (~5 s: its layout split for (11) has 1400 faces)
+fold exactly, and every tuck is then hidden; so do 11 of 12 random 2 x 2 height fields. The
+twelfth fails at a boundary tuck that is a long thin spike between two wide boundary fins
+(stretched 60%, from every start tried). design --fold exact splits the edge molecules where
+the width condition (11) or the tuck angle condition (10) fails (solve's split_11 and split_10,
+Section 7): where (10) fails badly tucks rarely fold (the bunny's 9 failing tucks of 220 were all
+at vertices with (10) below -0.3), and an edge tuck wider than (11) allows reaches out of the
+proxy. On the bunny every vertex tuck then folds (48 s) and the sinks bring 34 of them within the
+proxy (some were 13 d' deep), but 328 tuck faces still cross surface faces: edge tucks at
+concave ends (the fins of edges 390, 369, 268 cross faces around their end vertices), vertex 36's
+accordion (its layers, though deeper than the proxy's half, reach in front of two faces of its
+fan) and vertex 115. The half-spaces hold tuck points behind planes, not tuck faces behind the
+surface; where the surface is not convex that is not always enough. A flat crease (+-180) keeps
+its designed sign, except in a fully flat crimp pair, where one becomes a mountain (Maekawa);
+the layer order that decides which one is not computed, and Maekawa is reported
+(check_maekawa), not enforced.
 """
 
 from __future__ import annotations
