@@ -576,7 +576,7 @@ def test_saddle_tucks_fold_within_the_cone_of_their_fan():
     cp, _ = design(mesh, split_10=True, split_11=True)
     out = fold_exact(add_crimps(cp), mesh)
     s = float(out.mesh_scale)
-    normals, offsets = ff._face_planes(mesh, s)
+    normals, offsets = ff.face_planes(mesh, s)
     around = [[f for f, face in enumerate(mesh.faces) if v in face] for v in range(mesh.n_vertices)]
     convex = ff._locally_convex(mesh, around, normals, s)
     axis = ff.joint_axes(Topology(mesh))[0]

@@ -320,7 +320,7 @@ def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.nd
     return X, r[: len(P)]
 
 
-def _face_planes(mesh: PolyMesh, scale: float) -> tuple[np.ndarray, np.ndarray]:
+def face_planes(mesh: PolyMesh, scale: float) -> tuple[np.ndarray, np.ndarray]:
     """(outward unit normal, normal . centroid) of every mesh face, scaled by `scale`."""
     V = mesh.vertices * scale
     normals = np.zeros((mesh.n_faces, 3))
@@ -425,7 +425,7 @@ def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls:
         if kind == "surface":
             for a, b in zip(face, face[1:] + face[:1]):
                 face_of_side[tuple(sorted((int(cls[a]), int(cls[b]))))] = el
-    normals, _ = _face_planes(mesh, float(cp.mesh_scale))
+    normals, _ = face_planes(mesh, float(cp.mesh_scale))
     on_edge = _edge_faces(mesh)
     in_vertex_tuck = np.zeros(len(cls), dtype=bool)
     for face, kind in zip(cp.faces, cp.face_kind):
@@ -501,7 +501,7 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray,
     (below every plane of the fan is below the surface there, but a tuck may need more room)."""
     s = float(cp.mesh_scale)
     V = mesh.vertices * s
-    normals, offsets = _face_planes(mesh, s)
+    normals, offsets = face_planes(mesh, s)
     around_vertex: list[list[int]] = [[] for _ in range(mesh.n_vertices)]
     for f, face in enumerate(mesh.faces):
         for v in face:
@@ -553,7 +553,7 @@ class ScaledSurface:
     @staticmethod
     def of(mesh: PolyMesh, scale: float, edge: float) -> "ScaledSurface":
         V = mesh.vertices * scale
-        normals, offsets = _face_planes(mesh, scale)
+        normals, offsets = face_planes(mesh, scale)
         corners: dict[int, list[tuple[int, np.ndarray, np.ndarray]]] = {}
         for f, face in enumerate(mesh.faces):
             for k, v in enumerate(face):

@@ -34,12 +34,14 @@ from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
 from ..pattern.crease_pattern import CreasePattern
 from ..pattern.verify_folded import check_inside, check_isometry, crossing_faces
-from .folded_form import ISOMETRY_TOL, with_fold_angles
+from .folded_form import ISOMETRY_TOL, MARGIN_REL, face_planes, with_fold_angles
 from .solve import mesh_tuck_proxy
 from .tuck_proxy import mean_edge_length, slack_entry
 
 SIDE_REL = 1e-9  # a point within this (x the depth) of the plane is on it
 SINK_TOPS = (0.5, 0.8)  # a tuck deeper than 2 h - top is folded back and forth between h and top = this x h
+MAX_TOP = 0.9  # the top _cone_top asks for, at most this x h
+MAX_PLANES = 64  # a tuck that would need more planes is not sunk
 
 
 def tuck_depths(cp: CreasePattern, X: np.ndarray, axis: np.ndarray, origin: np.ndarray) -> np.ndarray:
@@ -106,7 +108,10 @@ class _Sink:
         p = h - top
         deepest = max(float(z[face].max()) for face, k, el in zip(self.faces, self.kind, self.element)
                       if k == "vertex-tuck" and el == i)
-        for n in range(max(1, int(np.ceil((deepest - h) / p)))):
+        planes = max(1, int(np.ceil((deepest - h) / p)))
+        if planes > MAX_PLANES:
+            return False
+        for n in range(planes):
             if not self._split(i, z, h + n * p):
                 return False
             z = (self.X - origin) @ axis  # with the points the split added
@@ -184,22 +189,22 @@ class _Sink:
         return True
 
 
-def _sunk(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, deep: list[tuple[int, float]], origin: np.ndarray,
-          axis: np.ndarray, top: float, before: dict[int, int]) -> tuple[CreasePattern | None, list[int]]:
-    """(The pattern with the tucks `deep` (vertex, depth) sunk, folded back and forth between the
-    depths h and top x h, and its folded form checked, []), or (None, the vertices to leave out):
+def _sunk(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, deep: list[tuple[int, float, float]],
+          origin: np.ndarray, axis: np.ndarray, before: dict[int, int]) -> tuple[CreasePattern | None, list[int]]:
+    """(The pattern with the tucks `deep` (vertex, depth h, top) sunk, folded back and forth between
+    the depths h and top, and its folded form checked, []), or (None, the vertices to leave out):
     the one whose sink cannot be done, the one whose tuck fails the isometry check, or those whose
     tucks show more than `before` (vertex -> count, -1 -> tuck points outside; _shown); none
     where the failed check names no sunk vertex."""
     step = _Sink(cp, X)
-    for i, h in deep:
-        if not step.apply(i, origin[i], axis[i], h, top * h):
+    for i, h, top in deep:
+        if not step.apply(i, origin[i], axis[i], h, top):
             return None, [i]
     try:
         trial = with_fold_angles(step.pattern(cp), step.X, mesh, hidden=False)
     except DesignError:
         return None, []
-    vertices = sorted({i for i, _ in deep})
+    vertices = sorted({i for i, _, _ in deep})
     iso = check_isometry(trial, trial.folded, rel_tol=ISOMETRY_TOL)
     if not iso.ok:
         f = int(iso.where.split()[1]) if iso.where.startswith("face ") else -1
@@ -212,26 +217,45 @@ def _sunk(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, deep: list[tuple[int
     return (None, worse) if worse else (trial, [])
 
 
-def _sink_all(cp: CreasePattern, mesh: PolyMesh, deep: list[tuple[int, float]], origin: np.ndarray,
-              axis: np.ndarray, top: float, before: dict[int, int]) -> tuple[CreasePattern, set[int]]:
-    """The pattern with as many of the tucks `deep` sunk (top: a share of SINK_TOPS) as pass _sunk's checks,
+def _sink_all(cp: CreasePattern, mesh: PolyMesh, deep: list[tuple[int, float, float]], origin: np.ndarray,
+              axis: np.ndarray, before: dict[int, int]) -> tuple[CreasePattern, set[int]]:
+    """The pattern with as many of the tucks `deep` (vertex, h, top) sunk as pass _sunk's checks,
     and which: all at once, leaving out the tucks a check names each time; where one names none,
     one at a time."""
     todo = deep
     while todo:
-        trial, drop = _sunk(cp, cp.folded, mesh, todo, origin, axis, top, before)
+        trial, drop = _sunk(cp, cp.folded, mesh, todo, origin, axis, before)
         if trial is not None:
-            return trial, {i for i, _ in todo}
+            return trial, {i for i, _, _ in todo}
         if not drop:
             sunk = set()
-            for i, h in todo:
-                one, _ = _sunk(cp, cp.folded, mesh, [(i, h)], origin, axis, top, before)
+            for one_tuck in todo:
+                one, _ = _sunk(cp, cp.folded, mesh, [one_tuck], origin, axis, before)
                 if one is not None:
                     cp = one
-                    sunk.add(i)
+                    sunk.add(one_tuck[0])
             return cp, sunk
-        todo = [(i, h) for i, h in todo if i not in drop]
+        todo = [t for t in todo if t[0] not in drop]
     return cp, set()
+
+
+def _cone_top(cp: CreasePattern, X: np.ndarray, i: int, h: float, origin: np.ndarray, axis: np.ndarray,
+              normals: np.ndarray, fan: list[int], margin: float) -> float:
+    """The shallowest depth to which vertex i's tuck can be folded back with every point beyond h
+    (its offset from the axis kept) still `margin` behind every face of its fan (0 where the axis
+    is not behind them all, or nothing lies beyond h)."""
+    n = normals[fan]
+    down = -(n @ axis)  # > 0 for a face the axis goes behind
+    if not len(fan) or down.min() <= 0:
+        return 0.0
+    mine = np.unique(np.concatenate([np.asarray(face) for face, k, el in zip(cp.faces, cp.face_kind, cp.face_element)
+                                     if k == "vertex-tuck" and el == i]))
+    z = (X[mine] - origin) @ axis
+    beyond = z > h
+    if not beyond.any():
+        return 0.0
+    r = X[mine[beyond]] - origin - z[beyond, None] * axis  # offsets from the axis
+    return float(((r @ n.T + margin) / down).max())
 
 
 def _shown(cp: CreasePattern, mesh: PolyMesh, vertices: list[int]) -> np.ndarray:
@@ -267,9 +291,17 @@ def sink_folds(cp: CreasePattern, mesh: PolyMesh) -> tuple[CreasePattern, dict]:
             deep.append((i, h))
     shown = _shown(cp, mesh, [i for i, _ in deep])
     before = {**{i: int(n) for (i, _), n in zip(deep, shown[:-1])}, -1: int(shown[-1])}
+    normals, _ = face_planes(mesh, s)
+    fans = [[f for f, face in enumerate(mesh.faces) if i in face] for i in range(mesh.n_vertices)]
+    margin = MARGIN_REL * mean_edge_length(mesh) * s
+    cone = {i: _cone_top(cp, X, i, h, origin[i], axis[i], normals, fans[i], margin) for i, h in deep}
     sunk: set[int] = set()
-    for top in SINK_TOPS:  # a tuck that shows more at one top is tried again with a deeper one
-        cp, now = _sink_all(cp, mesh, [(i, h) for i, h in deep if i not in sunk], origin, axis, top, before)
+    # first with the top that keeps the folded-back points behind the fan; then, for the tucks
+    # that cannot be sunk so (too many planes) or show more, with each of SINK_TOPS
+    tops = [{i: min(max(SINK_TOPS[0] * h, cone[i]), MAX_TOP * h) for i, h in deep}]
+    tops += [{i: share * h for i, h in deep} for share in SINK_TOPS]
+    for top in tops:
+        cp, now = _sink_all(cp, mesh, [(i, h, top[i]) for i, h in deep if i not in sunk], origin, axis, before)
         sunk |= now
     X = cp.folded
     depth = tuck_depths(cp, X, axis, origin)
