@@ -20,7 +20,10 @@ Method, from the crease pattern and the mesh only:
   that holds its joint axis: below every plane of the fan is below the surface), and where that
   tuck does not fold, behind the face over each point seen along the joint axis (re-chosen after
   each solve: between two points each behind the face over it, a tuck face can still cross a
-  face of the fan, the bunny's vertices 1, 74, 77); all by MARGIN_REL of the mean edge, as one-sided residuals
+  face of the fan, the bunny's vertices 1, 74, 77); first of all with the free points of the
+  edge tucks (the fins' crimped ends) behind every face around the nearer end of their edge too,
+  where that vertex is convex or has such a cone (a fin's end can cross a face there: the
+  bunny's fins of edges 369, 268); all by MARGIN_REL of the mean edge, as one-sided residuals
   max(0, n.X - c) / edge. On a closed mesh a point that still reaches through the solid is held
   behind the face it came out of (an active set, OUTSIDE_ROUNDS rounds).
 - Decomposition: the middle of every fin (between its two crimped ends) is held flat in the plane
@@ -63,11 +66,10 @@ twelfth fails at a boundary tuck that is a long thin spike between two wide boun
 the width condition (11) or the tuck angle condition (10) fails (solve's split_11 and split_10,
 Section 7): where (10) fails badly tucks rarely fold (the bunny's 9 failing tucks of 220 were all
 at vertices with (10) below -0.3), and an edge tuck wider than (11) allows reaches out of the
-proxy. On the bunny every vertex tuck then folds (48 s) and the sinks bring 34 of them within the
-proxy (some were 13 d' deep), but 328 tuck faces still cross surface faces: edge tucks at
-concave ends (the fins of edges 390, 369, 268 cross faces around their end vertices), vertex 36's
-accordion (its layers, though deeper than the proxy's half, reach in front of two faces of its
-fan) and vertex 115. The half-spaces hold tuck points behind planes, not tuck faces behind the
+proxy. On the bunny every vertex tuck then folds (54 s) and the sinks bring 34 of them within the
+proxy (some were 13 d' deep), but 142 tuck faces still cross surface faces: mostly fin ends at
+their end vertices (the fin of edge 390, at vertex 29, where a fin is turned; edges 268, 364),
+and vertex 115's and 138's tucks, which reach faces elsewhere. The half-spaces hold tuck points behind planes, not tuck faces behind the
 surface; where the surface is not convex that is not always enough. A flat crease (+-180) keeps
 its designed sign, except in a fully flat crimp pair, where one becomes a mountain (Maekawa);
 the layer order that decides which one is not computed, and Maekawa is reported
@@ -490,15 +492,19 @@ def _locally_convex(mesh: PolyMesh, around_vertex: list[list[int]], normals: np.
     return out
 
 
-def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray,
-                     margin_rel: float = MARGIN_REL) -> tuple[HalfSpaces, np.ndarray, HalfSpaces]:
+def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_rel: float = MARGIN_REL,
+                     held: np.ndarray | None = None,
+                     start: np.ndarray | None = None) -> tuple[HalfSpaces, np.ndarray, HalfSpaces, HalfSpaces]:
     """The half-spaces that keep each tuck point behind the surface near its element: a point of an
     edge tuck behind the planes of the faces on that edge, a point of a vertex tuck at a locally
     convex vertex behind the plane of every face around it (margin: `margin_rel` x the scaled
     mean edge). At a saddle or concave vertex those planes cut through the solid far off, so its
     tuck points are returned apart, as (class, vertex) rows, for sector_half_spaces, and with the
     cone: the half-spaces of every face around it where its joint axis is behind all of them
-    (below every plane of the fan is below the surface there, but a tuck may need more room)."""
+    (below every plane of the fan is below the surface there, but a tuck may need more room).
+    Last, the ends: with `held` (classes that never move) and `start` (class positions), every
+    other point of an edge tuck behind every face around the nearer end of its edge, where that
+    vertex is convex or has a cone (a fin's crimped end, which can cross a face there)."""
     s = float(cp.mesh_scale)
     V = mesh.vertices * s
     normals, offsets = face_planes(mesh, s)
@@ -516,6 +522,9 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray,
     pairs: set[tuple[int, int]] = set()
     saddle: set[tuple[int, int]] = set()
     cone: set[tuple[int, int]] = set()
+    ends: set[tuple[int, int]] = set()
+    coned = np.array([bool(fan) and bool((normals[fan] @ axis[v]).max() < 0) for v, fan in enumerate(around_vertex)],
+                     dtype=bool).reshape(-1)
     for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
         if el is None or el < 0:
             continue
@@ -525,16 +534,22 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray,
                 pairs.update((c, f) for c in free for f in around_vertex[el])
             else:
                 saddle.update((c, int(el)) for c in free)
-                if around_vertex[el] and (normals[around_vertex[el]] @ axis[el]).max() < 0:
+                if coned[el]:
                     cone.update((c, f) for c in free for f in around_vertex[el])
         elif kind == "edge-tuck":
             pairs.update((c, f) for c in free for f in on_edge.get(el, []))
+            if held is not None and start is not None:
+                a, b = E[el]
+                for c in free:
+                    v = a if np.linalg.norm(start[c] - V[a]) <= np.linalg.norm(start[c] - V[b]) else b
+                    if not held[c] and (convex[v] or coned[v]):
+                        ends.update((c, f) for f in around_vertex[v])
 
     def rows(chosen: set[tuple[int, int]]) -> HalfSpaces:
         arr = np.array(sorted(chosen), dtype=np.int64).reshape(-1, 2)
         return HalfSpaces(arr[:, 0], normals[arr[:, 1]], offsets[arr[:, 1]] - margin_rel * scale, scale)
 
-    return rows(pairs), np.array(sorted(saddle), dtype=np.int64).reshape(-1, 2), rows(cone)
+    return rows(pairs), np.array(sorted(saddle), dtype=np.int64).reshape(-1, 2), rows(cone), rows(ends)
 
 
 @dataclass(frozen=True)
@@ -903,9 +918,10 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
     uniq, inverse = np.unique(cp_pairs[keep], axis=0, return_inverse=True)
     target = np.bincount(inverse.ravel(), weights=d[keep]) / np.bincount(inverse.ravel())
     free = np.flatnonzero((counts > 0) & ~fixed_cls)
-    behind, saddle, cone = tuck_half_spaces(cp, mesh, cls)
-    in_cone = np.zeros(len(Xc), dtype=bool)
+    behind, saddle, cone, ends = tuck_half_spaces(cp, mesh, cls, held=fixed_cls, start=Xc)
+    in_cone, in_ends = np.zeros(len(Xc), dtype=bool), np.zeros(len(Xc), dtype=bool)
     in_cone[cone.point] = True
+    in_ends[ends.point] = True
     scale = float(cp.mesh_scale)
     surface = ScaledSurface.of(mesh, scale, behind.scale)
     parts = _components(free, uniq, fixed_cls)
@@ -914,16 +930,20 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
     failed_at: list[str] = []  # the mesh vertex of each failed tuck
     hint = "try another cut or root face, or --fold approximate"
     point_margin = np.full(len(Y), MARGIN_REL)  # how far behind the surface each class is held
-    coned = np.zeros(len(Y), dtype=bool)  # classes of the groups folded within their saddles' cones
+    kept = np.zeros(len(Y), dtype=int)  # classes of the groups folded with the ends (2) or the cones (1)
     for part in parts:
-        if in_cone[part].any():
-            # a saddle's tuck: first within the cone, behind every face around it (else it can
-            # cross a face of its own fan between two points each behind the face over it)
-            Y2, worst, front = _solve_part(Y, part, uniq, target, behind.extended(cone), saddle, surface, tol,
-                                           max_iter)
+        # first with the fins' ends behind the faces around their vertices, and a saddle's tuck
+        # within its cone, behind every face around it (else it can cross a face of its own fan
+        # between two points each behind the face over it); then with the cone alone
+        extra = [(2, behind.extended(cone).extended(ends))] if in_ends[part].any() else []
+        extra += [(1, behind.extended(cone))] if in_cone[part].any() else []
+        for level, held in extra:
+            Y2, worst, front = _solve_part(Y, part, uniq, target, held, saddle, surface, tol, max_iter)
             if _folds(worst, front):
-                Y, coned[part] = Y2, True
-                continue
+                Y, kept[part] = Y2, level
+                break
+        if kept[part[0]]:
+            continue
         Y, worst, front = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter)
         if not _folds(worst, front):
             # start again from an umbrella around the joint axis
@@ -1000,7 +1020,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
             for part in parts:
                 if touched.intersection(part.tolist()):
                     margin = float(point_margin[part[0]])
-                    held = behind.extended(cone) if coned[part[0]] else behind
+                    held = [behind, behind.extended(cone), behind.extended(cone).extended(ends)][kept[part[0]]]
                     Y, worst, front = _solve_part(Y, part, uniq, target, held, saddle, surface, tol, max_iter,
                                                   margin)
                     if not _folds(worst, front, margin):  # fail fast: no later round mends it
