@@ -23,7 +23,7 @@ Method, from the crease pattern and the mesh only:
   face of the fan, the bunny's vertices 1, 74, 77); first of all with the free points of the
   edge tucks (the fins' crimped ends) behind every face around the nearer end of their edge too,
   where that vertex is convex or has such a cone (a fin's end can cross a face there: the
-  bunny's fins of edges 369, 268); all by MARGIN_REL of the mean edge, as one-sided residuals
+  bunny's fin of edge 369); all by MARGIN_REL of the mean edge, as one-sided residuals
   max(0, n.X - c) / edge. On a closed mesh a point that still reaches through the solid is held
   behind the face it came out of (an active set, OUTSIDE_ROUNDS rounds).
 - Decomposition: the middle of every fin (between its two crimped ends) is held flat in the plane
@@ -69,8 +69,9 @@ at vertices with (10) below -0.3), and an edge tuck wider than (11) allows reach
 proxy. On the bunny every vertex tuck then folds (54 s) and the sinks bring 34 of them within the
 proxy (some were 13 d' deep), but 142 tuck faces still cross surface faces: mostly fin ends at
 their end vertices (the fin of edge 390, at vertex 29, where a fin is turned; edges 268, 364),
-and vertex 115's and 138's tucks, which reach faces elsewhere. The half-spaces hold tuck points behind planes, not tuck faces behind the
-surface; where the surface is not convex that is not always enough. A flat crease (+-180) keeps
+and vertex 115's and 138's tucks, which reach faces elsewhere. The half-spaces hold tuck points
+behind planes, not tuck faces behind the surface; where the surface is not convex that is not
+always enough. A flat crease (+-180) keeps
 its designed sign, except in a fully flat crimp pair, where one becomes a mountain (Maekawa);
 the layer order that decides which one is not computed, and Maekawa is reported
 (check_maekawa), not enforced.
@@ -524,7 +525,7 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_
     cone: set[tuple[int, int]] = set()
     ends: set[tuple[int, int]] = set()
     coned = np.array([bool(fan) and bool((normals[fan] @ axis[v]).max() < 0) for v, fan in enumerate(around_vertex)],
-                     dtype=bool).reshape(-1)
+                     dtype=bool)  # the joint axis behind every face around the vertex
     for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
         if el is None or el < 0:
             continue

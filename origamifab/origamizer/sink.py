@@ -13,11 +13,13 @@ a new crease (the creases on the plane of reflection, whose assignments come out
 paper's open sink has them). One reflection brings a point at depth z to 2 h - z, which is above
 the surface where z > 2 h; a deeper tuck (the bunny's reach 13 d') is sunk again and again, about
 the planes h + n p (p = h - top, n = 1, 2, ...), folded back and forth between the depths h and
-top = SINK_TOPS[0] h like an accordion: the part between two planes is reflected or moved along
-the axis, again an isometry (a tuck that shows more that way is tried again with the deeper top
-SINK_TOPS[1] h: more layers, each narrower, nearer the proxy's end). The part beyond the plane must be the vertex tuck's own: when the
-region beyond the plane reaches a surface corner, another vertex's tuck, or a face a plane
-crosses more than twice, or when the sunk form fails the folded-form checks (isometry, surface,
+top like an accordion: the part between two planes is reflected or moved along the axis, again
+an isometry. The top is first the shallowest depth at which every folded-back point (its offset
+from the axis kept) is still behind every face around the vertex (_cone_top, between
+SINK_TOPS[0] h and MAX_TOP h), then, for a tuck that cannot be sunk so or shows more, each of
+SINK_TOPS x h (a deeper top: more layers, at most MAX_PLANES). The part beyond the plane must
+be the vertex tuck's own: when the region beyond the plane reaches a surface corner, another
+vertex's tuck, or a face a plane crosses more than twice, or when the sunk form fails the folded-form checks (isometry, surface,
 angles) or shows its tuck more (more of its faces crossing a surface face, more tuck points
 outside a closed solid) than before, that vertex is left as it was and (12) is reported violated
 there. The cuts make thin faces, whose diagonals magnify the solve's length errors: fold_exact
@@ -189,14 +191,14 @@ class _Sink:
         return True
 
 
-def _sunk(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, deep: list[tuple[int, float, float]],
-          origin: np.ndarray, axis: np.ndarray, before: dict[int, int]) -> tuple[CreasePattern | None, list[int]]:
+def _sunk(cp: CreasePattern, mesh: PolyMesh, deep: list[tuple[int, float, float]], origin: np.ndarray,
+          axis: np.ndarray, before: dict[int, int]) -> tuple[CreasePattern | None, list[int]]:
     """(The pattern with the tucks `deep` (vertex, depth h, top) sunk, folded back and forth between
     the depths h and top, and its folded form checked, []), or (None, the vertices to leave out):
     the one whose sink cannot be done, the one whose tuck fails the isometry check, or those whose
     tucks show more than `before` (vertex -> count, -1 -> tuck points outside; _shown); none
     where the failed check names no sunk vertex."""
-    step = _Sink(cp, X)
+    step = _Sink(cp, np.asarray(cp.folded, dtype=np.float64))
     for i, h, top in deep:
         if not step.apply(i, origin[i], axis[i], h, top):
             return None, [i]
@@ -224,13 +226,13 @@ def _sink_all(cp: CreasePattern, mesh: PolyMesh, deep: list[tuple[int, float, fl
     one at a time."""
     todo = deep
     while todo:
-        trial, drop = _sunk(cp, cp.folded, mesh, todo, origin, axis, before)
+        trial, drop = _sunk(cp, mesh, todo, origin, axis, before)
         if trial is not None:
             return trial, {i for i, _, _ in todo}
         if not drop:
             sunk = set()
             for one_tuck in todo:
-                one, _ = _sunk(cp, cp.folded, mesh, [one_tuck], origin, axis, before)
+                one, _ = _sunk(cp, mesh, [one_tuck], origin, axis, before)
                 if one is not None:
                     cp = one
                     sunk.add(one_tuck[0])
@@ -292,7 +294,10 @@ def sink_folds(cp: CreasePattern, mesh: PolyMesh) -> tuple[CreasePattern, dict]:
     shown = _shown(cp, mesh, [i for i, _ in deep])
     before = {**{i: int(n) for (i, _), n in zip(deep, shown[:-1])}, -1: int(shown[-1])}
     normals, _ = face_planes(mesh, s)
-    fans = [[f for f, face in enumerate(mesh.faces) if i in face] for i in range(mesh.n_vertices)]
+    fans: list[list[int]] = [[] for _ in range(mesh.n_vertices)]
+    for f, face in enumerate(mesh.faces):
+        for v in face:
+            fans[v].append(f)
     margin = MARGIN_REL * mean_edge_length(mesh) * s
     cone = {i: _cone_top(cp, X, i, h, origin[i], axis[i], normals, fans[i], margin) for i, h in deep}
     sunk: set[int] = set()

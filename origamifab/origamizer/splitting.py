@@ -235,8 +235,8 @@ def fix_condition_10(mp, proxy: TuckProxy, max_parts: int = MAX_PARTS_10):
     """Split the edge molecules where the tuck angle condition (10) fails (Section 7.2: thinner
     molecules see their vertex molecules' sides under smaller Delaunay angles phi), doubling the
     parts until (10) holds there or a molecule would have more than max_parts. The molecules at a
-    vertex where the split makes (9o) or (9*) fail are left whole. Returns (mapping, number of
-    molecules split)."""
+    vertex where the split makes (9o), (9*) or the arcs fail are left whole. Returns (mapping,
+    number of molecules split)."""
     base = (mp.mm, mp.theta, mp.w, mp.corners)
     lists = _as_lists(mp.mm, mp.theta, mp.w)
     first = condition_10_failures(*base, proxy)
