@@ -27,8 +27,9 @@ Method, from the crease pattern and the mesh only:
   max(0, n.X - c) / edge. On a closed mesh a point that still reaches through the solid is held
   behind the face it came out of (an active set, OUTSIDE_ROUNDS rounds).
 - Decomposition: the middle of every fin (between its two crimped ends) is held flat in the plane
-  bisecting the mesh's dihedral angle (fin_positions; on the diagonal of a face that solve
-  triangulated, straight behind that face); that splits the problem into one small
+  bisecting the mesh's dihedral angle (fin_positions; turned a little where that plane runs in
+  front of a face around the edge's end: the bunny's edges 268, 364; on the diagonal of a face
+  that solve triangulated, straight behind that face); that splits the problem into one small
   group of points per vertex tuck, each solved on its own by Levenberg-Marquardt (a group is a
   strip of faces: in reverse Cuthill-McKee order its normal equations are banded, solved by
   banded Cholesky): first the lengths alone from
@@ -66,10 +67,10 @@ twelfth fails at a boundary tuck that is a long thin spike between two wide boun
 the width condition (11) or the tuck angle condition (10) fails (solve's split_11 and split_10,
 Section 7): where (10) fails badly tucks rarely fold (the bunny's 9 failing tucks of 220 were all
 at vertices with (10) below -0.3), and an edge tuck wider than (11) allows reaches out of the
-proxy. On the bunny every vertex tuck then folds (54 s) and the sinks bring 34 of them within the
-proxy (some were 13 d' deep), but 142 tuck faces still cross surface faces: mostly fin ends at
-their end vertices (the fin of edge 390, at vertex 29, where a fin is turned; edges 268, 364),
-and vertex 115's and 138's tucks, which reach faces elsewhere. The half-spaces hold tuck points
+proxy. On the bunny every vertex tuck then folds (74 s) and the sinks bring 34 of them within the
+proxy (some were 13 d' deep), but 106 tuck faces still cross surface faces: mostly the fin of
+edge 390 at vertex 29 (where a fin is turned by the fallback), a few other fins' ends, and
+vertex 115's and 138's tucks, which reach faces elsewhere. The half-spaces hold tuck points
 behind planes, not tuck faces behind the surface; where the surface is not convex that is not
 always enough. A flat crease (+-180) keeps
 its designed sign, except in a fully flat crimp pair, where one becomes a mountain (Maekawa);
@@ -111,6 +112,7 @@ FIN_TURNS = (0.45, -0.45, 0.9, -0.9)  # radians: turns tried for one or two fins
 FIN_CLEARANCE = 0.05  # a fin between two faces turns only while this far behind both (a sine)
 MAX_FIN_CHOICES = 32  # turns of the fins next to a failed tuck tried at most (singles first)
 TURN_ITER = 3000  # Levenberg-Marquardt steps for a tuck with its fins turned
+AUTO_TURNS = (0.0, 0.15, -0.15, 0.3, -0.3, 0.45, -0.45, 0.6, -0.6)  # tried for a fin in front of its ends' fans
 
 
 def _find(parent: np.ndarray, a: int) -> int:
@@ -417,7 +419,10 @@ def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls:
     side is on the sheet's outline) is keyed (mesh edge, its face), any other fin (mesh edge, the
     first face on the edge); turns: {key: angle} turns it from that plane towards that face
     (negative: away from it) by the angle; a fin between two faces (a cut edge's too) at most as
-    far as it stays behind both (by FIN_CLEARANCE, as a sine). Returns
+    far as it stays behind both (by FIN_CLEARANCE, as a sine). A fin between two faces with no
+    turn given whose points, held in the bisecting plane, are in front of a face around the
+    nearer end of its edge (where below all of that fan is below the surface: _clear_fans) takes
+    the first of AUTO_TURNS that clears them all (or stays in the plane). Returns
     {class: position}; edge_of, when given, gets the key of every free class of every fin on a
     mesh edge, boundary the keys of the fins on the disk's boundary."""
     turns = turns or {}
@@ -428,13 +433,15 @@ def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls:
         if kind == "surface":
             for a, b in zip(face, face[1:] + face[:1]):
                 face_of_side[tuple(sorted((int(cls[a]), int(cls[b]))))] = el
-    normals, _ = face_planes(mesh, float(cp.mesh_scale))
+    normals, offsets = face_planes(mesh, float(cp.mesh_scale))
     on_edge = _edge_faces(mesh)
+    fans = _clear_fans(mesh, normals, float(cp.mesh_scale))
     in_vertex_tuck = np.zeros(len(cls), dtype=bool)
     for face, kind in zip(cp.faces, cp.face_kind):
         if kind == "vertex-tuck":
             in_vertex_tuck[cls[face]] = True
     out: dict[int, np.ndarray] = {}
+    fins: dict[tuple[int, int], list] = {}  # key -> (A, e, inward, under, points) of each of its faces
     for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
         if kind != "edge-tuck" or el is None or (el >= 0 and el not in on_edge):
             continue
@@ -458,26 +465,63 @@ def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls:
         if np.linalg.norm(inward) < 1e-12:
             continue
         inward /= np.linalg.norm(inward)
-        if el >= 0:  # (a diagonal's fin is not keyed)
-            on_boundary = len(on_edge[el]) == 1 or side in outline
-            own = on_edge[el][0] if len(on_edge[el]) == 1 else face_of_side.get(side, on_edge[el][0])
-            turn = turns.get((int(el), int(own)), 0.0)
-            if turn:
-                face_centre = mesh.vertices[list(mesh.faces[own])].mean(axis=0) * float(cp.mesh_scale)
-                under = face_centre - A
-                under -= (under @ e) * e
-                under /= np.linalg.norm(under)
-                inward = _turned_within(inward, under, turn, normals[on_edge[el]] if len(on_edge[el]) > 1 else None)
-            if edge_of is not None:
-                edge_of.update((int(cls[v]), (int(el), int(own))) for v in face if not fixed_cls[cls[v]])
-            if boundary is not None and on_boundary:
-                boundary.add((int(el), int(own)))
         ecp = (cp.vertices[b] - cp.vertices[a]) / np.linalg.norm(cp.vertices[b] - cp.vertices[a])
+        points = []
         for v in face:
             p = cp.vertices[v] - cp.vertices[a]
-            along, off = p @ ecp, abs(p[0] * ecp[1] - p[1] * ecp[0])
-            out[int(cls[v])] = A + along * e + off * inward
+            points.append((int(cls[v]), p @ ecp, abs(p[0] * ecp[1] - p[1] * ecp[0])))
+        if el < 0:
+            out.update((c, A + along * e + off * inward) for c, along, off in points)
+            continue
+        on_boundary = len(on_edge[el]) == 1 or side in outline
+        own = on_edge[el][0] if len(on_edge[el]) == 1 else face_of_side.get(side, on_edge[el][0])
+        face_centre = mesh.vertices[list(mesh.faces[own])].mean(axis=0) * float(cp.mesh_scale)
+        under = face_centre - A
+        under -= (under @ e) * e
+        under /= np.linalg.norm(under)
+        fins.setdefault((int(el), int(own)), []).append((A, e, inward, under, points))
+        if edge_of is not None:
+            edge_of.update((int(cls[v]), (int(el), int(own))) for v in face if not fixed_cls[cls[v]])
+        if boundary is not None and on_boundary:
+            boundary.add((int(el), int(own)))
+    for key, faces in fins.items():
+        between = normals[on_edge[key[0]]] if len(on_edge[key[0]]) > 1 else None
+        ends = [fans[int(v)] for v in mesh.edges[key[0]]]
+
+        def placed(turn: float) -> list[tuple[int, np.ndarray, float]]:
+            return [(c, A + along * e + off * (_turned_within(inward, under, turn, between) if turn else inward), off)
+                    for A, e, inward, under, points in faces for c, along, off in points]
+
+        def clear(pos: list[tuple[int, np.ndarray, float]]) -> bool:
+            return all(_behind_fan(X, ends, ends_at, normals, offsets) for _, X, off in pos if off > 0)
+
+        ends_at = mesh.vertices[mesh.edges[key[0]]] * float(cp.mesh_scale)
+        turn = turns.get(key)
+        if turn is None:  # the bisecting plane, or the least turn that keeps the fin behind its ends' fans
+            turn = next((t for t in AUTO_TURNS if between is not None and clear(placed(t))), 0.0)
+        out.update((c, X) for c, X, _ in placed(turn))
     return out
+
+
+def _clear_fans(mesh: PolyMesh, normals: np.ndarray, scale: float) -> list[list[int]]:
+    """For every mesh vertex, the faces around it where below all of their planes is below the
+    surface near it (locally convex, or a saddle whose joint axis is behind them all; else none)."""
+    around: list[list[int]] = [[] for _ in range(mesh.n_vertices)]
+    for f, face in enumerate(mesh.faces):
+        for v in face:
+            around[v].append(f)
+    convex = _locally_convex(mesh, around, normals, scale)
+    axis = joint_axes(Topology(mesh))[0]
+    return [fan if fan and (convex[v] or (normals[fan] @ axis[v]).max() < 0) else []
+            for v, fan in enumerate(around)]
+
+
+def _behind_fan(X: np.ndarray, ends: list[list[int]], ends_at: np.ndarray, normals: np.ndarray,
+                offsets: np.ndarray) -> bool:
+    """Whether point X (of a fin) is in front of no plane of the faces around the nearer of its
+    edge's two ends (ends: those faces, _clear_fans; ends_at: the two ends' positions)."""
+    fan = ends[int(np.argmin(np.linalg.norm(ends_at - X, axis=1)))]
+    return not fan or bool((normals[fan] @ X - offsets[fan] <= 1e-9 * (1.0 + np.abs(offsets[fan]))).all())
 
 
 def _locally_convex(mesh: PolyMesh, around_vertex: list[list[int]], normals: np.ndarray, scale: float) -> np.ndarray:
