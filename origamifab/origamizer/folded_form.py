@@ -487,6 +487,7 @@ def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls:
     for key, faces in fins.items():
         between = normals[on_edge[key[0]]] if len(on_edge[key[0]]) > 1 else None
         ends = [fans[int(v)] for v in mesh.edges[key[0]]]
+        ends_at = mesh.vertices[mesh.edges[key[0]]] * float(cp.mesh_scale)
 
         def placed(turn: float) -> list[tuple[int, np.ndarray, float]]:
             return [(c, A + along * e + off * (_turned_within(inward, under, turn, between) if turn else inward), off)
@@ -495,7 +496,6 @@ def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls:
         def clear(pos: list[tuple[int, np.ndarray, float]]) -> bool:
             return all(_behind_fan(X, ends, ends_at, normals, offsets) for _, X, off in pos if off > 0)
 
-        ends_at = mesh.vertices[mesh.edges[key[0]]] * float(cp.mesh_scale)
         turn = turns.get(key)
         if turn is None:  # the bisecting plane, or the least turn that keeps the fin behind its ends' fans
             turn = next((t for t in AUTO_TURNS if between is not None and clear(placed(t))), 0.0)
@@ -563,13 +563,11 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_
     scale = float(np.linalg.norm(V[E[:, 0]] - V[E[:, 1]], axis=1).mean()) if len(E) else 1.0
     fixed_cls = np.zeros(len(cls), dtype=bool)
     fixed_cls[cls[surface_mask(cp)]] = True
-    axis = joint_axes(Topology(mesh))[0]
+    clear = _clear_fans(mesh, normals, s)  # non-empty at a convex vertex, and at a saddle: its cone
     pairs: set[tuple[int, int]] = set()
     saddle: set[tuple[int, int]] = set()
     cone: set[tuple[int, int]] = set()
     ends: set[tuple[int, int]] = set()
-    coned = np.array([bool(fan) and bool((normals[fan] @ axis[v]).max() < 0) for v, fan in enumerate(around_vertex)],
-                     dtype=bool)  # the joint axis behind every face around the vertex
     for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
         if el is None or el < 0:
             continue
@@ -579,16 +577,15 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_
                 pairs.update((c, f) for c in free for f in around_vertex[el])
             else:
                 saddle.update((c, int(el)) for c in free)
-                if coned[el]:
-                    cone.update((c, f) for c in free for f in around_vertex[el])
+                cone.update((c, f) for c in free for f in clear[el])
         elif kind == "edge-tuck":
             pairs.update((c, f) for c in free for f in on_edge.get(el, []))
             if held is not None and start is not None:
                 a, b = E[el]
                 for c in free:
                     v = a if np.linalg.norm(start[c] - V[a]) <= np.linalg.norm(start[c] - V[b]) else b
-                    if not held[c] and (convex[v] or coned[v]):
-                        ends.update((c, f) for f in around_vertex[v])
+                    if not held[c]:
+                        ends.update((c, f) for f in clear[v])
 
     def rows(chosen: set[tuple[int, int]]) -> HalfSpaces:
         arr = np.array(sorted(chosen), dtype=np.int64).reshape(-1, 2)
