@@ -68,7 +68,7 @@ the width condition (11) or the tuck angle condition (10) fails (solve's split_1
 Section 7): where (10) fails badly tucks rarely fold (the bunny's 9 failing tucks of 220 were all
 at vertices with (10) below -0.3), and an edge tuck wider than (11) allows reaches out of the
 proxy. On the bunny every vertex tuck then folds (74 s) and the sinks bring 34 of them within the
-proxy (some were 13 d' deep), but 106 tuck faces still cross surface faces: mostly the fin of
+proxy (some were 13 d' deep), but 82 tuck faces still cross surface faces: mostly the fin of
 edge 390 at vertex 29 (where a fin is turned by the fallback), a few other fins' ends, and
 vertex 115's and 138's tucks, which reach faces elsewhere. The half-spaces hold tuck points
 behind planes, not tuck faces behind the surface; where the surface is not convex that is not
@@ -1027,9 +1027,15 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
                 continue
         if not _folds(worst, front):
             # turn one or two of the fins next to it (held in its edge's bisecting plane, a fin can
-            # hold a point of the tuck in front of a face: the bunny's vertex 29)
-            Y2 = _turned_fins(Y, part, parts, uniq, target, behind, saddle, surface, tol, max_iter, cp, mesh, cls,
-                              on_mesh, Xc, fin_key, _fin_choices(_fins_of(part, uniq, fin_key)))
+            # hold a point of the tuck in front of a face: the bunny's vertex 29), first with the
+            # ends and cones held as in the first attempt
+            Y2 = None
+            for level, held in [(2, behind.extended(cone).extended(ends)), (0, behind)]:
+                Y2 = _turned_fins(Y, part, parts, uniq, target, held, saddle, surface, tol, max_iter, cp, mesh, cls,
+                                  on_mesh, Xc, fin_key, _fin_choices(_fins_of(part, uniq, fin_key)))
+                if Y2 is not None:
+                    kept[part] = level
+                    break
             if Y2 is not None:
                 Y = Y2
                 continue
