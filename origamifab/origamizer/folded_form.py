@@ -760,6 +760,13 @@ def _components(free: np.ndarray, pairs: np.ndarray, fixed: np.ndarray) -> list[
     return [g for g in groups if len(g)]
 
 
+def _levels(behind: HalfSpaces, cone: HalfSpaces, ends: HalfSpaces) -> list[HalfSpaces]:
+    """The half-spaces a group is held by at each level: behind alone (0), with the saddles'
+    cones (1), with the fins' ends too (2)."""
+    with_cone = behind.extended(cone)
+    return [behind, with_cone, with_cone.extended(ends)]
+
+
 def _folds(worst: float, front: float, margin: float = MARGIN_REL) -> bool:
     """Whether a group solved by _solve_part folds exactly: every length within ISOMETRY_TOL and
     every held point at least half its margin behind its plane."""
@@ -973,12 +980,13 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
     hint = "try another cut or root face, or --fold approximate"
     point_margin = np.full(len(Y), MARGIN_REL)  # how far behind the surface each class is held
     kept = np.zeros(len(Y), dtype=int)  # classes of the groups folded with the ends (2) or the cones (1)
+    levels = _levels(behind, cone, ends)
     for part in parts:
         # first with the fins' ends behind the faces around their vertices, and a saddle's tuck
         # within its cone, behind every face around it (else it can cross a face of its own fan
         # between two points each behind the face over it); then with the cone alone
-        extra = [(2, behind.extended(cone).extended(ends))] if in_ends[part].any() else []
-        extra += [(1, behind.extended(cone))] if in_cone[part].any() else []
+        extra = [(2, levels[2])] if in_ends[part].any() else []
+        extra += [(1, levels[1])] if in_cone[part].any() else []
         for level, held in extra:
             Y2, worst, front = _solve_part(Y, part, uniq, target, held, saddle, surface, tol, max_iter)
             if _folds(worst, front):
@@ -1030,7 +1038,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
             # hold a point of the tuck in front of a face: the bunny's vertex 29), first with the
             # ends and cones held as in the first attempt
             Y2 = None
-            for level, held in [(2, behind.extended(cone).extended(ends)), (0, behind)]:
+            for level, held in [(2, levels[2]), (0, behind)]:
                 Y2 = _turned_fins(Y, part, parts, uniq, target, held, saddle, surface, tol, max_iter, cp, mesh, cls,
                                   on_mesh, Xc, fin_key, _fin_choices(_fins_of(part, uniq, fin_key)))
                 if Y2 is not None:
@@ -1064,11 +1072,12 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
             if more is None:
                 break
             behind = behind.extended(more)
+            levels = _levels(behind, cone, ends)
             touched = set(more.point.tolist())
             for part in parts:
                 if touched.intersection(part.tolist()):
                     margin = float(point_margin[part[0]])
-                    held = [behind, behind.extended(cone), behind.extended(cone).extended(ends)][kept[part[0]]]
+                    held = levels[kept[part[0]]]
                     Y, worst, front = _solve_part(Y, part, uniq, target, held, saddle, surface, tol, max_iter,
                                                   margin)
                     if not _folds(worst, front, margin):  # fail fast: no later round mends it

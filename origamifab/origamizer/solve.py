@@ -418,20 +418,16 @@ def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> La
     if best is not None:
         mp, conditions, n_split, (side, angle) = best
         bad = []
-        if opts.split_11:
-            mp11, n11 = fix_condition_11(mp, proxy)
-            if n11:
-                after = evaluate(mp11.mm, mp11.theta, mp11.w, mp11.corners)
+        # (11) before (10): the pieces of (11)'s split change the angles (10) depends on
+        for wanted, fix in ((opts.split_11, fix_condition_11), (opts.split_10, fix_condition_10)):
+            if not wanted:
+                continue
+            split, n = fix(mp, proxy)
+            if n:
+                after = evaluate(split.mm, split.theta, split.w, split.corners)
                 if not failing(after):
                     after["19"] = conditions["19"]
-                    mp, conditions, n_split = mp11, after, n_split + n11
-        if opts.split_10:
-            mp10, n10 = fix_condition_10(mp, proxy)
-            if n10:
-                after = evaluate(mp10.mm, mp10.theta, mp10.w, mp10.corners)
-                if not failing(after):
-                    after["19"] = conditions["19"]
-                    mp, conditions, n_split = mp10, after, n_split + n10
+                    mp, conditions, n_split = split, after, n_split + n
     if bad:
         detail = "; ".join(f"({k}) at {conditions[k]['where']} (slack {conditions[k]['min_slack']:.3g})"
                            for k in bad)

@@ -240,8 +240,8 @@ def fix_condition_10(mp, proxy: TuckProxy, max_parts: int = MAX_PARTS_10):
     base = (mp.mm, mp.theta, mp.w, mp.corners)
     lists = _as_lists(mp.mm, mp.theta, mp.w)
     first = condition_10_failures(*base, proxy)
-    whole = np.zeros(mp.mm.n_vert, dtype=bool)  # disk vertices whose molecules stay whole
-    while True:
+
+    def split(whole: np.ndarray) -> tuple[dict[int, int], tuple]:
         parts: dict[int, int] = {}
         result = base
         bad = first[~whole[mp.mm.mol_i[first]] & ~whole[mp.mm.mol_j[first]]]
@@ -255,6 +255,18 @@ def fix_condition_10(mp, proxy: TuckProxy, max_parts: int = MAX_PARTS_10):
             result = (mm, theta, w, corners)
             bad = np.unique(origin[condition_10_failures(mm, theta, w, corners, proxy)])
             bad = bad[~whole[mp.mm.mol_i[bad]] & ~whole[mp.mm.mol_j[bad]]]
+        return parts, result
+
+    return _split_where_valid(mp, split)
+
+
+def _split_where_valid(mp, split) -> tuple:
+    """(mapping, number of molecules split) of split(whole) -> (parts, (mm, theta, w, corners)),
+    called again with the molecules at the disk vertices where its layout fails (9o), (9*) or
+    the arcs (whole: True there) left whole, until none fails or all of those are whole."""
+    whole = np.zeros(mp.mm.n_vert, dtype=bool)  # disk vertices whose molecules stay whole
+    while True:
+        parts, result = split(whole)
         over = _spoiled_vertices(*result)
         if not len(over) or whole[over].all():
             break
@@ -302,13 +314,9 @@ def fix_condition_11(mp, proxy: TuckProxy, max_parts: int = MAX_PARTS_11):
     base = (mp.mm, mp.theta, mp.w, mp.corners)
     lists = _as_lists(mp.mm, mp.theta, mp.w)
     need = condition_11_parts(mp.mm, mp.theta, mp.w, proxy, max_parts)
-    whole = np.zeros(mp.mm.n_vert, dtype=bool)  # disk vertices whose molecules stay whole
-    while True:
+
+    def split(whole: np.ndarray) -> tuple[dict[int, int], tuple]:
         parts = {m: k for m, k in need.items() if not whole[mp.mm.mol_i[m]] and not whole[mp.mm.mol_j[m]]}
-        result = split_molecules(*base, parts, lists=lists)[:4] if parts else base
-        over = _spoiled_vertices(*result)
-        if not len(over) or whole[over].all():
-            break
-        whole[over] = True
-    mm, theta, w, corners = result
-    return replace(mp, mm=mm, theta=theta, w=w, corners=corners), len(parts)
+        return parts, (split_molecules(*base, parts, lists=lists)[:4] if parts else base)
+
+    return _split_where_valid(mp, split)
