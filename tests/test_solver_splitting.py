@@ -151,3 +151,31 @@ def test_split_for_the_width_condition(tmp_path):
             assert not failing & set(need)
             assert tuck_conditions(mm, theta, w, corners, proxy)["11"]["violations"] == len(
                 [1 for s, m in zip(slack, origin[mm.fan_mol[sides["ks"]]]) if s < -1e-9])
+
+
+def test_a_split_that_spoils_the_layout_leaves_only_its_own_molecule_whole():
+    """fix_condition_11 leaves whole only the edge molecules whose split would make (9o), (9*) or
+    the arcs fail: on the cube's layout 11 of the 16 molecules that fail (11) do so split on
+    their own; the other 5 are split (their neighbours at the same vertices notwithstanding), and
+    the split layout fails none of those conditions."""
+    from pathlib import Path
+
+    from origamifab.mesh.cut import cut
+    from origamifab.mesh.load import load_mesh
+    from origamifab.origamizer.solve import mesh_tuck_proxy
+    from origamifab.origamizer.splitting import _as_lists, _spoiled_vertices, condition_11_parts, fix_condition_11
+
+    mesh = load_mesh(Path(__file__).resolve().parents[1] / "examples" / "cube.obj")
+    mp = map_lp(build_molecules(cut(mesh), "concave"), SolveOptions())
+    proxy = mesh_tuck_proxy(mesh)
+    base = (mp.mm, mp.theta, mp.w, mp.corners)
+    assert len(_spoiled_vertices(*base)) == 0
+    need = condition_11_parts(mp.mm, mp.theta, mp.w, proxy)
+    lists = _as_lists(mp.mm, mp.theta, mp.w)
+    alone = [m for m, k in need.items() if len(_spoiled_vertices(*split_molecules(*base, {m: k}, lists=lists)[:4]))]
+    assert len(need) > len(alone) > 0
+    split, n = fix_condition_11(mp, proxy)
+    assert n == len(need) - len(alone)
+    assert len(_spoiled_vertices(split.mm, split.theta, split.w, split.corners)) == 0
+    after = evaluate(split.mm, split.theta, split.w, split.corners)
+    assert not [k for k, c in after.items() if c.get("required") and c["violations"]]

@@ -25,7 +25,12 @@ Method, from the crease pattern and the mesh only:
   where that vertex is convex or has such a cone (a fin's end can cross a face there: the
   bunny's fin of edge 369); all by MARGIN_REL of the mean edge, as one-sided residuals
   max(0, n.X - c) / edge. On a closed mesh a point that still reaches through the solid is held
-  behind the face it came out of (an active set, OUTSIDE_ROUNDS rounds).
+  behind the face it came out of (an active set, OUTSIDE_ROUNDS rounds). Then a tuck face that
+  crosses a mesh face near its molecule (of the fans at its vertex or its edge's ends, or next
+  to them: between two points inside the solid a face can still pass out through a concave
+  fold of the surface, the bunny's vertex 115) has its points in front of that face held behind
+  it too, kept where its group still folds (CROSSING_ROUNDS rounds; a crossing farther off
+  reaches through the solid, which the sinks mend).
 - Decomposition: the middle of every fin (between its two crimped ends) is held flat in the plane
   bisecting the mesh's dihedral angle (fin_positions; turned a little where that plane runs in
   front of a face around the edge's end: the bunny's edges 268, 364; on the diagonal of a face
@@ -44,9 +49,11 @@ Method, from the crease pattern and the mesh only:
   on the sheet's outline) with those fins turned by BOUNDARY_TURNS towards or away from their
   faces (a cut edge's fin only as far as it stays behind both faces: the bunny's vertex 192,
   whose fins' bisecting planes leave the tuck between them too little paper), the groups at
-  the fins' other ends solved again; then with the fins around it free to turn; then with one fin next to it, or two, turned about its edge by FIN_TURNS (a fin between
-  two faces only as far as it stays behind both), the tucks at the fins' other ends solved again
-  (the bunny's vertex 29: a point of a thin split fin's end in front of a face); then fold_exact
+  the fins' other ends solved again; then with the fins around it free to turn; then with one
+  fin next to it, or two, turned about its edge by FIN_TURNS (a fin between two faces only as
+  far as it stays behind both; the turns that keep the fins behind the fans at their ends tried
+  first), the tucks at the fins' other ends solved again (the bunny's vertex 29: a point of a
+  thin split fin's end in front of a face); then fold_exact
   stops with a DesignError
   naming that vertex tuck (keep_going: after trying all, with how many failed).
 - Then every group is polished to POLISH_TOL (at most POLISH_ITER steps, lengths alone: the sinks'
@@ -89,9 +96,9 @@ from ..mesh.polymesh import PolyMesh
 from ..mesh.topology import Topology
 from ..pattern.crease_pattern import CreasePattern
 from ..pattern.verify_folded import (check_angles, check_crossing, check_inside, check_isometry, check_surface,
-                                     face_pairs, fully_flat_vertices, is_closed, mesh_triangles, signed_fold_angles,
-                                     winding_numbers)
-from .tuck_proxy import joint_axes
+                                     crossing_triangles, face_pairs, fan_triangles, fully_flat_vertices, is_closed,
+                                     mesh_triangles, signed_fold_angles, winding_numbers)
+from .tuck_proxy import joint_axes, mean_edge_length
 
 MAX_ITER = 20000  # Levenberg-Marquardt steps per solve (slow near flat crimps; a stalled one stops sooner)
 TOL = 1e-8  # the solver stops at this largest relative length residual
@@ -104,6 +111,7 @@ RESTART_MAX_POINTS = 30  # larger groups are not restarted (a start costs second
 STALL_STEPS = 200  # a solve that gains less than 1% in this many steps has stalled
 SECTOR_ROUNDS = 4  # re-choices of the faces over the tuck points at saddle vertices
 OUTSIDE_ROUNDS = 6  # rounds of holding points that reach through a closed solid behind its faces
+CROSSING_ROUNDS = 4  # rounds of holding the points of tuck faces that cross a face near them behind it
 MARGIN_REL = 1e-3  # tuck points stay this far (x the mean mesh edge) behind the surface planes
 SMALL_MARGINS = (3e-4, 1e-4, 3e-5)  # tried for a tuck that fails with MARGIN_REL (it lies closer to the surface)
 MERGE_REL = 1e-7  # mirror corners closer than this times the pattern size are the same corner
@@ -377,6 +385,51 @@ def _outside_half_spaces(Y: np.ndarray, cls: np.ndarray, fixed_cls: np.ndarray, 
     return HalfSpaces(out[far], surface.normals[faces], surface.offsets[faces] - MARGIN_REL * edge, edge)
 
 
+@dataclass(frozen=True)
+class _TuckTriangles:
+    """The tuck faces as triangles of vertex classes, each with the mesh faces near its molecule
+    (those of the fans around its mesh vertex, or its edge's two ends, and the faces next to
+    them), and the mesh as triangles (vertex indices, face of each)."""
+
+    tris: np.ndarray  # (t, 3) vertex classes
+    near: list[frozenset[int]]  # (t) mesh faces
+    mesh_tris: np.ndarray  # (m, 3) mesh vertices
+    mesh_face: np.ndarray  # (m,) mesh face
+
+    @staticmethod
+    def of(cp: CreasePattern, cls: np.ndarray, mesh: PolyMesh) -> "_TuckTriangles":
+        tt, tt_face = fan_triangles(cp.faces, np.array(cp.face_kind) != "surface")
+        around: list[set[int]] = [set() for _ in range(mesh.n_vertices)]
+        for f, face in enumerate(mesh.faces):
+            for v in face:
+                around[v].add(f)
+        near_vertex = [frozenset(g for f in fan for v in mesh.faces[f] for g in around[v]) for fan in around]
+        near = []
+        for f in tt_face.tolist():
+            kind, el = cp.face_kind[f], cp.face_element[f]
+            ends = ([el] if kind == "vertex-tuck" and 0 <= el < mesh.n_vertices
+                    else mesh.edges[el].tolist() if kind == "edge-tuck" and el is not None and el >= 0 else [])
+            near.append(frozenset().union(*(near_vertex[v] for v in ends)))
+        mesh_tris = np.array([(face[0], face[k], face[k + 1]) for face in mesh.faces for k in range(1, len(face) - 1)],
+                             dtype=np.int64).reshape(-1, 3)
+        mesh_face = np.array([f for f, face in enumerate(mesh.faces) for _ in range(len(face) - 2)], dtype=np.int64)
+        return _TuckTriangles(cls[tt], near, mesh_tris, mesh_face)
+
+    def half_spaces(self, Y: np.ndarray, fixed_cls: np.ndarray, surface: ScaledSurface) -> HalfSpaces:
+        """For every tuck triangle that crosses a mesh face near its molecule (farther ones reach
+        through the solid: the sinks' to mend), the half-space MARGIN_REL behind that face for
+        each of its free points not already that far behind it."""
+        edge = surface.edge
+        ia, ib = crossing_triangles(Y[self.tris], surface.vertices[self.mesh_tris], 1e-9 * edge)
+        rows = set()
+        for t, m in zip(ia.tolist(), self.mesh_face[ib].tolist()):
+            if m in self.near[t]:
+                rows.update((c, m) for c in self.tris[t].tolist()
+                            if not fixed_cls[c] and surface.normals[m] @ Y[c] > surface.offsets[m] - MARGIN_REL * edge)
+        arr = np.array(sorted(rows), dtype=np.int64).reshape(-1, 2)
+        return HalfSpaces(arr[:, 0], surface.normals[arr[:, 1]], surface.offsets[arr[:, 1]] - MARGIN_REL * edge, edge)
+
+
 def _edge_faces(mesh: PolyMesh) -> dict[int, list[int]]:
     """The mesh faces on every edge (PolyMesh.edges numbering)."""
     on_edge: dict[int, list[int]] = {}
@@ -409,7 +462,8 @@ def _turned_within(inward: np.ndarray, under: np.ndarray, turn: float, planes: n
 def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls: np.ndarray,
                   X: np.ndarray, turns: dict[tuple[int, int], float] | None = None,
                   edge_of: dict[int, tuple[int, int]] | None = None,
-                  boundary: set[tuple[int, int]] | None = None) -> dict[int, np.ndarray]:
+                  boundary: set[tuple[int, int]] | None = None,
+                  unclear: set[tuple[int, int]] | None = None) -> dict[int, np.ndarray]:
     """Exact folded positions of the middle of every fin: an edge-tuck face hinged on its mesh edge
     (a side whose two corners are on that edge's ends) none of whose other corners is in a vertex tuck —
     after add_crimps, the part of the fin between its two crimped ends. It hangs as a flat fin in
@@ -417,14 +471,16 @@ def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls:
     like crease's approximate form; holding it there leaves each vertex's tuck to be solved on its
     own. A fin on the disk's boundary (on a boundary edge, or on one copy of a cut edge: its far
     side is on the sheet's outline) is keyed (mesh edge, its face), any other fin (mesh edge, the
-    first face on the edge); turns: {key: angle} turns it from that plane towards that face
-    (negative: away from it) by the angle; a fin between two faces (a cut edge's too) at most as
-    far as it stays behind both (by FIN_CLEARANCE, as a sine). A fin between two faces with no
-    turn given whose points, held in the bisecting plane, are in front of a face around the
-    nearer end of its edge (where below all of that fan is below the surface: _clear_fans) takes
-    the first of AUTO_TURNS that clears them all (or stays in the plane). Returns
-    {class: position}; edge_of, when given, gets the key of every free class of every fin on a
-    mesh edge, boundary the keys of the fins on the disk's boundary."""
+    first face on the edge). A fin between two faces whose points, held in the bisecting plane,
+    are in front of a face around the nearer end of their edge
+    (where below all of that fan is below the surface: _clear_fans) takes the first of
+    AUTO_TURNS that clears them all (where none does, it stays in the plane).
+    turns: {key: angle} places only those fins, turned from that plane towards that face
+    (negative: away from it) by the angle: a fin between two faces (a cut edge's too) at most as
+    far as it stays behind both (by FIN_CLEARANCE, as a sine). Returns {class: position};
+    edge_of, when given, gets the key of every free class of every fin on a mesh edge, boundary
+    the keys of the fins on the disk's boundary, unclear the keys of the turned fins further in
+    front of the fans at their ends than with their automatic turn."""
     turns = turns or {}
     outline = {tuple(sorted((int(cls[a]), int(cls[b])))) for (a, b), asg in zip(cp.edges.tolist(), cp.assignment)
                if asg == "B"}
@@ -436,6 +492,7 @@ def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls:
     normals, offsets = face_planes(mesh, float(cp.mesh_scale))
     on_edge = _edge_faces(mesh)
     fans = _clear_fans(mesh, normals, float(cp.mesh_scale))
+    tol = 1e-9 * mean_edge_length(mesh) * float(cp.mesh_scale)  # a fin's point this close to a plane is behind it
     in_vertex_tuck = np.zeros(len(cls), dtype=bool)
     for face, kind in zip(cp.faces, cp.face_kind):
         if kind == "vertex-tuck":
@@ -466,12 +523,10 @@ def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls:
             continue
         inward /= np.linalg.norm(inward)
         ecp = (cp.vertices[b] - cp.vertices[a]) / np.linalg.norm(cp.vertices[b] - cp.vertices[a])
-        points = []
-        for v in face:
-            p = cp.vertices[v] - cp.vertices[a]
-            points.append((int(cls[v]), p @ ecp, abs(p[0] * ecp[1] - p[1] * ecp[0])))
+        p = cp.vertices[face] - cp.vertices[a]
+        points = (cls[face], p @ ecp, np.abs(p[:, 0] * ecp[1] - p[:, 1] * ecp[0]))  # classes, along, off
         if el < 0:
-            out.update((c, A + along * e + off * inward) for c, along, off in points)
+            out.update(zip(points[0].tolist(), A + points[1][:, None] * e + points[2][:, None] * inward))
             continue
         on_boundary = len(on_edge[el]) == 1 or side in outline
         own = on_edge[el][0] if len(on_edge[el]) == 1 else face_of_side.get(side, on_edge[el][0])
@@ -485,22 +540,56 @@ def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls:
         if boundary is not None and on_boundary:
             boundary.add((int(el), int(own)))
     for key, faces in fins.items():
+        if turns and key not in turns:
+            continue
         between = normals[on_edge[key[0]]] if len(on_edge[key[0]]) > 1 else None
-        ends = [fans[int(v)] for v in mesh.edges[key[0]]]
-        ends_at = mesh.vertices[mesh.edges[key[0]]] * float(cp.mesh_scale)
-
-        def placed(turn: float) -> list[tuple[int, np.ndarray, float]]:
-            return [(c, A + along * e + off * (_turned_within(inward, under, turn, between) if turn else inward), off)
-                    for A, e, inward, under, points in faces for c, along, off in points]
-
-        def clear(pos: list[tuple[int, np.ndarray, float]]) -> bool:
-            return all(_behind_fan(X, ends, ends_at, normals, offsets) for _, X, off in pos if off > 0)
-
-        turn = turns.get(key)
-        if turn is None:  # the bisecting plane, or the least turn that keeps the fin behind its ends' fans
-            turn = next((t for t in AUTO_TURNS if between is not None and clear(placed(t))), 0.0)
-        out.update((c, X) for c, X, _ in placed(turn))
+        fin = _Fin(faces, between, [fans[int(v)] for v in mesh.edges[key[0]]],
+                   mesh.vertices[mesh.edges[key[0]]] * float(cp.mesh_scale), normals, offsets)
+        # the bisecting plane, or the least turn that keeps the fin behind its ends' fans (where
+        # none does, the plane)
+        auto = 0.0
+        if between is not None and fin.front(0.0) > tol:
+            auto = next((t for t in AUTO_TURNS[1:] if fin.front(t) <= tol), 0.0)
+        turn = turns.get(key, auto)
+        if unclear is not None and key in turns and fin.front(turn) > max(fin.front(auto), tol):
+            unclear.add(key)
+        for c, X, _ in fin.placed(turn):
+            out.update(zip(c.tolist(), X))
     return out
+
+
+class _Fin:
+    """One fin's faces as fin_positions places them: each (A, e, inward, under, (classes, along,
+    off)), turned about its edge by a turn (towards `under`, within the two faces' planes
+    `between`, see _turned_within), and how far it then is in front of its ends' fans."""
+
+    def __init__(self, faces: list, between: np.ndarray | None, ends: list[list[int]], ends_at: np.ndarray,
+                 normals: np.ndarray, offsets: np.ndarray):
+        self.faces, self.between, self.ends, self.ends_at = faces, between, ends, ends_at
+        self.normals, self.offsets = normals, offsets
+        self._front: dict[float, float] = {}
+
+    def placed(self, turn: float) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """(classes, positions, offsets from the edge) of each face, turned by `turn`."""
+        out = []
+        for A, e, inward, under, (c, along, off) in self.faces:
+            d = _turned_within(inward, under, turn, self.between) if turn else inward
+            out.append((c, A + along[:, None] * e + off[:, None] * d, off))
+        return out
+
+    def front(self, turn: float) -> float:
+        """How far the fin turned by `turn` is in front of the planes of the faces around the nearer
+        end of its edge, where that fan is clear (_clear_fans): the largest n.X - c over its
+        points off the edge, negative behind them all (-inf where no fan is clear)."""
+        if turn not in self._front:
+            P = np.concatenate([X[off > 0] for _, X, off in self.placed(turn)])
+            nearer = np.argmin(np.linalg.norm(P[:, None, :] - self.ends_at[None], axis=2), axis=1)
+            worst = -np.inf
+            for k, fan in enumerate(self.ends):
+                if fan and (nearer == k).any():
+                    worst = max(worst, float((P[nearer == k] @ self.normals[fan].T - self.offsets[fan]).max()))
+            self._front[turn] = worst
+        return self._front[turn]
 
 
 def _clear_fans(mesh: PolyMesh, normals: np.ndarray, scale: float) -> list[list[int]]:
@@ -514,14 +603,6 @@ def _clear_fans(mesh: PolyMesh, normals: np.ndarray, scale: float) -> list[list[
     axis = joint_axes(Topology(mesh))[0]
     return [fan if fan and (convex[v] or (normals[fan] @ axis[v]).max() < 0) else []
             for v, fan in enumerate(around)]
-
-
-def _behind_fan(X: np.ndarray, ends: list[list[int]], ends_at: np.ndarray, normals: np.ndarray,
-                offsets: np.ndarray) -> bool:
-    """Whether point X (of a fin) is in front of no plane of the faces around the nearer of its
-    edge's two ends (ends: those faces, _clear_fans; ends_at: the two ends' positions)."""
-    fan = ends[int(np.argmin(np.linalg.norm(ends_at - X, axis=1)))]
-    return not fan or bool((normals[fan] @ X - offsets[fan] <= 1e-9 * (1.0 + np.abs(offsets[fan]))).all())
 
 
 def _locally_convex(mesh: PolyMesh, around_vertex: list[list[int]], normals: np.ndarray, scale: float) -> np.ndarray:
@@ -617,6 +698,17 @@ class ScaledSurface:
                 corners.setdefault(v, []).append((f, V[face[(k + 1) % len(face)]] - V[v], V[face[k - 1]] - V[v]))
         return ScaledSurface(V, normals, offsets, corners, joint_axes(Topology(mesh))[0], edge)
 
+    def over(self, i: int, X: np.ndarray) -> list[int]:
+        """The faces around vertex i over point X seen along its joint axis: those whose corner
+        at i holds X's direction (over none, the face X is most in front of)."""
+        u = X - self.vertices[i]
+        out = -self.axis[i]
+        corners = self.corners.get(i, [])
+        over = [f for f, e_next, e_prev in corners if np.cross(e_next, u) @ out >= 0 and np.cross(u, e_prev) @ out >= 0]
+        if not over and corners:
+            over = [max(corners, key=lambda t: float(self.normals[t[0]] @ u))[0]]
+        return over
+
 
 def sector_half_spaces(Y: np.ndarray, saddle: np.ndarray, surface: ScaledSurface,
                        margin_rel: float = MARGIN_REL) -> HalfSpaces:
@@ -624,21 +716,12 @@ def sector_half_spaces(Y: np.ndarray, saddle: np.ndarray, surface: ScaledSurface
     around the vertex that lies over each point where it is now. Seen along the vertex's joint
     axis (tuck_proxy.joint_axes: every face of the fan faces away from it where its margin is
     positive) the fan is a height field, so the face over a point is the one whose corner holds
-    the point's direction projected along the axis; over none, the face it is most in front of."""
+    the point's direction projected along the axis (ScaledSurface.over)."""
     if len(saddle) == 0:
         return HalfSpaces.none()
-    normals, corners = surface.normals, surface.corners
-    rows: list[tuple[int, int]] = []
-    for c, i in saddle.tolist():
-        u = Y[c] - surface.vertices[i]
-        out = -surface.axis[i]
-        over = [f for f, e_next, e_prev in corners.get(i, [])
-                if np.cross(e_next, u) @ out >= 0 and np.cross(u, e_prev) @ out >= 0]
-        if not over and corners.get(i):
-            over = [max(corners[i], key=lambda t: float(normals[t[0]] @ u))[0]]
-        rows += [(c, f) for f in over]
+    rows = [(c, f) for c, i in saddle.tolist() for f in surface.over(i, Y[c])]
     arr = np.array(rows, dtype=np.int64).reshape(-1, 2)
-    return HalfSpaces(arr[:, 0], normals[arr[:, 1]], surface.offsets[arr[:, 1]] - margin_rel * surface.edge,
+    return HalfSpaces(arr[:, 0], surface.normals[arr[:, 1]], surface.offsets[arr[:, 1]] - margin_rel * surface.edge,
                       surface.edge)
 
 
@@ -883,9 +966,21 @@ def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], pairs
     """The folded form with the fins next to a vertex tuck that failed turned by the first of
     `choices` ({fin key: angle}, see fin_positions) with which the tuck folds (solved in at most
     TURN_ITER steps) and so do the other tucks those fins touch (from where they are, then from
-    the umbrella); None where no choice does."""
-    for turns in choices:
-        turned = fin_positions(cp, mesh, cls, on_mesh, start, turns=turns)
+    the umbrella), the choices that keep the fins clear of the fans at their ends first
+    (fin_positions' unclear); None where no choice does."""
+    def placed():  # (turns, fin positions), the clear choices first
+        later = []
+        for turns in choices:
+            unclear: set[tuple[int, int]] = set()
+            turned = fin_positions(cp, mesh, cls, on_mesh, start, turns=turns, unclear=unclear)
+            if unclear:
+                later.append(turns)
+            else:
+                yield turns, turned
+        for turns in later:
+            yield turns, fin_positions(cp, mesh, cls, on_mesh, start, turns=turns)
+
+    for turns, turned in placed():
         moved = {c: pos for c, pos in turned.items() if fin_key.get(c) in turns}
         Z = Y.copy()
         Z[part] = start[part]  # the tuck from crease's form again, not from where it failed
@@ -1087,6 +1182,25 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
                         raise DesignError(f"no exact folded form keeps every tuck inside the solid: the "
                                           f"{_molecule(cp, f)} reaches through the surface elsewhere and, held "
                                           f"behind it, {what}; try another cut or root face, or --fold approximate")
+    # tuck faces that cross a mesh face near their molecule: hold their points in front of it
+    # behind it too and solve the part again, kept only where it still folds (an active set)
+    crossing = _TuckTriangles.of(cp, cls, mesh)
+    for _ in range(CROSSING_ROUNDS):
+        more = crossing.half_spaces(Y, fixed_cls, surface)
+        held_more = np.zeros(len(Y), dtype=bool)
+        held_more[more.point] = True
+        mended = False
+        for part in [p for p in parts if held_more[p].any()]:
+            margin = float(point_margin[part[0]])
+            Y2, worst, front = _solve_part(Y, part, uniq, target, levels[kept[part[0]]].extended(more), saddle,
+                                           surface, tol, max_iter, margin)
+            if _folds(worst, front, margin):
+                Y, mended = Y2, True
+                rows = np.isin(more.point, part)
+                behind = behind.extended(HalfSpaces(more.point[rows], more.normal[rows], more.offset[rows], more.scale))
+                levels = _levels(behind, cone, ends)
+        if not mended:
+            break
     for part in parts:  # polish: the sinks' cuts make thin faces, whose diagonals magnify errors
         rows = _touching(uniq, part)
         Y, _ = levenberg_marquardt(Y, part, uniq[rows], target[rows], POLISH_TOL, POLISH_ITER)

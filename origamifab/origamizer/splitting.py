@@ -234,9 +234,9 @@ def condition_10_failures(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, co
 def fix_condition_10(mp, proxy: TuckProxy, max_parts: int = MAX_PARTS_10):
     """Split the edge molecules where the tuck angle condition (10) fails (Section 7.2: thinner
     molecules see their vertex molecules' sides under smaller Delaunay angles phi), doubling the
-    parts until (10) holds there or a molecule would have more than max_parts. The molecules at a
-    vertex where the split makes (9o), (9*) or the arcs fail are left whole. Returns (mapping,
-    number of molecules split)."""
+    parts until (10) holds there or a molecule would have more than max_parts. Molecules whose
+    split makes (9o), (9*) or the arcs fail are left whole (_split_where_valid).
+    Returns (mapping, number of molecules split)."""
     base = (mp.mm, mp.theta, mp.w, mp.corners)
     lists = _as_lists(mp.mm, mp.theta, mp.w)
     first = condition_10_failures(*base, proxy)
@@ -244,7 +244,7 @@ def fix_condition_10(mp, proxy: TuckProxy, max_parts: int = MAX_PARTS_10):
     def split(whole: np.ndarray) -> tuple[dict[int, int], tuple]:
         parts: dict[int, int] = {}
         result = base
-        bad = first[~whole[mp.mm.mol_i[first]] & ~whole[mp.mm.mol_j[first]]]
+        bad = first[~whole[first]]
         while len(bad):
             grow = [int(m) for m in bad if parts.get(int(m), 1) * 2 <= max_parts]
             if not grow:
@@ -254,30 +254,36 @@ def fix_condition_10(mp, proxy: TuckProxy, max_parts: int = MAX_PARTS_10):
             mm, theta, w, corners, origin = split_molecules(*base, parts, lists=lists)
             result = (mm, theta, w, corners)
             bad = np.unique(origin[condition_10_failures(mm, theta, w, corners, proxy)])
-            bad = bad[~whole[mp.mm.mol_i[bad]] & ~whole[mp.mm.mol_j[bad]]]
+            bad = bad[~whole[bad]]
         return parts, result
 
-    return _split_where_valid(mp, split)
+    return _split_where_valid(mp, split, lists)
 
 
-def _split_where_valid(mp, split) -> tuple:
+def _split_where_valid(mp, split, lists) -> tuple:
     """(mapping, number of molecules split) of split(whole) -> (parts, (mm, theta, w, corners)),
-    called again with the molecules at the disk vertices where its layout fails (9o), (9*) or
-    the arcs (whole: True there) left whole, until none fails or all of those are whole."""
-    whole = np.zeros(mp.mm.n_vert, dtype=bool)  # disk vertices whose molecules stay whole
+    called again with molecules left whole (whole: True for them) until its layout fails (9o),
+    (9*) and the arcs nowhere: of the split molecules at the disk vertices where it fails, those
+    whose split alone makes it fail somewhere, or where none does (they fail together), all of
+    them. lists: _as_lists of the layout."""
+    base = (mp.mm, mp.theta, mp.w, mp.corners)
+    whole = np.zeros(mp.mm.n_mol, dtype=bool)  # molecules that stay whole
     while True:
         parts, result = split(whole)
-        over = _spoiled_vertices(*result)
-        if not len(over) or whole[over].all():
+        over = np.zeros(mp.mm.n_vert, dtype=bool)
+        over[_spoiled_vertices(*result)] = True
+        at = [m for m in parts if over[mp.mm.mol_i[m]] or over[mp.mm.mol_j[m]]]
+        if not over.any() or not at:
             break
-        whole[over] = True
+        alone = [m for m in at if len(_spoiled_vertices(*split_molecules(*base, {m: parts[m]}, lists=lists)[:4]))]
+        whole[alone or at] = True
     mm, theta, w, corners = result
     return replace(mp, mm=mm, theta=theta, w=w, corners=corners), len(parts)
 
 
 def _spoiled_vertices(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners: np.ndarray) -> np.ndarray:
     """The disk vertices where a split layout fails (9o), (9*) or the arcs condition (with
-    repeats): their molecules are left whole."""
+    repeats)."""
     crossed = condition_9_failures(mm, theta, w, corners)
     arcs, slack = arc_clearance(mm, corners)
     return np.concatenate([outline_failures(mm, corners)[0], mm.mol_i[crossed], mm.mol_j[crossed],
@@ -309,14 +315,14 @@ def condition_11_parts(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, proxy
 def fix_condition_11(mp, proxy: TuckProxy, max_parts: int = MAX_PARTS_11):
     """Split the edge molecules where the width condition (11) fails into pieces narrow enough
     for the tuck proxy (Section 7.1: 'sufficiently narrow edge-tucking molecules, which satisfy
-    (9) and (11)'). The molecules at a vertex where the split makes (9o), (9*) or the arcs fail
-    are left whole. Returns (mapping, number of molecules split)."""
+    (9) and (11)'). Molecules whose split makes (9o), (9*) or the arcs fail are left whole
+    (_split_where_valid). Returns (mapping, number of molecules split)."""
     base = (mp.mm, mp.theta, mp.w, mp.corners)
     lists = _as_lists(mp.mm, mp.theta, mp.w)
     need = condition_11_parts(mp.mm, mp.theta, mp.w, proxy, max_parts)
 
     def split(whole: np.ndarray) -> tuple[dict[int, int], tuple]:
-        parts = {m: k for m, k in need.items() if not whole[mp.mm.mol_i[m]] and not whole[mp.mm.mol_j[m]]}
+        parts = {m: k for m, k in need.items() if not whole[m]}
         return parts, (split_molecules(*base, parts, lists=lists)[:4] if parts else base)
 
-    return _split_where_valid(mp, split)
+    return _split_where_valid(mp, split, lists)

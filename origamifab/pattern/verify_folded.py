@@ -340,7 +340,12 @@ def crossing_faces(cp: CreasePattern, X: np.ndarray, tol: float, among: np.ndarr
     surf = np.array(cp.face_kind) == "surface"
     ts, _ = fan_triangles(cp.faces, surf)
     tt, tt_face = fan_triangles(cp.faces, ~surf if among is None else ~surf & among)
-    A, B = X[tt], X[ts]
+    return np.unique(tt_face[crossing_triangles(X[tt], X[ts], tol)[0]])
+
+
+def crossing_triangles(A: np.ndarray, B: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """(ia, ib): every pair of triangles A[ia[k]], B[ib[k]] (arrays (n, 3, 3)) that properly cross,
+    the pairs whose bounding boxes overlap tested by crossing_pairs."""
     lo_a, hi_a = A.min(axis=1), A.max(axis=1)
     lo_b, hi_b = B.min(axis=1), B.max(axis=1)
     ia, ib = [], []
@@ -352,7 +357,8 @@ def crossing_faces(cp: CreasePattern, X: np.ndarray, tol: float, among: np.ndarr
         ib.append(j)
     ia = np.concatenate(ia) if ia else np.zeros(0, dtype=np.int64)
     ib = np.concatenate(ib) if ib else np.zeros(0, dtype=np.int64)
-    return np.unique(tt_face[ia[crossing_pairs(A[ia], B[ib], tol)]])
+    k = crossing_pairs(A[ia], B[ib], tol)
+    return ia[k], ib[k]
 
 
 def check_crossing(cp: CreasePattern, X: np.ndarray, tol: float) -> FoldedCheck:
