@@ -150,7 +150,7 @@ def test_fold_exact_folds_a_designed_pattern_with_crimps(name):
     isometric within 1e-6, the surface on the mesh, tucks behind it (inside a closed mesh), no
     tuck face crossing the surface, every crease's angle and assignment from the folded form; the
     crimps add creases only inside tuck flaps (the surface polygons stay whole). (The torus folds
-    too, in ~20 s: tests/bench/bench_folded.py; the bunny does not yet.)"""
+    too, in ~6 s, and the bunny, in ~2 minutes: tests/bench/bench_folded.py.)"""
     from origamifab.origamizer.crimp import add_crimps
     from origamifab.origamizer.design import design
 
@@ -271,6 +271,19 @@ def test_design_fold_exact_writes_a_pattern_both_verifiers_accept(tmp_path):
     folded = verify_folded(cp, mesh)
     assert folded.ok and folded.check("isometry").worst <= 1e-6, folded.summary()
     assert set(cp.assignment) <= {"M", "V", "F", "B"}
+    # the file says its folded form is exact, so verify checks that too: a tuck vertex moved by
+    # 1% of an edge in the file is a violation of the flat-pattern verifier as well
+    assert cp.folded_exact and flat.stats["folded_form"] == "exact"
+    data = json.loads(out.read_text())
+    frame = data["file_frames"][0]["vertices_coords"]
+    faces = list(zip(data["faces_vertices"], data["faces_origamifab:kind"]))
+    on_surface = {v for f, kind in faces if kind == "surface" for v in f}
+    tuck = next(v for f, kind in faces if kind == "vertex-tuck" for v in f if v not in on_surface)
+    edge = np.linalg.norm(mesh.vertices[mesh.edges[:, 0]] - mesh.vertices[mesh.edges[:, 1]], axis=1).mean()
+    frame[tuck][2] += 0.01 * cp.mesh_scale * edge
+    out.write_text(json.dumps(data))
+    moved = verify_file(out, mesh)
+    assert not moved.ok and "folded" in moved.checks_failed(), moved.summary()
 
 
 def _random_heights(data):

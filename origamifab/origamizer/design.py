@@ -17,11 +17,12 @@ from __future__ import annotations
 
 import os
 import time
+from dataclasses import replace
 from typing import Iterable
 
 from ..errors import DesignError, UserError
 from ..mesh.polymesh import PolyMesh
-from ..pattern.crease_pattern import TUCKS_KEY
+from ..pattern.crease_pattern import FOLDED_KEY, TUCKS_KEY
 
 
 # the default search solves about this many faces in all (bunny, 374 faces: 2 trials; a 1000-face
@@ -69,6 +70,7 @@ def _fold_exactly(cp, mesh: PolyMesh):
     n_creases = len(cp.edges)
     out, sink = sink_folds(fold_exact(add_crimps(cp), mesh, hidden=False), mesh)
     check_hidden(out, mesh)  # after the sinks, which hide tucks that reach through the surface
+    out = replace(out, extra={**out.extra, FOLDED_KEY: "exact"})
     maekawa = check_maekawa(out)
     return out, {"form": "exact", "edges_added": len(out.edges) - n_creases, "sunk": sink["sunk"],
                  "conditions": {"12": sink["12"]},

@@ -491,8 +491,10 @@ def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls:
                 face_of_side[tuple(sorted((int(cls[a]), int(cls[b]))))] = el
     normals, offsets = face_planes(mesh, float(cp.mesh_scale))
     on_edge = _edge_faces(mesh)
-    fans = _clear_fans(mesh, normals, float(cp.mesh_scale))
-    tol = 1e-9 * mean_edge_length(mesh) * float(cp.mesh_scale)  # a fin's point this close to a plane is behind it
+    fans, convex = _clear_fans(mesh, normals, float(cp.mesh_scale))
+    edge = mean_edge_length(mesh) * float(cp.mesh_scale)
+    tol = 1e-9 * edge  # a fin's point this close to a plane is behind it
+    surface = ScaledSurface.of(mesh, float(cp.mesh_scale), edge)
     in_vertex_tuck = np.zeros(len(cls), dtype=bool)
     for face, kind in zip(cp.faces, cp.face_kind):
         if kind == "vertex-tuck":
@@ -543,8 +545,8 @@ def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls:
         if turns and key not in turns:
             continue
         between = normals[on_edge[key[0]]] if len(on_edge[key[0]]) > 1 else None
-        fin = _Fin(faces, between, [fans[int(v)] for v in mesh.edges[key[0]]],
-                   mesh.vertices[mesh.edges[key[0]]] * float(cp.mesh_scale), normals, offsets)
+        ends = mesh.edges[key[0]]
+        fin = _Fin(faces, between, [int(v) if fans[v] else -1 for v in ends], convex[ends], surface)
         # the bisecting plane, or the least turn that keeps the fin behind its ends' fans (where
         # none does, the plane)
         auto = 0.0
@@ -561,12 +563,13 @@ def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls:
 class _Fin:
     """One fin's faces as fin_positions places them: each (A, e, inward, under, (classes, along,
     off)), turned about its edge by a turn (towards `under`, within the two faces' planes
-    `between`, see _turned_within), and how far it then is in front of its ends' fans."""
+    `between`, see _turned_within), and how far it then is in front of the surface at its edge's
+    ends (ends: those mesh vertices, -1 where below the fan is not below the surface,
+    _clear_fans; convex: which are locally convex)."""
 
-    def __init__(self, faces: list, between: np.ndarray | None, ends: list[list[int]], ends_at: np.ndarray,
-                 normals: np.ndarray, offsets: np.ndarray):
-        self.faces, self.between, self.ends, self.ends_at = faces, between, ends, ends_at
-        self.normals, self.offsets = normals, offsets
+    def __init__(self, faces: list, between: np.ndarray | None, ends: list[int], convex: np.ndarray,
+                 surface: "ScaledSurface"):
+        self.faces, self.between, self.ends, self.convex, self.surface = faces, between, ends, convex, surface
         self._front: dict[float, float] = {}
 
     def placed(self, turn: float) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
@@ -578,23 +581,33 @@ class _Fin:
         return out
 
     def front(self, turn: float) -> float:
-        """How far the fin turned by `turn` is in front of the planes of the faces around the nearer
-        end of its edge, where that fan is clear (_clear_fans): the largest n.X - c over its
-        points off the edge, negative behind them all (-inf where no fan is clear)."""
+        """How far the fin turned by `turn` is in front of the surface around the nearer end of its
+        edge: the largest n.X - c over its points off the edge, over every face around a convex
+        end, over the faces over the point at a saddle (ScaledSurface.over); negative behind
+        them all (-inf where neither end's fan is clear)."""
         if turn not in self._front:
+            S = self.surface
             P = np.concatenate([X[off > 0] for _, X, off in self.placed(turn)])
-            nearer = np.argmin(np.linalg.norm(P[:, None, :] - self.ends_at[None], axis=2), axis=1)
+            at = S.vertices[[max(v, 0) for v in self.ends]]
+            nearer = np.argmin(np.linalg.norm(P[:, None, :] - at[None], axis=2), axis=1)
             worst = -np.inf
-            for k, fan in enumerate(self.ends):
-                if fan and (nearer == k).any():
-                    worst = max(worst, float((P[nearer == k] @ self.normals[fan].T - self.offsets[fan]).max()))
+            for k, v in enumerate(self.ends):
+                mine = P[nearer == k]
+                if v < 0 or not len(mine):
+                    continue
+                if self.convex[k]:
+                    fan = [f for f, _, _ in S.corners[v]]
+                    worst = max(worst, float((mine @ S.normals[fan].T - S.offsets[fan]).max()))
+                else:
+                    worst = max(worst, float(S.front_over(v, mine).max()))
             self._front[turn] = worst
         return self._front[turn]
 
 
-def _clear_fans(mesh: PolyMesh, normals: np.ndarray, scale: float) -> list[list[int]]:
+def _clear_fans(mesh: PolyMesh, normals: np.ndarray, scale: float) -> tuple[list[list[int]], np.ndarray]:
     """For every mesh vertex, the faces around it where below all of their planes is below the
-    surface near it (locally convex, or a saddle whose joint axis is behind them all; else none)."""
+    surface near it (locally convex, or a saddle whose joint axis is behind them all; else
+    none), and which vertices are locally convex (_locally_convex)."""
     around: list[list[int]] = [[] for _ in range(mesh.n_vertices)]
     for f, face in enumerate(mesh.faces):
         for v in face:
@@ -602,7 +615,7 @@ def _clear_fans(mesh: PolyMesh, normals: np.ndarray, scale: float) -> list[list[
     convex = _locally_convex(mesh, around, normals, scale)
     axis = joint_axes(Topology(mesh))[0]
     return [fan if fan and (convex[v] or (normals[fan] @ axis[v]).max() < 0) else []
-            for v, fan in enumerate(around)]
+            for v, fan in enumerate(around)], convex
 
 
 def _locally_convex(mesh: PolyMesh, around_vertex: list[list[int]], normals: np.ndarray, scale: float) -> np.ndarray:
@@ -638,13 +651,12 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_
     for f, face in enumerate(mesh.faces):
         for v in face:
             around_vertex[v].append(f)
-    convex = _locally_convex(mesh, around_vertex, normals, s)
     on_edge = _edge_faces(mesh)
     E = mesh.edges
     scale = float(np.linalg.norm(V[E[:, 0]] - V[E[:, 1]], axis=1).mean()) if len(E) else 1.0
     fixed_cls = np.zeros(len(cls), dtype=bool)
     fixed_cls[cls[surface_mask(cp)]] = True
-    clear = _clear_fans(mesh, normals, s)  # non-empty at a convex vertex, and at a saddle: its cone
+    clear, convex = _clear_fans(mesh, normals, s)  # non-empty at a convex vertex, and at a saddle: its cone
     pairs: set[tuple[int, int]] = set()
     saddle: set[tuple[int, int]] = set()
     cone: set[tuple[int, int]] = set()
@@ -698,16 +710,28 @@ class ScaledSurface:
                 corners.setdefault(v, []).append((f, V[face[(k + 1) % len(face)]] - V[v], V[face[k - 1]] - V[v]))
         return ScaledSurface(V, normals, offsets, corners, joint_axes(Topology(mesh))[0], edge)
 
-    def over(self, i: int, X: np.ndarray) -> list[int]:
-        """The faces around vertex i over point X seen along its joint axis: those whose corner
-        at i holds X's direction (over none, the face X is most in front of)."""
-        u = X - self.vertices[i]
-        out = -self.axis[i]
+    def over(self, i: int, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(faces around vertex i, (n, faces) mask): for each point of X (n, 3), the faces over it
+        seen along the vertex's joint axis, those whose corner at i holds its direction (over
+        none, the face it is most in front of)."""
         corners = self.corners.get(i, [])
-        over = [f for f, e_next, e_prev in corners if np.cross(e_next, u) @ out >= 0 and np.cross(u, e_prev) @ out >= 0]
-        if not over and corners:
-            over = [max(corners, key=lambda t: float(self.normals[t[0]] @ u))[0]]
-        return over
+        faces = np.array([f for f, _, _ in corners], dtype=np.int64)
+        if not corners:
+            return faces, np.zeros((len(X), 0), dtype=bool)
+        u = np.atleast_2d(X) - self.vertices[i]
+        out = -self.axis[i]
+        e_next = np.array([e for _, e, _ in corners])
+        e_prev = np.array([e for _, _, e in corners])
+        mask = ((np.cross(e_next[None], u[:, None]) @ out >= 0) & (np.cross(u[:, None], e_prev[None]) @ out >= 0))
+        none = ~mask.any(axis=1)
+        mask[none, np.argmax(u[none] @ self.normals[faces].T, axis=1)] = True
+        return faces, mask
+
+    def front_over(self, i: int, X: np.ndarray) -> np.ndarray:
+        """How far each point of X (n, 3) is in front of the faces over it at vertex i (over)."""
+        faces, mask = self.over(i, X)
+        h = X @ self.normals[faces].T - self.offsets[faces]
+        return np.where(mask, h, -np.inf).max(axis=1, initial=-np.inf)
 
 
 def sector_half_spaces(Y: np.ndarray, saddle: np.ndarray, surface: ScaledSurface,
@@ -719,7 +743,12 @@ def sector_half_spaces(Y: np.ndarray, saddle: np.ndarray, surface: ScaledSurface
     the point's direction projected along the axis (ScaledSurface.over)."""
     if len(saddle) == 0:
         return HalfSpaces.none()
-    rows = [(c, f) for c, i in saddle.tolist() for f in surface.over(i, Y[c])]
+    found = []  # (row of saddle, face)
+    for i in np.unique(saddle[:, 1]).tolist():
+        at = np.flatnonzero(saddle[:, 1] == i)
+        faces, mask = surface.over(i, Y[saddle[at, 0]])
+        found += [(int(at[k]), int(faces[j])) for k, j in zip(*np.nonzero(mask))]
+    rows = [(int(saddle[k, 0]), f) for k, f in sorted(found)]
     arr = np.array(rows, dtype=np.int64).reshape(-1, 2)
     return HalfSpaces(arr[:, 0], surface.normals[arr[:, 1]], surface.offsets[arr[:, 1]] - margin_rel * surface.edge,
                       surface.edge)

@@ -13,6 +13,7 @@ import numpy as np
 
 ASSIGNMENTS = ("B", "M", "V", "F", "U", "C")
 TUCKS_KEY = "origamifab:tucks"  # file metadata: "flipped" when the tucks go to the side the normals point to
+FOLDED_KEY = "origamifab:foldedForm"  # file metadata: "exact" when the foldedForm frame is an exact folded state
 
 
 @dataclass
@@ -46,6 +47,13 @@ class CreasePattern:
         flip_tucks, the file's origamifab:tucks = "flipped"): it is the design of the mesh with
         its orientation reversed, and is checked against that."""
         return self.extra.get(TUCKS_KEY) == "flipped"
+
+    @property
+    def folded_exact(self) -> bool:
+        """The foldedForm frame is an exact folded state (design fold="exact", the file's
+        origamifab:foldedForm = "exact"): every face isometric, the tucks hidden; verify checks it
+        (pattern.verify_folded). Otherwise it is crease's approximate form (tucks as flat fins)."""
+        return self.extra.get(FOLDED_KEY) == "exact"
 
     def edges_with(self, *kinds: str) -> np.ndarray:
         """Indices of the edges whose assignment is one of `kinds`."""

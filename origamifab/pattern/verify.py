@@ -16,7 +16,11 @@ violation with where it is:
 - each edge-tucking molecule (its faces' union) an isosceles trapezoid whose legs are the mesh
   edge and with min(A0B1, A1B0) >= AB; each vertex-tucking molecule convex, except dented at the
   ends of split digons (edge splitting puts them on the arc at an ETM's wide end, Section 7.2);
-  no valley on the boundary of a molecule (an ETM's axis and a VTM's Voronoi edges lie inside).
+  no flat valley on the boundary of a molecule (an ETM's axis and a VTM's Voronoi edges lie
+  inside; an exact folded form may fold a border flat);
+- an exact folded form (origamifab:foldedForm = "exact", written by `design --fold exact`): every
+  check of pattern.verify_folded (faces isometric, surface on the mesh, tucks hidden, angles and
+  assignments agreeing with the folded state).
 """
 
 from __future__ import annotations
@@ -214,6 +218,7 @@ def _strip_collinear(pts: np.ndarray, tol: float) -> list[int]:
 
 
 def _check_pattern(cp: CreasePattern, mesh: PolyMesh, r: VerifyResult) -> None:
+    given = mesh
     if cp.tucks_flipped:
         mesh = mesh.reversed()
     V = cp.vertices
@@ -236,6 +241,21 @@ def _check_pattern(cp: CreasePattern, mesh: PolyMesh, r: VerifyResult) -> None:
     _check_molecules(cp, mesh, polys, r, size)
     r.stats.update(vertices=n, edges=m, faces=nf,
                    sheet_mm=f"{np.ptp(V[:, 0]):.1f} x {np.ptp(V[:, 1]):.1f}")
+    if cp.folded_exact:
+        _check_folded(cp, given, r)
+
+
+def _check_folded(cp: CreasePattern, mesh: PolyMesh, r: VerifyResult) -> None:
+    """An exact folded form (the file's origamifab:foldedForm = "exact") must pass every check of
+    pattern.verify_folded: faces isometric, the surface on the mesh, the tucks hidden, each
+    crease's angle and assignment agreeing with the folded state."""
+    from .verify_folded import verify_folded
+
+    for c in verify_folded(cp, mesh).checks:
+        if not c.ok:
+            r.add("folded", c.where or "folded form", f"the exact folded form fails the {c.name} check"
+                  + (f" ({c.violations}x)" if c.violations else ""))
+    r.stats["folded_form"] = "exact"
 
 
 def _check_edges(cp: CreasePattern, r: VerifyResult, tol: float) -> None:
@@ -502,9 +522,10 @@ def _check_molecules(cp: CreasePattern, mesh: PolyMesh, face_polys: np.ndarray, 
             for a, b in zip(face, face[1:] + face[:1]):
                 sides[(min(a, b), max(a, b))] += 1
         # the flat valleys (axes, Voronoi edges) are inside molecules; an exact folded form may
-        # bend a molecule's border by less than that
+        # fold a molecule's border too, even flat (its angles are checked in 3D: _check_folded)
         rim_valleys = [k for k, c in sides.items() if c == 1 and edge_of.get(k) is not None
-                       and cp.assignment[edge_of[k]] == "V" and abs(cp.fold_angle[edge_of[k]]) >= 180.0 - 1e-6]
+                       and cp.assignment[edge_of[k]] == "V" and abs(cp.fold_angle[edge_of[k]]) >= 180.0 - 1e-6
+                       and not cp.folded_exact]
         if rim_valleys:
             r.add("molecule", where, f"a flat valley lies on its boundary (edge {edge_of[rim_valleys[0]]}); "
                   "those belong inside a molecule")
