@@ -29,6 +29,7 @@ polishes every group to POLISH_TOL for them.
 from __future__ import annotations
 
 from dataclasses import replace
+from itertools import chain
 
 import numpy as np
 
@@ -80,26 +81,33 @@ class _Sink:
         self.number = {(min(a, b), max(a, b)): k for k, (a, b) in enumerate(self.edges)}  # edge -> index
         self.assignment = list(cp.assignment)
         self.angle = list(cp.fold_angle.tolist())
+        self.tuck: dict[int, list[int]] = {}  # mesh vertex -> the faces of its tuck
+        owner = np.full(len(self.faces), -1, dtype=np.int64)  # the mesh vertex of a vertex tuck's face
+        for f, (k, el) in enumerate(zip(self.kind, self.element)):
+            if k == "vertex-tuck":
+                self.tuck.setdefault(int(el), []).append(f)
+                owner[f] = int(el)
+        # points that are corners of one vertex's tuck and of another face: a split adds points
+        # only on edges of the tuck's own faces, so these stay the same
+        sizes = [len(face) for face in self.faces]
+        corners = np.fromiter(chain.from_iterable(self.faces), dtype=np.int64, count=sum(sizes))
+        owners = np.repeat(owner, sizes)
+        lo = np.full(len(self.X), np.iinfo(np.int64).max)
+        hi = np.full(len(self.X), -2, dtype=np.int64)
+        np.minimum.at(lo, corners, owners)
+        np.maximum.at(hi, corners, owners)
+        self.shared = lo != hi
 
     def pattern(self, cp: CreasePattern) -> CreasePattern:
         return replace(cp, vertices=np.array(self.V), edges=np.array(self.edges), assignment=self.assignment,
                        fold_angle=np.array(self.angle), faces=self.faces, face_kind=self.kind,
                        face_element=self.element, face_molecule=self.molecule, folded=self.X)
 
-    def region(self, i: int, side: np.ndarray) -> list[int] | None:
-        """Vertex i's tuck faces with a corner beyond the plane; None when a corner beyond it is
-        also a corner of another face (the plane does not cut the tuck off from the rest)."""
-        corners = np.concatenate([np.asarray(face, dtype=np.int64) for face in self.faces])
-        owner = np.repeat(np.arange(len(self.faces)), [len(face) for face in self.faces])
-        mine = np.array([k == "vertex-tuck" and el == i for k, el in zip(self.kind, self.element)], dtype=bool)
-        beyond = side > 0
-        region = mine & (np.bincount(owner, weights=beyond[corners], minlength=len(self.faces)) > 0)
-        cut_off = np.zeros(len(side), dtype=bool)
-        cut_off[corners[region[owner]]] = True
-        cut_off &= beyond
-        if (cut_off[corners] & ~mine[owner]).any():
-            return None
-        return np.flatnonzero(region).tolist()
+    def _shared(self, i: int) -> np.ndarray:
+        """The corners of vertex i's tuck that are corners of another face too."""
+        mine = np.unique([v for f in self.tuck.get(i, []) for v in self.faces[f]]).astype(np.int64)
+        mine = mine[mine < len(self.shared)]
+        return mine[self.shared[mine]]
 
     def apply(self, i: int, origin: np.ndarray, axis: np.ndarray, h: float, top: float) -> bool:
         """Sink vertex i's tuck at depth h (see the module docstring): every point of it beyond h is
@@ -108,17 +116,16 @@ class _Sink:
         done here (the lists may then hold new points: the caller drops this _Sink)."""
         z = (self.X - origin) @ axis
         p = h - top
-        deepest = max(float(z[face].max()) for face, k, el in zip(self.faces, self.kind, self.element)
-                      if k == "vertex-tuck" and el == i)
+        deepest = max(float(z[self.faces[f]].max()) for f in self.tuck.get(i, []))
         planes = max(1, int(np.ceil((deepest - h) / p)))
         if planes > MAX_PLANES:
             return False
+        shared = self._shared(i)
         for n in range(planes):
-            if not self._split(i, z, h + n * p):
+            if not self._split(i, z, h + n * p, shared):
                 return False
             z = (self.X - origin) @ axis  # with the points the split added
-        mine = sorted({v for face, k, el in zip(self.faces, self.kind, self.element) if k == "vertex-tuck" and el == i
-                       for v in face})
+        mine = sorted({v for f in self.tuck[i] for v in self.faces[f]})
         u = z[mine] - h
         beyond = u > SIDE_REL * h
         k = np.floor(u / p)
@@ -134,19 +141,23 @@ class _Sink:
             self.edges[k] = edge
         self.number[(min(edge), max(edge))] = k
 
-    def _split(self, i: int, z: np.ndarray, h: float) -> bool:
+    def _split(self, i: int, z: np.ndarray, h: float, shared: np.ndarray) -> bool:
         """Split vertex i's tuck faces that the plane at depth h (z: every point's depth) crosses
         along it, with a new crease there; False when the plane does not cut the part of the tuck
-        beyond it off from the rest, or crosses one of its faces more than once."""
+        beyond it off from the rest (a corner beyond it is one of `shared`, _shared), or crosses
+        one of its faces more than once."""
         eps = SIDE_REL * max(h, 1e-300)
         side = np.where(z > h + eps, 1, np.where(z < h - eps, -1, 0))
-        region = self.region(i, side)
-        if region is None:
+        if (side[shared] > 0).any():
             return False
+        side = side.tolist()
         cut: dict[tuple[int, int], int] = {}  # edge (a < b) crossed by the plane -> its new point
         pieces: dict[int, tuple[list[int], list[int]]] = {}
-        for f in region:
+        added: list[np.ndarray] = []  # the folded positions of the new points
+        for f in self.tuck[i]:
             face = self.faces[f]
+            if not any(side[v] > 0 for v in face):
+                continue
             ring: list[int] = []
             for a, b in zip(face, face[1:] + face[:1]):
                 ring.append(a)
@@ -156,20 +167,23 @@ class _Sink:
                         t = (h - z[a]) / (z[b] - z[a])
                         self.V.append(tuple((1 - t) * np.asarray(self.V[a]) + t * np.asarray(self.V[b])))
                         cut[key] = len(self.V) - 1
-                        self.X = np.vstack([self.X, (1 - t) * self.X[a] + t * self.X[b]])
-                        side = np.append(side, 0)
+                        added.append((1 - t) * self.X[a] + t * self.X[b])
+                        side.append(0)
                     ring.append(cut[key])
-            if not (side[ring] > 0).any() or not (side[ring] < 0).any():
+            ring_side = [side[v] for v in ring]
+            if not any(s > 0 for s in ring_side) or not any(s < 0 for s in ring_side):
                 continue  # wholly on one side of the plane (or on it): not split
-            on = [k for k, v in enumerate(ring) if side[v] == 0]
-            signs = [side[v] for v in ring if side[v] != 0]
+            on = [k for k, s in enumerate(ring_side) if s == 0]
+            signs = [s for s in ring_side if s != 0]
             if sum(s != t for s, t in zip(signs, signs[1:] + signs[:1])) != 2 or len(on) != 2:
                 return False  # the plane crosses this face more than once
             k0, k1 = on
             part1, part2 = ring[k0:k1 + 1], ring[k1:] + ring[:k0 + 1]
             if len(part1) < 3 or len(part2) < 3:
                 return False
-            pieces[f] = (part1, part2) if (side[part1] >= 0).all() else (part2, part1)
+            pieces[f] = (part1, part2) if all(side[v] >= 0 for v in part1) else (part2, part1)
+        if added:
+            self.X = np.vstack([self.X, np.array(added)])
         # commit: split the crossed edges and faces, add the creases on the plane
         for key, p in cut.items():
             e = self.number.pop(key)
@@ -180,6 +194,7 @@ class _Sink:
             self.angle.append(self.angle[e])
         for f, (outer, inner) in pieces.items():
             self.faces[f] = inner
+            self.tuck[i].append(len(self.faces))
             self.faces.append(outer)
             self.kind.append(self.kind[f])
             self.element.append(self.element[f])
