@@ -610,3 +610,72 @@ def test_saddle_tucks_fold_within_the_cone_of_their_fan():
         coned += 1
     assert coned >= 20
     assert verify_folded(out, mesh).ok
+
+
+def test_a_tuck_face_crossing_a_face_near_it_is_held_behind_that_face():
+    """The crossing rounds' half-spaces (_TuckTriangles): the cube's exact fold has no tuck
+    triangle crossing a face, so none; with one free tuck point pushed out through a face of its
+    vertex's fan, its tuck triangles cross that face, and each free corner in front of it (the
+    point itself) gets the half-space MARGIN_REL behind that face, and only free points do."""
+    from origamifab.origamizer import folded_form as ff
+    from origamifab.origamizer.crimp import add_crimps
+    from origamifab.origamizer.design import design
+
+    mesh = load_mesh(EXAMPLES / "cube.obj")
+    cp, _ = design(mesh)
+    out = fold_exact(add_crimps(cp), mesh)
+    X = np.asarray(out.folded, dtype=np.float64)
+    cls = np.arange(len(X))  # one class per point: the folded form has its mirror points apart
+    fixed = np.zeros(len(X), dtype=bool)
+    fixed[ff.surface_mask(out)] = True
+    s = float(out.mesh_scale)
+    surface = ff.ScaledSurface.of(mesh, s, ff.mean_edge_length(mesh) * s)
+    tucks = ff._TuckTriangles.of(out, cls, mesh)
+    assert len(tucks.half_spaces(X, fixed, surface).point) == 0
+
+    f = next(f for f, kind in enumerate(out.face_kind) if kind == "vertex-tuck")
+    i = int(out.face_element[f])
+    p = next(v for v in out.faces[f] if not fixed[v])
+    face = next(m for m, verts in enumerate(mesh.faces) if i in verts)
+    centre = surface.vertices[list(mesh.faces[face])].mean(axis=0)
+    Y = X.copy()
+    Y[p] = centre + 0.2 * surface.edge * surface.normals[face]  # out through that face, near its middle
+    rows = tucks.half_spaces(Y, fixed, surface)
+    assert p in rows.point.tolist()
+    k = rows.point.tolist().index(p)
+    assert np.allclose(rows.normal[k], surface.normals[face])
+    assert abs(rows.offset[k] - (surface.offsets[face] - ff.MARGIN_REL * surface.edge)) < 1e-12
+    assert set(rows.point.tolist()) <= set(np.flatnonzero(~fixed).tolist())
+    assert (np.einsum("ij,ij->i", rows.normal, Y[rows.point]) > rows.offset).all()  # each not yet held there
+
+
+def test_the_surface_over_a_point_at_a_saddle_is_the_face_above_it_along_the_axis():
+    """ScaledSurface.front_over, which the fins' automatic turns judge a saddle end by: a point
+    on the joint axis behind the vertex is behind the face over it, one on the axis in front of
+    the vertex in front of it; that face is one of the fan's, so being behind every plane of
+    the fan implies being behind it, but not the other way round: at the saddle example's
+    saddles many points behind the face over them are in front of another face's plane (the
+    reason fins there are judged by the face over them)."""
+    from origamifab.mesh.topology import Topology
+    from origamifab.origamizer import folded_form as ff
+
+    mesh = load_mesh(EXAMPLES / "saddle.obj")
+    surface = ff.ScaledSurface.of(mesh, 1.0, ff.mean_edge_length(mesh))
+    fans, convex = ff._clear_fans(mesh, surface.normals, 1.0)
+    axis = ff.joint_axes(Topology(mesh))[0]
+    rng = np.random.default_rng(1)
+    saddles = [v for v in range(mesh.n_vertices) if fans[v] and not convex[v]]
+    assert len(saddles) >= 10
+    only_over = 0
+    for v in saddles:
+        V, fan = surface.vertices[v], [f for f, _, _ in surface.corners[v]]
+        along = V + np.outer([0.2, -0.2], axis[v]) * surface.edge
+        assert surface.front_over(v, along)[0] < 0 < surface.front_over(v, along)[1]
+        tilt = rng.normal(size=(200, 3))
+        tilt -= np.outer(tilt @ axis[v], axis[v])
+        P = V + 0.2 * surface.edge * (axis[v] + 3.0 * tilt)
+        over = surface.front_over(v, P)
+        planes = (P @ surface.normals[fan].T - surface.offsets[fan]).max(axis=1)
+        assert (over <= planes + 1e-12).all()
+        only_over += int(((over < 0) & (planes > 0)).sum())
+    assert only_over > 0

@@ -28,12 +28,12 @@ Method, from the crease pattern and the mesh only:
   behind the face it came out of (an active set, OUTSIDE_ROUNDS rounds). Then a tuck face that
   crosses a mesh face near its molecule (of the fans at its vertex or its edge's ends, or next
   to them: between two points inside the solid a face can still pass out through a concave
-  fold of the surface, the bunny's vertex 115) has its points in front of that face held behind
-  it too, kept where its group still folds (CROSSING_ROUNDS rounds; a crossing farther off
-  reaches through the solid, which the sinks mend).
+  fold of the surface, as at the bunny's vertices 115, 138 and 141) has its points in front of
+  that face held behind it too, kept where its group still folds (CROSSING_ROUNDS rounds; a
+  crossing farther off reaches through the solid, which the sinks mend).
 - Decomposition: the middle of every fin (between its two crimped ends) is held flat in the plane
-  bisecting the mesh's dihedral angle (fin_positions; turned a little where that plane runs in
-  front of a face around the edge's end: the bunny's edges 268, 364; on the diagonal of a face
+  bisecting the mesh's dihedral angle (Fins; turned a little where that plane runs in front of
+  the surface around the edge's end: the bunny's edges 268, 364, 390; on the diagonal of a face
   that solve triangulated, straight behind that face); that splits the problem into one small
   group of points per vertex tuck, each solved on its own by Levenberg-Marquardt (a group is a
   strip of faces: in reverse Cuthill-McKee order its normal equations are banded, solved by
@@ -459,109 +459,117 @@ def _turned_within(inward: np.ndarray, under: np.ndarray, turn: float, planes: n
     return direction(low) if clear(low) else inward
 
 
-def fin_positions(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls: np.ndarray,
-                  X: np.ndarray, turns: dict[tuple[int, int], float] | None = None,
-                  edge_of: dict[int, tuple[int, int]] | None = None,
-                  boundary: set[tuple[int, int]] | None = None,
-                  unclear: set[tuple[int, int]] | None = None) -> dict[int, np.ndarray]:
+class Fins:
     """Exact folded positions of the middle of every fin: an edge-tuck face hinged on its mesh edge
-    (a side whose two corners are on that edge's ends) none of whose other corners is in a vertex tuck —
-    after add_crimps, the part of the fin between its two crimped ends. It hangs as a flat fin in
-    the plane bisecting the mesh's dihedral angle at the edge (behind the face on a boundary edge),
-    like crease's approximate form; holding it there leaves each vertex's tuck to be solved on its
-    own. A fin on the disk's boundary (on a boundary edge, or on one copy of a cut edge: its far
-    side is on the sheet's outline) is keyed (mesh edge, its face), any other fin (mesh edge, the
-    first face on the edge). A fin between two faces whose points, held in the bisecting plane,
-    are in front of a face around the nearer end of their edge
-    (where below all of that fan is below the surface: _clear_fans) takes the first of
-    AUTO_TURNS that clears them all (where none does, it stays in the plane).
-    turns: {key: angle} places only those fins, turned from that plane towards that face
-    (negative: away from it) by the angle: a fin between two faces (a cut edge's too) at most as
-    far as it stays behind both (by FIN_CLEARANCE, as a sine). Returns {class: position};
-    edge_of, when given, gets the key of every free class of every fin on a mesh edge, boundary
-    the keys of the fins on the disk's boundary, unclear the keys of the turned fins further in
-    front of the fans at their ends than with their automatic turn."""
-    turns = turns or {}
-    outline = {tuple(sorted((int(cls[a]), int(cls[b])))) for (a, b), asg in zip(cp.edges.tolist(), cp.assignment)
-               if asg == "B"}
-    face_of_side = {}  # the classes of a surface polygon's side -> its mesh face
-    for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
-        if kind == "surface":
-            for a, b in zip(face, face[1:] + face[:1]):
-                face_of_side[tuple(sorted((int(cls[a]), int(cls[b]))))] = el
-    normals, offsets = face_planes(mesh, float(cp.mesh_scale))
-    on_edge = _edge_faces(mesh)
-    fans, convex = _clear_fans(mesh, normals, float(cp.mesh_scale))
-    edge = mean_edge_length(mesh) * float(cp.mesh_scale)
-    tol = 1e-9 * edge  # a fin's point this close to a plane is behind it
-    surface = ScaledSurface.of(mesh, float(cp.mesh_scale), edge)
-    in_vertex_tuck = np.zeros(len(cls), dtype=bool)
-    for face, kind in zip(cp.faces, cp.face_kind):
-        if kind == "vertex-tuck":
-            in_vertex_tuck[cls[face]] = True
-    out: dict[int, np.ndarray] = {}
-    fins: dict[tuple[int, int], list] = {}  # key -> (A, e, inward, under, points) of each of its faces
-    for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
-        if kind != "edge-tuck" or el is None or (el >= 0 and el not in on_edge):
-            continue
-        if (in_vertex_tuck[cls[face]] & ~fixed_cls[cls[face]]).any():
-            continue
-        n = len(face)
-        hinge = next((k for k in range(n) if fixed_cls[cls[face[k]]] and fixed_cls[cls[face[(k + 1) % n]]]), None)
-        if hinge is None:
-            continue
-        a, b = face[hinge], face[(hinge + 1) % n]
-        A, B = X[cls[a]], X[cls[b]]
-        e = (B - A) / np.linalg.norm(B - A)
-        side = tuple(sorted((int(cls[a]), int(cls[b]))))
-        if el < 0:  # on the diagonal of a face that solve triangulated: straight behind that face
-            if side not in face_of_side:
+    (a side whose two corners are on that edge's ends) none of whose other corners is in a vertex
+    tuck — after add_crimps, the part of the fin between its two crimped ends. It hangs as a flat
+    fin in the plane bisecting the mesh's dihedral angle at the edge (behind the face on a
+    boundary edge), like crease's approximate form; holding it there leaves each vertex's tuck to
+    be solved on its own. A fin on the disk's boundary (on a boundary edge, or on one copy of a
+    cut edge: its far side is on the sheet's outline) is keyed (mesh edge, its face), any other
+    fin (mesh edge, the first face on the edge). A fin between two faces whose points, held in
+    the bisecting plane, are in front of the surface around the nearer end of their edge (where
+    below all of that fan is below the surface: _clear_fans; _Fin.front) takes the first of
+    AUTO_TURNS that clears them all (where none does, it stays in the plane). Built once per
+    fold from the pattern, the classes, which are held (fixed_cls) and their positions X;
+    edge_of: the key of every free class of every fin on a mesh edge; boundary: the keys of the
+    fins on the disk's boundary."""
+
+    def __init__(self, cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls: np.ndarray,
+                 X: np.ndarray) -> None:
+        outline = {tuple(sorted((int(cls[a]), int(cls[b])))) for (a, b), asg in zip(cp.edges.tolist(), cp.assignment)
+                   if asg == "B"}
+        face_of_side = {}  # the classes of a surface polygon's side -> its mesh face
+        for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
+            if kind == "surface":
+                for a, b in zip(face, face[1:] + face[:1]):
+                    face_of_side[tuple(sorted((int(cls[a]), int(cls[b]))))] = el
+        normals, _ = face_planes(mesh, float(cp.mesh_scale))
+        on_edge = _edge_faces(mesh)
+        fans, convex = _clear_fans(mesh, normals, float(cp.mesh_scale))
+        edge = mean_edge_length(mesh) * float(cp.mesh_scale)
+        self.tol = 1e-9 * edge  # a fin's point this close to a plane is behind it
+        surface = ScaledSurface.of(mesh, float(cp.mesh_scale), edge)
+        in_vertex_tuck = np.zeros(len(cls), dtype=bool)
+        for face, kind in zip(cp.faces, cp.face_kind):
+            if kind == "vertex-tuck":
+                in_vertex_tuck[cls[face]] = True
+        self.diagonal: dict[int, np.ndarray] = {}  # the fins on the diagonals of triangulated faces
+        self.edge_of: dict[int, tuple[int, int]] = {}
+        self.boundary: set[tuple[int, int]] = set()
+        faces_of: dict[tuple[int, int], list] = {}  # key -> (A, e, inward, under, points) of each of its faces
+        for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
+            if kind != "edge-tuck" or el is None or (el >= 0 and el not in on_edge):
                 continue
-            inward = -normals[face_of_side[side]]
-        else:
-            inward = -normals[on_edge[el]].sum(axis=0)
-        inward -= (inward @ e) * e
-        if np.linalg.norm(inward) < 1e-12:
-            continue
-        inward /= np.linalg.norm(inward)
-        ecp = (cp.vertices[b] - cp.vertices[a]) / np.linalg.norm(cp.vertices[b] - cp.vertices[a])
-        p = cp.vertices[face] - cp.vertices[a]
-        points = (cls[face], p @ ecp, np.abs(p[:, 0] * ecp[1] - p[:, 1] * ecp[0]))  # classes, along, off
-        if el < 0:
-            out.update(zip(points[0].tolist(), A + points[1][:, None] * e + points[2][:, None] * inward))
-            continue
-        on_boundary = len(on_edge[el]) == 1 or side in outline
-        own = on_edge[el][0] if len(on_edge[el]) == 1 else face_of_side.get(side, on_edge[el][0])
-        face_centre = mesh.vertices[list(mesh.faces[own])].mean(axis=0) * float(cp.mesh_scale)
-        under = face_centre - A
-        under -= (under @ e) * e
-        under /= np.linalg.norm(under)
-        fins.setdefault((int(el), int(own)), []).append((A, e, inward, under, points))
-        if edge_of is not None:
-            edge_of.update((int(cls[v]), (int(el), int(own))) for v in face if not fixed_cls[cls[v]])
-        if boundary is not None and on_boundary:
-            boundary.add((int(el), int(own)))
-    for key, faces in fins.items():
-        if turns and key not in turns:
-            continue
-        between = normals[on_edge[key[0]]] if len(on_edge[key[0]]) > 1 else None
-        ends = mesh.edges[key[0]]
-        fin = _Fin(faces, between, [int(v) if fans[v] else -1 for v in ends], convex[ends], surface)
-        # the bisecting plane, or the least turn that keeps the fin behind its ends' fans (where
-        # none does, the plane)
-        auto = 0.0
-        if between is not None and fin.front(0.0) > tol:
-            auto = next((t for t in AUTO_TURNS[1:] if fin.front(t) <= tol), 0.0)
-        turn = turns.get(key, auto)
-        if unclear is not None and key in turns and fin.front(turn) > max(fin.front(auto), tol):
-            unclear.add(key)
-        for c, X, _ in fin.placed(turn):
-            out.update(zip(c.tolist(), X))
-    return out
+            if (in_vertex_tuck[cls[face]] & ~fixed_cls[cls[face]]).any():
+                continue
+            n = len(face)
+            hinge = next((k for k in range(n) if fixed_cls[cls[face[k]]] and fixed_cls[cls[face[(k + 1) % n]]]), None)
+            if hinge is None:
+                continue
+            a, b = face[hinge], face[(hinge + 1) % n]
+            A, B = X[cls[a]], X[cls[b]]
+            e = (B - A) / np.linalg.norm(B - A)
+            side = tuple(sorted((int(cls[a]), int(cls[b]))))
+            if el < 0:  # on the diagonal of a face that solve triangulated: straight behind that face
+                if side not in face_of_side:
+                    continue
+                inward = -normals[face_of_side[side]]
+            else:
+                inward = -normals[on_edge[el]].sum(axis=0)
+            inward -= (inward @ e) * e
+            if np.linalg.norm(inward) < 1e-12:
+                continue
+            inward /= np.linalg.norm(inward)
+            ecp = (cp.vertices[b] - cp.vertices[a]) / np.linalg.norm(cp.vertices[b] - cp.vertices[a])
+            p = cp.vertices[face] - cp.vertices[a]
+            points = (cls[face], p @ ecp, np.abs(p[:, 0] * ecp[1] - p[:, 1] * ecp[0]))  # classes, along, off
+            if el < 0:
+                self.diagonal.update(zip(points[0].tolist(), A + points[1][:, None] * e + points[2][:, None] * inward))
+                continue
+            own = on_edge[el][0] if len(on_edge[el]) == 1 else face_of_side.get(side, on_edge[el][0])
+            face_centre = mesh.vertices[list(mesh.faces[own])].mean(axis=0) * float(cp.mesh_scale)
+            under = face_centre - A
+            under -= (under @ e) * e
+            under /= np.linalg.norm(under)
+            faces_of.setdefault((int(el), int(own)), []).append((A, e, inward, under, points))
+            self.edge_of.update((int(cls[v]), (int(el), int(own))) for v in face if not fixed_cls[cls[v]])
+            if len(on_edge[el]) == 1 or side in outline:
+                self.boundary.add((int(el), int(own)))
+        self.fins: dict[tuple[int, int], _Fin] = {}
+        self.auto: dict[tuple[int, int], float] = {}  # the turn each fin takes by itself
+        for key, faces in faces_of.items():
+            ends = mesh.edges[key[0]]
+            between = normals[on_edge[key[0]]] if len(on_edge[key[0]]) > 1 else None
+            fin = self.fins[key] = _Fin(faces, between, [int(v) if fans[v] else -1 for v in ends], convex[ends],
+                                        surface)
+            self.auto[key] = 0.0
+            if between is not None and fin.front(0.0) > self.tol:
+                self.auto[key] = next((t for t in AUTO_TURNS[1:] if fin.front(t) <= self.tol), 0.0)
+
+    def positions(self, turns: dict[tuple[int, int], float] | None = None,
+                  unclear: set[tuple[int, int]] | None = None) -> dict[int, np.ndarray]:
+        """{class: position} of every fin, each with its automatic turn; with turns ({key:
+        angle}), of only those fins, turned from the bisecting plane towards their face (negative:
+        away from it) by the angle: a fin between two faces (a cut edge's too) at most as far as it
+        stays behind both (by FIN_CLEARANCE, as a sine). unclear gets the keys of those turned fins
+        further in front of the surface at their ends than with their automatic turn."""
+        if not turns:
+            out = dict(self.diagonal)
+            for key, fin in self.fins.items():
+                out.update(fin.positions(self.auto[key]))
+            return out
+        out = {}
+        for key, turn in turns.items():
+            fin, auto = self.fins[key], self.auto[key]
+            if unclear is not None and fin.front(turn) > max(fin.front(auto), self.tol):
+                unclear.add(key)
+            out.update(fin.positions(turn))
+        return out
 
 
 class _Fin:
-    """One fin's faces as fin_positions places them: each (A, e, inward, under, (classes, along,
+    """One fin's faces as Fins places them: each (A, e, inward, under, (classes, along,
     off)), turned about its edge by a turn (towards `under`, within the two faces' planes
     `between`, see _turned_within), and how far it then is in front of the surface at its edge's
     ends (ends: those mesh vertices, -1 where below the fan is not below the surface,
@@ -571,6 +579,10 @@ class _Fin:
                  surface: "ScaledSurface"):
         self.faces, self.between, self.ends, self.convex, self.surface = faces, between, ends, convex, surface
         self._front: dict[float, float] = {}
+
+    def positions(self, turn: float) -> dict[int, np.ndarray]:
+        """{class: position} of its points, turned by `turn`."""
+        return {c: x for cs, X, _ in self.placed(turn) for c, x in zip(cs.tolist(), X)}
 
     def placed(self, turn: float) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
         """(classes, positions, offsets from the edge) of each face, turned by `turn`."""
@@ -990,27 +1002,27 @@ def _fin_choices(fins: list[tuple[int, int]]) -> list[dict[tuple[int, int], floa
 def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], pairs: np.ndarray,
                  target: np.ndarray, behind: HalfSpaces, saddle: np.ndarray, surface: ScaledSurface,
                  tol: float, max_iter: int, cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray,
-                 on_mesh: np.ndarray, start: np.ndarray, fin_key: dict[int, tuple[int, int]],
+                 on_mesh: np.ndarray, start: np.ndarray, fins: Fins,
                  choices: list[dict[tuple[int, int], float]]) -> np.ndarray | None:
     """The folded form with the fins next to a vertex tuck that failed turned by the first of
-    `choices` ({fin key: angle}, see fin_positions) with which the tuck folds (solved in at most
-    TURN_ITER steps) and so do the other tucks those fins touch (from where they are, then from
-    the umbrella), the choices that keep the fins clear of the fans at their ends first
-    (fin_positions' unclear); None where no choice does."""
+    `choices` ({fin key: angle}, see Fins.positions) with which the tuck folds and so do the
+    other tucks those fins touch (from where they are, then from the umbrella; each solved in at
+    most TURN_ITER steps), the choices that keep the fins clear of the surface at their ends
+    first (Fins.positions' unclear); None where no choice does."""
     def placed():  # (turns, fin positions), the clear choices first
         later = []
         for turns in choices:
             unclear: set[tuple[int, int]] = set()
-            turned = fin_positions(cp, mesh, cls, on_mesh, start, turns=turns, unclear=unclear)
+            turned = fins.positions(turns, unclear)
             if unclear:
                 later.append(turns)
             else:
                 yield turns, turned
         for turns in later:
-            yield turns, fin_positions(cp, mesh, cls, on_mesh, start, turns=turns)
+            yield turns, fins.positions(turns)
 
     for turns, turned in placed():
-        moved = {c: pos for c, pos in turned.items() if fin_key.get(c) in turns}
+        moved = {c: pos for c, pos in turned.items() if fins.edge_of.get(c) in turns}
         Z = Y.copy()
         Z[part] = start[part]  # the tuck from crease's form again, not from where it failed
         for c, pos in moved.items():
@@ -1023,7 +1035,7 @@ def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], pairs
         for other in parts:
             if other is part or not reached.intersection(other.tolist()):
                 continue
-            Z2, worst, front = _solve_part(Z, other, pairs, target, behind, saddle, surface, tol, max_iter)
+            Z2, worst, front = _solve_part(Z, other, pairs, target, behind, saddle, surface, tol, min(max_iter, TURN_ITER))
             if not _folds(worst, front):  # from the umbrella, as fold_exact's second try
                 umbrella = _umbrella_start(Z, other, cp, cls, on_mesh, mesh, surface.axis)
                 Z2, worst, front = _solve_part(umbrella, other, pairs, target, behind, saddle, surface, tol, max_iter)
@@ -1069,14 +1081,14 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
     fixed_cls[cls[fixed]] = True
     Xc[cls[fixed]] = X[fixed]
     on_mesh = fixed_cls.copy()  # classes on a mesh vertex: never move
-    fin_key: dict[int, tuple[int, int]] = {}  # class of a fin -> its key (fin_positions)
-    boundary_keys: set[tuple[int, int]] = set()  # the keys of the fins on the disk's boundary
+    fins = Fins(cp, mesh, cls, on_mesh, Xc)
+    fin_key = fins.edge_of if hold_fins else {}  # class of a fin -> its key
     if hold_fins:
-        for c, pos in fin_positions(cp, mesh, cls, on_mesh, Xc, edge_of=fin_key, boundary=boundary_keys).items():
+        for c, pos in fins.positions().items():
             if not fixed_cls[c]:
                 Xc[c] = pos
                 fixed_cls[c] = True
-    boundary_fin = {c: key for c, key in fin_key.items() if key in boundary_keys}
+    boundary_fin = {c: key for c, key in fin_key.items() if key in fins.boundary}
 
     pairs, owner = face_pairs(cp.faces)
     if (cls[pairs[:, 0]] == cls[pairs[:, 1]]).any():
@@ -1145,7 +1157,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
         if edges:
             # on the disk's boundary: turn the fins on the boundary edges and cut edges around it
             Y2 = _turned_fins(Y, part, parts, uniq, target, behind, saddle, surface, tol, max_iter, cp, mesh, cls,
-                              on_mesh, Xc, fin_key, [dict.fromkeys(edges, turn) for turn in BOUNDARY_TURNS])
+                              on_mesh, Xc, fins, [dict.fromkeys(edges, turn) for turn in BOUNDARY_TURNS])
             if Y2 is not None:
                 Y = Y2
                 continue
@@ -1164,7 +1176,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
             Y2 = None
             for level, held in [(2, levels[2]), (0, behind)]:
                 Y2 = _turned_fins(Y, part, parts, uniq, target, held, saddle, surface, tol, max_iter, cp, mesh, cls,
-                                  on_mesh, Xc, fin_key, _fin_choices(_fins_of(part, uniq, fin_key)))
+                                  on_mesh, Xc, fins, _fin_choices(_fins_of(part, uniq, fin_key)))
                 if Y2 is not None:
                     kept[part] = level
                     break
