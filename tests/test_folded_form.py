@@ -17,7 +17,10 @@ from hypothesis import strategies as st
 from origamifab.errors import DesignError, UserError
 from origamifab.mesh.load import load_mesh
 from origamifab.mesh.polymesh import PolyMesh
+from origamifab.origamizer import tuck_bounds as tb
 from origamifab.origamizer.folded_form import fold_exact
+from origamifab.origamizer.lm_solver import HalfSpaces
+from origamifab.origamizer.tuck_proxy import joint_axes, mean_edge_length
 from origamifab.pattern.crease_pattern import CreasePattern
 from origamifab.pattern.fold import read_fold, write_fold
 from origamifab.pattern.mesh_export import write_folded_mesh
@@ -423,7 +426,7 @@ def test_levenberg_marquardt_reaches_the_least_squares_point(seed):
     penalty), within 1e-6; the free points given in any order."""
     from scipy.optimize import least_squares
 
-    from origamifab.origamizer.folded_form import HalfSpaces, levenberg_marquardt
+    from origamifab.origamizer.lm_solver import levenberg_marquardt
 
     rng = np.random.default_rng(seed)
     n_fixed, n_free = 4, 5
@@ -513,8 +516,8 @@ def test_a_tuck_closer_to_the_surface_than_the_margin_folds_with_a_smaller_one()
     X = np.array([[0.0, 0, 0], [1, 0, 0], [0.3, 0.3, 1], [0.3, 0.3, 0.2]])
     target = np.linalg.norm(X[:3] - P, axis=1)
     pairs = np.array([[0, 3], [1, 3], [2, 3]])
-    behind = ff.HalfSpaces(np.array([3]), np.array([[0.0, 0, 1]]), np.array([-ff.MARGIN_REL]), 1.0)
-    surface = ff.ScaledSurface(X[:3], np.array([[0.0, 0, 1]]), np.zeros(1), {}, np.zeros((3, 3)), 1.0)
+    behind = HalfSpaces(np.array([3]), np.array([[0.0, 0, 1]]), np.array([-tb.MARGIN_REL]), 1.0)
+    surface = tb.ScaledSurface(X[:3], np.array([[0.0, 0, 1]]), np.zeros(1), {}, np.zeros((3, 3)), 1.0)
     part = np.array([3])
     none = np.zeros((0, 2), dtype=np.int64)
     _, worst, front = ff._solve_part(X, part, pairs, target, behind, none, surface, 1e-10, 500)
@@ -541,9 +544,9 @@ def test_a_tuck_that_cannot_be_held_inside_the_solid_fails_at_once(monkeypatch):
         rounds.append(1)
         point = np.unique(cls[~fixed_cls[cls]])[:1]
         n = surface.normals[:1]
-        return ff.HalfSpaces(point, n, surface.offsets[:1] - 10 * surface.edge * len(mesh.faces), surface.edge)
+        return HalfSpaces(point, n, surface.offsets[:1] - 10 * surface.edge * len(mesh.faces), surface.edge)
 
-    monkeypatch.setattr(ff, "_outside_half_spaces", impossible)
+    monkeypatch.setattr(ff, "outside_half_spaces", impossible)
     with pytest.raises(DesignError, match=r"keeps every tuck inside the solid: the (vertex|edge) molecule of mesh "
                                           r"(vertex|edge) \d+ reaches through the surface elsewhere"):
         ff.fold_exact(add_crimps(cp), mesh)
@@ -556,7 +559,7 @@ def test_a_fin_turns_only_as_far_as_it_stays_behind_both_faces(dihedral, turn):
     """A fin between two faces (interior angle `dihedral` about the z axis) turned from their
     bisecting plane towards the first face: the direction is a unit vector across the edge that
     stays FIN_CLEARANCE behind both faces' planes, and is the full turn wherever that one does."""
-    from origamifab.origamizer.folded_form import FIN_CLEARANCE, _turned_within
+    from origamifab.origamizer.fins import FIN_CLEARANCE, _turned_within
 
     u1 = np.array([np.cos(dihedral / 2), np.sin(dihedral / 2), 0.0])  # into face 1, from the edge
     u2 = np.array([np.cos(dihedral / 2), -np.sin(dihedral / 2), 0.0])  # into face 2
@@ -581,7 +584,6 @@ def test_saddle_tucks_fold_within_the_cone_of_their_fan():
     points (not shared with a fin or a surface face) at least half the margin behind every plane
     of the fan, and the fold passes every check."""
     from origamifab.mesh.topology import Topology
-    from origamifab.origamizer import folded_form as ff
     from origamifab.origamizer.crimp import add_crimps
     from origamifab.origamizer.design import design
 
@@ -589,10 +591,10 @@ def test_saddle_tucks_fold_within_the_cone_of_their_fan():
     cp, _ = design(mesh, split_10=True, split_11=True)
     out = fold_exact(add_crimps(cp), mesh)
     s = float(out.mesh_scale)
-    normals, offsets = ff.face_planes(mesh, s)
+    normals, offsets = tb.face_planes(mesh, s)
     around = [[f for f, face in enumerate(mesh.faces) if v in face] for v in range(mesh.n_vertices)]
-    convex = ff._locally_convex(mesh, around, normals, s)
-    axis = ff.joint_axes(Topology(mesh))[0]
+    convex = tb.locally_convex(mesh, around, normals, s)
+    axis = joint_axes(Topology(mesh))[0]
     edge = float(np.linalg.norm(np.diff(mesh.vertices[mesh.edges] * s, axis=1), axis=2).mean())
     shared = np.zeros(len(out.vertices), dtype=bool)
     for face, kind in zip(out.faces, out.face_kind):
@@ -606,18 +608,17 @@ def test_saddle_tucks_fold_within_the_cone_of_their_fan():
         points = np.unique(np.concatenate(own))
         points = points[~shared[points]]
         over = (out.folded[points] @ normals[fan].T - offsets[fan]) / edge
-        assert over.max() <= -0.5 * ff.MARGIN_REL, f"vertex {v}"
+        assert over.max() <= -0.5 * tb.MARGIN_REL, f"vertex {v}"
         coned += 1
     assert coned >= 20
     assert verify_folded(out, mesh).ok
 
 
 def test_a_tuck_face_crossing_a_face_near_it_is_held_behind_that_face():
-    """The crossing rounds' half-spaces (_TuckTriangles): the cube's exact fold has no tuck
+    """The crossing rounds' half-spaces (tuck_bounds.TuckTriangles): the cube's exact fold has no tuck
     triangle crossing a face, so none; with one free tuck point pushed out through a face of its
     vertex's fan, its tuck triangles cross that face, and each free corner in front of it (the
     point itself) gets the half-space MARGIN_REL behind that face, and only free points do."""
-    from origamifab.origamizer import folded_form as ff
     from origamifab.origamizer.crimp import add_crimps
     from origamifab.origamizer.design import design
 
@@ -627,10 +628,10 @@ def test_a_tuck_face_crossing_a_face_near_it_is_held_behind_that_face():
     X = np.asarray(out.folded, dtype=np.float64)
     cls = np.arange(len(X))  # one class per point: the folded form has its mirror points apart
     fixed = np.zeros(len(X), dtype=bool)
-    fixed[ff.surface_mask(out)] = True
+    fixed[tb.surface_mask(out)] = True
     s = float(out.mesh_scale)
-    surface = ff.ScaledSurface.of(mesh, s, ff.mean_edge_length(mesh) * s)
-    tucks = ff._TuckTriangles.of(out, cls, mesh)
+    surface = tb.ScaledSurface.of(mesh, s, mean_edge_length(mesh) * s)
+    tucks = tb.TuckTriangles.of(out, cls, mesh)
     assert len(tucks.half_spaces(X, fixed, surface).point) == 0
 
     f = next(f for f, kind in enumerate(out.face_kind) if kind == "vertex-tuck")
@@ -644,7 +645,7 @@ def test_a_tuck_face_crossing_a_face_near_it_is_held_behind_that_face():
     assert p in rows.point.tolist()
     k = rows.point.tolist().index(p)
     assert np.allclose(rows.normal[k], surface.normals[face])
-    assert abs(rows.offset[k] - (surface.offsets[face] - ff.MARGIN_REL * surface.edge)) < 1e-12
+    assert abs(rows.offset[k] - (surface.offsets[face] - tb.MARGIN_REL * surface.edge)) < 1e-12
     assert set(rows.point.tolist()) <= set(np.flatnonzero(~fixed).tolist())
     assert (np.einsum("ij,ij->i", rows.normal, Y[rows.point]) > rows.offset).all()  # each not yet held there
 
@@ -657,12 +658,11 @@ def test_the_surface_over_a_point_at_a_saddle_is_the_face_above_it_along_the_axi
     saddles many points behind the face over them are in front of another face's plane (the
     reason fins there are judged by the face over them)."""
     from origamifab.mesh.topology import Topology
-    from origamifab.origamizer import folded_form as ff
 
     mesh = load_mesh(EXAMPLES / "saddle.obj")
-    surface = ff.ScaledSurface.of(mesh, 1.0, ff.mean_edge_length(mesh))
-    fans, convex = ff._clear_fans(mesh, surface.normals, 1.0)
-    axis = ff.joint_axes(Topology(mesh))[0]
+    surface = tb.ScaledSurface.of(mesh, 1.0, mean_edge_length(mesh))
+    fans, convex = tb.clear_fans(mesh, surface.normals, 1.0)
+    axis = joint_axes(Topology(mesh))[0]
     rng = np.random.default_rng(1)
     saddles = [v for v in range(mesh.n_vertices) if fans[v] and not convex[v]]
     assert len(saddles) >= 10

@@ -66,61 +66,55 @@ Method, from the crease pattern and the mesh only:
   them after the sink folds), each assignment agreeing with its angle (flat_crimp_signs first
   gives one of each fully flat crimp pair its mountain, for Maekawa's theorem).
 
-What works and what does not (measured, tests/bench/bench_folded.py): the designed cube,
-octahedron, saddle, bump (0.1-1 s) and torus (~5 s: its layout split for (11) has 1400 faces)
-fold exactly, and every tuck is then hidden; so do 11 of 12 random 2 x 2 height fields. The
-twelfth fails at a boundary tuck that is a long thin spike between two wide boundary fins
-(stretched 60%, from every start tried). design --fold exact splits the edge molecules where
-the width condition (11) or the tuck angle condition (10) fails (solve's split_11 and split_10,
-Section 7): where (10) fails badly tucks rarely fold (the bunny's 9 failing tucks of 220 were all
-at vertices with (10) below -0.3), and an edge tuck wider than (11) allows reaches out of the
-proxy. On the bunny every vertex tuck then folds (74 s) and the sinks bring 34 of them within the
-proxy (some were 13 d' deep), but 82 tuck faces still cross surface faces: mostly the fin of
-edge 390 at vertex 29 (where a fin is turned by the fallback), a few other fins' ends, and
-vertex 115's and 138's tucks, which reach faces elsewhere. The half-spaces hold tuck points
-behind planes, not tuck faces behind the surface; where the surface is not convex that is not
-always enough. A flat crease (+-180) keeps
-its designed sign, except in a fully flat crimp pair, where one becomes a mountain (Maekawa);
-the layer order that decides which one is not computed, and Maekawa is reported
-(check_maekawa), not enforced.
+The parts: lm_solver (the solvers), tuck_bounds (the half-spaces behind the surface), fins (the
+fins' middles); this module decomposes the pattern, runs the attempts and fallbacks per group,
+and checks the result.
+
+What works and what does not (measured, tests/bench/bench_folded.py): every example folds
+exactly with its tucks hidden: the cube, octahedron, saddle, bump (0.1-1 s), torus (~5 s: its
+layout split for (11) has 1400 faces) and the bunny (~40 s, then ~12 s of sinks); so do 11 of
+12 random 2 x 2 height fields. The twelfth fails at a boundary tuck that is a long thin spike
+between two wide boundary fins (stretched 60%, from every start tried); an L of three cubes and
+a genus-2 slab fail too. design --fold exact splits the edge molecules where the width
+condition (11) or the tuck angle condition (10) fails (solve's split_11 and split_10, Section
+7): where (10) fails badly tucks rarely fold, and an edge tuck wider than (11) allows reaches out
+of the proxy (the bunny's vertex 115). The half-spaces hold tuck points behind planes, not tuck
+faces behind the surface; where the surface is not convex the crossing rounds add the planes a
+face crosses. A flat crease (+-180) keeps its designed sign, except in a fully flat crimp pair,
+where one becomes a mountain (Maekawa); the layer order that decides which one is not computed,
+and Maekawa is reported (check_maekawa), not enforced.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 
 from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
-from ..mesh.topology import Topology
 from ..pattern.crease_pattern import CreasePattern
 from ..pattern.verify_folded import (check_angles, check_crossing, check_inside, check_isometry, check_surface,
-                                     crossing_triangles, face_pairs, fan_triangles, fully_flat_vertices, is_closed,
-                                     mesh_triangles, signed_fold_angles, winding_numbers)
-from .tuck_proxy import joint_axes, mean_edge_length
+                                     face_pairs, fully_flat_vertices, is_closed, signed_fold_angles)
+from .fins import Fins
+from .lm_solver import MAX_ITER, TOL, HalfSpaces, dogleg_lengths, levenberg_marquardt
+from .tuck_bounds import (MARGIN_REL, ScaledSurface, TuckTriangles, outside_half_spaces, sector_half_spaces,
+                          surface_mask, tuck_half_spaces)
 
-MAX_ITER = 20000  # Levenberg-Marquardt steps per solve (slow near flat crimps; a stalled one stops sooner)
-TOL = 1e-8  # the solver stops at this largest relative length residual
 POLISH_TOL, POLISH_ITER = 1e-10, 100  # then every group is polished to this, in at most so many steps
 START_TOL = 1e-2  # the first solve (lengths alone) only needs to get this close
 ISOMETRY_TOL = 1e-6  # largest relative length error accepted (issue 4: every side and diagonal within 1e-6)
 RESTARTS = 6  # random starts tried for a group that fails from its own
-RESTART_NFEV = 2000  # dogleg evaluations per random start
 RESTART_MAX_POINTS = 30  # larger groups are not restarted (a start costs seconds there; none helped the bunny)
-STALL_STEPS = 200  # a solve that gains less than 1% in this many steps has stalled
 SECTOR_ROUNDS = 4  # re-choices of the faces over the tuck points at saddle vertices
 OUTSIDE_ROUNDS = 6  # rounds of holding points that reach through a closed solid behind its faces
 CROSSING_ROUNDS = 4  # rounds of holding the points of tuck faces that cross a face near them behind it
-MARGIN_REL = 1e-3  # tuck points stay this far (x the mean mesh edge) behind the surface planes
 SMALL_MARGINS = (3e-4, 1e-4, 3e-5)  # tried for a tuck that fails with MARGIN_REL (it lies closer to the surface)
 MERGE_REL = 1e-7  # mirror corners closer than this times the pattern size are the same corner
 BOUNDARY_TURNS = (0.5, -0.5, 1.0, -1.0)  # radians: turns tried for the fins on the disk's boundary
 FIN_TURNS = (0.45, -0.45, 0.9, -0.9)  # radians: turns tried for one or two fins next to a failed tuck
-FIN_CLEARANCE = 0.05  # a fin between two faces turns only while this far behind both (a sine)
 MAX_FIN_CHOICES = 32  # turns of the fins next to a failed tuck tried at most (singles first)
 TURN_ITER = 3000  # Levenberg-Marquardt steps for a tuck with its fins turned
-AUTO_TURNS = (0.0, 0.15, -0.15, 0.3, -0.3, 0.45, -0.45, 0.6, -0.6)  # tried for a fin in front of its ends' fans
 
 
 def _find(parent: np.ndarray, a: int) -> int:
@@ -130,13 +124,6 @@ def _find(parent: np.ndarray, a: int) -> int:
     return a
 
 
-def surface_mask(cp: CreasePattern) -> np.ndarray:
-    """True for the corners of surface faces."""
-    mask = np.zeros(len(cp.vertices), dtype=bool)
-    for face, kind in zip(cp.faces, cp.face_kind):
-        if kind == "surface":
-            mask[face] = True
-    return mask
 
 
 def flat_classes(cp: CreasePattern, fixed: np.ndarray) -> np.ndarray:
@@ -170,600 +157,38 @@ def flat_classes(cp: CreasePattern, fixed: np.ndarray) -> np.ndarray:
     return np.array([_find(parent, a) for a in range(len(V))])
 
 
-class _Jacobian:
-    """The Jacobian of the length residuals and the half-space rows of levenberg_marquardt, its
-    nonzeros row by row (CSR layout) in a structure built once per solve (every row of a pair
-    holds the three coordinates of each free end; a half-space row the three of its point, zero
-    while inactive): each step only refills its values."""
-
-    def __init__(self, P: np.ndarray, col: np.ndarray, hs_col: np.ndarray, n_free: int) -> None:
-        ends = col[P]  # (m, 2) unknown of each end, -1 when fixed
-        per_row = np.concatenate([3 * (ends >= 0).sum(axis=1), np.full(len(hs_col), 3)])
-        self.indptr = np.concatenate([[0], np.cumsum(per_row)])
-        cols = np.where(ends >= 0, 3 * ends, -1)[:, :, None] + np.arange(3)  # (m, 2, 3)
-        self.pair_mask = np.repeat(ends >= 0, 3, axis=1)  # (m, 6): which of the six entries exist
-        hs_cols = 3 * hs_col[:, None] + np.arange(3)
-        self.indices = np.concatenate([cols.reshape(len(P), 6)[self.pair_mask], hs_cols.ravel()])
-        self.shape = (len(P) + len(hs_col), 3 * n_free)
-        self.rows = np.repeat(np.arange(self.shape[0]), per_row)  # the row of every entry
-        self.products: list[tuple[np.ndarray, np.ndarray, np.ndarray]] | None = None  # for banded_gram()
-
-    def values(self, D: np.ndarray, L: np.ndarray, d: np.ndarray, hs_values: np.ndarray) -> np.ndarray:
-        """The nonzero entries, row by row, at lengths D, L (targets d); hs_values (k, 3): each
-        half-space row."""
-        g = D / (L * d)[:, None]
-        pair = np.concatenate([g, -g], axis=1)[self.pair_mask]
-        return np.concatenate([pair, hs_values.ravel()])
-
-    def dense(self, data: np.ndarray) -> np.ndarray:
-        """The Jacobian as a dense array (for scipy's least_squares)."""
-        J = np.zeros(self.shape)
-        J[self.rows, self.indices] = data
-        return J
-
-    def banded_gram(self, data: np.ndarray, r: np.ndarray, band: int) -> tuple[np.ndarray, np.ndarray]:
-        """J^T J in the upper banded form of scipy.linalg.solveh_banded (row band + i - j, column
-        j holds entry (i, j), i <= j; every entry lies within `band` of the diagonal) and J^T r,
-        summed row by row from the nonzeros (a row has at most six)."""
-        n = self.shape[1]
-        if self.products is None:
-            self.products = []
-            sizes = np.diff(self.indptr)
-            for size in np.unique(sizes[sizes > 0]):
-                entries = self.indptr[:-1][sizes == size][:, None] + np.arange(size)  # (rows, size)
-                p = np.repeat(entries, size, axis=1).ravel()
-                q = np.tile(entries, (1, size)).ravel()
-                i, j = self.indices[p], self.indices[q]
-                upper = i <= j
-                self.products.append((p[upper], q[upper], (band + i[upper] - j[upper]) * n + j[upper]))
-        ab = np.zeros((band + 1) * n)
-        for p, q, flat in self.products:
-            ab += np.bincount(flat, weights=data[p] * data[q], minlength=len(ab))
-        g = np.bincount(self.indices, weights=data * r[self.rows], minlength=n)
-        return ab.reshape(band + 1, n), g
-
-    def times(self, data: np.ndarray, x: np.ndarray) -> np.ndarray:
-        """J x."""
-        return np.bincount(self.rows, weights=data * x[self.indices], minlength=self.shape[0])
 
 
-def _band_order(P: np.ndarray, free: np.ndarray, n_points: int) -> tuple[np.ndarray, int]:
-    """The free points in reverse Cuthill-McKee order of the bars between them, and the
-    bandwidth of J^T J's unknowns in that order (three per point). A tuck group is a strip of
-    faces, so the band is narrow (the bunny's groups of up to 313 points: at most 21 points)."""
-    import scipy.sparse as sp
-    from scipy.sparse.csgraph import reverse_cuthill_mckee
-
-    local = -np.ones(n_points, dtype=np.int64)
-    local[free] = np.arange(len(free))
-    ends = local[P]
-    ends = ends[(ends >= 0).all(axis=1)]
-    graph = sp.coo_matrix((np.ones(len(ends)), (ends[:, 0], ends[:, 1])), shape=(len(free),) * 2).tocsr()
-    order = reverse_cuthill_mckee(graph + graph.T, symmetric_mode=True)
-    position = np.empty(len(free), dtype=np.int64)
-    position[order] = np.arange(len(free))
-    width = int(np.abs(position[ends[:, 0]] - position[ends[:, 1]]).max(initial=0))
-    return free[order], 3 * width + 2
 
 
-@dataclass(frozen=True)
-class HalfSpaces:
-    """Linear inequalities that keep tuck points behind the surface: for row k, point class
-    `point[k]` must satisfy normal[k] . X <= offset[k] (an inward margin included)."""
-
-    point: np.ndarray  # (k,) vertex class
-    normal: np.ndarray  # (k, 3) outward unit normal of a mesh face
-    offset: np.ndarray  # (k,) normal . (a point of the face) - margin
-    scale: float  # residuals are divided by this length (the mesh's mean edge, scaled)
-
-    def extended(self, other: "HalfSpaces") -> "HalfSpaces":
-        return HalfSpaces(np.r_[self.point, other.point], np.vstack([self.normal, other.normal]),
-                          np.r_[self.offset, other.offset], self.scale)
-
-    @staticmethod
-    def none() -> "HalfSpaces":
-        return HalfSpaces(np.zeros(0, dtype=np.int64), np.zeros((0, 3)), np.zeros(0), 1.0)
 
 
-def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.ndarray,
-                        tol: float = TOL, max_iter: int = 100,
-                        behind: HalfSpaces | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Minimise sum(((|X_a - X_b| - d) / d)^2) + sum(max(0, n.X_p - c) / scale)^2 over the rows
-    `free` of X (the second sum over the half-spaces `behind`); return (X, length residuals)."""
-    from scipy.linalg import solveh_banded
-
-    behind = behind or HalfSpaces.none()
-    if len(free) == 0:
-        return X, (np.linalg.norm(X[P[:, 0]] - X[P[:, 1]], axis=1) - d) / d
-    free, band = _band_order(P, free, len(X))
-    col = -np.ones(len(X), dtype=np.int64)
-    col[free] = np.arange(len(free))
-    hs_col = col[behind.point]
-    hs = np.flatnonzero(hs_col >= 0)
-    n = 3 * len(free)
-    band = min(band, n - 1)
-
-    def residual(Y):
-        D = Y[P[:, 0]] - Y[P[:, 1]]
-        L = np.maximum(np.sqrt(np.einsum("ij,ij->i", D, D)), 1e-300)
-        over = (np.einsum("ij,ij->i", behind.normal[hs], Y[behind.point[hs]]) - behind.offset[hs]) / behind.scale
-        return np.concatenate([(L - d) / d, np.maximum(over, 0.0)]), D, L
-
-    structure = _Jacobian(P, col, hs_col[hs], len(free))
-    hs_normal = behind.normal[hs] / behind.scale
-
-    def normal_equations(r, D, L):
-        """The Jacobian's nonzeros, J^T J (banded) and J^T r at the current point."""
-        active = (r[len(P):] > 0)[:, None]
-        data = structure.values(D, L, d, np.where(active, hs_normal, 0.0))
-        return (data, *structure.banded_gram(data, r, band))
-
-    r, D, L = residual(X)
-    cost = float(r @ r)
-    lam, nu = 1e-3, 2.0
-    checkpoint = cost
-    data, A, g = normal_equations(r, D, L)  # refreshed after every accepted step only
-    for it in range(max_iter):
-        if np.abs(r).max() < tol:
-            break
-        if it and it % STALL_STEPS == 0:
-            if cost > 0.99 * checkpoint:  # stalled: less than 1% better in STALL_STEPS steps
-                break
-            checkpoint = cost
-        damped = A.copy()  # A + lam * mean(diag A) I, symmetric positive definite: banded Cholesky
-        damped[band] += lam * (float(A[band].mean()) or 1.0)
-        step = solveh_banded(damped, -g, check_finite=False)
-        Y = X.copy()
-        Y[free] += step.reshape(-1, 3)
-        rn, Dn, Ln = residual(Y)
-        cn = float(rn @ rn)
-        Js = structure.times(data, step)
-        predicted = -float(2 * g @ step + Js @ Js)
-        if cn < cost:
-            rho = (cost - cn) / max(predicted, 1e-300)
-            X, r, D, L, cost = Y, rn, Dn, Ln, cn
-            lam = max(lam * max(1 / 3, 1 - (2 * rho - 1) ** 3), 1e-9)
-            nu = 2.0
-            data, A, g = normal_equations(r, D, L)
-        else:
-            lam *= nu
-            nu *= 2.0
-            if lam > 1e12:
-                break
-    return X, r[: len(P)]
 
 
-def face_planes(mesh: PolyMesh, scale: float) -> tuple[np.ndarray, np.ndarray]:
-    """(outward unit normal, normal . centroid) of every mesh face, scaled by `scale`."""
-    V = mesh.vertices * scale
-    normals = np.zeros((mesh.n_faces, 3))
-    for f, face in enumerate(mesh.faces):
-        P = V[list(face)]
-        n = np.cross(P[1:-1] - P[0], P[2:] - P[0]).sum(axis=0)  # area vector of the polygon's fan
-        normals[f] = n / (np.linalg.norm(n) or 1.0)
-    offsets = np.einsum("ij,ij->i", normals, np.array([V[list(f)].mean(axis=0) for f in mesh.faces]))
-    return normals, offsets
 
 
-def _triangle_distances(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
-    """(n, t) distance from every point to every triangle (its interior or its sides)."""
-    a, b, c = (tris[None, :, k] for k in range(3))
-    p = points[:, None]
-    n = np.cross(b - a, c - a)
-    n = n / np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-300)
-    h = np.einsum("ntk,ntk->nt", p - a, n)
-    q = p - h[..., None] * n
-    inside = np.ones(h.shape, dtype=bool)
-    for u, v in ((a, b), (b, c), (c, a)):
-        inside &= np.einsum("ntk,ntk->nt", np.cross(v - u, q - u), n) >= 0
-    best = np.where(inside, np.abs(h), np.inf)
-    for u, v in ((a, b), (b, c), (c, a)):
-        d = v - u
-        t = np.clip(np.einsum("ntk,ntk->nt", p - u, d) / np.maximum(np.einsum("ntk,ntk->nt", d, d), 1e-300), 0, 1)
-        best = np.minimum(best, np.linalg.norm(p - (u + t[..., None] * d), axis=-1))
-    return best
 
 
-def _outside_half_spaces(Y: np.ndarray, cls: np.ndarray, fixed_cls: np.ndarray, mesh: PolyMesh,
-                         scale: float, surface: ScaledSurface) -> HalfSpaces | None:
-    """For every free point outside the closed solid (winding number < 1/2, off the surface), the
-    half-space behind the mesh face nearest to it; None when every point is inside."""
-    points = np.unique(cls[~fixed_cls[cls]])
-    tris, _ = mesh_triangles(mesh, scale)
-    w = winding_numbers(Y[points], tris)
-    out = points[w < 0.5 - 1e-9]
-    if len(out) == 0:
-        return None
-    owner = np.array([f for f, face in enumerate(mesh.faces) for _ in range(len(face) - 2)])
-    dist = _triangle_distances(Y[out], tris)
-    tri = np.argmin(dist, axis=1)
-    edge = surface.edge
-    far = dist[np.arange(len(out)), tri] > 1e-9 * edge
-    if not far.any():
-        return None
-    faces = owner[tri[far]]
-    return HalfSpaces(out[far], surface.normals[faces], surface.offsets[faces] - MARGIN_REL * edge, edge)
 
 
-@dataclass(frozen=True)
-class _TuckTriangles:
-    """The tuck faces as triangles of vertex classes, each with the mesh faces near its molecule
-    (those of the fans around its mesh vertex, or its edge's two ends, and the faces next to
-    them), and the mesh as triangles (vertex indices, face of each)."""
-
-    tris: np.ndarray  # (t, 3) vertex classes
-    near: list[frozenset[int]]  # (t) mesh faces
-    mesh_tris: np.ndarray  # (m, 3) mesh vertices
-    mesh_face: np.ndarray  # (m,) mesh face
-
-    @staticmethod
-    def of(cp: CreasePattern, cls: np.ndarray, mesh: PolyMesh) -> "_TuckTriangles":
-        tt, tt_face = fan_triangles(cp.faces, np.array(cp.face_kind) != "surface")
-        around: list[set[int]] = [set() for _ in range(mesh.n_vertices)]
-        for f, face in enumerate(mesh.faces):
-            for v in face:
-                around[v].add(f)
-        near_vertex = [frozenset(g for f in fan for v in mesh.faces[f] for g in around[v]) for fan in around]
-        near = []
-        for f in tt_face.tolist():
-            kind, el = cp.face_kind[f], cp.face_element[f]
-            ends = ([el] if kind == "vertex-tuck" and 0 <= el < mesh.n_vertices
-                    else mesh.edges[el].tolist() if kind == "edge-tuck" and el is not None and el >= 0 else [])
-            near.append(frozenset().union(*(near_vertex[v] for v in ends)))
-        mesh_tris = np.array([(face[0], face[k], face[k + 1]) for face in mesh.faces for k in range(1, len(face) - 1)],
-                             dtype=np.int64).reshape(-1, 3)
-        mesh_face = np.array([f for f, face in enumerate(mesh.faces) for _ in range(len(face) - 2)], dtype=np.int64)
-        return _TuckTriangles(cls[tt], near, mesh_tris, mesh_face)
-
-    def half_spaces(self, Y: np.ndarray, fixed_cls: np.ndarray, surface: ScaledSurface) -> HalfSpaces:
-        """For every tuck triangle that crosses a mesh face near its molecule (farther ones reach
-        through the solid: the sinks' to mend), the half-space MARGIN_REL behind that face for
-        each of its free points not already that far behind it."""
-        edge = surface.edge
-        ia, ib = crossing_triangles(Y[self.tris], surface.vertices[self.mesh_tris], 1e-9 * edge)
-        rows = set()
-        for t, m in zip(ia.tolist(), self.mesh_face[ib].tolist()):
-            if m in self.near[t]:
-                rows.update((c, m) for c in self.tris[t].tolist()
-                            if not fixed_cls[c] and surface.normals[m] @ Y[c] > surface.offsets[m] - MARGIN_REL * edge)
-        arr = np.array(sorted(rows), dtype=np.int64).reshape(-1, 2)
-        return HalfSpaces(arr[:, 0], surface.normals[arr[:, 1]], surface.offsets[arr[:, 1]] - MARGIN_REL * edge, edge)
 
 
-def _edge_faces(mesh: PolyMesh) -> dict[int, list[int]]:
-    """The mesh faces on every edge (PolyMesh.edges numbering)."""
-    on_edge: dict[int, list[int]] = {}
-    for f, face in enumerate(mesh.faces):
-        for a, b in zip(face, face[1:] + face[:1]):
-            on_edge.setdefault(mesh.edge_index[(min(a, b), max(a, b))], []).append(f)
-    return on_edge
 
 
-def _turned_within(inward: np.ndarray, under: np.ndarray, turn: float, planes: np.ndarray | None) -> np.ndarray:
-    """The unit direction `inward` turned towards `under` (both at right angles to a fin's edge) by
-    `turn` radians; where planes (outward normals of the two faces a fin lies between) is given,
-    by as much of the turn as keeps it FIN_CLEARANCE (a sine) behind both (bisection)."""
-    def direction(t: float) -> np.ndarray:
-        d = np.cos(t) * inward + np.sin(t) * under
-        return d / np.linalg.norm(d)
-
-    def clear(t: float) -> bool:
-        return planes is None or bool((planes @ direction(t) < -FIN_CLEARANCE).all())
-
-    if clear(turn):
-        return direction(turn)
-    low, high = 0.0, turn
-    for _ in range(30):
-        mid = 0.5 * (low + high)
-        low, high = (mid, high) if clear(mid) else (low, mid)
-    return direction(low) if clear(low) else inward
 
 
-class Fins:
-    """Exact folded positions of the middle of every fin: an edge-tuck face hinged on its mesh edge
-    (a side whose two corners are on that edge's ends) none of whose other corners is in a vertex
-    tuck — after add_crimps, the part of the fin between its two crimped ends. It hangs as a flat
-    fin in the plane bisecting the mesh's dihedral angle at the edge (behind the face on a
-    boundary edge), like crease's approximate form; holding it there leaves each vertex's tuck to
-    be solved on its own. A fin on the disk's boundary (on a boundary edge, or on one copy of a
-    cut edge: its far side is on the sheet's outline) is keyed (mesh edge, its face), any other
-    fin (mesh edge, the first face on the edge). A fin between two faces whose points, held in
-    the bisecting plane, are in front of the surface around the nearer end of their edge (where
-    below all of that fan is below the surface: _clear_fans; _Fin.front) takes the first of
-    AUTO_TURNS that clears them all (where none does, it stays in the plane). Built once per
-    fold from the pattern, the classes, which are held (fixed_cls) and their positions X;
-    edge_of: the key of every free class of every fin on a mesh edge; boundary: the keys of the
-    fins on the disk's boundary."""
-
-    def __init__(self, cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls: np.ndarray,
-                 X: np.ndarray) -> None:
-        outline = {tuple(sorted((int(cls[a]), int(cls[b])))) for (a, b), asg in zip(cp.edges.tolist(), cp.assignment)
-                   if asg == "B"}
-        face_of_side = {}  # the classes of a surface polygon's side -> its mesh face
-        for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
-            if kind == "surface":
-                for a, b in zip(face, face[1:] + face[:1]):
-                    face_of_side[tuple(sorted((int(cls[a]), int(cls[b]))))] = el
-        normals, _ = face_planes(mesh, float(cp.mesh_scale))
-        on_edge = _edge_faces(mesh)
-        fans, convex = _clear_fans(mesh, normals, float(cp.mesh_scale))
-        edge = mean_edge_length(mesh) * float(cp.mesh_scale)
-        self.tol = 1e-9 * edge  # a fin's point this close to a plane is behind it
-        surface = ScaledSurface.of(mesh, float(cp.mesh_scale), edge)
-        in_vertex_tuck = np.zeros(len(cls), dtype=bool)
-        for face, kind in zip(cp.faces, cp.face_kind):
-            if kind == "vertex-tuck":
-                in_vertex_tuck[cls[face]] = True
-        self.diagonal: dict[int, np.ndarray] = {}  # the fins on the diagonals of triangulated faces
-        self.edge_of: dict[int, tuple[int, int]] = {}
-        self.boundary: set[tuple[int, int]] = set()
-        faces_of: dict[tuple[int, int], list] = {}  # key -> (A, e, inward, under, points) of each of its faces
-        for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
-            if kind != "edge-tuck" or el is None or (el >= 0 and el not in on_edge):
-                continue
-            if (in_vertex_tuck[cls[face]] & ~fixed_cls[cls[face]]).any():
-                continue
-            n = len(face)
-            hinge = next((k for k in range(n) if fixed_cls[cls[face[k]]] and fixed_cls[cls[face[(k + 1) % n]]]), None)
-            if hinge is None:
-                continue
-            a, b = face[hinge], face[(hinge + 1) % n]
-            A, B = X[cls[a]], X[cls[b]]
-            e = (B - A) / np.linalg.norm(B - A)
-            side = tuple(sorted((int(cls[a]), int(cls[b]))))
-            if el < 0:  # on the diagonal of a face that solve triangulated: straight behind that face
-                if side not in face_of_side:
-                    continue
-                inward = -normals[face_of_side[side]]
-            else:
-                inward = -normals[on_edge[el]].sum(axis=0)
-            inward -= (inward @ e) * e
-            if np.linalg.norm(inward) < 1e-12:
-                continue
-            inward /= np.linalg.norm(inward)
-            ecp = (cp.vertices[b] - cp.vertices[a]) / np.linalg.norm(cp.vertices[b] - cp.vertices[a])
-            p = cp.vertices[face] - cp.vertices[a]
-            points = (cls[face], p @ ecp, np.abs(p[:, 0] * ecp[1] - p[:, 1] * ecp[0]))  # classes, along, off
-            if el < 0:
-                self.diagonal.update(zip(points[0].tolist(), A + points[1][:, None] * e + points[2][:, None] * inward))
-                continue
-            own = on_edge[el][0] if len(on_edge[el]) == 1 else face_of_side.get(side, on_edge[el][0])
-            face_centre = mesh.vertices[list(mesh.faces[own])].mean(axis=0) * float(cp.mesh_scale)
-            under = face_centre - A
-            under -= (under @ e) * e
-            under /= np.linalg.norm(under)
-            faces_of.setdefault((int(el), int(own)), []).append((A, e, inward, under, points))
-            self.edge_of.update((int(cls[v]), (int(el), int(own))) for v in face if not fixed_cls[cls[v]])
-            if len(on_edge[el]) == 1 or side in outline:
-                self.boundary.add((int(el), int(own)))
-        self.fins: dict[tuple[int, int], _Fin] = {}
-        self.auto: dict[tuple[int, int], float] = {}  # the turn each fin takes by itself
-        for key, faces in faces_of.items():
-            ends = mesh.edges[key[0]]
-            between = normals[on_edge[key[0]]] if len(on_edge[key[0]]) > 1 else None
-            fin = self.fins[key] = _Fin(faces, between, [int(v) if fans[v] else -1 for v in ends], convex[ends],
-                                        surface)
-            self.auto[key] = 0.0
-            if between is not None and fin.front(0.0) > self.tol:
-                self.auto[key] = next((t for t in AUTO_TURNS[1:] if fin.front(t) <= self.tol), 0.0)
-
-    def positions(self, turns: dict[tuple[int, int], float] | None = None,
-                  unclear: set[tuple[int, int]] | None = None) -> dict[int, np.ndarray]:
-        """{class: position} of every fin, each with its automatic turn; with turns ({key:
-        angle}), of only those fins, turned from the bisecting plane towards their face (negative:
-        away from it) by the angle: a fin between two faces (a cut edge's too) at most as far as it
-        stays behind both (by FIN_CLEARANCE, as a sine). unclear gets the keys of those turned fins
-        further in front of the surface at their ends than with their automatic turn."""
-        if not turns:
-            out = dict(self.diagonal)
-            for key, fin in self.fins.items():
-                out.update(fin.positions(self.auto[key]))
-            return out
-        out = {}
-        for key, turn in turns.items():
-            fin, auto = self.fins[key], self.auto[key]
-            if unclear is not None and fin.front(turn) > max(fin.front(auto), self.tol):
-                unclear.add(key)
-            out.update(fin.positions(turn))
-        return out
 
 
-class _Fin:
-    """One fin's faces as Fins places them: each (A, e, inward, under, (classes, along,
-    off)), turned about its edge by a turn (towards `under`, within the two faces' planes
-    `between`, see _turned_within), and how far it then is in front of the surface at its edge's
-    ends (ends: those mesh vertices, -1 where below the fan is not below the surface,
-    _clear_fans; convex: which are locally convex)."""
-
-    def __init__(self, faces: list, between: np.ndarray | None, ends: list[int], convex: np.ndarray,
-                 surface: "ScaledSurface"):
-        self.faces, self.between, self.ends, self.convex, self.surface = faces, between, ends, convex, surface
-        self._front: dict[float, float] = {}
-
-    def positions(self, turn: float) -> dict[int, np.ndarray]:
-        """{class: position} of its points, turned by `turn`."""
-        return {c: x for cs, X, _ in self.placed(turn) for c, x in zip(cs.tolist(), X)}
-
-    def placed(self, turn: float) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
-        """(classes, positions, offsets from the edge) of each face, turned by `turn`."""
-        out = []
-        for A, e, inward, under, (c, along, off) in self.faces:
-            d = _turned_within(inward, under, turn, self.between) if turn else inward
-            out.append((c, A + along[:, None] * e + off[:, None] * d, off))
-        return out
-
-    def front(self, turn: float) -> float:
-        """How far the fin turned by `turn` is in front of the surface around the nearer end of its
-        edge: the largest n.X - c over its points off the edge, over every face around a convex
-        end, over the faces over the point at a saddle (ScaledSurface.over); negative behind
-        them all (-inf where neither end's fan is clear)."""
-        if turn not in self._front:
-            S = self.surface
-            P = np.concatenate([X[off > 0] for _, X, off in self.placed(turn)])
-            at = S.vertices[[max(v, 0) for v in self.ends]]
-            nearer = np.argmin(np.linalg.norm(P[:, None, :] - at[None], axis=2), axis=1)
-            worst = -np.inf
-            for k, v in enumerate(self.ends):
-                mine = P[nearer == k]
-                if v < 0 or not len(mine):
-                    continue
-                if self.convex[k]:
-                    fan = [f for f, _, _ in S.corners[v]]
-                    worst = max(worst, float((mine @ S.normals[fan].T - S.offsets[fan]).max()))
-                else:
-                    worst = max(worst, float(S.front_over(v, mine).max()))
-            self._front[turn] = worst
-        return self._front[turn]
 
 
-def _clear_fans(mesh: PolyMesh, normals: np.ndarray, scale: float) -> tuple[list[list[int]], np.ndarray]:
-    """For every mesh vertex, the faces around it where below all of their planes is below the
-    surface near it (locally convex, or a saddle whose joint axis is behind them all; else
-    none), and which vertices are locally convex (_locally_convex)."""
-    around: list[list[int]] = [[] for _ in range(mesh.n_vertices)]
-    for f, face in enumerate(mesh.faces):
-        for v in face:
-            around[v].append(f)
-    convex = _locally_convex(mesh, around, normals, scale)
-    axis = joint_axes(Topology(mesh))[0]
-    return [fan if fan and (convex[v] or (normals[fan] @ axis[v]).max() < 0) else []
-            for v, fan in enumerate(around)], convex
 
 
-def _locally_convex(mesh: PolyMesh, around_vertex: list[list[int]], normals: np.ndarray, scale: float) -> np.ndarray:
-    """True for a vertex whose faces all have every other corner of the fan behind their plane
-    (near it the solid is the intersection of the faces' half-spaces)."""
-    V = mesh.vertices * scale
-    out = np.ones(mesh.n_vertices, dtype=bool)
-    for i, faces in enumerate(around_vertex):
-        ring = sorted({v for f in faces for v in mesh.faces[f]} - {i})
-        if ring:
-            h = (V[ring] - V[i]) @ normals[faces].T
-            out[i] = bool((h <= 1e-9 * np.abs(V[ring] - V[i]).max()).all())
-    return out
 
 
-def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_rel: float = MARGIN_REL,
-                     held: np.ndarray | None = None,
-                     start: np.ndarray | None = None) -> tuple[HalfSpaces, np.ndarray, HalfSpaces, HalfSpaces]:
-    """The half-spaces that keep each tuck point behind the surface near its element: a point of an
-    edge tuck behind the planes of the faces on that edge, a point of a vertex tuck at a locally
-    convex vertex behind the plane of every face around it (margin: `margin_rel` x the scaled
-    mean edge). At a saddle or concave vertex those planes cut through the solid far off, so its
-    tuck points are returned apart, as (class, vertex) rows, for sector_half_spaces, and with the
-    cone: the half-spaces of every face around it where its joint axis is behind all of them
-    (below every plane of the fan is below the surface there, but a tuck may need more room).
-    Last, the ends: with `held` (classes that never move) and `start` (class positions), every
-    other point of an edge tuck behind every face around the nearer end of its edge, where that
-    vertex is convex or has a cone (a fin's crimped end, which can cross a face there)."""
-    s = float(cp.mesh_scale)
-    V = mesh.vertices * s
-    normals, offsets = face_planes(mesh, s)
-    around_vertex: list[list[int]] = [[] for _ in range(mesh.n_vertices)]
-    for f, face in enumerate(mesh.faces):
-        for v in face:
-            around_vertex[v].append(f)
-    on_edge = _edge_faces(mesh)
-    E = mesh.edges
-    scale = float(np.linalg.norm(V[E[:, 0]] - V[E[:, 1]], axis=1).mean()) if len(E) else 1.0
-    fixed_cls = np.zeros(len(cls), dtype=bool)
-    fixed_cls[cls[surface_mask(cp)]] = True
-    clear, convex = _clear_fans(mesh, normals, s)  # non-empty at a convex vertex, and at a saddle: its cone
-    pairs: set[tuple[int, int]] = set()
-    saddle: set[tuple[int, int]] = set()
-    cone: set[tuple[int, int]] = set()
-    ends: set[tuple[int, int]] = set()
-    for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
-        if el is None or el < 0:
-            continue
-        free = [int(cls[v]) for v in face if not fixed_cls[cls[v]]]
-        if kind == "vertex-tuck" and el < mesh.n_vertices:
-            if convex[el]:
-                pairs.update((c, f) for c in free for f in around_vertex[el])
-            else:
-                saddle.update((c, int(el)) for c in free)
-                cone.update((c, f) for c in free for f in clear[el])
-        elif kind == "edge-tuck":
-            pairs.update((c, f) for c in free for f in on_edge.get(el, []))
-            if held is not None and start is not None:
-                a, b = E[el]
-                for c in free:
-                    v = a if np.linalg.norm(start[c] - V[a]) <= np.linalg.norm(start[c] - V[b]) else b
-                    if not held[c]:
-                        ends.update((c, f) for f in clear[v])
-
-    def rows(chosen: set[tuple[int, int]]) -> HalfSpaces:
-        arr = np.array(sorted(chosen), dtype=np.int64).reshape(-1, 2)
-        return HalfSpaces(arr[:, 0], normals[arr[:, 1]], offsets[arr[:, 1]] - margin_rel * scale, scale)
-
-    return rows(pairs), np.array(sorted(saddle), dtype=np.int64).reshape(-1, 2), rows(cone), rows(ends)
 
 
-@dataclass(frozen=True)
-class ScaledSurface:
-    """The scaled mesh as the half-space choices read it, built once per fold_exact: vertices,
-    face planes, every vertex's corners (face, side to the next corner, side to the previous
-    one), the joint axes and the mean edge length."""
-
-    vertices: np.ndarray
-    normals: np.ndarray
-    offsets: np.ndarray
-    corners: dict[int, list[tuple[int, np.ndarray, np.ndarray]]]
-    axis: np.ndarray  # (V, 3) tuck_proxy.joint_axes
-    edge: float
-
-    @staticmethod
-    def of(mesh: PolyMesh, scale: float, edge: float) -> "ScaledSurface":
-        V = mesh.vertices * scale
-        normals, offsets = face_planes(mesh, scale)
-        corners: dict[int, list[tuple[int, np.ndarray, np.ndarray]]] = {}
-        for f, face in enumerate(mesh.faces):
-            for k, v in enumerate(face):
-                corners.setdefault(v, []).append((f, V[face[(k + 1) % len(face)]] - V[v], V[face[k - 1]] - V[v]))
-        return ScaledSurface(V, normals, offsets, corners, joint_axes(Topology(mesh))[0], edge)
-
-    def over(self, i: int, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(faces around vertex i, (n, faces) mask): for each point of X (n, 3), the faces over it
-        seen along the vertex's joint axis, those whose corner at i holds its direction (over
-        none, the face it is most in front of)."""
-        corners = self.corners.get(i, [])
-        faces = np.array([f for f, _, _ in corners], dtype=np.int64)
-        if not corners:
-            return faces, np.zeros((len(X), 0), dtype=bool)
-        u = np.atleast_2d(X) - self.vertices[i]
-        out = -self.axis[i]
-        e_next = np.array([e for _, e, _ in corners])
-        e_prev = np.array([e for _, _, e in corners])
-        mask = ((np.cross(e_next[None], u[:, None]) @ out >= 0) & (np.cross(u[:, None], e_prev[None]) @ out >= 0))
-        none = ~mask.any(axis=1)
-        mask[none, np.argmax(u[none] @ self.normals[faces].T, axis=1)] = True
-        return faces, mask
-
-    def front_over(self, i: int, X: np.ndarray) -> np.ndarray:
-        """How far each point of X (n, 3) is in front of the faces over it at vertex i (over)."""
-        faces, mask = self.over(i, X)
-        h = X @ self.normals[faces].T - self.offsets[faces]
-        return np.where(mask, h, -np.inf).max(axis=1, initial=-np.inf)
 
 
-def sector_half_spaces(Y: np.ndarray, saddle: np.ndarray, surface: ScaledSurface,
-                       margin_rel: float = MARGIN_REL) -> HalfSpaces:
-    """For tuck points (class, vertex) at saddle or concave vertices: the half-space of the face
-    around the vertex that lies over each point where it is now. Seen along the vertex's joint
-    axis (tuck_proxy.joint_axes: every face of the fan faces away from it where its margin is
-    positive) the fan is a height field, so the face over a point is the one whose corner holds
-    the point's direction projected along the axis (ScaledSurface.over)."""
-    if len(saddle) == 0:
-        return HalfSpaces.none()
-    found = []  # (row of saddle, face)
-    for i in np.unique(saddle[:, 1]).tolist():
-        at = np.flatnonzero(saddle[:, 1] == i)
-        faces, mask = surface.over(i, Y[saddle[at, 0]])
-        found += [(int(at[k]), int(faces[j])) for k, j in zip(*np.nonzero(mask))]
-    rows = [(int(saddle[k, 0]), f) for k, f in sorted(found)]
-    arr = np.array(rows, dtype=np.int64).reshape(-1, 2)
-    return HalfSpaces(arr[:, 0], surface.normals[arr[:, 1]], surface.offsets[arr[:, 1]] - margin_rel * surface.edge,
-                      surface.edge)
 
 
 def _snap_surface(cp: CreasePattern, mesh: PolyMesh, X: np.ndarray, fixed: np.ndarray) -> None:
@@ -928,36 +353,6 @@ def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.n
     return Y, float(np.abs(r).max()) if len(r) else 0.0, float(over.max()) - margin
 
 
-def dogleg_lengths(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.ndarray,
-                   max_nfev: int = RESTART_NFEV) -> tuple[np.ndarray, np.ndarray]:
-    """The lengths alone (as levenberg_marquardt without half-spaces) by scipy's dogleg trust-region
-    solver (least_squares, method="dogbox"): from a perturbed start it escapes the flat folds
-    that trap Levenberg-Marquardt (crimps folded fully back). Returns (X, length residuals)."""
-    from scipy.optimize import least_squares
-
-    col = -np.ones(len(X), dtype=np.int64)
-    col[free] = np.arange(len(free))
-    structure = _Jacobian(P, col, np.zeros(0, dtype=np.int64), len(free))
-    base = X.copy()
-
-    def lengths(z):
-        Y = base.copy()
-        Y[free] = z.reshape(-1, 3)
-        D = Y[P[:, 0]] - Y[P[:, 1]]
-        return D, np.maximum(np.sqrt(np.einsum("ij,ij->i", D, D)), 1e-300)
-
-    def residual(z):
-        _, L = lengths(z)
-        return (L - d) / d
-
-    def jacobian(z):
-        D, L = lengths(z)
-        return structure.dense(structure.values(D, L, d, np.zeros((0, 3))))
-
-    sol = least_squares(residual, X[free].ravel(), jac=jacobian, method="dogbox", xtol=1e-15, ftol=1e-15,
-                        gtol=1e-15, max_nfev=max_nfev)
-    base[free] = sol.x.reshape(-1, 3)
-    return base, sol.fun
 
 
 def _restarted(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray, behind: HalfSpaces,
@@ -1204,7 +599,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
         # tucks that reach through the solid elsewhere: hold each such point behind the face it
         # came out of as well, and solve its part again (an active set, a few rounds)
         for _ in range(OUTSIDE_ROUNDS):
-            more = _outside_half_spaces(Y, cls, fixed_cls, mesh, scale, surface)
+            more = outside_half_spaces(Y, cls, fixed_cls, mesh, scale, surface)
             if more is None:
                 break
             behind = behind.extended(more)
@@ -1225,7 +620,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
                                           f"behind it, {what}; try another cut or root face, or --fold approximate")
     # tuck faces that cross a mesh face near their molecule: hold their points in front of it
     # behind it too and solve the part again, kept only where it still folds (an active set)
-    crossing = _TuckTriangles.of(cp, cls, mesh)
+    crossing = TuckTriangles.of(cp, cls, mesh)
     for _ in range(CROSSING_ROUNDS):
         more = crossing.half_spaces(Y, fixed_cls, surface)
         held_more = np.zeros(len(Y), dtype=bool)

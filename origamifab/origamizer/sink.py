@@ -37,8 +37,9 @@ from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
 from ..pattern.crease_pattern import CreasePattern
 from ..pattern.verify_folded import check_inside, check_isometry, crossing_faces
-from .folded_form import ISOMETRY_TOL, MARGIN_REL, face_planes, with_fold_angles
+from .folded_form import ISOMETRY_TOL, with_fold_angles
 from .solve import mesh_tuck_proxy
+from .tuck_bounds import MARGIN_REL, face_planes
 from .tuck_proxy import mean_edge_length, slack_entry
 
 SIDE_REL = 1e-9  # a point within this (x the depth) of the plane is on it

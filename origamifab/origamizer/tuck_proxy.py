@@ -3,7 +3,7 @@
 Place in the pipeline: part of `solve`, built from the input mesh alone (pure geometry, no layout;
 once per mesh, solve.mesh_tuck_proxy): solve refuses a layout whose polygons fail (13) or (14)
 and reports (10) and (11) on its result (conditions.tuck_conditions); the exact folded form
-(folded_form.py) uses the joint axes.
+(folded_form.py, tuck_bounds.py) uses the joint axes.
 
 Construction:
 - Joint axes: from each vertex a ray is shot inward, in the direction that makes the largest

@@ -1,0 +1,198 @@
+"""The fins' middles in the exact folded form (folded_form.fold_exact): every edge tuck's middle,
+between its two crimped ends, held flat in the plane bisecting the mesh's dihedral angle at its
+edge, or turned from it about the edge (by AUTO_TURNS where that plane runs in front of the
+surface at an end, by fold_exact's fallbacks where a tuck next to it does not fold). Holding
+the fins cuts the tucks into one small group of points per vertex tuck.
+
+Place in the pipeline: built once per fold (Fins), asked for positions with and without turns.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..mesh.polymesh import PolyMesh
+from ..pattern.crease_pattern import CreasePattern
+from .tuck_bounds import ScaledSurface, clear_fans, edge_faces, face_planes
+from .tuck_proxy import mean_edge_length
+
+
+FIN_CLEARANCE = 0.05  # a fin between two faces turns only while this far behind both (a sine)
+AUTO_TURNS = (0.0, 0.15, -0.15, 0.3, -0.3, 0.45, -0.45, 0.6, -0.6)  # tried for a fin in front of its ends' fans
+
+
+def _turned_within(inward: np.ndarray, under: np.ndarray, turn: float, planes: np.ndarray | None) -> np.ndarray:
+    """The unit direction `inward` turned towards `under` (both at right angles to a fin's edge) by
+    `turn` radians; where planes (outward normals of the two faces a fin lies between) is given,
+    by as much of the turn as keeps it FIN_CLEARANCE (a sine) behind both (bisection)."""
+    def direction(t: float) -> np.ndarray:
+        d = np.cos(t) * inward + np.sin(t) * under
+        return d / np.linalg.norm(d)
+
+    def clear(t: float) -> bool:
+        return planes is None or bool((planes @ direction(t) < -FIN_CLEARANCE).all())
+
+    if clear(turn):
+        return direction(turn)
+    low, high = 0.0, turn
+    for _ in range(30):
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if clear(mid) else (low, mid)
+    return direction(low) if clear(low) else inward
+
+
+class Fins:
+    """Exact folded positions of the middle of every fin: an edge-tuck face hinged on its mesh edge
+    (a side whose two corners are on that edge's ends) none of whose other corners is in a vertex
+    tuck — after add_crimps, the part of the fin between its two crimped ends. It hangs as a flat
+    fin in the plane bisecting the mesh's dihedral angle at the edge (behind the face on a
+    boundary edge), like crease's approximate form; holding it there leaves each vertex's tuck to
+    be solved on its own. A fin on the disk's boundary (on a boundary edge, or on one copy of a
+    cut edge: its far side is on the sheet's outline) is keyed (mesh edge, its face), any other
+    fin (mesh edge, the first face on the edge). A fin between two faces whose points, held in
+    the bisecting plane, are in front of the surface around the nearer end of their edge (where
+    below all of that fan is below the surface: clear_fans; _Fin.front) takes the first of
+    AUTO_TURNS that clears them all (where none does, it stays in the plane). Built once per
+    fold from the pattern, the classes, which are held (fixed_cls) and their positions X;
+    edge_of: the key of every free class of every fin on a mesh edge; boundary: the keys of the
+    fins on the disk's boundary."""
+
+    def __init__(self, cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls: np.ndarray,
+                 X: np.ndarray) -> None:
+        outline = {tuple(sorted((int(cls[a]), int(cls[b])))) for (a, b), asg in zip(cp.edges.tolist(), cp.assignment)
+                   if asg == "B"}
+        face_of_side = {}  # the classes of a surface polygon's side -> its mesh face
+        for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
+            if kind == "surface":
+                for a, b in zip(face, face[1:] + face[:1]):
+                    face_of_side[tuple(sorted((int(cls[a]), int(cls[b]))))] = el
+        normals, _ = face_planes(mesh, float(cp.mesh_scale))
+        on_edge = edge_faces(mesh)
+        fans, convex = clear_fans(mesh, normals, float(cp.mesh_scale))
+        edge = mean_edge_length(mesh) * float(cp.mesh_scale)
+        self.tol = 1e-9 * edge  # a fin's point this close to a plane is behind it
+        surface = ScaledSurface.of(mesh, float(cp.mesh_scale), edge)
+        in_vertex_tuck = np.zeros(len(cls), dtype=bool)
+        for face, kind in zip(cp.faces, cp.face_kind):
+            if kind == "vertex-tuck":
+                in_vertex_tuck[cls[face]] = True
+        self.diagonal: dict[int, np.ndarray] = {}  # the fins on the diagonals of triangulated faces
+        self.edge_of: dict[int, tuple[int, int]] = {}
+        self.boundary: set[tuple[int, int]] = set()
+        faces_of: dict[tuple[int, int], list] = {}  # key -> (A, e, inward, under, points) of each of its faces
+        for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
+            if kind != "edge-tuck" or el is None or (el >= 0 and el not in on_edge):
+                continue
+            if (in_vertex_tuck[cls[face]] & ~fixed_cls[cls[face]]).any():
+                continue
+            n = len(face)
+            hinge = next((k for k in range(n) if fixed_cls[cls[face[k]]] and fixed_cls[cls[face[(k + 1) % n]]]), None)
+            if hinge is None:
+                continue
+            a, b = face[hinge], face[(hinge + 1) % n]
+            A, B = X[cls[a]], X[cls[b]]
+            e = (B - A) / np.linalg.norm(B - A)
+            side = tuple(sorted((int(cls[a]), int(cls[b]))))
+            if el < 0:  # on the diagonal of a face that solve triangulated: straight behind that face
+                if side not in face_of_side:
+                    continue
+                inward = -normals[face_of_side[side]]
+            else:
+                inward = -normals[on_edge[el]].sum(axis=0)
+            inward -= (inward @ e) * e
+            if np.linalg.norm(inward) < 1e-12:
+                continue
+            inward /= np.linalg.norm(inward)
+            ecp = (cp.vertices[b] - cp.vertices[a]) / np.linalg.norm(cp.vertices[b] - cp.vertices[a])
+            p = cp.vertices[face] - cp.vertices[a]
+            points = (cls[face], p @ ecp, np.abs(p[:, 0] * ecp[1] - p[:, 1] * ecp[0]))  # classes, along, off
+            if el < 0:
+                self.diagonal.update(zip(points[0].tolist(), A + points[1][:, None] * e + points[2][:, None] * inward))
+                continue
+            own = on_edge[el][0] if len(on_edge[el]) == 1 else face_of_side.get(side, on_edge[el][0])
+            face_centre = mesh.vertices[list(mesh.faces[own])].mean(axis=0) * float(cp.mesh_scale)
+            under = face_centre - A
+            under -= (under @ e) * e
+            under /= np.linalg.norm(under)
+            faces_of.setdefault((int(el), int(own)), []).append((A, e, inward, under, points))
+            self.edge_of.update((int(cls[v]), (int(el), int(own))) for v in face if not fixed_cls[cls[v]])
+            if len(on_edge[el]) == 1 or side in outline:
+                self.boundary.add((int(el), int(own)))
+        self.fins: dict[tuple[int, int], _Fin] = {}
+        self.auto: dict[tuple[int, int], float] = {}  # the turn each fin takes by itself
+        for key, faces in faces_of.items():
+            ends = mesh.edges[key[0]]
+            between = normals[on_edge[key[0]]] if len(on_edge[key[0]]) > 1 else None
+            fin = self.fins[key] = _Fin(faces, between, [int(v) if fans[v] else -1 for v in ends], convex[ends],
+                                        surface)
+            self.auto[key] = 0.0
+            if between is not None and fin.front(0.0) > self.tol:
+                self.auto[key] = next((t for t in AUTO_TURNS[1:] if fin.front(t) <= self.tol), 0.0)
+
+    def positions(self, turns: dict[tuple[int, int], float] | None = None,
+                  unclear: set[tuple[int, int]] | None = None) -> dict[int, np.ndarray]:
+        """{class: position} of every fin, each with its automatic turn; with turns ({key:
+        angle}), of only those fins, turned from the bisecting plane towards their face (negative:
+        away from it) by the angle: a fin between two faces (a cut edge's too) at most as far as it
+        stays behind both (by FIN_CLEARANCE, as a sine). unclear gets the keys of those turned fins
+        further in front of the surface at their ends than with their automatic turn."""
+        if not turns:
+            out = dict(self.diagonal)
+            for key, fin in self.fins.items():
+                out.update(fin.positions(self.auto[key]))
+            return out
+        out = {}
+        for key, turn in turns.items():
+            fin, auto = self.fins[key], self.auto[key]
+            if unclear is not None and fin.front(turn) > max(fin.front(auto), self.tol):
+                unclear.add(key)
+            out.update(fin.positions(turn))
+        return out
+
+
+class _Fin:
+    """One fin's faces as Fins places them: each (A, e, inward, under, (classes, along,
+    off)), turned about its edge by a turn (towards `under`, within the two faces' planes
+    `between`, see _turned_within), and how far it then is in front of the surface at its edge's
+    ends (ends: those mesh vertices, -1 where below the fan is not below the surface,
+    clear_fans; convex: which are locally convex)."""
+
+    def __init__(self, faces: list, between: np.ndarray | None, ends: list[int], convex: np.ndarray,
+                 surface: "ScaledSurface"):
+        self.faces, self.between, self.ends, self.convex, self.surface = faces, between, ends, convex, surface
+        self._front: dict[float, float] = {}
+
+    def positions(self, turn: float) -> dict[int, np.ndarray]:
+        """{class: position} of its points, turned by `turn`."""
+        return {c: x for cs, X, _ in self.placed(turn) for c, x in zip(cs.tolist(), X)}
+
+    def placed(self, turn: float) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """(classes, positions, offsets from the edge) of each face, turned by `turn`."""
+        out = []
+        for A, e, inward, under, (c, along, off) in self.faces:
+            d = _turned_within(inward, under, turn, self.between) if turn else inward
+            out.append((c, A + along[:, None] * e + off[:, None] * d, off))
+        return out
+
+    def front(self, turn: float) -> float:
+        """How far the fin turned by `turn` is in front of the surface around the nearer end of its
+        edge: the largest n.X - c over its points off the edge, over every face around a convex
+        end, over the faces over the point at a saddle (ScaledSurface.over); negative behind
+        them all (-inf where neither end's fan is clear)."""
+        if turn not in self._front:
+            S = self.surface
+            P = np.concatenate([X[off > 0] for _, X, off in self.placed(turn)])
+            at = S.vertices[[max(v, 0) for v in self.ends]]
+            nearer = np.argmin(np.linalg.norm(P[:, None, :] - at[None], axis=2), axis=1)
+            worst = -np.inf
+            for k, v in enumerate(self.ends):
+                mine = P[nearer == k]
+                if v < 0 or not len(mine):
+                    continue
+                if self.convex[k]:
+                    fan = [f for f, _, _ in S.corners[v]]
+                    worst = max(worst, float((mine @ S.normals[fan].T - S.offsets[fan]).max()))
+                else:
+                    worst = max(worst, float(S.front_over(v, mine).max()))
+            self._front[turn] = worst
+        return self._front[turn]

@@ -1,0 +1,291 @@
+"""Where the tucks may go in the exact folded form (folded_form.fold_exact): the half-spaces that
+hold tuck points behind the scaled mesh's surface.
+
+Place in the pipeline: fold_exact builds them once per fold (tuck_half_spaces), again per solve
+at saddles (sector_half_spaces: the face over each point seen along the joint axis), and in its
+active-set rounds (outside_half_spaces: points that reach through a closed solid; TuckTriangles:
+tuck faces that cross a mesh face near their molecule). Below every plane of a vertex's fan is
+below the surface near it where that vertex is locally convex, or a saddle whose joint axis is
+behind all of them (clear_fans); elsewhere only the face over a point tells.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..mesh.polymesh import PolyMesh
+from ..mesh.topology import Topology
+from ..pattern.crease_pattern import CreasePattern
+from ..pattern.verify_folded import crossing_triangles, fan_triangles, mesh_triangles, winding_numbers
+from .lm_solver import HalfSpaces
+from .tuck_proxy import joint_axes
+
+
+MARGIN_REL = 1e-3  # tuck points stay this far (x the mean mesh edge) behind the surface planes
+
+
+def surface_mask(cp: CreasePattern) -> np.ndarray:
+    """True for the corners of surface faces."""
+    mask = np.zeros(len(cp.vertices), dtype=bool)
+    for face, kind in zip(cp.faces, cp.face_kind):
+        if kind == "surface":
+            mask[face] = True
+    return mask
+
+
+def face_planes(mesh: PolyMesh, scale: float) -> tuple[np.ndarray, np.ndarray]:
+    """(outward unit normal, normal . centroid) of every mesh face, scaled by `scale`."""
+    V = mesh.vertices * scale
+    normals = np.zeros((mesh.n_faces, 3))
+    for f, face in enumerate(mesh.faces):
+        P = V[list(face)]
+        n = np.cross(P[1:-1] - P[0], P[2:] - P[0]).sum(axis=0)  # area vector of the polygon's fan
+        normals[f] = n / (np.linalg.norm(n) or 1.0)
+    offsets = np.einsum("ij,ij->i", normals, np.array([V[list(f)].mean(axis=0) for f in mesh.faces]))
+    return normals, offsets
+
+
+def _triangle_distances(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    """(n, t) distance from every point to every triangle (its interior or its sides)."""
+    a, b, c = (tris[None, :, k] for k in range(3))
+    p = points[:, None]
+    n = np.cross(b - a, c - a)
+    n = n / np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-300)
+    h = np.einsum("ntk,ntk->nt", p - a, n)
+    q = p - h[..., None] * n
+    inside = np.ones(h.shape, dtype=bool)
+    for u, v in ((a, b), (b, c), (c, a)):
+        inside &= np.einsum("ntk,ntk->nt", np.cross(v - u, q - u), n) >= 0
+    best = np.where(inside, np.abs(h), np.inf)
+    for u, v in ((a, b), (b, c), (c, a)):
+        d = v - u
+        t = np.clip(np.einsum("ntk,ntk->nt", p - u, d) / np.maximum(np.einsum("ntk,ntk->nt", d, d), 1e-300), 0, 1)
+        best = np.minimum(best, np.linalg.norm(p - (u + t[..., None] * d), axis=-1))
+    return best
+
+
+def outside_half_spaces(Y: np.ndarray, cls: np.ndarray, fixed_cls: np.ndarray, mesh: PolyMesh,
+                         scale: float, surface: ScaledSurface) -> HalfSpaces | None:
+    """For every free point outside the closed solid (winding number < 1/2, off the surface), the
+    half-space behind the mesh face nearest to it; None when every point is inside."""
+    points = np.unique(cls[~fixed_cls[cls]])
+    tris, _ = mesh_triangles(mesh, scale)
+    w = winding_numbers(Y[points], tris)
+    out = points[w < 0.5 - 1e-9]
+    if len(out) == 0:
+        return None
+    owner = np.array([f for f, face in enumerate(mesh.faces) for _ in range(len(face) - 2)])
+    dist = _triangle_distances(Y[out], tris)
+    tri = np.argmin(dist, axis=1)
+    edge = surface.edge
+    far = dist[np.arange(len(out)), tri] > 1e-9 * edge
+    if not far.any():
+        return None
+    faces = owner[tri[far]]
+    return HalfSpaces(out[far], surface.normals[faces], surface.offsets[faces] - MARGIN_REL * edge, edge)
+
+
+@dataclass(frozen=True)
+class TuckTriangles:
+    """The tuck faces as triangles of vertex classes, each with the mesh faces near its molecule
+    (those of the fans around its mesh vertex, or its edge's two ends, and the faces next to
+    them), and the mesh as triangles (vertex indices, face of each)."""
+
+    tris: np.ndarray  # (t, 3) vertex classes
+    near: list[frozenset[int]]  # (t) mesh faces
+    mesh_tris: np.ndarray  # (m, 3) mesh vertices
+    mesh_face: np.ndarray  # (m,) mesh face
+
+    @staticmethod
+    def of(cp: CreasePattern, cls: np.ndarray, mesh: PolyMesh) -> "TuckTriangles":
+        tt, tt_face = fan_triangles(cp.faces, np.array(cp.face_kind) != "surface")
+        around: list[set[int]] = [set() for _ in range(mesh.n_vertices)]
+        for f, face in enumerate(mesh.faces):
+            for v in face:
+                around[v].add(f)
+        near_vertex = [frozenset(g for f in fan for v in mesh.faces[f] for g in around[v]) for fan in around]
+        near = []
+        for f in tt_face.tolist():
+            kind, el = cp.face_kind[f], cp.face_element[f]
+            ends = ([el] if kind == "vertex-tuck" and 0 <= el < mesh.n_vertices
+                    else mesh.edges[el].tolist() if kind == "edge-tuck" and el is not None and el >= 0 else [])
+            near.append(frozenset().union(*(near_vertex[v] for v in ends)))
+        mesh_tris = np.array([(face[0], face[k], face[k + 1]) for face in mesh.faces for k in range(1, len(face) - 1)],
+                             dtype=np.int64).reshape(-1, 3)
+        mesh_face = np.array([f for f, face in enumerate(mesh.faces) for _ in range(len(face) - 2)], dtype=np.int64)
+        return TuckTriangles(cls[tt], near, mesh_tris, mesh_face)
+
+    def half_spaces(self, Y: np.ndarray, fixed_cls: np.ndarray, surface: ScaledSurface) -> HalfSpaces:
+        """For every tuck triangle that crosses a mesh face near its molecule (farther ones reach
+        through the solid: the sinks' to mend), the half-space MARGIN_REL behind that face for
+        each of its free points not already that far behind it."""
+        edge = surface.edge
+        ia, ib = crossing_triangles(Y[self.tris], surface.vertices[self.mesh_tris], 1e-9 * edge)
+        rows = set()
+        for t, m in zip(ia.tolist(), self.mesh_face[ib].tolist()):
+            if m in self.near[t]:
+                rows.update((c, m) for c in self.tris[t].tolist()
+                            if not fixed_cls[c] and surface.normals[m] @ Y[c] > surface.offsets[m] - MARGIN_REL * edge)
+        arr = np.array(sorted(rows), dtype=np.int64).reshape(-1, 2)
+        return HalfSpaces(arr[:, 0], surface.normals[arr[:, 1]], surface.offsets[arr[:, 1]] - MARGIN_REL * edge, edge)
+
+
+def edge_faces(mesh: PolyMesh) -> dict[int, list[int]]:
+    """The mesh faces on every edge (PolyMesh.edges numbering)."""
+    on_edge: dict[int, list[int]] = {}
+    for f, face in enumerate(mesh.faces):
+        for a, b in zip(face, face[1:] + face[:1]):
+            on_edge.setdefault(mesh.edge_index[(min(a, b), max(a, b))], []).append(f)
+    return on_edge
+
+
+def clear_fans(mesh: PolyMesh, normals: np.ndarray, scale: float) -> tuple[list[list[int]], np.ndarray]:
+    """For every mesh vertex, the faces around it where below all of their planes is below the
+    surface near it (locally convex, or a saddle whose joint axis is behind them all; else
+    none), and which vertices are locally convex (locally_convex)."""
+    around: list[list[int]] = [[] for _ in range(mesh.n_vertices)]
+    for f, face in enumerate(mesh.faces):
+        for v in face:
+            around[v].append(f)
+    convex = locally_convex(mesh, around, normals, scale)
+    axis = joint_axes(Topology(mesh))[0]
+    return [fan if fan and (convex[v] or (normals[fan] @ axis[v]).max() < 0) else []
+            for v, fan in enumerate(around)], convex
+
+
+def locally_convex(mesh: PolyMesh, around_vertex: list[list[int]], normals: np.ndarray, scale: float) -> np.ndarray:
+    """True for a vertex whose faces all have every other corner of the fan behind their plane
+    (near it the solid is the intersection of the faces' half-spaces)."""
+    V = mesh.vertices * scale
+    out = np.ones(mesh.n_vertices, dtype=bool)
+    for i, faces in enumerate(around_vertex):
+        ring = sorted({v for f in faces for v in mesh.faces[f]} - {i})
+        if ring:
+            h = (V[ring] - V[i]) @ normals[faces].T
+            out[i] = bool((h <= 1e-9 * np.abs(V[ring] - V[i]).max()).all())
+    return out
+
+
+def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_rel: float = MARGIN_REL,
+                     held: np.ndarray | None = None,
+                     start: np.ndarray | None = None) -> tuple[HalfSpaces, np.ndarray, HalfSpaces, HalfSpaces]:
+    """The half-spaces that keep each tuck point behind the surface near its element: a point of an
+    edge tuck behind the planes of the faces on that edge, a point of a vertex tuck at a locally
+    convex vertex behind the plane of every face around it (margin: `margin_rel` x the scaled
+    mean edge). At a saddle or concave vertex those planes cut through the solid far off, so its
+    tuck points are returned apart, as (class, vertex) rows, for sector_half_spaces, and with the
+    cone: the half-spaces of every face around it where its joint axis is behind all of them
+    (below every plane of the fan is below the surface there, but a tuck may need more room).
+    Last, the ends: with `held` (classes that never move) and `start` (class positions), every
+    other point of an edge tuck behind every face around the nearer end of its edge, where that
+    vertex is convex or has a cone (a fin's crimped end, which can cross a face there)."""
+    s = float(cp.mesh_scale)
+    V = mesh.vertices * s
+    normals, offsets = face_planes(mesh, s)
+    around_vertex: list[list[int]] = [[] for _ in range(mesh.n_vertices)]
+    for f, face in enumerate(mesh.faces):
+        for v in face:
+            around_vertex[v].append(f)
+    on_edge = edge_faces(mesh)
+    E = mesh.edges
+    scale = float(np.linalg.norm(V[E[:, 0]] - V[E[:, 1]], axis=1).mean()) if len(E) else 1.0
+    fixed_cls = np.zeros(len(cls), dtype=bool)
+    fixed_cls[cls[surface_mask(cp)]] = True
+    clear, convex = clear_fans(mesh, normals, s)  # non-empty at a convex vertex, and at a saddle: its cone
+    pairs: set[tuple[int, int]] = set()
+    saddle: set[tuple[int, int]] = set()
+    cone: set[tuple[int, int]] = set()
+    ends: set[tuple[int, int]] = set()
+    for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
+        if el is None or el < 0:
+            continue
+        free = [int(cls[v]) for v in face if not fixed_cls[cls[v]]]
+        if kind == "vertex-tuck" and el < mesh.n_vertices:
+            if convex[el]:
+                pairs.update((c, f) for c in free for f in around_vertex[el])
+            else:
+                saddle.update((c, int(el)) for c in free)
+                cone.update((c, f) for c in free for f in clear[el])
+        elif kind == "edge-tuck":
+            pairs.update((c, f) for c in free for f in on_edge.get(el, []))
+            if held is not None and start is not None:
+                a, b = E[el]
+                for c in free:
+                    v = a if np.linalg.norm(start[c] - V[a]) <= np.linalg.norm(start[c] - V[b]) else b
+                    if not held[c]:
+                        ends.update((c, f) for f in clear[v])
+
+    def rows(chosen: set[tuple[int, int]]) -> HalfSpaces:
+        arr = np.array(sorted(chosen), dtype=np.int64).reshape(-1, 2)
+        return HalfSpaces(arr[:, 0], normals[arr[:, 1]], offsets[arr[:, 1]] - margin_rel * scale, scale)
+
+    return rows(pairs), np.array(sorted(saddle), dtype=np.int64).reshape(-1, 2), rows(cone), rows(ends)
+
+
+@dataclass(frozen=True)
+class ScaledSurface:
+    """The scaled mesh as the half-space choices read it, built once per fold_exact: vertices,
+    face planes, every vertex's corners (face, side to the next corner, side to the previous
+    one), the joint axes and the mean edge length."""
+
+    vertices: np.ndarray
+    normals: np.ndarray
+    offsets: np.ndarray
+    corners: dict[int, list[tuple[int, np.ndarray, np.ndarray]]]
+    axis: np.ndarray  # (V, 3) tuck_proxy.joint_axes
+    edge: float
+
+    @staticmethod
+    def of(mesh: PolyMesh, scale: float, edge: float) -> "ScaledSurface":
+        V = mesh.vertices * scale
+        normals, offsets = face_planes(mesh, scale)
+        corners: dict[int, list[tuple[int, np.ndarray, np.ndarray]]] = {}
+        for f, face in enumerate(mesh.faces):
+            for k, v in enumerate(face):
+                corners.setdefault(v, []).append((f, V[face[(k + 1) % len(face)]] - V[v], V[face[k - 1]] - V[v]))
+        return ScaledSurface(V, normals, offsets, corners, joint_axes(Topology(mesh))[0], edge)
+
+    def over(self, i: int, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(faces around vertex i, (n, faces) mask): for each point of X (n, 3), the faces over it
+        seen along the vertex's joint axis, those whose corner at i holds its direction (over
+        none, the face it is most in front of)."""
+        corners = self.corners.get(i, [])
+        faces = np.array([f for f, _, _ in corners], dtype=np.int64)
+        if not corners:
+            return faces, np.zeros((len(X), 0), dtype=bool)
+        u = np.atleast_2d(X) - self.vertices[i]
+        out = -self.axis[i]
+        e_next = np.array([e for _, e, _ in corners])
+        e_prev = np.array([e for _, _, e in corners])
+        mask = ((np.cross(e_next[None], u[:, None]) @ out >= 0) & (np.cross(u[:, None], e_prev[None]) @ out >= 0))
+        none = ~mask.any(axis=1)
+        mask[none, np.argmax(u[none] @ self.normals[faces].T, axis=1)] = True
+        return faces, mask
+
+    def front_over(self, i: int, X: np.ndarray) -> np.ndarray:
+        """How far each point of X (n, 3) is in front of the faces over it at vertex i (over)."""
+        faces, mask = self.over(i, X)
+        h = X @ self.normals[faces].T - self.offsets[faces]
+        return np.where(mask, h, -np.inf).max(axis=1, initial=-np.inf)
+
+
+def sector_half_spaces(Y: np.ndarray, saddle: np.ndarray, surface: ScaledSurface,
+                       margin_rel: float = MARGIN_REL) -> HalfSpaces:
+    """For tuck points (class, vertex) at saddle or concave vertices: the half-space of the face
+    around the vertex that lies over each point where it is now. Seen along the vertex's joint
+    axis (tuck_proxy.joint_axes: every face of the fan faces away from it where its margin is
+    positive) the fan is a height field, so the face over a point is the one whose corner holds
+    the point's direction projected along the axis (ScaledSurface.over)."""
+    if len(saddle) == 0:
+        return HalfSpaces.none()
+    found = []  # (row of saddle, face)
+    for i in np.unique(saddle[:, 1]).tolist():
+        at = np.flatnonzero(saddle[:, 1] == i)
+        faces, mask = surface.over(i, Y[saddle[at, 0]])
+        found += [(int(at[k]), int(faces[j])) for k, j in zip(*np.nonzero(mask))]
+    rows = [(int(saddle[k, 0]), f) for k, f in sorted(found)]
+    arr = np.array(rows, dtype=np.int64).reshape(-1, 2)
+    return HalfSpaces(arr[:, 0], surface.normals[arr[:, 1]], surface.offsets[arr[:, 1]] - margin_rel * surface.edge,
+                      surface.edge)
