@@ -121,12 +121,28 @@ def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.nd
                         tol: float = TOL, max_iter: int = 100,
                         behind: HalfSpaces | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Minimise sum(((|X_a - X_b| - d) / d)^2) + sum(max(0, n.X_p - c) / scale)^2 over the rows
-    `free` of X (the second sum over the half-spaces `behind`); return (X, length residuals)."""
-    from scipy.linalg import solveh_banded
-
+    `free` of X (the second sum over the half-spaces `behind`); return (X, length residuals).
+    It works on the points that the equations and `free` name only (a group's few hundred, not
+    the pattern's tens of thousands), and returns a copy of X with those rows solved."""
     behind = behind or HalfSpaces.none()
     if len(free) == 0:
         return X, (np.linalg.norm(X[P[:, 0]] - X[P[:, 1]], axis=1) - d) / d
+    local = np.unique(np.concatenate([P.ravel(), free]))
+    mine = np.isin(behind.point, free)
+    held = HalfSpaces(np.searchsorted(local, behind.point[mine]), behind.normal[mine], behind.offset[mine],
+                      behind.scale)
+    Y, r = _levenberg_marquardt(X[local], np.searchsorted(local, free), np.searchsorted(local, P), d, tol,
+                                max_iter, held)
+    out = X.copy()
+    out[local] = Y
+    return out, r
+
+
+def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.ndarray, tol: float,
+                         max_iter: int, behind: HalfSpaces) -> tuple[np.ndarray, np.ndarray]:
+    """levenberg_marquardt on the points it names only."""
+    from scipy.linalg import solveh_banded
+
     free, band = _band_order(P, free, len(X))
     col = -np.ones(len(X), dtype=np.int64)
     col[free] = np.arange(len(free))
