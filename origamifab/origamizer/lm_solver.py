@@ -141,7 +141,7 @@ def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.nd
 def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.ndarray, tol: float,
                          max_iter: int, behind: HalfSpaces) -> tuple[np.ndarray, np.ndarray]:
     """levenberg_marquardt on the points it names only."""
-    from scipy.linalg import solveh_banded
+    from scipy.linalg.lapack import dpbsv  # banded Cholesky solve (solveh_banded without its checks)
 
     free, band = _band_order(P, free, len(X))
     col = -np.ones(len(X), dtype=np.int64)
@@ -180,7 +180,9 @@ def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.n
             checkpoint = cost
         damped = A.copy()  # A + lam * mean(diag A) I, symmetric positive definite: banded Cholesky
         damped[band] += lam * (float(A[band].mean()) or 1.0)
-        step = solveh_banded(damped, -g, check_finite=False)
+        _, step, info = dpbsv(damped, -g, lower=0, overwrite_ab=1, overwrite_b=0)
+        if info:
+            break  # not positive definite: no step
         Y = X.copy()
         Y[free] += step.reshape(-1, 3)
         rn, Dn, Ln = residual(Y)

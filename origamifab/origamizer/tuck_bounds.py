@@ -18,7 +18,7 @@ import numpy as np
 from ..mesh.polymesh import PolyMesh
 from ..mesh.topology import Topology
 from ..pattern.crease_pattern import CreasePattern
-from ..pattern.verify_folded import crossing_triangles, fan_triangles, mesh_triangles, winding_numbers
+from ..pattern.verify_folded import crossing_pairs, fan_triangles, mesh_triangles, winding_numbers
 from .lm_solver import HalfSpaces
 from .tuck_proxy import joint_axes
 
@@ -89,14 +89,16 @@ def outside_half_spaces(Y: np.ndarray, cls: np.ndarray, fixed_cls: np.ndarray, m
 
 @dataclass(frozen=True)
 class TuckTriangles:
-    """The tuck faces as triangles of vertex classes, each with the mesh faces near its molecule
-    (those of the fans around its mesh vertex, or its edge's two ends, and the faces next to
-    them), and the mesh as triangles (vertex indices, face of each)."""
+    """The tuck faces as triangles of vertex classes, and the pairs (tuck triangle, mesh triangle)
+    to test for crossing: each tuck triangle with the triangles of the mesh faces near its
+    molecule (those of the fans around its mesh vertex, or its edge's two ends, and the faces
+    next to them)."""
 
     tris: np.ndarray  # (t, 3) vertex classes
-    near: list[frozenset[int]]  # (t) mesh faces
     mesh_tris: np.ndarray  # (m, 3) mesh vertices
-    mesh_face: np.ndarray  # (m,) mesh face
+    mesh_face: np.ndarray  # (m,) mesh face of each
+    pair_tuck: np.ndarray  # (p,) tuck triangle
+    pair_mesh: np.ndarray  # (p,) mesh triangle near it
 
     @staticmethod
     def of(cp: CreasePattern, cls: np.ndarray, mesh: PolyMesh) -> "TuckTriangles":
@@ -105,29 +107,40 @@ class TuckTriangles:
         for f, face in enumerate(mesh.faces):
             for v in face:
                 around[v].add(f)
-        near_vertex = [frozenset(g for f in fan for v in mesh.faces[f] for g in around[v]) for fan in around]
-        near = []
-        for f in tt_face.tolist():
-            kind, el = cp.face_kind[f], cp.face_element[f]
-            ends = ([el] if kind == "vertex-tuck" and 0 <= el < mesh.n_vertices
-                    else mesh.edges[el].tolist() if kind == "edge-tuck" and el is not None and el >= 0 else [])
-            near.append(frozenset().union(*(near_vertex[v] for v in ends)))
+        near_vertex = [{g for f in fan for v in mesh.faces[f] for g in around[v]} for fan in around]
         mesh_tris = np.array([(face[0], face[k], face[k + 1]) for face in mesh.faces for k in range(1, len(face) - 1)],
                              dtype=np.int64).reshape(-1, 3)
         mesh_face = np.array([f for f, face in enumerate(mesh.faces) for _ in range(len(face) - 2)], dtype=np.int64)
-        return TuckTriangles(cls[tt], near, mesh_tris, mesh_face)
+        of_molecule: dict[tuple[str, int], list[int]] = {}  # (kind, element) -> its tuck triangles
+        for t, f in enumerate(tt_face.tolist()):
+            of_molecule.setdefault((cp.face_kind[f], cp.face_element[f]), []).append(t)
+        tucks, near = [], []
+        for (kind, el), ts in of_molecule.items():
+            ends = ([el] if kind == "vertex-tuck" and 0 <= el < mesh.n_vertices
+                    else mesh.edges[el].tolist() if kind == "edge-tuck" and el is not None and el >= 0 else [])
+            faces = sorted(set().union(*(near_vertex[v] for v in ends)))
+            tris = np.flatnonzero(np.isin(mesh_face, faces))
+            tucks.append(np.repeat(ts, len(tris)))
+            near.append(np.tile(tris, len(ts)))
+        empty = np.zeros(0, dtype=np.int64)
+        return TuckTriangles(cls[tt], mesh_tris, mesh_face, np.concatenate(tucks) if tucks else empty,
+                             np.concatenate(near) if near else empty)
 
     def half_spaces(self, Y: np.ndarray, fixed_cls: np.ndarray, surface: ScaledSurface) -> HalfSpaces:
         """For every tuck triangle that crosses a mesh face near its molecule (farther ones reach
         through the solid: the sinks' to mend), the half-space MARGIN_REL behind that face for
         each of its free points not already that far behind it."""
         edge = surface.edge
-        ia, ib = crossing_triangles(Y[self.tris], surface.vertices[self.mesh_tris], 1e-9 * edge)
+        tol = 1e-9 * edge
+        A, B = Y[self.tris], surface.vertices[self.mesh_tris]
+        lo_a, hi_a, lo_b, hi_b = A.min(axis=1), A.max(axis=1), B.min(axis=1), B.max(axis=1)
+        ta, mb = self.pair_tuck, self.pair_mesh
+        k = np.flatnonzero(((lo_a[ta] <= hi_b[mb] + tol) & (lo_b[mb] <= hi_a[ta] + tol)).all(axis=1))
+        k = k[crossing_pairs(A[ta[k]], B[mb[k]], tol)]
         rows = set()
-        for t, m in zip(ia.tolist(), self.mesh_face[ib].tolist()):
-            if m in self.near[t]:
-                rows.update((c, m) for c in self.tris[t].tolist()
-                            if not fixed_cls[c] and surface.normals[m] @ Y[c] > surface.offsets[m] - MARGIN_REL * edge)
+        for t, m in zip(self.pair_tuck[k].tolist(), self.mesh_face[self.pair_mesh[k]].tolist()):
+            rows.update((c, m) for c in self.tris[t].tolist()
+                        if not fixed_cls[c] and surface.normals[m] @ Y[c] > surface.offsets[m] - MARGIN_REL * edge)
         arr = np.array(sorted(rows), dtype=np.int64).reshape(-1, 2)
         return HalfSpaces(arr[:, 0], surface.normals[arr[:, 1]], surface.offsets[arr[:, 1]] - MARGIN_REL * edge, edge)
 
