@@ -151,14 +151,17 @@ class _Sink:
         side = np.where(z > h + eps, 1, np.where(z < h - eps, -1, 0))
         if (side[shared] > 0).any():
             return False
+        faces = self.tuck[i]
+        sizes = np.array([len(self.faces[f]) for f in faces])
+        corners = np.fromiter(chain.from_iterable(self.faces[f] for f in faces), dtype=np.int64, count=int(sizes.sum()))
+        starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+        across = (np.maximum.reduceat(side[corners], starts) > 0) & (np.minimum.reduceat(side[corners], starts) < 0)
         side = side.tolist()
         cut: dict[tuple[int, int], int] = {}  # edge (a < b) crossed by the plane -> its new point
         pieces: dict[int, tuple[list[int], list[int]]] = {}
         added: list[np.ndarray] = []  # the folded positions of the new points
-        for f in self.tuck[i]:
+        for f in np.asarray(faces)[across].tolist():  # the faces with corners on both sides
             face = self.faces[f]
-            if not any(side[v] > 0 for v in face):
-                continue
             ring: list[int] = []
             for a, b in zip(face, face[1:] + face[:1]):
                 ring.append(a)
