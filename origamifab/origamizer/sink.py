@@ -213,7 +213,8 @@ class _Sink:
 def _sunk(cp: CreasePattern, mesh: PolyMesh, deep: list[tuple[int, float, float]], origin: np.ndarray,
           axis: np.ndarray, before: dict[int, int]) -> tuple[CreasePattern | None, list[int]]:
     """(The pattern with the tucks `deep` (vertex, depth h, top) sunk, folded back and forth between
-    the depths h and top, and its folded form checked, []), or (None, the vertices to leave out):
+    the depths h and top, and its folded form checked (isometry, _shown; its creases' angles and
+    assignments are set by sink_folds at the end), []), or (None, the vertices to leave out):
     the one whose sink cannot be done, the one whose tuck fails the isometry check, or those whose
     tucks show more than `before` (vertex -> count, -1 -> tuck points outside; _shown); none
     where the failed check names no sunk vertex."""
@@ -221,10 +222,7 @@ def _sunk(cp: CreasePattern, mesh: PolyMesh, deep: list[tuple[int, float, float]
     for i, h, top in deep:
         if not step.apply(i, origin[i], axis[i], h, top):
             return None, [i]
-    try:
-        trial = with_fold_angles(step.pattern(cp), step.X, mesh, hidden=False)
-    except DesignError:
-        return None, []
+    trial = step.pattern(cp)  # its fold angles and assignments: sink_folds, once at the end
     vertices = sorted({i for i, _, _ in deep})
     iso = check_isometry(trial, trial.folded, rel_tol=ISOMETRY_TOL)
     if not iso.ok:
@@ -327,6 +325,8 @@ def sink_folds(cp: CreasePattern, mesh: PolyMesh) -> tuple[CreasePattern, dict]:
     for top in tops:
         cp, now = _sink_all(cp, mesh, [(i, h, top[i]) for i, h in deep if i not in sunk], origin, axis, before)
         sunk |= now
+    if sunk:  # every crease's angle and assignment from the folded form (the sinks turned some over)
+        cp = with_fold_angles(cp, np.asarray(cp.folded, dtype=np.float64), mesh, hidden=False)
     X = cp.folded
     depth = tuck_depths(cp, X, axis, origin)
     has_tuck = np.zeros(mesh.n_vertices, dtype=bool)
