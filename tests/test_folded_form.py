@@ -679,3 +679,38 @@ def test_the_surface_over_a_point_at_a_saddle_is_the_face_above_it_along_the_axi
         assert (over <= planes + 1e-12).all()
         only_over += int(((over < 0) & (planes > 0)).sum())
     assert only_over > 0
+
+
+def test_the_bunny_folds_exactly_and_both_verifiers_accept_it(tmp_path):
+    """The bunny (374 triangles) designed with fold="exact": every vertex tuck folds, the deep
+    ones are sunk, no tuck face crosses a surface face, and the written .fold passes the
+    flat-pattern verifier with its exact folded form checked too (about a minute)."""
+    from origamifab.origamizer.design import design
+    from origamifab.pattern.verify import verify_file
+
+    mesh = load_mesh(EXAMPLES / "bunny.obj")
+    cp, report = design(mesh, fold="exact")
+    assert report["folded_form"]["form"] == "exact" and report["folded_form"]["sunk"] > 0
+    path = tmp_path / "bunny.fold"
+    write_fold(cp, path)
+    result = verify_file(path, mesh)
+    assert result.ok and result.stats["folded_form"] == "exact", result.summary()
+
+
+def test_the_preview_of_a_closed_exact_fold_draws_only_the_surface_facing_the_viewer():
+    """preview3d.folded_polygons with hidden_tucks (design's --preview for an exact fold of a
+    closed mesh, whose tucks are all inside): no tuck face and no surface face seen from behind
+    is drawn, and the surface faces that face the viewer all are."""
+    from origamifab.origamizer.crimp import add_crimps
+    from origamifab.origamizer.design import design
+    from origamifab.origamizer.preview3d import _face_arrays, folded_polygons, view_basis
+
+    mesh = load_mesh(EXAMPLES / "cube.obj")
+    cp, _ = design(mesh)
+    out = fold_exact(add_crimps(cp), mesh)
+    basis = view_basis()
+    _, normals = _face_arrays(out, np.asarray(out.folded))
+    facing = np.array([k == "surface" for k in out.face_kind]) & (normals @ basis[2] >= 0)
+    everything = folded_polygons(out, basis)[0]
+    shown = folded_polygons(out, basis, hidden_tucks=True)[0]
+    assert len(everything) == len(out.faces) and len(shown) == int(facing.sum()) == 3  # a cube shows 3 faces

@@ -139,8 +139,12 @@ def command(mesh: str, outputs: tuple[str, ...], sheet_mm: float, root, cuts, cu
         else:
             write_pattern(cp, out)
     if preview_path:
+        from ..mesh.load import load_mesh
         from ..origamizer.preview3d import render_preview
-        seconds = render_preview(cp, preview_path, title=report["mesh"] or "")
+        from ..pattern.verify_folded import is_closed
+
+        hidden = cp.folded_exact and is_closed(load_mesh(mesh))  # then every tuck is inside (checked)
+        seconds = render_preview(cp, preview_path, title=report["mesh"] or "", hidden_tucks=hidden)
         click.echo(f"preview rendered in {seconds:.2f} s")
     if report_path:
         write_text(report_path, json.dumps(report, indent=2, default=float) + "\n")

@@ -5,7 +5,10 @@ Left: the foldedForm frame seen from above-front (orthographic), every face proj
 back to front (painter's sort by depth, one matplotlib PolyCollection, fast for thousands of
 faces). Surface faces are Lambert-shaded grey by their front normal; seen from behind (where the
 surface is open, e.g. at a boundary, Figure 20) they are drawn darker; edge tucks orange and vertex
-tucks blue, so the tucks show wherever the surface does not hide them. Seams (the surface faces'
+tucks blue, so the tucks show wherever the surface does not hide them. A closed surface folded
+exactly hides every tuck (verified), so there only the surface's faces that face the viewer are
+drawn (hidden_tucks): a depth sort of big surface faces against the small tuck faces just
+behind them would draw some tucks over the surface. Seams (the surface faces'
 sides, i.e. the mesh edges) are drawn as dark lines with the faces. Right: the crease pattern,
 mountains red, valleys blue, boundary black, flat edges light grey. Matplotlib's Agg backend.
 """
@@ -45,8 +48,9 @@ def _face_arrays(cp: CreasePattern, X: np.ndarray):
     return P, normal / np.where(length > 0, length, 1.0)
 
 
-def folded_polygons(cp: CreasePattern, basis: np.ndarray):
-    """(polygons in screen coordinates back to front, RGB colours, edge colours, line widths)."""
+def folded_polygons(cp: CreasePattern, basis: np.ndarray, hidden_tucks: bool = False):
+    """(polygons in screen coordinates back to front, RGB colours, edge colours, line widths); with
+    hidden_tucks, of the surface faces that face the viewer only."""
     X = np.asarray(cp.folded, dtype=np.float64)
     P, n = _face_arrays(cp, X)
     kinds = np.array(cp.face_kind or ["surface"] * len(cp.faces))
@@ -67,15 +71,19 @@ def folded_polygons(cp: CreasePattern, basis: np.ndarray):
     other = ~surface & ~np.isin(kinds, list(TUCK_COLOURS))
     colours[other] = 0.6
     order = np.argsort(depth)
+    if hidden_tucks:
+        order = order[front[order]]
     edge = np.where(surface, "#202020", "none")
     width = np.where(surface, 0.5, 0.0)
     return screen[order, :, :2], colours[order], edge[order], width[order]
 
 
 def render_preview(cp: CreasePattern, path: str | os.PathLike[str], title: str = "",
-                   elevation_deg: float = 25.0, azimuth_deg: float = -60.0, dpi: int = 110) -> float:
+                   elevation_deg: float = 25.0, azimuth_deg: float = -60.0, dpi: int = 110,
+                   hidden_tucks: bool = False) -> float:
     """Draw the folded model and the crease pattern side by side into `path` (.png/.svg/.pdf,
-    atomically); return the render time in seconds."""
+    atomically); return the render time in seconds. hidden_tucks: the surface is closed and
+    hides every tuck (an exact folded form of a closed mesh): draw its front faces only."""
     from pathlib import Path
 
     suffix = Path(path).suffix.lower()
@@ -94,7 +102,7 @@ def render_preview(cp: CreasePattern, path: str | os.PathLike[str], title: str =
 
     fig = Figure(figsize=(12, 6), dpi=dpi)
     ax3, ax2 = fig.subplots(1, 2)
-    polys, colours, edges, widths = folded_polygons(cp, view_basis(elevation_deg, azimuth_deg))
+    polys, colours, edges, widths = folded_polygons(cp, view_basis(elevation_deg, azimuth_deg), hidden_tucks)
     ax3.add_collection(PolyCollection(list(polys), facecolors=colours, edgecolors=edges,
                                       linewidths=widths, antialiaseds=False))
     lo, hi = polys.reshape(-1, 2).min(axis=0), polys.reshape(-1, 2).max(axis=0)
@@ -103,7 +111,8 @@ def render_preview(cp: CreasePattern, path: str | os.PathLike[str], title: str =
     ax3.set_ylim(lo[1] - pad, hi[1] + pad)
     ax3.set_aspect("equal")
     ax3.set_axis_off()
-    ax3.set_title("folded form (surface grey; tucks: edge orange, vertex blue)", fontsize=9)
+    ax3.set_title("folded form (surface grey; the tucks are hidden inside)" if hidden_tucks else
+                  "folded form (surface grey; tucks: edge orange, vertex blue)", fontsize=9)
 
     order = {"F": 0, "B": 1, "V": 2, "M": 3}
     for a in sorted(set(cp.assignment), key=lambda a: order.get(a, 0)):
