@@ -175,8 +175,6 @@ class _Sink:
                         side.append(0)
                     ring.append(cut[key])
             ring_side = [side[v] for v in ring]
-            if not any(s > 0 for s in ring_side) or not any(s < 0 for s in ring_side):
-                continue  # wholly on one side of the plane (or on it): not split
             on = [k for k, s in enumerate(ring_side) if s == 0]
             signs = [s for s in ring_side if s != 0]
             if sum(s != t for s, t in zip(signs, signs[1:] + signs[:1])) != 2 or len(on) != 2:
