@@ -10,9 +10,9 @@ origamifab:meshScale) and the input mesh, never the solver's bookkeeping:
 - surface: every corner of a surface face lies on its input face scaled by meshScale;
 - inside (closed meshes): every tuck vertex lies inside the scaled solid (generalised winding
   number >= 1/2) or on its surface (on a mesh edge or face);
-- crossing (closed meshes): no tuck face crosses a surface face (triangle against triangle, the two
-  intervals on the planes' common line overlapping by more than the tolerance; touching along a
-  shared edge or corner is not crossing);
+- crossing (any mesh, closed or with a boundary): no tuck face crosses a surface face (triangle
+  against triangle, the two intervals on the planes' common line overlapping by more than the
+  tolerance; touching along a shared edge or corner is not crossing);
 - angles: every crease's edges_foldAngle equals the signed dihedral angle of the folded form
   (FOLD's sign: valley +, mountain -) and agrees with its assignment (M < 0, V > 0, F = 0; an
   exactly flat fold, +-180, agrees with either);
