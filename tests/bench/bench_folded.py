@@ -2,12 +2,13 @@
 (crimp creases + fold_exact: time, and whether it folds or where it refuses), the sink folds (time,
 tucks sunk, condition (12)'s smallest slack and failures), whether the tucks are then hidden
 (check_hidden: "no" with the failed check in the note), the folded-form checks and the preview
-render time. "isometry" is the worst relative length error of the folded form the
-pattern keeps (crease's approximate one where fold_exact refuses). Target: the bunny's design including the folded form within 1.5 s.
+render time. "isometry" is the worst relative length error of the folded form the pattern keeps
+(crease's approximate one where fold_exact refuses). Target: the bunny's design including the
+folded form within 1.5 s (on 2026-12-14: about 41 s, 29 of them in fold_exact and 9.5 in the sinks).
 
 Run: /tmp/venv/bin/python tests/bench/bench_folded.py [--keep-going] [mesh names...]   (not collected
 by CI). A fold that fails stops at its first failing tuck, as the command does; with --keep-going it
-tries every tuck and counts the failures (the bunny: about 10 minutes).
+tries every tuck and counts the failures (minutes on a large mesh).
 """
 
 from __future__ import annotations
