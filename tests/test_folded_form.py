@@ -517,7 +517,8 @@ def test_a_tuck_closer_to_the_surface_than_the_margin_folds_with_a_smaller_one()
     target = np.linalg.norm(X[:3] - P, axis=1)
     pairs = np.array([[0, 3], [1, 3], [2, 3]])
     behind = HalfSpaces(np.array([3]), np.array([[0.0, 0, 1]]), np.array([-tb.MARGIN_REL]), 1.0)
-    surface = tb.ScaledSurface(X[:3], np.array([[0.0, 0, 1]]), np.zeros(1), {}, np.zeros((3, 3)), 1.0)
+    surface = tb.ScaledSurface(X[:3], np.array([[0.0, 0, 1]]), np.zeros(1), {}, np.zeros((3, 3)), 1.0,
+                               np.array([[0, 1, 2]]), np.zeros(1, dtype=np.int64))
     part = np.array([3])
     none = np.zeros((0, 2), dtype=np.int64)
     _, worst, front = ff._solve_part(X, part, pairs, target, behind, none, surface, 1e-10, 500)
@@ -539,12 +540,12 @@ def test_a_tuck_that_cannot_be_held_inside_the_solid_fails_at_once(monkeypatch):
     cp, _ = design(mesh, split_10=True)
     rounds = []
 
-    def impossible(Y, cls, fixed_cls, mesh, scale, surface):
+    def impossible(Y, cls, fixed_cls, surface):
         """The first free point held a whole mesh size behind the plane of face 0."""
         rounds.append(1)
         point = np.unique(cls[~fixed_cls[cls]])[:1]
         n = surface.normals[:1]
-        return HalfSpaces(point, n, surface.offsets[:1] - 10 * surface.edge * len(mesh.faces), surface.edge)
+        return HalfSpaces(point, n, surface.offsets[:1] - 10 * surface.edge * mesh.n_faces, surface.edge)
 
     monkeypatch.setattr(ff, "outside_half_spaces", impossible)
     with pytest.raises(DesignError, match=r"keeps every tuck inside the solid: the (vertex|edge) molecule of mesh "
@@ -631,7 +632,7 @@ def test_a_tuck_face_crossing_a_face_near_it_is_held_behind_that_face():
     fixed[tb.surface_mask(out)] = True
     s = float(out.mesh_scale)
     surface = tb.ScaledSurface.of(mesh, s, mean_edge_length(mesh) * s)
-    tucks = tb.TuckTriangles.of(out, cls, mesh)
+    tucks = tb.TuckTriangles.of(out, cls, mesh, surface)
     assert len(tucks.half_spaces(X, fixed, surface).point) == 0
 
     f = next(f for f, kind in enumerate(out.face_kind) if kind == "vertex-tuck")

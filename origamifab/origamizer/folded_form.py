@@ -72,7 +72,7 @@ and checks the result.
 
 What works and what does not (measured, tests/bench/bench_folded.py): every example folds
 exactly with its tucks hidden: the cube, octahedron, saddle, bump (0.1-1 s), torus (~5 s: its
-layout split for (11) has 1400 faces) and the bunny (~40 s, then ~12 s of sinks); so do 11 of
+layout split for (11) has 1400 faces) and the bunny (~30 s, then ~10 s of sinks); so do 11 of
 12 random 2 x 2 height fields. The twelfth fails at a boundary tuck that is a long thin spike
 between two wide boundary fins (stretched 60%, from every start tried); an L of three cubes and
 a genus-2 slab fail too. design --fold exact splits the edge molecules where the width
@@ -599,7 +599,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
         # tucks that reach through the solid elsewhere: hold each such point behind the face it
         # came out of as well, and solve its part again (an active set, a few rounds)
         for _ in range(OUTSIDE_ROUNDS):
-            more = outside_half_spaces(Y, cls, fixed_cls, mesh, scale, surface)
+            more = outside_half_spaces(Y, cls, fixed_cls, surface)
             if more is None:
                 break
             behind = behind.extended(more)
@@ -620,7 +620,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
                                           f"behind it, {what}; try another cut or root face, or --fold approximate")
     # tuck faces that cross a mesh face near their molecule: hold their points in front of it
     # behind it too and solve the part again, kept only where it still folds (an active set)
-    crossing = TuckTriangles.of(cp, cls, mesh)
+    crossing = TuckTriangles.of(cp, cls, mesh, surface)
     for _ in range(CROSSING_ROUNDS):
         more = crossing.half_spaces(Y, fixed_cls, surface)
         held_more = np.zeros(len(Y), dtype=bool)

@@ -18,7 +18,7 @@ import numpy as np
 from ..mesh.polymesh import PolyMesh
 from ..mesh.topology import Topology
 from ..pattern.crease_pattern import CreasePattern
-from ..pattern.verify_folded import crossing_pairs, fan_triangles, mesh_triangles, winding_numbers
+from ..pattern.verify_folded import crossing_pairs, fan_triangles, winding_numbers
 from .lm_solver import HalfSpaces
 from .tuck_proxy import joint_axes
 
@@ -66,51 +66,45 @@ def _triangle_distances(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
     return best
 
 
-def outside_half_spaces(Y: np.ndarray, cls: np.ndarray, fixed_cls: np.ndarray, mesh: PolyMesh,
-                         scale: float, surface: ScaledSurface) -> HalfSpaces | None:
+def outside_half_spaces(Y: np.ndarray, cls: np.ndarray, fixed_cls: np.ndarray,
+                        surface: ScaledSurface) -> HalfSpaces | None:
     """For every free point outside the closed solid (winding number < 1/2, off the surface), the
     half-space behind the mesh face nearest to it; None when every point is inside."""
     points = np.unique(cls[~fixed_cls[cls]])
-    tris, _ = mesh_triangles(mesh, scale)
+    tris = surface.vertices[surface.tris]
     w = winding_numbers(Y[points], tris)
     out = points[w < 0.5 - 1e-9]
     if len(out) == 0:
         return None
-    owner = np.array([f for f, face in enumerate(mesh.faces) for _ in range(len(face) - 2)])
     dist = _triangle_distances(Y[out], tris)
     tri = np.argmin(dist, axis=1)
     edge = surface.edge
     far = dist[np.arange(len(out)), tri] > 1e-9 * edge
     if not far.any():
         return None
-    faces = owner[tri[far]]
+    faces = surface.tri_face[tri[far]]
     return HalfSpaces(out[far], surface.normals[faces], surface.offsets[faces] - MARGIN_REL * edge, edge)
 
 
 @dataclass(frozen=True)
 class TuckTriangles:
-    """The tuck faces as triangles of vertex classes, and the pairs (tuck triangle, mesh triangle)
-    to test for crossing: each tuck triangle with the triangles of the mesh faces near its
-    molecule (those of the fans around its mesh vertex, or its edge's two ends, and the faces
-    next to them)."""
+    """The tuck faces as triangles of vertex classes, and the pairs (tuck triangle, mesh triangle
+    of ScaledSurface.tris) to test for crossing: each tuck triangle with the triangles of the
+    mesh faces near its molecule (those of the fans around its mesh vertex, or its edge's two
+    ends, and the faces next to them)."""
 
     tris: np.ndarray  # (t, 3) vertex classes
-    mesh_tris: np.ndarray  # (m, 3) mesh vertices
-    mesh_face: np.ndarray  # (m,) mesh face of each
     pair_tuck: np.ndarray  # (p,) tuck triangle
     pair_mesh: np.ndarray  # (p,) mesh triangle near it
 
     @staticmethod
-    def of(cp: CreasePattern, cls: np.ndarray, mesh: PolyMesh) -> "TuckTriangles":
+    def of(cp: CreasePattern, cls: np.ndarray, mesh: PolyMesh, surface: ScaledSurface) -> "TuckTriangles":
         tt, tt_face = fan_triangles(cp.faces, np.array(cp.face_kind) != "surface")
         around: list[set[int]] = [set() for _ in range(mesh.n_vertices)]
         for f, face in enumerate(mesh.faces):
             for v in face:
                 around[v].add(f)
         near_vertex = [{g for f in fan for v in mesh.faces[f] for g in around[v]} for fan in around]
-        mesh_tris = np.array([(face[0], face[k], face[k + 1]) for face in mesh.faces for k in range(1, len(face) - 1)],
-                             dtype=np.int64).reshape(-1, 3)
-        mesh_face = np.array([f for f, face in enumerate(mesh.faces) for _ in range(len(face) - 2)], dtype=np.int64)
         of_molecule: dict[tuple[str, int], list[int]] = {}  # (kind, element) -> its tuck triangles
         for t, f in enumerate(tt_face.tolist()):
             of_molecule.setdefault((cp.face_kind[f], cp.face_element[f]), []).append(t)
@@ -119,11 +113,11 @@ class TuckTriangles:
             ends = ([el] if kind == "vertex-tuck" and 0 <= el < mesh.n_vertices
                     else mesh.edges[el].tolist() if kind == "edge-tuck" and el is not None and el >= 0 else [])
             faces = sorted(set().union(*(near_vertex[v] for v in ends)))
-            tris = np.flatnonzero(np.isin(mesh_face, faces))
+            tris = np.flatnonzero(np.isin(surface.tri_face, faces))
             tucks.append(np.repeat(ts, len(tris)))
             near.append(np.tile(tris, len(ts)))
         empty = np.zeros(0, dtype=np.int64)
-        return TuckTriangles(cls[tt], mesh_tris, mesh_face, np.concatenate(tucks) if tucks else empty,
+        return TuckTriangles(cls[tt], np.concatenate(tucks) if tucks else empty,
                              np.concatenate(near) if near else empty)
 
     def half_spaces(self, Y: np.ndarray, fixed_cls: np.ndarray, surface: ScaledSurface) -> HalfSpaces:
@@ -132,13 +126,13 @@ class TuckTriangles:
         each of its free points not already that far behind it."""
         edge = surface.edge
         tol = 1e-9 * edge
-        A, B = Y[self.tris], surface.vertices[self.mesh_tris]
+        A, B = Y[self.tris], surface.vertices[surface.tris]
         lo_a, hi_a, lo_b, hi_b = A.min(axis=1), A.max(axis=1), B.min(axis=1), B.max(axis=1)
         ta, mb = self.pair_tuck, self.pair_mesh
         k = np.flatnonzero(((lo_a[ta] <= hi_b[mb] + tol) & (lo_b[mb] <= hi_a[ta] + tol)).all(axis=1))
         k = k[crossing_pairs(A[ta[k]], B[mb[k]], tol)]
         rows = set()
-        for t, m in zip(self.pair_tuck[k].tolist(), self.mesh_face[self.pair_mesh[k]].tolist()):
+        for t, m in zip(self.pair_tuck[k].tolist(), surface.tri_face[self.pair_mesh[k]].tolist()):
             rows.update((c, m) for c in self.tris[t].tolist()
                         if not fixed_cls[c] and surface.normals[m] @ Y[c] > surface.offsets[m] - MARGIN_REL * edge)
         arr = np.array(sorted(rows), dtype=np.int64).reshape(-1, 2)
@@ -241,7 +235,7 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_
 class ScaledSurface:
     """The scaled mesh as the half-space choices read it, built once per fold_exact: vertices,
     face planes, every vertex's corners (face, side to the next corner, side to the previous
-    one), the joint axes and the mean edge length."""
+    one), the joint axes, the mean edge length and the faces' fan triangles."""
 
     vertices: np.ndarray
     normals: np.ndarray
@@ -249,6 +243,8 @@ class ScaledSurface:
     corners: dict[int, list[tuple[int, np.ndarray, np.ndarray]]]
     axis: np.ndarray  # (V, 3) tuck_proxy.joint_axes
     edge: float
+    tris: np.ndarray  # (m, 3) mesh vertices of every face's fan triangles
+    tri_face: np.ndarray  # (m,) the face of each
 
     @staticmethod
     def of(mesh: PolyMesh, scale: float, edge: float) -> "ScaledSurface":
@@ -258,7 +254,10 @@ class ScaledSurface:
         for f, face in enumerate(mesh.faces):
             for k, v in enumerate(face):
                 corners.setdefault(v, []).append((f, V[face[(k + 1) % len(face)]] - V[v], V[face[k - 1]] - V[v]))
-        return ScaledSurface(V, normals, offsets, corners, joint_axes(Topology(mesh))[0], edge)
+        tris = np.array([(face[0], face[k], face[k + 1]) for face in mesh.faces for k in range(1, len(face) - 1)],
+                        dtype=np.int64).reshape(-1, 3)
+        tri_face = np.array([f for f, face in enumerate(mesh.faces) for _ in range(len(face) - 2)], dtype=np.int64)
+        return ScaledSurface(V, normals, offsets, corners, joint_axes(Topology(mesh))[0], edge, tris, tri_face)
 
     def over(self, i: int, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(faces around vertex i, (n, faces) mask): for each point of X (n, 3), the faces over it
