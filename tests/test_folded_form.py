@@ -416,6 +416,28 @@ def test_a_generated_closed_box_folds_exactly_with_its_tucks_inside(tmp_path):
     assert result.check("inside").ok and report["folded_form"]["sunk"] >= 1
 
 
+def test_a_generated_l_of_three_cubes_folds_exactly_with_its_tucks_inside(tmp_path):
+    """A non-convex closed mesh: an L of three cubes, each face split 2 x 2 (voxels of half the
+    size, 56 quads; its flat vertices and the vertices on its straight edges have tucks that lie
+    against the surface, 1e-5 edge lengths behind it, where the default margin is 1e-3). `design`
+    with the exact folded form writes a .fold whose folded form passes every check from the file,
+    with the tucks inside the solid (with SMALL_MARGINS down to 3e-5 only, it failed at the
+    straight edge's vertex (4, 2, 1), stretched 1e-4)."""
+    from _meshes import voxels
+
+    from origamifab.origamizer.design import design
+
+    cubes = {(0, 0, 0), (1, 0, 0), (0, 1, 0)}
+    mesh = voxels({(2 * x + i, 2 * y + j, 2 * z + k) for x, y, z in cubes for i in (0, 1) for j in (0, 1)
+                   for k in (0, 1)}, name="L")
+    assert mesh.n_faces == 56
+    cp, report = design(mesh, fold="exact")
+    write_fold(cp, tmp_path / "L.fold")
+    result = verify_folded_file(tmp_path / "L.fold", mesh)
+    assert result.ok and result.check("isometry").worst <= 1e-6, result.summary()
+    assert result.check("inside").ok and result.check("crossing").ok
+
+
 @settings(max_examples=10, deadline=None)
 @given(st.integers(0, 2**32 - 1))
 def test_levenberg_marquardt_reaches_the_least_squares_point(seed):
@@ -528,16 +550,18 @@ def test_a_tuck_closer_to_the_surface_than_the_margin_folds_with_a_smaller_one()
     assert 3e-4 in ff.SMALL_MARGINS
 
 
-def test_a_tuck_that_cannot_be_held_inside_the_solid_fails_at_once(monkeypatch):
+def test_a_tuck_that_cannot_be_held_behind_a_face_keeps_its_form(monkeypatch):
     """On a closed mesh a tuck point that reaches through the solid elsewhere is held behind the
-    face it came out of; where its tuck cannot fold so, fold_exact says so at once, naming it,
-    instead of going on with more rounds."""
+    face it came out of, and its group solved again; where it cannot fold so, the group keeps the
+    form it had (the sinks, and the checks after them, have the last word), and the rounds stop
+    after one that mends nothing instead of solving the same groups again."""
     from origamifab.origamizer import folded_form as ff
     from origamifab.origamizer.crimp import add_crimps
     from origamifab.origamizer.design import design
 
     mesh = load_mesh(EXAMPLES / "cube.obj")
     cp, _ = design(mesh, split_10=True)
+    plain = ff.fold_exact(add_crimps(cp), mesh, hidden=False)
     rounds = []
 
     def impossible(Y, cls, fixed_cls, surface):
@@ -548,10 +572,9 @@ def test_a_tuck_that_cannot_be_held_inside_the_solid_fails_at_once(monkeypatch):
         return HalfSpaces(point, n, surface.offsets[:1] - 10 * surface.edge * mesh.n_faces, surface.edge)
 
     monkeypatch.setattr(ff, "outside_half_spaces", impossible)
-    with pytest.raises(DesignError, match=r"keeps every tuck inside the solid: the (vertex|edge) molecule of mesh "
-                                          r"(vertex|edge) \d+ reaches through the surface elsewhere"):
-        ff.fold_exact(add_crimps(cp), mesh)
+    held = ff.fold_exact(add_crimps(cp), mesh, hidden=False)
     assert len(rounds) == 1
+    assert np.array_equal(held.folded, plain.folded)
 
 
 @settings(max_examples=200, deadline=None)

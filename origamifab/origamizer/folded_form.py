@@ -109,7 +109,7 @@ RESTART_MAX_POINTS = 30  # larger groups are not restarted (a start costs second
 SECTOR_ROUNDS = 4  # re-choices of the faces over the tuck points at saddle vertices
 OUTSIDE_ROUNDS = 6  # rounds of holding points that reach through a closed solid behind its faces
 CROSSING_ROUNDS = 4  # rounds of holding the points of tuck faces that cross a face near them behind it
-SMALL_MARGINS = (3e-4, 1e-4, 3e-5)  # tried for a tuck that fails with MARGIN_REL (it lies closer to the surface)
+SMALL_MARGINS = (3e-4, 1e-4, 3e-5, 1e-5, 3e-6)  # tried for a tuck that fails with MARGIN_REL (it lies closer to the surface)
 MERGE_REL = 1e-7  # mirror corners closer than this times the pattern size are the same corner
 BOUNDARY_TURNS = (0.5, -0.5, 1.0, -1.0)  # radians: turns tried for the fins on the disk's boundary
 FIN_TURNS = (0.45, -0.45, 0.9, -0.9)  # radians: turns tried for one or two fins next to a failed tuck
@@ -442,6 +442,35 @@ def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], pairs
     return None
 
 
+def _held_rounds(Y: np.ndarray, parts: list[np.ndarray], pairs: np.ndarray, target: np.ndarray,
+                 behind: HalfSpaces, cone: HalfSpaces, ends: HalfSpaces, kept: np.ndarray,
+                 point_margin: np.ndarray, saddle: np.ndarray, surface: ScaledSurface, tol: float,
+                 max_iter: int, more_of, rounds: int) -> tuple[np.ndarray, HalfSpaces]:
+    """An active set, at most `rounds` rounds: more_of(Y) gives the half-spaces that the tuck
+    points should also be held by (or None, or none at all: done); every part holding such a point
+    is solved again at its level with them, and kept, with them added to `behind`, only where it
+    still folds (a part that does not keeps its form: the sinks, or the checks after them, have
+    the last word). Stops after a round that mends no part. Returns (Y, behind)."""
+    for _ in range(rounds):
+        more = more_of(Y)
+        if more is None or not len(more.point):
+            break
+        held_more = np.zeros(len(Y), dtype=bool)
+        held_more[more.point] = True
+        mended = False
+        for part in [p for p in parts if held_more[p].any()]:
+            margin = float(point_margin[part[0]])
+            held = _levels(behind, cone, ends)[kept[part[0]]].extended(more)
+            Y2, worst, front = _solve_part(Y, part, pairs, target, held, saddle, surface, tol, max_iter, margin)
+            if _folds(worst, front, margin):
+                Y, mended = Y2, True
+                rows = np.isin(more.point, part)
+                behind = behind.extended(HalfSpaces(more.point[rows], more.normal[rows], more.offset[rows], more.scale))
+        if not mended:
+            break
+    return Y, behind
+
+
 def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: int = MAX_ITER,
                hold_fins: bool = True, keep_going: bool = False, hidden: bool = True) -> CreasePattern:
     """The pattern with an exact folded form and fold angles (see the module docstring), or a
@@ -595,48 +624,14 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
         error = DesignError(f"no exact folded form: {failures[0]}{more}; {hint}")
         error.mesh_vertex = int(failed_at[0])  # design stops trying layouts when this repeats
         raise error
-    if is_closed(mesh):
-        # tucks that reach through the solid elsewhere: hold each such point behind the face it
-        # came out of as well, and solve its part again (an active set, a few rounds)
-        for _ in range(OUTSIDE_ROUNDS):
-            more = outside_half_spaces(Y, cls, fixed_cls, surface)
-            if more is None:
-                break
-            behind = behind.extended(more)
-            levels = _levels(behind, cone, ends)
-            touched = set(more.point.tolist())
-            for part in parts:
-                if touched.intersection(part.tolist()):
-                    margin = float(point_margin[part[0]])
-                    held = levels[kept[part[0]]]
-                    Y, worst, front = _solve_part(Y, part, uniq, target, held, saddle, surface, tol, max_iter,
-                                                  margin)
-                    if not _folds(worst, front, margin):  # fail fast: no later round mends it
-                        f = _tuck_face(cp, cls, part)
-                        what = (f"stays stretched (largest relative length error {worst:.2g})" if worst > ISOMETRY_TOL
-                                else f"stays in front of a face plane (by {front:.2g} edge lengths)")
-                        raise DesignError(f"no exact folded form keeps every tuck inside the solid: the "
-                                          f"{_molecule(cp, f)} reaches through the surface elsewhere and, held "
-                                          f"behind it, {what}; try another cut or root face, or --fold approximate")
-    # tuck faces that cross a mesh face near their molecule: hold their points in front of it
-    # behind it too and solve the part again, kept only where it still folds (an active set)
+    # tuck points that reach through a closed solid elsewhere, then tuck faces that cross a mesh
+    # face near their molecule: held behind that face too, kept where the part still folds
     crossing = TuckTriangles.of(cp, cls, mesh, surface)
-    for _ in range(CROSSING_ROUNDS):
-        more = crossing.half_spaces(Y, fixed_cls, surface)
-        held_more = np.zeros(len(Y), dtype=bool)
-        held_more[more.point] = True
-        mended = False
-        for part in [p for p in parts if held_more[p].any()]:
-            margin = float(point_margin[part[0]])
-            Y2, worst, front = _solve_part(Y, part, uniq, target, levels[kept[part[0]]].extended(more), saddle,
-                                           surface, tol, max_iter, margin)
-            if _folds(worst, front, margin):
-                Y, mended = Y2, True
-                rows = np.isin(more.point, part)
-                behind = behind.extended(HalfSpaces(more.point[rows], more.normal[rows], more.offset[rows], more.scale))
-                levels = _levels(behind, cone, ends)
-        if not mended:
-            break
+    rounds = [(OUTSIDE_ROUNDS, lambda Y: outside_half_spaces(Y, cls, fixed_cls, surface))] if is_closed(mesh) else []
+    rounds.append((CROSSING_ROUNDS, lambda Y: crossing.half_spaces(Y, fixed_cls, surface)))
+    for count, more_of in rounds:
+        Y, behind = _held_rounds(Y, parts, uniq, target, behind, cone, ends, kept, point_margin, saddle, surface,
+                                 tol, max_iter, more_of, count)
     for part in parts:  # polish: the sinks' cuts make thin faces, whose diagonals magnify errors
         rows = _touching(uniq, part)
         Y, _ = levenberg_marquardt(Y, part, uniq[rows], target[rows], POLISH_TOL, POLISH_ITER)
