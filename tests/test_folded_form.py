@@ -114,6 +114,24 @@ def test_triangle_crossing_test():
     assert crossing_pairs(ta, tb, 1e-9).tolist() == [0]
 
 
+def test_the_two_ends_of_a_short_flat_valley_stay_two_corners():
+    """flat_classes merges the corners that a flat valley folds onto each other (a corner and its
+    mirror image, within MERGE_REL of the sheet): an end of the valley is its own mirror image,
+    and is not merged with the other end even where the valley is shorter than that tolerance;
+    the two corners that do mirror each other are merged."""
+    from origamifab.origamizer.folded_form import MERGE_REL, flat_classes
+
+    short = 0.3 * MERGE_REL * 20.0  # the sheet is 20 wide
+    V = np.array([[0.0, 0.0], [0.0, short], [-10.0, 0.0], [10.0, 0.0], [0.0, 20.0]])
+    faces = [[0, 1, 2], [1, 0, 3]]  # mirror images across the valley 0-1
+    edges = np.array([[0, 1], [1, 2], [2, 0], [0, 3], [3, 1], [1, 4]])
+    cp = CreasePattern(vertices=V, edges=edges, assignment=["V", "B", "B", "B", "B", "B"],
+                       fold_angle=[180.0, 0, 0, 0, 0, 0], faces=faces, face_kind=["vertex-tuck"] * 2,
+                       face_element=[0, 0], creator="test")
+    cls = flat_classes(cp, np.zeros(len(V), dtype=bool))
+    assert cls[0] != cls[1] and cls[2] == cls[3]
+
+
 def test_fold_exact_recovers_an_exact_flap_from_a_perturbed_start():
     cp, mesh = flap_pattern(-150.0)
     start = CreasePattern(**{**cp.__dict__, "folded": cp.folded + np.array([[0, 0, 0]] * 3 + [[0.3, -0.2, -0.4]])})

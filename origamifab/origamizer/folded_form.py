@@ -124,8 +124,6 @@ def _find(parent: np.ndarray, a: int) -> int:
     return a
 
 
-
-
 def flat_classes(cp: CreasePattern, fixed: np.ndarray) -> np.ndarray:
     """Class of every vertex: vertices that a flat valley makes coincide share a class; the root
     of a class holding a fixed vertex is a fixed vertex."""
@@ -149,46 +147,14 @@ def flat_classes(cp: CreasePattern, fixed: np.ndarray) -> np.ndarray:
         mirrored = p + 2 * np.outer(A @ t, t) - A
         dist = np.linalg.norm(mirrored[:, None] - V[cp.faces[f2]][None], axis=2)
         for i, j in zip(*np.nonzero(dist < tol)):
+            if cp.faces[f1][i] in (u, v) and cp.faces[f1][i] != cp.faces[f2][j]:
+                continue  # an end of the valley is its own mirror image (a short valley's two ends are not one)
             a, b = _find(parent, cp.faces[f1][i]), _find(parent, cp.faces[f2][j])
             if a != b:
                 if fixed[b]:
                     a, b = b, a
                 parent[b] = a
     return np.array([_find(parent, a) for a in range(len(V))])
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
 
 
 def _snap_surface(cp: CreasePattern, mesh: PolyMesh, X: np.ndarray, fixed: np.ndarray) -> None:
@@ -351,8 +317,6 @@ def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.n
         Y, r = levenberg_marquardt(Y, part, pairs[rows], target[rows], tol, max_iter, held)
     over = (np.einsum("ij,ij->i", held.normal, Y[held.point]) - held.offset) / held.scale if len(held.point) else np.zeros(1)
     return Y, float(np.abs(r).max()) if len(r) else 0.0, float(over.max()) - margin
-
-
 
 
 def _restarted(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray, behind: HalfSpaces,
