@@ -25,7 +25,8 @@ Method, from the crease pattern and the mesh only:
   where that vertex is convex or has such a cone (a fin's end can cross a face there: the
   bunny's fin of edge 369); all by MARGIN_REL of the mean edge, as one-sided residuals
   max(0, n.X - c) / edge. On a closed mesh a point that still reaches through the solid is held
-  behind the face it came out of (an active set, OUTSIDE_ROUNDS rounds). Then a tuck face that
+  behind the face it came out of, kept where its group still folds (an active set, OUTSIDE_ROUNDS
+  rounds; what does not fold so is left to the sinks and the checks after them). Then a tuck face that
   crosses a mesh face near its molecule (of the fans at its vertex or its edge's ends, or next
   to them: between two points inside the solid a face can still pass out through a concave
   fold of the surface, as at the bunny's vertices 115, 138 and 141) has its points in front of
@@ -41,7 +42,9 @@ Method, from the crease pattern and the mesh only:
   crease's approximate form (to START_TOL), then with
   the half-spaces (to `tol`). A group that fails is tried again from an umbrella around its joint
   axis; then held by SMALL_MARGINS behind the surface (a tuck whose exact form lies closer to it
-  than MARGIN_REL; the genus-2 slab's vertex 13); then from RESTARTS seeded random
+  than MARGIN_REL; the genus-2 slab's vertex 13; at a flat vertex or one on a straight edge a
+  tuck can lie against the surface, as at the refined L's vertex (4, 2, 1), which folds with
+  1e-5); then from RESTARTS seeded random
   perturbations, its lengths solved by a dogleg trust
   region (scipy's least_squares, "dogbox"), which escapes the flat folds that trap
   Levenberg-Marquardt (crimps folded fully back; a failing group's local minimum is often one);
@@ -74,10 +77,12 @@ What works and what does not (measured, tests/bench/bench_folded.py): every exam
 exactly with its tucks hidden: the cube, octahedron, saddle, bump (0.1-1 s), torus (~5 s: its
 layout split for (11) has 1400 faces) and the bunny (~30 s, then ~10 s of sinks); so do 11 of
 12 random 2 x 2 height fields. The twelfth fails at a boundary tuck that is a long thin spike
-between two wide boundary fins (stretched 60%, from every start tried); an L of three cubes and
-a genus-2 slab fail too. design --fold exact splits the edge molecules where the width
-condition (11) or the tuck angle condition (10) fails (solve's split_11 and split_10, Section
-7): where (10) fails badly tucks rarely fold, and an edge tuck wider than (11) allows reaches out
+between two wide boundary fins (stretched 60%, from every start tried). An L of three cubes
+with every face split 2 x 2 folds (tests), the L of three plain cubes does not (its tucks are up
+to three edges wide against a proxy depth of half an edge), and neither do the genus-2 slabs
+tried (voxel slabs 5 x 3 and larger, with two holes: boundary tucks with too little room).
+design --fold exact splits the edge molecules where the width condition (11) or the tuck angle
+condition (10) fails (solve's split_11 and split_10, Section 7): where (10) fails badly tucks rarely fold, and an edge tuck wider than (11) allows reaches out
 of the proxy (the bunny's vertex 115). The half-spaces hold tuck points behind planes, not tuck
 faces behind the surface; where the surface is not convex the crossing rounds add the planes a
 face crosses. A flat crease (+-180) keeps its designed sign, except in a fully flat crimp pair,
