@@ -293,12 +293,22 @@ def _folds(worst: float, front: float, margin: float = MARGIN_REL) -> bool:
     return worst <= ISOMETRY_TOL and front <= -0.5 * margin
 
 
+def _lengths_alone(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray,
+                   max_iter: int) -> tuple[np.ndarray, float]:
+    """The first solve of a group (_solve_part): its lengths alone, to START_TOL; (positions,
+    largest relative length error)."""
+    rows = _touching(pairs, part)
+    Y, r = levenberg_marquardt(Y, part, pairs[rows], target[rows], START_TOL, max_iter)
+    return Y, float(np.abs(r).max()) if len(r) else 0.0
+
+
 def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray, behind: HalfSpaces,
                 saddle: np.ndarray, surface: ScaledSurface, tol: float,
                 max_iter: int, margin: float = MARGIN_REL) -> tuple[np.ndarray, float, float]:
     """Solve one group of free classes: first its lengths alone (from the current positions), then
     with its tuck points held behind the surface (started together, the half-spaces stall the
-    solver far from any exact form); tuck points at saddle vertices are held behind the faces
+    solver far from any exact form; where the lengths alone stall above START_TOL, the group
+    fails there); tuck points at saddle vertices are held behind the faces
     over them, chosen again after each solve until the choice stays the same. `behind` holds
     them MARGIN_REL (x the mean edge) behind the face planes, here `margin` instead. Returns
     (positions, largest relative length error, how far the point nearest the surface is in
@@ -310,7 +320,11 @@ def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.n
     local = HalfSpaces(behind.point[mine], behind.normal[mine],
                        behind.offset[mine] + (MARGIN_REL - margin) * behind.scale, behind.scale)
     my_saddle = saddle[inside[saddle[:, 0]]] if len(saddle) else saddle
-    Y, _ = levenberg_marquardt(Y, part, pairs[rows], target[rows], START_TOL, max_iter)
+    Y, worst = _lengths_alone(Y, part, pairs, target, max_iter)
+    if worst > START_TOL:
+        # the lengths alone stall: the half-spaces then never fold the group (none of the 21
+        # such solves of the bunny did), and solving on costs it ~5 s
+        return Y, worst, np.inf
     chosen = None
     for _ in range(SECTOR_ROUNDS):
         sector = sector_half_spaces(Y, my_saddle, surface, margin)
@@ -516,14 +530,15 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
         # between two points each behind the face over it); then with the cone alone
         extra = [(2, levels[2])] if in_ends[part].any() else []
         extra += [(1, levels[1])] if in_cone[part].any() else []
+        Y0, _ = _lengths_alone(Y, part, uniq, target, max_iter)  # the same first solve for each level
         for level, held in extra:
-            Y2, worst, front = _solve_part(Y, part, uniq, target, held, saddle, surface, tol, max_iter)
+            Y2, worst, front = _solve_part(Y0, part, uniq, target, held, saddle, surface, tol, max_iter)
             if _folds(worst, front):
                 Y, kept[part] = Y2, level
                 break
         if kept[part[0]]:
             continue
-        Y, worst, front = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter)
+        Y, worst, front = _solve_part(Y0, part, uniq, target, behind, saddle, surface, tol, max_iter)
         if not _folds(worst, front):
             # start again from an umbrella around the joint axis
             Y2, worst, front = _solve_part(_umbrella_start(Y, part, cp, cls, on_mesh, mesh, surface.axis), part, uniq,

@@ -1,7 +1,10 @@
 """Sparse least-squares solvers of the exact folded form (folded_form.fold_exact's inner loop):
 Levenberg-Marquardt on the distance equations of one group of points, with one-sided residuals
 for the half-spaces that hold tuck points behind the surface (a group is a strip of faces: in
-reverse Cuthill-McKee order its normal equations are banded, solved by banded Cholesky), and a
+reverse Cuthill-McKee order its normal equations are banded, solved by banded Cholesky; its
+damping is lam times the mean of J^T J's diagonal, and Marquardt's scaling, the largest diagonal
+seen, once the solve crawls: the bunny's slowest groups crawled for 13k steps near flat folds,
+where that scaling takes a few hundred, while on others the scaling itself crawls), and a
 dogleg trust region (scipy's least_squares, "dogbox") for the lengths alone, which the random
 restarts use to escape the flat folds that trap Levenberg-Marquardt.
 
@@ -20,6 +23,7 @@ MAX_ITER = 20000  # Levenberg-Marquardt steps per solve (slow near flat crimps; 
 TOL = 1e-8  # the solver stops at this largest relative length residual
 RESTART_NFEV = 2000  # dogleg evaluations per random start
 STALL_STEPS = 200  # a solve that gains less than 1% in this many steps has stalled
+CRAWL = 0.3  # one whose cost stays above this fraction of what it was STALL_STEPS steps before crawls (below)
 
 
 class _Jacobian:
@@ -171,15 +175,21 @@ def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.n
     lam, nu = 1e-3, 2.0
     checkpoint = cost
     data, A, g = normal_equations(r, D, L)  # refreshed after every accepted step only
+    scale, scaled = A[band].copy(), False
     for it in range(max_iter):
         if np.abs(r).max() < tol:
             break
         if it and it % STALL_STEPS == 0:
             if cost > 0.99 * checkpoint:  # stalled: less than 1% better in STALL_STEPS steps
                 break
+            scaled = scaled or cost > CRAWL * checkpoint
             checkpoint = cost
-        damped = A.copy()  # A + lam * mean(diag A) I, symmetric positive definite: banded Cholesky
-        damped[band] += lam * (float(A[band].mean()) or 1.0)
+        damped = A.copy()  # A + lam * D, symmetric positive definite: banded Cholesky
+        if scaled:  # D: the largest diagonal of A seen so far, at least its mean (Marquardt)
+            scale = np.maximum(scale, A[band])
+            damped[band] += lam * np.maximum(scale, float(scale.mean()) or 1.0)
+        else:  # D = mean(diag A) I
+            damped[band] += lam * (float(A[band].mean()) or 1.0)
         _, step, info = dpbsv(damped, -g, lower=0, overwrite_ab=1, overwrite_b=0)
         if info:
             break  # not positive definite: no step
