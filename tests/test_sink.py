@@ -168,9 +168,10 @@ def test_a_tuck_deeper_than_two_proxies_is_sunk_back_and_forth(monkeypatch):
     s = float(folded.mesh_scale)
     origin, X0, X1 = mesh.vertices * s, folded.folded, out.folded[: len(folded.vertices)]
     planes = 0
+    border = sink.tuck_depths(folded, X0, real.axis, origin, border=True)
     for i in range(mesh.n_vertices):
         a = real.axis[i]
-        h = max(shallow.depth[i] * s, sink._border_depth(folded, X0, i, origin[i], a))
+        h = max(shallow.depth[i] * s, border[i])
         mine = np.unique(np.concatenate([f for f, k, el in zip(folded.faces, folded.face_kind, folded.face_element)
                                          if k == "vertex-tuck" and el == i]))
         z0, z1 = (X0[mine] - origin[i]) @ a, (X1[mine] - origin[i]) @ a

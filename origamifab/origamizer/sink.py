@@ -48,25 +48,38 @@ MAX_TOP = 0.9  # the top _cone_top asks for, at most this x h
 MAX_PLANES = 64  # a tuck that would need more planes is not sunk
 
 
-def tuck_depths(cp: CreasePattern, X: np.ndarray, axis: np.ndarray, origin: np.ndarray) -> np.ndarray:
+def _tuck_corners(cp: CreasePattern) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(corner, the mesh vertex of its vertex tuck or -1, whether another face shares it) for
+    every corner of every face, face after face: a point is shared where the faces around it do
+    not all belong to one vertex's tuck."""
+    owner = np.array([int(el) if kind == "vertex-tuck" and el is not None and el >= 0 else -1
+                      for kind, el in zip(cp.face_kind, cp.face_element)], dtype=np.int64)
+    sizes = [len(face) for face in cp.faces]
+    corners = np.fromiter(chain.from_iterable(cp.faces), dtype=np.int64, count=sum(sizes))
+    owners = np.repeat(owner, sizes)
+    lo = np.full(len(cp.vertices), np.iinfo(np.int64).max)
+    hi = np.full(len(cp.vertices), np.iinfo(np.int64).min)
+    np.minimum.at(lo, corners, owners)
+    np.maximum.at(hi, corners, owners)
+    return corners, owners, (lo != hi)[corners]
+
+
+def tuck_depths(cp: CreasePattern, X: np.ndarray, axis: np.ndarray, origin: np.ndarray,
+                border: bool = False) -> np.ndarray:
     """d_vert(i) for every mesh vertex: the largest depth along its joint axis of a corner of its
-    vertex-tuck faces (0 where it has none)."""
+    vertex-tuck faces (0 where it has none). border: of a corner it shares with another face only
+    (the ends of the edge tucks around it: the paper's max d_edge(i, j))."""
+    corners, owners, shared = _tuck_corners(cp)
+    keep = (owners >= 0) & shared if border else owners >= 0
+    order = np.argsort(owners[keep], kind="stable")
+    c, el = corners[keep][order], owners[keep][order]
     out = np.zeros(len(axis))
-    for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
-        if kind == "vertex-tuck" and el is not None and el >= 0:
-            out[el] = max(out[el], float(((X[face] - origin[el]) @ axis[el]).max()))
+    starts = np.flatnonzero(np.r_[True, el[1:] != el[:-1]]) if len(el) else np.zeros(0, dtype=np.int64)
+    for i, points in zip(el[starts].tolist(), np.split(c, starts[1:])):
+        # per vertex, as (X - origin) @ axis: the sinks' planes pass through the deepest border
+        # point, and a depth that differs in its last bit changes which side points fall on
+        out[i] = max(0.0, float(((X[points] - origin[i]) @ axis[i]).max()))
     return out
-
-
-def _border_depth(cp: CreasePattern, X: np.ndarray, i: int, origin: np.ndarray, axis: np.ndarray) -> float:
-    """The largest depth along the joint axis of a corner that vertex i's tuck shares with another
-    face (the ends of the edge tucks around it: the paper's max d_edge(i, j))."""
-    mine = np.zeros(len(X), dtype=bool)
-    other = np.zeros(len(X), dtype=bool)
-    for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
-        (mine if kind == "vertex-tuck" and el == i else other)[face] = True
-    shared = np.flatnonzero(mine & other)
-    return float(((X[shared] - origin) @ axis).max()) if len(shared) else 0.0
 
 
 class _Sink:
@@ -83,21 +96,14 @@ class _Sink:
         self.assignment = list(cp.assignment)
         self.angle = list(cp.fold_angle.tolist())
         self.tuck: dict[int, list[int]] = {}  # mesh vertex -> the faces of its tuck
-        owner = np.full(len(self.faces), -1, dtype=np.int64)  # the mesh vertex of a vertex tuck's face
         for f, (k, el) in enumerate(zip(self.kind, self.element)):
             if k == "vertex-tuck":
                 self.tuck.setdefault(int(el), []).append(f)
-                owner[f] = int(el)
         # points that are corners of one vertex's tuck and of another face: a split adds points
         # only on edges of the tuck's own faces, so these stay the same
-        sizes = [len(face) for face in self.faces]
-        corners = np.fromiter(chain.from_iterable(self.faces), dtype=np.int64, count=sum(sizes))
-        owners = np.repeat(owner, sizes)
-        lo = np.full(len(self.X), np.iinfo(np.int64).max)
-        hi = np.full(len(self.X), -2, dtype=np.int64)
-        np.minimum.at(lo, corners, owners)
-        np.maximum.at(hi, corners, owners)
-        self.shared = lo != hi
+        corners, _, shared = _tuck_corners(cp)
+        self.shared = np.zeros(len(self.X), dtype=bool)
+        self.shared[corners[shared]] = True
 
     def pattern(self, cp: CreasePattern) -> CreasePattern:
         return replace(cp, vertices=np.array(self.V), edges=np.array(self.edges), assignment=self.assignment,
@@ -256,17 +262,15 @@ def _sink_all(cp: CreasePattern, mesh: PolyMesh, deep: list[tuple[int, float, fl
     return cp, set()
 
 
-def _cone_top(cp: CreasePattern, X: np.ndarray, i: int, h: float, origin: np.ndarray, axis: np.ndarray,
+def _cone_top(mine: np.ndarray, X: np.ndarray, h: float, origin: np.ndarray, axis: np.ndarray,
               normals: np.ndarray, fan: list[int], margin: float) -> float:
-    """The shallowest depth to which vertex i's tuck can be folded back with every point beyond h
-    (its offset from the axis kept) still `margin` behind every face of its fan (0 where the axis
-    is not behind them all, or nothing lies beyond h)."""
+    """The shallowest depth to which a vertex's tuck (its points `mine`) can be folded back with
+    every point beyond h (its offset from the axis kept) still `margin` behind every face of its
+    fan (0 where the axis is not behind them all, or nothing lies beyond h)."""
     n = normals[fan]
     down = -(n @ axis)  # > 0 for a face the axis goes behind
     if not len(fan) or down.min() <= 0:
         return 0.0
-    mine = np.unique(np.concatenate([np.asarray(face) for face, k, el in zip(cp.faces, cp.face_kind, cp.face_element)
-                                     if k == "vertex-tuck" and el == i]))
     z = (X[mine] - origin) @ axis
     beyond = z > h
     if not beyond.any():
@@ -301,9 +305,10 @@ def sink_folds(cp: CreasePattern, mesh: PolyMesh) -> tuple[CreasePattern, dict]:
     origin, axis, proxy_depth = mesh.vertices * s, proxy.axis, proxy.depth * s
     X = np.array(cp.folded, dtype=np.float64)
     depth = tuck_depths(cp, X, axis, origin)
+    border = tuck_depths(cp, X, axis, origin, border=True)
     deep = []  # (vertex, sink depth) of every tuck deeper than the proxy with room to sink it
     for i in np.flatnonzero(depth > proxy_depth * (1 + 1e-9)).tolist():
-        h = max(float(proxy_depth[i]), _border_depth(cp, X, i, origin[i], axis[i]))
+        h = max(float(proxy_depth[i]), float(border[i]))
         if depth[i] > h * (1 + 1e-9):  # else its border with the fins is as deep as it: (11) fails there
             deep.append((i, h))
     shown = _shown(cp, mesh, [i for i, _ in deep])
@@ -314,7 +319,9 @@ def sink_folds(cp: CreasePattern, mesh: PolyMesh) -> tuple[CreasePattern, dict]:
         for v in face:
             fans[v].append(f)
     margin = MARGIN_REL * mean_edge_length(mesh) * s
-    cone = {i: _cone_top(cp, X, i, h, origin[i], axis[i], normals, fans[i], margin) for i, h in deep}
+    corners, owners, _ = _tuck_corners(cp)
+    cone = {i: _cone_top(np.unique(corners[owners == i]), X, h, origin[i], axis[i], normals, fans[i], margin)
+            for i, h in deep}
     sunk: set[int] = set()
     # first with the top that keeps the folded-back points behind the fan; then, for the tucks
     # that cannot be sunk so (too many planes) or show more, with each of SINK_TOPS
