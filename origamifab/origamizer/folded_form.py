@@ -298,7 +298,7 @@ def _lengths_alone(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: n
     """The first solve of a group (_solve_part): its lengths alone, to START_TOL; (positions,
     largest relative length error)."""
     rows = _touching(pairs, part)
-    Y, r = levenberg_marquardt(Y, part, pairs[rows], target[rows], START_TOL, max_iter, scaled=True)
+    Y, r = levenberg_marquardt(Y, part, pairs[rows], target[rows], START_TOL, max_iter)
     return Y, float(np.abs(r).max()) if len(r) else 0.0
 
 

@@ -122,11 +122,10 @@ class HalfSpaces:
 
 
 def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.ndarray,
-                        tol: float = TOL, max_iter: int = 100, behind: HalfSpaces | None = None,
-                        scaled: bool = False) -> tuple[np.ndarray, np.ndarray]:
+                        tol: float = TOL, max_iter: int = 100,
+                        behind: HalfSpaces | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Minimise sum(((|X_a - X_b| - d) / d)^2) + sum(max(0, n.X_p - c) / scale)^2 over the rows
     `free` of X (the second sum over the half-spaces `behind`); return (X, length residuals).
-    scaled: Marquardt's scaling from the first step (else once the solve crawls).
     It works on the points that the equations and `free` name only (a group's few hundred, not
     the pattern's tens of thousands), and returns a copy of X with those rows solved."""
     behind = behind or HalfSpaces.none()
@@ -137,14 +136,14 @@ def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.nd
     held = HalfSpaces(np.searchsorted(local, behind.point[mine]), behind.normal[mine], behind.offset[mine],
                       behind.scale)
     Y, r = _levenberg_marquardt(X[local], np.searchsorted(local, free), np.searchsorted(local, P), d, tol,
-                                max_iter, held, scaled)
+                                max_iter, held)
     out = X.copy()
     out[local] = Y
     return out, r
 
 
 def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.ndarray, tol: float,
-                         max_iter: int, behind: HalfSpaces, scaled: bool) -> tuple[np.ndarray, np.ndarray]:
+                         max_iter: int, behind: HalfSpaces) -> tuple[np.ndarray, np.ndarray]:
     """levenberg_marquardt on the points it names only."""
     from scipy.linalg.lapack import dpbsv  # banded Cholesky solve (solveh_banded without its checks)
 
@@ -176,7 +175,7 @@ def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.n
     lam, nu = 1e-3, 2.0
     checkpoint = cost
     data, A, g = normal_equations(r, D, L)  # refreshed after every accepted step only
-    scale = A[band].copy()
+    scale, scaled = A[band].copy(), False
     for it in range(max_iter):
         if np.abs(r).max() < tol:
             break
