@@ -42,7 +42,7 @@ class _Jacobian:
         self.indices = np.concatenate([cols.reshape(len(P), 6)[self.pair_mask], hs_cols.ravel()])
         self.shape = (len(P) + len(hs_col), 3 * n_free)
         self.rows = np.repeat(np.arange(self.shape[0]), per_row)  # the row of every entry
-        self.products: list[tuple[np.ndarray, np.ndarray, np.ndarray]] | None = None  # for banded_gram()
+        self.products: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # for banded_gram()
 
     def values(self, D: np.ndarray, L: np.ndarray, d: np.ndarray, hs_values: np.ndarray) -> np.ndarray:
         """The nonzero entries, row by row, at lengths D, L (targets d); hs_values (k, 3): each
@@ -63,7 +63,7 @@ class _Jacobian:
         summed row by row from the nonzeros (a row has at most six)."""
         n = self.shape[1]
         if self.products is None:
-            self.products = []
+            products = []
             sizes = np.diff(self.indptr)
             for size in np.unique(sizes[sizes > 0]):
                 entries = self.indptr[:-1][sizes == size][:, None] + np.arange(size)  # (rows, size)
@@ -71,10 +71,11 @@ class _Jacobian:
                 q = np.tile(entries, (1, size)).ravel()
                 i, j = self.indices[p], self.indices[q]
                 upper = i <= j
-                self.products.append((p[upper], q[upper], (band + i[upper] - j[upper]) * n + j[upper]))
-        ab = np.zeros((band + 1) * n)
-        for p, q, flat in self.products:
-            ab += np.bincount(flat, weights=data[p] * data[q], minlength=len(ab))
+                products.append((p[upper], q[upper], (band + i[upper] - j[upper]) * n + j[upper]))
+            self.products = tuple(np.concatenate(a) if products else np.zeros(0, dtype=np.int64)
+                                  for a in zip(*products)) or (np.zeros(0, dtype=np.int64),) * 3
+        p, q, flat = self.products
+        ab = np.bincount(flat, weights=data[p] * data[q], minlength=(band + 1) * n)
         g = np.bincount(self.indices, weights=data * r[self.rows], minlength=n)
         return ab.reshape(band + 1, n), g
 
@@ -155,14 +156,17 @@ def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.n
     n = 3 * len(free)
     band = min(band, n - 1)
 
+    first, second = P[:, 0].copy(), P[:, 1].copy()
+    hs_point, hs_plane, hs_offset = behind.point[hs], behind.normal[hs], behind.offset[hs]
+    hs_normal = hs_plane / behind.scale  # a half-space row's gradient
+
     def residual(Y):
-        D = Y[P[:, 0]] - Y[P[:, 1]]
+        D = Y[first] - Y[second]
         L = np.maximum(np.sqrt(np.einsum("ij,ij->i", D, D)), 1e-300)
-        over = (np.einsum("ij,ij->i", behind.normal[hs], Y[behind.point[hs]]) - behind.offset[hs]) / behind.scale
+        over = (np.einsum("ij,ij->i", hs_plane, Y[hs_point]) - hs_offset) / behind.scale
         return np.concatenate([(L - d) / d, np.maximum(over, 0.0)]), D, L
 
     structure = _Jacobian(P, col, hs_col[hs], len(free))
-    hs_normal = behind.normal[hs] / behind.scale
 
     def normal_equations(r, D, L):
         """The Jacobian's nonzeros, J^T J (banded) and J^T r at the current point."""
@@ -175,9 +179,11 @@ def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.n
     lam, nu = 1e-3, 2.0
     checkpoint = cost
     data, A, g = normal_equations(r, D, L)  # refreshed after every accepted step only
+    diagonal = float(A[band].mean()) or 1.0
+    worst = float(np.abs(r).max())
     scale, scaled = A[band].copy(), False
     for it in range(max_iter):
-        if np.abs(r).max() < tol:
+        if worst < tol:
             break
         if it and it % STALL_STEPS == 0:
             if cost > 0.99 * checkpoint:  # stalled: less than 1% better in STALL_STEPS steps
@@ -189,7 +195,7 @@ def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.n
             scale = np.maximum(scale, A[band])
             damped[band] += lam * np.maximum(scale, float(scale.mean()) or 1.0)
         else:  # D = mean(diag A) I
-            damped[band] += lam * (float(A[band].mean()) or 1.0)
+            damped[band] += lam * diagonal
         _, step, info = dpbsv(damped, -g, lower=0, overwrite_ab=1, overwrite_b=0)
         if info:
             break  # not positive definite: no step
@@ -205,6 +211,8 @@ def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.n
             lam = max(lam * max(1 / 3, 1 - (2 * rho - 1) ** 3), 1e-9)
             nu = 2.0
             data, A, g = normal_equations(r, D, L)
+            diagonal = float(A[band].mean()) or 1.0
+            worst = float(np.abs(r).max())
         else:
             lam *= nu
             nu *= 2.0
