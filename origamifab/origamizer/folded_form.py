@@ -74,16 +74,17 @@ fins' middles); this module decomposes the pattern, runs the attempts and fallba
 and checks the result.
 
 What works and what does not (measured, tests/bench/bench_folded.py): every example folds
-exactly with its tucks hidden: the cube, octahedron, saddle, bump (0.1-1 s), torus (~5 s: its
-layout split for (11) has 1400 faces) and the bunny (~30 s, then ~10 s of sinks); so do 11 of
+exactly with its tucks hidden: the cube, octahedron, saddle, bump (0.1-1 s), torus (~3.5 s: its
+layout split for (11) has 1400 faces) and the bunny (~21 s, then ~8 s of sinks); so do 11 of
 12 random 2 x 2 height fields. The twelfth fails at a boundary tuck that is a long thin spike
 between two wide boundary fins (stretched 60%, from every start tried). An L of three cubes
 with every face split 2 x 2 folds (tests), the L of three plain cubes does not (its tucks are up
 to three edges wide against a proxy depth of half an edge), and neither do the genus-2 slabs
 tried (voxel slabs 5 x 3 and larger, with two holes: boundary tucks with too little room).
 design --fold exact splits the edge molecules where the width condition (11) or the tuck angle
-condition (10) fails (solve's split_11 and split_10, Section 7): where (10) fails badly tucks rarely fold, and an edge tuck wider than (11) allows reaches out
-of the proxy (the bunny's vertex 115). The half-spaces hold tuck points behind planes, not tuck
+condition (10) fails (solve's split_11 and split_10, Section 7): where (10) fails badly tucks
+rarely fold, and an edge tuck wider than (11) allows reaches out of the proxy (the bunny's
+vertex 115). The half-spaces hold tuck points behind planes, not tuck
 faces behind the surface; where the surface is not convex the crossing rounds add the planes a
 face crosses. A flat crease (+-180) keeps its designed sign, except in a fully flat crimp pair,
 where one becomes a mountain (Maekawa); the layer order that decides which one is not computed,

@@ -72,8 +72,8 @@ class _Jacobian:
                 i, j = self.indices[p], self.indices[q]
                 upper = i <= j
                 products.append((p[upper], q[upper], (band + i[upper] - j[upper]) * n + j[upper]))
-            self.products = tuple(np.concatenate(a) if products else np.zeros(0, dtype=np.int64)
-                                  for a in zip(*products)) or (np.zeros(0, dtype=np.int64),) * 3
+            self.products = (tuple(np.concatenate(a) for a in zip(*products)) if products
+                             else (np.zeros(0, dtype=np.int64),) * 3)
         p, q, flat = self.products
         ab = np.bincount(flat, weights=data[p] * data[q], minlength=(band + 1) * n)
         g = np.bincount(self.indices, weights=data * r[self.rows], minlength=n)
