@@ -186,3 +186,37 @@ def test_a_tuck_deeper_than_two_proxies_is_sunk_back_and_forth(monkeypatch):
     assert planes >= 2
     check = verify_folded(out, mesh)
     assert check.ok and check.check("isometry").worst <= 1e-6, check.summary()
+
+
+def test_the_sinks_do_not_turn_on_the_last_bit_of_a_depth(monkeypatch):
+    """The sinks' planes pass through the deepest point a tuck shares with its fins (depth h),
+    and a point within SIDE_REL of a plane is on it: the cube's accordion sinks (the proxy made
+    shallow) come out the same when the border depths change in their last bit (they once
+    differed, 782 against 830 faces, with h computed in another order of sums)."""
+    from dataclasses import replace
+
+    from origamifab.origamizer import sink
+    from origamifab.origamizer.crimp import add_crimps
+    from origamifab.origamizer.design import design
+    from origamifab.origamizer.folded_form import fold_exact
+    from origamifab.origamizer.solve import mesh_tuck_proxy
+
+    mesh = load_mesh(EXAMPLES / "cube.obj")
+    cp, _ = design(mesh, split_10=True, split_11=True)
+    folded = fold_exact(add_crimps(cp), mesh, hidden=False)
+    real = mesh_tuck_proxy(mesh)
+    monkeypatch.setattr(sink, "mesh_tuck_proxy", lambda m: replace(real, depth=0.3 * real.depth))
+    monkeypatch.setattr(sink, "SINK_TOPS", (0.8,))
+    plain, report = sink.sink_folds(folded, mesh)
+    assert report["sunk"] >= 1
+    depths = sink.tuck_depths
+
+    for towards in (np.inf, -np.inf):
+        def nudged(cp, X, axis, origin, border=False, towards=towards):
+            out = depths(cp, X, axis, origin, border)
+            return np.nextafter(out, towards) if border else out
+
+        monkeypatch.setattr(sink, "tuck_depths", nudged)
+        moved, _ = sink.sink_folds(folded, mesh)
+        assert moved.faces == plain.faces and list(moved.assignment) == list(plain.assignment)
+        assert np.allclose(moved.folded, plain.folded, rtol=0.0, atol=1e-9 * float(np.ptp(plain.folded)))

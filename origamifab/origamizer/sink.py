@@ -71,14 +71,9 @@ def tuck_depths(cp: CreasePattern, X: np.ndarray, axis: np.ndarray, origin: np.n
     (the ends of the edge tucks around it: the paper's max d_edge(i, j))."""
     corners, owners, shared = _tuck_corners(cp)
     keep = (owners >= 0) & shared if border else owners >= 0
-    order = np.argsort(owners[keep], kind="stable")
-    c, el = corners[keep][order], owners[keep][order]
+    c, el = corners[keep], owners[keep]
     out = np.zeros(len(axis))
-    starts = np.flatnonzero(np.r_[True, el[1:] != el[:-1]]) if len(el) else np.zeros(0, dtype=np.int64)
-    for i, points in zip(el[starts].tolist(), np.split(c, starts[1:])):
-        # per vertex, as (X - origin) @ axis: the sinks' planes pass through the deepest border
-        # point, and a depth that differs in its last bit changes which side points fall on
-        out[i] = max(0.0, float(((X[points] - origin[i]) @ axis[i]).max()))
+    np.maximum.at(out, el, np.einsum("ij,ij->i", X[c] - origin[el], axis[el]))
     return out
 
 
@@ -272,7 +267,7 @@ def _cone_top(mine: np.ndarray, X: np.ndarray, h: float, origin: np.ndarray, axi
     if not len(fan) or down.min() <= 0:
         return 0.0
     z = (X[mine] - origin) @ axis
-    beyond = z > h
+    beyond = z > h * (1 + SIDE_REL)  # a point on the plane (as _split has it) is not beyond it
     if not beyond.any():
         return 0.0
     r = X[mine[beyond]] - origin - z[beyond, None] * axis  # offsets from the axis
