@@ -456,6 +456,26 @@ def test_a_generated_l_of_three_cubes_folds_exactly_with_its_tucks_inside(tmp_pa
     assert result.check("inside").ok and result.check("crossing").ok
 
 
+def test_a_mesh_too_coarse_for_its_thickness_is_told_to_split_its_faces(monkeypatch):
+    """The L of three plain cubes does not fold: its edge tucks are up to 3.2 edge lengths wider
+    than the tuck proxy allows (condition (11)). The refusal says so and what to do (split the
+    faces: the same L split 2 x 2 folds, see above); a layout whose (11) is short by less than
+    COARSE_SLACK (the cube's, -0.25, which folds) gets no such hint."""
+    from types import SimpleNamespace
+
+    from _meshes import voxels
+
+    from origamifab.origamizer import design as design_module
+
+    monkeypatch.setattr(design_module, "EXACT_LAYOUTS", 1)  # one layout is enough to see the message
+    with pytest.raises(DesignError, match=r"edge tucks are up to 3.2 edge lengths wider than the tuck proxy "
+                                          r"allows \(condition \(11\) fails at \d+ edges\): the mesh is coarse "
+                                          r"for its thickness, so split its faces"):
+        design_module.design(voxels({(0, 0, 0), (1, 0, 0), (0, 1, 0)}, name="L"), fold="exact")
+    cube_like = SimpleNamespace(report={"conditions": {"11": {"min_slack": -0.25, "violations": 14}}})
+    assert design_module._coarse_hint(cube_like) == "" and design_module._coarse_hint(None) == ""
+
+
 @settings(max_examples=10, deadline=None)
 @given(st.integers(0, 2**32 - 1))
 def test_levenberg_marquardt_reaches_the_least_squares_point(seed):

@@ -30,6 +30,7 @@ from ..pattern.crease_pattern import FOLDED_KEY, TUCKS_KEY
 DEFAULT_TRIAL_FACES = 800
 MAX_DEFAULT_TRIALS = 12
 EXACT_LAYOUTS = 3  # design(fold="exact") folds at most this many layouts (a failing one costs seconds)
+COARSE_SLACK = 1.0  # (11) short by more than this many edge lengths: the refusal suggests a finer mesh
 
 
 def default_trials(mesh: PolyMesh) -> int:
@@ -55,6 +56,18 @@ def flipped_tucks(mesh: PolyMesh) -> PolyMesh:
         raise UserError("flipped tucks need a surface with a boundary: a closed mesh folds its tucks "
                         "inside; leave out --flip-tucks")
     return mesh.reversed()
+
+
+def _coarse_hint(layout) -> str:
+    """Where the layout's edge tucks are far wider than the tuck proxy allows (condition (11) short
+    by more than COARSE_SLACK mean edge lengths, as on an L of three plain cubes: 3.2), what to do
+    about it: the tucks scale with the faces, the proxy with the solid's thickness."""
+    entry = layout.report["conditions"].get("11") if layout is not None else None
+    if not entry or entry["min_slack"] is None or entry["min_slack"] >= -COARSE_SLACK:
+        return ""
+    return (f"; its edge tucks are up to {-entry['min_slack']:.2g} edge lengths wider than the tuck proxy "
+            f"allows (condition (11) fails at {entry['violations']} edges): the mesh is coarse for its "
+            "thickness, so split its faces (each into 2 x 2, say) and try again")
 
 
 def _fold_exactly(cp, mesh: PolyMesh):
@@ -200,6 +213,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     folded: dict = {"form": "approximate"}
     last_vertex = stopped = None  # the mesh vertex of the last layout's failing tuck; why the search stopped
     fold_failures = 0
+    first_unfolded = None  # the most efficient layout that creased but did not fold exactly
     for disk, layout in sorted(made.values(), key=lambda dl: -dl[1].report["efficiency"]):
         tc = time.perf_counter()
         try:
@@ -216,6 +230,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
             except DesignError as exc:
                 refused.append(str(exc))
                 fold_failures += 1
+                first_unfolded = first_unfolded or layout
                 at = getattr(exc, "mesh_vertex", None)
                 if at is not None and at == last_vertex:
                     stopped = f"the tuck at mesh vertex {at} failed in the last two"  # the mesh's, not the layout's
@@ -233,7 +248,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
         more = f" (and {len(refused) - 1} other layout(s) too)" if len(refused) > 1 else ""
         if stopped is not None:
             more += f"; {stopped}, so no more layouts were tried"
-        raise DesignError(refused[0] + more)
+        raise DesignError(refused[0] + more + _coarse_hint(first_unfolded))
     timings["solve"] = solve_time
     timings["crease"] = crease_time
     if fold == "exact":
