@@ -230,7 +230,8 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
             except DesignError as exc:
                 refused.append(str(exc))
                 fold_failures += 1
-                first_unfolded = first_unfolded or layout
+                if first_unfolded is None:
+                    first_unfolded = layout
                 at = getattr(exc, "mesh_vertex", None)
                 if at is not None and at == last_vertex:
                     stopped = f"the tuck at mesh vertex {at} failed in the last two"  # the mesh's, not the layout's
