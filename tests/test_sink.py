@@ -212,8 +212,8 @@ def test_the_sinks_do_not_turn_on_the_last_bit_of_a_depth(monkeypatch):
     depths = sink.tuck_depths
 
     for towards in (np.inf, -np.inf):
-        def nudged(cp, X, axis, origin, border=False, towards=towards):
-            out = depths(cp, X, axis, origin, border)
+        def nudged(cp, X, axis, origin, border=False, corners=None, towards=towards):
+            out = depths(cp, X, axis, origin, border, corners)
             return np.nextafter(out, towards) if border else out
 
         monkeypatch.setattr(sink, "tuck_depths", nudged)

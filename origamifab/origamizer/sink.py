@@ -35,6 +35,7 @@ import numpy as np
 
 from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
+from ..mesh.topology import Topology
 from ..pattern.crease_pattern import CreasePattern
 from ..pattern.verify_folded import check_inside, check_isometry, crossing_faces
 from .folded_form import ISOMETRY_TOL, with_fold_angles
@@ -65,13 +66,14 @@ def _tuck_corners(cp: CreasePattern) -> tuple[np.ndarray, np.ndarray, np.ndarray
 
 
 def tuck_depths(cp: CreasePattern, X: np.ndarray, axis: np.ndarray, origin: np.ndarray,
-                border: bool = False) -> np.ndarray:
+                border: bool = False, corners: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> np.ndarray:
     """d_vert(i) for every mesh vertex: the largest depth along its joint axis of a corner of its
     vertex-tuck faces (0 where it has none). border: of a corner it shares with another face only
-    (the ends of the edge tucks around it: the paper's max d_edge(i, j))."""
-    corners, owners, shared = _tuck_corners(cp)
+    (the ends of the edge tucks around it: the paper's max d_edge(i, j)). corners: cp's
+    _tuck_corners, where the caller has them."""
+    at, owners, shared = _tuck_corners(cp) if corners is None else corners
     keep = (owners >= 0) & shared if border else owners >= 0
-    c, el = corners[keep], owners[keep]
+    c, el = at[keep], owners[keep]
     out = np.zeros(len(axis))
     np.maximum.at(out, el, np.einsum("ij,ij->i", X[c] - origin[el], axis[el]))
     return out
@@ -299,8 +301,10 @@ def sink_folds(cp: CreasePattern, mesh: PolyMesh) -> tuple[CreasePattern, dict]:
     s = float(cp.mesh_scale)
     origin, axis, proxy_depth = mesh.vertices * s, proxy.axis, proxy.depth * s
     X = np.array(cp.folded, dtype=np.float64)
-    depth = tuck_depths(cp, X, axis, origin)
-    border = tuck_depths(cp, X, axis, origin, border=True)
+    tucks = _tuck_corners(cp)
+    depth = tuck_depths(cp, X, axis, origin, corners=tucks)
+    border = tuck_depths(cp, X, axis, origin, border=True, corners=tucks)
+    corners, owners, _ = tucks
     deep = []  # (vertex, sink depth) of every tuck deeper than the proxy with room to sink it
     for i in np.flatnonzero(depth > proxy_depth * (1 + 1e-9)).tolist():
         h = max(float(proxy_depth[i]), float(border[i]))
@@ -309,13 +313,9 @@ def sink_folds(cp: CreasePattern, mesh: PolyMesh) -> tuple[CreasePattern, dict]:
     shown = _shown(cp, mesh, [i for i, _ in deep])
     before = {**{i: int(n) for (i, _), n in zip(deep, shown[:-1])}, -1: int(shown[-1])}
     normals, _ = face_planes(mesh, s)
-    fans: list[list[int]] = [[] for _ in range(mesh.n_vertices)]
-    for f, face in enumerate(mesh.faces):
-        for v in face:
-            fans[v].append(f)
+    fans = Topology(mesh).vertex_faces
     margin = MARGIN_REL * mean_edge_length(mesh) * s
-    corners, owners, _ = _tuck_corners(cp)
-    cone = {i: _cone_top(np.unique(corners[owners == i]), X, h, origin[i], axis[i], normals, fans[i], margin)
+    cone = {i: _cone_top(np.unique(corners[owners == i]), X, h, origin[i], axis[i], normals, list(fans[i]), margin)
             for i, h in deep}
     sunk: set[int] = set()
     # first with the top that keeps the folded-back points behind the fan; then, for the tucks
@@ -327,12 +327,10 @@ def sink_folds(cp: CreasePattern, mesh: PolyMesh) -> tuple[CreasePattern, dict]:
         sunk |= now
     if sunk:  # every crease's angle and assignment from the folded form (the sinks turned some over)
         cp = with_fold_angles(cp, np.asarray(cp.folded, dtype=np.float64), mesh, hidden=False)
-    X = cp.folded
-    depth = tuck_depths(cp, X, axis, origin)
+    tucks = _tuck_corners(cp)
+    depth = tuck_depths(cp, cp.folded, axis, origin, corners=tucks)
     has_tuck = np.zeros(mesh.n_vertices, dtype=bool)
-    for kind, el in zip(cp.face_kind, cp.face_element):
-        if kind == "vertex-tuck" and el is not None and el >= 0:
-            has_tuck[el] = True
+    has_tuck[tucks[1][tucks[1] >= 0]] = True
     slack = np.where(has_tuck, (proxy_depth - depth) / (mean_edge_length(mesh) * s), np.nan)
     entry = slack_entry(slack, lambda k: f"vertex {k}", tol=1e-7)
     return cp, {"sunk": len(sunk), "12": {**entry, "condition": "d_vert <= d' (vertex tuck depth, after sink folds)"}}
