@@ -152,6 +152,19 @@ def test_nearly_cocircular_and_nearly_right_angles_snap():
     assert all(np.linalg.norm(b - a) > 0 for a, b in fold.valleys)
 
 
+def test_a_snap_keeps_the_mountains_lengths():
+    """A square off by 1e-4 of its size has circumcentres 7e-5 apart: within a snap of 1e-3, but
+    merged, one vertex would be 1e-4 of the radius nearer some corners than others, and the
+    folded form needs every mountain of a Voronoi vertex equally long (it folds to a point that
+    far from the mesh vertex all the corners fold to). They stay two, with a valley between."""
+    sq = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0 + 1e-4], [0.0, 1.0]])
+    fold = voronoi_fold(sq, 1e-12, snap=1e-3)
+    assert len(fold.centres) == 2 and len(fold.valleys) >= 1
+    for centre in fold.centres:
+        lengths = [np.linalg.norm(b - a) for a, b in fold.mountains if np.array_equal(a, centre)]
+        assert len(lengths) == 3 and np.ptp(lengths) < 1e-12 * max(lengths)
+
+
 def test_dented_molecule_is_triangulated_inside():
     """A split digon's corner on the arc at an ETM's wide end dents the VTM (exterior angle < 0):
     the triangulation stays inside the polygon."""

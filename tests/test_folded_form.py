@@ -132,6 +132,42 @@ def test_the_two_ends_of_a_short_flat_valley_stay_two_corners():
     assert cls[0] != cls[1] and cls[2] == cls[3]
 
 
+def test_points_a_very_short_side_joins_are_first_solved_as_one():
+    """Rigid random frameworks of 16 points (4 fixed), one or two free points doubled by a side
+    1e-5 long (as the two Voronoi vertices of nearly cocircular corners are), solved from starts
+    2 units off with the doubled points 1e-8 apart. Solved apart, Levenberg-Marquardt stalls on
+    all ten (the short side is stiff: its relative residual weighs 1e5 times the others'); with
+    the doubled points first solved as one (_lengths_alone with `near`, _near_merged) it reaches
+    START_TOL on four, and the short sides keep their lengths (over 30 seeds: 0 and 10 of 23)."""
+    from origamifab.origamizer.folded_form import START_TOL, _lengths_alone
+    from origamifab.origamizer.lm_solver import levenberg_marquardt
+
+    apart = merged = tried = 0
+    for seed in range(12):
+        rng = np.random.default_rng(seed)
+        T = rng.normal(size=(16, 3))
+        T[-1] = T[4] + 1e-5 * rng.normal(size=3)
+        T[-2] = T[5] + 1e-5 * rng.normal(size=3)
+        free = np.arange(4, 16)
+        pairs = np.array([(i, j) for i in range(16) for j in range(i + 1, 16) if j >= 4 and rng.random() < 0.5])
+        target = np.linalg.norm(T[pairs[:, 0]] - T[pairs[:, 1]], axis=1)
+        near = target < 1e-4
+        if not near.any():
+            continue
+        X = T.copy()
+        X[free] += rng.normal(scale=2.0, size=(len(free), 3))
+        X[-1], X[-2] = X[4] + 1e-8, X[5] + 1e-8
+        _, r = levenberg_marquardt(X, free, pairs, target, START_TOL, 5000)
+        Y, worst = _lengths_alone(X, free, pairs, target, 5000, near)
+        tried += 1
+        apart += np.abs(r).max() <= START_TOL
+        merged += worst <= START_TOL
+        if worst <= START_TOL:
+            lengths = np.linalg.norm(Y[pairs[near, 0]] - Y[pairs[near, 1]], axis=1)
+            np.testing.assert_allclose(lengths, target[near], rtol=START_TOL)
+    assert (tried, apart, merged) == (10, 0, 4)
+
+
 def test_fold_exact_recovers_an_exact_flap_from_a_perturbed_start():
     cp, mesh = flap_pattern(-150.0)
     start = CreasePattern(**{**cp.__dict__, "folded": cp.folded + np.array([[0, 0, 0]] * 3 + [[0.3, -0.2, -0.4]])})

@@ -39,7 +39,8 @@ Method, from the crease pattern and the mesh only:
   group of points per vertex tuck, each solved on its own by Levenberg-Marquardt (a group is a
   strip of faces: in reverse Cuthill-McKee order its normal equations are banded, solved by
   banded Cholesky): first the lengths alone from
-  crease's approximate form (to START_TOL), then with
+  crease's approximate form (to START_TOL; the points that a side shorter than NEAR_REL of the
+  pattern joins solved as one point first, then set apart: such a side is stiff), then with
   the half-spaces (to `tol`). A group that fails is tried again from an umbrella around its joint
   axis; then held by SMALL_MARGINS behind the surface (a tuck whose exact form lies closer to it
   than MARGIN_REL; the genus-2 slab's vertex 13; at a flat vertex or one on a straight edge a
@@ -80,7 +81,9 @@ layout split for (11) has 1400 faces) and the bunny (~21 s, then ~8 s of sinks);
 between two wide boundary fins (stretched 60%, from every start tried). An L of three cubes
 with every face split 2 x 2 folds (tests), the L of three plain cubes does not (its tucks are up
 to three edges wide against a proxy depth of half an edge), and neither do the genus-2 slabs
-tried (voxel slabs 5 x 3 and larger, with two holes: boundary tucks with too little room).
+tried (voxel slabs 5 x 3 and larger, with two holes: boundary tucks with too little room; the
+5 x 3 slab with its faces split 2 x 2 fails at one tuck, at its corner vertex 0, stretched 0.0014
+with a point in front of a face).
 design --fold exact splits the edge molecules where the width condition (11) or the tuck angle
 condition (10) fails (solve's split_11 and split_10, Section 7): where (10) fails badly tucks
 rarely fold, and an edge tuck wider than (11) allows reaches out of the proxy (the bunny's
@@ -116,6 +119,7 @@ SECTOR_ROUNDS = 4  # re-choices of the faces over the tuck points at saddle vert
 OUTSIDE_ROUNDS = 6  # rounds of holding points that reach through a closed solid behind its faces
 CROSSING_ROUNDS = 4  # rounds of holding the points of tuck faces that cross a face near them behind it
 SMALL_MARGINS = (3e-4, 1e-4, 3e-5, 1e-5, 3e-6)  # tried for a tuck that fails with MARGIN_REL (it lies closer to the surface)
+NEAR_REL = 1e-6  # sides shorter than this times the pattern size join points solved as one first (_near_merged)
 MERGE_REL = 1e-7  # mirror corners closer than this times the pattern size are the same corner
 BOUNDARY_TURNS = (0.5, -0.5, 1.0, -1.0)  # radians: turns tried for the fins on the disk's boundary
 FIN_TURNS = (0.45, -0.45, 0.9, -0.9)  # radians: turns tried for one or two fins next to a failed tuck
@@ -295,12 +299,55 @@ def _folds(worst: float, front: float, margin: float = MARGIN_REL) -> bool:
 
 
 def _lengths_alone(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray,
-                   max_iter: int) -> tuple[np.ndarray, float]:
+                   max_iter: int, near: np.ndarray | None = None) -> tuple[np.ndarray, float]:
     """The first solve of a group (_solve_part): its lengths alone, to START_TOL; (positions,
-    largest relative length error)."""
+    largest relative length error). With `near` (a mask of the pairs shorter than NEAR_REL of the
+    pattern), the points such pairs join are first solved as one (_near_merged)."""
     rows = _touching(pairs, part)
+    if near is not None and (rows & near).any():
+        Y = _near_merged(Y, part, pairs, target, rows & near, max_iter)
     Y, r = levenberg_marquardt(Y, part, pairs[rows], target[rows], START_TOL, max_iter)
     return Y, float(np.abs(r).max()) if len(r) else 0.0
+
+
+def _near_merged(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray, near: np.ndarray,
+                 max_iter: int) -> np.ndarray:
+    """A start for a group with very short sides (the short valley between the two Voronoi
+    vertices of nearly cocircular corners, 1e-4 of their radius): the points they join solved as
+    one point first (to START_TOL, which the merged lengths meet), then set apart again, each
+    at its short side's length from the point it was merged into, in the direction it had.
+    Solved apart from crease's form, such a group stalls (the refined genus-2 slab's vertex 0:
+    a stiff side 1e-5 of the others, and the start 12x off; its lengths stall at 10, and
+    converge to 8e-9 from this start)."""
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import connected_components
+
+    inside = np.zeros(len(Y), dtype=bool)
+    inside[part] = True
+    mask = near & inside[pairs[:, 0]] & inside[pairs[:, 1]]
+    short = pairs[mask]
+    if not len(short):
+        return Y
+    n = len(Y)
+    _, label = connected_components(sp.csr_matrix((np.ones(len(short)), (short[:, 0], short[:, 1])), shape=(n, n)),
+                                    directed=False)
+    first = np.full(n, n)
+    np.minimum.at(first, label[part], part)
+    into = np.arange(n)
+    into[part] = first[label[part]]
+    rows = _touching(pairs, part)
+    merged = into[pairs[rows]]
+    keep = merged[:, 0] != merged[:, 1]
+    Z, _ = levenberg_marquardt(Y, np.unique(into[part]), merged[keep], target[rows][keep], START_TOL, max_iter)
+    apart = part[into[part] != part]
+    length = np.full(n, np.inf)
+    for k in range(2):
+        np.minimum.at(length, short[:, k], target[mask])
+    direction = Y[apart] - Y[into[apart]]
+    norm = np.linalg.norm(direction, axis=1, keepdims=True)
+    direction = np.where(norm > 0, direction / np.where(norm > 0, norm, 1.0), [1.0, 0.0, 0.0])
+    Z[apart] = Z[into[apart]] + length[apart, None] * direction
+    return Z
 
 
 def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray, behind: HalfSpaces,
@@ -510,6 +557,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
     # mirror faces differ slightly, and the target is the mean of their lengths
     uniq, inverse = np.unique(cp_pairs[keep], axis=0, return_inverse=True)
     target = np.bincount(inverse.ravel(), weights=d[keep]) / np.bincount(inverse.ravel())
+    near = target < NEAR_REL * float(np.ptp(cp.vertices, axis=0).max())
     free = np.flatnonzero((counts > 0) & ~fixed_cls)
     behind, saddle, cone, ends = tuck_half_spaces(cp, mesh, cls, held=fixed_cls, start=Xc)
     in_cone, in_ends = np.zeros(len(Xc), dtype=bool), np.zeros(len(Xc), dtype=bool)
@@ -531,7 +579,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
         # between two points each behind the face over it); then with the cone alone
         extra = [(2, levels[2])] if in_ends[part].any() else []
         extra += [(1, levels[1])] if in_cone[part].any() else []
-        Y0, _ = _lengths_alone(Y, part, uniq, target, max_iter)  # the same first solve for each level
+        Y0, _ = _lengths_alone(Y, part, uniq, target, max_iter, near)  # the same first solve for each level
         for level, held in extra:
             Y2, worst, front = _solve_part(Y0, part, uniq, target, held, saddle, surface, tol, max_iter)
             if _folds(worst, front):

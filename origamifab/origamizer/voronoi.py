@@ -25,6 +25,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+EXACT_REL = 2e-6  # a snap beyond the corner tolerance moves a Voronoi vertex by at most this times its radius
+
 
 @dataclass
 class VoronoiFold:
@@ -115,7 +117,12 @@ def voronoi_fold(corners: np.ndarray, tol: float, snap: float | None = None) -> 
     `tol` is the distance below which two corners are one (a zero-width side). `snap` (default
     tol) is the distance below which two circumcentres are one Voronoi vertex (cocircular
     corners, also nearly so) and a circumcentre is put on a side's midpoint (a right angle, or
-    nearly): creases shorter than that are no use on paper and only make slivers.
+    nearly): creases shorter than that are no use on paper and only make slivers. A snap beyond
+    `tol` moves a vertex by at most EXACT_REL of its radius, though: its mountains must keep
+    their lengths for the exact folded form (the Voronoi vertex folds to a point at that distance
+    from the molecule's corners, which all fold to its mesh vertex). Nearly cocircular corners
+    further off (the refined genus-2 slab's ladder-shaped molecules, 1e-4 of the radius) keep
+    their two vertices and the short valley between.
     """
     snap = tol if snap is None else snap
     pts = distinct_corners(np.asarray(corners, dtype=np.float64).reshape(-1, 2), tol)
@@ -128,22 +135,23 @@ def voronoi_fold(corners: np.ndarray, tol: float, snap: float | None = None) -> 
     tris = delaunay_polygon(pts)
     raw = np.array([circumcentre(pts[a], pts[b], pts[c]) for a, b, c in tris])
     rl = raw.tolist()
+    radius = np.hypot(*(pts[[t[0] for t in tris]] - raw).T)
     # merge coincident circumcentres (cocircular corners)
     cluster = list(range(len(tris)))
     for t in range(len(tris)):
         for u in range(t):
-            if math.hypot(rl[t][0] - rl[u][0], rl[t][1] - rl[u][1]) <= snap:
+            if math.hypot(rl[t][0] - rl[u][0], rl[t][1] - rl[u][1]) <= max(tol, min(snap, EXACT_REL * radius[t])):
                 cluster[t] = cluster[u]
                 break
     ids = sorted(set(cluster))
     index = {c: n for n, c in enumerate(ids)}
     centre_of = [index[cluster[t]] for t in range(len(tris))]
     centres = raw[ids].copy()
+    radii = radius[ids]
     mids = 0.5 * (pts + np.roll(pts, -1, axis=0))
     gaps = np.hypot(mids[None, :, 0] - centres[:, None, 0], mids[None, :, 1] - centres[:, None, 1])
-    for n in np.nonzero(gaps.min(axis=1) <= snap)[0]:
+    for n in np.nonzero(gaps.min(axis=1) <= np.maximum(tol, np.minimum(snap, EXACT_REL * radii)))[0]:
         centres[n] = mids[int(np.argmin(gaps[n]))]
-    radii = np.hypot(*(pts[[tris[t][0] for t in ids]] - raw[ids]).T)
     fold = VoronoiFold(pts, tris, centres, radii)
     # Delaunay edges -> the triangles on each side
     sides: dict[tuple[int, int], list[int]] = {}
