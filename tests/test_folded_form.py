@@ -132,42 +132,6 @@ def test_the_two_ends_of_a_short_flat_valley_stay_two_corners():
     assert cls[0] != cls[1] and cls[2] == cls[3]
 
 
-def test_points_a_very_short_side_joins_are_first_solved_as_one():
-    """Rigid random frameworks of 16 points (4 fixed), one or two free points doubled by a side
-    1e-5 long (as the two Voronoi vertices of nearly cocircular corners are), solved from starts
-    2 units off with the doubled points 1e-8 apart. Solved apart, Levenberg-Marquardt stalls on
-    all ten (the short side is stiff: its relative residual weighs 1e5 times the others'); with
-    the doubled points first solved as one (_lengths_alone with `near`, _near_merged) it reaches
-    START_TOL on four, and the short sides keep their lengths (over 30 seeds: 0 and 10 of 23)."""
-    from origamifab.origamizer.folded_form import START_TOL, _lengths_alone
-    from origamifab.origamizer.lm_solver import levenberg_marquardt
-
-    apart = merged = tried = 0
-    for seed in range(12):
-        rng = np.random.default_rng(seed)
-        T = rng.normal(size=(16, 3))
-        T[-1] = T[4] + 1e-5 * rng.normal(size=3)
-        T[-2] = T[5] + 1e-5 * rng.normal(size=3)
-        free = np.arange(4, 16)
-        pairs = np.array([(i, j) for i in range(16) for j in range(i + 1, 16) if j >= 4 and rng.random() < 0.5])
-        target = np.linalg.norm(T[pairs[:, 0]] - T[pairs[:, 1]], axis=1)
-        near = target < 1e-4
-        if not near.any():
-            continue
-        X = T.copy()
-        X[free] += rng.normal(scale=2.0, size=(len(free), 3))
-        X[-1], X[-2] = X[4] + 1e-8, X[5] + 1e-8
-        _, r = levenberg_marquardt(X, free, pairs, target, START_TOL, 5000)
-        Y, worst = _lengths_alone(X, free, pairs, target, 5000, near)
-        tried += 1
-        apart += np.abs(r).max() <= START_TOL
-        merged += worst <= START_TOL
-        if worst <= START_TOL:
-            lengths = np.linalg.norm(Y[pairs[near, 0]] - Y[pairs[near, 1]], axis=1)
-            np.testing.assert_allclose(lengths, target[near], rtol=START_TOL)
-    assert (tried, apart, merged) == (10, 0, 4)
-
-
 def test_fold_exact_recovers_an_exact_flap_from_a_perturbed_start():
     cp, mesh = flap_pattern(-150.0)
     start = CreasePattern(**{**cp.__dict__, "folded": cp.folded + np.array([[0, 0, 0]] * 3 + [[0.3, -0.2, -0.4]])})
@@ -490,6 +454,32 @@ def test_a_generated_l_of_three_cubes_folds_exactly_with_its_tucks_inside(tmp_pa
     result = verify_folded_file(tmp_path / "L.fold", mesh)
     assert result.ok and result.check("isometry").worst <= 1e-6, result.summary()
     assert result.check("inside").ok and result.check("crossing").ok
+
+
+def test_a_refined_genus_2_slab_has_an_exact_folded_form():
+    """Genus 2: a voxel slab 5 x 3 with two holes, each face split 2 x 2 (200 quads). Its layout
+    has ladder-shaped vertex molecules whose corners are nearly cocircular (1e-4 of the radius):
+    crease keeps their two Voronoi vertices and the short valley between (merged, the mountains
+    could not all keep their lengths: the isometry failed at 3.3e-4), and fold_exact solves the
+    pattern with those valleys closed first, then sets them apart (from crease's form, the tuck
+    at vertex 0 stalled stretched 10x). The folded form is isometric within 1e-6 with every
+    surface face on the mesh. Its tucks are not all hidden yet (tucks at the holes' rims cross
+    the hole walls, and the sinks leave some), so hidden=False, as design runs it."""
+    from _meshes import voxels
+
+    from origamifab.origamizer.crimp import add_crimps
+    from origamifab.origamizer.design import design
+    from origamifab.mesh.topology import Topology
+    from origamifab.pattern.verify_folded import check_isometry, check_surface
+
+    cells = {(x, y, 0) for x in range(5) for y in range(3)} - {(1, 1, 0), (3, 1, 0)}
+    mesh = voxels({(2 * x + i, 2 * y + j, k) for x, y, _ in cells for i in (0, 1) for j in (0, 1) for k in (0, 1)},
+                  name="slab")
+    assert mesh.n_faces == 200 and Topology(mesh).euler == -2  # genus 2
+    cp, _ = design(mesh, split_10=True, split_11=True)
+    folded = fold_exact(add_crimps(cp), mesh, hidden=False)
+    assert check_isometry(folded, folded.folded, rel_tol=1e-6).ok
+    assert check_surface(folded, folded.folded, mesh, 1e-9 * float(np.ptp(folded.folded, axis=0).max())).ok
 
 
 def test_a_mesh_too_coarse_for_its_thickness_is_told_to_split_its_faces(monkeypatch):

@@ -39,8 +39,7 @@ Method, from the crease pattern and the mesh only:
   group of points per vertex tuck, each solved on its own by Levenberg-Marquardt (a group is a
   strip of faces: in reverse Cuthill-McKee order its normal equations are banded, solved by
   banded Cholesky): first the lengths alone from
-  crease's approximate form (to START_TOL; the points that a side shorter than NEAR_REL of the
-  pattern joins solved as one point first, then set apart: such a side is stiff), then with
+  crease's approximate form (to START_TOL), then with
   the half-spaces (to `tol`). A group that fails is tried again from an umbrella around its joint
   axis; then held by SMALL_MARGINS behind the surface (a tuck whose exact form lies closer to it
   than MARGIN_REL; the genus-2 slab's vertex 13; at a flat vertex or one on a straight edge a
@@ -60,6 +59,10 @@ Method, from the crease pattern and the mesh only:
   thin split fin's end in front of a face); then fold_exact
   stops with a DesignError
   naming that vertex tuck (keep_going: after trying all, with how many failed).
+- Sides shorter than NEAR_REL of the pattern (the valley between the two Voronoi vertices of
+  nearly cocircular corners) are closed for all of the above: their ends are one point, and
+  every length is taken with them closed (_short_sides_closed; such a side is stiff and stalls
+  the solver). Then they are set apart and the groups holding them solved again (_set_apart).
 - Then every group is polished to POLISH_TOL (at most POLISH_ITER steps, lengths alone: the sinks'
   cuts make thin faces whose diagonals magnify length errors 100-fold).
 - Then every edge's fold angle is the signed dihedral angle of the folded faces (FOLD's sign), its
@@ -80,10 +83,11 @@ layout split for (11) has 1400 faces) and the bunny (~21 s, then ~8 s of sinks);
 12 random 2 x 2 height fields. The twelfth fails at a boundary tuck that is a long thin spike
 between two wide boundary fins (stretched 60%, from every start tried). An L of three cubes
 with every face split 2 x 2 folds (tests), the L of three plain cubes does not (its tucks are up
-to three edges wide against a proxy depth of half an edge), and neither do the genus-2 slabs
-tried (voxel slabs 5 x 3 and larger, with two holes: boundary tucks with too little room; the
-5 x 3 slab with its faces split 2 x 2 fails at one tuck, at its corner vertex 0, stretched 0.0014
-with a point in front of a face).
+to three edges wide against a proxy depth of half an edge), and no genus-2 slab tried hides
+its tucks yet: the voxel slab 5 x 3 with two holes, its faces split 2 x 2, has an
+exact folded form (tests; ~75 s), but tucks at the holes' rims cross the hole walls and the
+sinks leave 18 tuck faces crossing; the plain slabs 5 x 3 and larger fail at boundary tucks with
+too little room.
 design --fold exact splits the edge molecules where the width condition (11) or the tuck angle
 condition (10) fails (solve's split_11 and split_10, Section 7): where (10) fails badly tucks
 rarely fold, and an edge tuck wider than (11) allows reaches out of the proxy (the bunny's
@@ -119,7 +123,7 @@ SECTOR_ROUNDS = 4  # re-choices of the faces over the tuck points at saddle vert
 OUTSIDE_ROUNDS = 6  # rounds of holding points that reach through a closed solid behind its faces
 CROSSING_ROUNDS = 4  # rounds of holding the points of tuck faces that cross a face near them behind it
 SMALL_MARGINS = (3e-4, 1e-4, 3e-5, 1e-5, 3e-6)  # tried for a tuck that fails with MARGIN_REL (it lies closer to the surface)
-NEAR_REL = 1e-6  # sides shorter than this times the pattern size join points solved as one first (_near_merged)
+NEAR_REL = 1e-6  # sides shorter than this times the pattern size are closed at first (_short_sides_closed)
 MERGE_REL = 1e-7  # mirror corners closer than this times the pattern size are the same corner
 BOUNDARY_TURNS = (0.5, -0.5, 1.0, -1.0)  # radians: turns tried for the fins on the disk's boundary
 FIN_TURNS = (0.45, -0.45, 0.9, -0.9)  # radians: turns tried for one or two fins next to a failed tuck
@@ -299,55 +303,51 @@ def _folds(worst: float, front: float, margin: float = MARGIN_REL) -> bool:
 
 
 def _lengths_alone(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray,
-                   max_iter: int, near: np.ndarray | None = None) -> tuple[np.ndarray, float]:
+                   max_iter: int) -> tuple[np.ndarray, float]:
     """The first solve of a group (_solve_part): its lengths alone, to START_TOL; (positions,
-    largest relative length error). With `near` (a mask of the pairs shorter than NEAR_REL of the
-    pattern), the points such pairs join are first solved as one (_near_merged)."""
+    largest relative length error)."""
     rows = _touching(pairs, part)
-    if near is not None and (rows & near).any():
-        Y = _near_merged(Y, part, pairs, target, rows & near, max_iter)
     Y, r = levenberg_marquardt(Y, part, pairs[rows], target[rows], START_TOL, max_iter)
     return Y, float(np.abs(r).max()) if len(r) else 0.0
 
 
-def _near_merged(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray, near: np.ndarray,
-                 max_iter: int) -> np.ndarray:
-    """A start for a group with very short sides (the short valley between the two Voronoi
-    vertices of nearly cocircular corners, 1e-4 of their radius): the points they join solved as
-    one point first (to START_TOL, which the merged lengths meet), then set apart again, each
-    at its short side's length from the point it was merged into, in the direction it had.
-    Solved apart from crease's form, such a group stalls (the refined genus-2 slab's vertex 0:
-    a stiff side 1e-5 of the others, and the start 12x off; its lengths stall at 10, and
-    converge to 8e-9 from this start)."""
+def _short_sides_closed(cp: CreasePattern, fine: np.ndarray, on_mesh: np.ndarray, pairs: np.ndarray,
+                        d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The classes with the tuck points that a side shorter than NEAR_REL of the pattern joins
+    merged, and every pair's length on the sheet with those sides closed (each end moved onto the
+    smallest vertex its short sides reach). Such a side is the valley between the two Voronoi
+    vertices of nearly cocircular corners (voronoi.EXACT_REL): stiff (its relative residual
+    weighs 1e5 times the others'), it stalls the solver, so fold_exact first solves the pattern
+    with it closed (what crease used to snap), then sets its ends apart (_set_apart)."""
     import scipy.sparse as sp
     from scipy.sparse.csgraph import connected_components
 
-    inside = np.zeros(len(Y), dtype=bool)
-    inside[part] = True
-    mask = near & inside[pairs[:, 0]] & inside[pairs[:, 1]]
-    short = pairs[mask]
-    if not len(short):
-        return Y
-    n = len(Y)
-    _, label = connected_components(sp.csr_matrix((np.ones(len(short)), (short[:, 0], short[:, 1])), shape=(n, n)),
-                                    directed=False)
+    short = (d < NEAR_REL * float(np.ptp(cp.vertices, axis=0).max())) & ~on_mesh[fine[pairs]].any(axis=1)
+    if not short.any():
+        return fine, d
+    n = len(fine)
+    a, b = pairs[short, 0], pairs[short, 1]
+    _, at = connected_components(sp.csr_matrix((np.ones(len(a)), (a, b)), shape=(n, n)), directed=False)
     first = np.full(n, n)
-    np.minimum.at(first, label[part], part)
-    into = np.arange(n)
-    into[part] = first[label[part]]
-    rows = _touching(pairs, part)
-    merged = into[pairs[rows]]
-    keep = merged[:, 0] != merged[:, 1]
-    Z, _ = levenberg_marquardt(Y, np.unique(into[part]), merged[keep], target[rows][keep], START_TOL, max_iter)
-    apart = part[into[part] != part]
-    length = np.full(n, np.inf)
-    for k in range(2):
-        np.minimum.at(length, short[:, k], target[mask])
-    direction = Y[apart] - Y[into[apart]]
-    norm = np.linalg.norm(direction, axis=1, keepdims=True)
-    direction = np.where(norm > 0, direction / np.where(norm > 0, norm, 1.0), [1.0, 0.0, 0.0])
-    Z[apart] = Z[into[apart]] + length[apart, None] * direction
-    return Z
+    np.minimum.at(first, at, np.arange(n))
+    V = cp.vertices[first[at]]
+    closed = np.linalg.norm(V[pairs[:, 0]] - V[pairs[:, 1]], axis=1)
+    _, label = connected_components(sp.csr_matrix((np.ones(len(a)), (fine[a], fine[b])), shape=(n, n)),
+                                    directed=False)
+    root = np.full(n, n)
+    np.minimum.at(root, label[fine], fine)
+    return root[label[fine]], closed
+
+
+def _equations(classes: np.ndarray, on_mesh: np.ndarray, pairs: np.ndarray,
+               d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """One equation per pair of classes (not both on the mesh, not one class) and its target
+    length: where crease snapped a point (by < 1e-6 of the sheet) two mirror faces differ
+    slightly, and the target is the mean of their lengths."""
+    ends = np.sort(classes[pairs], axis=1)
+    keep = ~(on_mesh[ends[:, 0]] & on_mesh[ends[:, 1]]) & (ends[:, 0] != ends[:, 1])
+    uniq, inverse = np.unique(ends[keep], axis=0, return_inverse=True)
+    return uniq, np.bincount(inverse.ravel(), weights=d[keep]) / np.bincount(inverse.ravel())
 
 
 def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray, behind: HalfSpaces,
@@ -473,6 +473,55 @@ def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], pairs
     return None
 
 
+def _set_apart(Y: np.ndarray, coarse: np.ndarray, fine: np.ndarray, fixed_cls: np.ndarray,
+               equations: tuple[np.ndarray, np.ndarray], behind: HalfSpaces, saddle: np.ndarray,
+               point_margin: np.ndarray, surface: ScaledSurface, tol: float, max_iter: int, cp: CreasePattern):
+    """The folded form with the short sides that _short_sides_closed closed open again: every
+    class merged there starts where its merged class is, the half-spaces and saddle rows of a
+    merged class hold each of its classes, and the groups holding them are solved again with
+    the pattern's own lengths (the refined genus-2 slab: its 9 such groups fold from there; from
+    crease's form its vertex 0 stalls stretched 10x). Returns (positions, equations, groups,
+    half-spaces, saddle rows, margins) on the fine classes; a DesignError names a group that
+    does not fold."""
+    uniq, target = equations
+    apart = np.flatnonzero((fine == np.arange(len(fine))) & (coarse != np.arange(len(fine))))  # merged roots
+    into = coarse[apart]
+    Y, point_margin = Y.copy(), point_margin.copy()
+    Y[apart], point_margin[apart] = Y[into], point_margin[into]
+    members: dict[int, list[int]] = {}
+    for a, b in zip(into.tolist(), apart.tolist()):
+        members.setdefault(a, []).append(b)
+
+    def spread(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        rows = [k for k, p in enumerate(points.tolist()) for _ in members.get(p, [])]
+        return np.array(rows, dtype=np.int64), np.array([q for p in points.tolist() for q in members.get(p, [])],
+                                                        dtype=np.int64)
+
+    rows, points = spread(behind.point)
+    behind = behind.extended(HalfSpaces(points, behind.normal[rows], behind.offset[rows], behind.scale))
+    if len(saddle):
+        rows, points = spread(saddle[:, 0])
+        saddle = np.vstack([saddle, np.stack([points, saddle[rows, 1]], axis=1)]) if len(rows) else saddle
+    fixed = fixed_cls.copy()
+    fixed[apart] = False
+    free = np.flatnonzero((np.bincount(fine, minlength=len(fine)) > 0) & ~fixed)
+    parts = _components(free, uniq, fixed)
+    touched = np.zeros(len(fine), dtype=bool)
+    touched[apart] = touched[into] = True
+    for part in parts:
+        if not touched[part].any():
+            continue
+        margin = float(point_margin[part].min())
+        Y2, worst, front = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter, margin)
+        if not _folds(worst, front, margin):
+            f = _tuck_face(cp, fine, part)
+            raise DesignError(f"no exact folded form: the {_molecule(cp, f)} does not fold with its Voronoi "
+                              f"vertices that nearly coincide set apart (largest relative length error {worst:.2g}); "
+                              "try another cut or root face")
+        Y = Y2
+    return Y, (uniq, target), parts, behind, saddle, point_margin
+
+
 def _held_rounds(Y: np.ndarray, parts: list[np.ndarray], pairs: np.ndarray, target: np.ndarray,
                  behind: HalfSpaces, cone: HalfSpaces, ends: HalfSpaces, kept: np.ndarray,
                  point_margin: np.ndarray, saddle: np.ndarray, surface: ScaledSurface, tol: float,
@@ -526,16 +575,23 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
     fixed = surface_mask(cp)
     X = np.array(cp.folded, dtype=np.float64)
     _snap_surface(cp, mesh, X, fixed)
-    cls = flat_classes(cp, fixed)
+    fine = flat_classes(cp, fixed)
+    pairs, owner = face_pairs(cp.faces)
+    if (fine[pairs[:, 0]] == fine[pairs[:, 1]]).any():
+        f = int(owner[np.flatnonzero(fine[pairs[:, 0]] == fine[pairs[:, 1]])[0]])
+        raise DesignError(f"two corners of one face must coincide when the valleys fold flat, in the "
+                          f"{_molecule(cp, f)}; the molecule is degenerate")
+    d = np.linalg.norm(cp.vertices[pairs[:, 0]] - cp.vertices[pairs[:, 1]], axis=1)
+    on_mesh = np.zeros(len(X), dtype=bool)  # classes on a mesh vertex: never move
+    on_mesh[fine[fixed]] = True
+    cls, closed = _short_sides_closed(cp, fine, on_mesh, pairs, d)  # solved first, then set apart
     # start: each class at the mean of its members' approximate positions (fixed: the fixed one)
     sums = np.zeros_like(X)
     np.add.at(sums, cls, X)
     counts = np.bincount(cls, minlength=len(X)).astype(float)
     Xc = np.where(counts[:, None] > 0, sums / np.maximum(counts, 1)[:, None], X)
-    fixed_cls = np.zeros(len(X), dtype=bool)
-    fixed_cls[cls[fixed]] = True
+    fixed_cls = on_mesh.copy()
     Xc[cls[fixed]] = X[fixed]
-    on_mesh = fixed_cls.copy()  # classes on a mesh vertex: never move
     fins = Fins(cp, mesh, cls, on_mesh, Xc)
     fin_key = fins.edge_of if hold_fins else {}  # class of a fin -> its key
     if hold_fins:
@@ -545,19 +601,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
                 fixed_cls[c] = True
     boundary_fin = {c: key for c, key in fin_key.items() if key in fins.boundary}
 
-    pairs, owner = face_pairs(cp.faces)
-    if (cls[pairs[:, 0]] == cls[pairs[:, 1]]).any():
-        f = int(owner[np.flatnonzero(cls[pairs[:, 0]] == cls[pairs[:, 1]])[0]])
-        raise DesignError(f"two corners of one face must coincide when the valleys fold flat, in the "
-                          f"{_molecule(cp, f)}; the molecule is degenerate")
-    d = np.linalg.norm(cp.vertices[pairs[:, 0]] - cp.vertices[pairs[:, 1]], axis=1)
-    cp_pairs = np.sort(np.stack([cls[pairs[:, 0]], cls[pairs[:, 1]]], axis=1), axis=1)
-    keep = ~(on_mesh[cp_pairs[:, 0]] & on_mesh[cp_pairs[:, 1]])
-    # one equation per pair of classes; where crease snapped a point (by < 1e-6 of the sheet) two
-    # mirror faces differ slightly, and the target is the mean of their lengths
-    uniq, inverse = np.unique(cp_pairs[keep], axis=0, return_inverse=True)
-    target = np.bincount(inverse.ravel(), weights=d[keep]) / np.bincount(inverse.ravel())
-    near = target < NEAR_REL * float(np.ptp(cp.vertices, axis=0).max())
+    uniq, target = _equations(cls, on_mesh, pairs, closed)
     free = np.flatnonzero((counts > 0) & ~fixed_cls)
     behind, saddle, cone, ends = tuck_half_spaces(cp, mesh, cls, held=fixed_cls, start=Xc)
     in_cone, in_ends = np.zeros(len(Xc), dtype=bool), np.zeros(len(Xc), dtype=bool)
@@ -579,7 +623,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
         # between two points each behind the face over it); then with the cone alone
         extra = [(2, levels[2])] if in_ends[part].any() else []
         extra += [(1, levels[1])] if in_cone[part].any() else []
-        Y0, _ = _lengths_alone(Y, part, uniq, target, max_iter, near)  # the same first solve for each level
+        Y0, _ = _lengths_alone(Y, part, uniq, target, max_iter)  # the same first solve for each level
         for level, held in extra:
             Y2, worst, front = _solve_part(Y0, part, uniq, target, held, saddle, surface, tol, max_iter)
             if _folds(worst, front):
@@ -665,6 +709,11 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
     for count, more_of in rounds:
         Y, behind = _held_rounds(Y, parts, uniq, target, behind, cone, ends, kept, point_margin, saddle, surface,
                                  tol, max_iter, more_of, count)
+    if cls is not fine:  # the short sides closed so far: set their ends apart
+        Y, (uniq, target), parts, behind, saddle, point_margin = _set_apart(
+            Y, cls, fine, fixed_cls, _equations(fine, on_mesh, pairs, d), behind, saddle, point_margin, surface,
+            tol, max_iter, cp)
+        cls = fine
     for part in parts:  # polish: the sinks' cuts make thin faces, whose diagonals magnify errors
         rows = _touching(uniq, part)
         Y, _ = levenberg_marquardt(Y, part, uniq[rows], target[rows], POLISH_TOL, POLISH_ITER)
