@@ -623,15 +623,19 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
         # between two points each behind the face over it); then with the cone alone
         extra = [(2, levels[2])] if in_ends[part].any() else []
         extra += [(1, levels[1])] if in_cone[part].any() else []
-        Y0, _ = _lengths_alone(Y, part, uniq, target, max_iter)  # the same first solve for each level
-        for level, held in extra:
+        Y0, start = _lengths_alone(Y, part, uniq, target, max_iter)  # the same first solve for each level
+        stalled = start > START_TOL  # then every attempt from Y0 fails there, at once (_solve_part)
+        for level, held in [] if stalled else extra:
             Y2, worst, front = _solve_part(Y0, part, uniq, target, held, saddle, surface, tol, max_iter)
             if _folds(worst, front):
                 Y, kept[part] = Y2, level
                 break
         if kept[part[0]]:
             continue
-        Y, worst, front = _solve_part(Y0, part, uniq, target, behind, saddle, surface, tol, max_iter)
+        if stalled:
+            Y, worst, front = Y0, start, np.inf
+        else:
+            Y, worst, front = _solve_part(Y0, part, uniq, target, behind, saddle, surface, tol, max_iter)
         if not _folds(worst, front):
             # start again from an umbrella around the joint axis
             Y2, worst, front = _solve_part(_umbrella_start(Y, part, cp, cls, on_mesh, mesh, surface.axis), part, uniq,
@@ -639,7 +643,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
             if _folds(worst, front):
                 Y = Y2
                 continue
-        if not _folds(worst, front):
+        if not _folds(worst, front) and not stalled:
             # a tuck that must lie closer to the surface than the margin: smaller margins
             for margin in SMALL_MARGINS:
                 Y2, worst2, front2 = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter, margin)
