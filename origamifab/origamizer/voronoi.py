@@ -25,7 +25,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-EXACT_REL = 2e-6  # a snap beyond the corner tolerance moves a Voronoi vertex by at most this times its radius
+# a snap beyond the corner tolerance moves a Voronoi vertex by at most this times its radius: the
+# cube's nearly right angles (off by up to 1.5e-6, the layout's precision) still snap, and its
+# folded form still meets 1e-6 (measured); the genus-2 slab's ladders (1e-4) no longer do
+EXACT_REL = 2e-6
 
 
 @dataclass
