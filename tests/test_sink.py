@@ -220,3 +220,28 @@ def test_the_sinks_do_not_turn_on_the_last_bit_of_a_depth(monkeypatch):
         moved, _ = sink.sink_folds(folded, mesh)
         assert moved.faces == plain.faces and list(moved.assignment) == list(plain.assignment)
         assert np.allclose(moved.folded, plain.folded, rtol=0.0, atol=1e-9 * float(np.ptp(plain.folded)))
+
+
+def test_the_outside_count_of_a_trial_recomputes_only_the_points_it_moved(monkeypatch):
+    """_Outside (the sinks' count of tuck points outside a closed mesh) agrees with check_inside,
+    and on a second pattern with a few points moved computes winding numbers for those only (each
+    position once: coincident tuck points, mirror images, are many)."""
+    from origamifab.origamizer import sink
+    from origamifab.origamizer.design import design
+    from origamifab.pattern.verify_folded import check_inside, mesh_triangles, tuck_vertices
+
+    mesh = load_mesh(EXAMPLES / "cube.obj")
+    cp, _ = design(mesh, fold="exact")
+    X = np.array(cp.folded, dtype=np.float64)
+    tol = 1e-9 * float(np.ptp(X, axis=0).max())
+    computed = []
+    real = sink.outside_points
+    monkeypatch.setattr(sink, "outside_points", lambda p, t, tol: computed.append(len(p)) or real(p, t, tol))
+    outside = sink._Outside(mesh_triangles(mesh, float(cp.mesh_scale))[0])
+    assert outside.count(cp, X, tol) == check_inside(cp, X, mesh, tol).violations == 0
+    moved = np.unique(tuck_vertices(cp))[:5]
+    Y = X.copy()
+    Y[moved] = 3 * X.max(axis=0)  # far outside the cube
+    assert outside.count(cp, Y, tol) == check_inside(cp, Y, mesh, tol).violations >= 5
+    points = {row.tobytes() for row in X[tuck_vertices(cp)]}
+    assert computed == [len(points), 1]  # each position once; the five moved points are one point now

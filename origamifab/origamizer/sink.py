@@ -28,7 +28,7 @@ polishes every group to POLISH_TOL for them.
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, field, replace
 from itertools import chain
 
 import numpy as np
@@ -37,7 +37,8 @@ from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
 from ..mesh.topology import Topology
 from ..pattern.crease_pattern import CreasePattern
-from ..pattern.verify_folded import check_inside, check_isometry, crossing_faces
+from ..pattern.verify_folded import (check_isometry, crossing_faces, is_closed, mesh_triangles, outside_points,
+                                     tuck_vertices)
 from .folded_form import ISOMETRY_TOL, with_fold_angles
 from .solve import mesh_tuck_proxy
 from .tuck_bounds import MARGIN_REL, face_planes
@@ -212,7 +213,7 @@ class _Sink:
 
 
 def _sunk(cp: CreasePattern, mesh: PolyMesh, deep: list[tuple[int, float, float]], origin: np.ndarray,
-          axis: np.ndarray, before: dict[int, int]) -> tuple[CreasePattern | None, list[int]]:
+          axis: np.ndarray, before: dict[int, int], outside: _Outside) -> tuple[CreasePattern | None, list[int]]:
     """(The pattern with the tucks `deep` (vertex, depth h, top) sunk, folded back and forth between
     the depths h and top, and its folded form checked (isometry, _shown; its creases' angles and
     assignments are set by sink_folds at the end), []), or (None, the vertices to leave out):
@@ -230,7 +231,7 @@ def _sunk(cp: CreasePattern, mesh: PolyMesh, deep: list[tuple[int, float, float]
         f = int(iso.where.split()[1]) if iso.where.startswith("face ") else -1
         named = f >= 0 and trial.face_kind[f] == "vertex-tuck" and trial.face_element[f] in vertices
         return None, [int(trial.face_element[f])] if named else []
-    now = _shown(trial, mesh, vertices)
+    now = _shown(trial, mesh, vertices, outside)
     if now[-1] > before[-1]:
         return None, []
     worse = [v for v, n in zip(vertices, now[:-1].tolist()) if n > before[v]]
@@ -238,19 +239,19 @@ def _sunk(cp: CreasePattern, mesh: PolyMesh, deep: list[tuple[int, float, float]
 
 
 def _sink_all(cp: CreasePattern, mesh: PolyMesh, deep: list[tuple[int, float, float]], origin: np.ndarray,
-              axis: np.ndarray, before: dict[int, int]) -> tuple[CreasePattern, set[int]]:
+              axis: np.ndarray, before: dict[int, int], outside: _Outside) -> tuple[CreasePattern, set[int]]:
     """The pattern with as many of the tucks `deep` (vertex, h, top) sunk as pass _sunk's checks,
     and which: all at once, leaving out the tucks a check names each time; where one names none,
     one at a time."""
     todo = deep
     while todo:
-        trial, drop = _sunk(cp, mesh, todo, origin, axis, before)
+        trial, drop = _sunk(cp, mesh, todo, origin, axis, before, outside)
         if trial is not None:
             return trial, {i for i, _, _ in todo}
         if not drop:
             sunk = set()
             for one_tuck in todo:
-                one, _ = _sunk(cp, mesh, [one_tuck], origin, axis, before)
+                one, _ = _sunk(cp, mesh, [one_tuck], origin, axis, before, outside)
                 if one is not None:
                     cp = one
                     sunk.add(one_tuck[0])
@@ -276,7 +277,31 @@ def _cone_top(mine: np.ndarray, X: np.ndarray, h: float, origin: np.ndarray, axi
     return float(((r @ n.T + margin) / down).max())
 
 
-def _shown(cp: CreasePattern, mesh: PolyMesh, vertices: list[int]) -> np.ndarray:
+@dataclass
+class _Outside:
+    """How many tuck points lie outside a closed mesh (check_inside's count), each point's answer
+    kept by its coordinates: a sink trial moves its own tucks' points only, and the others need
+    no winding numbers again (the refined genus-2 slab's 76 trials took 300 s in them)."""
+
+    tris: np.ndarray | None  # the scaled mesh's triangles; None where the mesh has a boundary
+    tol: float = -1.0  # the distance tolerance the answers in `seen` are for
+    seen: dict[bytes, bool] = field(default_factory=dict)
+
+    def count(self, cp: CreasePattern, X: np.ndarray, tol: float) -> int:
+        if self.tris is None:
+            return 0
+        if tol != self.tol:
+            self.tol, self.seen = tol, {}
+        points = X[tuck_vertices(cp)]
+        keys = [row.tobytes() for row in points]
+        new = {key: k for k, key in enumerate(keys) if key not in self.seen}  # one row per new position
+        if new:
+            _, out = outside_points(points[list(new.values())], self.tris, tol)
+            self.seen.update(zip(new, out.tolist()))
+        return sum(self.seen[key] for key in keys)
+
+
+def _shown(cp: CreasePattern, mesh: PolyMesh, vertices: list[int], outside: _Outside) -> np.ndarray:
     """For each of `vertices`, how many faces of its vertex tuck cross a surface face; last, how
     many tuck points lie outside a closed mesh (pattern.verify_folded)."""
     X = np.asarray(cp.folded, dtype=np.float64)
@@ -286,7 +311,7 @@ def _shown(cp: CreasePattern, mesh: PolyMesh, vertices: list[int]) -> np.ndarray
     count = np.zeros(len(vertices) + 1, dtype=np.int64)
     for f in crossing_faces(cp, X, tol, among).tolist():
         count[mine[cp.face_element[f]]] += 1
-    count[-1] = check_inside(cp, X, mesh, tol).violations
+    count[-1] = outside.count(cp, X, tol)
     return count
 
 
@@ -310,7 +335,8 @@ def sink_folds(cp: CreasePattern, mesh: PolyMesh) -> tuple[CreasePattern, dict]:
         h = max(float(proxy_depth[i]), float(border[i]))
         if depth[i] > h * (1 + 1e-9):  # else its border with the fins is as deep as it: (11) fails there
             deep.append((i, h))
-    shown = _shown(cp, mesh, [i for i, _ in deep])
+    outside = _Outside(mesh_triangles(mesh, s)[0] if is_closed(mesh) else None)
+    shown = _shown(cp, mesh, [i for i, _ in deep], outside)
     before = {**{i: int(n) for (i, _), n in zip(deep, shown[:-1])}, -1: int(shown[-1])}
     normals, _ = face_planes(mesh, s)
     fans = Topology(mesh).vertex_faces
@@ -323,7 +349,8 @@ def sink_folds(cp: CreasePattern, mesh: PolyMesh) -> tuple[CreasePattern, dict]:
     tops = [{i: min(max(SINK_TOPS[0] * h, cone[i]), MAX_TOP * h) for i, h in deep}]
     tops += [{i: share * h for i, h in deep} for share in SINK_TOPS]
     for top in tops:
-        cp, now = _sink_all(cp, mesh, [(i, h, top[i]) for i, h in deep if i not in sunk], origin, axis, before)
+        cp, now = _sink_all(cp, mesh, [(i, h, top[i]) for i, h in deep if i not in sunk], origin, axis, before,
+                            outside)
         sunk |= now
     if sunk:  # every crease's angle and assignment from the folded form (the sinks turned some over)
         cp = with_fold_angles(cp, np.asarray(cp.folded, dtype=np.float64), mesh, hidden=False)

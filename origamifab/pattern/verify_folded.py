@@ -317,6 +317,17 @@ def tuck_vertices(cp: CreasePattern) -> np.ndarray:
     return np.flatnonzero(~on_surface)
 
 
+def outside_points(points: np.ndarray, tris: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """(winding numbers, mask): the points outside the closed triangle soup `tris`, farther than
+    tol from it (check_inside's test)."""
+    w = winding_numbers(points, tris)
+    out = w < 0.5 - 1e-9
+    if out.any():
+        still = point_triangle_distance(points[out], tris) > tol
+        out[np.flatnonzero(out)[~still]] = False
+    return w, out
+
+
 def check_inside(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, tol: float) -> FoldedCheck:
     if not is_closed(mesh):
         return FoldedCheck("inside", True, skipped="the mesh has a boundary")
@@ -324,12 +335,7 @@ def check_inside(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, tol: float) -
     tv = tuck_vertices(cp)
     if len(tv) == 0:
         return FoldedCheck("inside", True, 0.0)
-    w = winding_numbers(X[tv], tris)
-    out = w < 0.5 - 1e-9
-    if out.any():
-        dist = point_triangle_distance(X[tv[out]], tris)
-        still = dist > tol
-        out[np.flatnonzero(out)[~still]] = False
+    w, out = outside_points(X[tv], tris, tol)
     k = int(np.argmin(w))
     return FoldedCheck("inside", not out.any(), float(w[k]), f"vertex {int(tv[k])} (winding number)", int(out.sum()))
 
