@@ -4,7 +4,8 @@ tucks sunk, condition (12)'s smallest slack and failures), whether the tucks are
 (check_hidden: "no" with the failed check in the note), the folded-form checks and the preview
 render time. "isometry" is the worst relative length error of the folded form the pattern keeps
 (crease's approximate one where fold_exact refuses). Target: the bunny's design including the
-folded form within 1.5 s (on 2026-12-14, ninth session: about 32 s, 21 of them in fold_exact and 8 in the sinks).
+folded form within 1.5 s (on 2026-12-14, tenth session: about 32.5 s, 20 of them in fold_exact and 7.5 in the
+sinks).
 
 Run: /tmp/venv/bin/python tests/bench/bench_folded.py [--keep-going] [mesh names...]   (not collected
 by CI). A fold that fails stops at its first failing tuck, as the command does; with --keep-going it
