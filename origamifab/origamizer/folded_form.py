@@ -475,7 +475,9 @@ def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], pairs
 
 def _set_apart(Y: np.ndarray, coarse: np.ndarray, fine: np.ndarray, fixed_cls: np.ndarray,
                equations: tuple[np.ndarray, np.ndarray], behind: HalfSpaces, saddle: np.ndarray,
-               point_margin: np.ndarray, surface: ScaledSurface, tol: float, max_iter: int, cp: CreasePattern):
+               point_margin: np.ndarray, surface: ScaledSurface, tol: float, max_iter: int, cp: CreasePattern,
+               ) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray], list[np.ndarray], HalfSpaces, np.ndarray,
+                          np.ndarray]:
     """The folded form with the short sides that _short_sides_closed closed open again: every
     class merged there starts where its merged class is, the half-spaces and saddle rows of a
     merged class hold each of its classes, and the groups holding them are solved again with

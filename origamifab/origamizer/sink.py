@@ -231,7 +231,7 @@ def _sunk(cp: CreasePattern, mesh: PolyMesh, deep: list[tuple[int, float, float]
         f = int(iso.where.split()[1]) if iso.where.startswith("face ") else -1
         named = f >= 0 and trial.face_kind[f] == "vertex-tuck" and trial.face_element[f] in vertices
         return None, [int(trial.face_element[f])] if named else []
-    now = _shown(trial, mesh, vertices, outside)
+    now = _shown(trial, vertices, outside)
     if now[-1] > before[-1]:
         return None, []
     worse = [v for v, n in zip(vertices, now[:-1].tolist()) if n > before[v]]
@@ -301,7 +301,7 @@ class _Outside:
         return sum(self.seen[key] for key in keys)
 
 
-def _shown(cp: CreasePattern, mesh: PolyMesh, vertices: list[int], outside: _Outside) -> np.ndarray:
+def _shown(cp: CreasePattern, vertices: list[int], outside: _Outside) -> np.ndarray:
     """For each of `vertices`, how many faces of its vertex tuck cross a surface face; last, how
     many tuck points lie outside a closed mesh (pattern.verify_folded)."""
     X = np.asarray(cp.folded, dtype=np.float64)
@@ -336,7 +336,7 @@ def sink_folds(cp: CreasePattern, mesh: PolyMesh) -> tuple[CreasePattern, dict]:
         if depth[i] > h * (1 + 1e-9):  # else its border with the fins is as deep as it: (11) fails there
             deep.append((i, h))
     outside = _Outside(mesh_triangles(mesh, s)[0] if is_closed(mesh) else None)
-    shown = _shown(cp, mesh, [i for i, _ in deep], outside)
+    shown = _shown(cp, [i for i, _ in deep], outside)
     before = {**{i: int(n) for (i, _), n in zip(deep, shown[:-1])}, -1: int(shown[-1])}
     normals, _ = face_planes(mesh, s)
     fans = Topology(mesh).vertex_faces
