@@ -23,6 +23,7 @@ from typing import Iterable
 from ..errors import DesignError, UserError
 from ..mesh.polymesh import PolyMesh
 from ..pattern.crease_pattern import FOLDED_KEY, TUCKS_KEY
+from .layout import Layout
 
 
 # the default search solves about this many faces in all (bunny, 374 faces: 2 trials; a 1000-face
@@ -58,7 +59,7 @@ def flipped_tucks(mesh: PolyMesh) -> PolyMesh:
     return mesh.reversed()
 
 
-def _coarse_hint(layout) -> str:
+def _coarse_hint(layout: Layout | None) -> str:
     """Where the layout's edge tucks are far wider than the tuck proxy allows (condition (11) short
     by more than COARSE_SLACK mean edge lengths, as on an L of three plain cubes: 3.2), what to do
     about it: the tucks scale with the faces, the proxy with the solid's thickness."""

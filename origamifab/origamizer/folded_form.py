@@ -495,15 +495,16 @@ def _set_apart(Y: np.ndarray, coarse: np.ndarray, fine: np.ndarray, fixed_cls: n
         members.setdefault(a, []).append(b)
 
     def spread(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        rows = [k for k, p in enumerate(points.tolist()) for _ in members.get(p, [])]
-        return np.array(rows, dtype=np.int64), np.array([q for p in points.tolist() for q in members.get(p, [])],
-                                                        dtype=np.int64)
+        """(row, merged class) for every merged class of each row's point."""
+        found = np.array([(k, q) for k, p in enumerate(points.tolist()) for q in members.get(p, [])],
+                         dtype=np.int64).reshape(-1, 2)
+        return found[:, 0], found[:, 1]
 
     rows, points = spread(behind.point)
     behind = behind.extended(HalfSpaces(points, behind.normal[rows], behind.offset[rows], behind.scale))
     if len(saddle):
         rows, points = spread(saddle[:, 0])
-        saddle = np.vstack([saddle, np.stack([points, saddle[rows, 1]], axis=1)]) if len(rows) else saddle
+        saddle = np.vstack([saddle, np.stack([points, saddle[rows, 1]], axis=1)])
     fixed = fixed_cls.copy()
     fixed[apart] = False
     free = np.flatnonzero((np.bincount(fine, minlength=len(fine)) > 0) & ~fixed)
