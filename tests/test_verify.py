@@ -11,7 +11,7 @@ from origamifab.mesh.polymesh import PolyMesh
 from origamifab.origamizer.crease import crease
 from origamifab.pattern.crease_pattern import CreasePattern
 from origamifab.pattern.fold import to_fold_dict, write_fold
-from origamifab.pattern.verify import _trapezoid_problem, verify_file, verify_fold_dict
+from origamifab.pattern.verify import _is_sliver, _signed_area, _trapezoid_problem, verify_file, verify_fold_dict
 
 
 @pytest.fixture(scope="module")
@@ -259,3 +259,13 @@ def test_vtm_may_be_dented_only_at_a_split_digon(split, assignment):
                        face_molecule=[200, 200, 200, 100, 101 if split else 100], mesh_scale=1.0)
     failed = verify_pattern(cp, mesh).checks_failed()
     assert ("vtm-convex" in failed) == (not (split and assignment == "M"))
+
+
+@pytest.mark.parametrize("scale", [1e-5, 1.0, 300.0])
+def test_a_face_is_degenerate_by_its_shape_not_its_size(scale):
+    """A sound triangle is a face at any size (a crimp across a 1e-5 mm valley makes such faces);
+    one thinner than REL of its longest side is not, however large."""
+    equilateral = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, np.sqrt(3) / 2]]) * scale
+    sliver = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, 1e-10]]) * scale
+    assert not _is_sliver(equilateral, _signed_area(equilateral))
+    assert _is_sliver(sliver, _signed_area(sliver))

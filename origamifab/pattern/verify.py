@@ -182,6 +182,17 @@ def _signed_area(pts: np.ndarray) -> float:
     return 0.5 * sum(p[k - 1][0] * p[k][1] - p[k][0] * p[k - 1][1] for k in range(len(p)))
 
 
+def _longest_side2(pts: np.ndarray) -> float:
+    return float(np.max(np.sum((pts - np.roll(pts, 1, axis=0)) ** 2, axis=1)))
+
+
+def _is_sliver(pts: np.ndarray, area: float) -> bool:
+    """A face is degenerate when it is thinner than REL of its longest side (its corners are
+    collinear within the congruence tolerance), whatever its size: a tiny face of a sound shape
+    (a crimp across a short valley) is a face of the pattern like any other."""
+    return area <= REL * _longest_side2(pts)
+
+
 def _polygons(face_pts: list[np.ndarray]) -> np.ndarray:
     """shapely polygons of all faces at once (an empty polygon where a face is unusable)."""
     import shapely
@@ -229,7 +240,7 @@ def _check_pattern(cp: CreasePattern, mesh: PolyMesh, r: VerifyResult) -> None:
     size = float(np.max(np.ptp(V, axis=0)))
     tol = REL * size  # two vertices closer than this are one vertex left unmerged
     _check_edges(cp, r, tol)
-    face_pts, areas = _check_faces(cp, r, size)
+    face_pts, areas = _check_faces(cp, r)
     outline_area = _check_outline(cp, r, size)
     if outline_area is not None:
         total = float(sum(areas))
@@ -285,12 +296,11 @@ def _check_edges(cp: CreasePattern, r: VerifyResult, tol: float) -> None:
             r.add("fold-angle", f"edge {i}", f"assignment {a} with fold angle {angle:g}")
 
 
-def _check_faces(cp: CreasePattern, r: VerifyResult, size: float) -> tuple[list[np.ndarray], list[float]]:
+def _check_faces(cp: CreasePattern, r: VerifyResult) -> tuple[list[np.ndarray], list[float]]:
     V = cp.vertices
     edge_of = {(min(a, b), max(a, b)): i for i, (a, b) in enumerate(cp.edges)}
     uses: dict[tuple[int, int], list[int]] = defaultdict(list)
     face_pts, areas = [], []
-    min_area = 1e-14 * size * size
     for f, face in enumerate(cp.faces):
         if len(face) < 3 or min(face) < 0 or max(face) >= len(V) or len(set(face)) != len(face):
             r.add("face", f"face {f}", f"vertex list {face[:8]} is not a simple polygon of the pattern")
@@ -301,8 +311,9 @@ def _check_faces(cp: CreasePattern, r: VerifyResult, size: float) -> tuple[list[
         area = _signed_area(pts)
         if area <= 0:
             r.add("orientation", f"face {f}", f"signed area {area:.3g} mm2: clockwise seen from the front")
-        elif area <= min_area:
-            r.add("face", f"face {f}", f"zero area ({area:.3g} mm2)")
+        elif _is_sliver(pts, area):
+            r.add("face", f"face {f}", f"zero area ({area:.3g} mm2 for a longest side of "
+                  f"{np.sqrt(_longest_side2(pts)):.3g} mm)")
         face_pts.append(pts)
         areas.append(abs(area))
         for a, b in zip(face, face[1:] + face[:1]):
