@@ -92,12 +92,53 @@ def torus(around: int = 8, tube: int = 6, big: float = 2.0, small: float = 0.8) 
     return vertices, faces
 
 
+def double_torus() -> tuple[list[Vertex], list[Face]]:
+    """Genus 2: a slab one unit thick over 3 x 5 unit cells with cells (1, 1) and (1, 3) left out,
+    each square face cut into two triangles from its first corner, smoothed by one step of Loop
+    subdivision (trimesh's), its coordinates rounded to 8 decimals. The exact folded form's
+    success depends on the layout, which is sensitive to the last digits: with these, design
+    --fold exact hides every tuck; unrounded (3e-9 away), the layout found puts 80 tuck points
+    outside the solid."""
+    import numpy as np
+    import trimesh
+
+    cells = [(i, j) for i in range(3) for j in range(5) if (i, j) not in ((1, 1), (1, 3))]
+    index: dict[tuple[int, int, int], int] = {}
+    triangles = []
+    for i, j in cells:
+        cell = (i + 1, j + 1, 1)  # (the slab from (1, 1, 1) to (4, 6, 2))
+        for axis in range(3):
+            for sign in (-1, 1):
+                beside = list(cell)
+                beside[axis] += sign
+                if axis < 2 and (beside[0] - 1, beside[1] - 1) in cells:
+                    continue
+                a, b = [k for k in range(3) if k != axis]
+                base = list(cell)
+                base[axis] += sign > 0
+                corners = []
+                for da, db in ((0, 0), (1, 0), (1, 1), (0, 1)):
+                    p = list(base)
+                    p[a] += da
+                    p[b] += db
+                    corners.append((p[0], p[1], p[2]))
+                if ((a, b, axis) in ((0, 1, 2), (1, 2, 0), (2, 0, 1))) != (sign > 0):
+                    corners.reverse()  # counter-clockwise seen from outside
+                corners = [index.setdefault(p, len(index)) for p in corners]
+                triangles += [(corners[0], corners[1], corners[2]), (corners[0], corners[2], corners[3])]
+    smooth = trimesh.Trimesh(*trimesh.remesh.subdivide_loop(np.array(list(index), float), np.array(triangles)))
+    vertices = [tuple(round(float(c), 8) for c in v) for v in smooth.vertices]  # see the docstring
+    return vertices, [tuple(int(i) for i in f) for f in smooth.faces]
+
+
 EXAMPLES = {
     "bump.obj": ("8x8-quad translational Gaussian bump z = 1.5 (G(x) + G(y)), planar quads", bump),
     "saddle.obj": ("8x8-quad saddle z = (x^2 - y^2) / 8, planar quads", saddle),
     "cube.obj": ("cube of six quads, edge 2", cube),
     "octahedron.obj": ("regular octahedron, eight triangles", octahedron),
     "torus.obj": ("quad torus: a hexagon swept around the z axis in 8 steps (48 planar quads)", torus),
+    "double_torus.obj": ("double torus: a 5 x 3 slab with two holes, triangulated, one step of Loop "
+                         "subdivision (400 triangles)", double_torus),
 }
 
 

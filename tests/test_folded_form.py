@@ -482,6 +482,29 @@ def test_a_refined_genus_2_slab_has_an_exact_folded_form():
     assert check_surface(folded, folded.folded, mesh, 1e-9 * float(np.ptp(folded.folded, axis=0).max())).ok
 
 
+def test_the_double_torus_designs_with_its_tucks_hidden(tmp_path):
+    """Genus 2, end to end: examples/double_torus.obj (a slab with two holes smoothed by Loop
+    subdivision: 400 triangles, no sharp edge; the voxel slab's 450-degree saddles at the holes'
+    corners are what keep the refined slab's tucks crossing the hole walls, above). design with
+    fold="exact" writes a .fold that both verifiers accept from the file: every face isometric,
+    the surface on the mesh, every tuck vertex inside the solid and no tuck face crossing a
+    surface face (about 80 s)."""
+    from origamifab.mesh.topology import Topology
+    from origamifab.origamizer.design import design
+    from origamifab.pattern.verify import verify_file
+
+    mesh = load_mesh(EXAMPLES / "double_torus.obj")
+    assert Topology(mesh).genus == 2 and Topology(mesh).closed
+    cp, report = design(mesh, fold="exact")
+    assert report["folded_form"]["form"] == "exact" and report["folded_form"]["sunk"] > 0
+    path = tmp_path / "g2.fold"
+    write_fold(cp, path)
+    assert verify_file(path, mesh).ok
+    result = verify_folded_file(path, mesh)
+    assert result.ok and result.check("isometry").worst <= 1e-6, result.summary()
+    assert result.check("inside").ok and result.check("crossing").ok
+
+
 def test_a_mesh_too_coarse_for_its_thickness_is_told_to_split_its_faces(monkeypatch):
     """The L of three plain cubes does not fold: its edge tucks are up to 3.2 edge lengths wider
     than the tuck proxy allows (condition (11)). The refusal says so and what to do (split the

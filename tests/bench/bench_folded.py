@@ -35,7 +35,7 @@ def main(names: list[str], keep_going: bool = False) -> None:
     from origamifab.pattern.verify_folded import verify_folded
 
     print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs")
-    print(f"{'mesh':<11}{'faces':>6}{'cp verts':>9}{'design s':>9}{'fold s':>8}  {'exact':<6}"
+    print(f"{'mesh':<13}{'faces':>6}{'cp verts':>9}{'design s':>9}{'fold s':>8}  {'exact':<6}"
           f"{'isometry':>9}{'sink s':>7}{'sunk':>5}{'(12) slack':>11}{'preview s':>10}  note")
     for name in names:
         mesh = load_mesh(EXAMPLES / f"{name}.obj")
@@ -43,7 +43,7 @@ def main(names: list[str], keep_going: bool = False) -> None:
         try:
             cp, _ = design(mesh, split_10=True, split_11=True)  # the layout design --fold exact folds
         except DesignError as exc:
-            print(f"{name:<11}{mesh.n_faces:>6}{'-':>9}{time.perf_counter() - t0:>9.2f}{'-':>8}  {'-':<6}"
+            print(f"{name:<13}{mesh.n_faces:>6}{'-':>9}{time.perf_counter() - t0:>9.2f}{'-':>8}  {'-':<6}"
                   f"{'-':>9}{'-':>7}{'-':>5}{'-':>11}{'-':>10}  design fails: {str(exc)[:70]}")
             continue
         t_design = time.perf_counter() - t0
@@ -67,7 +67,7 @@ def main(names: list[str], keep_going: bool = False) -> None:
         iso = verify_folded(cp, mesh).check("isometry").worst
         with tempfile.TemporaryDirectory() as tmp:
             t_prev = render_preview(cp, Path(tmp) / "p.png")
-        print(f"{name:<11}{mesh.n_faces:>6}{len(cp.vertices):>9}{t_design:>9.2f}{t_fold:>8.2f}  {exact:<6}"
+        print(f"{name:<13}{mesh.n_faces:>6}{len(cp.vertices):>9}{t_design:>9.2f}{t_fold:>8.2f}  {exact:<6}"
               f"{iso:>9.2g}{sink[0]:>7}{sink[1]:>5}{sink[2]:>11}{t_prev:>10.2f}  {note}")
     print("target: bunny design + folded form <= 1.5 s; preview of 374 triangles: a few seconds at most")
     print("(12) slack: d'(i) - d_vert(i) in mean edge lengths after the sinks, smallest / how many vertices fail")
@@ -75,4 +75,4 @@ def main(names: list[str], keep_going: bool = False) -> None:
 
 if __name__ == "__main__":
     args = [a for a in sys.argv[1:] if a != "--keep-going"]
-    main(args or ["cube", "octahedron", "saddle", "torus", "bump", "bunny"], keep_going="--keep-going" in sys.argv[1:])
+    main(args or ["cube", "octahedron", "saddle", "torus", "bump", "double_torus", "bunny"], keep_going="--keep-going" in sys.argv[1:])
