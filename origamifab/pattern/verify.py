@@ -183,7 +183,8 @@ def _signed_area(pts: np.ndarray) -> float:
 
 
 def _longest_side2(pts: np.ndarray) -> float:
-    return float(np.max(np.sum((pts - np.roll(pts, 1, axis=0)) ** 2, axis=1)))
+    p = pts.tolist()
+    return max((p[k - 1][0] - p[k][0]) ** 2 + (p[k - 1][1] - p[k][1]) ** 2 for k in range(len(p)))
 
 
 def _is_sliver(pts: np.ndarray, area: float) -> bool:
