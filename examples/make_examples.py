@@ -95,10 +95,10 @@ def torus(around: int = 8, tube: int = 6, big: float = 2.0, small: float = 0.8) 
 def double_torus() -> tuple[list[Vertex], list[Face]]:
     """Genus 2: a slab one unit thick over 3 x 5 unit cells with cells (1, 1) and (1, 3) left out,
     each square face cut into two triangles from its first corner, smoothed by one step of Loop
-    subdivision (trimesh's), its coordinates rounded to 8 decimals. The exact folded form's
-    success depends on the layout, which is sensitive to the last digits: with these, design
-    --fold exact hides every tuck; unrounded (3e-9 away), the layout found puts 80 tuck points
-    outside the solid."""
+    subdivision (trimesh's), its coordinates rounded to 8 decimals. The layout the cut search
+    finds is sensitive to the last digits: with these, design --fold exact folds its first
+    layout; unrounded (3e-9 away), the first puts 80 tuck points outside the solid, and the design
+    folds the wider search's best instead (in twice the time)."""
     import numpy as np
     import trimesh
 
@@ -137,7 +137,7 @@ EXAMPLES = {
     "cube.obj": ("cube of six quads, edge 2", cube),
     "octahedron.obj": ("regular octahedron, eight triangles", octahedron),
     "torus.obj": ("quad torus: a hexagon swept around the z axis in 8 steps (48 planar quads)", torus),
-    "double_torus.obj": ("double torus: a 5 x 3 slab with two holes, triangulated, one step of Loop "
+    "double_torus.obj": ("double torus: a 3 x 5 slab with two holes, triangulated, one step of Loop "
                          "subdivision (400 triangles)", double_torus),
 }
 

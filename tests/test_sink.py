@@ -142,6 +142,34 @@ def test_layouts_stop_when_the_same_tuck_fails_twice_in_a_row(monkeypatch):
     assert len(calls) == EXACT_LAYOUTS and f"{EXACT_LAYOUTS} layouts failed, so no more layouts were tried" in str(failed.value)
 
 
+def test_an_exact_design_searches_wider_where_no_layout_of_the_default_search_folds(monkeypatch):
+    """Where every layout of the default search fails to fold (here the cube's one trial, its
+    fold made to fail), design(fold="exact") searches EXACT_TRIALS trials and folds the next
+    layout; given max_trials, it keeps to them and refuses."""
+    from origamifab.errors import DesignError
+    from origamifab.origamizer import design as design_module
+    from origamifab.origamizer import folded_form
+
+    monkeypatch.setattr(design_module, "DEFAULT_TRIAL_FACES", 6)  # the cube (6 faces): 1 trial
+    real, calls = folded_form.fold_exact, []
+
+    def first_fails(cp, mesh, *args, **kwargs):
+        calls.append(len(cp.vertices))
+        if len(calls) == 1:
+            raise DesignError("no exact folded form: the vertex molecule of mesh vertex 0 stays stretched")
+        return real(cp, mesh, *args, **kwargs)
+
+    monkeypatch.setattr(folded_form, "fold_exact", first_fails)
+    cp, report = design_module.design(EXAMPLES / "cube.obj", fold="exact")
+    assert len(calls) == 2 and report["folded_form"]["form"] == "exact"
+    assert report["folded_form"]["layouts_refused"] == 1
+    assert len(report["cuts_tried"]) > 1  # the wider search
+    calls.clear()
+    with pytest.raises(DesignError, match="mesh vertex 0 stays stretched"):
+        design_module.design(EXAMPLES / "cube.obj", fold="exact", max_trials=1)
+    assert len(calls) == 1
+
+
 def test_a_tuck_deeper_than_two_proxies_is_sunk_back_and_forth(monkeypatch):
     """The cube's exact fold with a tuck proxy 0.3 as deep (so vertex tucks reach to 1.7 times the
     sink depth h) and SINK_TOPS = (0.8,): every point of a sunk tuck that was beyond h is folded back

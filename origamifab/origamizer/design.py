@@ -8,7 +8,8 @@ efficiency by trial (mesh.cut_search.search_cuts): the candidate cuts are ranked
 their even rotation spread leaves (solve.rotation_margin, no LP), solved in that order (one
 pass, without holding tilted molecules), then the best valid ones are solved again holding
 them (solve.SolveOptions.hold) while trials remain; the most efficient layout that creases
-wins. A trial is one solve: the count is fixed (default_trials), never a wall-clock budget, so
+wins. A trial is one solve: the count is fixed (default_trials; for the exact folded form, up
+to EXACT_TRIALS where no layout of the default search folds), never a wall-clock budget, so
 a mesh always gives the same pattern. The report holds the figures the command prints (faces,
 molecules, sheet, efficiency, per-step times) and every condition's slack.
 """
@@ -31,6 +32,7 @@ from .layout import Layout
 DEFAULT_TRIAL_FACES = 800
 MAX_DEFAULT_TRIALS = 12
 EXACT_LAYOUTS = 3  # design(fold="exact") folds at most this many layouts (a failing one costs seconds)
+EXACT_TRIALS = MAX_DEFAULT_TRIALS  # design(fold="exact") searches this many trials where no layout of the default folds
 COARSE_SLACK = 1.0  # (11) short by more than this many edge lengths: the refusal suggests a finer mesh
 
 
@@ -38,6 +40,11 @@ def default_trials(mesh: PolyMesh) -> int:
     """How many solves the automatic cut search makes when the caller does not say:
     DEFAULT_TRIAL_FACES // faces, at least 1, at most MAX_DEFAULT_TRIALS."""
     return max(1, min(MAX_DEFAULT_TRIALS, DEFAULT_TRIAL_FACES // max(mesh.n_faces, 1)))
+
+
+def _disk_key(disk) -> tuple:
+    """What makes two cuts the same disk: the root face and the cut edges."""
+    return int(disk.root_face), tuple(sorted(tuple(e) for e in disk.cut_edges))
 
 
 def split_trials(trials: int) -> tuple[int, int]:
@@ -108,7 +115,9 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     gets condition (12)), and splits the edge molecules where (11) or (10) fails (solve's
     split_11 and split_10, unless given); a layout that does not fold exactly gives way to the next most
     efficient one (at most EXACT_LAYOUTS of them, and not after the tuck at the same mesh vertex
-    failed in two in a row), and when none folds the DesignError names the molecule of the first. flip_tucks: for
+    failed in two in a row); where every layout of the default search fails so (and neither
+    max_trials, time_budget nor a cut is given), the search goes on to EXACT_TRIALS trials for
+    more; when none folds the DesignError names the molecule of the first. flip_tucks: for
     a surface with a boundary, put the tucks on the side its face normals point to (the paper's
     Figure 20 (b)): the design of the mesh with its orientation reversed (flipped_tucks), so the
     pattern is the mirror image and its other side shows. Other keyword options go to solve (see
@@ -137,47 +146,53 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     trials = default_trials(mesh) if max_trials is None else max_trials
     crease_time = solve_time = 0.0
     molecules: dict[int, object] = {}  # id(disk) -> its molecule mesh (built to rank it)
-    made: dict[int, tuple] = {}  # id(disk) -> (disk, layout)
+    made: dict[tuple, tuple] = {}  # _disk_key(disk) -> (disk, layout)
+    solved: dict[tuple, object] = {}  # (_disk_key(disk), hold) -> its layout or its DesignError
+    tried: list[dict] = []
     # the search screens cuts in one pass and holds tilted molecules for the best ones after
     two_step = method == "lp" and "hold" not in solve_options
 
     def run_solve(disk, **extra):
+        """solve, once per disk and hold (a wider search repeats the first one's trials)."""
         nonlocal solve_time
-        ts = time.perf_counter()
-        try:
-            return solve(disk, method=method, molecules=molecules.get(id(disk)), **solve_options, **extra)
-        finally:
-            solve_time += time.perf_counter() - ts
+        key = (_disk_key(disk), extra.get("hold"))
+        if key not in solved:
+            ts = time.perf_counter()
+            try:
+                solved[key] = solve(disk, method=method, molecules=molecules.get(id(disk)), **solve_options, **extra)
+            except DesignError as exc:
+                solved[key] = exc
+            finally:
+                solve_time += time.perf_counter() - ts
+        if isinstance(solved[key], DesignError):
+            raise solved[key]
+        return solved[key]
 
     def rank(disk) -> float:
         mm = build_molecules(disk)
         molecules[id(disk)] = mm
         return rotation_margin(disk, mm)
 
-    failed: list = []  # disks that failed in the first pass where holding could change that
+    def search(trials: int) -> None:
+        """Search `trials` solves (search_cuts, then holds); every valid layout goes to `made`, the
+        trials to `tried` (a wider search replaces them)."""
+        failed: list = []  # disks that failed in the first pass where holding could change that
 
-    def score(disk) -> float:
-        """Solve one disk; its efficiency, or DesignError (the search goes on)."""
-        try:
-            layout = run_solve(disk, **({"hold": False} if two_step else {}))
-        except DesignError as exc:
-            if getattr(exc, "hold_would_change", False):
-                failed.append(disk)
-            raise
-        made[id(disk)] = (disk, layout)
-        return layout.report["efficiency"]
+        def score(disk) -> float:
+            """Solve one disk; its efficiency, or DesignError (the search goes on)."""
+            try:
+                layout = run_solve(disk, **({"hold": False} if two_step else {}))
+            except DesignError as exc:
+                if getattr(exc, "hold_would_change", False):
+                    failed.append(disk)
+                raise
+            made.setdefault(_disk_key(disk), (disk, layout))
+            return layout.report["efficiency"]
 
-    if cuts or cut_file is not None:
-        disk = cut(mesh, root=root, cuts=cuts, cut_file=cut_file)
-        timings["cut"] = time.perf_counter() - t1
-        layout = run_solve(disk)  # raises DesignError when there is no valid pattern
-        made[id(disk)] = (disk, layout)
-        tried = [{"cut_edges": len(disk.cut_edges), "valid": True}]
-    else:
         screen, holds = split_trials(trials) if two_step else (trials, 0)
         result = search_cuts(mesh, score, max_trials=screen, time_budget=time_budget, root=root, rank=rank)
-        tried = [{"cut_edges": tr.n_cut_edges, "valid": tr.efficiency is not None,
-                  "efficiency": tr.efficiency, "seconds": tr.seconds} for tr in result.trials]
+        tried[:] = [{"cut_edges": tr.n_cut_edges, "valid": tr.efficiency is not None,
+                     "efficiency": tr.efficiency, "seconds": tr.seconds} for tr in result.trials]
         # the trials left: the best layouts again, then the cuts that failed, holding tilted
         # molecules at theta = 0 where the first pass saw (9*) fail at them
         left = holds + screen - len(result.trials)
@@ -185,7 +200,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
             left = 0
         ranked = sorted(made.items(), key=lambda kv: -kv[1][1].report["efficiency"])
         again = [(key, disk) for key, (disk, layout) in ranked if layout.report.get("hold_would_change")]
-        again += [(id(disk), disk) for disk in failed]
+        again += [(_disk_key(disk), disk) for disk in failed]
         for key, disk in again[:max(left, 0)]:
             ts = time.perf_counter()
             try:
@@ -202,50 +217,76 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
             errors = [tr.error for tr in result.trials if tr.error]
             more = f" (and {len(errors) - 1} other cut(s) failed too)" if len(errors) > 1 else ""
             raise DesignError((errors[0] if errors else "no cut could be tried") + more)
-        timings["cut"] = time.perf_counter() - t1 - solve_time
+
+    if cuts or cut_file is not None:
+        disk = cut(mesh, root=root, cuts=cuts, cut_file=cut_file)
+        timings["cut"] = time.perf_counter() - t1
+        layout = run_solve(disk)  # raises DesignError when there is no valid pattern
+        made[_disk_key(disk)] = (disk, layout)
+        tried = [{"cut_edges": len(disk.cut_edges), "valid": True}]
+    else:
+        search(trials)
     if fold not in ("approximate", "exact"):
         raise UserError(f"fold={fold!r}: give 'approximate' or 'exact'")
     # the crease stage checks the whole planar crease graph (no crossing anywhere): a layout it
     # refuses is not valid either, and the next most efficient one is creased; with the exact
     # folded form, so is a layout that does not fold exactly
-    cp = best = None
     refused = []
     fold_time = 0.0
     folded: dict = {"form": "approximate"}
     last_vertex = stopped = None  # the mesh vertex of the last layout's failing tuck; why the search stopped
     fold_failures = 0
     first_unfolded = None  # the most efficient layout that creased but did not fold exactly
-    for disk, layout in sorted(made.values(), key=lambda dl: -dl[1].report["efficiency"]):
-        tc = time.perf_counter()
-        try:
-            flat = crease(layout, sheet_mm=sheet)
-        except DesignError as exc:
-            refused.append(str(exc))
-            continue
-        finally:
-            crease_time += time.perf_counter() - tc
-        if fold == "exact":
-            tf = time.perf_counter()
+    done: set[int] = set()  # id() of the layouts creased (and folded) so far
+
+    def first_that_folds() -> tuple:
+        """(pattern, layout) of the most efficient layout in `made` not tried yet that creases (and
+        folds exactly, with fold="exact"), or (None, None)."""
+        nonlocal crease_time, fold_time, folded, last_vertex, stopped, fold_failures, first_unfolded
+        for disk, layout in sorted(made.values(), key=lambda dl: -dl[1].report["efficiency"]):
+            if id(layout) in done:
+                continue
+            done.add(id(layout))
+            tc = time.perf_counter()
             try:
-                flat, folded = _fold_exactly(flat, mesh)
+                flat = crease(layout, sheet_mm=sheet)
             except DesignError as exc:
                 refused.append(str(exc))
-                fold_failures += 1
-                if first_unfolded is None:
-                    first_unfolded = layout
-                at = getattr(exc, "mesh_vertex", None)
-                if at is not None and at == last_vertex:
-                    stopped = f"the tuck at mesh vertex {at} failed in the last two"  # the mesh's, not the layout's
-                    break
-                if fold_failures >= EXACT_LAYOUTS:
-                    stopped = f"{EXACT_LAYOUTS} layouts failed"
-                    break
-                last_vertex = at
                 continue
             finally:
-                fold_time += time.perf_counter() - tf
-        cp, best = flat, layout
-        break
+                crease_time += time.perf_counter() - tc
+            if fold == "exact":
+                tf = time.perf_counter()
+                try:
+                    flat, folded = _fold_exactly(flat, mesh)
+                except DesignError as exc:
+                    refused.append(str(exc))
+                    fold_failures += 1
+                    if first_unfolded is None:
+                        first_unfolded = layout
+                    at = getattr(exc, "mesh_vertex", None)
+                    if at is not None and at == last_vertex:
+                        stopped = f"the tuck at mesh vertex {at} failed in the last two"  # the mesh's, not the layout's
+                        return None, None
+                    if fold_failures >= EXACT_LAYOUTS:
+                        stopped = f"{EXACT_LAYOUTS} layouts failed"
+                        return None, None
+                    last_vertex = at
+                    continue
+                finally:
+                    fold_time += time.perf_counter() - tf
+            return flat, layout
+        return None, None
+
+    cp, best = first_that_folds()
+    wider = fold == "exact" and max_trials is None and time_budget is None and not (cuts or cut_file is not None)
+    if cp is None and stopped is None and wider and trials < EXACT_TRIALS:
+        # every layout of the default search failed to fold (a few solves, where one fold costs
+        # tens of seconds): search wider for more (the double torus unrounded folds the 8th trial's)
+        search(EXACT_TRIALS)
+        cp, best = first_that_folds()
+    if "cut" not in timings:
+        timings["cut"] = time.perf_counter() - t1 - solve_time - crease_time - fold_time
     if cp is None:
         more = f" (and {len(refused) - 1} other layout(s) too)" if len(refused) > 1 else ""
         if stopped is not None:
