@@ -37,9 +37,9 @@ class _Jacobian:
         per_row = np.concatenate([3 * (ends >= 0).sum(axis=1), np.full(len(hs_col), 3)])
         self.indptr = np.concatenate([[0], np.cumsum(per_row)])
         cols = np.where(ends >= 0, 3 * ends, -1)[:, :, None] + np.arange(3)  # (m, 2, 3)
-        self.pair_mask = np.repeat(ends >= 0, 3, axis=1)  # (m, 6): which of the six entries exist
+        self.pair_entries = np.flatnonzero(np.repeat(ends >= 0, 3, axis=1))  # which of each row's six exist
         hs_cols = 3 * hs_col[:, None] + np.arange(3)
-        self.indices = np.concatenate([cols.reshape(len(P), 6)[self.pair_mask], hs_cols.ravel()])
+        self.indices = np.concatenate([cols.reshape(-1)[self.pair_entries], hs_cols.ravel()])
         self.shape = (len(P) + len(hs_col), 3 * n_free)
         self.rows = np.repeat(np.arange(self.shape[0]), per_row)  # the row of every entry
         self.products: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # for banded_gram()
@@ -48,7 +48,7 @@ class _Jacobian:
         """The nonzero entries, row by row, at lengths D, L (targets d); hs_values (k, 3): each
         half-space row."""
         g = D / (L * d)[:, None]
-        pair = np.concatenate([g, -g], axis=1)[self.pair_mask]
+        pair = np.concatenate([g, -g], axis=1).take(self.pair_entries)
         return np.concatenate([pair, hs_values.ravel()])
 
     def dense(self, data: np.ndarray) -> np.ndarray:
@@ -75,13 +75,13 @@ class _Jacobian:
             self.products = (tuple(np.concatenate(a) for a in zip(*products)) if products
                              else (np.zeros(0, dtype=np.int64),) * 3)
         p, q, flat = self.products
-        ab = np.bincount(flat, weights=data[p] * data[q], minlength=(band + 1) * n)
-        g = np.bincount(self.indices, weights=data * r[self.rows], minlength=n)
+        ab = np.bincount(flat, weights=data.take(p) * data.take(q), minlength=(band + 1) * n)
+        g = np.bincount(self.indices, weights=data * r.take(self.rows), minlength=n)
         return ab.reshape(band + 1, n), g
 
     def times(self, data: np.ndarray, x: np.ndarray) -> np.ndarray:
         """J x."""
-        return np.bincount(self.rows, weights=data * x[self.indices], minlength=self.shape[0])
+        return np.bincount(self.rows, weights=data * x.take(self.indices), minlength=self.shape[0])
 
 
 def _band_order(P: np.ndarray, free: np.ndarray, n_points: int) -> tuple[np.ndarray, int]:
@@ -163,6 +163,8 @@ def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.n
     def residual(Y):
         D = Y[first] - Y[second]
         L = np.maximum(np.sqrt(np.einsum("ij,ij->i", D, D)), 1e-300)
+        if not len(hs):
+            return (L - d) / d, D, L
         over = (np.einsum("ij,ij->i", hs_plane, Y[hs_point]) - hs_offset) / behind.scale
         return np.concatenate([(L - d) / d, np.maximum(over, 0.0)]), D, L
 
@@ -179,7 +181,7 @@ def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.n
     lam, nu = 1e-3, 2.0
     checkpoint = cost
     data, A, g = normal_equations(r, D, L)  # refreshed after every accepted step only
-    diagonal = float(A[band].mean()) or 1.0
+    diagonal = float(A[band].sum()) / n or 1.0
     worst = float(np.abs(r).max())
     scale, scaled = A[band].copy(), False
     for it in range(max_iter):
@@ -193,7 +195,7 @@ def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.n
         damped = A.copy()  # A + lam * D, symmetric positive definite: banded Cholesky
         if scaled:  # D: the largest diagonal of A seen so far, at least its mean (Marquardt)
             scale = np.maximum(scale, A[band])
-            damped[band] += lam * np.maximum(scale, float(scale.mean()) or 1.0)
+            damped[band] += lam * np.maximum(scale, float(scale.sum()) / n or 1.0)
         else:  # D = mean(diag A) I
             damped[band] += lam * diagonal
         _, step, info = dpbsv(damped, -g, lower=0, overwrite_ab=1, overwrite_b=0)
@@ -203,15 +205,14 @@ def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.n
         Y[free] += step.reshape(-1, 3)
         rn, Dn, Ln = residual(Y)
         cn = float(rn @ rn)
-        Js = structure.times(data, step)
-        predicted = -float(2 * g @ step + Js @ Js)
         if cn < cost:
-            rho = (cost - cn) / max(predicted, 1e-300)
+            Js = structure.times(data, step)
+            rho = (cost - cn) / max(-float(2 * g @ step + Js @ Js), 1e-300)  # actual / predicted gain
             X, r, D, L, cost = Y, rn, Dn, Ln, cn
             lam = max(lam * max(1 / 3, 1 - (2 * rho - 1) ** 3), 1e-9)
             nu = 2.0
             data, A, g = normal_equations(r, D, L)
-            diagonal = float(A[band].mean()) or 1.0
+            diagonal = float(A[band].sum()) / n or 1.0
             worst = float(np.abs(r).max())
         else:
             lam *= nu
