@@ -121,13 +121,15 @@ class _Sink:
         done here (the lists may then hold new points: the caller drops this _Sink)."""
         z = (self.X - origin) @ axis
         p = h - top
-        deepest = max(float(z[self.faces[f]].max()) for f in self.tuck.get(i, []))
+        live = list(self.tuck.get(i, []))  # the faces the next plane may cross: those beyond the last
+        deepest = float(z[list(chain.from_iterable(self.faces[f] for f in live))].max())
         planes = max(1, int(np.ceil((deepest - h) / p)))
         if planes > MAX_PLANES:
             return False
         shared = self._shared(i)
         for n in range(planes):
-            if not self._split(i, z, h + n * p, shared):
+            live = self._split(i, z, h + n * p, shared, live)
+            if live is None:
                 return False
             z = (self.X - origin) @ axis  # with the points the split added
         mine = sorted({v for f in self.tuck[i] for v in self.faces[f]})
@@ -146,21 +148,25 @@ class _Sink:
             self.edges[k] = edge
         self.number[(min(edge), max(edge))] = k
 
-    def _split(self, i: int, z: np.ndarray, h: float, shared: np.ndarray) -> bool:
-        """Split vertex i's tuck faces that the plane at depth h (z: every point's depth) crosses
-        along it, with a new crease there; False when the plane does not cut the part of the tuck
-        beyond it off from the rest (a corner beyond it is one of `shared`, _shared), or crosses
-        one of its faces more than once."""
+    def _split(self, i: int, z: np.ndarray, h: float, shared: np.ndarray, faces: list[int]) -> list[int] | None:
+        """Split those of vertex i's tuck faces `faces` (the others lie on this side of the plane)
+        that the plane at depth h (z: every point's depth) crosses along it, with a new crease
+        there; return the faces beyond the plane after it (for a deeper plane), or None when the
+        plane does not cut the part of the tuck beyond it off from the rest (a corner beyond it is
+        one of `shared`, _shared), or crosses one of its faces more than once."""
         eps = SIDE_REL * max(h, 1e-300)
-        side = np.where(z > h + eps, 1, np.where(z < h - eps, -1, 0))
-        if (side[shared] > 0).any():
-            return False
-        faces = self.tuck[i]
+        if (z[shared] > h + eps).any():
+            return None
+        if not faces:
+            return []
         sizes = np.array([len(self.faces[f]) for f in faces])
         corners = np.fromiter(chain.from_iterable(self.faces[f] for f in faces), dtype=np.int64, count=int(sizes.sum()))
         starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
-        across = (np.maximum.reduceat(side[corners], starts) > 0) & (np.minimum.reduceat(side[corners], starts) < 0)
-        side = side.tolist()
+        zc = z[corners]
+        at = np.where(zc > h + eps, 1, np.where(zc < h - eps, -1, 0))  # each corner's side of the plane
+        beyond = np.maximum.reduceat(at, starts) > 0
+        across = beyond & (np.minimum.reduceat(at, starts) < 0)
+        side = dict(zip(corners.tolist(), at.tolist()))  # the tuck's points only, not the pattern's
         cut: dict[tuple[int, int], int] = {}  # edge (a < b) crossed by the plane -> its new point
         pieces: dict[int, tuple[list[int], list[int]]] = {}
         added: list[np.ndarray] = []  # the folded positions of the new points
@@ -176,17 +182,17 @@ class _Sink:
                         self.V.append(tuple((1 - t) * np.asarray(self.V[a]) + t * np.asarray(self.V[b])))
                         cut[key] = len(self.V) - 1
                         added.append((1 - t) * self.X[a] + t * self.X[b])
-                        side.append(0)
+                        side[cut[key]] = 0
                     ring.append(cut[key])
             ring_side = [side[v] for v in ring]
             on = [k for k, s in enumerate(ring_side) if s == 0]
             signs = [s for s in ring_side if s != 0]
             if sum(s != t for s, t in zip(signs, signs[1:] + signs[:1])) != 2 or len(on) != 2:
-                return False  # the plane crosses this face more than once
+                return None  # the plane crosses this face more than once
             k0, k1 = on
             part1, part2 = ring[k0:k1 + 1], ring[k1:] + ring[:k0 + 1]
             if len(part1) < 3 or len(part2) < 3:
-                return False
+                return None
             pieces[f] = (part1, part2) if all(side[v] >= 0 for v in part1) else (part2, part1)
         if added:
             self.X = np.vstack([self.X, np.array(added)])
@@ -198,9 +204,11 @@ class _Sink:
             self._edge(len(self.edges), (p, b))
             self.assignment.append(self.assignment[e])
             self.angle.append(self.angle[e])
+        later = np.asarray(faces)[beyond & ~across].tolist()  # wholly beyond
         for f, (outer, inner) in pieces.items():
             self.faces[f] = inner
             self.tuck[i].append(len(self.faces))
+            later.append(len(self.faces))
             self.faces.append(outer)
             self.kind.append(self.kind[f])
             self.element.append(self.element[f])
@@ -209,7 +217,7 @@ class _Sink:
             self._edge(len(self.edges), (outer[0], outer[-1]))
             self.assignment.append("U")
             self.angle.append(0.0)
-        return True
+        return later
 
 
 def _sunk(cp: CreasePattern, mesh: PolyMesh, deep: list[tuple[int, float, float]], origin: np.ndarray,
