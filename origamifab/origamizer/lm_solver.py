@@ -20,7 +20,7 @@ import numpy as np
 
 
 MAX_ITER = 20000  # Levenberg-Marquardt steps per solve (slow near flat crimps; a stalled one stops sooner)
-TOL = 1e-8  # the solver stops at this largest relative length residual
+TOL = 1e-7  # the solver stops at this largest relative length residual
 RESTART_NFEV = 2000  # dogleg evaluations per random start
 STALL_STEPS = 200  # a solve that gains less than 1% in this many steps has stalled
 CRAWL = 0.3  # one whose cost stays above this fraction of what it was STALL_STEPS steps before crawls (below)
