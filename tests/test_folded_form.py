@@ -565,14 +565,13 @@ def test_levenberg_marquardt_reaches_the_least_squares_point(seed):
         assert ours[free[0], 2] < unheld[free[0], 2]
 
 
-def _crimp_vertex(assignment: list[str]) -> "CreasePattern":
+def _crimp_vertex(assignment: list[str], ends=((-1.0, 0.0), (0.3, 1.0), (1.0, 0.0), (0.3, -1.0))) -> "CreasePattern":
     """A flat-folded degree-4 vertex as a flat crimp leaves it: a straight valley through the
     centre (edges 0 and 2) and a crimp crease with its mirror image (edges 1 and 3), all at 180
-    degrees, ending on the outline of a square."""
+    degrees, ending on the outline of a square (at `ends`, on its sides, in this order round it)."""
     from origamifab.pattern.crease_pattern import CreasePattern
 
     c = np.array([0.0, 0.0])
-    ends = [(-1.0, 0.0), (0.3, 1.0), (1.0, 0.0), (0.3, -1.0)]  # on the square's sides
     corners = [(-1.0, 1.0), (1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)]
     vertices = np.vstack([c, ends, corners])
     outline = [1, 5, 2, 6, 3, 7, 4, 8]  # round the square, through the crease ends
@@ -595,6 +594,21 @@ def test_maekawa_check_refuses_a_flat_vertex_with_four_valleys():
     fixed = flat_crimp_signs(four, four.assignment, np.abs(np.abs(four.fold_angle) - 180) < 1e-9)
     assert fixed[0] == fixed[2] == "V" and sorted(fixed[1:4:2]) == ["M", "V"]
     assert check_maekawa(_crimp_vertex(fixed[:4])).ok
+
+
+def test_a_vertex_folded_flat_in_quarters_gets_one_mountain():
+    """Four valleys on two lines crossing at right angles, all folded flat (the bunny's three
+    Maekawa failures): flat_crimp_signs turns one of them into a mountain and Maekawa holds; on
+    two lines crossing at 60 degrees (which cannot fold flat so) it changes nothing."""
+    from origamifab.origamizer.folded_form import flat_crimp_signs
+    from origamifab.pattern.verify_folded import check_maekawa
+
+    for ends, turned in [(((-1.0, 0.0), (0.0, 1.0), (1.0, 0.0), (0.0, -1.0)), 1),
+                         (((-1.0, 0.0), (0.5774, 1.0), (1.0, 0.0), (-0.5774, -1.0)), 0)]:
+        cross = _crimp_vertex(["V"] * 4, ends)
+        fixed = flat_crimp_signs(cross, cross.assignment, np.abs(np.abs(cross.fold_angle) - 180) < 1e-9)
+        assert fixed[:4].count("M") == turned and fixed[4:] == ["B"] * 8
+        assert check_maekawa(_crimp_vertex(fixed[:4], ends)).ok == bool(turned)
 
 
 def test_flat_crimp_pairs_of_the_saddle_get_a_mountain(monkeypatch):

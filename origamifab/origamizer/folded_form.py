@@ -753,8 +753,11 @@ def flat_crimp_signs(cp: CreasePattern, assignment: list[str], flat: np.ndarray)
     pair must be a mountain (the two layers face opposite ways). The first of the pair,
     counter-clockwise after the line, whose other end is not itself a fully flat vertex is made
     the mountain (where both ends are, nothing is changed: the flip would have to run on along
-    the lines). Which layer lies on top is not computed, so this is the local choice, not a
-    checked layer order; check_maekawa counts what is left."""
+    the lines). Likewise at a vertex of degree 4 with all four valleys on two lines crossing at
+    right angles (the sheet folded flat in quarters: the bunny's three and the double torus's
+    two Maekawa failures), the first of the four, counter-clockwise, whose other end is not fully
+    flat. Which layer lies on top is not computed, so this is the local choice, not a checked
+    layer order; check_maekawa counts what is left."""
     out = list(assignment)
     V = cp.vertices
     around: dict[int, list[int]] = {}
@@ -773,11 +776,17 @@ def flat_crimp_signs(cp: CreasePattern, assignment: list[str], flat: np.ndarray)
         folded, ends = [folded[k] for k in order], [ends[k] for k in order]
         u = d[order] / np.linalg.norm(d[order], axis=1)[:, None]
         lines = [k for k in range(2) if u[k] @ u[k + 2] < -1 + 1e-9]  # creases k, k + 2 on one line
-        if len(lines) != 1:
-            continue  # no straight line through v, or two crossing: not a crimp pair
-        # the pair's crease whose other end is not itself fully flat (flipping one that is would
+        if len(lines) == 1:
+            choices = [lines[0] + 1, (lines[0] + 3) % 4]  # the crimp pair
+        elif len(lines) == 2 and abs(u[0] @ u[1]) < 1e-9:
+            # two lines crossing at right angles: the sheet folded flat in quarters, where the
+            # second fold turns one half of its line over (any one of the four creases)
+            choices = [0, 1, 2, 3]
+        else:
+            continue  # no straight line through v, or two at another angle: not folded flat so
+        # the first crease whose other end is not itself fully flat (flipping one that is would
         # break Maekawa, or a straight valley, there)
-        pair = [k for k in (lines[0] + 1, (lines[0] + 3) % 4) if not all_flat[ends[k]]]
+        pair = [k for k in choices if not all_flat[ends[k]]]
         if pair:
             out[folded[pair[0]]] = "M"
     return out
