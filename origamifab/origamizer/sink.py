@@ -81,16 +81,22 @@ def tuck_depths(cp: CreasePattern, X: np.ndarray, axis: np.ndarray, origin: np.n
 
 
 class _Sink:
-    """One vertex's sink on a copy of the pattern's lists (vertices, folded points, faces, edges)."""
+    """One vertex's sink on a copy of the pattern (vertices, folded points, faces, edges): what a
+    split adds or changes is kept beside the pattern's own arrays, which are not copied (a trial
+    costs what its tucks do, not what the pattern does: the double torus makes 63)."""
 
     def __init__(self, cp: CreasePattern, X: np.ndarray) -> None:
-        self.V = [tuple(p) for p in cp.vertices.tolist()]
+        self.V, self.new_points = cp.vertices, []  # the pattern's points; those the splits add
         self.X = X.copy()
-        self.faces = [list(f) for f in cp.faces]
+        self.faces = list(cp.faces)  # a split puts new lists in, it never changes one
         self.kind, self.element = list(cp.face_kind), list(cp.face_element)
         self.molecule = None if cp.face_molecule is None else list(cp.face_molecule)
-        self.edges = [tuple(e) for e in cp.edges.tolist()]
-        self.number = {(min(a, b), max(a, b)): k for k, (a, b) in enumerate(self.edges)}  # edge -> index
+        self.E, self.new_edges, self.changed = cp.edges, [], {}  # the pattern's edges; added; index -> changed
+        lo, hi = cp.edges.min(axis=1).astype(np.int64), cp.edges.max(axis=1).astype(np.int64)
+        keys = (lo << 32) | hi
+        self.by_key = np.argsort(keys, kind="stable")
+        self.keys = keys[self.by_key]
+        self.number: dict[tuple[int, int], int] = {}  # edge (a < b) -> index, for the edges set here
         self.assignment = list(cp.assignment)
         self.angle = list(cp.fold_angle.tolist())
         self.tuck: dict[int, list[int]] = {}  # mesh vertex -> the faces of its tuck
@@ -104,9 +110,33 @@ class _Sink:
         self.shared[corners[shared]] = True
 
     def pattern(self, cp: CreasePattern) -> CreasePattern:
-        return replace(cp, vertices=np.array(self.V), edges=np.array(self.edges), assignment=self.assignment,
+        edges = self.E.copy()
+        if self.changed:
+            edges[list(self.changed)] = list(self.changed.values())
+        if self.new_edges:
+            edges = np.vstack([edges, np.array(self.new_edges, dtype=edges.dtype)])
+        vertices = np.vstack([self.V, np.array(self.new_points)]) if self.new_points else self.V
+        return replace(cp, vertices=vertices, edges=edges, assignment=self.assignment,
                        fold_angle=np.array(self.angle), faces=self.faces, face_kind=self.kind,
                        face_element=self.element, face_molecule=self.molecule, folded=self.X)
+
+    def _point(self, a: int) -> np.ndarray:
+        return self.V[a] if a < len(self.V) else self.new_points[a - len(self.V)]
+
+    def _n_edges(self) -> int:
+        return len(self.E) + len(self.new_edges)
+
+    def _index(self, key: tuple[int, int]) -> int:
+        """The index of edge `key` (a < b)."""
+        if key in self.number:
+            return self.number[key]
+        k = int(np.searchsorted(self.keys, (key[0] << 32) | key[1]))
+        return int(self.by_key[k])
+
+    def _edge_at(self, k: int) -> tuple[int, int]:
+        if k in self.changed:
+            return self.changed[k]
+        return tuple(self.E[k].tolist()) if k < len(self.E) else self.new_edges[k - len(self.E)]
 
     def _shared(self, i: int) -> np.ndarray:
         """The corners of vertex i's tuck that are corners of another face too."""
@@ -141,11 +171,13 @@ class _Sink:
         return True
 
     def _edge(self, k: int, edge: tuple[int, int]) -> None:
-        """Set edge k (k = len(edges): append it)."""
-        if k == len(self.edges):
-            self.edges.append(edge)
+        """Set edge k (k = the number of edges: append it)."""
+        if k == self._n_edges():
+            self.new_edges.append(edge)
+        elif k < len(self.E):
+            self.changed[k] = edge
         else:
-            self.edges[k] = edge
+            self.new_edges[k - len(self.E)] = edge
         self.number[(min(edge), max(edge))] = k
 
     def _split(self, i: int, z: np.ndarray, h: float, shared: np.ndarray, faces: list[int]) -> list[int] | None:
@@ -179,8 +211,8 @@ class _Sink:
                     key = (a, b) if a < b else (b, a)
                     if key not in cut:
                         t = (h - z[a]) / (z[b] - z[a])
-                        self.V.append(tuple((1 - t) * np.asarray(self.V[a]) + t * np.asarray(self.V[b])))
-                        cut[key] = len(self.V) - 1
+                        self.new_points.append((1 - t) * self._point(a) + t * self._point(b))
+                        cut[key] = len(self.V) + len(self.new_points) - 1
                         added.append((1 - t) * self.X[a] + t * self.X[b])
                         side[cut[key]] = 0
                     ring.append(cut[key])
@@ -198,10 +230,10 @@ class _Sink:
             self.X = np.vstack([self.X, np.array(added)])
         # commit: split the crossed edges and faces, add the creases on the plane
         for key, p in cut.items():
-            e = self.number.pop(key)
-            a, b = self.edges[e]
+            e = self._index(key)  # (key is no side of a face after this: it is not looked up again)
+            a, b = self._edge_at(e)
             self._edge(e, (a, p))
-            self._edge(len(self.edges), (p, b))
+            self._edge(self._n_edges(), (p, b))
             self.assignment.append(self.assignment[e])
             self.angle.append(self.angle[e])
         later = np.asarray(faces)[beyond & ~across].tolist()  # wholly beyond
@@ -214,7 +246,7 @@ class _Sink:
             self.element.append(self.element[f])
             if self.molecule is not None:
                 self.molecule.append(self.molecule[f])
-            self._edge(len(self.edges), (outer[0], outer[-1]))
+            self._edge(self._n_edges(), (outer[0], outer[-1]))
             self.assignment.append("U")
             self.angle.append(0.0)
         return later
@@ -234,7 +266,10 @@ def _sunk(cp: CreasePattern, mesh: PolyMesh, deep: list[tuple[int, float, float]
             return None, [i]
     trial = step.pattern(cp)  # its fold angles and assignments: sink_folds, once at the end
     vertices = sorted({i for i, _, _ in deep})
-    iso = check_isometry(trial, trial.folded, rel_tol=ISOMETRY_TOL)
+    # the sinks move points of their own tucks only (_split refuses a plane with a shared point
+    # beyond it), so only those faces can have changed
+    changed = np.concatenate([step.tuck[i] for i in vertices])
+    iso = check_isometry(trial, trial.folded, rel_tol=ISOMETRY_TOL, among=changed)
     if not iso.ok:
         f = int(iso.where.split()[1]) if iso.where.startswith("face ") else -1
         named = f >= 0 and trial.face_kind[f] == "vertex-tuck" and trial.face_element[f] in vertices

@@ -281,8 +281,16 @@ def _where_face(cp: CreasePattern, f: int) -> str:
     return f"face {f} ({kind}, {what} {el})"
 
 
-def check_isometry(cp: CreasePattern, X: np.ndarray, rel_tol: float = REL_TOL) -> FoldedCheck:
-    pairs, owner = face_pairs(cp.faces)
+def check_isometry(cp: CreasePattern, X: np.ndarray, rel_tol: float = REL_TOL,
+                   among: np.ndarray | None = None) -> FoldedCheck:
+    """Every pair of corners of every face (of the faces `among`, indices, where given) as long
+    folded as on the sheet, within rel_tol relative."""
+    if among is None:
+        pairs, owner = face_pairs(cp.faces)
+    else:
+        among = np.asarray(among, dtype=np.int64)
+        pairs, local = face_pairs([cp.faces[f] for f in among.tolist()])
+        owner = among[local]
     d2 = np.linalg.norm(cp.vertices[pairs[:, 0]] - cp.vertices[pairs[:, 1]], axis=1)
     d3 = np.linalg.norm(X[pairs[:, 0]] - X[pairs[:, 1]], axis=1)
     err = np.abs(d3 - d2) / np.maximum(d2, 1e-300)
