@@ -4,8 +4,8 @@ tucks sunk, condition (12)'s smallest slack and failures), whether the tucks are
 (check_hidden: "no" with the failed check in the note), the folded-form checks and the preview
 render time. "isometry" is the worst relative length error of the folded form the pattern keeps
 (crease's approximate one where fold_exact refuses). Target: the bunny's design including the
-folded form within 1.5 s (on 2026-12-14, tenth session: about 32.5 s, 20 of them in fold_exact and 7.5 in the
-sinks).
+folded form within 1.5 s (on 2026-12-14, eleventh session: about 26.4 s, 2.5 of them in the layout, 18.2 in
+fold_exact and 5.7 in the sinks; the tenth session's 32.5 s had 20 and 7.5).
 
 Run: /tmp/venv/bin/python tests/bench/bench_folded.py [--keep-going] [mesh names...]   (not collected
 by CI). A fold that fails stops at its first failing tuck, as the command does; with --keep-going it
@@ -36,7 +36,7 @@ def main(names: list[str], keep_going: bool = False) -> None:
 
     print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs")
     print(f"{'mesh':<13}{'faces':>6}{'cp verts':>9}{'design s':>9}{'fold s':>8}  {'exact':<6}"
-          f"{'isometry':>9}{'sink s':>7}{'sunk':>5}{'(12) slack':>11}{'preview s':>10}  note")
+          f"{'isometry':>9}{'sink s':>7}{'sunk':>5}{'(12) slack':>13}{'preview s':>10}  note")
     for name in names:
         mesh = load_mesh(EXAMPLES / f"{name}.obj")
         t0 = time.perf_counter()
@@ -44,7 +44,7 @@ def main(names: list[str], keep_going: bool = False) -> None:
             cp, _ = design(mesh, split_10=True, split_11=True)  # the layout design --fold exact folds
         except DesignError as exc:
             print(f"{name:<13}{mesh.n_faces:>6}{'-':>9}{time.perf_counter() - t0:>9.2f}{'-':>8}  {'-':<6}"
-                  f"{'-':>9}{'-':>7}{'-':>5}{'-':>11}{'-':>10}  design fails: {str(exc)[:70]}")
+                  f"{'-':>9}{'-':>7}{'-':>5}{'-':>13}{'-':>10}  design fails: {str(exc)[:70]}")
             continue
         t_design = time.perf_counter() - t0
         t1 = time.perf_counter()
@@ -68,7 +68,7 @@ def main(names: list[str], keep_going: bool = False) -> None:
         with tempfile.TemporaryDirectory() as tmp:
             t_prev = render_preview(cp, Path(tmp) / "p.png")
         print(f"{name:<13}{mesh.n_faces:>6}{len(cp.vertices):>9}{t_design:>9.2f}{t_fold:>8.2f}  {exact:<6}"
-              f"{iso:>9.2g}{sink[0]:>7}{sink[1]:>5}{sink[2]:>11}{t_prev:>10.2f}  {note}")
+              f"{iso:>9.2g}{sink[0]:>7}{sink[1]:>5}{sink[2]:>13}{t_prev:>10.2f}  {note}")
     print("target: bunny design + folded form <= 1.5 s; preview of 374 triangles: a few seconds at most")
     print("(12) slack: d'(i) - d_vert(i) in mean edge lengths after the sinks, smallest / how many vertices fail")
 
