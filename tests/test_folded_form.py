@@ -565,6 +565,17 @@ def test_levenberg_marquardt_reaches_the_least_squares_point(seed):
         assert ours[free[0], 2] < unheld[free[0], 2]
 
 
+def test_a_crawling_solve_counts_the_windows_it_still_needs():
+    """lm_solver._windows_to, the count by which Levenberg-Marquardt stops a crawling solve whose
+    windows left would not fit in its steps left: a cost that fell tenfold in the last
+    STALL_STEPS steps needs five more such windows from 1e-3 to 1e-8, and none once it is there."""
+    from origamifab.origamizer.lm_solver import _windows_to
+
+    assert _windows_to(1e-8, 1e-3, 1e-2) == pytest.approx(5.0)
+    assert _windows_to(1e-8, 1e-9, 1e-2) == 0.0
+    assert 750 < _windows_to(1e-14, 0.97e-4, 1e-4) < 760  # 3% a window (the bunny's slowest failing solve)
+
+
 def _crimp_vertex(assignment: list[str], ends=((-1.0, 0.0), (0.3, 1.0), (1.0, 0.0), (0.3, -1.0))) -> "CreasePattern":
     """A flat-folded degree-4 vertex as a flat crimp leaves it: a straight valley through the
     centre (edges 0 and 2) and a crimp crease with its mirror image (edges 1 and 3), all at 180

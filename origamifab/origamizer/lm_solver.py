@@ -24,6 +24,7 @@ TOL = 1e-7  # the solver stops at this largest relative length residual
 RESTART_NFEV = 2000  # dogleg evaluations per random start
 STALL_STEPS = 200  # a solve that gains less than 1% in this many steps has stalled
 CRAWL = 0.3  # one whose cost stays above this fraction of what it was STALL_STEPS steps before crawls (below)
+HOPELESS = 10.0  # a crawling solve that needs this many times its steps left at its last window's rate stops
 
 
 class _Jacobian:
@@ -190,6 +191,8 @@ def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.n
         if it and it % STALL_STEPS == 0:
             if cost > 0.99 * checkpoint:  # stalled: less than 1% better in STALL_STEPS steps
                 break
+            if scaled and _windows_to(tol * tol, cost, checkpoint) * STALL_STEPS > HOPELESS * (max_iter - it):
+                break  # crawling far too slowly to reach tol in the steps left
             scaled = scaled or cost > CRAWL * checkpoint
             checkpoint = cost
         damped = A.copy()  # A + lam * D, symmetric positive definite: banded Cholesky
@@ -220,6 +223,15 @@ def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.n
             if lam > 1e12:
                 break
     return X, r[: len(P)]
+
+
+def _windows_to(goal: float, cost: float, before: float) -> float:
+    """How many more STALL_STEPS windows a solve whose cost went from `before` to `cost` in the
+    last one needs to reach `goal` at that rate. A crawling solve that needs more than HOPELESS
+    times its steps left stops: the bunny's fold 18.5 -> 16.3 s, with the same result, and none
+    of its 928 recorded solves lost; at 1 x its steps left, a height field's tuck that crawls out
+    of a local minimum in the default budget (test_folded_form) was stopped first."""
+    return float(np.log(max(goal, 1e-300) / cost) / np.log(cost / before)) if cost > goal else 0.0
 
 
 def dogleg_lengths(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.ndarray,
