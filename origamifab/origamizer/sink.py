@@ -130,7 +130,10 @@ class _Sink:
         """The index of edge `key` (a < b)."""
         if key in self.number:
             return self.number[key]
-        k = int(np.searchsorted(self.keys, (key[0] << 32) | key[1]))
+        q = (key[0] << 32) | key[1]
+        k = int(np.searchsorted(self.keys, q))
+        if k == len(self.keys) or self.keys[k] != q:
+            raise KeyError(f"{key} is no edge of the pattern")
         return int(self.by_key[k])
 
     def _edge_at(self, k: int) -> tuple[int, int]:
