@@ -144,7 +144,7 @@ def test_layouts_stop_when_the_same_tuck_fails_twice_in_a_row(monkeypatch):
 
 def test_an_exact_design_searches_wider_where_no_layout_of_the_default_search_folds(monkeypatch):
     """Where every layout of the default search fails to fold (here the cube's one trial, its
-    fold made to fail), design(fold="exact") searches EXACT_TRIALS trials and folds the next
+    fold made to fail), design(fold="exact") searches WIDER_TRIALS trials and folds the next
     layout; given max_trials, it keeps to them and refuses."""
     from origamifab.errors import DesignError
     from origamifab.origamizer import design as design_module

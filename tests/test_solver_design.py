@@ -116,6 +116,33 @@ def test_bunny_designs_and_verifies(tmp_path):
             assert entry["min_slack"] >= -1e-9, key
 
 
+def test_a_default_search_without_a_valid_layout_searches_wider():
+    """The double torus smoothed in memory (its digits not the example's): the default search's
+    2 trials give no valid layout ((9o) fails at a boundary molecule), so design searches
+    WIDER_TRIALS and finds one; with max_trials=2 given, it keeps to them and refuses."""
+    import numpy as np
+    import trimesh
+
+    from origamifab.errors import DesignError
+    from origamifab.mesh.polymesh import PolyMesh
+    from origamifab.origamizer.design import WIDER_TRIALS, default_trials, design
+    from origamifab.pattern.fold import to_fold_dict
+    from origamifab.pattern.verify import verify_fold_dict
+    from test_cut import double_torus
+
+    slab = double_torus()
+    tris = [(f[0], f[k], f[k + 1]) for f in slab.faces for k in (1, 2)]
+    vertices, faces = trimesh.remesh.subdivide_loop(slab.vertices, np.array(tris), iterations=1)
+    mesh = PolyMesh(vertices, [tuple(int(v) for v in f) for f in faces], name="smooth double torus")
+    assert default_trials(mesh) == 2
+    with pytest.raises(DesignError, match="no valid layout"):
+        design(mesh, max_trials=2)
+    cp, report = design(mesh)
+    assert 2 < len(report["cuts_tried"]) <= WIDER_TRIALS
+    result = verify_fold_dict(to_fold_dict(cp), mesh)
+    assert result.ok, result.summary()
+
+
 def test_a_genus_two_slab_designs_end_to_end(tmp_path):
     """A closed surface of genus 2 (a 5 x 3 slab with two holes): cut to a disk through both
     handles, solved, creased, written, and accepted by the independent verifier."""

@@ -8,9 +8,9 @@ efficiency by trial (mesh.cut_search.search_cuts): the candidate cuts are ranked
 their even rotation spread leaves (solve.rotation_margin, no LP), solved in that order (one
 pass, without holding tilted molecules), then the best valid ones are solved again holding
 them (solve.SolveOptions.hold) while trials remain; the most efficient layout that creases
-wins. A trial is one solve: the count is fixed (default_trials; for the exact folded form, up
-to EXACT_TRIALS where no layout of the default search folds), never a wall-clock budget, so
-a mesh always gives the same pattern. The report holds the figures the command prints (faces,
+wins. A trial is one solve: the count is fixed (default_trials; WIDER_TRIALS where the default
+search gives no valid layout, or with the exact folded form none that folds), never a
+wall-clock budget, so a mesh always gives the same pattern. The report holds the figures the command prints (faces,
 molecules, sheet, efficiency, per-step times) and every condition's slack.
 """
 
@@ -32,7 +32,7 @@ from .layout import Layout
 DEFAULT_TRIAL_FACES = 800
 MAX_DEFAULT_TRIALS = 12
 EXACT_LAYOUTS = 3  # design(fold="exact") folds at most this many layouts (a failing one costs seconds)
-EXACT_TRIALS = MAX_DEFAULT_TRIALS  # design(fold="exact") searches this many trials where no layout of the default folds
+WIDER_TRIALS = MAX_DEFAULT_TRIALS  # trials of the wider search, where the default one gives no layout (that folds)
 COARSE_SLACK = 1.0  # (11) short by more than this many edge lengths: the refusal suggests a finer mesh
 
 
@@ -115,9 +115,10 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     gets condition (12)), and splits the edge molecules where (11) or (10) fails (solve's
     split_11 and split_10, unless given); a layout that does not fold exactly gives way to the next most
     efficient one (at most EXACT_LAYOUTS of them, and not after the tuck at the same mesh vertex
-    failed in two in a row); where every layout of the default search fails so (and neither
-    max_trials, time_budget nor a cut is given), the search goes on to EXACT_TRIALS trials for
-    more; when none folds the DesignError names the molecule of the first. flip_tucks: for
+    failed in two in a row); where every layout of the default search fails so, or it finds no
+    valid layout at all (and neither max_trials, time_budget nor a cut is given), the search goes
+    on to WIDER_TRIALS trials for more; when none folds the DesignError names the molecule of
+    the first. flip_tucks: for
     a surface with a boundary, put the tucks on the side its face normals point to (the paper's
     Figure 20 (b)): the design of the mesh with its orientation reversed (flipped_tucks), so the
     pattern is the mirror image and its other side shows. Other keyword options go to solve (see
@@ -218,6 +219,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
             more = f" (and {len(errors) - 1} other cut(s) failed too)" if len(errors) > 1 else ""
             raise DesignError((errors[0] if errors else "no cut could be tried") + more)
 
+    wider = max_trials is None and time_budget is None and not (cuts or cut_file is not None)  # may search wider
     if cuts or cut_file is not None:
         disk = cut(mesh, root=root, cuts=cuts, cut_file=cut_file)
         timings["cut"] = time.perf_counter() - t1
@@ -225,7 +227,12 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
         made[_disk_key(disk)] = (disk, layout)
         tried = [{"cut_edges": len(disk.cut_edges), "valid": True}]
     else:
-        search(trials)
+        try:
+            search(trials)
+        except DesignError:
+            if not wider or trials >= WIDER_TRIALS:
+                raise
+            search(WIDER_TRIALS)  # no valid layout in the default search: a wider one (a few seconds)
     if fold not in ("approximate", "exact"):
         raise UserError(f"fold={fold!r}: give 'approximate' or 'exact'")
     # the crease stage checks the whole planar crease graph (no crossing anywhere): a layout it
@@ -279,11 +286,10 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
         return None, None
 
     cp, best = first_that_folds()
-    wider = fold == "exact" and max_trials is None and time_budget is None and not (cuts or cut_file is not None)
-    if cp is None and stopped is None and wider and trials < EXACT_TRIALS:
+    if cp is None and stopped is None and fold == "exact" and wider and trials < WIDER_TRIALS:
         # every layout of the default search failed to fold (a few solves, where one fold costs
         # tens of seconds): search wider for more (the double torus unrounded folds the 8th trial's)
-        search(EXACT_TRIALS)
+        search(WIDER_TRIALS)
         cp, best = first_that_folds()
     if "cut" not in timings:
         timings["cut"] = time.perf_counter() - t1 - solve_time - crease_time - fold_time
