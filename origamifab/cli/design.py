@@ -97,7 +97,8 @@ def summary_text(report: dict, outputs: list[str]) -> str:
                    "first (about a third of them, beyond two, re-solve the best holding tilted "
                    "molecules) and the valid pattern with the highest efficiency wins. The same "
                    "mesh always gives the same pattern. Default: 800 // faces, between 1 and 12 "
-                   "(the bunny, 374 faces: 2).")
+                   "(the bunny, 374 faces: 2), and 12 where those give no valid pattern (with "
+                   "--fold exact, none that folds).")
 @click.option("--fold", "fold", type=click.Choice(["approximate", "exact"]), default="approximate", show_default=True,
               help="The folded form the .fold file carries: approximate (surface exact, tucks as "
                    "flat fins) or exact (crimp creases added, every face isometric within 1e-6, "
