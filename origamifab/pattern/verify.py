@@ -188,9 +188,10 @@ def _longest_side2(pts: np.ndarray) -> float:
 
 
 def _is_sliver(pts: np.ndarray, area: float) -> bool:
-    """A face is degenerate when it is thinner than REL of its longest side (its corners are
-    collinear within the congruence tolerance), whatever its size: a tiny face of a sound shape
-    (a crimp across a short valley) is a face of the pattern like any other."""
+    """A face is degenerate when its area is at most REL x its longest side squared (a triangle
+    then is at most 2 REL of that side thin: its corners are collinear within the congruence
+    tolerance), whatever its size: a tiny face of a sound shape (a crimp across a short valley)
+    is a face of the pattern like any other."""
     return area <= REL * _longest_side2(pts)
 
 
