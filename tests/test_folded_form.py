@@ -103,6 +103,24 @@ def test_winding_number_counts_inside_points():
     assert inside.sum() > 20 and outside.sum() > 20
 
 
+def test_known_windings_compute_each_new_position_once(monkeypatch):
+    """KnownWindings (fold_exact's outside rounds) gives winding_numbers' answers; after five of
+    600 points move, the next call computes those five only."""
+    trimesh = pytest.importorskip("trimesh")
+    from origamifab.pattern import verify_folded
+
+    sphere = trimesh.creation.icosphere(subdivisions=2)
+    tris = sphere.vertices[sphere.faces]
+    pts = np.random.default_rng(2).uniform(-1.2, 1.2, size=(600, 3))
+    known = verify_folded.KnownWindings(tris)
+    assert np.array_equal(known(pts), winding_numbers(pts, tris))
+    counted = []
+    real = verify_folded.winding_numbers
+    monkeypatch.setattr(verify_folded, "winding_numbers", lambda p, t: counted.append(len(p)) or real(p, t))
+    pts[:5] *= 0.5
+    assert np.array_equal(known(pts), real(pts, tris)) and counted == [5]
+
+
 def test_triangle_crossing_test():
     base = np.array([[[0.0, 0, 0], [2, 0, 0], [0, 2, 0]]])
     through = np.array([[[0.5, 0.5, -1], [0.5, 0.5, 1], [1.0, 0.2, 1]]])  # pierces the base
@@ -676,7 +694,7 @@ def test_a_tuck_that_cannot_be_held_behind_a_face_keeps_its_form(monkeypatch):
     plain = ff.fold_exact(add_crimps(cp), mesh, hidden=False)
     rounds = []
 
-    def impossible(Y, cls, fixed_cls, surface):
+    def impossible(Y, cls, fixed_cls, surface, windings=None):
         """The first free point held a whole mesh size behind the plane of face 0."""
         rounds.append(1)
         point = np.unique(cls[~fixed_cls[cls]])[:1]

@@ -107,8 +107,8 @@ import numpy as np
 from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
 from ..pattern.crease_pattern import CreasePattern
-from ..pattern.verify_folded import (check_angles, check_crossing, check_inside, check_isometry, check_surface,
-                                     face_pairs, fully_flat_vertices, is_closed, signed_fold_angles)
+from ..pattern.verify_folded import (KnownWindings, check_angles, check_crossing, check_inside, check_isometry,
+                                     check_surface, face_pairs, fully_flat_vertices, is_closed, signed_fold_angles)
 from .fins import Fins
 from .lm_solver import MAX_ITER, TOL, HalfSpaces, dogleg_lengths, levenberg_marquardt
 from .tuck_bounds import (MARGIN_REL, ScaledSurface, TuckTriangles, outside_half_spaces, sector_half_spaces,
@@ -711,7 +711,9 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
     # tuck points that reach through a closed solid elsewhere, then tuck faces that cross a mesh
     # face near their molecule: held behind that face too, kept where the part still folds
     crossing = TuckTriangles.of(cp, cls, mesh, surface)
-    rounds = [(OUTSIDE_ROUNDS, lambda Y: outside_half_spaces(Y, cls, fixed_cls, surface))] if is_closed(mesh) else []
+    windings = KnownWindings(surface.vertices[surface.tris])  # a round moves a few groups' points only
+    rounds = ([(OUTSIDE_ROUNDS, lambda Y: outside_half_spaces(Y, cls, fixed_cls, surface, windings))]
+              if is_closed(mesh) else [])
     rounds.append((CROSSING_ROUNDS, lambda Y: crossing.half_spaces(Y, fixed_cls, surface)))
     for count, more_of in rounds:
         Y, behind = _held_rounds(Y, parts, uniq, target, behind, cone, ends, kept, point_margin, saddle, surface,

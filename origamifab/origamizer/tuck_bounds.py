@@ -18,7 +18,7 @@ import numpy as np
 from ..mesh.polymesh import PolyMesh
 from ..mesh.topology import Topology
 from ..pattern.crease_pattern import CreasePattern
-from ..pattern.verify_folded import crossing_pairs, fan_triangles, winding_numbers
+from ..pattern.verify_folded import KnownWindings, crossing_pairs, fan_triangles
 from .lm_solver import HalfSpaces
 from .tuck_proxy import joint_axes
 
@@ -66,13 +66,14 @@ def _triangle_distances(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
     return best
 
 
-def outside_half_spaces(Y: np.ndarray, cls: np.ndarray, fixed_cls: np.ndarray,
-                        surface: ScaledSurface) -> HalfSpaces | None:
+def outside_half_spaces(Y: np.ndarray, cls: np.ndarray, fixed_cls: np.ndarray, surface: ScaledSurface,
+                        windings: KnownWindings | None = None) -> HalfSpaces | None:
     """For every free point outside the closed solid (winding number < 1/2, off the surface), the
-    half-space behind the mesh face nearest to it; None when every point is inside."""
+    half-space behind the mesh face nearest to it; None when every point is inside. windings: the
+    winding numbers against the surface's triangles, kept from earlier calls (KnownWindings)."""
     points = np.unique(cls[~fixed_cls[cls]])
     tris = surface.vertices[surface.tris]
-    w = winding_numbers(Y[points], tris)
+    w = (windings or KnownWindings(tris))(Y[points])
     out = points[w < 0.5 - 1e-9]
     if len(out) == 0:
         return None

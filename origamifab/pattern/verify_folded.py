@@ -165,6 +165,23 @@ def winding_numbers(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
     return out
 
 
+@dataclass
+class KnownWindings:
+    """winding_numbers at points against one triangle soup, each position's number kept by its
+    coordinates: a caller that moves a few points between calls pays for those only (fold_exact's
+    rounds of holding points that reach through a closed solid: 2 s a round on the double torus)."""
+
+    tris: np.ndarray
+    seen: dict[bytes, float] = field(default_factory=dict)
+
+    def __call__(self, points: np.ndarray) -> np.ndarray:
+        keys = [row.tobytes() for row in np.ascontiguousarray(points, dtype=np.float64)]
+        new = {key: k for k, key in enumerate(keys) if key not in self.seen}  # one row per new position
+        if new:
+            self.seen.update(zip(new, winding_numbers(points[list(new.values())], self.tris).tolist()))
+        return np.array([self.seen[key] for key in keys], dtype=np.float64)
+
+
 def point_segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """(n,) distance from each point to the nearest of the segments a[k]-b[k]."""
     best = np.full(len(points), np.inf)
