@@ -694,7 +694,7 @@ def test_a_tuck_that_cannot_be_held_behind_a_face_keeps_its_form(monkeypatch):
     plain = ff.fold_exact(add_crimps(cp), mesh, hidden=False)
     rounds = []
 
-    def impossible(Y, cls, fixed_cls, surface, windings=None):
+    def impossible(Y, cls, fixed_cls, surface, windings):
         """The first free point held a whole mesh size behind the plane of face 0."""
         rounds.append(1)
         point = np.unique(cls[~fixed_cls[cls]])[:1]

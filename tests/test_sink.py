@@ -88,14 +88,12 @@ def test_saddle_needs_no_sink(tmp_path):
     assert folded["conditions"]["12"]["violations"] == 0 and folded["conditions"]["12"]["min_slack"] > 0
 
 
-def test_a_layout_that_does_not_fold_gives_way_to_the_next(monkeypatch):
-    """design(fold="exact") takes the layouts in efficiency order: where the most efficient one
-    has no exact folded form, the next one is folded, and the report says one was refused."""
+def _first_fold_fails(monkeypatch) -> list[int]:
+    """folded_form.fold_exact made to refuse its first pattern (naming mesh vertex 0) and fold the
+    others; the list it returns grows by one per call."""
     from origamifab.errors import DesignError
     from origamifab.origamizer import folded_form
-    from origamifab.origamizer.design import design
 
-    _, plain = design(EXAMPLES / "cube.obj")
     real, calls = folded_form.fold_exact, []
 
     def first_fails(cp, mesh, *args, **kwargs):
@@ -105,6 +103,16 @@ def test_a_layout_that_does_not_fold_gives_way_to_the_next(monkeypatch):
         return real(cp, mesh, *args, **kwargs)
 
     monkeypatch.setattr(folded_form, "fold_exact", first_fails)
+    return calls
+
+
+def test_a_layout_that_does_not_fold_gives_way_to_the_next(monkeypatch):
+    """design(fold="exact") takes the layouts in efficiency order: where the most efficient one
+    has no exact folded form, the next one is folded, and the report says one was refused."""
+    from origamifab.origamizer.design import design
+
+    _, plain = design(EXAMPLES / "cube.obj")
+    calls = _first_fold_fails(monkeypatch)
     _, report = design(EXAMPLES / "cube.obj", fold="exact")
     assert len(calls) == 2 and report["folded_form"]["layouts_refused"] == 1
     assert report["efficiency"] <= plain["efficiency"]  # the runner-up, not the best
@@ -148,18 +156,9 @@ def test_an_exact_design_searches_wider_where_no_layout_of_the_default_search_fo
     layout; given max_trials, it keeps to them and refuses."""
     from origamifab.errors import DesignError
     from origamifab.origamizer import design as design_module
-    from origamifab.origamizer import folded_form
 
     monkeypatch.setattr(design_module, "DEFAULT_TRIAL_FACES", 6)  # the cube (6 faces): 1 trial
-    real, calls = folded_form.fold_exact, []
-
-    def first_fails(cp, mesh, *args, **kwargs):
-        calls.append(len(cp.vertices))
-        if len(calls) == 1:
-            raise DesignError("no exact folded form: the vertex molecule of mesh vertex 0 stays stretched")
-        return real(cp, mesh, *args, **kwargs)
-
-    monkeypatch.setattr(folded_form, "fold_exact", first_fails)
+    calls = _first_fold_fails(monkeypatch)
     cp, report = design_module.design(EXAMPLES / "cube.obj", fold="exact")
     assert len(calls) == 2 and report["folded_form"]["form"] == "exact"
     assert report["folded_form"]["layouts_refused"] == 1

@@ -10,8 +10,8 @@ pass, without holding tilted molecules), then the best valid ones are solved aga
 them (solve.SolveOptions.hold) while trials remain; the most efficient layout that creases
 wins. A trial is one solve: the count is fixed (default_trials; WIDER_TRIALS where the default
 search gives no valid layout, or with the exact folded form none that folds), never a
-wall-clock budget, so a mesh always gives the same pattern. The report holds the figures the command prints (faces,
-molecules, sheet, efficiency, per-step times) and every condition's slack.
+wall-clock budget, so a mesh always gives the same pattern. The report holds the figures the
+command prints (faces, molecules, sheet, efficiency, per-step times) and every condition's slack.
 """
 
 from __future__ import annotations

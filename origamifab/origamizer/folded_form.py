@@ -79,15 +79,15 @@ and checks the result.
 
 What works and what does not (measured, tests/bench/bench_folded.py): every example folds
 exactly with its tucks hidden: the cube, octahedron, saddle, bump (0.1-1 s), torus (~3.5 s: its
-layout split for (11) has 1400 faces) and the bunny (~21 s, then ~8 s of sinks); so do 11 of
+layout split for (11) has 1400 faces), the genus-2 double torus (~20 s, then ~13 s of sinks)
+and the bunny (~16 s, then ~6 s of sinks); so do 11 of
 12 random 2 x 2 height fields. The twelfth fails at a boundary tuck that is a long thin spike
 between two wide boundary fins (stretched 60%, from every start tried). An L of three cubes
 with every face split 2 x 2 folds (tests), the L of three plain cubes does not (its tucks are up
-to three edges wide against a proxy depth of half an edge), and no genus-2 slab tried hides
-its tucks yet: the voxel slab 5 x 3 with two holes, its faces split 2 x 2, has an
-exact folded form (tests; ~75 s), but tucks at the holes' rims cross the hole walls and the
-sinks leave 18 tuck faces crossing; the plain slabs 5 x 3 and larger fail at boundary tucks with
-too little room.
+to three edges wide against a proxy depth of half an edge). The sharp-edged voxel slab 5 x 3
+with two holes, its faces split 2 x 2, has an exact folded form (tests; ~75 s), but tucks at
+the holes' rims cross the hole walls and the sinks leave 18 tuck faces crossing; the plain
+slabs 5 x 3 and larger fail at boundary tucks with too little room.
 design --fold exact splits the edge molecules where the width condition (11) or the tuck angle
 condition (10) fails (solve's split_11 and split_10, Section 7): where (10) fails badly tucks
 rarely fold, and an edge tuck wider than (11) allows reaches out of the proxy (the bunny's

@@ -67,13 +67,13 @@ def _triangle_distances(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
 
 
 def outside_half_spaces(Y: np.ndarray, cls: np.ndarray, fixed_cls: np.ndarray, surface: ScaledSurface,
-                        windings: KnownWindings | None = None) -> HalfSpaces | None:
+                        windings: KnownWindings) -> HalfSpaces | None:
     """For every free point outside the closed solid (winding number < 1/2, off the surface), the
     half-space behind the mesh face nearest to it; None when every point is inside. windings: the
-    winding numbers against the surface's triangles, kept from earlier calls (KnownWindings)."""
+    winding numbers against the surface's triangles, kept from the earlier rounds."""
     points = np.unique(cls[~fixed_cls[cls]])
-    tris = surface.vertices[surface.tris]
-    w = (windings or KnownWindings(tris))(Y[points])
+    tris = windings.tris
+    w = windings(Y[points])
     out = points[w < 0.5 - 1e-9]
     if len(out) == 0:
         return None
