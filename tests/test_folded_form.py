@@ -132,6 +132,27 @@ def test_triangle_crossing_test():
     assert crossing_pairs(ta, tb, 1e-9).tolist() == [0]
 
 
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 60), st.integers(0, 30), st.floats(0.0, 0.2), st.integers(0, 2**32 - 1))
+def test_overlapping_boxes_are_those_of_the_all_pairs_test(n_a, n_b, tol, seed):
+    """overlapping_boxes (a sweep along x) finds the same pairs as comparing every box with every
+    other, touching and within-tol pairs included (corners on a coarse grid, so boxes often
+    share a face or a corner exactly)."""
+    from origamifab.pattern.verify_folded import overlapping_boxes
+
+    rng = np.random.default_rng(seed)
+
+    def boxes(n):
+        lo = rng.integers(0, 8, (n, 3)) / 4.0
+        return lo, lo + rng.integers(0, 4, (n, 3)) / 4.0
+
+    (lo_a, hi_a), (lo_b, hi_b) = boxes(n_a), boxes(n_b)
+    ia, ib = overlapping_boxes(lo_a, hi_a, lo_b, hi_b, tol)
+    hit = ((lo_a[:, None] <= hi_b[None] + tol) & (lo_b[None] <= hi_a[:, None] + tol)).all(axis=2)
+    assert sorted(zip(ia.tolist(), ib.tolist())) == sorted(zip(*(k.tolist() for k in np.nonzero(hit))))
+    assert (np.diff(ia) >= 0).all()  # in order of a
+
+
 def test_the_two_ends_of_a_short_flat_valley_stay_two_corners():
     """flat_classes merges the corners that a flat valley folds onto each other (a corner and its
     mirror image, within MERGE_REL of the sheet): an end of the valley is its own mirror image,
@@ -584,14 +605,14 @@ def test_levenberg_marquardt_reaches_the_least_squares_point(seed):
 
 
 def test_a_crawling_solve_counts_the_windows_it_still_needs():
-    """lm_solver._windows_to, the count by which Levenberg-Marquardt stops a crawling solve whose
+    """lm_kernel.windows_to, the count by which Levenberg-Marquardt stops a crawling solve whose
     windows left would not fit in its steps left: a cost that fell tenfold in the last
     STALL_STEPS steps needs five more such windows from 1e-3 to 1e-8, and none once it is there."""
-    from origamifab.origamizer.lm_solver import _windows_to
+    from origamifab.origamizer.lm_kernel import windows_to
 
-    assert _windows_to(1e-8, 1e-3, 1e-2) == pytest.approx(5.0)
-    assert _windows_to(1e-8, 1e-9, 1e-2) == 0.0
-    assert 750 < _windows_to(1e-14, 0.97e-4, 1e-4) < 760  # 3% a window (the bunny's slowest failing solve)
+    assert windows_to(1e-8, 1e-3, 1e-2) == pytest.approx(5.0)
+    assert windows_to(1e-8, 1e-9, 1e-2) == 0.0
+    assert 750 < windows_to(1e-14, 0.97e-4, 1e-4) < 760  # 3% a window (the bunny's slowest failing solve)
 
 
 def _crimp_vertex(assignment: list[str], ends=((-1.0, 0.0), (0.3, 1.0), (1.0, 0.0), (0.3, -1.0))) -> "CreasePattern":

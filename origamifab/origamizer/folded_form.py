@@ -117,7 +117,7 @@ from .tuck_bounds import (MARGIN_REL, ScaledSurface, TuckTriangles, outside_half
 POLISH_TOL, POLISH_ITER = 1e-10, 100  # then every group is polished to this, in at most so many steps
 START_TOL = 1e-2  # the first solve (lengths alone) only needs to get this close
 ISOMETRY_TOL = 1e-6  # largest relative length error accepted (issue 4: every side and diagonal within 1e-6)
-RESTARTS = 6  # random starts tried for a group that fails from its own
+RESTARTS = 8  # random starts tried for a group that fails from its own (a test height field needs 1 to 7)
 RESTART_MAX_POINTS = 30  # larger groups are not restarted (a start costs seconds there; none helped the bunny)
 SECTOR_ROUNDS = 4  # re-choices of the faces over the tuck points at saddle vertices
 OUTSIDE_ROUNDS = 6  # rounds of holding points that reach through a closed solid behind its faces

@@ -18,71 +18,38 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .lm_kernel import solve
+
 
 MAX_ITER = 20000  # Levenberg-Marquardt steps per solve (slow near flat crimps; a stalled one stops sooner)
 TOL = 1e-7  # the solver stops at this largest relative length residual
 RESTART_NFEV = 2000  # dogleg evaluations per random start
-STALL_STEPS = 200  # a solve that gains less than 1% in this many steps has stalled
-CRAWL = 0.3  # one whose cost stays above this fraction of what it was STALL_STEPS steps before crawls (below)
-HOPELESS = 10.0  # a crawling solve that needs this many times its steps left at its last window's rate stops
 
 
 class _Jacobian:
-    """The Jacobian of the length residuals and the half-space rows of levenberg_marquardt, its
-    nonzeros row by row (CSR layout) in a structure built once per solve (every row of a pair
-    holds the three coordinates of each free end; a half-space row the three of its point, zero
-    while inactive): each step only refills its values."""
+    """The Jacobian of the length residuals of dogleg_lengths, its nonzeros row by row (CSR
+    layout: every row of a pair holds the three coordinates of each free end) in a structure
+    built once per solve: each evaluation only refills its values."""
 
-    def __init__(self, P: np.ndarray, col: np.ndarray, hs_col: np.ndarray, n_free: int) -> None:
+    def __init__(self, P: np.ndarray, col: np.ndarray, n_free: int) -> None:
         ends = col[P]  # (m, 2) unknown of each end, -1 when fixed
-        per_row = np.concatenate([3 * (ends >= 0).sum(axis=1), np.full(len(hs_col), 3)])
-        self.indptr = np.concatenate([[0], np.cumsum(per_row)])
+        per_row = 3 * (ends >= 0).sum(axis=1)
         cols = np.where(ends >= 0, 3 * ends, -1)[:, :, None] + np.arange(3)  # (m, 2, 3)
         self.pair_entries = np.flatnonzero(np.repeat(ends >= 0, 3, axis=1))  # which of each row's six exist
-        hs_cols = 3 * hs_col[:, None] + np.arange(3)
-        self.indices = np.concatenate([cols.reshape(-1)[self.pair_entries], hs_cols.ravel()])
-        self.shape = (len(P) + len(hs_col), 3 * n_free)
+        self.indices = cols.reshape(-1)[self.pair_entries]
+        self.shape = (len(P), 3 * n_free)
         self.rows = np.repeat(np.arange(self.shape[0]), per_row)  # the row of every entry
-        self.products: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # for banded_gram()
 
-    def values(self, D: np.ndarray, L: np.ndarray, d: np.ndarray, hs_values: np.ndarray) -> np.ndarray:
-        """The nonzero entries, row by row, at lengths D, L (targets d); hs_values (k, 3): each
-        half-space row."""
+    def values(self, D: np.ndarray, L: np.ndarray, d: np.ndarray) -> np.ndarray:
+        """The nonzero entries, row by row, at lengths D, L (targets d)."""
         g = D / (L * d)[:, None]
-        pair = np.concatenate([g, -g], axis=1).take(self.pair_entries)
-        return np.concatenate([pair, hs_values.ravel()])
+        return np.concatenate([g, -g], axis=1).take(self.pair_entries)
 
     def dense(self, data: np.ndarray) -> np.ndarray:
         """The Jacobian as a dense array (for scipy's least_squares)."""
         J = np.zeros(self.shape)
         J[self.rows, self.indices] = data
         return J
-
-    def banded_gram(self, data: np.ndarray, r: np.ndarray, band: int) -> tuple[np.ndarray, np.ndarray]:
-        """J^T J in the upper banded form of scipy.linalg.solveh_banded (row band + i - j, column
-        j holds entry (i, j), i <= j; every entry lies within `band` of the diagonal) and J^T r,
-        summed row by row from the nonzeros (a row has at most six)."""
-        n = self.shape[1]
-        if self.products is None:
-            products = []
-            sizes = np.diff(self.indptr)
-            for size in np.unique(sizes[sizes > 0]):
-                entries = self.indptr[:-1][sizes == size][:, None] + np.arange(size)  # (rows, size)
-                p = np.repeat(entries, size, axis=1).ravel()
-                q = np.tile(entries, (1, size)).ravel()
-                i, j = self.indices[p], self.indices[q]
-                upper = i <= j
-                products.append((p[upper], q[upper], (band + i[upper] - j[upper]) * n + j[upper]))
-            self.products = (tuple(np.concatenate(a) for a in zip(*products)) if products
-                             else (np.zeros(0, dtype=np.int64),) * 3)
-        p, q, flat = self.products
-        ab = np.bincount(flat, weights=data.take(p) * data.take(q), minlength=(band + 1) * n)
-        g = np.bincount(self.indices, weights=data * r.take(self.rows), minlength=n)
-        return ab.reshape(band + 1, n), g
-
-    def times(self, data: np.ndarray, x: np.ndarray) -> np.ndarray:
-        """J x."""
-        return np.bincount(self.rows, weights=data * x.take(self.indices), minlength=self.shape[0])
 
 
 def _band_order(P: np.ndarray, free: np.ndarray, n_points: int) -> tuple[np.ndarray, int]:
@@ -146,92 +113,18 @@ def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.nd
 
 def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.ndarray, tol: float,
                          max_iter: int, behind: HalfSpaces) -> tuple[np.ndarray, np.ndarray]:
-    """levenberg_marquardt on the points it names only."""
-    from scipy.linalg.lapack import dpbsv  # banded Cholesky solve (solveh_banded without its checks)
-
+    """levenberg_marquardt on the points it names only: the unknowns in band order, then the
+    compiled steps (lm_kernel.solve)."""
     free, band = _band_order(P, free, len(X))
     col = -np.ones(len(X), dtype=np.int64)
     col[free] = np.arange(len(free))
-    hs_col = col[behind.point]
-    hs = np.flatnonzero(hs_col >= 0)
-    n = 3 * len(free)
-    band = min(band, n - 1)
-
-    first, second = P[:, 0].copy(), P[:, 1].copy()
-    hs_point, hs_plane, hs_offset = behind.point[hs], behind.normal[hs], behind.offset[hs]
-    hs_normal = hs_plane / behind.scale  # a half-space row's gradient
-
-    def residual(Y):
-        D = Y[first] - Y[second]
-        L = np.maximum(np.sqrt(np.einsum("ij,ij->i", D, D)), 1e-300)
-        if not len(hs):
-            return (L - d) / d, D, L
-        over = (np.einsum("ij,ij->i", hs_plane, Y[hs_point]) - hs_offset) / behind.scale
-        return np.concatenate([(L - d) / d, np.maximum(over, 0.0)]), D, L
-
-    structure = _Jacobian(P, col, hs_col[hs], len(free))
-
-    def normal_equations(r, D, L):
-        """The Jacobian's nonzeros, J^T J (banded) and J^T r at the current point."""
-        active = (r[len(P):] > 0)[:, None]
-        data = structure.values(D, L, d, np.where(active, hs_normal, 0.0))
-        return (data, *structure.banded_gram(data, r, band))
-
-    r, D, L = residual(X)
-    cost = float(r @ r)
-    lam, nu = 1e-3, 2.0
-    checkpoint = cost
-    data, A, g = normal_equations(r, D, L)  # refreshed after every accepted step only
-    diagonal = float(A[band].sum()) / n or 1.0
-    worst = float(np.abs(r).max())
-    scale, scaled = A[band].copy(), False
-    for it in range(max_iter):
-        if worst < tol:
-            break
-        if it and it % STALL_STEPS == 0:
-            if cost > 0.99 * checkpoint:  # stalled: less than 1% better in STALL_STEPS steps
-                break
-            if scaled and _windows_to(tol * tol, cost, checkpoint) * STALL_STEPS > HOPELESS * (max_iter - it):
-                break  # crawling far too slowly to reach tol in the steps left
-            scaled = scaled or cost > CRAWL * checkpoint
-            checkpoint = cost
-        damped = A.copy()  # A + lam * D, symmetric positive definite: banded Cholesky
-        if scaled:  # D: the largest diagonal of A seen so far, at least its mean (Marquardt)
-            scale = np.maximum(scale, A[band])
-            damped[band] += lam * np.maximum(scale, float(scale.sum()) / n or 1.0)
-        else:  # D = mean(diag A) I
-            damped[band] += lam * diagonal
-        _, step, info = dpbsv(damped, -g, lower=0, overwrite_ab=1, overwrite_b=0)
-        if info:
-            break  # not positive definite: no step
-        Y = X.copy()
-        Y[free] += step.reshape(-1, 3)
-        rn, Dn, Ln = residual(Y)
-        cn = float(rn @ rn)
-        if cn < cost:
-            Js = structure.times(data, step)
-            rho = (cost - cn) / max(-float(2 * g @ step + Js @ Js), 1e-300)  # actual / predicted gain
-            X, r, D, L, cost = Y, rn, Dn, Ln, cn
-            lam = max(lam * max(1 / 3, 1 - (2 * rho - 1) ** 3), 1e-9)
-            nu = 2.0
-            data, A, g = normal_equations(r, D, L)
-            diagonal = float(A[band].sum()) / n or 1.0
-            worst = float(np.abs(r).max())
-        else:
-            lam *= nu
-            nu *= 2.0
-            if lam > 1e12:
-                break
+    hs = np.flatnonzero(col[behind.point] >= 0)
+    band = min(band, 3 * len(free) - 1)
+    X, r = solve(np.ascontiguousarray(X, dtype=np.float64), col, np.ascontiguousarray(P[:, 0]),
+                 np.ascontiguousarray(P[:, 1]), np.asarray(d, dtype=np.float64), behind.point[hs],
+                 np.ascontiguousarray(behind.normal[hs], dtype=np.float64), behind.offset[hs].astype(np.float64),
+                 float(behind.scale), band, float(tol), int(max_iter))
     return X, r[: len(P)]
-
-
-def _windows_to(goal: float, cost: float, before: float) -> float:
-    """How many more STALL_STEPS windows a solve whose cost went from `before` to `cost` in the
-    last one needs to reach `goal` at that rate. A crawling solve that needs more than HOPELESS
-    times its steps left stops: the bunny's fold 18.5 -> 16.3 s, with the same result, and none
-    of its 928 recorded solves lost; at 1 x its steps left, a height field's tuck that crawls out
-    of a local minimum in the default budget (test_folded_form) was stopped first."""
-    return float(np.log(max(goal, 1e-300) / cost) / np.log(cost / before)) if cost > goal else 0.0
 
 
 def dogleg_lengths(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.ndarray,
@@ -243,7 +136,7 @@ def dogleg_lengths(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.ndarray
 
     col = -np.ones(len(X), dtype=np.int64)
     col[free] = np.arange(len(free))
-    structure = _Jacobian(P, col, np.zeros(0, dtype=np.int64), len(free))
+    structure = _Jacobian(P, col, len(free))
     base = X.copy()
 
     def lengths(z):
@@ -258,7 +151,7 @@ def dogleg_lengths(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.ndarray
 
     def jacobian(z):
         D, L = lengths(z)
-        return structure.dense(structure.values(D, L, d, np.zeros((0, 3))))
+        return structure.dense(structure.values(D, L, d))
 
     sol = least_squares(residual, X[free].ravel(), jac=jacobian, method="dogbox", xtol=1e-15, ftol=1e-15,
                         gtol=1e-15, max_nfev=max_nfev)

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from ..mesh.polymesh import PolyMesh
 from .crease_pattern import CreasePattern
@@ -377,19 +378,44 @@ def crossing_faces(cp: CreasePattern, X: np.ndarray, tol: float, among: np.ndarr
 def crossing_triangles(A: np.ndarray, B: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
     """(ia, ib): every pair of triangles A[ia[k]], B[ib[k]] (arrays (n, 3, 3)) that properly cross,
     the pairs whose bounding boxes overlap tested by crossing_pairs."""
-    lo_a, hi_a = A.min(axis=1), A.max(axis=1)
-    lo_b, hi_b = B.min(axis=1), B.max(axis=1)
-    ia, ib = [], []
-    block = max(1, 4_000_000 // max(len(B), 1))
-    for s in range(0, len(A), block):
-        hit = ((lo_a[s:s + block, None] <= hi_b[None] + tol) & (lo_b[None] <= hi_a[s:s + block, None] + tol)).all(axis=2)
-        i, j = np.nonzero(hit)
-        ia.append(i + s)
-        ib.append(j)
-    ia = np.concatenate(ia) if ia else np.zeros(0, dtype=np.int64)
-    ib = np.concatenate(ib) if ib else np.zeros(0, dtype=np.int64)
+    ia, ib = overlapping_boxes(A.min(axis=1), A.max(axis=1), B.min(axis=1), B.max(axis=1), tol)
     k = crossing_pairs(A[ia], B[ib], tol)
     return ia[k], ib[k]
+
+
+@njit(cache=True, nogil=True)
+def overlapping_boxes(lo_a: np.ndarray, hi_a: np.ndarray, lo_b: np.ndarray, hi_b: np.ndarray,
+                      tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """(ia, ib): every pair of boxes a of (lo_a, hi_a) and b of (lo_b, hi_b) ((n, 3) corners)
+    that overlap or lie within tol, in order of a. A sweep along x: with the boxes b in order of
+    their low x, each a looks only at those that start within its x range (less the widest b).
+    (Compiled: the bunny's 80k tuck triangles against its 374 surface triangles in milliseconds,
+    where numpy's all-pairs comparison took half a second.)"""
+    order = np.argsort(lo_b[:, 0])
+    start_x = lo_b[order, 0]
+    widest = (hi_b[:, 0] - lo_b[:, 0]).max() if len(lo_b) else 0.0
+    ia, ib = np.empty(1024, dtype=np.int64), np.empty(1024, dtype=np.int64)
+    row = np.empty(len(lo_b), dtype=np.int64)  # the boxes b that meet box a
+    k = 0
+    for a in range(len(lo_a)):
+        n = 0
+        for q in range(np.searchsorted(start_x, lo_a[a, 0] - tol - widest), len(order)):
+            if start_x[q] > hi_a[a, 0] + tol:
+                break
+            b = order[q]
+            if (lo_b[b, 0] <= hi_a[a, 0] + tol and lo_a[a, 0] <= hi_b[b, 0] + tol
+                    and lo_a[a, 1] <= hi_b[b, 1] + tol and lo_b[b, 1] <= hi_a[a, 1] + tol
+                    and lo_a[a, 2] <= hi_b[b, 2] + tol and lo_b[b, 2] <= hi_a[a, 2] + tol):
+                row[n] = b
+                n += 1
+        if k + n > len(ia):  # full: at least twice the room
+            room = max(2 * len(ia), k + n) - len(ia)
+            ia = np.concatenate((ia, np.empty(room, dtype=np.int64)))
+            ib = np.concatenate((ib, np.empty(room, dtype=np.int64)))
+        ia[k:k + n] = a
+        ib[k:k + n] = row[:n]
+        k += n
+    return ia[:k], ib[:k]
 
 
 def check_crossing(cp: CreasePattern, X: np.ndarray, tol: float) -> FoldedCheck:

@@ -1,0 +1,43 @@
+"""The compiled banded Cholesky solve of lm_kernel (the Levenberg-Marquardt steps of the folded
+form): it solves every symmetric positive definite banded system as a dense solve does, and
+refuses one that is not positive definite."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from origamifab.origamizer.lm_kernel import _banded_cholesky_solve
+
+
+def _banded(A: np.ndarray, band: int) -> np.ndarray:
+    """A's upper band by columns, as lm_kernel keeps it: row j, column band + i - j holds A[i, j]."""
+    n = len(A)
+    ab = np.zeros((n, band + 1))
+    for j in range(n):
+        for i in range(max(0, j - band), j + 1):
+            ab[j, band + i - j] = A[i, j]
+    return ab
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 40), st.integers(0, 12), st.integers(0, 2**32 - 1))
+def test_the_banded_cholesky_solve_agrees_with_a_dense_solve(n, band, seed):
+    band = min(band, n - 1)
+    rng = np.random.default_rng(seed)
+    B = np.triu(rng.normal(size=(n, n)))
+    B -= np.triu(B, band + 1)  # upper triangular with `band` superdiagonals
+    B[np.diag_indices(n)] = 1.0 + np.abs(B.diagonal())  # well conditioned
+    A = B.T @ B  # symmetric positive definite, within the band
+    b = rng.normal(size=n)
+    x = b.copy()
+    assert _banded_cholesky_solve(_banded(A, band), x, band, np.empty(band + 1))
+    expected = np.linalg.solve(A, b)
+    assert np.allclose(x, expected, rtol=1e-8, atol=1e-8 * np.abs(expected).max())
+
+
+def test_a_matrix_that_is_not_positive_definite_is_refused():
+    A = np.array([[1.0, 2.0, 0.0], [2.0, 1.0, 0.5], [0.0, 0.5, 3.0]])  # eigenvalue -1 in the first two
+    assert not _banded_cholesky_solve(_banded(A, 1), np.ones(3), 1, np.empty(2))
+    assert not _banded_cholesky_solve(_banded(np.diag([1.0, np.nan]), 0), np.ones(2), 0, np.empty(1))
