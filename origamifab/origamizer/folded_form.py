@@ -40,7 +40,10 @@ Method, from the crease pattern and the mesh only:
   strip of faces: in reverse Cuthill-McKee order its normal equations are banded, solved by
   banded Cholesky): first the lengths alone from
   crease's approximate form (to START_TOL), then with
-  the half-spaces (to `tol`). A group that fails is tried again from an umbrella around its joint
+  the half-spaces (to `tol`); these first attempts of the groups run WORKERS at a time, a few
+  groups ahead (LOOKAHEAD; a group whose points or fins an earlier group's fallbacks moved is
+  solved again, so the result is the same as one at a time), and so do the held rounds and the
+  polish below. A group that fails is tried again from an umbrella around its joint
   axis; then held by SMALL_MARGINS behind the surface (a tuck whose exact form lies closer to it
   than MARGIN_REL; the genus-2 slab's vertex 13; at a flat vertex or one on a straight edge a
   tuck can lie against the surface, as at the refined L's vertex (4, 2, 1), which folds with
@@ -100,7 +103,9 @@ and Maekawa is reported (check_maekawa), not enforced.
 
 from __future__ import annotations
 
-from dataclasses import replace
+import os
+from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -129,6 +134,8 @@ BOUNDARY_TURNS = (0.5, -0.5, 1.0, -1.0)  # radians: turns tried for the fins on 
 FIN_TURNS = (0.45, -0.45, 0.9, -0.9)  # radians: turns tried for one or two fins next to a failed tuck
 MAX_FIN_CHOICES = 32  # turns of the fins next to a failed tuck tried at most (singles first)
 TURN_ITER = 3000  # Levenberg-Marquardt steps for a tuck with its fins turned
+WORKERS = min(4, os.cpu_count() or 1)  # threads for the groups' first attempts (the solver releases the GIL)
+LOOKAHEAD = 2  # groups started ahead of the one fold_exact is at, per thread
 
 
 def _find(parent: np.ndarray, a: int) -> int:
@@ -386,6 +393,38 @@ def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.n
     return Y, float(np.abs(r).max()) if len(r) else 0.0, float(over.max()) - margin
 
 
+@dataclass(frozen=True)
+class _First:
+    """A group's first attempts (_first_attempts), which depend only on the positions of the
+    points its equations hold, `inputs`: so fold_exact makes them for every group at once, side
+    by side, and makes them again for a group whose inputs an earlier group's fallbacks moved."""
+
+    inputs: np.ndarray  # the classes its equations hold
+    start: np.ndarray  # its positions after the lengths alone (Y0)
+    start_worst: float  # their largest relative length error
+    level: int  # the attempt it ended with: 2 (fins' ends held), 1 (cones), 0 (plain)
+    solved: np.ndarray | None  # its positions after that attempt (None where the lengths stalled)
+    worst: float
+    front: float
+
+
+def _first_attempts(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray,
+                    attempts: list[tuple[int, HalfSpaces]], saddle: np.ndarray, surface: ScaledSurface,
+                    tol: float, max_iter: int) -> _First:
+    """A group's lengths alone (the same first solve for each attempt), then _solve_part from
+    there with each of `attempts` ((level, half-spaces), the plain one last) until one folds; where
+    the lengths stall above START_TOL, none (each would fail there at once)."""
+    inputs = np.unique(pairs[_touching(pairs, part)])
+    Y0, start = _lengths_alone(Y, part, pairs, target, max_iter)
+    if start > START_TOL:
+        return _First(inputs, Y0[part], start, 0, None, start, np.inf)
+    for level, held in attempts:
+        Y2, worst, front = _solve_part(Y0, part, pairs, target, held, saddle, surface, tol, max_iter)
+        if _folds(worst, front):
+            break
+    return _First(inputs, Y0[part], start, level, Y2[part], worst, front)
+
+
 def _restarted(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray, behind: HalfSpaces,
                saddle: np.ndarray, surface: ScaledSurface, tol: float, max_iter: int,
                seed: int) -> np.ndarray | None:
@@ -525,6 +564,12 @@ def _set_apart(Y: np.ndarray, coarse: np.ndarray, fine: np.ndarray, fixed_cls: n
     return Y, (uniq, target), parts, behind, saddle, point_margin
 
 
+def _side_by_side(solve, parts: list[np.ndarray]) -> list:
+    """[solve(part) for part in parts], WORKERS at a time (the solver releases the GIL)."""
+    with ThreadPoolExecutor(WORKERS) as pool:
+        return list(pool.map(solve, parts))
+
+
 def _held_rounds(Y: np.ndarray, parts: list[np.ndarray], pairs: np.ndarray, target: np.ndarray,
                  behind: HalfSpaces, cone: HalfSpaces, ends: HalfSpaces, kept: np.ndarray,
                  point_margin: np.ndarray, saddle: np.ndarray, surface: ScaledSurface, tol: float,
@@ -541,14 +586,21 @@ def _held_rounds(Y: np.ndarray, parts: list[np.ndarray], pairs: np.ndarray, targ
         held_more = np.zeros(len(Y), dtype=bool)
         held_more[more.point] = True
         mended = False
-        for part in [p for p in parts if held_more[p].any()]:
+        todo = [p for p in parts if held_more[p].any()]
+        levels, start = _levels(behind, cone, ends), Y
+
+        def again(part: np.ndarray) -> tuple[np.ndarray, bool]:  # (its positions, whether it folds)
             margin = float(point_margin[part[0]])
-            held = _levels(behind, cone, ends)[kept[part[0]]].extended(more)
-            Y2, worst, front = _solve_part(Y, part, pairs, target, held, saddle, surface, tol, max_iter, margin)
-            if _folds(worst, front, margin):
-                Y, mended = Y2, True
-                rows = np.isin(more.point, part)
-                behind = behind.extended(HalfSpaces(more.point[rows], more.normal[rows], more.offset[rows], more.scale))
+            Y2, worst, front = _solve_part(start, part, pairs, target, levels[kept[part[0]]].extended(more), saddle,
+                                           surface, tol, max_iter, margin)
+            return Y2[part], _folds(worst, front, margin)
+
+        Y = start.copy()
+        for part, (rows, folds) in zip(todo, _side_by_side(again, todo)):  # each part moves its own points only
+            if folds:
+                Y[part], mended = rows, True
+                mine = np.isin(more.point, part)
+                behind = behind.extended(HalfSpaces(more.point[mine], more.normal[mine], more.offset[mine], more.scale))
         if not mended:
             break
     return Y, behind
@@ -620,88 +672,102 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
     point_margin = np.full(len(Y), MARGIN_REL)  # how far behind the surface each class is held
     kept = np.zeros(len(Y), dtype=int)  # classes of the groups folded with the ends (2) or the cones (1)
     levels = _levels(behind, cone, ends)
-    for part in parts:
+    def first_attempts(Y: np.ndarray, part: np.ndarray) -> _First:
         # first with the fins' ends behind the faces around their vertices, and a saddle's tuck
         # within its cone, behind every face around it (else it can cross a face of its own fan
         # between two points each behind the face over it); then with the cone alone
         extra = [(2, levels[2])] if in_ends[part].any() else []
         extra += [(1, levels[1])] if in_cone[part].any() else []
-        Y0, start = _lengths_alone(Y, part, uniq, target, max_iter)  # the same first solve for each level
-        stalled = start > START_TOL  # then every attempt from Y0 fails there, at once (_solve_part)
-        for level, held in [] if stalled else extra:
-            Y2, worst, front = _solve_part(Y0, part, uniq, target, held, saddle, surface, tol, max_iter)
-            if _folds(worst, front):
-                Y, kept[part] = Y2, level
-                break
-        if kept[part[0]]:
-            continue
-        if stalled:
-            Y, worst, front = Y0, start, np.inf
-        else:
-            Y, worst, front = _solve_part(Y0, part, uniq, target, behind, saddle, surface, tol, max_iter)
-        if not _folds(worst, front):
-            # start again from an umbrella around the joint axis
-            Y2, worst, front = _solve_part(_umbrella_start(Y, part, cp, cls, on_mesh, mesh, surface.axis), part, uniq,
-                                           target, behind, saddle, surface, tol, max_iter)
-            if _folds(worst, front):
-                Y = Y2
+        return _first_attempts(Y, part, uniq, target, extra + [(0, behind)], saddle, surface, tol, max_iter)
+
+    pool = ThreadPoolExecutor(WORKERS)  # the groups are independent: their first attempts run side by side
+    try:
+        ahead: dict[int, tuple[np.ndarray, Future]] = {}  # group -> (the positions it started from, its attempts)
+        for k, part in enumerate(parts):
+            for j in range(k, min(k + LOOKAHEAD * WORKERS, len(parts))):
+                if j not in ahead:
+                    snapshot = Y.copy()
+                    ahead[j] = snapshot, pool.submit(first_attempts, snapshot, parts[j])
+            snapshot, future = ahead.pop(k)
+            first = future.result()
+            if not np.array_equal(Y[first.inputs], snapshot[first.inputs]):
+                first = first_attempts(Y, part)  # an earlier group's fallbacks moved its inputs
+            Y0 = Y.copy()
+            Y0[part] = first.start
+            stalled = first.start_worst > START_TOL  # then every attempt from Y0 fails at once (_solve_part)
+            Y = Y0.copy()
+            if first.solved is not None:
+                Y[part] = first.solved
+            worst, front = first.worst, first.front
+            if first.level and _folds(worst, front):
+                kept[part] = first.level
                 continue
-        if not _folds(worst, front) and not stalled:
-            # a tuck that must lie closer to the surface than the margin: smaller margins
-            for margin in SMALL_MARGINS:
-                Y2, worst2, front2 = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter, margin)
-                if _folds(worst2, front2, margin):
-                    Y, point_margin[part] = Y2, margin
-                    break
-            if point_margin[part[0]] < MARGIN_REL:
-                continue
-        if not _folds(worst, front):
-            # start again from random perturbations (the failure is often a flat-folded trap)
-            Y2 = _restarted(Y, part, uniq, target, behind, saddle, surface, tol, max_iter, seed=int(part[0]))
-            if Y2 is not None:
-                Y = Y2
-                continue
-        edges = _fins_of(part, uniq, boundary_fin) if not _folds(worst, front) else []
-        if edges:
-            # on the disk's boundary: turn the fins on the boundary edges and cut edges around it
-            Y2 = _turned_fins(Y, part, parts, uniq, target, behind, saddle, surface, tol, max_iter, cp, mesh, cls,
-                              on_mesh, Xc, fins, [dict.fromkeys(edges, turn) for turn in BOUNDARY_TURNS])
-            if Y2 is not None:
-                Y = Y2
-                continue
-        if not _folds(worst, front):
-            # let the fins around this vertex tuck turn about their edges too, with the vertex
-            # tucks at their other ends
-            wider = _with_neighbours(part, parts, uniq, fixed_cls & ~on_mesh)
-            Y2, worst, front = _solve_part(Y, wider, uniq, target, behind, saddle, surface, tol, max_iter)
-            if _folds(worst, front):
-                Y = Y2
-                continue
-        if not _folds(worst, front):
-            # turn one or two of the fins next to it (held in its edge's bisecting plane, a fin can
-            # hold a point of the tuck in front of a face: the bunny's vertex 29), first with the
-            # ends and cones held as in the first attempt
-            Y2 = None
-            for level, held in [(2, levels[2]), (0, behind)]:
-                Y2 = _turned_fins(Y, part, parts, uniq, target, held, saddle, surface, tol, max_iter, cp, mesh, cls,
-                                  on_mesh, Xc, fins, _fin_choices(_fins_of(part, uniq, fin_key)))
+            if not _folds(worst, front):
+                # start again from an umbrella around the joint axis
+                umbrella = _umbrella_start(Y, part, cp, cls, on_mesh, mesh, surface.axis)
+                Y2, worst, front = _solve_part(umbrella, part, uniq, target, behind, saddle, surface, tol, max_iter)
+                if _folds(worst, front):
+                    Y = Y2
+                    continue
+            if not _folds(worst, front) and not stalled:
+                # a tuck that must lie closer to the surface than the margin: smaller margins
+                for margin in SMALL_MARGINS:
+                    Y2, worst2, front2 = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter,
+                                                     margin)
+                    if _folds(worst2, front2, margin):
+                        Y, point_margin[part] = Y2, margin
+                        break
+                if point_margin[part[0]] < MARGIN_REL:
+                    continue
+            if not _folds(worst, front):
+                # start again from random perturbations (the failure is often a flat-folded trap)
+                Y2 = _restarted(Y, part, uniq, target, behind, saddle, surface, tol, max_iter, seed=int(part[0]))
                 if Y2 is not None:
-                    kept[part] = level
+                    Y = Y2
+                    continue
+            edges = _fins_of(part, uniq, boundary_fin) if not _folds(worst, front) else []
+            if edges:
+                # on the disk's boundary: turn the fins on the boundary edges and cut edges around it
+                Y2 = _turned_fins(Y, part, parts, uniq, target, behind, saddle, surface, tol, max_iter, cp, mesh, cls,
+                                  on_mesh, Xc, fins, [dict.fromkeys(edges, turn) for turn in BOUNDARY_TURNS])
+                if Y2 is not None:
+                    Y = Y2
+                    continue
+            if not _folds(worst, front):
+                # let the fins around this vertex tuck turn about their edges too, with the vertex
+                # tucks at their other ends
+                wider = _with_neighbours(part, parts, uniq, fixed_cls & ~on_mesh)
+                Y2, worst, front = _solve_part(Y, wider, uniq, target, behind, saddle, surface, tol, max_iter)
+                if _folds(worst, front):
+                    Y = Y2
+                    continue
+            if not _folds(worst, front):
+                # turn one or two of the fins next to it (held in its edge's bisecting plane, a fin can
+                # hold a point of the tuck in front of a face: the bunny's vertex 29), first with the
+                # ends and cones held as in the first attempt
+                Y2 = None
+                for level, held in [(2, levels[2]), (0, behind)]:
+                    Y2 = _turned_fins(Y, part, parts, uniq, target, held, saddle, surface, tol, max_iter, cp, mesh, cls,
+                                      on_mesh, Xc, fins, _fin_choices(_fins_of(part, uniq, fin_key)))
+                    if Y2 is not None:
+                        kept[part] = level
+                        break
+                if Y2 is not None:
+                    Y = Y2
+                    continue
+            if not _folds(worst, front):  # fail fast, naming the vertex tuck
+                f = _tuck_face(cp, cls, part)
+                what = (f"stays stretched (largest relative length error {worst:.2g})" if worst > ISOMETRY_TOL
+                        else f"cannot hide behind the surface (a point stays {front:.2g} edge lengths in front of a face plane)")
+                if not failures and edges:
+                    what += " on the disk's boundary (the cut or the surface's edge), where a tuck has the least room"
+                    hint = "try a cut that avoids that vertex, another root face, or --fold approximate"
+                failures.append(f"the {_molecule(cp, f)} {what}")
+                failed_at.append(str(cp.face_element[f]))
+                if not keep_going:
                     break
-            if Y2 is not None:
-                Y = Y2
-                continue
-        if not _folds(worst, front):  # fail fast, naming the vertex tuck
-            f = _tuck_face(cp, cls, part)
-            what = (f"stays stretched (largest relative length error {worst:.2g})" if worst > ISOMETRY_TOL
-                    else f"cannot hide behind the surface (a point stays {front:.2g} edge lengths in front of a face plane)")
-            if not failures and edges:
-                what += " on the disk's boundary (the cut or the surface's edge), where a tuck has the least room"
-                hint = "try a cut that avoids that vertex, another root face, or --fold approximate"
-            failures.append(f"the {_molecule(cp, f)} {what}")
-            failed_at.append(str(cp.face_element[f]))
-            if not keep_going:
-                break
+    finally:
+        pool.shutdown(cancel_futures=True)  # after a failure: those started ahead end, the others do not start
     if failures:
         more = (f" (and {len(failures) - 1} other vertex tucks of {len(parts)}, at mesh vertices "
                 f"{', '.join(failed_at[1:])})" if len(failures) > 1 else "")
@@ -723,9 +789,15 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
             Y, cls, fine, fixed_cls, _equations(fine, on_mesh, pairs, d), behind, saddle, point_margin, surface,
             tol, max_iter, cp)
         cls = fine
-    for part in parts:  # polish: the sinks' cuts make thin faces, whose diagonals magnify errors
+    start = Y
+
+    def polished(part: np.ndarray) -> np.ndarray:  # the sinks' cuts make thin faces, whose diagonals magnify errors
         rows = _touching(uniq, part)
-        Y, _ = levenberg_marquardt(Y, part, uniq[rows], target[rows], POLISH_TOL, POLISH_ITER)
+        return levenberg_marquardt(start, part, uniq[rows], target[rows], POLISH_TOL, POLISH_ITER)[0][part]
+
+    Y = start.copy()
+    for part, rows in zip(parts, _side_by_side(polished, parts)):
+        Y[part] = rows
     behind = behind.extended(sector_half_spaces(Y, saddle, surface))
     out = Y[cls]
     if len(behind.point):
