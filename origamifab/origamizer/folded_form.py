@@ -157,24 +157,31 @@ def flat_classes(cp: CreasePattern, fixed: np.ndarray) -> np.ndarray:
             left[(a, b)] = f
     parent = np.arange(len(V))
     flat = [e for e, (a, ang) in enumerate(zip(cp.assignment, cp.fold_angle)) if a == "V" and abs(ang - 180.0) < 1e-9]
-    for e in flat:
-        u, v = (int(x) for x in cp.edges[e])
-        f1, f2 = left.get((u, v)), left.get((v, u))
-        if f1 is None or f2 is None:
-            continue
-        p = V[u]
-        t = (V[v] - p) / np.linalg.norm(V[v] - p)
-        A = V[cp.faces[f1]] - p
-        mirrored = p + 2 * np.outer(A @ t, t) - A
-        dist = np.linalg.norm(mirrored[:, None] - V[cp.faces[f2]][None], axis=2)
-        for i, j in zip(*np.nonzero(dist < tol)):
-            if cp.faces[f1][i] in (u, v) and cp.faces[f1][i] != cp.faces[f2][j]:
-                continue  # an end of the valley is its own mirror image (a short valley's two ends are not one)
-            a, b = _find(parent, cp.faces[f1][i]), _find(parent, cp.faces[f2][j])
-            if a != b:
-                if fixed[b]:
-                    a, b = b, a
-                parent[b] = a
+    sides = [(left.get((u, v)), left.get((v, u)), u, v) for u, v in cp.edges[flat].astype(np.int64).tolist()]
+    sides = [s for s in sides if s[0] is not None and s[1] is not None]  # (face left of u->v, of v->u, u, v)
+    if not sides:
+        return parent
+    f1, f2, u, v = (np.array(c, dtype=np.int64) for c in zip(*sides))
+    width = max(len(f) for f in cp.faces)
+    corners = np.full((len(cp.faces), width), -1, dtype=np.int64)  # each face's corners, padded with -1
+    for f, face in enumerate(cp.faces):
+        corners[f, :len(face)] = face
+    A, B = corners[f1], corners[f2]  # (valleys, width)
+    p = V[u]
+    t = (V[v] - p) / np.linalg.norm(V[v] - p, axis=1)[:, None]
+    off = V[A] - p[:, None]
+    mirrored = p[:, None] + 2 * np.einsum("ekj,ej->ek", off, t)[..., None] * t[:, None] - off  # A's corners reflected
+    dist = np.linalg.norm(mirrored[:, :, None] - V[B][:, None], axis=3)
+    e, i, j = np.nonzero((dist < tol) & (A >= 0)[:, :, None] & (B >= 0)[:, None])  # by valley, then corner
+    a_corner, b_corner = A[e, i], B[e, j]
+    # an end of the valley is its own mirror image (a short valley's two ends are not one)
+    keep = ~(((a_corner == u[e]) | (a_corner == v[e])) & (a_corner != b_corner))
+    for a0, b0 in zip(a_corner[keep].tolist(), b_corner[keep].tolist()):
+        a, b = _find(parent, a0), _find(parent, b0)
+        if a != b:
+            if fixed[b]:
+                a, b = b, a
+            parent[b] = a
     return np.array([_find(parent, a) for a in range(len(V))])
 
 
@@ -834,15 +841,24 @@ def flat_crimp_signs(cp: CreasePattern, assignment: list[str], flat: np.ndarray)
     layer order; check_maekawa counts what is left."""
     out = list(assignment)
     V = cp.vertices
-    around: dict[int, list[int]] = {}
-    for e, (a, b) in enumerate(cp.edges.tolist()):
-        around.setdefault(a, []).append(e)
-        around.setdefault(b, []).append(e)
+    marks = np.array(out)
     # flipping V to M keeps every crease folded, so which vertices are fully flat stays the same
-    all_flat = fully_flat_vertices(cp.edges, np.array(out), flat, len(V))
+    all_flat = fully_flat_vertices(cp.edges, marks, flat, len(V))
+    ends_of = cp.edges.astype(np.int64)
+
+    def count(at_edge: np.ndarray) -> np.ndarray:
+        return np.bincount(ends_of[at_edge].ravel(), minlength=len(V))
+
+    # the vertices looked at: fully flat, four folded creases, all valleys
+    candidate = all_flat & (count(np.isin(marks, ["M", "V"])) == 4) & (count(marks == "V") == 4)
+    around: dict[int, list[int]] = {}
+    for e in np.flatnonzero(candidate[ends_of].any(axis=1)).tolist():
+        for a in ends_of[e].tolist():
+            if candidate[a]:
+                around.setdefault(a, []).append(e)
     for v, edges in around.items():
         folded = [e for e in edges if out[e] in ("M", "V")]
-        if len(folded) != 4 or not all_flat[v] or any(out[e] != "V" for e in folded):
+        if len(folded) != 4 or any(out[e] != "V" for e in folded):
             continue
         ends = [int(cp.edges[e][1] if cp.edges[e][0] == v else cp.edges[e][0]) for e in folded]
         d = V[ends] - V[v]
