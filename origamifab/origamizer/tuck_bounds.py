@@ -18,7 +18,7 @@ import numpy as np
 from ..mesh.polymesh import PolyMesh
 from ..mesh.topology import Topology
 from ..pattern.crease_pattern import CreasePattern
-from ..pattern.verify_folded import KnownWindings, crossing_pairs, fan_triangles
+from ..pattern.verify_folded import KnownWindings, crossing_pairs, fan_triangles, overlapping_boxes
 from .lm_solver import HalfSpaces
 from .tuck_proxy import joint_axes
 
@@ -92,11 +92,11 @@ class TuckTriangles:
     """The tuck faces as triangles of vertex classes, and the pairs (tuck triangle, mesh triangle
     of ScaledSurface.tris) to test for crossing: each tuck triangle with the triangles of the
     mesh faces near its molecule (those of the fans around its mesh vertex, or its edge's two
-    ends, and the faces next to them)."""
+    ends, and the faces next to them), as sorted keys tuck * n_mesh + mesh."""
 
     tris: np.ndarray  # (t, 3) vertex classes
-    pair_tuck: np.ndarray  # (p,) tuck triangle
-    pair_mesh: np.ndarray  # (p,) mesh triangle near it
+    near: np.ndarray  # (p,) sorted keys of the pairs
+    n_mesh: int  # mesh triangles
 
     @staticmethod
     def of(cp: CreasePattern, cls: np.ndarray, mesh: PolyMesh, surface: ScaledSurface) -> "TuckTriangles":
@@ -109,31 +109,32 @@ class TuckTriangles:
         of_molecule: dict[tuple[str, int], list[int]] = {}  # (kind, element) -> its tuck triangles
         for t, f in enumerate(tt_face.tolist()):
             of_molecule.setdefault((cp.face_kind[f], cp.face_element[f]), []).append(t)
-        tucks, near = [], []
+        n_mesh = len(surface.tris)
+        keys = [np.zeros(0, dtype=np.int64)]
         for (kind, el), ts in of_molecule.items():
             ends = ([el] if kind == "vertex-tuck" and 0 <= el < mesh.n_vertices
                     else mesh.edges[el].tolist() if kind == "edge-tuck" and el is not None and el >= 0 else [])
             faces = sorted(set().union(*(near_vertex[v] for v in ends)))
             tris = np.flatnonzero(np.isin(surface.tri_face, faces))
-            tucks.append(np.repeat(ts, len(tris)))
-            near.append(np.tile(tris, len(ts)))
-        empty = np.zeros(0, dtype=np.int64)
-        return TuckTriangles(cls[tt], np.concatenate(tucks) if tucks else empty,
-                             np.concatenate(near) if near else empty)
+            keys.append((np.asarray(ts, dtype=np.int64)[:, None] * n_mesh + tris[None]).ravel())
+        return TuckTriangles(cls[tt], np.sort(np.concatenate(keys)), n_mesh)
 
     def half_spaces(self, Y: np.ndarray, fixed_cls: np.ndarray, surface: ScaledSurface) -> HalfSpaces:
         """For every tuck triangle that crosses a mesh face near its molecule (farther ones reach
         through the solid: the sinks' to mend), the half-space MARGIN_REL behind that face for
-        each of its free points not already that far behind it."""
+        each of its free points not already that far behind it. (The pairs whose boxes overlap
+        first, then those of them that are near: 1.4M near pairs on the bunny, a few thousand
+        overlapping.)"""
         edge = surface.edge
         tol = 1e-9 * edge
         A, B = Y[self.tris], surface.vertices[surface.tris]
-        lo_a, hi_a, lo_b, hi_b = A.min(axis=1), A.max(axis=1), B.min(axis=1), B.max(axis=1)
-        ta, mb = self.pair_tuck, self.pair_mesh
-        k = np.flatnonzero(((lo_a[ta] <= hi_b[mb] + tol) & (lo_b[mb] <= hi_a[ta] + tol)).all(axis=1))
+        ta, mb = overlapping_boxes(A.min(axis=1), A.max(axis=1), B.min(axis=1), B.max(axis=1), tol)
+        keys = ta * self.n_mesh + mb
+        at = np.minimum(np.searchsorted(self.near, keys), max(len(self.near) - 1, 0))
+        k = np.flatnonzero(self.near[at] == keys) if len(self.near) else np.zeros(0, dtype=np.int64)
         k = k[crossing_pairs(A[ta[k]], B[mb[k]], tol)]
         rows = set()
-        for t, m in zip(self.pair_tuck[k].tolist(), surface.tri_face[self.pair_mesh[k]].tolist()):
+        for t, m in zip(ta[k].tolist(), surface.tri_face[mb[k]].tolist()):
             rows.update((c, m) for c in self.tris[t].tolist()
                         if not fixed_cls[c] and surface.normals[m] @ Y[c] > surface.offsets[m] - MARGIN_REL * edge)
         arr = np.array(sorted(rows), dtype=np.int64).reshape(-1, 2)

@@ -232,8 +232,10 @@ def crossing_pairs(ta: np.ndarray, tb: np.ndarray, tol: float) -> np.ndarray:
     nb, cb = plane(tb)
     da = np.einsum("kvj,kj->kv", ta, nb) - cb[:, None]  # ta's corners against tb's plane
     db = np.einsum("kvj,kj->kv", tb, na) - ca[:, None]
-    straddle = ((da.max(axis=1) > tol) & (da.min(axis=1) < -tol)
-                & (db.max(axis=1) > tol) & (db.min(axis=1) < -tol))
+    straddle = np.flatnonzero((da.max(axis=1) > tol) & (da.min(axis=1) < -tol)
+                              & (db.max(axis=1) > tol) & (db.min(axis=1) < -tol))
+    # the intervals of the pairs that straddle each other's planes only (most touch along a side)
+    ta, tb, na, nb, da, db = ta[straddle], tb[straddle], na[straddle], nb[straddle], da[straddle], db[straddle]
     line = np.cross(na, nb)
     line /= np.maximum(np.linalg.norm(line, axis=1, keepdims=True), 1e-300)
 
@@ -257,7 +259,7 @@ def crossing_pairs(ta: np.ndarray, tb: np.ndarray, tol: float) -> np.ndarray:
     la, ha = interval(ta, da)
     lb, hb = interval(tb, db)
     overlap = np.minimum(ha, hb) - np.maximum(la, lb)
-    return np.flatnonzero(straddle & (overlap > tol))
+    return straddle[overlap > tol]
 
 
 def fan_triangles(faces: list[list[int]], select: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
