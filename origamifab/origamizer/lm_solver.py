@@ -9,7 +9,10 @@ dogleg trust region (scipy's least_squares, "dogbox") for the lengths alone, whi
 restarts use to escape the flat folds that trap Levenberg-Marquardt.
 
 Place in the pipeline: inside fold_exact, once per group of points and attempt. It knows points,
-pairs of points and their target lengths, and half-spaces; nothing of patterns or meshes.
+pairs of points and their target lengths, and half-spaces; nothing of patterns or meshes. This
+module sets a solve up (the points a group names, their band order); lm_kernel takes the
+Levenberg-Marquardt steps, compiled (numba: a step of the bunny's groups cost ~150 us of numpy
+calls besides the factorisation), with the GIL released, so fold_exact runs groups side by side.
 """
 
 from __future__ import annotations
