@@ -174,40 +174,44 @@ def arc_clearance(mm: MoleculeMesh, corners: np.ndarray) -> tuple[np.ndarray, np
     """(vertices, slack) for every vertex molecule with split-digon corners (the others are
     convex by (7) and (8)) that has more than three distinct corners: the smallest distance
     between two non-adjacent sides, in mean edge lengths, or minus the number of pairs of sides
-    that cross. (No entries, and a None slack in the report, when nothing is split.)"""
+    that cross. (No entries, and a None slack in the report, when nothing is split.) The
+    molecules with the same number of corners are measured together."""
     scale = mm.mean_edge_length
     has = np.zeros(mm.n_vert, dtype=bool)
     has[mm.fan_vertex[_split_corner(mm)]] = True
-    verts, slack = [], []
+    polygons: dict[int, list[tuple[int, np.ndarray]]] = {}  # corner count -> (vertex, its corners)
     for v in np.flatnonzero(has).tolist():
         pts = corners[mm.fan_corner[mm.fan_start[v]:mm.fan_start[v + 1]]]
         keep = np.linalg.norm(pts - np.roll(pts, 1, axis=0), axis=1) > 1e-9 * scale
         pts = pts[keep] if keep.any() else pts[:1]
-        k = len(pts)
-        if k < 4:  # a triangle (or less) is simple
-            continue
-        verts.append(v)
-        a, b = pts, np.roll(pts, -1, axis=0)
+        if len(pts) >= 4:  # a triangle (or less) is simple
+            polygons.setdefault(len(pts), []).append((v, pts))
+    found: dict[int, float] = {}
+    for k, group in polygons.items():
+        a = np.array([pts for _, pts in group])  # (molecules, k, 2)
+        b = np.roll(a, -1, axis=1)  # side q runs from a[:, q] to b[:, q]
         i, j = np.triu_indices(k, 2)
         ok = ~((i == 0) & (j == k - 1))  # sides sharing a corner are adjacent
         i, j = i[ok], j[ok]
-        cr = lambda o, p, q: (p[:, 0] - o[:, 0]) * (q[:, 1] - o[:, 1]) - (p[:, 1] - o[:, 1]) * (q[:, 0] - o[:, 0])
-        d1, d2 = cr(a[i], b[i], a[j]), cr(a[i], b[i], b[j])
-        d3, d4 = cr(a[j], b[j], a[i]), cr(a[j], b[j], b[i])
-        crossing = (d1 * d2 < 0) & (d3 * d4 < 0)
-        if crossing.any():
-            slack.append(-float(crossing.sum()))
-            continue
+
+        def cr(o, p, q):
+            return (p[..., 0] - o[..., 0]) * (q[..., 1] - o[..., 1]) - (p[..., 1] - o[..., 1]) * (q[..., 0] - o[..., 0])
+
+        d1, d2 = cr(a[:, i], b[:, i], a[:, j]), cr(a[:, i], b[:, i], b[:, j])
+        d3, d4 = cr(a[:, j], b[:, j], a[:, i]), cr(a[:, j], b[:, j], b[:, i])
+        crossings = ((d1 * d2 < 0) & (d3 * d4 < 0)).sum(axis=1)
 
         def point_side(p, s0, s1):
             d = s1 - s0
-            t = np.clip(np.einsum("nd,nd->n", p - s0, d) / np.maximum(np.einsum("nd,nd->n", d, d), 1e-300), 0, 1)
-            return np.linalg.norm(s0 + t[:, None] * d - p, axis=1)
+            t = np.clip(np.einsum("mnd,mnd->mn", p - s0, d) / np.maximum(np.einsum("mnd,mnd->mn", d, d), 1e-300), 0, 1)
+            return np.linalg.norm(s0 + t[..., None] * d - p, axis=2)
 
-        dist = np.minimum.reduce([point_side(a[i], a[j], b[j]), point_side(b[i], a[j], b[j]),
-                                  point_side(a[j], a[i], b[i]), point_side(b[j], a[i], b[i])])
-        slack.append(float(dist.min()) / scale)
-    return np.array(verts, dtype=np.int64), np.array(slack, dtype=float)
+        dist = np.minimum.reduce([point_side(a[:, i], a[:, j], b[:, j]), point_side(b[:, i], a[:, j], b[:, j]),
+                                  point_side(a[:, j], a[:, i], b[:, i]), point_side(b[:, j], a[:, i], b[:, i])])
+        for (v, _), n, near in zip(group, crossings.tolist(), dist.min(axis=1).tolist()):
+            found[v] = -float(n) if n else near / scale
+    verts = sorted(found)
+    return np.array(verts, dtype=np.int64), np.array([found[v] for v in verts], dtype=float)
 
 
 def evaluate(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners: np.ndarray,
