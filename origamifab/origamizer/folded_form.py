@@ -106,6 +106,7 @@ from __future__ import annotations
 import os
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, replace
+from itertools import combinations, islice, product
 
 import numpy as np
 
@@ -464,8 +465,6 @@ def _fins_of(part: np.ndarray, pairs: np.ndarray, fin_key: dict[int, tuple[int, 
 def _fin_choices(fins: list[tuple[int, int]]) -> list[dict[tuple[int, int], float]]:
     """Turns to try for the fins next to a failed tuck: each fin alone by each of FIN_TURNS, then
     each pair of them by each pair of turns, at most MAX_FIN_CHOICES in all."""
-    from itertools import combinations, product
-
     singles = [{f: t} for f in fins for t in FIN_TURNS]
     pairs = [dict(zip(two, turns)) for two in combinations(fins, 2) for turns in product(FIN_TURNS, repeat=2)]
     return (singles + pairs)[:MAX_FIN_CHOICES]
@@ -493,7 +492,8 @@ def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], pairs
         for turns in later:
             yield turns, fins.positions(turns)
 
-    for turns, turned in placed():
+    def attempt(choice: tuple[dict[tuple[int, int], float], dict[int, np.ndarray]]) -> np.ndarray | None:
+        turns, turned = choice
         moved = {c: pos for c, pos in turned.items() if fins.edge_of.get(c) in turns}
         Z = Y.copy()
         Z[part] = start[part]  # the tuck from crease's form again, not from where it failed
@@ -501,7 +501,7 @@ def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], pairs
             Z[c] = pos
         Z, worst, front = _solve_part(Z, part, pairs, target, behind, saddle, surface, tol, min(max_iter, TURN_ITER))
         if not _folds(worst, front):
-            continue
+            return None
         # the tucks at the fins' other ends, solved again with the fins where they are now
         reached = set(pairs[_touching(pairs, np.array(list(moved), dtype=np.int64))].ravel().tolist())
         for other in parts:
@@ -512,10 +512,24 @@ def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], pairs
                 umbrella = _umbrella_start(Z, other, cp, cls, on_mesh, mesh, surface.axis)
                 Z2, worst, front = _solve_part(umbrella, other, pairs, target, behind, saddle, surface, tol, max_iter)
             if not _folds(worst, front):
-                break
+                return None
             Z = Z2
-        else:
-            return Z
+        return Z
+
+    return _first_of(attempt, placed())
+
+
+def _first_of(attempt, choices) -> np.ndarray | None:
+    """The result of attempt(choice) for the first of `choices` (in their order) where it is not
+    None, or None: the choices tried WORKERS at a time (each from its own copy of the positions),
+    so the answer is the one trying them in order gives."""
+    with ThreadPoolExecutor(WORKERS) as pool:
+        batch = list(islice(choices, WORKERS))
+        while batch:
+            for result in pool.map(attempt, batch):
+                if result is not None:
+                    return result
+            batch = list(islice(choices, WORKERS))
     return None
 
 
