@@ -387,6 +387,10 @@ def _check_overlaps(polys: np.ndarray, areas: list[float], r: VerifyResult, size
     left, right = tree.query(polys, predicate="intersects")
     keep = (left < right) & valid[left] & valid[right]
     left, right = left[keep], right[keep]
+    # measured only where the interiors meet in an area (DE-9IM "2********"): most pairs are
+    # neighbours touching along a side, whose intersection is a segment (the bunny's 600k: 2x faster)
+    inner = np.flatnonzero(shapely.relate_pattern(polys[left], polys[right], "2********"))
+    left, right = left[inner], right[inner]
     overlap = shapely.area(shapely.intersection(polys[left], polys[right]))
     a = np.asarray(areas)
     limit = np.maximum(REL * np.minimum(a[left], a[right]), 1e-13 * size * size)
