@@ -4,8 +4,9 @@ tucks sunk, condition (12)'s smallest slack and failures), whether the tucks are
 (check_hidden: "no" with the failed check in the note), the folded-form checks and the preview
 render time. "isometry" is the worst relative length error of the folded form the pattern keeps
 (crease's approximate one where fold_exact refuses). Target: the bunny's design including the
-folded form within 1.5 s (on 2026-12-14, eleventh session: about 26.4 s, 2.5 of them in the layout, 18.2 in
-fold_exact and 5.7 in the sinks; the tenth session's 32.5 s had 20 and 7.5).
+folded form within 1.5 s (twelfth session, on a 2-core machine: about 18 s, 3.1 of them in the layout,
+10.9 in fold_exact and 4.2 in the sinks, where the eleventh session's code took 39 s on the same
+machine; the solver's steps are compiled (lm_kernel) and the groups solved two at a time).
 
 Run: /tmp/venv/bin/python tests/bench/bench_folded.py [--keep-going] [mesh names...]   (not collected
 by CI). A fold that fails stops at its first failing tuck, as the command does; with --keep-going it
