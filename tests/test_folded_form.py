@@ -432,6 +432,32 @@ def test_a_boundary_tuck_folds_once_its_fins_turn(monkeypatch):
         fold_exact(crimped, mesh)
 
 
+@pytest.mark.parametrize("h", [[-0.24, -0.093, -0.566, -0.451, 0.205, 0.177, 0.138, -0.14, 0.597],
+                               [0.512909, 0.561511, -0.582352, 0.436368, 0.577434, 0.548652, -0.421483, 0.567155,
+                                0.467923]])
+def test_the_folded_form_is_the_same_on_any_number_of_threads(monkeypatch, h):
+    """fold_exact solves the groups' first attempts, the held rounds, the polish and the fin turns
+    WORKERS at a time, and a group again where an earlier group's fallbacks moved its inputs: the
+    result is the one a single thread gives, position for position, on the height fields whose
+    tucks need the fins turned (the first) and the restarts (the second)."""
+    from _solver_meshes import height_grid
+
+    from origamifab.mesh.cut import cut
+    from origamifab.origamizer import folded_form
+    from origamifab.origamizer.crease import crease
+    from origamifab.origamizer.crimp import add_crimps
+    from origamifab.origamizer.solve import solve
+
+    mesh = height_grid(2, 2, z=lambda x, y: h[int(x) * 3 + int(y)], name="heights")
+    crimped = add_crimps(crease(solve(cut(mesh))))
+    monkeypatch.setattr(folded_form, "WORKERS", 1)
+    alone = fold_exact(crimped, mesh)
+    monkeypatch.setattr(folded_form, "WORKERS", 3)
+    monkeypatch.setattr(folded_form, "LOOKAHEAD", 4)
+    together = fold_exact(crimped, mesh)
+    assert np.array_equal(alone.folded, together.folded) and alone.assignment == together.assignment
+
+
 def test_a_tuck_that_levenberg_marquardt_folds_flat_folds_from_a_restart(monkeypatch):
     """A height field whose tuck at corner vertex 2 Levenberg-Marquardt, within 3000 steps,
     drives into a local minimum from every start it has (crimps folded fully back, stretched by
