@@ -327,24 +327,40 @@ def _cone_top(mine: np.ndarray, X: np.ndarray, h: float, origin: np.ndarray, axi
 class _Outside:
     """How many tuck points lie outside a closed mesh (check_inside's count), each point's answer
     kept by its coordinates: a sink trial moves its own tucks' points only, and the others need
-    no winding numbers again (the refined genus-2 slab's 76 trials took 300 s in them)."""
+    no winding numbers again (the refined genus-2 slab's 76 trials took 300 s in them). A point
+    where the last count had it (the same vertex, the same coordinates) takes that answer at
+    once; only the others are looked up by their coordinates."""
 
     tris: np.ndarray | None  # the scaled mesh's triangles; None where the mesh has a boundary
     tol: float = -1.0  # the distance tolerance the answers in `seen` are for
     seen: dict[bytes, bool] = field(default_factory=dict)
+    last: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # by vertex: its position at the last count
+    last_out: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))  # and whether it was outside
 
     def count(self, cp: CreasePattern, X: np.ndarray, tol: float) -> int:
         if self.tris is None:
             return 0
         if tol != self.tol:
-            self.tol, self.seen = tol, {}
-        points = X[tuck_vertices(cp)]
-        keys = [row.tobytes() for row in points]
-        new = {key: k for k, key in enumerate(keys) if key not in self.seen}  # one row per new position
+            self.tol, self.seen, self.last = tol, {}, np.zeros((0, 3))
+        tv = tuck_vertices(cp)
+        points = X[tv]
+        same = np.zeros(len(tv), dtype=bool)
+        had = np.flatnonzero(tv < len(self.last))
+        same[had] = (self.last[tv[had]] == points[had]).all(axis=1)  # NaN (no tuck vertex then) is never equal
+        out = np.zeros(len(tv), dtype=bool)
+        out[same] = self.last_out[tv[same]]
+        rest = np.flatnonzero(~same)
+        keys = [points[k].tobytes() for k in rest.tolist()]
+        new = {key: k for k, key in zip(rest.tolist(), keys) if key not in self.seen}  # one row per new position
         if new:
-            _, out = outside_points(points[list(new.values())], self.tris, tol)
-            self.seen.update(zip(new, out.tolist()))
-        return sum(self.seen[key] for key in keys)
+            _, found = outside_points(points[list(new.values())], self.tris, tol)
+            self.seen.update(zip(new, found.tolist()))
+        out[rest] = [self.seen[key] for key in keys]
+        self.last = np.full((len(X), 3), np.nan)
+        self.last[tv] = points
+        self.last_out = np.zeros(len(X), dtype=bool)
+        self.last_out[tv] = out
+        return int(out.sum())
 
 
 def _shown(cp: CreasePattern, vertices: list[int], outside: _Outside) -> np.ndarray:
