@@ -80,34 +80,52 @@ def tuck_depths(cp: CreasePattern, X: np.ndarray, axis: np.ndarray, origin: np.n
     return out
 
 
+@dataclass(frozen=True)
+class _Base:
+    """What every sink trial on one pattern starts from (_Sink): its edges' keys (a < b, as
+    (a << 32) | b) in order and where each is, every vertex's tuck faces, and the points that
+    are corners of one vertex's tuck and of another face (a split adds points only on edges of
+    the tuck's own faces, so these stay the same). Built once per pattern: the double torus's
+    63 trials took 3 s building it again."""
+
+    keys: np.ndarray
+    by_key: np.ndarray
+    tuck: dict[int, list[int]]
+    shared: np.ndarray
+
+    @staticmethod
+    def of(cp: CreasePattern) -> "_Base":
+        lo, hi = cp.edges.min(axis=1).astype(np.int64), cp.edges.max(axis=1).astype(np.int64)
+        keys = (lo << 32) | hi
+        by_key = np.argsort(keys, kind="stable")
+        tuck: dict[int, list[int]] = {}
+        for f, (k, el) in enumerate(zip(cp.face_kind, cp.face_element)):
+            if k == "vertex-tuck":
+                tuck.setdefault(int(el), []).append(f)
+        corners, _, shared_corner = _tuck_corners(cp)
+        shared = np.zeros(len(cp.vertices), dtype=bool)
+        shared[corners[shared_corner]] = True
+        return _Base(keys[by_key], by_key, tuck, shared)
+
+
 class _Sink:
     """One vertex's sink on a copy of the pattern (vertices, folded points, faces, edges): what a
     split adds or changes is kept beside the pattern's own arrays, which are not copied (a trial
     costs what its tucks do, not what the pattern does: the double torus makes 63)."""
 
-    def __init__(self, cp: CreasePattern, X: np.ndarray) -> None:
+    def __init__(self, cp: CreasePattern, X: np.ndarray, base: _Base) -> None:
         self.V, self.new_points = cp.vertices, []  # the pattern's points; those the splits add
         self.X = X.copy()
         self.faces = list(cp.faces)  # a split puts new lists in, it never changes one
         self.kind, self.element = list(cp.face_kind), list(cp.face_element)
         self.molecule = None if cp.face_molecule is None else list(cp.face_molecule)
         self.E, self.new_edges, self.changed = cp.edges, [], {}  # the pattern's edges; added; index -> changed
-        lo, hi = cp.edges.min(axis=1).astype(np.int64), cp.edges.max(axis=1).astype(np.int64)
-        keys = (lo << 32) | hi
-        self.by_key = np.argsort(keys, kind="stable")
-        self.keys = keys[self.by_key]
+        self.by_key, self.keys = base.by_key, base.keys
         self.number: dict[tuple[int, int], int] = {}  # edge (a < b) -> index, for the edges set here
         self.assignment = list(cp.assignment)
         self.angle = list(cp.fold_angle.tolist())
-        self.tuck: dict[int, list[int]] = {}  # mesh vertex -> the faces of its tuck
-        for f, (k, el) in enumerate(zip(self.kind, self.element)):
-            if k == "vertex-tuck":
-                self.tuck.setdefault(int(el), []).append(f)
-        # points that are corners of one vertex's tuck and of another face: a split adds points
-        # only on edges of the tuck's own faces, so these stay the same
-        corners, _, shared = _tuck_corners(cp)
-        self.shared = np.zeros(len(self.X), dtype=bool)
-        self.shared[corners[shared]] = True
+        self.tuck = {i: list(faces) for i, faces in base.tuck.items()}  # mesh vertex -> the faces of its tuck
+        self.shared = base.shared
 
     def pattern(self, cp: CreasePattern) -> CreasePattern:
         edges = self.E.copy()
@@ -255,7 +273,7 @@ class _Sink:
         return later
 
 
-def _sunk(cp: CreasePattern, mesh: PolyMesh, deep: list[tuple[int, float, float]], origin: np.ndarray,
+def _sunk(cp: CreasePattern, base: _Base, deep: list[tuple[int, float, float]], origin: np.ndarray,
           axis: np.ndarray, before: dict[int, int], outside: _Outside) -> tuple[CreasePattern | None, list[int]]:
     """(The pattern with the tucks `deep` (vertex, depth h, top) sunk, folded back and forth between
     the depths h and top, and its folded form checked (isometry, _shown; its creases' angles and
@@ -263,7 +281,7 @@ def _sunk(cp: CreasePattern, mesh: PolyMesh, deep: list[tuple[int, float, float]
     the one whose sink cannot be done, the one whose tuck fails the isometry check, or those whose
     tucks show more than `before` (vertex -> count, -1 -> tuck points outside; _shown); none
     where the failed check names no sunk vertex."""
-    step = _Sink(cp, np.asarray(cp.folded, dtype=np.float64))
+    step = _Sink(cp, np.asarray(cp.folded, dtype=np.float64), base)
     for i, h, top in deep:
         if not step.apply(i, origin[i], axis[i], h, top):
             return None, [i]
@@ -284,22 +302,22 @@ def _sunk(cp: CreasePattern, mesh: PolyMesh, deep: list[tuple[int, float, float]
     return (None, worse) if worse else (trial, [])
 
 
-def _sink_all(cp: CreasePattern, mesh: PolyMesh, deep: list[tuple[int, float, float]], origin: np.ndarray,
-              axis: np.ndarray, before: dict[int, int], outside: _Outside) -> tuple[CreasePattern, set[int]]:
+def _sink_all(cp: CreasePattern, deep: list[tuple[int, float, float]], origin: np.ndarray, axis: np.ndarray,
+              before: dict[int, int], outside: _Outside) -> tuple[CreasePattern, set[int]]:
     """The pattern with as many of the tucks `deep` (vertex, h, top) sunk as pass _sunk's checks,
     and which: all at once, leaving out the tucks a check names each time; where one names none,
     one at a time."""
-    todo = deep
+    todo, base = deep, _Base.of(cp)
     while todo:
-        trial, drop = _sunk(cp, mesh, todo, origin, axis, before, outside)
+        trial, drop = _sunk(cp, base, todo, origin, axis, before, outside)
         if trial is not None:
             return trial, {i for i, _, _ in todo}
         if not drop:
             sunk = set()
             for one_tuck in todo:
-                one, _ = _sunk(cp, mesh, [one_tuck], origin, axis, before, outside)
+                one, _ = _sunk(cp, base, [one_tuck], origin, axis, before, outside)
                 if one is not None:
-                    cp = one
+                    cp, base = one, _Base.of(one)
                     sunk.add(one_tuck[0])
             return cp, sunk
         todo = [t for t in todo if t[0] not in drop]
@@ -411,7 +429,7 @@ def sink_folds(cp: CreasePattern, mesh: PolyMesh) -> tuple[CreasePattern, dict]:
     tops = [{i: min(max(SINK_TOPS[0] * h, cone[i]), MAX_TOP * h) for i, h in deep}]
     tops += [{i: share * h for i, h in deep} for share in SINK_TOPS]
     for top in tops:
-        cp, now = _sink_all(cp, mesh, [(i, h, top[i]) for i, h in deep if i not in sunk], origin, axis, before,
+        cp, now = _sink_all(cp, [(i, h, top[i]) for i, h in deep if i not in sunk], origin, axis, before,
                             outside)
         sunk |= now
     if sunk:  # every crease's angle and assignment from the folded form (the sinks turned some over)
