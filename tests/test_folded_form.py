@@ -432,14 +432,11 @@ def test_a_boundary_tuck_folds_once_its_fins_turn(monkeypatch):
         fold_exact(crimped, mesh)
 
 
-@pytest.mark.parametrize("h", [[-0.24, -0.093, -0.566, -0.451, 0.205, 0.177, 0.138, -0.14, 0.597],
-                               [0.512909, 0.561511, -0.582352, 0.436368, 0.577434, 0.548652, -0.421483, 0.567155,
-                                0.467923]])
-def test_the_folded_form_is_the_same_on_any_number_of_threads(monkeypatch, h):
+def test_the_folded_form_is_the_same_on_any_number_of_threads(monkeypatch):
     """fold_exact solves the groups' first attempts, the held rounds, the polish and the fin turns
     WORKERS at a time, and a group again where an earlier group's fallbacks moved its inputs: the
-    result is the one a single thread gives, position for position, on the height fields whose
-    tucks need the fins turned (the first) and the restarts (the second)."""
+    result is the one a single thread gives, position for position, on a height field whose tuck
+    needs the restarts."""
     from _solver_meshes import height_grid
 
     from origamifab.mesh.cut import cut
@@ -448,6 +445,7 @@ def test_the_folded_form_is_the_same_on_any_number_of_threads(monkeypatch, h):
     from origamifab.origamizer.crimp import add_crimps
     from origamifab.origamizer.solve import solve
 
+    h = [0.512909, 0.561511, -0.582352, 0.436368, 0.577434, 0.548652, -0.421483, 0.567155, 0.467923]
     mesh = height_grid(2, 2, z=lambda x, y: h[int(x) * 3 + int(y)], name="heights")
     crimped = add_crimps(crease(solve(cut(mesh))))
     monkeypatch.setattr(folded_form, "WORKERS", 1)
@@ -456,6 +454,28 @@ def test_the_folded_form_is_the_same_on_any_number_of_threads(monkeypatch, h):
     monkeypatch.setattr(folded_form, "LOOKAHEAD", 4)
     together = fold_exact(crimped, mesh)
     assert np.array_equal(alone.folded, together.folded) and alone.assignment == together.assignment
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.lists(st.booleans(), max_size=9), st.integers(1, 4), st.integers(0, 2**32 - 1))
+def test_the_fin_turns_tried_side_by_side_give_the_first_that_folds(folds, workers, seed):
+    """_first_of (the fin turns of _turned_fins, WORKERS at a time) returns the result of the first
+    choice, in order, whose attempt succeeds, however long each attempt takes."""
+    import time
+    from unittest import mock
+
+    from origamifab.origamizer import folded_form
+
+    delay = np.random.default_rng(seed).uniform(0, 0.003, len(folds))
+
+    def attempt(k):
+        time.sleep(delay[k])  # later choices may finish first
+        return np.array([k]) if folds[k] else None
+
+    with mock.patch.object(folded_form, "WORKERS", workers):
+        found = folded_form._first_of(attempt, iter(range(len(folds))))
+    expected = next((k for k, ok in enumerate(folds) if ok), None)
+    assert (found is None) if expected is None else found.tolist() == [expected]
 
 
 def test_a_tuck_that_levenberg_marquardt_folds_flat_folds_from_a_restart(monkeypatch):
