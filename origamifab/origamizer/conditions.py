@@ -170,6 +170,18 @@ def _split_corner(mm: MoleculeMesh) -> np.ndarray:
     return digon[p] & ~mm.poly_on_outline[p]
 
 
+def _cross(o: np.ndarray, p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """The z of (p - o) x (q - o), over the last axis (2D points)."""
+    return (p[..., 0] - o[..., 0]) * (q[..., 1] - o[..., 1]) - (p[..., 1] - o[..., 1]) * (q[..., 0] - o[..., 0])
+
+
+def _point_side(p: np.ndarray, s0: np.ndarray, s1: np.ndarray) -> np.ndarray:
+    """Distance from points p to the segments s0-s1 ((m, n, 2) arrays)."""
+    d = s1 - s0
+    t = np.clip(np.einsum("mnd,mnd->mn", p - s0, d) / np.maximum(np.einsum("mnd,mnd->mn", d, d), 1e-300), 0, 1)
+    return np.linalg.norm(s0 + t[..., None] * d - p, axis=2)
+
+
 def arc_clearance(mm: MoleculeMesh, corners: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(vertices, slack) for every vertex molecule with split-digon corners (the others are
     convex by (7) and (8)) that has more than three distinct corners: the smallest distance
@@ -193,21 +205,11 @@ def arc_clearance(mm: MoleculeMesh, corners: np.ndarray) -> tuple[np.ndarray, np
         i, j = np.triu_indices(k, 2)
         ok = ~((i == 0) & (j == k - 1))  # sides sharing a corner are adjacent
         i, j = i[ok], j[ok]
-
-        def cr(o, p, q):
-            return (p[..., 0] - o[..., 0]) * (q[..., 1] - o[..., 1]) - (p[..., 1] - o[..., 1]) * (q[..., 0] - o[..., 0])
-
-        d1, d2 = cr(a[:, i], b[:, i], a[:, j]), cr(a[:, i], b[:, i], b[:, j])
-        d3, d4 = cr(a[:, j], b[:, j], a[:, i]), cr(a[:, j], b[:, j], b[:, i])
+        d1, d2 = _cross(a[:, i], b[:, i], a[:, j]), _cross(a[:, i], b[:, i], b[:, j])
+        d3, d4 = _cross(a[:, j], b[:, j], a[:, i]), _cross(a[:, j], b[:, j], b[:, i])
         crossings = ((d1 * d2 < 0) & (d3 * d4 < 0)).sum(axis=1)
-
-        def point_side(p, s0, s1):
-            d = s1 - s0
-            t = np.clip(np.einsum("mnd,mnd->mn", p - s0, d) / np.maximum(np.einsum("mnd,mnd->mn", d, d), 1e-300), 0, 1)
-            return np.linalg.norm(s0 + t[..., None] * d - p, axis=2)
-
-        dist = np.minimum.reduce([point_side(a[:, i], a[:, j], b[:, j]), point_side(b[:, i], a[:, j], b[:, j]),
-                                  point_side(a[:, j], a[:, i], b[:, i]), point_side(b[:, j], a[:, i], b[:, i])])
+        dist = np.minimum.reduce([_point_side(a[:, i], a[:, j], b[:, j]), _point_side(b[:, i], a[:, j], b[:, j]),
+                                  _point_side(a[:, j], a[:, i], b[:, i]), _point_side(b[:, j], a[:, i], b[:, i])])
         for (v, _), n, near in zip(group, crossings.tolist(), dist.min(axis=1).tolist()):
             found[v] = -float(n) if n else near / scale
     verts = sorted(found)

@@ -408,10 +408,9 @@ class _First:
     by side, and makes them again for a group whose inputs an earlier group's fallbacks moved."""
 
     inputs: np.ndarray  # the classes its equations hold
-    start: np.ndarray  # its positions after the lengths alone (Y0)
-    start_worst: float  # their largest relative length error
+    positions: np.ndarray  # its positions after the attempt it ended with (the lengths alone where they stalled)
+    stalled: bool  # the lengths alone stalled above START_TOL: no attempt was made
     level: int  # the attempt it ended with: 2 (fins' ends held), 1 (cones), 0 (plain)
-    solved: np.ndarray | None  # its positions after that attempt (None where the lengths stalled)
     worst: float
     front: float
 
@@ -425,12 +424,12 @@ def _first_attempts(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: 
     inputs = np.unique(pairs[_touching(pairs, part)])
     Y0, start = _lengths_alone(Y, part, pairs, target, max_iter)
     if start > START_TOL:
-        return _First(inputs, Y0[part], start, 0, None, start, np.inf)
+        return _First(inputs, Y0[part], True, 0, start, np.inf)
     for level, held in attempts:
         Y2, worst, front = _solve_part(Y0, part, pairs, target, held, saddle, surface, tol, max_iter)
         if _folds(worst, front):
             break
-    return _First(inputs, Y0[part], start, level, Y2[part], worst, front)
+    return _First(inputs, Y2[part], False, level, worst, front)
 
 
 def _restarted(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray, behind: HalfSpaces,
@@ -713,13 +712,9 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
             first = future.result()
             if not np.array_equal(Y[first.inputs], snapshot[first.inputs]):
                 first = first_attempts(Y, part)  # an earlier group's fallbacks moved its inputs
-            Y0 = Y.copy()
-            Y0[part] = first.start
-            stalled = first.start_worst > START_TOL  # then every attempt from Y0 fails at once (_solve_part)
-            Y = Y0.copy()
-            if first.solved is not None:
-                Y[part] = first.solved
-            worst, front = first.worst, first.front
+            Y = Y.copy()
+            Y[part] = first.positions
+            worst, front, stalled = first.worst, first.front, first.stalled  # stalled: every attempt fails at once
             if first.level and _folds(worst, front):
                 kept[part] = first.level
                 continue
