@@ -320,9 +320,11 @@ def _folds(worst: float, front: float, margin: float = MARGIN_REL) -> bool:
 def _lengths_alone(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray,
                    max_iter: int) -> tuple[np.ndarray, float]:
     """The first solve of a group (_solve_part): its lengths alone, to START_TOL; (positions,
-    largest relative length error)."""
+    largest relative length error). It starts from crease's approximate form (lengths off by up to
+    100%), far from a solution, where Marquardt's scaling from the first step takes a third of
+    the steps (the bunny's 497 such solves that fold: 28k -> 10k steps)."""
     rows = _touching(pairs, part)
-    Y, r = levenberg_marquardt(Y, part, pairs[rows], target[rows], START_TOL, max_iter)
+    Y, r = levenberg_marquardt(Y, part, pairs[rows], target[rows], START_TOL, max_iter, far=True)
     return Y, float(np.abs(r).max()) if len(r) else 0.0
 
 

@@ -161,12 +161,13 @@ def _mean_or_one(values) -> float:
 
 
 @njit(cache=True, nogil=True)
-def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, band, tol, max_iter):
+def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, band, tol, max_iter, far):
     """Levenberg-Marquardt from X on the points with col >= 0 (their unknowns 3 col .. 3 col + 2):
     return (X, residuals: the lengths' then the half-spaces'). The damping is lam times the mean
-    of J^T J's diagonal, or, once the solve crawls, Marquardt's scaling (the largest diagonal
-    seen, at least its mean); a solve stops at tol, when stalled, when crawling hopelessly, or
-    when the damping needs to exceed 1e12."""
+    of J^T J's diagonal, or, once the solve crawls or from the start where `far` (a start far
+    from the solution), Marquardt's scaling (the largest diagonal seen, at least its mean); a
+    solve stops at tol, when stalled, when crawling hopelessly, or when the damping needs to
+    exceed 1e12."""
     m, k = len(first), len(hs_point)
     n = 3 * int(col.max() + 1)
     hs_normal = hs_plane / hs_scale  # a half-space row's gradient
@@ -183,7 +184,7 @@ def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, ban
     _normal_equations(col, first, second, d, D, L, hs_point, hs_normal, r, band, A, g)  # after accepted steps only
     diagonal = _mean_or_one(A[:, band])
     worst = np.abs(r).max()
-    scale, scaled = A[:, band].copy(), False
+    scale, scaled = A[:, band].copy(), far
     for it in range(max_iter):
         if worst < tol:
             break

@@ -4,7 +4,8 @@ for the half-spaces that hold tuck points behind the surface (a group is a strip
 reverse Cuthill-McKee order its normal equations are banded, solved by banded Cholesky; its
 damping is lam times the mean of J^T J's diagonal, and Marquardt's scaling, the largest diagonal
 seen, once the solve crawls: the bunny's slowest groups crawled for 13k steps near flat folds,
-where that scaling takes a few hundred, while on others the scaling itself crawls), and a
+where that scaling takes a few hundred, while on others the scaling itself crawls; or from the
+first step, for a start far from the solution), and a
 dogleg trust region (scipy's least_squares, "dogbox") for the lengths alone, which the random
 restarts use to escape the flat folds that trap Levenberg-Marquardt.
 
@@ -95,9 +96,11 @@ class HalfSpaces:
 
 def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.ndarray,
                         tol: float = TOL, max_iter: int = 100,
-                        behind: HalfSpaces | None = None) -> tuple[np.ndarray, np.ndarray]:
+                        behind: HalfSpaces | None = None, far: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Minimise sum(((|X_a - X_b| - d) / d)^2) + sum(max(0, n.X_p - c) / scale)^2 over the rows
     `free` of X (the second sum over the half-spaces `behind`); return (X, length residuals).
+    `far`: X is far from a solution (lengths off by tens of percent), so the damping follows
+    Marquardt's scaling from the first step (lm_kernel.solve).
     It works on the points that the equations and `free` name only (a group's few hundred, not
     the pattern's tens of thousands), and returns a copy of X with those rows solved."""
     behind = behind or HalfSpaces.none()
@@ -108,14 +111,14 @@ def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.nd
     held = HalfSpaces(np.searchsorted(local, behind.point[mine]), behind.normal[mine], behind.offset[mine],
                       behind.scale)
     Y, r = _levenberg_marquardt(X[local], np.searchsorted(local, free), np.searchsorted(local, P), d, tol,
-                                max_iter, held)
+                                max_iter, held, far)
     out = X.copy()
     out[local] = Y
     return out, r
 
 
 def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.ndarray, tol: float,
-                         max_iter: int, behind: HalfSpaces) -> tuple[np.ndarray, np.ndarray]:
+                         max_iter: int, behind: HalfSpaces, far: bool) -> tuple[np.ndarray, np.ndarray]:
     """levenberg_marquardt on the points it names only: the unknowns in band order, then the
     compiled steps (lm_kernel.solve)."""
     free, band = _band_order(P, free, len(X))
@@ -126,7 +129,7 @@ def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.n
     X, r = solve(np.ascontiguousarray(X, dtype=np.float64), col, np.ascontiguousarray(P[:, 0]),
                  np.ascontiguousarray(P[:, 1]), np.asarray(d, dtype=np.float64), behind.point[hs],
                  np.ascontiguousarray(behind.normal[hs], dtype=np.float64), behind.offset[hs].astype(np.float64),
-                 float(behind.scale), band, float(tol), int(max_iter))
+                 float(behind.scale), band, float(tol), int(max_iter), far)
     return X, r[: len(P)]
 
 
