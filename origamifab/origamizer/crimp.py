@@ -18,6 +18,7 @@ crease assignment is left to it ("U" until then).
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -50,6 +51,8 @@ def _through_points(face: list[int], place: dict[int, list[tuple[list[int], int]
     """The face with the points made on its sides inserted in order (a face across a split valley
     from a crimped flap gets them too, and so does a face whose side is a piece of such a valley,
     between two points of its chain); `place` is _chain_places of the chains."""
+    if not any(v in place for v in face):
+        return face
     out: list[int] = []
     for a, b in zip(face, face[1:] + face[:1]):
         out.append(a)
@@ -92,28 +95,27 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
         made = split_points.setdefault((a, b), {})
         # the mirror face's point, found again (or one within SAME_REL of the sheet: crease snapped
         # the mirror corners by up to that much)
-        room = SAME_REL * size / max(float(np.linalg.norm(np.subtract(V[a], V[b]))), 1e-300)
+        room = SAME_REL * size / max(math.dist(V[a], V[b]), 1e-300)
         same = [k for k in made if abs(k - u) < room]
         if same:
             return made[same[0]]
         if u not in made:
-            V.append(tuple((1 - u) * np.asarray(V[a]) + u * np.asarray(V[b])))
+            V.append(tuple((1 - u) * p + u * q for p, q in zip(V[a], V[b])))
             if F is not None:
-                F.append(tuple((1 - u) * np.asarray(F[a]) + u * np.asarray(F[b])))
+                F.append(tuple((1 - u) * p + u * q for p, q in zip(F[a], F[b])))
             made[u] = len(V) - 1
         return made[u]
 
     def at_angle(a: int, x: int, y: int, t: float) -> float:
-        """The fraction along x -> y where the ray from a turned by t x angle(x a y) meets xy."""
-        A, X, Y = (np.asarray(V[k]) for k in (a, x, y))
-        ux, uy = X - A, Y - A
-        total = np.arctan2(abs(ux[0] * uy[1] - ux[1] * uy[0]), ux @ uy)
-        sign = 1.0 if ux[0] * uy[1] - ux[1] * uy[0] > 0 else -1.0
-        phi = sign * t * total
-        ray = np.array([ux[0] * np.cos(phi) - ux[1] * np.sin(phi), ux[0] * np.sin(phi) + ux[1] * np.cos(phi)])
-        side = Y - X  # X + u side = A + s ray
-        m = np.array([[side[0], -ray[0]], [side[1], -ray[1]]])
-        return float(np.linalg.solve(m, A - X)[0])
+        """The fraction along x -> y where the ray from a turned by t x angle(x a y) meets xy.
+        (In floats, not arrays: it runs 30k times on the bunny.)"""
+        (ax, ay), (xx, xy), (yx, yy) = V[a], V[x], V[y]
+        ux, uy, vx, vy = xx - ax, xy - ay, yx - ax, yy - ay
+        cross = ux * vy - uy * vx
+        phi = math.copysign(t * math.atan2(abs(cross), ux * vx + uy * vy), cross if cross else -1.0)
+        rx, ry = ux * math.cos(phi) - uy * math.sin(phi), ux * math.sin(phi) + uy * math.cos(phi)
+        # X + f (Y - X) = A + s ray: f = cross(A - X, ray) / cross(Y - X, ray)
+        return ((ax - xx) * ry - (ay - xy) * rx) / ((yx - xx) * ry - (yy - xy) * rx)
 
     def is_valley(x: int, y: int) -> bool:
         return (min(x, y), max(x, y)) in valleys
@@ -131,7 +133,7 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
                 ring = [face[(k + m) % n] for m in range(n)]  # A first
                 sides = [m for m in range(1, n - 1) if is_valley(ring[m], ring[m + 1])]
                 if sides:
-                    m = max(sides, key=lambda m: float(np.linalg.norm(np.subtract(V[ring[m]], V[ring[m + 1]]))))
+                    m = max(sides, key=lambda m: math.dist(V[ring[m]], V[ring[m + 1]]))
                     a, x, y = ring[0], ring[m], ring[m + 1]
                     chain = list(dict.fromkeys([x, *(point_on(x, y, at_angle(a, x, y, t)) for t in fractions), y]))
                     parts = [[a, *ring[1:m], chain[0], chain[1]]]
