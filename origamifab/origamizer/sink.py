@@ -95,8 +95,7 @@ class _Base:
 
     @staticmethod
     def of(cp: CreasePattern) -> "_Base":
-        lo, hi = cp.edges.min(axis=1).astype(np.int64), cp.edges.max(axis=1).astype(np.int64)
-        keys = (lo << 32) | hi
+        keys = _keys(cp.edges)
         by_key = np.argsort(keys, kind="stable")
         tuck: dict[int, list[int]] = {}
         for f, (k, el) in enumerate(zip(cp.face_kind, cp.face_element)):
@@ -108,56 +107,71 @@ class _Base:
         return _Base(keys[by_key], by_key, tuck, shared)
 
 
+class _Rows:
+    """Rows of an array that a sink trial adds to (points, folded points, edges): kept in a buffer
+    with room to grow, so a split appends its rows without copying the pattern's."""
+
+    def __init__(self, a: np.ndarray) -> None:
+        self.data = np.empty((len(a) + len(a) // 2 + 16, a.shape[1]), dtype=a.dtype)
+        self.data[: len(a)] = a
+        self.n = len(a)
+
+    @property
+    def rows(self) -> np.ndarray:
+        return self.data[: self.n]
+
+    def add(self, rows: np.ndarray) -> None:
+        if self.n + len(rows) > len(self.data):
+            grown = np.empty((2 * (self.n + len(rows)), self.data.shape[1]), dtype=self.data.dtype)
+            grown[: self.n] = self.rows
+            self.data = grown
+        self.data[self.n: self.n + len(rows)] = rows
+        self.n += len(rows)
+
+
+def _keys(edges: np.ndarray) -> np.ndarray:
+    """Each edge's key (a < b, as (a << 32) | b)."""
+    edges = edges.astype(np.int64)
+    return (edges.min(axis=1) << 32) | edges.max(axis=1)
+
+
 class _Sink:
-    """One vertex's sink on a copy of the pattern (vertices, folded points, faces, edges): what a
-    split adds or changes is kept beside the pattern's own arrays, which are not copied (a trial
-    costs what its tucks do, not what the pattern does: the double torus makes 63)."""
+    """One vertex's sink on a copy of the pattern: its points, folded points and edges as arrays
+    that the splits append to (_Rows), its faces and the edges' attributes as lists that they
+    append to (a split puts new lists in, it never changes one)."""
 
     def __init__(self, cp: CreasePattern, X: np.ndarray, base: _Base) -> None:
-        self.V, self.new_points = cp.vertices, []  # the pattern's points; those the splits add
-        self.X = X.copy()
-        self.faces = list(cp.faces)  # a split puts new lists in, it never changes one
+        self.V, self.X, self.E = _Rows(cp.vertices), _Rows(X), _Rows(cp.edges)
+        self.faces = list(cp.faces)
         self.kind, self.element = list(cp.face_kind), list(cp.face_element)
         self.molecule = None if cp.face_molecule is None else list(cp.face_molecule)
-        self.E, self.new_edges, self.changed = cp.edges, [], {}  # the pattern's edges; added; index -> changed
         self.by_key, self.keys = base.by_key, base.keys
-        self.number: dict[tuple[int, int], int] = {}  # edge (a < b) -> index, for the edges set here
+        self.number: dict[int, int] = {}  # key (_keys) -> index, for the edges set here
         self.assignment = list(cp.assignment)
         self.angle = list(cp.fold_angle.tolist())
         self.tuck = {i: list(faces) for i, faces in base.tuck.items()}  # mesh vertex -> the faces of its tuck
         self.shared = base.shared
 
     def pattern(self, cp: CreasePattern) -> CreasePattern:
-        edges = self.E.copy()
-        if self.changed:
-            edges[list(self.changed)] = list(self.changed.values())
-        if self.new_edges:
-            edges = np.vstack([edges, np.array(self.new_edges, dtype=edges.dtype)])
-        vertices = np.vstack([self.V, np.array(self.new_points)]) if self.new_points else self.V
-        return replace(cp, vertices=vertices, edges=edges, assignment=self.assignment,
+        return replace(cp, vertices=self.V.rows.copy(), edges=self.E.rows.copy(), assignment=self.assignment,
                        fold_angle=np.array(self.angle), faces=self.faces, face_kind=self.kind,
-                       face_element=self.element, face_molecule=self.molecule, folded=self.X)
+                       face_element=self.element, face_molecule=self.molecule, folded=self.X.rows.copy())
 
-    def _point(self, a: int) -> np.ndarray:
-        return self.V[a] if a < len(self.V) else self.new_points[a - len(self.V)]
+    def _indices(self, keys: np.ndarray) -> np.ndarray:
+        """The index of each edge by its key (_keys)."""
+        out = np.array([self.number.get(q, -1) for q in keys.tolist()], dtype=np.int64)
+        base = np.flatnonzero(out < 0)
+        k = np.searchsorted(self.keys, keys[base])
+        if (k == len(self.keys)).any() or (self.keys[np.minimum(k, len(self.keys) - 1)] != keys[base]).any():
+            raise KeyError("a side of a tuck face is no edge of the pattern")
+        out[base] = self.by_key[k]
+        return out
 
-    def _n_edges(self) -> int:
-        return len(self.E) + len(self.new_edges)
-
-    def _index(self, key: tuple[int, int]) -> int:
-        """The index of edge `key` (a < b)."""
-        if key in self.number:
-            return self.number[key]
-        q = (key[0] << 32) | key[1]
-        k = int(np.searchsorted(self.keys, q))
-        if k == len(self.keys) or self.keys[k] != q:
-            raise KeyError(f"{key} is no edge of the pattern")
-        return int(self.by_key[k])
-
-    def _edge_at(self, k: int) -> tuple[int, int]:
-        if k in self.changed:
-            return self.changed[k]
-        return tuple(self.E[k].tolist()) if k < len(self.E) else self.new_edges[k - len(self.E)]
+    def _add_edges(self, edges: np.ndarray, assignment: list[str], angle: list[float]) -> None:
+        self.number.update(zip(_keys(edges).tolist(), range(self.E.n, self.E.n + len(edges))))
+        self.E.add(edges)
+        self.assignment += assignment
+        self.angle += angle
 
     def _shared(self, i: int) -> np.ndarray:
         """The corners of vertex i's tuck that are corners of another face too."""
@@ -169,8 +183,8 @@ class _Sink:
         """Sink vertex i's tuck at depth h (see the module docstring): every point of it beyond h is
         folded back and forth between the depths h and top (open sinks about the planes h, h + p,
         h + 2 p, ..., p = h - top, each face they cross split along them); False when it cannot be
-        done here (the lists may then hold new points: the caller drops this _Sink)."""
-        z = (self.X - origin) @ axis
+        done here (the caller then drops this _Sink)."""
+        z = (self.X.rows - origin) @ axis
         p = h - top
         live = list(self.tuck.get(i, []))  # the faces the next plane may cross: those beyond the last
         deepest = float(z[list(chain.from_iterable(self.faces[f] for f in live))].max())
@@ -182,31 +196,24 @@ class _Sink:
             live = self._split(i, z, h + n * p, shared, live)
             if live is None:
                 return False
-            z = (self.X - origin) @ axis  # with the points the split added
+            z = (self.X.rows - origin) @ axis  # with the points the split added
         mine = sorted({v for f in self.tuck[i] for v in self.faces[f]})
         u = z[mine] - h
         beyond = u > SIDE_REL * h
         k = np.floor(u / p)
         wave = np.where(k % 2 == 0, h - (u - k * p), top + (u - k * p))
-        self.X[np.array(mine)[beyond]] += (wave - z[mine])[beyond, None] * axis
+        self.X.rows[np.array(mine)[beyond]] += (wave - z[mine])[beyond, None] * axis
         return True
-
-    def _edge(self, k: int, edge: tuple[int, int]) -> None:
-        """Set edge k (k = the number of edges: append it)."""
-        if k == self._n_edges():
-            self.new_edges.append(edge)
-        elif k < len(self.E):
-            self.changed[k] = edge
-        else:
-            self.new_edges[k - len(self.E)] = edge
-        self.number[(min(edge), max(edge))] = k
 
     def _split(self, i: int, z: np.ndarray, h: float, shared: np.ndarray, faces: list[int]) -> list[int] | None:
         """Split those of vertex i's tuck faces `faces` (the others lie on this side of the plane)
         that the plane at depth h (z: every point's depth) crosses along it, with a new crease
         there; return the faces beyond the plane after it (for a deeper plane), or None when the
         plane does not cut the part of the tuck beyond it off from the rest (a corner beyond it is
-        one of `shared`, _shared), or crosses one of its faces more than once."""
+        one of `shared`, _shared), or crosses one of its faces more than once. All the crossed
+        faces at once: each side the plane crosses gets a new point (shared by the two faces
+        beside it, numbered in the order the faces and their sides come), and each face is
+        split into the part beyond the plane (a new face) and the part before it."""
         eps = SIDE_REL * max(h, 1e-300)
         if (z[shared] > h + eps).any():
             return None
@@ -218,47 +225,69 @@ class _Sink:
         zc = z[corners]
         at = np.where(zc > h + eps, 1, np.where(zc < h - eps, -1, 0))  # each corner's side of the plane
         beyond = np.maximum.reduceat(at, starts) > 0
-        across = beyond & (np.minimum.reduceat(at, starts) < 0)
-        side = dict(zip(corners.tolist(), at.tolist()))  # the tuck's points only, not the pattern's
-        cut: dict[tuple[int, int], int] = {}  # edge (a < b) crossed by the plane -> its new point
-        pieces: dict[int, tuple[list[int], list[int]]] = {}
-        added: list[np.ndarray] = []  # the folded positions of the new points
-        for f in np.asarray(faces)[across].tolist():  # the faces with corners on both sides
-            face = self.faces[f]
-            ring: list[int] = []
-            for a, b in zip(face, face[1:] + face[:1]):
-                ring.append(a)
-                if side[a] * side[b] < 0:
-                    key = (a, b) if a < b else (b, a)
-                    if key not in cut:
-                        t = (h - z[a]) / (z[b] - z[a])
-                        self.new_points.append((1 - t) * self._point(a) + t * self._point(b))
-                        cut[key] = len(self.V) + len(self.new_points) - 1
-                        added.append((1 - t) * self.X[a] + t * self.X[b])
-                        side[cut[key]] = 0
-                    ring.append(cut[key])
-            ring_side = [side[v] for v in ring]
-            on = [k for k, s in enumerate(ring_side) if s == 0]
-            signs = [s for s in ring_side if s != 0]
-            if sum(s != t for s, t in zip(signs, signs[1:] + signs[:1])) != 2 or len(on) != 2:
-                return None  # the plane crosses this face more than once
-            k0, k1 = on
-            part1, part2 = ring[k0:k1 + 1], ring[k1:] + ring[:k0 + 1]
-            if len(part1) < 3 or len(part2) < 3:
-                return None
-            pieces[f] = (part1, part2) if all(side[v] >= 0 for v in part1) else (part2, part1)
-        if added:
-            self.X = np.vstack([self.X, np.array(added)])
-        # commit: split the crossed edges and faces, add the creases on the plane
-        for key, p in cut.items():
-            e = self._index(key)  # (key is no side of a face after this: it is not looked up again)
-            a, b = self._edge_at(e)
-            self._edge(e, (a, p))
-            self._edge(self._n_edges(), (p, b))
-            self.assignment.append(self.assignment[e])
-            self.angle.append(self.angle[e])
+        across = beyond & (np.minimum.reduceat(at, starts) < 0)  # the faces with corners on both sides
         later = np.asarray(faces)[beyond & ~across].tolist()  # wholly beyond
-        for f, (outer, inner) in pieces.items():
+        crossed = np.asarray(faces)[across].tolist()
+        if not crossed:
+            return later
+        # the crossed faces' corners in order, each with the next one around its face
+        take = np.repeat(across, sizes)
+        c, side, n = corners[take], at[take], sizes[across]
+        face_of = np.repeat(np.arange(len(n)), n)
+        first = np.cumsum(n) - n
+        after = np.arange(len(c)) + 1
+        after[first + n - 1] = first
+        cut = side * side[after] < 0  # the plane crosses the side from this corner to the next
+        a, b = c[cut], c[after][cut]
+        keys = (np.minimum(a, b) << 32) | np.maximum(a, b)
+        uniq, seen_at, which = np.unique(keys, return_index=True, return_inverse=True)
+        order = np.argsort(seen_at)  # the new points in the order the sides are met
+        rank = np.empty(len(uniq), dtype=np.int64)
+        rank[order] = np.arange(len(uniq))
+        fa, fb = a[seen_at[order]], b[seen_at[order]]  # each side as its first face has it
+        t = ((h - z[fa]) / (z[fb] - z[fa]))[:, None]
+        new = self.V.n + np.arange(len(uniq))
+        # the rings with the new points in: each corner, then its side's new point where cut
+        place = np.arange(len(c)) + np.cumsum(cut) - cut
+        ring = np.empty(len(c) + len(a), dtype=np.int64)
+        ring_side = np.zeros(len(ring), dtype=np.int64)
+        ring[place], ring_side[place] = c, side
+        ring[place[cut] + 1] = new[rank[which.ravel()]]
+        length = n + np.bincount(face_of[cut], minlength=len(n))
+        ring_start = np.cumsum(length) - length
+        # one crossing each: two points on the plane, the others' signs changing twice around
+        on = np.flatnonzero(ring_side == 0)
+        nonzero = side != 0
+        signs, owner = side[nonzero], face_of[nonzero]
+        following = np.arange(len(signs)) + 1
+        last = np.r_[owner[1:] != owner[:-1], True]
+        group_first = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]])
+        following[last] = group_first
+        changes = np.bincount(owner, weights=signs != signs[following], minlength=len(n))
+        if (np.bincount(np.searchsorted(ring_start, on, side="right") - 1, minlength=len(n)) != 2).any() \
+                or (changes != 2).any():
+            return None
+        k0, k1 = on[0::2] - ring_start, on[1::2] - ring_start
+        if ((k1 - k0) < 2).any() or ((length - (k1 - k0)) < 2).any():
+            return None
+        self.V.add((1 - t) * self.V.rows[fa] + t * self.V.rows[fb])
+        self.X.add((1 - t) * self.X.rows[fa] + t * self.X.rows[fb])
+        # the crossed edges split at their new points: (a, p) in place, (p, b) added
+        es = self._indices(uniq[order])
+        ends = self.E.rows[es].copy()
+        self.E.rows[es, 1] = new
+        self.number.update(zip(_keys(self.E.rows[es]).tolist(), es.tolist()))
+        self._add_edges(np.column_stack([new, ends[:, 1]]), [self.assignment[e] for e in es.tolist()],
+                        [self.angle[e] for e in es.tolist()])
+        # the faces split: the part before the plane in place, the part beyond it added
+        outer_first = (ring_side[ring_start + k0 + 1] > 0).tolist()
+        ring_list = ring.tolist()
+        chords = []
+        for f, s0, k0_, k1_, size, out_first in zip(crossed, ring_start.tolist(), k0.tolist(), k1.tolist(),
+                                                    length.tolist(), outer_first):
+            r = ring_list[s0: s0 + size]
+            part1, part2 = r[k0_:k1_ + 1], r[k1_:] + r[:k0_ + 1]
+            outer, inner = (part1, part2) if out_first else (part2, part1)
             self.faces[f] = inner
             self.tuck[i].append(len(self.faces))
             later.append(len(self.faces))
@@ -267,9 +296,8 @@ class _Sink:
             self.element.append(self.element[f])
             if self.molecule is not None:
                 self.molecule.append(self.molecule[f])
-            self._edge(self._n_edges(), (outer[0], outer[-1]))
-            self.assignment.append("U")
-            self.angle.append(0.0)
+            chords.append((outer[0], outer[-1]))
+        self._add_edges(np.array(chords, dtype=self.E.data.dtype), ["U"] * len(chords), [0.0] * len(chords))
         return later
 
 
