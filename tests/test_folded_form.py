@@ -483,7 +483,9 @@ def test_a_tuck_that_levenberg_marquardt_folds_flat_folds_from_a_restart(monkeyp
     drives into a local minimum from every start it has (crimps folded fully back, stretched by
     3%): the dogleg restarts find its exact form, which passes every check; without restarts (and
     with the fins' turns, which do not help here) it is refused, naming that vertex. With the
-    default budget (MAX_ITER) Levenberg-Marquardt alone crawls out of that minimum too."""
+    defaults (MAX_ITER steps, the restarts) it folds. (Whether Levenberg-Marquardt alone crawls
+    out of that minimum within MAX_ITER steps is chance: it did until add_crimps' points moved by
+    1e-14 mm.)"""
     from _solver_meshes import height_grid
 
     from origamifab.mesh.cut import cut
@@ -500,6 +502,7 @@ def test_a_tuck_that_levenberg_marquardt_folds_flat_folds_from_a_restart(monkeyp
     monkeypatch.setattr(folded_form, "RESTARTS", 0)
     with pytest.raises(DesignError, match="vertex 2 "):
         fold_exact(crimped, mesh, max_iter=3000)
+    monkeypatch.undo()
     result = verify_folded(fold_exact(crimped, mesh), mesh)
     assert result.ok and result.check("isometry").worst <= 1e-6, result.summary()
 
