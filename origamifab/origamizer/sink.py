@@ -157,6 +157,13 @@ class _Sink:
                        fold_angle=np.array(self.angle), faces=self.faces, face_kind=self.kind,
                        face_element=self.element, face_molecule=self.molecule, folded=self.X.rows.copy())
 
+    def base(self) -> _Base:
+        """_Base.of the pattern this sink makes, from what it kept (a split gives a vertex's tuck
+        new faces of its own, and new points that no other face has)."""
+        keys = _keys(self.E.rows)
+        by_key = np.argsort(keys, kind="stable")
+        return _Base(keys[by_key], by_key, {i: list(faces) for i, faces in self.tuck.items()}, self.shared)
+
     def _indices(self, keys: np.ndarray) -> np.ndarray:
         """The index of each edge by its key (_keys)."""
         out = np.array([self.number.get(q, -1) for q in keys.tolist()], dtype=np.int64)
@@ -302,10 +309,11 @@ class _Sink:
 
 
 def _sunk(cp: CreasePattern, base: _Base, deep: list[tuple[int, float, float]], origin: np.ndarray,
-          axis: np.ndarray, before: dict[int, int], outside: _Outside) -> tuple[CreasePattern | None, list[int]]:
-    """(The pattern with the tucks `deep` (vertex, depth h, top) sunk, folded back and forth between
+          axis: np.ndarray, before: dict[int, int],
+          outside: _Outside) -> tuple[tuple[CreasePattern, _Base] | None, list[int]]:
+    """((The pattern with the tucks `deep` (vertex, depth h, top) sunk, folded back and forth between
     the depths h and top, and its folded form checked (isometry, _shown; its creases' angles and
-    assignments are set by sink_folds at the end), []), or (None, the vertices to leave out):
+    assignments are set by sink_folds at the end), its _Base), []), or (None, the vertices to leave out):
     the one whose sink cannot be done, the one whose tuck fails the isometry check, or those whose
     tucks show more than `before` (vertex -> count, -1 -> tuck points outside; _shown); none
     where the failed check names no sunk vertex."""
@@ -323,11 +331,11 @@ def _sunk(cp: CreasePattern, base: _Base, deep: list[tuple[int, float, float]], 
         f = int(iso.where.split()[1]) if iso.where.startswith("face ") else -1
         named = f >= 0 and trial.face_kind[f] == "vertex-tuck" and trial.face_element[f] in vertices
         return None, [int(trial.face_element[f])] if named else []
-    now = _shown(trial, vertices, outside)
+    now = _shown(trial, vertices, outside, changed)
     if now[-1] > before[-1]:
         return None, []
     worse = [v for v, n in zip(vertices, now[:-1].tolist()) if n > before[v]]
-    return (None, worse) if worse else (trial, [])
+    return (None, worse) if worse else ((trial, step.base()), [])
 
 
 def _sink_all(cp: CreasePattern, deep: list[tuple[int, float, float]], origin: np.ndarray, axis: np.ndarray,
@@ -337,15 +345,15 @@ def _sink_all(cp: CreasePattern, deep: list[tuple[int, float, float]], origin: n
     one at a time."""
     todo, base = deep, _Base.of(cp)
     while todo:
-        trial, drop = _sunk(cp, base, todo, origin, axis, before, outside)
-        if trial is not None:
-            return trial, {i for i, _, _ in todo}
+        kept, drop = _sunk(cp, base, todo, origin, axis, before, outside)
+        if kept is not None:
+            return kept[0], {i for i, _, _ in todo}
         if not drop:
             sunk = set()
             for one_tuck in todo:
                 one, _ = _sunk(cp, base, [one_tuck], origin, axis, before, outside)
                 if one is not None:
-                    cp, base = one, _Base.of(one)
+                    cp, base = one
                     sunk.add(one_tuck[0])
             return cp, sunk
         todo = [t for t in todo if t[0] not in drop]
@@ -409,13 +417,18 @@ class _Outside:
         return int(out.sum())
 
 
-def _shown(cp: CreasePattern, vertices: list[int], outside: _Outside) -> np.ndarray:
-    """For each of `vertices`, how many faces of its vertex tuck cross a surface face; last, how
-    many tuck points lie outside a closed mesh (pattern.verify_folded)."""
+def _shown(cp: CreasePattern, vertices: list[int], outside: _Outside, faces: np.ndarray | None = None) -> np.ndarray:
+    """For each of `vertices`, how many faces of its vertex tuck (`faces`, where the caller has
+    them) cross a surface face; last, how many tuck points lie outside a closed mesh
+    (pattern.verify_folded)."""
     X = np.asarray(cp.folded, dtype=np.float64)
     tol = 1e-9 * (float(np.ptp(X, axis=0).max()) or 1.0)
     mine = {v: k for k, v in enumerate(vertices)}
-    among = np.array([kind == "vertex-tuck" and el in mine for kind, el in zip(cp.face_kind, cp.face_element)])
+    if faces is None:
+        among = np.array([kind == "vertex-tuck" and el in mine for kind, el in zip(cp.face_kind, cp.face_element)])
+    else:
+        among = np.zeros(len(cp.faces), dtype=bool)
+        among[faces] = True
     count = np.zeros(len(vertices) + 1, dtype=np.int64)
     for f in crossing_faces(cp, X, tol, among).tolist():
         count[mine[cp.face_element[f]]] += 1

@@ -152,17 +152,31 @@ def signed_fold_angles(edges: np.ndarray, faces: list[list[int]], X: np.ndarray)
 
 def winding_numbers(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
     """Generalised winding number of closed triangle soup `tris` (t, 3, 3) at `points` (n, 3)
-    (Van Oosterom-Strackee solid angles / 4 pi), in blocks to bound memory."""
-    out = np.zeros(len(points))
-    block = max(1, 2_000_000 // max(len(tris), 1))
-    for s in range(0, len(points), block):
-        p = points[s:s + block, None, None, :]
-        a, b, c = (tris[None, :, k, :] - p[:, :, 0, :] for k in range(3))
-        la, lb, lc = (np.linalg.norm(v, axis=-1) for v in (a, b, c))
-        det = np.einsum("...k,...k->...", a, np.cross(b, c))
-        den = (la * lb * lc + np.einsum("...k,...k->...", a, b) * lc
-               + np.einsum("...k,...k->...", b, c) * la + np.einsum("...k,...k->...", c, a) * lb)
-        out[s:s + block] = np.arctan2(det, den).sum(axis=1) / (2 * np.pi)
+    (Van Oosterom-Strackee solid angles / 4 pi)."""
+    return _winding_numbers(np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 3),
+                            np.ascontiguousarray(tris, dtype=np.float64).reshape(-1, 3, 3))
+
+
+@njit(cache=True, nogil=True)
+def _winding_numbers(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    """winding_numbers, compiled: a point against every triangle in one loop (10 x numpy's blocks
+    of temporaries: the double torus's 30k tuck points against its 400 triangles in 0.4 s)."""
+    out = np.empty(len(points))
+    for i in range(len(points)):
+        px, py, pz = points[i, 0], points[i, 1], points[i, 2]
+        total = 0.0
+        for t in range(len(tris)):
+            ax, ay, az = tris[t, 0, 0] - px, tris[t, 0, 1] - py, tris[t, 0, 2] - pz
+            bx, by, bz = tris[t, 1, 0] - px, tris[t, 1, 1] - py, tris[t, 1, 2] - pz
+            cx, cy, cz = tris[t, 2, 0] - px, tris[t, 2, 1] - py, tris[t, 2, 2] - pz
+            la = np.sqrt(ax * ax + ay * ay + az * az)
+            lb = np.sqrt(bx * bx + by * by + bz * bz)
+            lc = np.sqrt(cx * cx + cy * cy + cz * cz)
+            det = ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx)
+            den = (la * lb * lc + (ax * bx + ay * by + az * bz) * lc + (bx * cx + by * cy + bz * cz) * la
+                   + (cx * ax + cy * ay + cz * az) * lb)
+            total += np.arctan2(det, den)
+        out[i] = total / (2.0 * np.pi)
     return out
 
 
