@@ -34,18 +34,18 @@ def to_fold_dict(cp: CreasePattern) -> dict[str, Any]:
         "frame_classes": ["creasePattern"],
         "frame_attributes": ["2D"],
         "frame_unit": "mm",
-        "vertices_coords": [[float(x), float(y)] for x, y in cp.vertices],
-        "edges_vertices": [[int(a), int(b)] for a, b in cp.edges],
+        "vertices_coords": np.asarray(cp.vertices, dtype=np.float64).tolist(),
+        "edges_vertices": np.asarray(cp.edges, dtype=np.int64).reshape(-1, 2).tolist(),
         "edges_assignment": list(cp.assignment),
-        "edges_foldAngle": [float(a) for a in cp.fold_angle],
-        "faces_vertices": [[int(v) for v in f] for f in cp.faces],
+        "edges_foldAngle": np.asarray(cp.fold_angle, dtype=np.float64).tolist(),
+        "faces_vertices": [list(map(int, f)) for f in cp.faces],
     }
     if cp.face_kind is not None:
         data["faces_origamifab:kind"] = list(cp.face_kind)
     if cp.face_element is not None:
-        data["faces_origamifab:element"] = [int(e) for e in cp.face_element]
+        data["faces_origamifab:element"] = np.asarray(cp.face_element, dtype=np.int64).tolist()
     if cp.face_molecule is not None:
-        data["faces_origamifab:molecule"] = [int(e) for e in cp.face_molecule]
+        data["faces_origamifab:molecule"] = np.asarray(cp.face_molecule, dtype=np.int64).tolist()
     if cp.mesh_scale is not None:
         data["origamifab:meshScale"] = float(cp.mesh_scale)
     for key, value in cp.extra.items():
@@ -57,7 +57,7 @@ def to_fold_dict(cp: CreasePattern) -> dict[str, Any]:
                 "frame_attributes": ["3D"],
                 "frame_parent": 0,
                 "frame_inherit": True,
-                "vertices_coords": [[float(x), float(y), float(z)] for x, y, z in cp.folded],
+                "vertices_coords": np.asarray(cp.folded, dtype=np.float64).tolist(),
             }
         ]
     return data
