@@ -152,9 +152,21 @@ def signed_fold_angles(edges: np.ndarray, faces: list[list[int]], X: np.ndarray)
 
 def winding_numbers(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
     """Generalised winding number of closed triangle soup `tris` (t, 3, 3) at `points` (n, 3)
-    (Van Oosterom-Strackee solid angles / 4 pi)."""
-    return _winding_numbers(np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 3),
-                            np.ascontiguousarray(tris, dtype=np.float64).reshape(-1, 3, 3))
+    (Van Oosterom-Strackee solid angles / 4 pi); many points are split between the cores (the
+    compiled loop releases the GIL)."""
+    points = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 3)
+    tris = np.ascontiguousarray(tris, dtype=np.float64).reshape(-1, 3, 3)
+    workers = min(os.cpu_count() or 1, 4)
+    if workers == 1 or len(points) * len(tris) < PARALLEL_PAIRS:
+        return _winding_numbers(points, tris)
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(workers) as pool:
+        parts = pool.map(lambda chunk: _winding_numbers(chunk, tris), np.array_split(points, workers))
+        return np.concatenate(list(parts))
+
+
+PARALLEL_PAIRS = 2_000_000  # winding_numbers splits more point-triangle pairs than this between the cores
 
 
 @njit(cache=True, nogil=True)
