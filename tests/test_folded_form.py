@@ -620,7 +620,8 @@ def test_levenberg_marquardt_reaches_the_least_squares_point(seed):
     summed from the Jacobian's nonzeros) reaches the least-squares point that scipy's
     least_squares reaches: random points tied to four fixed anchors and to each other by slightly
     inconsistent bars (a unique minimum), with a half-space pulling one point below a plane (a
-    penalty), within 1e-6; the free points given in any order."""
+    penalty), within 1e-6; the free points given in any order; with Marquardt's scaling from the
+    first step (far=True, as the lengths-alone solves from crease's form) or from a crawl."""
     from scipy.optimize import least_squares
 
     from origamifab.origamizer.lm_solver import levenberg_marquardt
@@ -636,6 +637,7 @@ def test_levenberg_marquardt_reaches_the_least_squares_point(seed):
     start = X.copy()
     start[free] += rng.normal(0, 0.05, (n_free, 3))
     ours, r_ours = levenberg_marquardt(start, rng.permutation(free), P, d, 1e-12, 300, behind)
+    scaled, r_scaled = levenberg_marquardt(start, rng.permutation(free), P, d, 1e-12, 300, behind, far=True)
 
     def residual(z):
         Y = X.copy()
@@ -647,6 +649,8 @@ def test_levenberg_marquardt_reaches_the_least_squares_point(seed):
     # the minimum has a nonzero residual: ours stops on the stall test, within about 1e-8 of it
     assert np.allclose(ours[free], reference.reshape(-1, 3), rtol=0, atol=1e-6)
     assert np.allclose(r_ours, residual(reference)[: len(P)], atol=1e-6)
+    assert np.allclose(scaled[free], reference.reshape(-1, 3), rtol=0, atol=1e-6)
+    assert np.allclose(r_scaled, residual(reference)[: len(P)], atol=1e-6)
     assert (ours[:n_fixed] == X[:n_fixed]).all()  # the anchors stay
     unheld, _ = levenberg_marquardt(start, free, P, d, 1e-12, 300)
     if unheld[free[0], 2] > plane:  # the half-space was active: it pulled the point down
