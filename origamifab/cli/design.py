@@ -42,7 +42,9 @@ def summary_text(report: dict, outputs: list[str]) -> str:
     t = report["timings"]
     w, h = report["pattern_size_mm"]
     lines = [
-        f"{report['mesh'] or 'mesh'}: {report['faces']} faces, {len(report['cut_edges'])} cut edges, root face {report['root_face']}",
+        f"{report['mesh'] or 'mesh'}: {report['faces']} faces"
+        + (f" (each input face split {report['subdivide']} x {report['subdivide']})" if report.get("subdivide", 1) != 1 else "")
+        + f", {len(report['cut_edges'])} cut edges, root face {report['root_face']}",
         f"molecules: {m['edge_tucking']} edge-tucking (+{m['boundary']} boundary), "
         f"{m['vertex_tucking']} vertex-tucking, {m['splits']} split",
         f"sheet: {report['sheet_mm']:g} mm square (pattern {w:.1f} x {h:.1f} mm, scale {report['mesh_scale']:.4g} mm per mesh unit)",
@@ -107,11 +109,15 @@ def summary_text(report: dict, outputs: list[str]) -> str:
               help="For a surface with a boundary: fold the tucks to the side the face normals "
                    "point to instead of behind the surface (the paper's Figure 20 (b)); the pattern "
                    "is then the mirror image, folded with its other side showing.")
+@click.option("--subdivide", type=click.IntRange(min=1), default=1, metavar="N",
+              help="Split every face N x N first (triangles into N x N triangles, quads into an N x N "
+                   "grid), the shape unchanged: for a mesh too coarse for its thickness. --root and "
+                   "--cut still name the input's face and vertices; verify splits the mesh the same way.")
 @click.option("--report", "report_path", type=click.Path(dir_okay=False, path_type=str), default=None,
               help="Write the JSON report (the summary's figures and every condition's slack).")
 def command(mesh: str, outputs: tuple[str, ...], sheet_mm: float, root, cuts, cut_file, method,
             trials: int | None, report_path, preview_path=None, fold: str = "approximate",
-            flip_tucks: bool = False) -> None:
+            flip_tucks: bool = False, subdivide: int = 1) -> None:
     """Design the crease pattern that folds into MESH (Tachi's Origamizer).
 
     Prints faces, molecules, sheet size, efficiency and the time of each step. When no valid
@@ -132,7 +138,7 @@ def command(mesh: str, outputs: tuple[str, ...], sheet_mm: float, root, cuts, cu
     if preview_path and Path(preview_path).suffix.lower() not in (".png", ".svg", ".pdf"):
         raise UserError(f"{preview_path}: a preview is .png, .svg or .pdf")
     cp, report = design(mesh, sheet_mm=sheet_mm, root=root, cuts=cuts, cut_file=cut_file, method=method,
-                        max_trials=trials, fold=fold, flip_tucks=flip_tucks)
+                        max_trials=trials, fold=fold, flip_tucks=flip_tucks, subdivide=subdivide)
     for out in outputs:
         if Path(out).suffix.lower() in (".obj", ".glb"):
             from ..pattern.mesh_export import write_folded_mesh

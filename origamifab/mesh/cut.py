@@ -104,7 +104,7 @@ def format_cut_file(disk: Disk) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _as_cut_edges(cuts: Iterable[object]) -> list[CutEdge]:
+def as_cut_edges(cuts: Iterable[object]) -> list[CutEdge]:
     edges = []
     for item in cuts:
         if isinstance(item, CutEdge):
@@ -605,7 +605,7 @@ def cut(
     """
     topo = _topology(mesh)
     root = _root_face(mesh, root)
-    user = _as_cut_edges(cuts)
+    user = as_cut_edges(cuts)
     from_file = read_cut_file(cut_file) if cut_file is not None else []
     user_ids = set(_user_edge_ids(mesh, user + from_file))
     user_ids = {e for e in user_ids if not topo.boundary_edge_mask[e]}  # already on the boundary

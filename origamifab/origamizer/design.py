@@ -23,7 +23,7 @@ from typing import Iterable
 
 from ..errors import DesignError, UserError
 from ..mesh.polymesh import PolyMesh
-from ..pattern.crease_pattern import FOLDED_KEY, TUCKS_KEY
+from ..pattern.crease_pattern import FOLDED_KEY, SUBDIVIDE_KEY, TUCKS_KEY
 from .layout import Layout
 
 
@@ -75,7 +75,7 @@ def _coarse_hint(layout: Layout | None) -> str:
         return ""
     return (f"; its edge tucks are up to {-entry['min_slack']:.2g} edge lengths wider than the tuck proxy "
             f"allows (condition (11) fails at {entry['violations']} edges): the mesh is coarse for its "
-            "thickness, so split its faces (each into 2 x 2, say) and try again")
+            "thickness, so split its faces (--subdivide 2, say) and try again")
 
 
 def _fold_exactly(cp, mesh: PolyMesh):
@@ -98,10 +98,25 @@ def _fold_exactly(cp, mesh: PolyMesh):
                  "maekawa": {"violations": maekawa.violations, "where": maekawa.where}}
 
 
+def _subdivided(mesh: PolyMesh, n: int, cuts: Iterable[object], cut_file: str | None) -> tuple[PolyMesh, list]:
+    """The mesh split n x n (mesh.subdivide), and the cut edges (those given and those of the cut
+    file) that name the original mesh's vertices mapped onto it (a root face needs no mapping:
+    it is a file face, and every piece keeps its file face)."""
+    from ..mesh.cut import CutEdge, as_cut_edges, read_cut_file
+    from ..mesh.subdivide import subdivided
+
+    if n < 1:
+        raise UserError(f"--subdivide {n}: give a whole number of at least 1 (2 splits each face 2 x 2)")
+    sub = subdivided(mesh, n)
+    given = as_cut_edges(cuts) + (read_cut_file(cut_file) if cut_file is not None else [])
+    mapped = [CutEdge(a, b, edge.source) for edge in given for a, b in sub.edge_pieces(edge.i, edge.j)]
+    return sub.mesh, mapped
+
+
 def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | None = None,
            root: int | None = None, cuts: Iterable[object] = (), cut_file: str | None = None,
            method: str = "lp", max_trials: int | None = None, time_budget: float | None = None,
-           fold: str = "approximate", flip_tucks: bool = False, **solve_options):
+           fold: str = "approximate", flip_tucks: bool = False, subdivide: int = 1, **solve_options):
     """Run load -> cut -> solve -> crease; return (CreasePattern, report).
 
     sheet_mm: side of the square sheet the pattern is scaled to (default: crease's default,
@@ -122,8 +137,10 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     a surface with a boundary, put the tucks on the side its face normals point to (the paper's
     Figure 20 (b)): the design of the mesh with its orientation reversed (flipped_tucks), so the
     pattern is the mirror image and its other side shows. Other keyword options go to solve (see
-    origamizer.solve.SolveOptions). Raises DesignError when no cut gives a valid layout,
-    UserError for bad input."""
+    origamizer.solve.SolveOptions). subdivide: split every face of the mesh n x n first
+    (mesh.subdivide; root and cuts still name the original mesh's face and edges, and the
+    pattern records n as "origamifab:subdivide", which verify applies to the mesh too). Raises
+    DesignError when no cut gives a valid layout, UserError for bad input."""
     from ..mesh.cut import cut
     from ..mesh.cut_search import search_cuts
     from ..mesh.load import load_mesh
@@ -137,6 +154,9 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
         solve_options.setdefault("split_11", True)
         solve_options.setdefault("split_10", True)
     mesh = mesh_or_path if isinstance(mesh_or_path, PolyMesh) else load_mesh(mesh_or_path)
+    if subdivide != 1:
+        mesh, cuts = _subdivided(mesh, subdivide, cuts, cut_file)
+        cut_file = None
     if flip_tucks:
         mesh = flipped_tucks(mesh)
     timings["load"] = time.perf_counter() - t0
@@ -305,6 +325,8 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
         folded["layouts_refused"] = len(refused)
     if flip_tucks:
         cp.extra[TUCKS_KEY] = "flipped"
+    if subdivide != 1:
+        cp.extra[SUBDIVIDE_KEY] = subdivide
     timings["total"] = time.perf_counter() - t0
     r = best.report
     lo_x, lo_y, hi_x, hi_y = cp.bounds()
@@ -312,6 +334,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
         "mesh": mesh.name,
         "method": method,
         "faces": mesh.n_faces,
+        "subdivide": subdivide,
         "cut_edges": [list(e) for e in best.disk.cut_edges],
         "root_face": int(best.disk.root_face),
         "molecules": {

@@ -14,6 +14,7 @@ import numpy as np
 ASSIGNMENTS = ("B", "M", "V", "F", "U", "C")
 TUCKS_KEY = "origamifab:tucks"  # file metadata: "flipped" when the tucks go to the side the normals point to
 FOLDED_KEY = "origamifab:foldedForm"  # file metadata: "exact" when the foldedForm frame is an exact folded state
+SUBDIVIDE_KEY = "origamifab:subdivide"  # file metadata: n when design split every mesh face n x n first
 
 
 @dataclass
@@ -47,6 +48,17 @@ class CreasePattern:
         flip_tucks, the file's origamifab:tucks = "flipped"): it is the design of the mesh with
         its orientation reversed, and is checked against that."""
         return self.extra.get(TUCKS_KEY) == "flipped"
+
+    def designed_mesh(self, mesh):
+        """The mesh as this pattern was designed for it (a PolyMesh): every face split n x n
+        where the file's origamifab:subdivide says n (design subdivide; mesh.subdivide), its
+        orientation reversed where the tucks are flipped."""
+        n = int(self.extra.get(SUBDIVIDE_KEY, 1))
+        if n != 1:
+            from ..mesh.subdivide import subdivided
+
+            mesh = subdivided(mesh, n).mesh
+        return mesh.reversed() if self.tucks_flipped else mesh
 
     @property
     def folded_exact(self) -> bool:

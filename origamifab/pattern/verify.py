@@ -232,8 +232,7 @@ def _strip_collinear(pts: np.ndarray, tol: float) -> list[int]:
 
 def _check_pattern(cp: CreasePattern, mesh: PolyMesh, r: VerifyResult) -> None:
     given = mesh
-    if cp.tucks_flipped:
-        mesh = mesh.reversed()
+    mesh = cp.designed_mesh(mesh)
     V = cp.vertices
     n, m, nf = len(V), len(cp.edges), len(cp.faces)
     if n == 0 or m == 0 or nf == 0:

@@ -503,8 +503,7 @@ def verify_folded(cp: CreasePattern, mesh: PolyMesh, rel_tol: float = REL_TOL) -
     if cp.folded is None or cp.mesh_scale is None or cp.face_kind is None or cp.face_element is None:
         return FoldedResult([FoldedCheck("folded form", False, where="the file has no foldedForm frame, "
                                          "meshScale or face kinds/elements", violations=1)])
-    if cp.tucks_flipped:
-        mesh = mesh.reversed()
+    mesh = cp.designed_mesh(mesh)
     X = np.asarray(cp.folded, dtype=np.float64)
     size = float(np.ptp(X, axis=0).max()) or 1.0
     tol = rel_tol * size
