@@ -207,6 +207,7 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_
     saddle: set[tuple[int, int]] = set()
     cone: set[tuple[int, int]] = set()
     ends: set[tuple[int, int]] = set()
+    at_edge: list[tuple[int, int]] = []  # (class, mesh edge) of every free point of an edge tuck
     for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
         if el is None or el < 0:
             continue
@@ -220,11 +221,14 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_
         elif kind == "edge-tuck":
             pairs.update((c, f) for c in free for f in on_edge.get(el, []))
             if held is not None and start is not None:
-                a, b = E[el]
-                for c in free:
-                    v = a if np.linalg.norm(start[c] - V[a]) <= np.linalg.norm(start[c] - V[b]) else b
-                    if not held[c]:
-                        ends.update((c, f) for f in clear[v])
+                at_edge += [(c, el) for c in free if not held[c]]
+    if at_edge:  # each such point behind the fan at the nearer end of its edge
+        c, el = np.array(at_edge, dtype=np.int64).T
+        a, b = E[el, 0], E[el, 1]
+        to_a, to_b = start[c] - V[a], start[c] - V[b]
+        nearer = np.where(np.sqrt(np.einsum("ij,ij->i", to_a, to_a)) <= np.sqrt(np.einsum("ij,ij->i", to_b, to_b)), a, b)
+        for point, v in zip(c.tolist(), nearer.tolist()):
+            ends.update((point, f) for f in clear[v])
 
     def rows(chosen: set[tuple[int, int]]) -> HalfSpaces:
         arr = np.array(sorted(chosen), dtype=np.int64).reshape(-1, 2)
