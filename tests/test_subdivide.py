@@ -92,14 +92,18 @@ def test_a_cut_edge_of_the_input_maps_onto_its_pieces():
 
 def test_design_subdivide_writes_a_pattern_verify_checks_against_the_input(tmp_path):
     """`design --subdivide 2` on the octahedron: the summary says each input face was split 2 x 2
-    (32 faces), the .fold records it, and `verify` against the input mesh accepts it (it splits
-    the mesh the same way); a cut given for the input maps onto its pieces."""
+    (32 faces) and names the root as an input face, the .fold records it, and `verify` against the
+    input mesh accepts it (it splits the mesh the same way); a cut given for the input maps onto
+    its pieces."""
     runner = CliRunner()
     out = tmp_path / "o.fold"
     mesh = str(EXAMPLES / "octahedron.obj")
     result = runner.invoke(main, ["design", mesh, "--subdivide", "2", "-o", str(out)])
     assert result.exit_code == 0, result.output
     assert "32 faces (each input face split 2 x 2)" in result.output
+    import re
+
+    assert int(re.search(r"root face (\d+)", result.output)[1]) < 8  # an input face, as --root takes it
     assert '"origamifab:subdivide": 2' in out.read_text()
     checked = runner.invoke(main, ["verify", str(out), mesh])
     assert checked.exit_code == 0, checked.output

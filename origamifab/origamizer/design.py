@@ -336,7 +336,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
         "faces": mesh.n_faces,
         "subdivide": subdivide,
         "cut_edges": [list(e) for e in best.disk.cut_edges],
-        "root_face": int(best.disk.root_face),
+        "root_face": mesh.file_face(int(best.disk.root_face)),  # as --root takes it
         "molecules": {
             "edge_tucking": r["counts"]["edge_tucking"],
             "vertex_tucking": r["counts"]["vertex_tucking"],
