@@ -4,9 +4,10 @@ tucks sunk, condition (12)'s smallest slack and failures), whether the tucks are
 (check_hidden: "no" with the failed check in the note), the folded-form checks and the preview
 render time. "isometry" is the worst relative length error of the folded form the pattern keeps
 (crease's approximate one where fold_exact refuses). Target: the bunny's design including the
-folded form within 1.5 s (twelfth session, on a 2-core machine: about 18 s, 3.1 of them in the layout,
-10.9 in fold_exact and 4.2 in the sinks, where the eleventh session's code took 39 s on the same
-machine; the solver's steps are compiled (lm_kernel) and the groups solved two at a time).
+folded form within 1.5 s (thirteenth session, on a 2-core machine whose speed varies 2 x by the
+hour: 17.8 to 27 s, where the twelfth session's code took 23 to 33 s back to back; about 3 s of
+it the layout, 1.2 the crimps, 11 fold_exact and 3.7 the sinks; the solver's steps and the
+winding numbers are compiled (numba), the groups solved two at a time).
 
 Run: /tmp/venv/bin/python tests/bench/bench_folded.py [--keep-going] [mesh names...]   (not collected
 by CI). A fold that fails stops at its first failing tuck, as the command does; with --keep-going it
