@@ -273,28 +273,27 @@ def _check_folded(cp: CreasePattern, mesh: PolyMesh, r: VerifyResult) -> None:
 def _check_edges(cp: CreasePattern, r: VerifyResult, tol: float) -> None:
     from scipy.spatial import cKDTree
 
-    V, E = cp.vertices, cp.edges
-    for i, (a, b) in enumerate(E):
-        if a == b:
-            r.add("graph", f"edge {i}", "joins a vertex to itself")
-        elif np.hypot(*(V[a] - V[b])) <= tol:
-            r.add("graph", f"edge {i}", "has zero length")
-    seen: dict[tuple[int, int], int] = {}
-    for i, (a, b) in enumerate(E):
-        key = (min(a, b), max(a, b))
-        if key in seen:
-            r.add("graph", f"edge {i}", f"repeats edge {seen[key]}")
-        seen.setdefault(key, i)
+    V, E = cp.vertices, np.asarray(cp.edges, dtype=np.int64).reshape(-1, 2)
+    loop = E[:, 0] == E[:, 1]
+    short = ~loop & (np.hypot(*(V[E[:, 0]] - V[E[:, 1]]).T) <= tol)
+    for i in np.flatnonzero(loop | short).tolist():
+        r.add("graph", f"edge {i}", "joins a vertex to itself" if loop[i] else "has zero length")
+    keys = np.sort(E, axis=1) @ np.array([len(V) + 1, 1], dtype=np.int64)
+    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    first_of = first[inverse.ravel()]
+    for i in np.flatnonzero(first_of != np.arange(len(E))).tolist():
+        r.add("graph", f"edge {i}", f"repeats edge {first_of[i]}")
     for i, j in sorted(cKDTree(V).query_pairs(tol)):
         r.add("graph", f"vertex {j}", f"coincides with vertex {i} (not merged)")
     used = np.zeros(len(V), bool)
     used[E.reshape(-1)] = True
     for v in np.nonzero(~used)[0][:20]:
         r.add("graph", f"vertex {v}", "is on no edge")
-    for i, (a, angle) in enumerate(zip(cp.assignment, cp.fold_angle)):
-        ok = {"V": 0 < angle <= 180, "M": -180 <= angle < 0, "B": angle == 0, "F": angle == 0}.get(a, False)
-        if not ok:
-            r.add("fold-angle", f"edge {i}", f"assignment {a} with fold angle {angle:g}")
+    marks, angle = np.array(cp.assignment, dtype=object), np.asarray(cp.fold_angle, dtype=np.float64)
+    ok = (((marks == "V") & (angle > 0) & (angle <= 180)) | ((marks == "M") & (angle >= -180) & (angle < 0))
+          | (np.isin(marks, ["B", "F"]) & (angle == 0)))
+    for i in np.flatnonzero(~ok).tolist():
+        r.add("fold-angle", f"edge {i}", f"assignment {cp.assignment[i]} with fold angle {angle[i]:g}")
 
 
 def _check_faces(cp: CreasePattern, r: VerifyResult) -> tuple[list[np.ndarray], list[float]]:
