@@ -41,7 +41,9 @@ MESHES = {"cube": lambda: load_mesh(EXAMPLES / "cube.obj"), "octahedron": lambda
           "saddle": lambda: load_mesh(EXAMPLES / "saddle.obj"),
           # a non-convex pentagon, whose centroid lies outside it (a fan from there would fold over)
           "notched": lambda: _prism([(0.0, 0.0), (2.0, 0.0), (2.0, 2.0), (1.0, 0.8), (0.0, 2.0)], "notched"),
-          "hexagonal": lambda: _prism([(np.cos(t), np.sin(t)) for t in np.arange(6) * np.pi / 3], "hexagonal")}
+          "hexagonal": lambda: _prism([(np.cos(t), np.sin(t)) for t in np.arange(6) * np.pi / 3], "hexagonal"),
+          # a square with a vertex on one side (a straight corner: still convex, a fan of 5)
+          "straight": lambda: _prism([(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (2.0, 2.0), (0.0, 2.0)], "straight")}
 
 
 @settings(max_examples=12, deadline=None)
@@ -66,7 +68,7 @@ def test_subdivision_keeps_the_surface(name, n):
     assert euler(out) == euler(mesh)
     counts = np.bincount([out.file_face(f) for f in range(out.n_faces)], minlength=mesh.n_faces)
     for f, face in enumerate(mesh.faces):
-        # the notched pentagons: their k - 2 ears, each split n x n; the hexagons: a fan of k
+        # the notched pentagons: their k - 2 ears, each split n x n; the other k-gons: a fan of k
         expected = 1 if n == 1 else n * n if len(face) in (3, 4) else n * n * (len(face) - (name == "notched") * 2)
         assert counts[mesh.file_face(f)] == expected
         corners = mesh.vertices[list(face)]

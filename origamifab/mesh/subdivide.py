@@ -45,12 +45,11 @@ def subdivided(mesh: PolyMesh, n: int) -> Subdivision:
         raise ValueError("subdivide into n x n with n >= 1")
     V = [tuple(p) for p in mesh.vertices.tolist()]
     along: dict[tuple[int, int], list[int]] = {}
+    inner: dict[tuple[int, int], list[int]] = {}  # the same for the diagonals of ear-clipped faces
 
     def point(p: np.ndarray) -> int:
         V.append(tuple(float(x) for x in p))
         return len(V) - 1
-
-    inner: dict[tuple[int, int], list[int]] = {}  # the diagonals of ear-clipped faces
 
     def edge_points(a: int, b: int, chains: dict = along) -> list[int]:
         """The n + 1 vertices from a to b along edge a-b (made once, shared by its faces)."""
@@ -89,11 +88,12 @@ def subdivided(mesh: PolyMesh, n: int) -> Subdivision:
 
 
 def _convex(corners: np.ndarray) -> bool:
-    """Whether a planar polygon's corners turn the same way all round (a convex polygon)."""
+    """Whether a planar polygon's corners turn the same way all round or go straight on (a convex
+    polygon; a straight corner is a vertex on a side, as a T-junction leaves)."""
     sides = np.roll(corners, -1, axis=0) - corners
     turns = np.cross(sides, np.roll(sides, -1, axis=0))
     normal = turns.sum(axis=0)
-    return bool((turns @ normal > 0).all())
+    return bool((turns @ normal >= -1e-12 * np.linalg.norm(turns, axis=1) * np.linalg.norm(normal)).all())
 
 
 def _ears(face: tuple[int, ...], V: np.ndarray) -> list[tuple[int, int, int]]:
@@ -117,7 +117,7 @@ def _ears(face: tuple[int, ...], V: np.ndarray) -> list[tuple[int, int, int]]:
                 left.pop(k)
                 break
         else:
-            raise ValueError("a face that is not a simple planar polygon")
+            raise ValueError(f"face {face} is not a simple planar polygon: it cannot be split")
     return out + [tuple(left)]
 
 

@@ -107,7 +107,10 @@ def _subdivided(mesh: PolyMesh, n: int, cuts: Iterable[object], cut_file: str | 
 
     if n < 1:
         raise UserError(f"--subdivide {n}: give a whole number of at least 1 (2 splits each face 2 x 2)")
-    sub = subdivided(mesh, n)
+    try:
+        sub = subdivided(mesh, n)
+    except ValueError as exc:
+        raise UserError(f"--subdivide {n}: {exc}") from None
     given = as_cut_edges(cuts) + (read_cut_file(cut_file) if cut_file is not None else [])
     mapped = [CutEdge(a, b, edge.source) for edge in given for a, b in sub.edge_pieces(edge.i, edge.j)]
     return sub.mesh, mapped
