@@ -7,8 +7,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from origamifab.cli import main
 from origamifab.mesh.load import load_mesh
@@ -46,8 +44,8 @@ MESHES = {"cube": lambda: load_mesh(EXAMPLES / "cube.obj"), "octahedron": lambda
           "straight": lambda: _prism([(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (2.0, 2.0), (0.0, 2.0)], "straight")}
 
 
-@settings(max_examples=12, deadline=None)
-@given(st.sampled_from(sorted(MESHES)), st.integers(1, 4))
+@pytest.mark.parametrize("n", [1, 2, 3, 4])
+@pytest.mark.parametrize("name", sorted(MESHES))
 def test_subdivision_keeps_the_surface(name, n):
     """Split n x n: the same area (1e-9 relative), every new vertex on the face it came from, the
     original vertices where they were, the same Euler characteristic and boundary, each side
@@ -72,7 +70,7 @@ def test_subdivision_keeps_the_surface(name, n):
         expected = 1 if n == 1 else n * n if len(face) in (3, 4) else n * n * (len(face) - (name == "notched") * 2)
         assert counts[mesh.file_face(f)] == expected
         corners = mesh.vertices[list(face)]
-        normal = np.cross(corners[1] - corners[0], corners[2] - corners[0])
+        normal = np.cross(corners, np.roll(corners, -1, axis=0)).sum(axis=0)  # Newell's: any three may be collinear
         normal /= np.linalg.norm(normal)
         mine = {v for g in range(out.n_faces) if out.file_face(g) == mesh.file_face(f) for v in out.faces[g]}
         assert np.abs((out.vertices[sorted(mine)] - corners[0]) @ normal).max() <= 1e-12 * (1 + np.abs(corners).max())

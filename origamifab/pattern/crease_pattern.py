@@ -8,8 +8,12 @@ positive, mountain negative, 0 for boundary (B) and flat (F) edges.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from ..mesh.polymesh import PolyMesh
 
 ASSIGNMENTS = ("B", "M", "V", "F", "U", "C")
 TUCKS_KEY = "origamifab:tucks"  # file metadata: "flipped" when the tucks go to the side the normals point to
@@ -49,7 +53,7 @@ class CreasePattern:
         its orientation reversed, and is checked against that."""
         return self.extra.get(TUCKS_KEY) == "flipped"
 
-    def designed_mesh(self, mesh):
+    def designed_mesh(self, mesh: "PolyMesh") -> "PolyMesh":
         """The mesh as this pattern was designed for it (a PolyMesh): every face split n x n
         where the file's origamifab:subdivide says n (design subdivide; mesh.subdivide), its
         orientation reversed where the tucks are flipped."""

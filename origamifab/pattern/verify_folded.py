@@ -150,6 +150,9 @@ def signed_fold_angles(edges: np.ndarray, faces: list[list[int]], X: np.ndarray)
     return out
 
 
+PARALLEL_PAIRS = 2_000_000  # winding_numbers splits more point-triangle pairs than this between the cores
+
+
 def winding_numbers(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
     """Generalised winding number of closed triangle soup `tris` (t, 3, 3) at `points` (n, 3)
     (Van Oosterom-Strackee solid angles / 4 pi); many points are split between the cores (the
@@ -164,9 +167,6 @@ def winding_numbers(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
     with ThreadPoolExecutor(workers) as pool:
         parts = pool.map(lambda chunk: _winding_numbers(chunk, tris), np.array_split(points, workers))
         return np.concatenate(list(parts))
-
-
-PARALLEL_PAIRS = 2_000_000  # winding_numbers splits more point-triangle pairs than this between the cores
 
 
 @njit(cache=True, nogil=True)
