@@ -704,15 +704,16 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
 
     pool = ThreadPoolExecutor(WORKERS)  # the groups are independent: their first attempts run side by side
     try:
-        ahead: dict[int, tuple[np.ndarray, Future]] = {}  # group -> (the positions it started from, its attempts)
+        # group -> (the positions it started from, its attempts); Y is never written in place (a
+        # group's result goes into a copy), so the array a task was given stays as it was
+        ahead: dict[int, tuple[np.ndarray, Future]] = {}
         for k, part in enumerate(parts):
             for j in range(k, min(k + LOOKAHEAD * WORKERS, len(parts))):
                 if j not in ahead:
-                    snapshot = Y.copy()
-                    ahead[j] = snapshot, pool.submit(first_attempts, snapshot, parts[j])
-            snapshot, future = ahead.pop(k)
+                    ahead[j] = Y, pool.submit(first_attempts, Y, parts[j])
+            started, future = ahead.pop(k)
             first = future.result()
-            if not np.array_equal(Y[first.inputs], snapshot[first.inputs]):
+            if not np.array_equal(Y[first.inputs], started[first.inputs]):
                 first = first_attempts(Y, part)  # an earlier group's fallbacks moved its inputs
             Y = Y.copy()
             Y[part] = first.positions

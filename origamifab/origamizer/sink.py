@@ -246,8 +246,7 @@ class _Sink:
         after[first + n - 1] = first
         cut = side * side[after] < 0  # the plane crosses the side from this corner to the next
         a, b = c[cut], c[after][cut]
-        keys = (np.minimum(a, b) << 32) | np.maximum(a, b)
-        uniq, seen_at, which = np.unique(keys, return_index=True, return_inverse=True)
+        uniq, seen_at, which = np.unique(_keys(np.column_stack([a, b])), return_index=True, return_inverse=True)
         order = np.argsort(seen_at)  # the new points in the order the sides are met
         rank = np.empty(len(uniq), dtype=np.int64)
         rank[order] = np.arange(len(uniq))
