@@ -211,9 +211,24 @@ def test_order_is_a_permutation_and_never_worse_than_greedy(seed, n):
     strokes = [np.array([a, a + rng.normal(0, 5, 2)]) for a in p]
     start = np.zeros(2)
     greedy = order_strokes(strokes, start, improve=False)
-    best = order_strokes(strokes, start, budget=0.1)
+    best = order_strokes(strokes, start, effort=20_000)
     assert sorted(best.order) == list(range(n))
     assert travel_length(best.apply(strokes), start) <= travel_length(greedy.apply(strokes), start) + 1e-6
+
+
+def test_order_is_the_same_however_busy_the_machine(monkeypatch):
+    """The budget counts work, not seconds: a search cut short by it gives the same order every
+    time, and so does one whose clock runs a thousand times slower."""
+    import time
+
+    rng = np.random.default_rng(7)
+    strokes = [np.array([a, a + rng.normal(0, 5, 2)]) for a in rng.uniform(0, 200, (400, 2))]
+    first = order_strokes(strokes, np.zeros(2), effort=5_000)
+    real = time.perf_counter
+    monkeypatch.setattr(time, "perf_counter", lambda: 1000.0 * real())
+    assert order_strokes(strokes, np.zeros(2), effort=5_000) == first
+    more = order_strokes(strokes, np.zeros(2), effort=500_000)
+    assert travel_length(more.apply(strokes)) < travel_length(first.apply(strokes))
 
 
 def test_fold_without_assignments_takes_the_outline_from_its_faces():
@@ -258,7 +273,7 @@ def test_random_patterns_every_crease_on_its_side_and_nothing_off_the_sheet(seed
 
     cp = from_fold_dict(random_delaunay(n=n, size=150.0, seed=seed))
     m = solid(get_machine(machine_name))
-    job = plan(cp, m, sides=sides, budget=0.05)
+    job = plan(cp, m, sides=sides, effort=10_000)
     x, y = job.sheet_origin
     w, h = job.sheet_size
     for side in job.sides:

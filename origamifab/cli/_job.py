@@ -1,10 +1,12 @@
-"""Options shared by `export` and `preview`: the input, the machine and the planning choices."""
+"""Options shared by `export` and `preview`: the input, the machine, the planning choices and,
+for a mesh INPUT, the design choices (_design_options)."""
 
 from __future__ import annotations
 
 import click
 
 from ..errors import UserError
+from ._design_options import design_options, for_input
 
 
 def _parse_place(value: str):
@@ -26,7 +28,7 @@ def _parse_perforate(value: str) -> tuple[str, ...]:
 
 
 def job_options(func):
-    """Decorate a click command with INPUT, --machine and the plan options."""
+    """Decorate a click command with INPUT, --machine, the plan options and the design options."""
     options = [
         click.argument("input_path", metavar="INPUT", type=click.Path(dir_okay=False)),
         click.option("--machine", "-m", "machine", required=True,
@@ -44,19 +46,21 @@ def job_options(func):
     ]
     for option in reversed(options):
         func = option(func)
-    return func
+    return design_options(func)
 
 
-def build_job(input_path, machine, sides, scale, place, perforate, tolerance, draw):
-    """Load the input and the profile and plan; returns (job, machine)."""
+def build_job(input_path, machine, sides, scale, place, perforate, tolerance, draw, **design):
+    """Load the input (designed with the choices `design` for a mesh) and the profile and plan;
+    returns (job, machine)."""
     from ..fab.machine import get_machine
     from ..fab.plan import plan
     from ..fab.source import load_pattern
 
+    choices = for_input(input_path, **design)
     m = get_machine(machine)
     place_v = _parse_place(place)
     perf = _parse_perforate(perforate)
-    cp = load_pattern(input_path)
+    cp = load_pattern(input_path, **choices)
     job = plan(cp, m, sides=sides, scale=scale, place=place_v, perforate=perf, tolerance=tolerance,
                draw=draw)
     return job, m

@@ -17,6 +17,7 @@ from pathlib import Path
 import click
 
 from ..errors import DeviceError, UserError
+from ._design_options import as_arguments, design_options, for_input
 
 
 def _interactive() -> bool:
@@ -55,6 +56,7 @@ def _resume_command(ctx_args: dict, side: str, line: int) -> str:
         value = ctx_args.get(key)
         if value not in (None, "", "corner" if key == "place" else None):
             parts += [flag, str(value)]
+    parts += as_arguments(ctx_args.get("design", {}))
     parts += ["--start-side", side, "--start-line", str(line)]
     return " ".join(shlex.quote(p) for p in parts)
 
@@ -86,8 +88,10 @@ def _resume_command(ctx_args: dict, side: str, line: int) -> str:
               help="Seconds without an answer before giving up (default from the profile).")
 @click.option("--preview", "preview_path", default=None, type=click.Path(dir_okay=False),
               help="Where to write the preview picture (.png/.svg); default INPUT-stem.preview.png here.")
+@design_options
 def command(input_path, device, machine, yes, sides, scale, place, perforate, tolerance, start_line,
-            start_side, frame, check, home, set_laser_mode, ignore_laser_mode, timeout, preview_path):
+            start_side, frame, check, home, set_laser_mode, ignore_laser_mode, timeout, preview_path,
+            **design):
     """Plan INPUT (.fold or mesh), show the preview, then score it on the machine at --device."""
     from ..errors import StreamFault
     from ..drivers.identify import identify, mismatch, pick_machine
@@ -101,8 +105,9 @@ def command(input_path, device, machine, yes, sides, scale, place, perforate, to
     from ..fab.source import load_pattern
     from ._job import _parse_perforate, _parse_place
 
+    choices = for_input(input_path, **design)
     args = dict(input_path=input_path, machine=machine, device=device, sides=sides, scale=scale,
-                place=place, perforate=perforate, tolerance=tolerance)
+                place=place, perforate=perforate, tolerance=tolerance, design=choices)
     if not yes and not _interactive():
         raise UserError("refusing to start the machine without a confirmation: there is no terminal "
                         "to ask; look at the preview (origamifab preview) and pass --yes")
@@ -113,7 +118,7 @@ def command(input_path, device, machine, yes, sides, scale, place, perforate, to
         click.echo(f"device at {device}: {said} -> machine profile {m.name}")
     else:
         m = get_machine(machine)
-    cp = load_pattern(input_path)
+    cp = load_pattern(input_path, **choices)
     job = plan(cp, m, sides=sides, scale=scale, place=_parse_place(place),
                perforate=_parse_perforate(perforate), tolerance=tolerance)
     programs = [ENCODERS[m.protocol](job, m, i) for i in range(len(job.sides))]

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import click
 
+from ._design_options import design_options
+
 SUFFIXES = (".fold", ".svg", ".dxf", ".obj", ".glb")
 
 
@@ -101,18 +103,7 @@ def summary_text(report: dict, outputs: list[str]) -> str:
                    "mesh always gives the same pattern. Default: 800 // faces, between 1 and 12 "
                    "(the bunny, 374 faces: 2), and 12 where those give no valid pattern (with "
                    "--fold exact, none that folds).")
-@click.option("--fold", "fold", type=click.Choice(["approximate", "exact"]), default="approximate", show_default=True,
-              help="The folded form the .fold file carries: approximate (surface exact, tucks as "
-                   "flat fins) or exact (crimp creases added, every face isometric within 1e-6, "
-                   "tucks behind the surface; exit 1 naming the molecule where that fails).")
-@click.option("--flip-tucks", is_flag=True, default=False,
-              help="For a surface with a boundary: fold the tucks to the side the face normals "
-                   "point to instead of behind the surface (the paper's Figure 20 (b)); the pattern "
-                   "is then the mirror image, folded with its other side showing.")
-@click.option("--subdivide", type=click.IntRange(min=1), default=1, metavar="N",
-              help="Split every face N x N first (triangles into N x N triangles, quads into an N x N "
-                   "grid), the shape unchanged: for a mesh too coarse for its thickness. --root and "
-                   "--cut still name the input's face and vertices; verify splits the mesh the same way.")
+@design_options
 @click.option("--report", "report_path", type=click.Path(dir_okay=False, path_type=str), default=None,
               help="Write the JSON report (the summary's figures and every condition's slack).")
 def command(mesh: str, outputs: tuple[str, ...], sheet_mm: float, root, cuts, cut_file, method,

@@ -15,14 +15,14 @@ from ._job import build_job, job_options
               help="Output file: .hpgl/.plt, .gpgl/.gp, .gcode/.nc (must match the machine), .svg or .dxf.")
 @click.option("--pause", is_flag=True,
               help="G-code only: both sides in one file, with M5 + M0 (pause) for the flip.")
-def command(input_path, machine, sides, scale, place, perforate, tolerance, draw, output, pause):
+def command(input_path, machine, sides, scale, place, perforate, tolerance, draw, output, pause, **design):
     """Plan INPUT (.fold or mesh) for a machine and write the files to run."""
     from ..fab.export import check_format, export
     from ..fab.machine import get_machine
     from ..fab.preview import summarize
 
     check_format(output, get_machine(machine))  # fail before the (slow) planning
-    job, m = build_job(input_path, machine, sides, scale, place, perforate, tolerance, draw)
+    job, m = build_job(input_path, machine, sides, scale, place, perforate, tolerance, draw, **design)
     files = export(job, m, output, pause=pause)
     click.echo(summarize(job, m).text())
     for i, f in enumerate(files):

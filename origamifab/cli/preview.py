@@ -11,7 +11,7 @@ from ._job import build_job, job_options
 @job_options
 @click.option("--output", "-o", required=True, type=click.Path(dir_okay=False),
               help="Picture to write: .png or .svg.")
-def command(input_path, machine, sides, scale, place, perforate, tolerance, draw, output):
+def command(input_path, machine, sides, scale, place, perforate, tolerance, draw, output, **design):
     """Plan INPUT for a machine, print the summary and draw the job (nothing is sent)."""
     from pathlib import Path
 
@@ -20,7 +20,7 @@ def command(input_path, machine, sides, scale, place, perforate, tolerance, draw
 
     if Path(output).suffix.lower() not in (".png", ".svg"):
         raise UserError(f"{Path(output).name}: a preview is .png or .svg")
-    job, m = build_job(input_path, machine, sides, scale, place, perforate, tolerance, draw)
+    job, m = build_job(input_path, machine, sides, scale, place, perforate, tolerance, draw, **design)
     render(job, m, output)
     click.echo(summarize(job, m).text())
     click.echo(f"wrote {output}")

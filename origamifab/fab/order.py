@@ -11,21 +11,36 @@ local searches restricted to the K nearest stroke ends of each end:
   its ends;
 - Or-opt: move a run of one to three strokes elsewhere in the tour, either way round.
 
-Both repeat until no move shortens the tour; then, while the time budget lasts, an iterated
+Both repeat until no move shortens the tour; then, while the effort budget lasts, an iterated
 local search kicks the tour (a double bridge: two neighbouring runs swapped), descends again and
-keeps the result only when it is shorter.
+keeps the result only when it is shorter. The budget counts work (strokes looked at, tours
+copied), not seconds, so the same strokes always get the same order, however busy the machine.
 """
 
 from __future__ import annotations
 
 import math
 import random
-import time
 from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.spatial import cKDTree
+
+EFFORT = 100_000  # the improvement's work at most (Effort's units): about 0.5 s on a 2-core machine
+
+
+@dataclass
+class Effort:
+    """What is left of a search's work budget, in stroke visits: a local-search step costs one,
+    a kick the tour's length (it copies and measures the tour)."""
+
+    left: int
+
+    def spend(self, units: int) -> bool:
+        """Take `units` off; True while the budget is not used up."""
+        self.left -= units
+        return self.left > 0
 
 
 @dataclass
@@ -309,21 +324,19 @@ class _Tour:
         return lo, hi
 
 
-def _descend(tour: "_Tour", start_with: list[int], deadline: float) -> int:
+def _descend(tour: "_Tour", start_with: list[int], effort: Effort) -> int:
     """Apply improving 2-opt / Or-opt moves until none is left around the queued strokes (a
-    work queue: "don't look" bits for the others); returns the number of moves."""
+    work queue: "don't look" bits for the others) or the effort is spent; returns the number of
+    moves."""
     n = tour.n
     queue = deque(start_with)
     queued = [False] * n
     for k in start_with:
         queued[k] = True
-    moves = steps = 0
-    while queue:
+    moves = 0
+    while queue and effort.spend(1):
         k = queue.popleft()
         queued[k] = False
-        steps += 1
-        if steps % 256 == 0 and time.perf_counter() > deadline:
-            break
         i = tour.pos[k]
         span = tour.two_opt_at(i)
         for L in (1, 2, 3):
@@ -352,12 +365,12 @@ def _length(ends, start, order, rev) -> float:
 
 
 def order_strokes(strokes: list[np.ndarray], start=(0.0, 0.0), neighbours: int = 10,
-                  budget: float = 0.5, improve: bool = True, kicks: int = 2) -> Ordering:
+                  effort: int = EFFORT, improve: bool = True, kicks: int = 2) -> Ordering:
     """Order and orient `strokes` (each (k, 2)) for short travel from `start`.
 
-    `budget` bounds the improvement time in seconds; `kicks` x n perturbations are tried after
-    the local searches converge (seeded, so the result is reproducible when the budget is not
-    reached); the nearest-neighbour tour alone is returned with `improve=False`.
+    `effort` bounds the improvement's work (Effort's units); `kicks` x n perturbations are tried
+    after the local searches converge (seeded: the same strokes always give the same order); the
+    nearest-neighbour tour alone is returned with `improve=False`.
     """
     n = len(strokes)
     if n == 0:
@@ -379,15 +392,15 @@ def order_strokes(strokes: list[np.ndarray], start=(0.0, 0.0), neighbours: int =
         nbrs = [[int(q) for q in row if q != r] for r, row in enumerate(np.atleast_2d(idx))]
         _, sidx = tree.query(start_t, k=min(neighbours, 2 * n))
         tour = _Tour(ends, start_t, order, rev, nbrs, [int(q) for q in np.atleast_1d(sidx)])
-        deadline = time.perf_counter() + budget
+        work = Effort(effort)
         moves = 1
-        while moves and time.perf_counter() < deadline:  # full rounds until one finds nothing
-            moves = _descend(tour, list(tour.seq), deadline)
+        while moves and work.left > 0:  # full rounds until one finds nothing
+            moves = _descend(tour, list(tour.seq), work)
         # iterated local search: random double-bridge kicks, kept only when the tour gets shorter
         rng = random.Random(20101)
         best = tour.length()
         for _ in range(kicks * n if n >= 8 else 0):
-            if time.perf_counter() > deadline:
+            if not work.spend(n):
                 break
             saved = (tour.seq[:], tour.rev[:], tour.pos[:])
             span = max(1, min(30, n // 4))
@@ -396,7 +409,7 @@ def order_strokes(strokes: list[np.ndarray], start=(0.0, 0.0), neighbours: int =
             c = min(n, b + rng.randint(1, span))
             tour.kick(a, b, c)
             touched = {t for t in (a - 1, a, b - 1, b, c - 1, c) if 0 <= t < n}
-            _descend(tour, [tour.seq[t] for t in touched], deadline)
+            _descend(tour, [tour.seq[t] for t in touched], work)
             now = tour.length()
             if now < best - 1e-9:
                 best = now

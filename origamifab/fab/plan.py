@@ -31,7 +31,7 @@ from .dashes import dash_chain
 from .job import Job, Pass, PassSettings, Side
 from .machine import Machine, Operation
 from .merge import merge_edges
-from .order import order_strokes
+from .order import EFFORT, order_strokes
 
 OP_OF = {"M": "score-mountain", "V": "score-valley", "U": "perforate", "C": "cut"}
 FOLD_OF = {"M": "mountain", "V": "valley"}
@@ -166,11 +166,11 @@ def _chains(cp: CreasePattern, edge_ids: list[int], op: Operation, placement: Pl
 
 
 def _order_chains(chains: list[list[np.ndarray]], here: np.ndarray, optimise: bool,
-                  budget: float) -> list[np.ndarray]:
+                  effort: int) -> list[np.ndarray]:
     """Order the chains (each run end to end, either way) for short travel; the dashes of one
     chain stay together, so the search works on chains, not on the many small dashes."""
     proxies = [np.array([c[0][0], c[-1][-1]]) for c in chains]
-    tour = order_strokes(proxies, start=here, improve=optimise, budget=budget)
+    tour = order_strokes(proxies, start=here, improve=optimise, effort=effort)
     out: list[np.ndarray] = []
     for k, r in zip(tour.order, tour.reversed):
         out.extend([s[::-1] for s in reversed(chains[k])] if r else chains[k])
@@ -211,14 +211,15 @@ def _assign(cp: CreasePattern, machine: Machine, two: bool, perforate: tuple[str
 def plan(cp: CreasePattern, machine: Machine, sides: str | None = None,
          scale: float | str | None = None, place: str | tuple[float, float] = "corner",
          perforate: tuple[str, ...] = (), tolerance: float | None = None,
-         optimise: bool = True, budget: float = 0.5, draw: bool = False) -> Job:
+         optimise: bool = True, effort: int = EFFORT, draw: bool = False) -> Job:
     """Plan `cp` for `machine` (see the module docstring).
 
     sides: "two", "one" or None for the profile's default. scale: None (1, or fit the bed for a
     unitless FOLD file), a number, or "fit". place: "corner" (near the machine origin), "center",
     or (x, y) machine mm of the sheet's corner nearest the origin. perforate: assignments
-    ("M", "V", "U") run as perforations instead of scores. budget: seconds the stroke-order
-    improvement may take, shared among the passes by size. tolerance: the registration the
+    ("M", "V", "U") run as perforations instead of scores. effort: the stroke-order
+    improvement's work at most (order.Effort's units, not seconds: the same pattern always
+    gets the same job), shared among the passes by size. tolerance: the registration the
     back side must reach (mm), checked against the profile. draw: a check plot: one side, every
     pass run with the `draw` operation's settings (a pen), each kind keeping its dash pattern.
     """
@@ -245,7 +246,7 @@ def plan(cp: CreasePattern, machine: Machine, sides: str | None = None,
     hole_flip = two and machine.registration.method == "hole-flip"
     side_names = ["front", "back"] if two else ["front"]
     here = machine.to_view(np.zeros(2))
-    per_chain_budget = budget / max(1, sum(len(v) for v in groups.values()) + len(outline))
+    per_edge_effort = effort / max(1, sum(len(v) for v in groups.values()) + len(outline))
     out_sides: list[Side] = []
     for si, name in enumerate(side_names):
         last = si == len(side_names) - 1
@@ -277,7 +278,7 @@ def plan(cp: CreasePattern, machine: Machine, sides: str | None = None,
             for group in parts:  # slits before the outline: each group ordered on its own
                 if name == "back":
                     group = [[reg.mirror(s, placement.sheet, machine.flip_axis) for s in c] for c in group]
-                run = _order_chains(group, here, optimise, per_chain_budget * len(group))
+                run = _order_chains(group, here, optimise, int(per_edge_effort * len(group)))
                 here = run[-1][-1] if repeats % 2 == 1 else run[-1][0]
                 ordered.extend(run)
             run_as = machine.operations["draw"] if draw else op

@@ -1,0 +1,58 @@
+"""The design choices of a mesh: `design`'s --fold, --flip-tucks and --subdivide, which `cut`,
+`export` and `preview` take too for a mesh INPUT (the pattern they plan is then the one
+`design` with the same choices writes)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ..errors import UserError
+
+DEFAULTS = {"fold": "approximate", "flip_tucks": False, "subdivide": 1}
+FLAGS = {"fold": "--fold", "flip_tucks": "--flip-tucks", "subdivide": "--subdivide"}
+
+
+def design_options(func):
+    """Decorate a click command with --fold, --flip-tucks and --subdivide."""
+    options = [
+        click.option("--fold", "fold", type=click.Choice(["approximate", "exact"]), default=DEFAULTS["fold"],
+                     show_default=True,
+                     help="The folded form designed: approximate (surface exact, tucks as flat fins) or "
+                          "exact (crimp and sink creases added, every face isometric within 1e-6, tucks "
+                          "behind the surface; exit 1 naming the molecule where that fails)."),
+        click.option("--flip-tucks", is_flag=True, default=DEFAULTS["flip_tucks"],
+                     help="For a surface with a boundary: fold the tucks to the side the face normals "
+                          "point to instead of behind the surface (the paper's Figure 20 (b)); the "
+                          "pattern is then the mirror image, folded with its other side showing."),
+        click.option("--subdivide", type=click.IntRange(min=1), default=DEFAULTS["subdivide"], metavar="N",
+                     help="Split every face N x N first (triangles into N x N triangles, quads into an "
+                          "N x N grid), the shape unchanged: for a mesh too coarse for its thickness. "
+                          "--root and --cut still name the input's face and vertices; verify splits the "
+                          "mesh the same way."),
+    ]
+    for option in reversed(options):
+        func = option(func)
+    return func
+
+
+def for_input(input_path: str, **choices) -> dict:
+    """The design keywords for fab.source.load_pattern: the choices given, for a mesh INPUT. A
+    .fold INPUT is already designed, so a choice other than its default is a UserError."""
+    given = {k: v for k, v in choices.items() if v != DEFAULTS[k]}
+    if given and Path(input_path).suffix.lower() == ".fold":
+        flags = ", ".join(FLAGS[k] for k in given)
+        raise UserError(f"{flags}: a design choice for a mesh INPUT; {Path(input_path).name} is designed "
+                        "already (design the mesh again with it, or drop it)")
+    return given
+
+
+def as_arguments(choices: dict) -> list[str]:
+    """The command-line arguments that give `choices` (those other than the defaults)."""
+    parts: list[str] = []
+    for key, value in choices.items():
+        if value == DEFAULTS[key]:
+            continue
+        parts += [FLAGS[key]] if value is True else [FLAGS[key], str(value)]
+    return parts

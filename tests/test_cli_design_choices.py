@@ -1,0 +1,90 @@
+"""`cut`, `export` and `preview` of a mesh take design's choices (--fold, --flip-tucks,
+--subdivide): the job is the one of the .fold that `design` writes with them; a .fold INPUT
+refuses them; a fault's resume command repeats them."""
+
+from __future__ import annotations
+
+import re
+import time
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+import origamifab.drivers.sim as sim
+from origamifab.cli import main
+from origamifab.fab.machine import get_machine
+from origamifab.fab.plan import plan
+from origamifab.fab.source import load_pattern
+from origamifab.pattern.fold import read_fold
+
+from _drivers_fixtures import device_segments, job_segments, same_geometry
+
+OCTAHEDRON = Path(__file__).resolve().parents[1] / "examples" / "octahedron.obj"
+
+
+def invoke(args):
+    return CliRunner().invoke(main, [str(a) for a in args], catch_exceptions=False)
+
+
+@pytest.fixture(scope="module")
+def exact_fold(tmp_path_factory):
+    out = tmp_path_factory.mktemp("choices") / "octahedron.fold"
+    r = invoke(["design", OCTAHEDRON, "--fold", "exact", "-o", out])
+    assert r.exit_code == 0, r.output
+    return out
+
+
+def test_export_of_a_mesh_with_fold_exact_is_the_export_of_its_exact_design(exact_fold, tmp_path):
+    from_mesh, from_fold, approximate = tmp_path / "mesh.hpgl", tmp_path / "fold.hpgl", tmp_path / "approx.hpgl"
+    for args, out in (([OCTAHEDRON, "--fold", "exact"], from_mesh), ([exact_fold], from_fold),
+                      ([OCTAHEDRON], approximate)):
+        r = invoke(["export", *args, "--machine", "hpgl-cutter", "--sides", "one", "-o", out])
+        assert r.exit_code == 0, r.output
+    assert from_mesh.read_bytes() == from_fold.read_bytes()
+    # the exact design adds crimp and sink creases: more to score than the approximate one
+    assert read_fold(exact_fold).folded_exact
+    assert len(from_mesh.read_bytes()) > len(approximate.read_bytes())
+
+
+def test_preview_of_a_mesh_takes_the_choices(tmp_path):
+    out = tmp_path / "p.svg"
+    r = invoke(["preview", OCTAHEDRON, "--machine", "hpgl-cutter", "--subdivide", "2", "-o", out])
+    assert r.exit_code == 0, r.output
+    assert out.exists()
+
+
+@pytest.mark.parametrize("choice", [["--fold", "exact"], ["--subdivide", "2"], ["--flip-tucks"]])
+@pytest.mark.parametrize("command", ["export", "preview", "cut"])
+def test_a_fold_input_refuses_the_design_choices_in_one_line(exact_fold, tmp_path, command, choice):
+    out = tmp_path / ("x.svg" if command == "preview" else "x.hpgl")
+    tail = (["--device", "sim://hpgl", "--machine", "hpgl-cutter", "--yes", "--preview", tmp_path / "p.png"]
+            if command == "cut" else ["--machine", "hpgl-cutter", "-o", out])
+    r = invoke([command, exact_fold, *choice, *tail])
+    assert r.exit_code == 2
+    lines = r.output.strip().splitlines()
+    assert len(lines) == 1 and choice[0] in lines[0] and "designed already" in lines[0], r.output
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
+def test_a_faults_resume_command_repeats_the_choices_and_finishes_the_job(exact_fold, tmp_path):
+    first = f"d{time.monotonic_ns()}"
+    args = ["cut", OCTAHEDRON, "--fold", "exact", "--machine", "grbl-laser", "--sides", "one", "--yes",
+            "--timeout", "0.4", "--preview", tmp_path / "a.png",
+            "--device", f"sim://grbl?speed=500&id={first}&alarm=30:1"]
+    r = invoke(args)
+    assert r.exit_code == 3
+    resume = re.search(r"resume with: (.*)$", r.output.strip()).group(1)
+    assert "--fold exact" in resume and "--subdivide" not in resume
+    line = int(re.search(r"--start-line (\d+)", resume).group(1))
+    second = f"d{time.monotonic_ns()}"
+    r = invoke(["cut", OCTAHEDRON, "--fold", "exact", "--machine", "grbl-laser", "--sides", "one", "--yes",
+                "--preview", tmp_path / "b.png", "--device", f"sim://grbl?speed=500&id={second}",
+                "--start-side", "front", "--start-line", line])
+    assert r.exit_code == 0, r.output
+    d1, d2 = sim.device(first), sim.device(second)
+    d1.finish()
+    d2.finish()
+    job = plan(load_pattern(exact_fold), get_machine("grbl-laser"), sides="one")
+    done = device_segments(d1.burns + d2.burns)
+    assert max(same_geometry(job_segments(job.sides[0]), done, 0.01)) <= 0.01
