@@ -88,3 +88,23 @@ def test_roots_are_spread_and_a_given_root_is_kept():
     assert {t.settings["root"] for t in spread.trials} - {None}  # other roots were tried
     kept = search_cuts(mesh, failing, max_trials=30, root=7)
     assert {t.settings["root"] for t in kept.trials} == {7}
+
+
+def test_a_smooth_sphere_gets_a_cut_that_lays_out():
+    """A finely tessellated sphere has no vertex past cut.SHARP_THRESHOLD: the cut settings that
+    need one all give the same two-edge slit, which no layout fits; the settings that take the
+    most curved vertices however little give longer cuts, and the design's default search (2
+    trials at 320 faces) finds a valid layout."""
+    import numpy as np
+    import trimesh
+
+    from origamifab.mesh.cut import CANDIDATE_SETTINGS, cut
+    from origamifab.mesh.polymesh import PolyMesh
+    from origamifab.origamizer.design import design
+
+    sphere = trimesh.creation.icosphere(2)
+    mesh = PolyMesh(np.asarray(sphere.vertices, float), [tuple(f) for f in sphere.faces.tolist()], name="ico2")
+    sizes = {len(cut(mesh, **s).cut_edges) for s in CANDIDATE_SETTINGS}
+    assert min(sizes) == 2 and max(sizes) > 10
+    cp, report = design(mesh)
+    assert len(report["cut_edges"]) > 2 and len(cp.faces) > mesh.n_faces

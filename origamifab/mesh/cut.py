@@ -688,6 +688,11 @@ CANDIDATE_SETTINGS: tuple[dict, ...] = (
     {"force": True, "sharp_count": SHARP_COUNT},
     {"force": True, "sharp_count": 16, "sharp_threshold": 0.3},
     {"force": True, "sharp_count": SHARP_COUNT, "saddle_threshold": 0.5},
+    # the most curved vertices however little: on a finely tessellated smooth surface (an
+    # icosphere of 320 faces, a capsule) no vertex passes SHARP_THRESHOLD, every setting above
+    # gives the same two-edge slit, and no layout fits it
+    {"force": True, "sharp_count": SHARP_COUNT, "sharp_threshold": 0.0},
+    {"force": True, "sharp_count": 16, "sharp_threshold": 0.0},
 )
 
 
