@@ -5,6 +5,7 @@ import json
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from crease_layouts import exploded_layout, hexagon_fan
 from origamifab.mesh.polymesh import PolyMesh
@@ -269,3 +270,34 @@ def test_a_face_is_degenerate_by_its_shape_not_its_size(scale):
     sliver = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, 1e-10]]) * scale
     assert not _is_sliver(equilateral, _signed_area(equilateral))
     assert _is_sliver(sliver, _signed_area(sliver))
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 10_000), pick=st.integers(0, 29), dx=st.floats(-60, 60), dy=st.floats(-60, 60))
+def test_the_covering_proof_never_passes_faces_that_overlap(seed, pick, dx, dy):
+    """_covered_once (orientation and shared sides, no pairwise test) holds for a sound tiling,
+    and wherever it holds after an inner vertex is dragged anywhere, the pairwise shapely test
+    finds no overlap either (and where that test finds one, the proof fails)."""
+    from _patterns import random_delaunay
+    from origamifab.pattern.fold import from_fold_dict
+    from origamifab.pattern.verify import VerifyResult, _check_overlaps, _covered_once, _polygons
+
+    data = random_delaunay(n=30, size=100.0, seed=seed)
+    pts = np.array(data["vertices_coords"])
+    data["faces_vertices"] = [f if _signed_area(pts[f]) > 0 else f[::-1] for f in data["faces_vertices"]]
+    assert _covered_once(from_fold_dict(data))
+    inner = len(pts) - 30 + pick
+    data["vertices_coords"][inner] = [pts[inner][0] + dx, pts[inner][1] + dy]
+    cp = from_fold_dict(data)
+    face_pts = [cp.vertices[f] for f in cp.faces]
+    areas = [abs(_signed_area(p)) for p in face_pts]
+    pairwise = VerifyResult()
+    _check_overlaps(_polygons(face_pts), areas, pairwise, 100.0, covered_once=False)
+    overlaps = [v for v in pairwise.violations if v.check == "overlap"]
+    if _covered_once(cp):
+        # a face may be a sliver (reported elsewhere) but none overlaps another
+        assert overlaps == [], overlaps[:3]
+        assert min(areas) > 0
+    elif not overlaps:
+        # not proved, yet no overlap measured: only where a face turned clockwise or flat
+        assert min(_signed_area(p) for p in face_pts) <= 0

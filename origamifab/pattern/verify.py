@@ -8,7 +8,8 @@ violation with where it is:
 - the planar graph: no duplicate vertices or edges, every face counter-clockwise with positive
   area, every face side an edge, every crease between two faces and every B edge on one;
 - the tiling: the B edges form one convex cycle, the face areas sum to its area, no two faces
-  overlap (shapely STRtree);
+  overlap (proved by the faces' orientation and shared sides where they allow it: _covered_once;
+  otherwise, and to say where, every pair of faces whose boxes meet, by shapely's STRtree);
 - every surface face congruent to its mesh face scaled by origamifab:meshScale (all side lengths
   and diagonals, 1e-9 relative; a surface face's element is its face in the input file, which
   the loader may have split into several mesh faces), every mesh face covered, and its
@@ -248,7 +249,7 @@ def _check_pattern(cp: CreasePattern, mesh: PolyMesh, r: VerifyResult) -> None:
         if abs(total - outline_area) > REL * 10 * outline_area:
             r.add("tiling", "sheet", f"face areas sum to {total:.9g} mm2, outline encloses {outline_area:.9g}")
     polys = _polygons(face_pts)
-    _check_overlaps(polys, areas, r, size)
+    _check_overlaps(polys, areas, r, size, _covered_once(cp))
     _check_surface(cp, mesh, face_pts, areas, r)
     _check_molecules(cp, mesh, polys, r, size)
     r.stats.update(vertices=n, edges=m, faces=nf,
@@ -374,13 +375,64 @@ def _check_outline(cp: CreasePattern, r: VerifyResult, size: float) -> float | N
     return area
 
 
-def _check_overlaps(polys: np.ndarray, areas: list[float], r: VerifyResult, size: float) -> None:
+def _covered_once(cp: CreasePattern) -> bool:
+    """Whether the faces' sides prove that they cover the sheet once: every face counter-clockwise,
+    every side an edge, a crease the side of one face each way, a B edge of one face, the B sides
+    one simple counter-clockwise cycle. Then the faces' boundaries summed as 1-chains are the
+    outline (each crease's two sides cancel), so the number of faces over a point off the edges
+    is the outline's winding number there: 1 on the sheet. (With simple faces, which the caller
+    checks: a face whose sides cross winds twice round some points.)"""
+    import shapely
+
+    faces, V, n = cp.faces, cp.vertices, len(cp.vertices)
+    lengths = np.fromiter(map(len, faces), dtype=np.int64, count=len(faces))
+    if len(faces) == 0 or lengths.min() < 3:
+        return False
+    first = np.cumsum(lengths) - lengths
+    here = np.fromiter(itertools.chain.from_iterable(faces), dtype=np.int64, count=int(lengths.sum()))
+    if here.min() < 0 or here.max() >= n:
+        return False
+    at = np.arange(len(here)) - np.repeat(first, lengths)
+    there = here[np.repeat(first, lengths) + (at + 1) % np.repeat(lengths, lengths)]
+    cross = V[here, 0] * V[there, 1] - V[there, 0] * V[here, 1]
+    if (np.add.reduceat(cross, first) <= 0).any():
+        return False
+    if len(np.unique(here * n + there)) != len(here):  # a side run the same way twice
+        return False
+    E = np.sort(np.asarray(cp.edges, dtype=np.int64).reshape(-1, 2), axis=1)
+    edge_keys, index = np.unique(E[:, 0] * n + E[:, 1], return_index=True)
+    side_keys = np.minimum(here, there) * n + np.maximum(here, there)
+    at_edge = np.searchsorted(edge_keys, side_keys)
+    if (at_edge >= len(edge_keys)).any() or (edge_keys[np.minimum(at_edge, len(edge_keys) - 1)] != side_keys).any():
+        return False  # a side that is no edge
+    outline = (np.array(cp.assignment, dtype=object) == "B")[index[at_edge]]
+    uses = np.bincount(at_edge, minlength=len(edge_keys))[at_edge]
+    if (uses != np.where(outline, 1, 2)).any():
+        return False
+    start, end = here[outline], there[outline]
+    if len(start) < 3 or len(np.unique(start)) != len(start) or len(np.unique(end)) != len(end):
+        return False
+    following = dict(zip(start.tolist(), end.tolist()))
+    cycle = [int(start[0])]
+    while following.get(cycle[-1], cycle[0]) != cycle[0] and len(cycle) <= len(start):
+        cycle.append(following[cycle[-1]])
+    if len(cycle) != len(start) or cross[outline].sum() <= 0:
+        return False
+    return bool(shapely.is_valid(shapely.Polygon(V[cycle])))
+
+
+def _check_overlaps(polys: np.ndarray, areas: list[float], r: VerifyResult, size: float,
+                    covered_once: bool) -> None:
+    """No two faces overlap: proved at once where the faces are simple and _covered_once holds;
+    otherwise the pairs of faces whose interiors meet, measured (shapely)."""
     import shapely
     from shapely import STRtree
 
     valid = shapely.is_valid(polys) & ~shapely.is_empty(polys)
     for f in np.nonzero(~valid)[0][:20]:
         r.add("face", f"face {f}", "is not a simple polygon (its sides cross)")
+    if covered_once and valid.all():
+        return
     tree = STRtree(polys)
     left, right = tree.query(polys, predicate="intersects")
     keep = (left < right) & valid[left] & valid[right]
