@@ -268,8 +268,12 @@ def test_a_face_is_degenerate_by_its_shape_not_its_size(scale):
     one thinner than REL of its longest side is not, however large."""
     equilateral = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, np.sqrt(3) / 2]]) * scale
     sliver = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, 1e-10]]) * scale
-    assert not _is_sliver(equilateral, _signed_area(equilateral))
-    assert _is_sliver(sliver, _signed_area(sliver))
+
+    def longest2(p):
+        return float(((p - np.roll(p, 1, axis=0)) ** 2).sum(axis=1).max())
+
+    assert not _is_sliver(_signed_area(equilateral), longest2(equilateral))
+    assert _is_sliver(_signed_area(sliver), longest2(sliver))
 
 
 @settings(max_examples=60, deadline=None)
@@ -280,12 +284,13 @@ def test_the_covering_proof_never_passes_faces_that_overlap(seed, pick, dx, dy):
     finds no overlap either (and where that test finds one, the proof fails)."""
     from _patterns import random_delaunay
     from origamifab.pattern.fold import from_fold_dict
-    from origamifab.pattern.verify import VerifyResult, _check_overlaps, _covered_once, _polygons
+    from origamifab.pattern.verify import VerifyResult, _Sides, _check_overlaps, _covered_once, _polygons
 
     data = random_delaunay(n=30, size=100.0, seed=seed)
     pts = np.array(data["vertices_coords"])
     data["faces_vertices"] = [f if _signed_area(pts[f]) > 0 else f[::-1] for f in data["faces_vertices"]]
-    assert _covered_once(from_fold_dict(data))
+    cp = from_fold_dict(data)
+    assert _covered_once(cp, _Sides.of(cp))
     inner = len(pts) - 30 + pick
     data["vertices_coords"][inner] = [pts[inner][0] + dx, pts[inner][1] + dy]
     cp = from_fold_dict(data)
@@ -294,7 +299,7 @@ def test_the_covering_proof_never_passes_faces_that_overlap(seed, pick, dx, dy):
     pairwise = VerifyResult()
     _check_overlaps(_polygons(face_pts), areas, pairwise, 100.0, covered_once=False)
     overlaps = [v for v in pairwise.violations if v.check == "overlap"]
-    if _covered_once(cp):
+    if _covered_once(cp, _Sides.of(cp)):
         # a face may be a sliver (reported elsewhere) but none overlaps another
         assert overlaps == [], overlaps[:3]
         assert min(areas) > 0

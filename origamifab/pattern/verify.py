@@ -183,17 +183,12 @@ def _signed_area(pts: np.ndarray) -> float:
     return 0.5 * sum(p[k - 1][0] * p[k][1] - p[k][0] * p[k - 1][1] for k in range(len(p)))
 
 
-def _longest_side2(pts: np.ndarray) -> float:
-    p = pts.tolist()
-    return max((p[k - 1][0] - p[k][0]) ** 2 + (p[k - 1][1] - p[k][1]) ** 2 for k in range(len(p)))
-
-
-def _is_sliver(pts: np.ndarray, area: float) -> bool:
-    """A face is degenerate when its area is at most REL x its longest side squared (a triangle
-    then is at most 2 REL of that side thin: its corners are collinear within the congruence
-    tolerance), whatever its size: a tiny face of a sound shape (a crimp across a short valley)
-    is a face of the pattern like any other."""
-    return area <= REL * _longest_side2(pts)
+def _is_sliver(area: np.ndarray, longest2: np.ndarray) -> np.ndarray:
+    """A face is degenerate when its area is at most REL x its longest side squared (`longest2`;
+    a triangle then is at most 2 REL of that side thin: its corners are collinear within the
+    congruence tolerance), whatever its size: a tiny face of a sound shape (a crimp across a
+    short valley) is a face of the pattern like any other."""
+    return area <= REL * longest2
 
 
 def _polygons(face_pts: list[np.ndarray]) -> np.ndarray:
@@ -242,14 +237,15 @@ def _check_pattern(cp: CreasePattern, mesh: PolyMesh, r: VerifyResult) -> None:
     size = float(np.max(np.ptp(V, axis=0)))
     tol = REL * size  # two vertices closer than this are one vertex left unmerged
     _check_edges(cp, r, tol)
-    face_pts, areas = _check_faces(cp, r)
+    sides = _Sides.of(cp)
+    face_pts, areas = _check_faces(cp, r, sides)
     outline_area = _check_outline(cp, r, size)
     if outline_area is not None:
         total = float(sum(areas))
         if abs(total - outline_area) > REL * 10 * outline_area:
             r.add("tiling", "sheet", f"face areas sum to {total:.9g} mm2, outline encloses {outline_area:.9g}")
     polys = _polygons(face_pts)
-    _check_overlaps(polys, areas, r, size, _covered_once(cp))
+    _check_overlaps(polys, areas, r, size, _covered_once(cp, sides))
     _check_surface(cp, mesh, face_pts, areas, r)
     _check_molecules(cp, mesh, polys, r, size)
     r.stats.update(vertices=n, edges=m, faces=nf,
@@ -297,41 +293,93 @@ def _check_edges(cp: CreasePattern, r: VerifyResult, tol: float) -> None:
         r.add("fold-angle", f"edge {i}", f"assignment {cp.assignment[i]} with fold angle {angle[i]:g}")
 
 
-def _check_faces(cp: CreasePattern, r: VerifyResult) -> tuple[list[np.ndarray], list[float]]:
-    V = cp.vertices
-    edge_of = {(min(a, b), max(a, b)): i for i, (a, b) in enumerate(cp.edges)}
-    uses: dict[tuple[int, int], list[int]] = defaultdict(list)
-    face_pts, areas = [], []
-    for f, face in enumerate(cp.faces):
-        if len(face) < 3 or min(face) < 0 or max(face) >= len(V) or len(set(face)) != len(face):
-            r.add("face", f"face {f}", f"vertex list {face[:8]} is not a simple polygon of the pattern")
-            face_pts.append(np.zeros((0, 2)))
-            areas.append(0.0)
+@dataclass
+class _Sides:
+    """Every face's sides as arrays, the faces' corners run one after another: side k goes from
+    corner here[k] to there[k] of face face[k]. Faces whose vertex lists are no polygon of the
+    pattern (too short, a vertex out of range or repeated) are left out (`usable`)."""
+
+    usable: np.ndarray  # (F,) bool
+    face: np.ndarray  # (S,) the face of each side
+    here: np.ndarray
+    there: np.ndarray
+    area: np.ndarray  # (F,) signed area of each usable face (0 for the others)
+    longest2: np.ndarray  # (F,) its longest side squared
+
+    @staticmethod
+    def of(cp: CreasePattern) -> "_Sides":
+        faces, V = cp.faces, cp.vertices
+        lengths = np.fromiter(map(len, faces), dtype=np.int64, count=len(faces))
+        corners = np.fromiter(itertools.chain.from_iterable(faces), dtype=np.int64, count=int(lengths.sum()))
+        face = np.repeat(np.arange(len(faces)), lengths)
+        inside = (corners >= 0) & (corners < len(V))
+        usable = (lengths >= 3) & (np.bincount(face, weights=~inside, minlength=len(faces)) == 0)
+        pairs = np.unique(face * (len(V) + 1) + np.where(inside, corners, len(V)))
+        usable &= np.bincount(pairs // (len(V) + 1), minlength=len(faces)) == lengths  # no vertex twice
+        keep = usable[face]
+        lengths, face, here = lengths[usable], face[keep], corners[keep]
+        first = np.cumsum(lengths) - lengths
+        at = np.arange(len(here)) - np.repeat(first, lengths)
+        there = here[np.repeat(first, lengths) + (at + 1) % np.repeat(lengths, lengths)]
+        area, longest2 = np.zeros(len(faces)), np.zeros(len(faces))
+        if len(here):
+            a, b = V[here], V[there]
+            area[usable] = 0.5 * np.add.reduceat(a[:, 0] * b[:, 1] - b[:, 0] * a[:, 1], first)
+            longest2[usable] = np.maximum.reduceat(((a - b) ** 2).sum(axis=1), first)
+        return _Sides(usable, face, here, there, area, longest2)
+
+
+def _check_faces(cp: CreasePattern, r: VerifyResult, sides: _Sides) -> tuple[list[np.ndarray], list[float]]:
+    """Every face a counter-clockwise polygon of the pattern, not degenerate (_is_sliver), its
+    sides edges; every crease the side of one face each way, every B edge of one. Returns each
+    face's corner points (none for an unusable face) and area."""
+    V, n = cp.vertices, len(cp.vertices)
+    E = np.sort(np.asarray(cp.edges, dtype=np.int64).reshape(-1, 2), axis=1)
+    edge_keys = E[:, 0] * n + E[:, 1]
+    low, high = np.minimum(sides.here, sides.there), np.maximum(sides.here, sides.there)
+    side_keys = low * n + high
+    known = np.isin(side_keys, edge_keys)
+    problems = ~sides.usable | (sides.area <= 0) | _is_sliver(sides.area, sides.longest2)
+    problems[sides.face[~known]] = True
+    unknown_at = defaultdict(list)
+    for k in np.flatnonzero(~known).tolist():
+        unknown_at[int(sides.face[k])].append(k)
+    for f in np.flatnonzero(problems).tolist():
+        if not sides.usable[f]:
+            r.add("face", f"face {f}", f"vertex list {cp.faces[f][:8]} is not a simple polygon of the pattern")
             continue
-        pts = V[face]
-        area = _signed_area(pts)
+        area = float(sides.area[f])
         if area <= 0:
             r.add("orientation", f"face {f}", f"signed area {area:.3g} mm2: clockwise seen from the front")
-        elif _is_sliver(pts, area):
+        elif _is_sliver(area, sides.longest2[f]):
             r.add("face", f"face {f}", f"zero area ({area:.3g} mm2 for a longest side of "
-                  f"{np.sqrt(_longest_side2(pts)):.3g} mm)")
-        face_pts.append(pts)
-        areas.append(abs(area))
-        for a, b in zip(face, face[1:] + face[:1]):
-            key = (min(a, b), max(a, b))
-            if key not in edge_of:
-                r.add("face", f"face {f}", f"side {a}-{b} is not an edge of the pattern")
-            uses[key].append(f if a < b else ~f)
-    for key, i in edge_of.items():
-        u = uses.get(key, [])
-        fwd, back = sum(1 for f in u if f >= 0), sum(1 for f in u if f < 0)
-        if cp.assignment[i] == "B":
-            if len(u) != 1:
-                r.add("outline", f"edge {i}", f"B edge is a side of {len(u)} faces (expected 1)")
-        elif fwd != 1 or back != 1:
-            r.add("graph", f"edge {i}", f"{cp.assignment[i]} edge has {fwd}+{back} faces on its two sides "
+                  f"{np.sqrt(sides.longest2[f]):.3g} mm)")
+        for k in unknown_at.get(f, []):
+            r.add("face", f"face {f}", f"side {sides.here[k]}-{sides.there[k]} is not an edge of the pattern")
+    # per edge (the last of repeated ones, in the order of the first), its sides each way
+    order = np.argsort(side_keys, kind="stable")
+    uniq, start, count = np.unique(side_keys[order], return_index=True, return_counts=True)
+    forward = np.add.reduceat((sides.here < sides.there)[order].astype(np.int64), start) if len(order) else np.zeros(0, int)
+    keys_first, first_index = np.unique(edge_keys, return_index=True)
+    last_index = len(edge_keys) - 1 - np.unique(edge_keys[::-1], return_index=True)[1]
+    at = np.searchsorted(uniq, keys_first)
+    found = (at < len(uniq)) & (uniq[np.minimum(at, len(uniq) - 1)] == keys_first)
+    uses = np.where(found, count[np.minimum(at, len(uniq) - 1)], 0) if len(uniq) else np.zeros(len(keys_first), int)
+    fwd = np.where(found, forward[np.minimum(at, len(uniq) - 1)], 0) if len(uniq) else uses
+    back = uses - fwd
+    outline = np.array(cp.assignment, dtype=object)[last_index] == "B"
+    bad = np.where(outline, uses != 1, (fwd != 1) | (back != 1))
+    for q in np.flatnonzero(bad)[np.argsort(first_index[bad], kind="stable")].tolist():
+        i = int(last_index[q])
+        if outline[q]:
+            r.add("outline", f"edge {i}", f"B edge is a side of {uses[q]} faces (expected 1)")
+        else:
+            r.add("graph", f"edge {i}", f"{cp.assignment[i]} edge has {fwd[q]}+{back[q]} faces on its two sides "
                   "(expected one each side)")
-    return face_pts, areas
+    face_pts = [np.zeros((0, 2))] * len(cp.faces)
+    for f in np.flatnonzero(sides.usable).tolist():
+        face_pts[f] = V[cp.faces[f]]
+    return face_pts, np.abs(sides.area).tolist()
 
 
 def _check_outline(cp: CreasePattern, r: VerifyResult, size: float) -> float | None:
@@ -375,7 +423,7 @@ def _check_outline(cp: CreasePattern, r: VerifyResult, size: float) -> float | N
     return area
 
 
-def _covered_once(cp: CreasePattern) -> bool:
+def _covered_once(cp: CreasePattern, sides: _Sides) -> bool:
     """Whether the faces' sides prove that they cover the sheet once: every face counter-clockwise,
     every side an edge, a crease the side of one face each way, a B edge of one face, the B sides
     one simple counter-clockwise cycle. Then the faces' boundaries summed as 1-chains are the
@@ -384,19 +432,10 @@ def _covered_once(cp: CreasePattern) -> bool:
     checks: a face whose sides cross winds twice round some points.)"""
     import shapely
 
-    faces, V, n = cp.faces, cp.vertices, len(cp.vertices)
-    lengths = np.fromiter(map(len, faces), dtype=np.int64, count=len(faces))
-    if len(faces) == 0 or lengths.min() < 3:
+    V, n, here, there = cp.vertices, len(cp.vertices), sides.here, sides.there
+    if len(cp.faces) == 0 or not sides.usable.all() or (sides.area <= 0).any():
         return False
-    first = np.cumsum(lengths) - lengths
-    here = np.fromiter(itertools.chain.from_iterable(faces), dtype=np.int64, count=int(lengths.sum()))
-    if here.min() < 0 or here.max() >= n:
-        return False
-    at = np.arange(len(here)) - np.repeat(first, lengths)
-    there = here[np.repeat(first, lengths) + (at + 1) % np.repeat(lengths, lengths)]
     cross = V[here, 0] * V[there, 1] - V[there, 0] * V[here, 1]
-    if (np.add.reduceat(cross, first) <= 0).any():
-        return False
     if len(np.unique(here * n + there)) != len(here):  # a side run the same way twice
         return False
     E = np.sort(np.asarray(cp.edges, dtype=np.int64).reshape(-1, 2), axis=1)
