@@ -171,6 +171,24 @@ def test_the_two_ends_of_a_short_flat_valley_stay_two_corners():
     assert cls[0] != cls[1] and cls[2] == cls[3]
 
 
+def test_two_close_corners_of_a_face_are_not_merged_with_each_others_mirror():
+    """Two corners of one face closer than MERGE_REL of the sheet (a crimp made such on the
+    1280-face icosphere) each merge with their own mirror image only: each mirror is within the
+    tolerance of both, but the nearer one, and within MIRROR_REL of the faces' shortest side, is
+    the mirror."""
+    from origamifab.origamizer.folded_form import MERGE_REL, flat_classes
+
+    close = 0.3 * MERGE_REL * 200.0  # the sheet is 200 wide
+    V = np.array([[100.0, 0.0], [100.0, 200.0], [0.0, 100.0 + close], [0.0, 100.0],
+                  [200.0, 100.0], [200.0, 100.0 + close]])
+    faces = [[0, 1, 2, 3], [1, 0, 4, 5]]  # mirror images across the valley 0-1
+    edges = np.array([[0, 1], [1, 2], [2, 3], [3, 0], [0, 4], [4, 5], [5, 1]])
+    cp = CreasePattern(vertices=V, edges=edges, assignment=["V"] + ["B"] * 6, fold_angle=[180.0] + [0.0] * 6,
+                       faces=faces, face_kind=["vertex-tuck"] * 2, face_element=[0, 0], creator="test")
+    cls = flat_classes(cp, np.zeros(len(V), dtype=bool))
+    assert cls[3] == cls[4] and cls[2] == cls[5] and cls[2] != cls[3]
+
+
 def test_fold_exact_recovers_an_exact_flap_from_a_perturbed_start():
     cp, mesh = flap_pattern(-150.0)
     start = CreasePattern(**{**cp.__dict__, "folded": cp.folded + np.array([[0, 0, 0]] * 3 + [[0.3, -0.2, -0.4]])})

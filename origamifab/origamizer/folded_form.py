@@ -131,6 +131,7 @@ CROSSING_ROUNDS = 4  # rounds of holding the points of tuck faces that cross a f
 SMALL_MARGINS = (3e-4, 1e-4, 3e-5, 1e-5, 3e-6)  # tried for a tuck that fails with MARGIN_REL (it lies closer to the surface)
 NEAR_REL = 1e-6  # sides shorter than this times the pattern size are closed at first (_short_sides_closed)
 MERGE_REL = 1e-7  # mirror corners closer than this times the pattern size are the same corner
+MIRROR_REL = 1e-3  # ... and than this times the shortest side of their faces
 BOUNDARY_TURNS = (0.5, -0.5, 1.0, -1.0)  # radians: turns tried for the fins on the disk's boundary
 FIN_TURNS = (0.45, -0.45, 0.9, -0.9)  # radians: turns tried for one or two fins next to a failed tuck
 MAX_FIN_CHOICES = 32  # turns of the fins next to a failed tuck tried at most (singles first)
@@ -173,8 +174,17 @@ def flat_classes(cp: CreasePattern, fixed: np.ndarray) -> np.ndarray:
     off = V[A] - p[:, None]
     mirrored = p[:, None] + 2 * np.einsum("ekj,ej->ek", off, t)[..., None] * t[:, None] - off  # A's corners reflected
     dist = np.linalg.norm(mirrored[:, :, None] - V[B][:, None], axis=3)
-    e, i, j = np.nonzero((dist < tol) & (A >= 0)[:, :, None] & (B >= 0)[:, None])  # by valley, then corner
-    a_corner, b_corner = A[e, i], B[e, j]
+    dist[~np.broadcast_to((B >= 0)[:, None], dist.shape)] = np.inf
+    # each corner's mirror corner is the nearest, and near by the faces' sides too: a crimp can
+    # put corners of one face closer than tol (the 1280-face icosphere's, 6e-6 mm apart, were all
+    # merged into one); true mirrors lie within 1e-6 of the shortest side, those within 1
+    following = np.roll(corners, -1, axis=1)
+    following[np.arange(len(corners)), [len(f) - 1 for f in cp.faces]] = corners[:, 0]
+    sides = np.where(corners >= 0, np.linalg.norm(V[corners] - V[following], axis=2), np.inf).min(axis=1)
+    near = np.minimum(tol, MIRROR_REL * np.minimum(sides[f1], sides[f2]))
+    nearest = np.argmin(dist, axis=2)
+    e, i = np.nonzero((np.take_along_axis(dist, nearest[..., None], axis=2)[..., 0] < near[:, None]) & (A >= 0))
+    a_corner, b_corner = A[e, i], B[e, nearest[e, i]]
     # an end of the valley is its own mirror image (a short valley's two ends are not one)
     keep = ~(((a_corner == u[e]) | (a_corner == v[e])) & (a_corner != b_corner))
     for a0, b0 in zip(a_corner[keep].tolist(), b_corner[keep].tolist()):

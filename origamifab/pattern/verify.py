@@ -519,9 +519,9 @@ def _check_surface(cp: CreasePattern, mesh: PolyMesh, face_pts: list[np.ndarray]
     for mf in range(mesh.n_faces):
         by_file[mesh.file_face(mf)].append(mf)
     n_surface = 0
+    limits = {"surface": max(by_file, default=-1) + 1, "edge-tuck": len(mesh.edges), "vertex-tuck": mesh.n_vertices}
     for f, (kind, e) in enumerate(zip(kinds, elems)):
-        lim = {"surface": max(by_file, default=-1) + 1, "edge-tuck": len(mesh.edges),
-               "vertex-tuck": mesh.n_vertices}.get(kind)
+        lim = limits.get(kind)
         if lim is None:
             r.add("schema", f"face {f}", f"unknown kind {kind!r}")
             continue
