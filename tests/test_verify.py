@@ -297,7 +297,8 @@ def test_the_covering_proof_never_passes_faces_that_overlap(seed, pick, dx, dy):
     face_pts = [cp.vertices[f] for f in cp.faces]
     areas = [abs(_signed_area(p)) for p in face_pts]
     pairwise = VerifyResult()
-    _check_overlaps(_polygons(face_pts), areas, pairwise, 100.0, covered_once=False)
+    polys = _polygons(face_pts)
+    _check_overlaps(polys, np.ones(len(polys), dtype=bool), areas, pairwise, 100.0, covered_once=False)
     overlaps = [v for v in pairwise.violations if v.check == "overlap"]
     if _covered_once(cp, _Sides.of(cp)):
         # a face may be a sliver (reported elsewhere) but none overlaps another
@@ -306,3 +307,16 @@ def test_the_covering_proof_never_passes_faces_that_overlap(seed, pick, dx, dy):
     elif not overlaps:
         # not proved, yet no overlap measured: only where a face turned clockwise or flat
         assert min(_signed_area(p) for p in face_pts) <= 0
+
+
+@pytest.mark.parametrize("change", [None, etm_face_relabelled, vtm_made_of_two_pieces, flipped_face])
+def test_the_proof_of_the_covering_changes_no_finding(good, change, monkeypatch):
+    """Where the covering is proved, the overlaps are not measured and a molecule's union is its
+    rim; the findings are those of the pairwise test and shapely's unions."""
+    import origamifab.pattern.verify as verify
+
+    mesh, data = good
+    data = broken(data, change) if change else data
+    proved = [str(v) for v in verify_fold_dict(data, mesh).violations]
+    monkeypatch.setattr(verify, "_covered_once", lambda cp, sides: False)
+    assert [str(v) for v in verify_fold_dict(data, mesh).violations] == proved

@@ -227,6 +227,8 @@ def _strip_collinear(pts: np.ndarray, tol: float) -> list[int]:
 
 
 def _check_pattern(cp: CreasePattern, mesh: PolyMesh, r: VerifyResult) -> None:
+    import shapely
+
     given = mesh
     mesh = cp.designed_mesh(mesh)
     V = cp.vertices
@@ -245,9 +247,11 @@ def _check_pattern(cp: CreasePattern, mesh: PolyMesh, r: VerifyResult) -> None:
         if abs(total - outline_area) > REL * 10 * outline_area:
             r.add("tiling", "sheet", f"face areas sum to {total:.9g} mm2, outline encloses {outline_area:.9g}")
     polys = _polygons(face_pts)
-    _check_overlaps(polys, areas, r, size, _covered_once(cp, sides))
+    valid = shapely.is_valid(polys) & ~shapely.is_empty(polys)
+    covered_once = bool(valid.all()) and _covered_once(cp, sides)  # then no overlap, and molecules are their rims
+    _check_overlaps(polys, valid, areas, r, size, covered_once)
     _check_surface(cp, mesh, face_pts, areas, r)
-    _check_molecules(cp, mesh, polys, r, size)
+    _check_molecules(cp, mesh, polys, r, size, covered_once)
     r.stats.update(vertices=n, edges=m, faces=nf,
                    sheet_mm=f"{np.ptp(V[:, 0]):.1f} x {np.ptp(V[:, 1]):.1f}")
     if cp.folded_exact:
@@ -460,17 +464,16 @@ def _covered_once(cp: CreasePattern, sides: _Sides) -> bool:
     return bool(shapely.is_valid(shapely.Polygon(V[cycle])))
 
 
-def _check_overlaps(polys: np.ndarray, areas: list[float], r: VerifyResult, size: float,
+def _check_overlaps(polys: np.ndarray, valid: np.ndarray, areas: list[float], r: VerifyResult, size: float,
                     covered_once: bool) -> None:
-    """No two faces overlap: proved at once where the faces are simple and _covered_once holds;
-    otherwise the pairs of faces whose interiors meet, measured (shapely)."""
+    """No two faces overlap: proved at once where the faces are simple (`valid`) and
+    _covered_once holds; otherwise the pairs of faces whose interiors meet, measured (shapely)."""
     import shapely
     from shapely import STRtree
 
-    valid = shapely.is_valid(polys) & ~shapely.is_empty(polys)
     for f in np.nonzero(~valid)[0][:20]:
         r.add("face", f"face {f}", "is not a simple polygon (its sides cross)")
-    if covered_once and valid.all():
+    if covered_once:
         return
     tree = STRtree(polys)
     left, right = tree.query(polys, predicate="intersects")
@@ -606,7 +609,7 @@ def _molecule_groups(cp: CreasePattern) -> dict[tuple, list[int]]:
 
 
 def _check_molecules(cp: CreasePattern, mesh: PolyMesh, face_polys: np.ndarray, r: VerifyResult,
-                     size: float) -> None:
+                     size: float, covered_once: bool) -> None:
     import shapely
 
     if cp.face_kind is None or cp.face_element is None or len(cp.face_kind) != len(cp.faces):
@@ -635,26 +638,31 @@ def _check_molecules(cp: CreasePattern, mesh: PolyMesh, face_polys: np.ndarray, 
         if rim_valleys:
             r.add("molecule", where, f"a flat valley lies on its boundary (edge {edge_of[rim_valleys[0]]}); "
                   "those belong inside a molecule")
-        union = shapely.unary_union(face_polys[faces])
-        if union.geom_type != "Polygon":
-            r.add("molecule", where, f"its faces {faces[:6]} do not form one polygon")
-            continue
-        if len(union.interiors):
-            r.add("molecule", where, "has a hole")
-            continue
-        pts = np.asarray(union.exterior.coords)[:-1]
-        if _signed_area(pts) < 0:
-            pts = pts[::-1]
+        rim = _rim(cp, faces, sides) if covered_once else None
+        if rim is not None:  # the faces cover the sheet once: their union is what the rim encloses
+            pts = cp.vertices[rim]
+            area = _signed_area(pts)
+        else:
+            union = shapely.unary_union(face_polys[faces])
+            if union.geom_type != "Polygon":
+                r.add("molecule", where, f"its faces {faces[:6]} do not form one polygon")
+                continue
+            if len(union.interiors):
+                r.add("molecule", where, "has a hole")
+                continue
+            pts, area = np.asarray(union.exterior.coords)[:-1], union.area
+            if _signed_area(pts) < 0:
+                pts = pts[::-1]
         local = float(np.max(np.ptp(pts, axis=0)))
         corners = pts[_strip_collinear(pts, 10 * REL * max(local, 1e-300))]
         if kind == "vertex-tuck":
-            hull = union.convex_hull.area
-            if hull - union.area > 10 * REL * hull + 1e-13 * size * size:
+            hull = shapely.MultiPoint(pts).convex_hull.area
+            if hull - area > 10 * REL * hull + 1e-13 * size * size:
                 dents = _reflex_corners(corners, 10 * REL * max(local, 1e-300))
                 unsplit = [c for c in dents if vertex_at.get(tuple(c)) not in split_ends]
                 if unsplit:
                     r.add("vtm-convex", where, f"not convex at ({unsplit[0][0]:.4f}, {unsplit[0][1]:.4f}) "
-                          f"(area {union.area:.6g} mm2, hull {hull:.6g}), and no split digon ends there")
+                          f"(area {area:.6g} mm2, hull {hull:.6g}), and no split digon ends there")
                 else:
                     dented += 1
             continue
@@ -666,6 +674,31 @@ def _check_molecules(cp: CreasePattern, mesh: PolyMesh, face_polys: np.ndarray, 
     r.stats.update(edge_tucks=counts["edge-tuck"], vertex_tucks=counts["vertex-tuck"])
     if dented:
         r.stats["vertex_tucks_dented_by_splits"] = dented
+
+
+def _rim(cp: CreasePattern, faces: list[int], sides: dict[tuple[int, int], int]) -> list[int] | None:
+    """The boundary of a molecule's faces as one loop of corners, run as the faces run them
+    (counter-clockwise), from its sides used once (`sides`: how many of the faces have each);
+    None where those sides are not one loop through each corner once (a hole, two pieces)."""
+    following: dict[int, int] = {}
+    for f in faces:
+        face = cp.faces[f]
+        for a, b in zip(face, face[1:] + face[:1]):
+            if sides[(min(a, b), max(a, b))] == 1:
+                if a in following:
+                    return None
+                following[a] = b
+    if not following:
+        return None
+    loop = [next(iter(following))]
+    while len(loop) <= len(following):
+        b = following.get(loop[-1])
+        if b is None:
+            return None
+        if b == loop[0]:
+            break
+        loop.append(b)
+    return loop if len(loop) == len(following) else None
 
 
 def _reflex_corners(c: np.ndarray, tol: float) -> list[np.ndarray]:
