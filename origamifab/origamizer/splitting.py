@@ -266,8 +266,8 @@ def _split_where_valid(mp, split, lists) -> tuple:
     (9*) and the arcs nowhere: of the split molecules at the disk vertices where it fails, those
     whose split alone makes it fail somewhere, or where none does (they fail together), all of
     them. lists: _as_lists of the layout."""
-    base = (mp.mm, mp.theta, mp.w, mp.corners)
     whole = np.zeros(mp.mm.n_mol, dtype=bool)  # molecules that stay whole
+    sound = None  # whether the unsplit layout holds (9o), (9*) and the arcs
     while True:
         parts, result = split(whole)
         over = np.zeros(mp.mm.n_vert, dtype=bool)
@@ -275,10 +275,46 @@ def _split_where_valid(mp, split, lists) -> tuple:
         at = [m for m in parts if over[mp.mm.mol_i[m]] or over[mp.mm.mol_j[m]]]
         if not over.any() or not at:
             break
-        alone = [m for m in at if len(_spoiled_vertices(*split_molecules(*base, {m: parts[m]}, lists=lists)[:4]))]
+        if sound is None:
+            sound = not len(_spoiled_vertices(mp.mm, mp.theta, mp.w, mp.corners))
+        alone = _failing_alone(mp, parts, at, lists) if sound else at
         whole[alone or at] = True
     mm, theta, w, corners = result
     return replace(mp, mm=mm, theta=theta, w=w, corners=corners), len(parts)
+
+
+def _failing_alone(mp, parts: dict[int, int], at: list[int], lists) -> list[int]:
+    """The molecules of `at` whose split alone (into parts[m], the others whole) makes the layout
+    `mp`, which holds (9o), (9*) and the arcs, fail one of them. A split changes those conditions
+    only near the molecule: at its ends and at the vertices an edge molecule joins to them. So
+    molecules whose neighbourhoods are apart are split together and tested at once, each by
+    the failures in its own neighbourhood (the bunny's 38 single tests: 27)."""
+    mm = mp.mm
+    joined: list[set[int]] = [set() for _ in range(mm.n_vert)]
+    inner = np.flatnonzero(mm.mol_j >= 0)
+    for i, j in zip(mm.mol_i[inner].tolist(), mm.mol_j[inner].tolist()):
+        joined[i].add(j)
+        joined[j].add(i)
+
+    def near(m: int) -> set[int]:
+        ends = {int(mm.mol_i[m]), int(mm.mol_j[m])}
+        return ends.union(*(joined[v] for v in ends))
+
+    batches: list[tuple[list[int], set[int]]] = []  # (molecules, their neighbourhoods' vertices)
+    for m in at:
+        region = near(m)
+        batch = next((b for b in batches if not b[1] & region), None)
+        if batch is None:
+            batches.append(([m], region))
+        else:
+            batch[0].append(m)
+            batch[1].update(region)
+    failing: set[int] = set()
+    for members, _ in batches:
+        split = split_molecules(mm, mp.theta, mp.w, mp.corners, {m: parts[m] for m in members}, lists=lists)
+        spoiled = set(_spoiled_vertices(*split[:4]).tolist())
+        failing.update(m for m in members if spoiled & near(m))
+    return [m for m in at if m in failing]
 
 
 def _spoiled_vertices(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners: np.ndarray) -> np.ndarray:
