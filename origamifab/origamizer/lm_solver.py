@@ -106,6 +106,9 @@ def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.nd
     behind = behind or HalfSpaces.none()
     if len(free) == 0:
         return X, (np.linalg.norm(X[P[:, 0]] - X[P[:, 1]], axis=1) - d) / d
+    r = _solved_already(X, P, d, behind, free, tol)
+    if r is not None:
+        return X.copy(), r
     local = np.unique(np.concatenate([P.ravel(), free]))
     mine = np.isin(behind.point, free)
     held = HalfSpaces(np.searchsorted(local, behind.point[mine]), behind.normal[mine], behind.offset[mine],
@@ -115,6 +118,26 @@ def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.nd
     out = X.copy()
     out[local] = Y
     return out, r
+
+
+def _solved_already(X: np.ndarray, P: np.ndarray, d: np.ndarray, behind: HalfSpaces, free: np.ndarray,
+                    tol: float) -> np.ndarray | None:
+    """The length residuals where X already meets tol (every length, and every half-space of a
+    free point), as lm_kernel.solve computes them before its first step; None where it does not.
+    (A group's solve with the half-spaces starts with the lengths alone, from where they are
+    met: the bunny's 256 such calls skip the set-up.)"""
+    D = X[P[:, 0]] - X[P[:, 1]]
+    L = np.maximum(np.sqrt(D[:, 0] * D[:, 0] + D[:, 1] * D[:, 1] + D[:, 2] * D[:, 2]), 1e-300)
+    r = (L - d) / d
+    if len(r) and not np.abs(r).max() < tol:
+        return None
+    mine = np.isin(behind.point, free)
+    if mine.any():
+        Y, n = X[behind.point[mine]], behind.normal[mine]
+        over = (n[:, 0] * Y[:, 0] + n[:, 1] * Y[:, 1] + n[:, 2] * Y[:, 2] - behind.offset[mine]) / behind.scale
+        if not over.max() < tol:
+            return None
+    return r
 
 
 def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.ndarray, tol: float,

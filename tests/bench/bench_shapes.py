@@ -1,0 +1,82 @@
+"""Benchmark of robustness on shapes a user brings (issues 1 to 4): generated meshes (trimesh's
+primitives at several resolutions, random convex hulls, a squashed sphere), each designed as the
+`design` command does, with the approximate folded form and with --fold exact; per shape, whether
+each succeeds, its time, and the first words of the refusal where it does not. The examples are
+in bench_folded; this table is where the method still gives up.
+
+Fourteenth session, on a 2-core machine: approximate 11 of 13 shapes, exact 6 of 13 (the
+refusals: the capsules' layouts; the cones' and the coarse hull's apex tucks on the cut, which
+stay stretched by 6e-5 to 3e-4; the split box, a coarse mesh; the 1280-face icosphere, whose
+faces round tiny sides differently in mirror images by 2.6e-6).
+
+Run: /tmp/venv/bin/python tests/bench/bench_shapes.py [--approximate] [shape names...]   (not
+collected by CI; all shapes with --fold exact take about 10 minutes).
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import sys
+import time
+
+
+def shapes() -> dict:
+    """name -> trimesh.Trimesh, smallest first."""
+    import numpy as np
+    import trimesh
+
+    c = trimesh.creation
+    return {
+        "cone6": c.cone(radius=1.0, height=1.5, sections=6),
+        "hull20": trimesh.convex.convex_hull(np.random.default_rng(3).normal(size=(20, 3))),
+        "hull40": trimesh.convex.convex_hull(np.random.default_rng(4).normal(size=(40, 3))),
+        "cone12": c.cone(radius=1.0, height=1.0, sections=12),
+        "cyl12": c.cylinder(radius=1.0, height=1.0, sections=12),
+        "capsule6": c.capsule(height=1.0, radius=1.0, count=[6, 6]),
+        "capsule8": c.capsule(height=2.0, radius=1.0, count=[8, 8]),
+        "box_sub2": c.box().subdivide().subdivide(),
+        "torus_12x8": c.torus(major_radius=2, minor_radius=0.8, major_sections=12, minor_sections=8),
+        "ico2": c.icosphere(2),
+        "ellipsoid": c.icosphere(2).apply_scale([2.0, 1.0, 0.6]),
+        "uv12": c.uv_sphere(radius=1.0, count=[12, 12]),
+        "ico3": c.icosphere(3),
+    }
+
+
+def _attempt(mesh, fold: str) -> tuple[str, float, str]:
+    from origamifab.errors import DesignError
+    from origamifab.origamizer.design import design
+
+    t = time.perf_counter()
+    try:
+        design(mesh, fold=fold)
+        return "yes", time.perf_counter() - t, ""
+    except DesignError as exc:
+        return "no", time.perf_counter() - t, str(exc)[:110]
+
+
+def main(names: list[str], exact: bool = True) -> None:
+    import numpy as np
+
+    from origamifab.mesh.polymesh import PolyMesh
+
+    made = shapes()
+    print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs")
+    print(f"{'shape':<12}{'faces':>6}  {'approx':<7}{'s':>7}  {'exact':<6}{'s':>7}  refusal")
+    for name in names or list(made):
+        tm = made[name]
+        mesh = PolyMesh(np.asarray(tm.vertices, float), [tuple(f) for f in tm.faces.tolist()], name=name)
+        ok, seconds, why = _attempt(mesh, "approximate")
+        row = f"{name:<12}{mesh.n_faces:>6}  {ok:<7}{seconds:>7.2f}  "
+        if exact and ok == "yes":
+            ok_e, seconds_e, why = _attempt(mesh, "exact")
+            row += f"{ok_e:<6}{seconds_e:>7.2f}  "
+        else:
+            row += f"{'-':<6}{'-':>7}  "
+        print(row + why, flush=True)
+
+
+if __name__ == "__main__":
+    args = [a for a in sys.argv[1:] if a != "--approximate"]
+    main(args, exact="--approximate" not in sys.argv[1:])
