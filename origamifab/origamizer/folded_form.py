@@ -106,7 +106,7 @@ from __future__ import annotations
 import os
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, replace
-from itertools import combinations, islice, product
+from itertools import chain, combinations, islice, product
 
 import numpy as np
 
@@ -150,24 +150,34 @@ def _find(parent: np.ndarray, a: int) -> int:
 def flat_classes(cp: CreasePattern, fixed: np.ndarray) -> np.ndarray:
     """Class of every vertex: vertices that a flat valley makes coincide share a class; the root
     of a class holding a fixed vertex is a fixed vertex."""
-    V = cp.vertices
+    V, n = cp.vertices, len(cp.vertices)
     size = float(np.ptp(V, axis=0).max())
     tol = MERGE_REL * size
-    left: dict[tuple[int, int], int] = {}
-    for f, face in enumerate(cp.faces):
-        for a, b in zip(face, face[1:] + face[:1]):
-            left[(a, b)] = f
-    parent = np.arange(len(V))
-    flat = [e for e, (a, ang) in enumerate(zip(cp.assignment, cp.fold_angle)) if a == "V" and abs(ang - 180.0) < 1e-9]
-    sides = [(left.get((u, v)), left.get((v, u)), u, v) for u, v in cp.edges[flat].astype(np.int64).tolist()]
-    sides = [s for s in sides if s[0] is not None and s[1] is not None]  # (face left of u->v, of v->u, u, v)
-    if not sides:
+    parent = np.arange(n)
+    lengths = np.fromiter(map(len, cp.faces), dtype=np.int64, count=len(cp.faces))
+    here = np.fromiter(chain.from_iterable(cp.faces), dtype=np.int64, count=int(lengths.sum()))
+    face_of = np.repeat(np.arange(len(cp.faces)), lengths)
+    at = np.arange(len(here)) - np.repeat(np.cumsum(lengths) - lengths, lengths)
+    there = here[np.repeat(np.cumsum(lengths) - lengths, lengths) + (at + 1) % np.repeat(lengths, lengths)]
+    order = np.argsort(here * n + there, kind="stable")
+    keys = (here * n + there)[order]
+
+    def left_of(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """The face left of each side a -> b (the last such face), -1 where none is."""
+        k = np.searchsorted(keys, a * n + b, side="right") - 1
+        found = (k >= 0) & (keys[np.maximum(k, 0)] == a * n + b)
+        return np.where(found, face_of[order[np.maximum(k, 0)]], -1)
+
+    angle = np.asarray(cp.fold_angle, dtype=np.float64)
+    flat = np.flatnonzero((np.array(cp.assignment, dtype=object) == "V") & (np.abs(angle - 180.0) < 1e-9))
+    u, v = (np.asarray(cp.edges, dtype=np.int64)[flat].T if len(flat) else (np.zeros(0, np.int64),) * 2)
+    f1, f2 = left_of(u, v), left_of(v, u)  # the faces left of u -> v and of v -> u
+    both = (f1 >= 0) & (f2 >= 0)
+    f1, f2, u, v = f1[both], f2[both], u[both], v[both]
+    if not len(f1):
         return parent
-    f1, f2, u, v = (np.array(c, dtype=np.int64) for c in zip(*sides))
-    width = max(len(f) for f in cp.faces)
-    corners = np.full((len(cp.faces), width), -1, dtype=np.int64)  # each face's corners, padded with -1
-    for f, face in enumerate(cp.faces):
-        corners[f, :len(face)] = face
+    corners = np.full((len(cp.faces), int(lengths.max())), -1, dtype=np.int64)  # each face's corners, padded with -1
+    corners[face_of, at] = here
     A, B = corners[f1], corners[f2]  # (valleys, width)
     p = V[u]
     t = (V[v] - p) / np.linalg.norm(V[v] - p, axis=1)[:, None]
@@ -178,10 +188,9 @@ def flat_classes(cp: CreasePattern, fixed: np.ndarray) -> np.ndarray:
     # each corner's mirror corner is the nearest, and near by the faces' sides too: a crimp can
     # put corners of one face closer than tol (the 1280-face icosphere's, 6e-6 mm apart, were all
     # merged into one); true mirrors lie within 1e-6 of the shortest side, those within 1
-    following = np.roll(corners, -1, axis=1)
-    following[np.arange(len(corners)), [len(f) - 1 for f in cp.faces]] = corners[:, 0]
-    sides = np.where(corners >= 0, np.linalg.norm(V[corners] - V[following], axis=2), np.inf).min(axis=1)
-    near = np.minimum(tol, MIRROR_REL * np.minimum(sides[f1], sides[f2]))
+    shortest = np.full(len(cp.faces), np.inf)
+    np.minimum.at(shortest, face_of, np.linalg.norm(V[here] - V[there], axis=1))
+    near = np.minimum(tol, MIRROR_REL * np.minimum(shortest[f1], shortest[f2]))
     nearest = np.argmin(dist, axis=2)
     e, i = np.nonzero((np.take_along_axis(dist, nearest[..., None], axis=2)[..., 0] < near[:, None]) & (A >= 0))
     a_corner, b_corner = A[e, i], B[e, nearest[e, i]]
@@ -193,7 +202,9 @@ def flat_classes(cp: CreasePattern, fixed: np.ndarray) -> np.ndarray:
             if fixed[b]:
                 a, b = b, a
             parent[b] = a
-    return np.array([_find(parent, a) for a in range(len(V))])
+    while (parent[parent] != parent).any():  # every vertex to its root
+        parent = parent[parent]
+    return parent
 
 
 def _snap_surface(cp: CreasePattern, mesh: PolyMesh, X: np.ndarray, fixed: np.ndarray) -> None:
