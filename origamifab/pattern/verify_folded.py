@@ -289,14 +289,26 @@ def crossing_pairs(ta: np.ndarray, tb: np.ndarray, tol: float) -> np.ndarray:
 
 
 def fan_triangles(faces: list[list[int]], select: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(triangles (t, 3) of vertex indices, face of each) for the selected convex faces."""
-    tris, owner = [], []
-    for f in np.flatnonzero(select):
-        face = faces[f]
-        for k in range(1, len(face) - 1):
-            tris.append((face[0], face[k], face[k + 1]))
-            owner.append(f)
-    return np.array(tris, dtype=np.int64).reshape(-1, 3), np.array(owner, dtype=np.int64)
+    """(triangles (t, 3) of vertex indices, face of each) for the selected convex faces: each
+    face's fan from its first corner, the faces in order."""
+    chosen = np.flatnonzero(select)
+    by_k: dict[int, list[int]] = {}
+    for f in chosen.tolist():
+        by_k.setdefault(len(faces[f]), []).append(f)
+    tris, owner, turn = [], [], []
+    for k, fs in by_k.items():
+        if k < 3:
+            continue
+        F = np.array([faces[f] for f in fs], dtype=np.int64).reshape(len(fs), k)
+        j = np.arange(1, k - 1)
+        tris.append(np.stack([np.repeat(F[:, :1], k - 2, axis=1), F[:, j], F[:, j + 1]], axis=2).reshape(-1, 3))
+        owner.append(np.repeat(np.array(fs, dtype=np.int64), k - 2))
+        turn.append(np.tile(j, len(fs)))
+    if not tris:
+        return np.zeros((0, 3), dtype=np.int64), np.zeros(0, dtype=np.int64)
+    tris_all, owner_all = np.concatenate(tris), np.concatenate(owner)
+    order = np.lexsort((np.concatenate(turn), owner_all))
+    return tris_all[order], owner_all[order]
 
 
 def mesh_triangles(mesh: PolyMesh, scale: float) -> tuple[np.ndarray, np.ndarray]:

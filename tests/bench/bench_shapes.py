@@ -1,6 +1,7 @@
 """Benchmark of robustness on shapes a user brings (issues 1 to 4): generated meshes (trimesh's
-primitives at several resolutions, random convex hulls, a squashed sphere), each designed as the
-`design` command does, with the approximate folded form and with --fold exact; per shape, whether
+primitives at several resolutions, random convex hulls, a squashed sphere), each written to an
+.obj file and designed from it as the `design` command does (the vertex order matters: the same
+capsule built in memory lays out, loaded from its file it does not), with the approximate folded form and with --fold exact; per shape, whether
 each succeeds, its time, and the first words of the refusal where it does not. The examples are
 in bench_folded; this table is where the method still gives up.
 
@@ -57,16 +58,19 @@ def _attempt(mesh, fold: str) -> tuple[str, float, str]:
 
 
 def main(names: list[str], exact: bool = True) -> None:
-    import numpy as np
+    import tempfile
+    from pathlib import Path
 
-    from origamifab.mesh.polymesh import PolyMesh
+    from origamifab.mesh.load import load_mesh
 
     made = shapes()
+    folder = Path(tempfile.mkdtemp())
     print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs")
     print(f"{'shape':<12}{'faces':>6}  {'approx':<7}{'s':>7}  {'exact':<6}{'s':>7}  refusal")
     for name in names or list(made):
-        tm = made[name]
-        mesh = PolyMesh(np.asarray(tm.vertices, float), [tuple(f) for f in tm.faces.tolist()], name=name)
+        path = folder / f"{name}.obj"
+        made[name].export(path)  # as a user brings it: a file, loaded as `design` loads it
+        mesh = load_mesh(path)
         ok, seconds, why = _attempt(mesh, "approximate")
         row = f"{name:<12}{mesh.n_faces:>6}  {ok:<7}{seconds:>7.2f}  "
         if exact and ok == "yes":
