@@ -3,6 +3,8 @@ the cut through that vertex."""
 
 from __future__ import annotations
 
+import pytest
+
 from origamifab.errors import DesignError
 from origamifab.mesh.cut_search import hint_vertices, search_cuts
 from test_cut import check_disk, cube_quads, pyramid_disk
@@ -108,3 +110,21 @@ def test_a_smooth_sphere_gets_a_cut_that_lays_out():
     assert min(sizes) == 2 and max(sizes) > 10
     cp, report = design(mesh)
     assert len(report["cut_edges"]) > 2 and len(cp.faces) > mesh.n_faces
+
+
+def test_a_capsule_without_a_valid_layout_in_the_default_search_gets_one_from_the_wider(tmp_path):
+    """A 128-face capsule (from an .obj file, as a user brings it): the default search's 6 trials
+    and the old wider search's 12 give no valid layout; wider_trials (31 at 128 faces) does."""
+    import trimesh
+
+    from origamifab.mesh.load import load_mesh
+    from origamifab.origamizer.design import WIDER_TRIALS, default_trials, design, wider_trials
+
+    path = tmp_path / "capsule.obj"
+    trimesh.creation.capsule(height=2.0, radius=1.0, count=[8, 8]).export(path)
+    mesh = load_mesh(path)
+    assert default_trials(mesh) < WIDER_TRIALS < wider_trials(mesh) == 31
+    with pytest.raises(DesignError, match="failed too"):
+        design(mesh, max_trials=WIDER_TRIALS)
+    cp, report = design(mesh)
+    assert WIDER_TRIALS < len(report["cuts_tried"]) <= wider_trials(mesh)

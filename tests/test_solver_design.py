@@ -119,13 +119,13 @@ def test_bunny_designs_and_verifies(tmp_path):
 def test_a_default_search_without_a_valid_layout_searches_wider():
     """The double torus smoothed in memory (its digits not the example's): the default search's
     2 trials give no valid layout ((9o) fails at a boundary molecule), so design searches
-    WIDER_TRIALS and finds one; with max_trials=2 given, it keeps to them and refuses."""
+    wider_trials(mesh) and finds one; with max_trials=2 given, it keeps to them and refuses."""
     import numpy as np
     import trimesh
 
     from origamifab.errors import DesignError
     from origamifab.mesh.polymesh import PolyMesh
-    from origamifab.origamizer.design import WIDER_TRIALS, default_trials, design
+    from origamifab.origamizer.design import default_trials, design, wider_trials
     from origamifab.pattern.fold import to_fold_dict
     from origamifab.pattern.verify import verify_fold_dict
     from test_cut import double_torus
@@ -138,7 +138,7 @@ def test_a_default_search_without_a_valid_layout_searches_wider():
     with pytest.raises(DesignError, match="no valid layout"):
         design(mesh, max_trials=2)
     cp, report = design(mesh)
-    assert 2 < len(report["cuts_tried"]) <= WIDER_TRIALS
+    assert 2 < len(report["cuts_tried"]) <= wider_trials(mesh)
     result = verify_fold_dict(to_fold_dict(cp), mesh)
     assert result.ok, result.summary()
 

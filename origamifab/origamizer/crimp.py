@@ -51,7 +51,7 @@ def _through_points(face: list[int], place: dict[int, list[tuple[list[int], int]
     """The face with the points made on its sides inserted in order (a face across a split valley
     from a crimped flap gets them too, and so does a face whose side is a piece of such a valley,
     between two points of its chain); `place` is _chain_places of the chains."""
-    if not any(v in place for v in face):
+    if place.keys().isdisjoint(face):
         return face
     out: list[int] = []
     for a, b in zip(face, face[1:] + face[:1]):

@@ -8,8 +8,8 @@ efficiency by trial (mesh.cut_search.search_cuts): the candidate cuts are ranked
 their even rotation spread leaves (solve.rotation_margin, no LP), solved in that order (one
 pass, without holding tilted molecules), then the best valid ones are solved again holding
 them (solve.SolveOptions.hold) while trials remain; the most efficient layout that creases
-wins. A trial is one solve: the count is fixed (default_trials; WIDER_TRIALS where the default
-search gives no valid layout, or with the exact folded form none that folds), never a
+wins. A trial is one solve: the count is fixed (default_trials; wider_trials where the default
+search gives no valid layout, WIDER_TRIALS where with the exact folded form none folds), never a
 wall-clock budget, so a mesh always gives the same pattern. The report holds the figures the
 command prints (faces, molecules, sheet, efficiency, per-step times) and every condition's slack.
 """
@@ -33,6 +33,11 @@ DEFAULT_TRIAL_FACES = 800
 MAX_DEFAULT_TRIALS = 12
 EXACT_LAYOUTS = 3  # design(fold="exact") folds at most this many layouts (a failing one costs seconds)
 WIDER_TRIALS = MAX_DEFAULT_TRIALS  # trials of the wider search, where the default one gives no layout (that folds)
+# where it gives no valid layout at all, about this many faces are solved in all (at most
+# MAX_WIDER_TRIALS trials): failing solves are quick, and a 128-face capsule's first valid
+# layout is its 18th cut
+WIDER_TRIAL_FACES = 4000
+MAX_WIDER_TRIALS = 36
 COARSE_SLACK = 1.0  # (11) short by more than this many edge lengths: the refusal suggests a finer mesh
 
 
@@ -40,6 +45,12 @@ def default_trials(mesh: PolyMesh) -> int:
     """How many solves the automatic cut search makes when the caller does not say:
     DEFAULT_TRIAL_FACES // faces, at least 1, at most MAX_DEFAULT_TRIALS."""
     return max(1, min(MAX_DEFAULT_TRIALS, DEFAULT_TRIAL_FACES // max(mesh.n_faces, 1)))
+
+
+def wider_trials(mesh: PolyMesh) -> int:
+    """How many solves the wider search makes where the default one finds no valid layout:
+    WIDER_TRIAL_FACES // faces, at least WIDER_TRIALS, at most MAX_WIDER_TRIALS."""
+    return max(WIDER_TRIALS, min(MAX_WIDER_TRIALS, WIDER_TRIAL_FACES // max(mesh.n_faces, 1)))
 
 
 def _disk_key(disk) -> tuple:
@@ -133,10 +144,10 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     gets condition (12)), and splits the edge molecules where (11) or (10) fails (solve's
     split_11 and split_10, unless given); a layout that does not fold exactly gives way to the next most
     efficient one (at most EXACT_LAYOUTS of them, and not after the tuck at the same mesh vertex
-    failed in two in a row); where every layout of the default search fails so, or it finds no
-    valid layout at all (and neither max_trials, time_budget nor a cut is given), the search goes
-    on to WIDER_TRIALS trials for more; when none folds the DesignError names the molecule of
-    the first. flip_tucks: for
+    failed in two in a row); where every layout of the default search fails so, the search goes
+    on to WIDER_TRIALS trials for more, and where it finds no valid layout at all, to
+    wider_trials(mesh) (either only when neither max_trials, time_budget nor a cut is given);
+    when none folds the DesignError names the molecule of the first. flip_tucks: for
     a surface with a boundary, put the tucks on the side its face normals point to (the paper's
     Figure 20 (b)): the design of the mesh with its orientation reversed (flipped_tucks), so the
     pattern is the mirror image and its other side shows. Other keyword options go to solve (see
@@ -253,9 +264,10 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
         try:
             search(trials)
         except DesignError:
-            if not wider or trials >= WIDER_TRIALS:
+            if not wider or trials >= wider_trials(mesh):
                 raise
-            search(WIDER_TRIALS)  # no valid layout in the default search: a wider one (a few seconds)
+            trials = wider_trials(mesh)
+            search(trials)  # no valid layout in the default search: a wider one (a few seconds)
     if fold not in ("approximate", "exact"):
         raise UserError(f"fold={fold!r}: give 'approximate' or 'exact'")
     # the crease stage checks the whole planar crease graph (no crossing anywhere): a layout it
