@@ -61,8 +61,26 @@ def _angle_at(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
     return math.atan2(abs(u[0] * v[1] - u[1] * v[0]), float(u @ v))
 
 
+MANY_CORNERS = 8  # delaunay_polygon tests longer chains of corners in array operations (_fitting)
+
+
 def _cross(o, a, b) -> float:
     return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
+
+
+def _fitting(P: np.ndarray, qi: list[float], qj: list[float]) -> np.ndarray:
+    """delaunay_polygon's test for every corner m of the chain P (the corners between the chord
+    qi qj) at once: (qi, m, qj) is counter-clockwise and holds no other corner of P strictly
+    inside. The same arithmetic as _cross, elementwise, so the same answers."""
+    x, y = P[:, 0], P[:, 1]
+    (ix, iy), (jx, jy) = qi, qj
+    turn = (x - ix) * (jy - iy) - (y - iy) * (jx - ix)  # _cross(qi, m, qj)
+    c1 = (x[:, None] - ix) * (y[None, :] - iy) - (y[:, None] - iy) * (x[None, :] - ix)  # _cross(qi, m, c)
+    c2 = (jx - x[:, None]) * (y[None, :] - y[:, None]) - (jy - y[:, None]) * (x[None, :] - x[:, None])  # _cross(m, qj, c)
+    c3 = (ix - jx) * (y - jy) - (iy - jy) * (x - jx)  # _cross(qj, qi, c)
+    inside = (c1 > 0) & (c2 > 0) & (c3[None, :] > 0)
+    np.fill_diagonal(inside, False)
+    return (turn > 0) & ~inside.any(axis=1)
 
 
 def delaunay_polygon(pts: np.ndarray) -> list[tuple[int, int, int]]:
@@ -98,7 +116,10 @@ def delaunay_polygon(pts: np.ndarray) -> list[tuple[int, int, int]]:
             return not any(_cross(qi, qm, pl[c]) > 0 and _cross(qm, qj, pl[c]) > 0 and _cross(qj, qi, pl[c]) > 0
                            for c in chain if c != m)
 
-        candidates = [m for m in chain if fits(m)] or list(chain)
+        if len(chain) > MANY_CORNERS:
+            candidates = [i + 1 + int(n) for n in np.flatnonzero(_fitting(pts[i + 1:j], qi, qj))] or list(chain)
+        else:
+            candidates = [m for m in chain if fits(m)] or list(chain)
         m = max(candidates, key=lambda c: _angle_at(pts[c], pi, pj))
         tris.append((i % k, m, j % k))
         stack.append((i, m))
