@@ -178,3 +178,28 @@ def test_dented_molecule_is_triangulated_inside():
     for t in tris:
         assert area(pts[list(t)]) > 0
         assert poly.buffer(1e-12).contains(shapely.Polygon(pts[list(t)]))
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 10_000), k=st.integers(3, 40), straight=st.integers(0, 6))
+def test_the_array_test_of_long_chains_triangulates_as_the_scalar_one(seed, k, straight):
+    """delaunay_polygon's array test of a chord's corners (_fitting, for chains longer than
+    MANY_CORNERS) gives the same triangles as the corner-by-corner one, on convex polygons with
+    straight corners (points on a side) and on dented ones."""
+    import origamifab.origamizer.voronoi as vor
+
+    rng = np.random.default_rng(seed)
+    angles = np.sort(rng.uniform(0, 2 * np.pi, k))
+    radius = rng.uniform(0.6, 1.0, k) if seed % 2 else np.ones(k)  # odd seeds: dented
+    pts = np.c_[radius * np.cos(angles), radius * np.sin(angles)] * 50.0
+    for _ in range(straight):  # a corner on the side after a random corner
+        n = int(rng.integers(len(pts)))
+        pts = np.insert(pts, n + 1, 0.5 * (pts[n] + pts[(n + 1) % len(pts)]), axis=0)
+    many = vor.MANY_CORNERS
+    try:
+        vor.MANY_CORNERS = 10**9
+        scalar = vor.delaunay_polygon(pts)
+        vor.MANY_CORNERS = 0
+        assert vor.delaunay_polygon(pts) == scalar
+    finally:
+        vor.MANY_CORNERS = many
