@@ -138,10 +138,11 @@ def _side_angles(mm: MoleculeMesh, corners: np.ndarray, verts: np.ndarray, entri
     apex_out[entries] = np.where(degenerate, -1, mm.fan_start[verts][:, None] + apex)[row, col]
 
 
-def outline_failures(mm: MoleculeMesh, corners: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def outline_failures(mm: MoleculeMesh, corners: np.ndarray,
+                     phi: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Disk vertices whose molecule sees its outline side under more than pi / 2 (9o fails),
-    and by how much (radians)."""
-    phi, _, _ = delaunay_side_angles(mm, corners)
+    and by how much (radians); phi: delaunay_side_angles' apex angles, where the caller has them."""
+    phi = delaunay_side_angles(mm, corners)[0] if phi is None else phi
     k = np.flatnonzero((mm.mol_kind[mm.fan_mol] == KIND_BOUNDARY) & (phi > 0.5 * np.pi + 1e-9))
     return mm.fan_vertex[k], phi[k] - 0.5 * np.pi
 

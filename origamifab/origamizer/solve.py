@@ -25,7 +25,7 @@ import numpy as np
 
 from ..errors import DesignError, UserError
 from ..mesh.disk import Disk
-from .conditions import corner_conditions, evaluate, failing, outline_failures, tuck_conditions
+from .conditions import corner_conditions, delaunay_side_angles, evaluate, failing, outline_failures, tuck_conditions
 from .layout import EdgeMolecule, Layout, PlacedPolygon, VertexMolecule
 from .molecules import KIND_BOUNDARY, MoleculeMesh, build_molecules
 from .remap import remap_target
@@ -121,8 +121,9 @@ def _attempt(mm: MoleculeMesh, opts: SolveOptions, target: np.ndarray, delta: fl
             result = (ts.theta, tr)
             if mm.surface_area / tr.side**2 < MIN_EFFICIENCY:
                 return result  # absurdly large already: map_lp remaps (fail fast, no more rounds)
-            bad, _ = outline_failures(mm, tr.corners)
-            tilted = condition_9_failures(mm, ts.theta, tr.w, tr.corners) if opts.split else np.zeros(0, int)
+            phi = delaunay_side_angles(mm, tr.corners)[0]
+            bad, _ = outline_failures(mm, tr.corners, phi)
+            tilted = condition_9_failures(mm, ts.theta, tr.w, tr.corners, phi=phi) if opts.split else np.zeros(0, int)
             tilted = tilted[np.abs(ts.theta[tilted]) >= SMALL_THETA]
             if len(tilted) and seen is not None:
                 seen.append(True)

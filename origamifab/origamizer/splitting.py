@@ -33,9 +33,10 @@ MAX_PARTS_11 = 32  # and into at most this many for (11)
 
 
 def condition_9_failures(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray,
-                         corners: np.ndarray, tol: float = 1e-9) -> np.ndarray:
-    """Molecules whose axis the neighbouring Voronoi vertices overrun (condition 9*)."""
-    phi, _, _ = delaunay_side_angles(mm, corners)
+                         corners: np.ndarray, tol: float = 1e-9, phi: np.ndarray | None = None) -> np.ndarray:
+    """Molecules whose axis the neighbouring Voronoi vertices overrun (condition 9*); phi:
+    delaunay_side_angles' apex angles, where the caller has them."""
+    phi = delaunay_side_angles(mm, corners)[0] if phi is None else phi
     room = axis_room(mm, theta, w, phi)
     return np.flatnonzero(room < -tol * mm.mean_edge_length)
 
@@ -320,9 +321,10 @@ def _failing_alone(mp, parts: dict[int, int], at: list[int], lists) -> list[int]
 def _spoiled_vertices(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners: np.ndarray) -> np.ndarray:
     """The disk vertices where a split layout fails (9o), (9*) or the arcs condition (with
     repeats)."""
-    crossed = condition_9_failures(mm, theta, w, corners)
+    phi = delaunay_side_angles(mm, corners)[0]
+    crossed = condition_9_failures(mm, theta, w, corners, phi=phi)
     arcs, slack = arc_clearance(mm, corners)
-    return np.concatenate([outline_failures(mm, corners)[0], mm.mol_i[crossed], mm.mol_j[crossed],
+    return np.concatenate([outline_failures(mm, corners, phi)[0], mm.mol_i[crossed], mm.mol_j[crossed],
                            arcs[slack < 0]]).astype(np.int64)
 
 
