@@ -298,7 +298,7 @@ def _failing_alone(mp, parts: dict[int, int], at: list[int], lists) -> list[int]
         joined[j].add(i)
 
     def near(m: int) -> set[int]:
-        ends = {int(mm.mol_i[m]), int(mm.mol_j[m])}
+        ends = {int(v) for v in (mm.mol_i[m], mm.mol_j[m]) if v >= 0}
         return ends.union(*(joined[v] for v in ends))
 
     batches: list[tuple[list[int], set[int]]] = []  # (molecules, their neighbourhoods' vertices)
