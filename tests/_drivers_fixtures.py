@@ -78,3 +78,19 @@ def same_geometry(planned: np.ndarray, done: np.ndarray, tol: float, step: float
         return (np.inf, np.inf) if len(planned) != len(done) else (0.0, 0.0)
     return (float(_distance(_samples(planned, step), done).max()),
             float(_distance(_samples(done, step), planned).max()))
+
+
+def resumed_run_burned_the_job(fold: Path, first: str, second: str, tol: float = 0.01) -> bool:
+    """Whether the simulated GRBL devices `first` (a run stopped part-way) and `second` (its
+    resume) burned, between them, the one-sided grbl-laser job of `fold`, within tol mm."""
+    import origamifab.drivers.sim as sim
+    from origamifab.fab.machine import get_machine
+    from origamifab.fab.plan import plan
+    from origamifab.fab.source import load_pattern
+
+    d1, d2 = sim.device(first), sim.device(second)
+    d1.finish()
+    d2.finish()
+    job = plan(load_pattern(fold), get_machine("grbl-laser"), sides="one")
+    done = device_segments(d1.burns + d2.burns)
+    return max(same_geometry(job_segments(job.sides[0]), done, tol)) <= tol

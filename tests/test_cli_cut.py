@@ -14,7 +14,7 @@ from origamifab.fab.machine import get_machine
 from origamifab.fab.plan import plan
 from origamifab.fab.source import load_pattern
 
-from _drivers_fixtures import device_segments, job_segments, pleat_fold, same_geometry
+from _drivers_fixtures import device_segments, job_segments, pleat_fold, resumed_run_burned_the_job, same_geometry
 
 
 @pytest.fixture(scope="module")
@@ -95,12 +95,7 @@ def test_resume_command_finishes_the_job(fold, tmp_path):
                   "--device", f"sim://grbl?speed=500&id={second}", "--start-side", "front",
                   "--start-line", str(line)], tmp_path)
     assert result.exit_code == 0, result.output
-    d1, d2 = sim.device(first), sim.device(second)
-    d1.finish()
-    d2.finish()
-    job = plan(load_pattern(fold), get_machine("grbl-laser"), sides="one")
-    done = device_segments(d1.burns + d2.burns)
-    assert max(same_geometry(job_segments(job.sides[0]), done, 0.01)) <= 0.01
+    assert resumed_run_burned_the_job(fold, first, second)
 
 
 def test_laser_mode_off_is_refused_before_anything_runs(fold, tmp_path):

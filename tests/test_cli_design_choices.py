@@ -11,14 +11,10 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-import origamifab.drivers.sim as sim
 from origamifab.cli import main
-from origamifab.fab.machine import get_machine
-from origamifab.fab.plan import plan
-from origamifab.fab.source import load_pattern
 from origamifab.pattern.fold import read_fold
 
-from _drivers_fixtures import device_segments, job_segments, same_geometry
+from _drivers_fixtures import resumed_run_burned_the_job
 
 OCTAHEDRON = Path(__file__).resolve().parents[1] / "examples" / "octahedron.obj"
 
@@ -82,9 +78,4 @@ def test_a_faults_resume_command_repeats_the_choices_and_finishes_the_job(exact_
                 "--preview", tmp_path / "b.png", "--device", f"sim://grbl?speed=500&id={second}",
                 "--start-side", "front", "--start-line", line])
     assert r.exit_code == 0, r.output
-    d1, d2 = sim.device(first), sim.device(second)
-    d1.finish()
-    d2.finish()
-    job = plan(load_pattern(exact_fold), get_machine("grbl-laser"), sides="one")
-    done = device_segments(d1.burns + d2.burns)
-    assert max(same_geometry(job_segments(job.sides[0]), done, 0.01)) <= 0.01
+    assert resumed_run_burned_the_job(exact_fold, first, second)
