@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
+from itertools import chain
 from typing import Any
 
 import numpy as np
@@ -73,18 +74,29 @@ class FoldedResult:
 
 
 # --------------------------------------------------------------------------- geometry
+def faces_by_size(faces: list[list[int]], select: np.ndarray | None = None) -> list[tuple[int, np.ndarray, np.ndarray]]:
+    """The faces (those `select` marks) grouped by their number of corners k, the sizes in the
+    order they first come: [(k, the faces in order, their corners (faces, k))]."""
+    lengths = np.fromiter(map(len, faces), dtype=np.int64, count=len(faces))
+    corners = np.fromiter(chain.from_iterable(faces), dtype=np.int64, count=int(lengths.sum()))
+    starts = np.cumsum(lengths) - lengths
+    chosen = np.arange(len(faces)) if select is None else np.flatnonzero(select)
+    sizes, first = np.unique(lengths[chosen], return_index=True)
+    groups = []
+    for k in sizes[np.argsort(first)].tolist():
+        fs = chosen[lengths[chosen] == k]
+        groups.append((k, fs, corners[starts[fs][:, None] + np.arange(k)]))
+    return groups
+
+
 def face_pairs(faces: list[list[int]]) -> tuple[np.ndarray, np.ndarray]:
     """(pairs (p, 2), face of each pair): every pair of corners of every face (faces in order,
     each face's pairs in np.triu_indices order)."""
-    by_k: dict[int, list[int]] = {}
-    for f, face in enumerate(faces):
-        by_k.setdefault(len(face), []).append(f)
     out, owner = [], []
-    for k, fs in by_k.items():
+    for k, fs, F in faces_by_size(faces):
         a, b = np.triu_indices(k, 1)
-        F = np.array([faces[f] for f in fs], dtype=np.int64).reshape(len(fs), k)
         out.append(np.stack([F[:, a], F[:, b]], axis=2).reshape(-1, 2))
-        owner.append(np.repeat(np.array(fs, dtype=np.int64), len(a)))
+        owner.append(np.repeat(fs, len(a)))
     if not out:
         return np.zeros((0, 2), dtype=np.int64), np.zeros(0, dtype=np.int64)
     pairs, owner_all = np.concatenate(out), np.concatenate(owner)
@@ -95,11 +107,8 @@ def face_pairs(faces: list[list[int]]) -> tuple[np.ndarray, np.ndarray]:
 def face_normals(faces: list[list[int]], X: np.ndarray) -> np.ndarray:
     """Unit Newell normals of the faces at positions X (front side: counter-clockwise)."""
     n = np.zeros((len(faces), 3))
-    by_k: dict[int, list[int]] = {}
-    for f, face in enumerate(faces):
-        by_k.setdefault(len(face), []).append(f)
-    for k, fs in by_k.items():
-        P = X[np.array([faces[f] for f in fs])]
+    for _, fs, F in faces_by_size(faces):
+        P = X[F]
         n[fs] = np.cross(P, np.roll(P, -1, axis=1)).sum(axis=1)
     length = np.linalg.norm(n, axis=1, keepdims=True)
     return n / np.where(length > 0, length, 1.0)
@@ -113,14 +122,10 @@ def signed_fold_angles(edges: np.ndarray, faces: list[list[int]], X: np.ndarray)
     e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
     # the face on the left of every directed side a -> b, looked up by the key a * N + b
     tails, heads, owner = [], [], []
-    by_k: dict[int, list[int]] = {}
-    for f, face in enumerate(faces):
-        by_k.setdefault(len(face), []).append(f)
-    for k, fs in by_k.items():
-        F = np.array([faces[f] for f in fs], dtype=np.int64).reshape(len(fs), k)
+    for k, fs, F in faces_by_size(faces):
         tails.append(F.ravel())
         heads.append(np.roll(F, -1, axis=1).ravel())
-        owner.append(np.repeat(np.array(fs, dtype=np.int64), k))
+        owner.append(np.repeat(fs, k))
     N = int(max(len(X), int(e.max()) + 1 if len(e) else 0))
     if tails:
         keys = np.concatenate(tails) * N + np.concatenate(heads)
@@ -291,18 +296,13 @@ def crossing_pairs(ta: np.ndarray, tb: np.ndarray, tol: float) -> np.ndarray:
 def fan_triangles(faces: list[list[int]], select: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(triangles (t, 3) of vertex indices, face of each) for the selected convex faces: each
     face's fan from its first corner, the faces in order."""
-    chosen = np.flatnonzero(select)
-    by_k: dict[int, list[int]] = {}
-    for f in chosen.tolist():
-        by_k.setdefault(len(faces[f]), []).append(f)
     tris, owner, turn = [], [], []
-    for k, fs in by_k.items():
+    for k, fs, F in faces_by_size(faces, select):
         if k < 3:
             continue
-        F = np.array([faces[f] for f in fs], dtype=np.int64).reshape(len(fs), k)
         j = np.arange(1, k - 1)
         tris.append(np.stack([np.repeat(F[:, :1], k - 2, axis=1), F[:, j], F[:, j + 1]], axis=2).reshape(-1, 3))
-        owner.append(np.repeat(np.array(fs, dtype=np.int64), k - 2))
+        owner.append(np.repeat(fs, k - 2))
         turn.append(np.tile(j, len(fs)))
     if not tris:
         return np.zeros((0, 3), dtype=np.int64), np.zeros(0, dtype=np.int64)
