@@ -12,6 +12,7 @@ behind all of them (clear_fans); elsewhere only the face over a point tells.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import chain
 
 import numpy as np
 
@@ -203,38 +204,60 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_
     fixed_cls = np.zeros(len(cls), dtype=bool)
     fixed_cls[cls[surface_mask(cp)]] = True
     clear, convex = clear_fans(mesh, normals, s)  # non-empty at a convex vertex, and at a saddle: its cone
-    pairs: set[tuple[int, int]] = set()
-    saddle: set[tuple[int, int]] = set()
-    cone: set[tuple[int, int]] = set()
-    ends: set[tuple[int, int]] = set()
-    at_edge: list[tuple[int, int]] = []  # (class, mesh edge) of every free point of an edge tuck
-    for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
-        if el is None or el < 0:
-            continue
-        free = [int(cls[v]) for v in face if not fixed_cls[cls[v]]]
-        if kind == "vertex-tuck" and el < mesh.n_vertices:
-            if convex[el]:
-                pairs.update((c, f) for c in free for f in around_vertex[el])
-            else:
-                saddle.update((c, int(el)) for c in free)
-                cone.update((c, f) for c in free for f in clear[el])
-        elif kind == "edge-tuck":
-            pairs.update((c, f) for c in free for f in on_edge.get(el, []))
-            if held is not None and start is not None:
-                at_edge += [(c, el) for c in free if not held[c]]
-    if at_edge:  # each such point behind the fan at the nearer end of its edge
-        c, el = np.array(at_edge, dtype=np.int64).T
-        a, b = E[el, 0], E[el, 1]
-        to_a, to_b = start[c] - V[a], start[c] - V[b]
+    fans, cones = _Lists(around_vertex), _Lists(clear)
+    edge_fans = _Lists([on_edge.get(e, []) for e in range(len(E))])
+    # every free corner of a tuck face with a mesh element: its class, its face's kind and element
+    lengths = np.fromiter(map(len, cp.faces), dtype=np.int64, count=len(cp.faces))
+    corner_cls = cls[np.fromiter(chain.from_iterable(cp.faces), dtype=np.int64, count=int(lengths.sum()))]
+    element = np.array([-1 if e is None else e for e in cp.face_element], dtype=np.int64)
+    kinds = np.array(cp.face_kind, dtype=object)
+    face_of = np.repeat(np.arange(len(cp.faces)), lengths)
+    keep = ~fixed_cls[corner_cls] & (element[face_of] >= 0)
+    c, el, kind = corner_cls[keep], element[face_of[keep]], kinds[face_of[keep]]
+    at_vertex = (kind == "vertex-tuck") & (el < mesh.n_vertices)
+    at_convex = at_vertex & convex[np.where(at_vertex, el, 0)]
+    at_saddle = at_vertex & ~at_convex
+    at_edge = kind == "edge-tuck"
+    pairs = np.concatenate([fans.pairs(c[at_convex], el[at_convex]), edge_fans.pairs(c[at_edge], el[at_edge])])
+    saddle = np.column_stack([c[at_saddle], el[at_saddle]])
+    cone = cones.pairs(c[at_saddle], el[at_saddle])
+    ends = np.zeros((0, 2), dtype=np.int64)
+    if held is not None and start is not None:  # each free point of an edge tuck behind the fan at the nearer end of its edge
+        moving = at_edge & ~held[c]
+        point, edge = c[moving], el[moving]
+        a, b = E[edge, 0], E[edge, 1]
+        to_a, to_b = start[point] - V[a], start[point] - V[b]
         nearer = np.where(np.sqrt(np.einsum("ij,ij->i", to_a, to_a)) <= np.sqrt(np.einsum("ij,ij->i", to_b, to_b)), a, b)
-        for point, v in zip(c.tolist(), nearer.tolist()):
-            ends.update((point, f) for f in clear[v])
+        ends = cones.pairs(point, nearer)
 
-    def rows(chosen: set[tuple[int, int]]) -> HalfSpaces:
-        arr = np.array(sorted(chosen), dtype=np.int64).reshape(-1, 2)
+    def rows(chosen: np.ndarray) -> HalfSpaces:
+        arr = _distinct(chosen)
         return HalfSpaces(arr[:, 0], normals[arr[:, 1]], offsets[arr[:, 1]] - margin_rel * scale, scale)
 
-    return rows(pairs), np.array(sorted(saddle), dtype=np.int64).reshape(-1, 2), rows(cone), rows(ends)
+    return rows(pairs), _distinct(saddle), rows(cone), rows(ends)
+
+
+def _distinct(rows: np.ndarray) -> np.ndarray:
+    """The distinct (a, b) rows of `rows` (numbers >= 0), in order (a, then b)."""
+    rows = np.asarray(rows, dtype=np.int64).reshape(-1, 2)
+    width = int(rows[:, 1].max(initial=0)) + 1
+    keys = np.unique(rows[:, 0] * width + rows[:, 1])
+    return np.column_stack([keys // width, keys % width])
+
+
+class _Lists:
+    """Lists of numbers (a face's fan, an edge's faces, ...) flattened for array lookups."""
+
+    def __init__(self, lists: list[list[int]]) -> None:
+        self.count = np.fromiter(map(len, lists), dtype=np.int64, count=len(lists))
+        self.first = np.cumsum(self.count) - self.count
+        self.items = np.fromiter(chain.from_iterable(lists), dtype=np.int64, count=int(self.count.sum()))
+
+    def pairs(self, c: np.ndarray, key: np.ndarray) -> np.ndarray:
+        """(c[k], every item of list key[k]) for every k, as rows."""
+        n = self.count[key]
+        at = np.repeat(self.first[key] - (np.cumsum(n) - n), n) + np.arange(int(n.sum()))
+        return np.column_stack([np.repeat(c, n), self.items[at]])
 
 
 @dataclass(frozen=True)
