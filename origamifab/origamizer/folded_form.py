@@ -384,7 +384,9 @@ def _equations(classes: np.ndarray, on_mesh: np.ndarray, pairs: np.ndarray,
     slightly, and the target is the mean of their lengths."""
     ends = np.sort(classes[pairs], axis=1)
     keep = ~(on_mesh[ends[:, 0]] & on_mesh[ends[:, 1]]) & (ends[:, 0] != ends[:, 1])
-    uniq, inverse = np.unique(ends[keep], axis=0, return_inverse=True)
+    n = len(classes)
+    keys, inverse = np.unique(ends[keep, 0] * n + ends[keep, 1], return_inverse=True)  # rows in order
+    uniq = np.column_stack([keys // n, keys % n])
     return uniq, np.bincount(inverse.ravel(), weights=d[keep]) / np.bincount(inverse.ravel())
 
 
