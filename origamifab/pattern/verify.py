@@ -618,7 +618,7 @@ def _check_molecules(cp: CreasePattern, mesh: PolyMesh, face_polys: np.ndarray, 
     counts = {"edge-tuck": 0, "vertex-tuck": 0}
     edge_of = {(min(a, b), max(a, b)): i for i, (a, b) in enumerate(cp.edges.tolist())}
     vertex_at = {tuple(p): v for v, p in enumerate(cp.vertices.tolist())}
-    split_ends = _split_digon_ends(cp, edge_of)
+    split_ends = _split_digon_ends(cp)
     dented = 0
     for (kind, e, mol), faces in _molecule_groups(cp).items():
         if kind not in counts:
@@ -711,26 +711,41 @@ def _reflex_corners(c: np.ndarray, tol: float) -> list[np.ndarray]:
     return out
 
 
-def _split_digon_ends(cp: CreasePattern, edge_of: dict[tuple[int, int], int]) -> set[int]:
+def _split_digon_ends(cp: CreasePattern) -> set[int]:
     """Vertices at the ends of split digons: mountains between two edge-tucking molecules of one
     mesh edge. A VTM may be dented there (the digon's corner on the arc at the ETM's wide end,
     Section 7.2); anywhere else a VTM must be convex."""
-    sides: dict[tuple[int, int], list[int]] = defaultdict(list)
-    for f, face in enumerate(cp.faces):
-        for a, b in zip(face, face[1:] + face[:1]):
-            sides[(min(a, b), max(a, b))].append(f)
-    kinds, elems = cp.face_kind or [], cp.face_element or []
-    mols = cp.face_molecule if cp.face_molecule is not None else [None] * len(cp.faces)
-    ends: set[int] = set()
-    for key, fs in sides.items():
-        e = edge_of.get(key)
-        if e is None or cp.assignment[e] != "M" or len(fs) != 2:
-            continue
-        f, g = fs
-        if (kinds[f] == kinds[g] == "edge-tuck" and elems[f] == elems[g]
-                and (mols[f] is None or mols[f] != mols[g])):
-            ends.update(key)
-    return ends
+    lengths = np.fromiter(map(len, cp.faces), dtype=np.int64, count=len(cp.faces))
+    here = np.fromiter(itertools.chain.from_iterable(cp.faces), dtype=np.int64, count=int(lengths.sum()))
+    if len(here) == 0 or here.min() < 0:  # (a broken vertex list: reported by _check_faces)
+        return set()
+    n = max(len(cp.vertices), int(here.max()) + 1, int(np.max(cp.edges, initial=0)) + 1)
+    face = np.repeat(np.arange(len(cp.faces)), lengths)
+    first = np.repeat(np.cumsum(lengths) - lengths, lengths)
+    there = here[first + (np.arange(len(here)) - first + 1) % np.repeat(lengths, lengths)]
+    low, high = np.minimum(here, there), np.maximum(here, there)
+    order = np.argsort(low * n + high, kind="stable")  # the sides of one key in face order
+    keys = (low * n + high)[order]
+    start = np.flatnonzero(np.r_[True, keys[1:] != keys[:-1]])
+    count = np.diff(np.r_[start, len(keys)])
+    two = start[count == 2]
+    f, g, key = face[order[two]], face[order[two + 1]], keys[two]
+    E = np.sort(np.asarray(cp.edges, dtype=np.int64).reshape(-1, 2), axis=1)
+    edge_keys = E[:, 0] * n + E[:, 1]
+    last = len(edge_keys) - 1 - np.unique(edge_keys[::-1], return_index=True)[1]  # the last edge of each key
+    known = np.unique(edge_keys)
+    at = np.minimum(np.searchsorted(known, key), max(len(known) - 1, 0))
+    mountain = np.zeros(len(key), dtype=bool)
+    if len(known):
+        found = known[at] == key
+        mountain[found] = np.array(cp.assignment, dtype=object)[last[at[found]]] == "M"
+    kinds = np.array(cp.face_kind or [None] * len(cp.faces), dtype=object)
+    elems = np.array(cp.face_element or [None] * len(cp.faces), dtype=object)
+    split = mountain & (kinds[f] == "edge-tuck") & (kinds[g] == "edge-tuck") & (elems[f] == elems[g])
+    if cp.face_molecule is not None:  # two molecules (a molecule without id counts as another)
+        mols = np.array(cp.face_molecule, dtype=object)
+        split &= (mols[f] == None) | (mols[f] != mols[g])  # noqa: E711 (elementwise)
+    return set((key[split] // n).tolist()) | set((key[split] % n).tolist())
 
 
 def _trapezoid_problem(c: np.ndarray, leg: float | None, tol: float) -> str | None:
