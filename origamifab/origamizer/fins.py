@@ -9,6 +9,8 @@ Place in the pipeline: built once per fold (Fins), asked for positions with and 
 
 from __future__ import annotations
 
+from itertools import chain
+
 import numpy as np
 
 from ..mesh.polymesh import PolyMesh
@@ -72,18 +74,20 @@ class Fins:
         edge = mean_edge_length(mesh) * float(cp.mesh_scale)
         self.tol = 1e-9 * edge  # a fin's point this close to a plane is behind it
         surface = ScaledSurface.of(mesh, float(cp.mesh_scale), edge)
+        # the faces with a free corner in a vertex tuck (not a fin's middle)
+        lengths = np.fromiter(map(len, cp.faces), dtype=np.int64, count=len(cp.faces))
+        corner_cls = cls[np.fromiter(chain.from_iterable(cp.faces), dtype=np.int64, count=int(lengths.sum()))]
         in_vertex_tuck = np.zeros(len(cls), dtype=bool)
-        for face, kind in zip(cp.faces, cp.face_kind):
-            if kind == "vertex-tuck":
-                in_vertex_tuck[cls[face]] = True
+        in_vertex_tuck[corner_cls[np.repeat(np.array(cp.face_kind, dtype=object) == "vertex-tuck", lengths)]] = True
+        tucked = np.add.reduceat(in_vertex_tuck[corner_cls] & ~fixed_cls[corner_cls], np.cumsum(lengths) - lengths) > 0
         self.diagonal: dict[int, np.ndarray] = {}  # the fins on the diagonals of triangulated faces
         self.edge_of: dict[int, tuple[int, int]] = {}
         self.boundary: set[tuple[int, int]] = set()
         faces_of: dict[tuple[int, int], list] = {}  # key -> (A, e, inward, under, points) of each of its faces
-        for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
+        for face, kind, el, in_tuck in zip(cp.faces, cp.face_kind, cp.face_element, tucked.tolist()):
             if kind != "edge-tuck" or el is None or (el >= 0 and el not in on_edge):
                 continue
-            if (in_vertex_tuck[cls[face]] & ~fixed_cls[cls[face]]).any():
+            if in_tuck:
                 continue
             n = len(face)
             hinge = next((k for k in range(n) if fixed_cls[cls[face[k]]] and fixed_cls[cls[face[(k + 1) % n]]]), None)
