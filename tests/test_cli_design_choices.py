@@ -43,6 +43,23 @@ def test_export_of_a_mesh_with_fold_exact_is_the_export_of_its_exact_design(exac
     assert len(from_mesh.read_bytes()) > len(approximate.read_bytes())
 
 
+def test_a_mesh_is_designed_on_the_largest_sheet_the_machine_takes(tmp_path):
+    """The Silhouette Cameo takes 244.8 mm (its 12" mat less margins), less than design's 300 mm:
+    a mesh is designed on a sheet that size without --scale (it was refused), or on --sheet's
+    (the pattern's outline lies inside its sheet, 10 mm less here)."""
+    from origamifab.fab.machine import get_machine
+    from origamifab.fab.plan import usable_area
+
+    side = min(usable_area(get_machine("silhouette-cameo")))
+    for args, want in (([], side), (["--sheet", "150"], 150.0)):
+        out = tmp_path / f"c{len(args)}.svg"
+        r = invoke(["export", OCTAHEDRON, "--machine", "silhouette-cameo", *args, "-o", out])
+        assert r.exit_code == 0, r.output
+        sheet = re.search(r"sheet +([0-9.]+) x ([0-9.]+) mm", r.output)
+        assert sheet, r.output
+        assert want - 20 < max(float(sheet.group(1)), float(sheet.group(2))) <= want, r.output  # the outline, inside the sheet
+
+
 def test_preview_of_a_mesh_takes_the_choices(tmp_path):
     out = tmp_path / "p.svg"
     r = invoke(["preview", OCTAHEDRON, "--machine", "hpgl-cutter", "--subdivide", "2", "-o", out])
@@ -50,7 +67,7 @@ def test_preview_of_a_mesh_takes_the_choices(tmp_path):
     assert out.exists()
 
 
-@pytest.mark.parametrize("choice", [["--fold", "exact"], ["--subdivide", "2"], ["--flip-tucks"]])
+@pytest.mark.parametrize("choice", [["--fold", "exact"], ["--subdivide", "2"], ["--flip-tucks"], ["--sheet", "200"]])
 @pytest.mark.parametrize("command", ["export", "preview", "cut"])
 def test_a_fold_input_refuses_the_design_choices_in_one_line(exact_fold, tmp_path, command, choice):
     out = tmp_path / ("x.svg" if command == "preview" else "x.hpgl")

@@ -1,6 +1,7 @@
 """The design choices of a mesh: `design`'s --fold, --flip-tucks and --subdivide, which `cut`,
 `export` and `preview` take too for a mesh INPUT (the pattern they plan is then the one
-`design` with the same choices writes)."""
+`design` with the same choices writes), and their --sheet: the side of the square sheet a mesh
+is designed on, by default the largest the machine takes (at most design's 300 mm)."""
 
 from __future__ import annotations
 
@@ -10,8 +11,8 @@ import click
 
 from ..errors import UserError
 
-DEFAULTS = {"fold": "approximate", "flip_tucks": False, "subdivide": 1}
-FLAGS = {"fold": "--fold", "flip_tucks": "--flip-tucks", "subdivide": "--subdivide"}
+DEFAULTS = {"fold": "approximate", "flip_tucks": False, "subdivide": 1, "sheet_mm": None}
+FLAGS = {"fold": "--fold", "flip_tucks": "--flip-tucks", "subdivide": "--subdivide", "sheet_mm": "--sheet"}
 
 
 def design_options(func):
@@ -35,6 +36,24 @@ def design_options(func):
     for option in reversed(options):
         func = option(func)
     return func
+
+
+def sheet_option(func):
+    """Decorate a job command (cut, export, preview) with --sheet."""
+    return click.option("--sheet", "sheet_mm", type=click.FloatRange(min=1.0), default=DEFAULTS["sheet_mm"],
+                        metavar="MM", help="For a mesh INPUT: the side of the square sheet it is designed on "
+                        "(default: the largest the machine takes, at most 300 mm).")(func)
+
+
+def with_machine_sheet(input_path: str, choices: dict, machine) -> dict:
+    """`choices` with the sheet a mesh INPUT is designed on where --sheet did not say: the
+    largest square the machine's bed takes (less margins), at most design's default."""
+    from ..fab.plan import usable_area
+    from ..origamizer.crease import DEFAULT_SHEET_MM
+
+    if Path(input_path).suffix.lower() == ".fold" or choices.get("sheet_mm") is not None:
+        return choices
+    return {**choices, "sheet_mm": min(DEFAULT_SHEET_MM, *usable_area(machine))}
 
 
 def for_input(input_path: str, **choices) -> dict:

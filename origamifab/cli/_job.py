@@ -6,7 +6,7 @@ from __future__ import annotations
 import click
 
 from ..errors import UserError
-from ._design_options import design_options, for_input
+from ._design_options import design_options, for_input, sheet_option, with_machine_sheet
 
 
 def _parse_place(value: str):
@@ -46,7 +46,7 @@ def job_options(func):
     ]
     for option in reversed(options):
         func = option(func)
-    return design_options(func)
+    return sheet_option(design_options(func))
 
 
 def build_job(input_path, machine, sides, scale, place, perforate, tolerance, draw, **design):
@@ -58,6 +58,7 @@ def build_job(input_path, machine, sides, scale, place, perforate, tolerance, dr
 
     choices = for_input(input_path, **design)
     m = get_machine(machine)
+    choices = with_machine_sheet(input_path, choices, m)
     place_v = _parse_place(place)
     perf = _parse_perforate(perforate)
     cp = load_pattern(input_path, **choices)

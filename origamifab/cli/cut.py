@@ -17,7 +17,7 @@ from pathlib import Path
 import click
 
 from ..errors import DeviceError, UserError
-from ._design_options import as_arguments, design_options, for_input
+from ._design_options import as_arguments, design_options, for_input, sheet_option, with_machine_sheet
 
 
 def _interactive() -> bool:
@@ -89,6 +89,7 @@ def _resume_command(ctx_args: dict, side: str, line: int) -> str:
 @click.option("--preview", "preview_path", default=None, type=click.Path(dir_okay=False),
               help="Where to write the preview picture (.png/.svg); default INPUT-stem.preview.png here.")
 @design_options
+@sheet_option
 def command(input_path, device, machine, yes, sides, scale, place, perforate, tolerance, start_line,
             start_side, frame, check, home, set_laser_mode, ignore_laser_mode, timeout, preview_path,
             **design):
@@ -118,7 +119,7 @@ def command(input_path, device, machine, yes, sides, scale, place, perforate, to
         click.echo(f"device at {device}: {said} -> machine profile {m.name}")
     else:
         m = get_machine(machine)
-    cp = load_pattern(input_path, **choices)
+    cp = load_pattern(input_path, **with_machine_sheet(input_path, choices, m))
     job = plan(cp, m, sides=sides, scale=scale, place=_parse_place(place),
                perforate=_parse_perforate(perforate), tolerance=tolerance)
     programs = [ENCODERS[m.protocol](job, m, i) for i in range(len(job.sides))]

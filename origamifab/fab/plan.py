@@ -52,7 +52,8 @@ class Placement:
         return (np.asarray(pts, float) - self.pmin) * self.scale + self.offset
 
 
-def _usable(machine: Machine) -> tuple[float, float]:
+def usable_area(machine: Machine) -> tuple[float, float]:
+    """Width and height (mm) of the bed a sheet may take: less the margins and the clearance."""
     c, m = machine.registration.clearance, machine.bed.margin
     return machine.bed.width - 2 * (m + c), machine.bed.height - 2 * (m + c)
 
@@ -64,7 +65,7 @@ def place_sheet(cp: CreasePattern, machine: Machine, scale: float | str | None,
     w, h = x1 - x0, y1 - y0
     if w <= 0 or h <= 0:
         raise UserError("the crease pattern has no area (all vertices on a line); check the input file")
-    uw, uh = _usable(machine)
+    uw, uh = usable_area(machine)
     if scale is None:
         unit = str(cp.extra.get("origamifab:sourceUnit", "mm"))
         scale = "fit" if unit in UNITLESS else 1.0
