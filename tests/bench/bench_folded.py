@@ -7,7 +7,9 @@ render time. "isometry" is the worst relative length error of the folded form th
 folded form within 1.5 s (thirteenth session, on a 2-core machine whose speed varies 2 x by the
 hour: 17.8 to 27 s, where the twelfth session's code took 23 to 33 s back to back; about 3 s of
 it the layout, 1.2 the crimps, 11 fold_exact and 3.7 the sinks; the solver's steps and the
-winding numbers are compiled (numba), the groups solved two at a time).
+winding numbers are compiled (numba), the groups solved two at a time). Fourteenth session: the
+bunny's .fold byte for byte the same as at its start, A/B 20 to 26 s against 20 to 23 s (within
+the machine's noise; its layout 2.6 - 3.1 -> 1.9 - 2.3 s).
 
 Run: /tmp/venv/bin/python tests/bench/bench_folded.py [--keep-going] [mesh names...]   (not collected
 by CI). A fold that fails stops at its first failing tuck, as the command does; with --keep-going it
