@@ -59,16 +59,27 @@ def _samples(segs: np.ndarray, step: float) -> np.ndarray:
     return np.vstack(pts) if pts else np.zeros((0, 2))
 
 
-def _distance(points: np.ndarray, segs: np.ndarray) -> np.ndarray:
+def _distance(points: np.ndarray, segs: np.ndarray, step: float = 0.5) -> np.ndarray:
+    """Each point's distance to the nearest of `segs` (x0, y0, x1, y1), exactly: the nearest
+    segment has a sample (every `step` along it) within d0 + step / 2 of the point, d0 the
+    distance to the nearest sample, so only the segments of the samples that near are measured."""
+    from scipy.spatial import cKDTree
+
     a, b = segs[:, :2], segs[:, 2:]
-    d = b - a
+    n = np.maximum(1, np.ceil(np.hypot(*(b - a).T) / step)).astype(int)
+    owner = np.repeat(np.arange(len(segs)), n + 1)
+    t = (np.arange(len(owner)) - np.repeat(np.cumsum(n + 1) - (n + 1), n + 1)) / np.repeat(n, n + 1)
+    tree = cKDTree(a[owner] + t[:, None] * (b - a)[owner])
+    d0, _ = tree.query(points)
+    near = tree.query_ball_point(points, d0 + 0.5 * step + 1e-12)
+    counts = np.fromiter(map(len, near), dtype=np.int64, count=len(points))
+    point = np.repeat(np.arange(len(points)), counts)
+    seg = owner[np.concatenate([np.asarray(k, dtype=np.int64) for k in near])] if len(point) else point
+    d = b[seg] - a[seg]
+    u = np.clip(((points[point] - a[seg]) * d).sum(axis=1) / np.maximum((d * d).sum(axis=1), 1e-18), 0.0, 1.0)
+    gap = np.hypot(*(a[seg] + u[:, None] * d - points[point]).T)
     out = np.full(len(points), np.inf)
-    for k in range(0, len(points), 2000):
-        p = points[k:k + 2000, None, :]
-        den = np.maximum((d * d).sum(axis=1), 1e-18)
-        t = np.clip(((p - a) * d).sum(axis=2) / den, 0.0, 1.0)
-        q = a + t[..., None] * d
-        out[k:k + 2000] = np.sqrt(((p - q) ** 2).sum(axis=2)).min(axis=1)
+    np.minimum.at(out, point, gap)
     return out
 
 

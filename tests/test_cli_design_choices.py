@@ -84,7 +84,7 @@ def test_a_faults_resume_command_repeats_the_choices_and_finishes_the_job(exact_
     first = f"d{time.monotonic_ns()}"
     args = ["cut", OCTAHEDRON, "--fold", "exact", "--machine", "grbl-laser", "--sides", "one", "--yes",
             "--timeout", "0.4", "--preview", tmp_path / "a.png",
-            "--device", f"sim://grbl?speed=500&id={first}&alarm=30:1"]
+            "--device", f"sim://grbl?speed=20000&id={first}&alarm=30:1"]
     r = invoke(args)
     assert r.exit_code == 3
     resume = re.search(r"resume with: (.*)$", r.output.strip()).group(1)
@@ -92,7 +92,7 @@ def test_a_faults_resume_command_repeats_the_choices_and_finishes_the_job(exact_
     line = int(re.search(r"--start-line (\d+)", resume).group(1))
     second = f"d{time.monotonic_ns()}"
     r = invoke(["cut", OCTAHEDRON, "--fold", "exact", "--machine", "grbl-laser", "--sides", "one", "--yes",
-                "--preview", tmp_path / "b.png", "--device", f"sim://grbl?speed=500&id={second}",
+                "--preview", tmp_path / "b.png", "--device", f"sim://grbl?speed=20000&id={second}",
                 "--start-side", "front", "--start-line", line])
     assert r.exit_code == 0, r.output
     assert resumed_run_burned_the_job(exact_fold, first, second)
