@@ -9,12 +9,10 @@ Place in the pipeline: built once per fold (Fins), asked for positions with and 
 
 from __future__ import annotations
 
-from itertools import chain
-
 import numpy as np
 
 from ..mesh.polymesh import PolyMesh
-from ..pattern.crease_pattern import CreasePattern
+from ..pattern.crease_pattern import CreasePattern, face_corners
 from .tuck_bounds import ScaledSurface, clear_fans, edge_faces, face_planes
 from .tuck_proxy import mean_edge_length
 
@@ -75,11 +73,11 @@ class Fins:
         self.tol = 1e-9 * edge  # a fin's point this close to a plane is behind it
         surface = ScaledSurface.of(mesh, float(cp.mesh_scale), edge)
         # the faces with a free corner in a vertex tuck (not a fin's middle)
-        lengths = np.fromiter(map(len, cp.faces), dtype=np.int64, count=len(cp.faces))
-        corner_cls = cls[np.fromiter(chain.from_iterable(cp.faces), dtype=np.int64, count=int(lengths.sum()))]
+        fc = face_corners(cp.faces)
+        corner_cls = cls[fc.vertex]
         in_vertex_tuck = np.zeros(len(cls), dtype=bool)
-        in_vertex_tuck[corner_cls[np.repeat(np.array(cp.face_kind, dtype=object) == "vertex-tuck", lengths)]] = True
-        tucked = np.add.reduceat(in_vertex_tuck[corner_cls] & ~fixed_cls[corner_cls], np.cumsum(lengths) - lengths) > 0
+        in_vertex_tuck[corner_cls[np.repeat(np.array(cp.face_kind, dtype=object) == "vertex-tuck", fc.size)]] = True
+        tucked = np.add.reduceat(in_vertex_tuck[corner_cls] & ~fixed_cls[corner_cls], fc.first) > 0
         self.diagonal: dict[int, np.ndarray] = {}  # the fins on the diagonals of triangulated faces
         self.edge_of: dict[int, tuple[int, int]] = {}
         self.boundary: set[tuple[int, int]] = set()

@@ -106,13 +106,13 @@ from __future__ import annotations
 import os
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, replace
-from itertools import chain, combinations, islice, product
+from itertools import combinations, islice, product
 
 import numpy as np
 
 from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
-from ..pattern.crease_pattern import CreasePattern
+from ..pattern.crease_pattern import CreasePattern, face_corners
 from ..pattern.verify_folded import (KnownWindings, check_angles, check_crossing, check_inside, check_isometry,
                                      check_surface, face_pairs, fully_flat_vertices, is_closed, signed_fold_angles)
 from .fins import Fins
@@ -154,11 +154,8 @@ def flat_classes(cp: CreasePattern, fixed: np.ndarray) -> np.ndarray:
     size = float(np.ptp(V, axis=0).max())
     tol = MERGE_REL * size
     parent = np.arange(n)
-    lengths = np.fromiter(map(len, cp.faces), dtype=np.int64, count=len(cp.faces))
-    here = np.fromiter(chain.from_iterable(cp.faces), dtype=np.int64, count=int(lengths.sum()))
-    face_of = np.repeat(np.arange(len(cp.faces)), lengths)
-    at = np.arange(len(here)) - np.repeat(np.cumsum(lengths) - lengths, lengths)
-    there = here[np.repeat(np.cumsum(lengths) - lengths, lengths) + (at + 1) % np.repeat(lengths, lengths)]
+    fc = face_corners(cp.faces)
+    here, there, face_of = fc.vertex, fc.following, fc.face
     order = np.argsort(here * n + there, kind="stable")
     keys = (here * n + there)[order]
 
@@ -176,8 +173,8 @@ def flat_classes(cp: CreasePattern, fixed: np.ndarray) -> np.ndarray:
     f1, f2, u, v = f1[both], f2[both], u[both], v[both]
     if not len(f1):
         return parent
-    corners = np.full((len(cp.faces), int(lengths.max())), -1, dtype=np.int64)  # each face's corners, padded with -1
-    corners[face_of, at] = here
+    corners = np.full((len(cp.faces), int(fc.size.max())), -1, dtype=np.int64)  # each face's corners, padded with -1
+    corners[face_of, fc.position] = here
     A, B = corners[f1], corners[f2]  # (valleys, width)
     p = V[u]
     t = (V[v] - p) / np.linalg.norm(V[v] - p, axis=1)[:, None]

@@ -36,7 +36,7 @@ import numpy as np
 from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
 from ..mesh.topology import Topology
-from ..pattern.crease_pattern import CreasePattern
+from ..pattern.crease_pattern import CreasePattern, face_corners
 from ..pattern.verify_folded import (check_isometry, crossing_faces, is_closed, mesh_triangles, outside_points,
                                      tuck_vertices)
 from .folded_form import ISOMETRY_TOL, with_fold_angles
@@ -56,9 +56,8 @@ def _tuck_corners(cp: CreasePattern) -> tuple[np.ndarray, np.ndarray, np.ndarray
     not all belong to one vertex's tuck."""
     owner = np.array([int(el) if kind == "vertex-tuck" and el is not None and el >= 0 else -1
                       for kind, el in zip(cp.face_kind, cp.face_element)], dtype=np.int64)
-    sizes = [len(face) for face in cp.faces]
-    corners = np.fromiter(chain.from_iterable(cp.faces), dtype=np.int64, count=sum(sizes))
-    owners = np.repeat(owner, sizes)
+    fc = face_corners(cp.faces)
+    corners, owners = fc.vertex, np.repeat(owner, fc.size)
     lo = np.full(len(cp.vertices), np.iinfo(np.int64).max)
     hi = np.full(len(cp.vertices), np.iinfo(np.int64).min)
     np.minimum.at(lo, corners, owners)

@@ -12,13 +12,12 @@ behind all of them (clear_fans); elsewhere only the face over a point tells.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from itertools import chain
 
 import numpy as np
 
 from ..mesh.polymesh import PolyMesh
 from ..mesh.topology import Topology
-from ..pattern.crease_pattern import CreasePattern
+from ..pattern.crease_pattern import CreasePattern, FaceCorners, face_corners
 from ..pattern.verify_folded import KnownWindings, crossing_pairs, fan_triangles, overlapping_boxes
 from .lm_solver import HalfSpaces
 from .tuck_proxy import joint_axes
@@ -204,23 +203,22 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_
     fixed_cls = np.zeros(len(cls), dtype=bool)
     fixed_cls[cls[surface_mask(cp)]] = True
     clear, convex = clear_fans(mesh, normals, s)  # non-empty at a convex vertex, and at a saddle: its cone
-    fans, cones = _Lists(around_vertex), _Lists(clear)
-    edge_fans = _Lists([on_edge.get(e, []) for e in range(len(E))])
+    fans, cones = face_corners(around_vertex), face_corners(clear)  # lists of faces, flattened
+    edge_fans = face_corners([on_edge.get(e, []) for e in range(len(E))])
     # every free corner of a tuck face with a mesh element: its class, its face's kind and element
-    lengths = np.fromiter(map(len, cp.faces), dtype=np.int64, count=len(cp.faces))
-    corner_cls = cls[np.fromiter(chain.from_iterable(cp.faces), dtype=np.int64, count=int(lengths.sum()))]
+    fc = face_corners(cp.faces)
+    corner_cls, face_of = cls[fc.vertex], fc.face
     element = np.array([-1 if e is None else e for e in cp.face_element], dtype=np.int64)
     kinds = np.array(cp.face_kind, dtype=object)
-    face_of = np.repeat(np.arange(len(cp.faces)), lengths)
     keep = ~fixed_cls[corner_cls] & (element[face_of] >= 0)
     c, el, kind = corner_cls[keep], element[face_of[keep]], kinds[face_of[keep]]
     at_vertex = (kind == "vertex-tuck") & (el < mesh.n_vertices)
     at_convex = at_vertex & convex[np.where(at_vertex, el, 0)]
     at_saddle = at_vertex & ~at_convex
     at_edge = kind == "edge-tuck"
-    pairs = np.concatenate([fans.pairs(c[at_convex], el[at_convex]), edge_fans.pairs(c[at_edge], el[at_edge])])
+    pairs = np.concatenate([_pairs(fans, c[at_convex], el[at_convex]), _pairs(edge_fans, c[at_edge], el[at_edge])])
     saddle = np.column_stack([c[at_saddle], el[at_saddle]])
-    cone = cones.pairs(c[at_saddle], el[at_saddle])
+    cone = _pairs(cones, c[at_saddle], el[at_saddle])
     ends = np.zeros((0, 2), dtype=np.int64)
     if held is not None and start is not None:  # each free point of an edge tuck behind the fan at the nearer end of its edge
         moving = at_edge & ~held[c]
@@ -228,7 +226,7 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_
         a, b = E[edge, 0], E[edge, 1]
         to_a, to_b = start[point] - V[a], start[point] - V[b]
         nearer = np.where(np.sqrt(np.einsum("ij,ij->i", to_a, to_a)) <= np.sqrt(np.einsum("ij,ij->i", to_b, to_b)), a, b)
-        ends = cones.pairs(point, nearer)
+        ends = _pairs(cones, point, nearer)
 
     def rows(chosen: np.ndarray) -> HalfSpaces:
         arr = _distinct(chosen)
@@ -245,19 +243,11 @@ def _distinct(rows: np.ndarray) -> np.ndarray:
     return np.column_stack([keys // width, keys % width])
 
 
-class _Lists:
-    """Lists of numbers (a face's fan, an edge's faces, ...) flattened for array lookups."""
-
-    def __init__(self, lists: list[list[int]]) -> None:
-        self.count = np.fromiter(map(len, lists), dtype=np.int64, count=len(lists))
-        self.first = np.cumsum(self.count) - self.count
-        self.items = np.fromiter(chain.from_iterable(lists), dtype=np.int64, count=int(self.count.sum()))
-
-    def pairs(self, c: np.ndarray, key: np.ndarray) -> np.ndarray:
-        """(c[k], every item of list key[k]) for every k, as rows."""
-        n = self.count[key]
-        at = np.repeat(self.first[key] - (np.cumsum(n) - n), n) + np.arange(int(n.sum()))
-        return np.column_stack([np.repeat(c, n), self.items[at]])
+def _pairs(lists: FaceCorners, c: np.ndarray, key: np.ndarray) -> np.ndarray:
+    """(c[k], every item of list key[k]) for every k, as rows; `lists` flattened by face_corners."""
+    n = lists.size[key]
+    at = np.repeat(lists.first[key] - (np.cumsum(n) - n), n) + np.arange(int(n.sum()))
+    return np.column_stack([np.repeat(c, n), lists.vertex[at]])
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,7 @@ positive, mountain negative, 0 for boundary (B) and flat (F) edges.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from itertools import chain
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -19,6 +20,31 @@ ASSIGNMENTS = ("B", "M", "V", "F", "U", "C")
 TUCKS_KEY = "origamifab:tucks"  # file metadata: "flipped" when the tucks go to the side the normals point to
 FOLDED_KEY = "origamifab:foldedForm"  # file metadata: "exact" when the foldedForm frame is an exact folded state
 SUBDIVIDE_KEY = "origamifab:subdivide"  # file metadata: n when design split every mesh face n x n first
+
+
+@dataclass(frozen=True)
+class FaceCorners:
+    """Faces (lists of vertex indices) as flat arrays, their corners one face after another:
+    corner k is vertex `vertex[k]` of face `face[k]`, at `position[k]` in it, followed round the
+    face by vertex `following[k]` (the side vertex[k] -> following[k])."""
+
+    size: np.ndarray  # (F,) corners of each face
+    first: np.ndarray  # (F,) the index of each face's first corner
+    vertex: np.ndarray  # (S,)
+    face: np.ndarray  # (S,)
+    position: np.ndarray  # (S,)
+    following: np.ndarray  # (S,)
+
+
+def face_corners(faces: list[list[int]]) -> FaceCorners:
+    """FaceCorners of `faces` (any lists of integers: a face may be empty)."""
+    size = np.fromiter(map(len, faces), dtype=np.int64, count=len(faces))
+    first = np.cumsum(size) - size
+    vertex = np.fromiter(chain.from_iterable(faces), dtype=np.int64, count=int(size.sum()))
+    start = np.repeat(first, size)
+    position = np.arange(len(vertex)) - start
+    following = vertex[start + (position + 1) % np.repeat(size, size)]
+    return FaceCorners(size, first, vertex, np.repeat(np.arange(len(faces)), size), position, following)
 
 
 @dataclass

@@ -39,7 +39,7 @@ import numpy as np
 
 from ..errors import UserError
 from ..mesh.polymesh import PolyMesh
-from .crease_pattern import CreasePattern
+from .crease_pattern import CreasePattern, face_corners
 from .fold import from_fold_dict
 
 REL = 1e-9  # relative tolerance of congruence and of the tiling sums
@@ -313,18 +313,15 @@ class _Sides:
     @staticmethod
     def of(cp: CreasePattern) -> "_Sides":
         faces, V = cp.faces, cp.vertices
-        lengths = np.fromiter(map(len, faces), dtype=np.int64, count=len(faces))
-        corners = np.fromiter(itertools.chain.from_iterable(faces), dtype=np.int64, count=int(lengths.sum()))
-        face = np.repeat(np.arange(len(faces)), lengths)
+        fc = face_corners(faces)
+        lengths, corners, face = fc.size, fc.vertex, fc.face
         inside = (corners >= 0) & (corners < len(V))
         usable = (lengths >= 3) & (np.bincount(face, weights=~inside, minlength=len(faces)) == 0)
         pairs = np.unique(face * (len(V) + 1) + np.where(inside, corners, len(V)))
         usable &= np.bincount(pairs // (len(V) + 1), minlength=len(faces)) == lengths  # no vertex twice
         keep = usable[face]
-        lengths, face, here = lengths[usable], face[keep], corners[keep]
+        lengths, face, here, there = lengths[usable], face[keep], corners[keep], fc.following[keep]
         first = np.cumsum(lengths) - lengths
-        at = np.arange(len(here)) - np.repeat(first, lengths)
-        there = here[np.repeat(first, lengths) + (at + 1) % np.repeat(lengths, lengths)]
         area, longest2 = np.zeros(len(faces)), np.zeros(len(faces))
         if len(here):
             a, b = V[here], V[there]
@@ -333,16 +330,40 @@ class _Sides:
         return _Sides(usable, face, here, there, area, longest2)
 
 
+@dataclass(frozen=True)
+class _Edges:
+    """The pattern's edges by key a * n + b (a < b): each key once, in order, with the first and
+    the last edge that has it (repeated edges are _check_edges' finding)."""
+
+    n: int
+    keys: np.ndarray
+    first: np.ndarray
+    last: np.ndarray
+
+    @staticmethod
+    def of(cp: CreasePattern, n: int) -> "_Edges":
+        E = np.sort(np.asarray(cp.edges, dtype=np.int64).reshape(-1, 2), axis=1)
+        keys = E[:, 0] * n + E[:, 1]
+        uniq, first = np.unique(keys, return_index=True)
+        return _Edges(n, uniq, first, len(keys) - 1 - np.unique(keys[::-1], return_index=True)[1])
+
+    def find(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """The place in `keys` of each side a-b, -1 where it is no edge."""
+        want = np.minimum(a, b) * self.n + np.maximum(a, b)
+        if not len(self.keys):
+            return np.full(len(want), -1, dtype=np.int64)
+        at = np.minimum(np.searchsorted(self.keys, want), len(self.keys) - 1)
+        return np.where(self.keys[at] == want, at, -1)
+
+
 def _check_faces(cp: CreasePattern, r: VerifyResult, sides: _Sides) -> tuple[list[np.ndarray], list[float]]:
     """Every face a counter-clockwise polygon of the pattern, not degenerate (_is_sliver), its
     sides edges; every crease the side of one face each way, every B edge of one. Returns each
     face's corner points (none for an unusable face) and area."""
     V, n = cp.vertices, len(cp.vertices)
-    E = np.sort(np.asarray(cp.edges, dtype=np.int64).reshape(-1, 2), axis=1)
-    edge_keys = E[:, 0] * n + E[:, 1]
-    low, high = np.minimum(sides.here, sides.there), np.maximum(sides.here, sides.there)
-    side_keys = low * n + high
-    known = np.isin(side_keys, edge_keys)
+    edges = _Edges.of(cp, n)
+    side_keys = np.minimum(sides.here, sides.there) * n + np.maximum(sides.here, sides.there)
+    known = edges.find(sides.here, sides.there) >= 0
     problems = ~sides.usable | (sides.area <= 0) | _is_sliver(sides.area, sides.longest2)
     problems[sides.face[~known]] = True
     unknown_at = defaultdict(list)
@@ -364,8 +385,7 @@ def _check_faces(cp: CreasePattern, r: VerifyResult, sides: _Sides) -> tuple[lis
     order = np.argsort(side_keys, kind="stable")
     uniq, start, count = np.unique(side_keys[order], return_index=True, return_counts=True)
     forward = np.add.reduceat((sides.here < sides.there)[order].astype(np.int64), start) if len(order) else np.zeros(0, int)
-    keys_first, first_index = np.unique(edge_keys, return_index=True)
-    last_index = len(edge_keys) - 1 - np.unique(edge_keys[::-1], return_index=True)[1]
+    keys_first, first_index, last_index = edges.keys, edges.first, edges.last
     at = np.searchsorted(uniq, keys_first)
     found = (at < len(uniq)) & (uniq[np.minimum(at, len(uniq) - 1)] == keys_first)
     uses = np.where(found, count[np.minimum(at, len(uniq) - 1)], 0) if len(uniq) else np.zeros(len(keys_first), int)
@@ -442,14 +462,12 @@ def _covered_once(cp: CreasePattern, sides: _Sides) -> bool:
     cross = V[here, 0] * V[there, 1] - V[there, 0] * V[here, 1]
     if len(np.unique(here * n + there)) != len(here):  # a side run the same way twice
         return False
-    E = np.sort(np.asarray(cp.edges, dtype=np.int64).reshape(-1, 2), axis=1)
-    edge_keys, index = np.unique(E[:, 0] * n + E[:, 1], return_index=True)
-    side_keys = np.minimum(here, there) * n + np.maximum(here, there)
-    at_edge = np.searchsorted(edge_keys, side_keys)
-    if (at_edge >= len(edge_keys)).any() or (edge_keys[np.minimum(at_edge, len(edge_keys) - 1)] != side_keys).any():
+    edges = _Edges.of(cp, n)
+    at_edge = edges.find(here, there)
+    if (at_edge < 0).any():
         return False  # a side that is no edge
-    outline = (np.array(cp.assignment, dtype=object) == "B")[index[at_edge]]
-    uses = np.bincount(at_edge, minlength=len(edge_keys))[at_edge]
+    outline = (np.array(cp.assignment, dtype=object) == "B")[edges.last[at_edge]]
+    uses = np.bincount(at_edge, minlength=len(edges.keys))[at_edge]
     if (uses != np.where(outline, 1, 2)).any():
         return False
     start, end = here[outline], there[outline]
@@ -715,14 +733,11 @@ def _split_digon_ends(cp: CreasePattern) -> set[int]:
     """Vertices at the ends of split digons: mountains between two edge-tucking molecules of one
     mesh edge. A VTM may be dented there (the digon's corner on the arc at the ETM's wide end,
     Section 7.2); anywhere else a VTM must be convex."""
-    lengths = np.fromiter(map(len, cp.faces), dtype=np.int64, count=len(cp.faces))
-    here = np.fromiter(itertools.chain.from_iterable(cp.faces), dtype=np.int64, count=int(lengths.sum()))
+    fc = face_corners(cp.faces)
+    here, there, face = fc.vertex, fc.following, fc.face
     if len(here) == 0 or here.min() < 0:  # (a broken vertex list: reported by _check_faces)
         return set()
     n = max(len(cp.vertices), int(here.max()) + 1, int(np.max(cp.edges, initial=0)) + 1)
-    face = np.repeat(np.arange(len(cp.faces)), lengths)
-    first = np.repeat(np.cumsum(lengths) - lengths, lengths)
-    there = here[first + (np.arange(len(here)) - first + 1) % np.repeat(lengths, lengths)]
     low, high = np.minimum(here, there), np.maximum(here, there)
     order = np.argsort(low * n + high, kind="stable")  # the sides of one key in face order
     keys = (low * n + high)[order]
@@ -730,15 +745,10 @@ def _split_digon_ends(cp: CreasePattern) -> set[int]:
     count = np.diff(np.r_[start, len(keys)])
     two = start[count == 2]
     f, g, key = face[order[two]], face[order[two + 1]], keys[two]
-    E = np.sort(np.asarray(cp.edges, dtype=np.int64).reshape(-1, 2), axis=1)
-    edge_keys = E[:, 0] * n + E[:, 1]
-    last = len(edge_keys) - 1 - np.unique(edge_keys[::-1], return_index=True)[1]  # the last edge of each key
-    known = np.unique(edge_keys)
-    at = np.minimum(np.searchsorted(known, key), max(len(known) - 1, 0))
-    mountain = np.zeros(len(key), dtype=bool)
-    if len(known):
-        found = known[at] == key
-        mountain[found] = np.array(cp.assignment, dtype=object)[last[at[found]]] == "M"
+    edges = _Edges.of(cp, n)
+    at = edges.find(key // n, key % n)
+    mountain = at >= 0
+    mountain[mountain] = np.array(cp.assignment, dtype=object)[edges.last[at[mountain]]] == "M"
     kinds = np.array(cp.face_kind or [None] * len(cp.faces), dtype=object)
     elems = np.array(cp.face_element or [None] * len(cp.faces), dtype=object)
     split = mountain & (kinds[f] == "edge-tuck") & (kinds[g] == "edge-tuck") & (elems[f] == elems[g])

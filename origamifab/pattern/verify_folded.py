@@ -26,14 +26,13 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
-from itertools import chain
 from typing import Any
 
 import numpy as np
 from numba import njit
 
 from ..mesh.polymesh import PolyMesh
-from .crease_pattern import CreasePattern
+from .crease_pattern import CreasePattern, face_corners
 
 REL_TOL = 1e-6  # lengths, relative
 ANGLE_TOL_DEG = 1e-4  # fold angles, degrees
@@ -77,9 +76,8 @@ class FoldedResult:
 def faces_by_size(faces: list[list[int]], select: np.ndarray | None = None) -> list[tuple[int, np.ndarray, np.ndarray]]:
     """The faces (those `select` marks) grouped by their number of corners k, the sizes in the
     order they first come: [(k, the faces in order, their corners (faces, k))]."""
-    lengths = np.fromiter(map(len, faces), dtype=np.int64, count=len(faces))
-    corners = np.fromiter(chain.from_iterable(faces), dtype=np.int64, count=int(lengths.sum()))
-    starts = np.cumsum(lengths) - lengths
+    fc = face_corners(faces)
+    lengths, corners, starts = fc.size, fc.vertex, fc.first
     chosen = np.arange(len(faces)) if select is None else np.flatnonzero(select)
     sizes, first = np.unique(lengths[chosen], return_index=True)
     groups = []
