@@ -189,6 +189,28 @@ def test_two_close_corners_of_a_face_are_not_merged_with_each_others_mirror():
     assert cls[3] == cls[4] and cls[2] == cls[5] and cls[2] != cls[3]
 
 
+@pytest.mark.parametrize("offset, merged", [(1e-9, True), (1e-7, False)])
+def test_corners_that_are_not_quite_mirror_images_keep_their_own_positions(offset, merged):
+    """A corner and its mirror image across a flat valley are one corner only where the image
+    lies within MIRROR_REL of the faces' shortest side (merging them otherwise stretches those
+    faces by more than ISOMETRY_TOL): on the 1280-face icosphere a Voronoi vertex 4e-6 of such a
+    side off an edge molecule's axis made two tuck faces that no folded form lays on each other.
+    Both offsets here are within MERGE_REL of the sheet."""
+    from origamifab.origamizer.folded_form import ISOMETRY_TOL, MERGE_REL, MIRROR_REL, flat_classes
+
+    side = 0.01  # the faces' shortest sides are about this long; the sheet is 20 wide
+    assert MIRROR_REL == ISOMETRY_TOL and offset < MERGE_REL * 20.0
+    assert (offset / side < MIRROR_REL) == merged
+    V = np.array([[0.0, 0.0], [0.0, side], [-side, 0.5 * side], [side, 0.5 * side + offset], [0.0, 20.0]])
+    faces = [[0, 1, 2], [1, 0, 3]]  # mirror images across the valley 0-1, but for the offset
+    edges = np.array([[0, 1], [1, 2], [2, 0], [0, 3], [3, 1], [1, 4]])
+    cp = CreasePattern(vertices=V, edges=edges, assignment=["V", "B", "B", "B", "B", "B"],
+                       fold_angle=[180.0, 0, 0, 0, 0, 0], faces=faces, face_kind=["vertex-tuck"] * 2,
+                       face_element=[0, 0], creator="test")
+    cls = flat_classes(cp, np.zeros(len(V), dtype=bool))
+    assert (cls[2] == cls[3]) == merged and cls[0] != cls[1]
+
+
 def test_fold_exact_recovers_an_exact_flap_from_a_perturbed_start():
     cp, mesh = flap_pattern(-150.0)
     start = CreasePattern(**{**cp.__dict__, "folded": cp.folded + np.array([[0, 0, 0]] * 3 + [[0.3, -0.2, -0.4]])})

@@ -131,7 +131,10 @@ CROSSING_ROUNDS = 4  # rounds of holding the points of tuck faces that cross a f
 SMALL_MARGINS = (3e-4, 1e-4, 3e-5, 1e-5, 3e-6)  # tried for a tuck that fails with MARGIN_REL (it lies closer to the surface)
 NEAR_REL = 1e-6  # sides shorter than this times the pattern size are closed at first (_short_sides_closed)
 MERGE_REL = 1e-7  # mirror corners closer than this times the pattern size are the same corner
-MIRROR_REL = 1e-3  # ... and than this times the shortest side of their faces
+# ... and than this times the shortest side of their faces: merging corners further apart would
+# stretch those faces by more than ISOMETRY_TOL (the 1280-face icosphere's nearly cocircular
+# vertex molecule puts a Voronoi vertex 4e-6 of such a side off an edge molecule's axis)
+MIRROR_REL = ISOMETRY_TOL
 BOUNDARY_TURNS = (0.5, -0.5, 1.0, -1.0)  # radians: turns tried for the fins on the disk's boundary
 FIN_TURNS = (0.45, -0.45, 0.9, -0.9)  # radians: turns tried for one or two fins next to a failed tuck
 MAX_FIN_CHOICES = 32  # turns of the fins next to a failed tuck tried at most (singles first)
@@ -184,7 +187,9 @@ def flat_classes(cp: CreasePattern, fixed: np.ndarray) -> np.ndarray:
     dist[~np.broadcast_to((B >= 0)[:, None], dist.shape)] = np.inf
     # each corner's mirror corner is the nearest, and near by the faces' sides too: a crimp can
     # put corners of one face closer than tol (the 1280-face icosphere's, 6e-6 mm apart, were all
-    # merged into one); true mirrors lie within 1e-6 of the shortest side, those within 1
+    # merged into one; those lie within 1 of the shortest side), and a corner whose mirror image
+    # is further than MIRROR_REL of it from the corner keeps its own position (its faces are not
+    # quite mirror images, so no folded form lays one exactly on the other)
     shortest = np.full(len(cp.faces), np.inf)
     np.minimum.at(shortest, face_of, np.linalg.norm(V[here] - V[there], axis=1))
     near = np.minimum(tol, MIRROR_REL * np.minimum(shortest[f1], shortest[f2]))

@@ -8,12 +8,14 @@ in bench_folded; this table is where the method still gives up.
 Fourteenth session, on a 2-core machine: approximate 13 of 13 shapes, 8 at the session's start
 (the capsules since the wider search grew to wider_trials; the icospheres and the uv sphere
 since the cut settings take the most curved vertices however little); exact 7 of 13, 4 at the
-start. The exact refusals: the cones' and the coarse hull's apex tucks on the cut stay stretched
-(by 6e-5 to 7e-5: a local minimum, not the step budget); the 12-sided cone and the 72-face
-capsule leave a tuck point outside the solid; the twice-split box is coarse for its thickness
-(its tuck at vertex 4 stays stretched by 4e-4); the 1280-face icosphere's crease pattern has two
-mirror faces 3.8e-6 apart in length (not from voronoi.EXACT_REL: at 1e-7 the same), more than
-the 1e-6 a folded form may stretch. The uv sphere folds in about 56 s.
+start. Fifteenth: exact 8 of 13, the 1280-face icosphere too (72 s): its nearly cocircular
+vertex molecule put a Voronoi vertex 4e-6 of the faces' sides off an edge molecule's axis, and
+flat_classes merged those faces' corners with their not quite mirror images (now only within
+MIRROR_REL = ISOMETRY_TOL of the shortest side). The exact refusals: the cones' and the coarse
+hull's apex tucks on the cut stay stretched (by 6e-5 to 7e-5: a local minimum, not the step
+budget); the 12-sided cone and the 72-face capsule leave a tuck point outside the solid; the
+twice-split box is coarse for its thickness (its tuck at vertex 4 stays stretched by 4e-4). The
+uv sphere folds in 56 to 85 s.
 
 Run: /tmp/venv/bin/python tests/bench/bench_shapes.py [--approximate] [shape names...]   (not
 collected by CI; all shapes with --fold exact take about 10 minutes).
