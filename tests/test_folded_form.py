@@ -518,6 +518,19 @@ def test_the_fin_turns_tried_side_by_side_give_the_first_that_folds(folds, worke
     assert (found is None) if expected is None else found.tolist() == [expected]
 
 
+@pytest.mark.parametrize("points, count", [(69, 32), (207, 15), (337, 9), (5000, 4)])
+def test_a_large_tuck_tries_fewer_fin_turns(points, count):
+    """Each fin turn solves the whole tuck again: a tuck of many points tries fewer of them
+    (FIN_CHOICE_POINTS / points, at least MIN_FIN_CHOICES, at most MAX_FIN_CHOICES), the single
+    turns first, in the same order whatever the count."""
+    from origamifab.origamizer.folded_form import FIN_TURNS, MAX_FIN_CHOICES, _fin_choices
+
+    fins = [(0, 1), (1, 2), (2, 3), (3, 4)]
+    every = _fin_choices(fins, 1)
+    assert len(every) == MAX_FIN_CHOICES and every[:len(FIN_TURNS)] == [{fins[0]: t} for t in FIN_TURNS]
+    assert _fin_choices(fins, points) == every[:count]
+
+
 def test_a_tuck_that_levenberg_marquardt_folds_flat_folds_from_a_restart(monkeypatch):
     """A height field whose tuck at corner vertex 2 Levenberg-Marquardt, within 3000 steps,
     drives into a local minimum from every start it has (crimps folded fully back, stretched by

@@ -137,7 +137,11 @@ MERGE_REL = 1e-7  # mirror corners closer than this times the pattern size are t
 MIRROR_REL = ISOMETRY_TOL
 BOUNDARY_TURNS = (0.5, -0.5, 1.0, -1.0)  # radians: turns tried for the fins on the disk's boundary
 FIN_TURNS = (0.45, -0.45, 0.9, -0.9)  # radians: turns tried for one or two fins next to a failed tuck
-MAX_FIN_CHOICES = 32  # turns of the fins next to a failed tuck tried at most (singles first)
+MAX_FIN_CHOICES = 32  # turns of the fins next to a failed tuck tried at most (singles first) ...
+# ... and at most this many divided by its points (at least MIN_FIN_CHOICES): each choice solves the
+# whole tuck again, a few seconds for the 337 points of a saddle split 2 x 2, whose 64 choices took
+# 170 s of a refusal; the bunny's tucks that fins rescue have 69 to 207 points
+FIN_CHOICE_POINTS, MIN_FIN_CHOICES = 3200, 4
 TURN_ITER = 3000  # Levenberg-Marquardt steps for a tuck with its fins turned
 WORKERS = min(4, os.cpu_count() or 1)  # threads for the groups' first attempts (the solver releases the GIL)
 LOOKAHEAD = 2  # groups started ahead of the one fold_exact is at, per thread
@@ -488,12 +492,14 @@ def _fins_of(part: np.ndarray, pairs: np.ndarray, fin_key: dict[int, tuple[int, 
     return sorted({fin_key[c] for c in pairs[touch].ravel().tolist() if c in fin_key})
 
 
-def _fin_choices(fins: list[tuple[int, int]]) -> list[dict[tuple[int, int], float]]:
-    """Turns to try for the fins next to a failed tuck: each fin alone by each of FIN_TURNS, then
-    each pair of them by each pair of turns, at most MAX_FIN_CHOICES in all."""
+def _fin_choices(fins: list[tuple[int, int]], points: int) -> list[dict[tuple[int, int], float]]:
+    """Turns to try for the fins next to a failed tuck of `points` points: each fin alone by each
+    of FIN_TURNS, then each pair of them by each pair of turns, at most MAX_FIN_CHOICES in all,
+    and fewer for a large tuck (FIN_CHOICE_POINTS)."""
     singles = [{f: t} for f in fins for t in FIN_TURNS]
     pairs = [dict(zip(two, turns)) for two in combinations(fins, 2) for turns in product(FIN_TURNS, repeat=2)]
-    return (singles + pairs)[:MAX_FIN_CHOICES]
+    count = min(MAX_FIN_CHOICES, max(MIN_FIN_CHOICES, FIN_CHOICE_POINTS // max(points, 1)))
+    return (singles + pairs)[:count]
 
 
 def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], pairs: np.ndarray,
@@ -792,7 +798,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
                 Y2 = None
                 for level, held in [(2, levels[2]), (0, behind)]:
                     Y2 = _turned_fins(Y, part, parts, uniq, target, held, saddle, surface, tol, max_iter, cp, mesh, cls,
-                                      on_mesh, Xc, fins, _fin_choices(_fins_of(part, uniq, fin_key)))
+                                      on_mesh, Xc, fins, _fin_choices(_fins_of(part, uniq, fin_key), len(part)))
                     if Y2 is not None:
                         kept[part] = level
                         break
