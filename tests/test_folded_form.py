@@ -995,3 +995,18 @@ def test_the_preview_of_a_closed_exact_fold_draws_only_the_surface_facing_the_vi
     everything = folded_polygons(out, basis)[0]
     shown = folded_polygons(out, basis, hidden_tucks=True)[0]
     assert len(everything) == len(out.faces) and len(shown) == int(facing.sum()) == 3  # a cube shows 3 faces
+
+
+def test_a_failure_on_a_diagonal_molecule_names_it_so():
+    """An edge molecule on the diagonal of a mesh face split into triangles (a non-planar quad of
+    the saddle) has no mesh edge (element -1): a failure there says so, not "mesh edge -1"."""
+    from origamifab.origamizer.folded_form import _molecule
+    from origamifab.pattern.verify_folded import _where_face
+
+    V = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
+    cp = CreasePattern(vertices=V, edges=np.array([[0, 1], [1, 2], [2, 0], [1, 3], [3, 2]]),
+                       assignment=["B"] * 5, fold_angle=[0.0] * 5, faces=[[0, 1, 2], [1, 3, 2]],
+                       face_kind=["edge-tuck", "edge-tuck"], face_element=[-1, 7], creator="test")
+    assert _molecule(cp, 0) == "edge molecule of a diagonal of a split mesh face"
+    assert _where_face(cp, 0) == "face 0 (edge-tuck, a diagonal of a split mesh face)"
+    assert _molecule(cp, 1) == "edge molecule of mesh edge 7" and _where_face(cp, 1) == "face 1 (edge-tuck, mesh edge 7)"

@@ -227,6 +227,8 @@ def _snap_surface(cp: CreasePattern, mesh: PolyMesh, X: np.ndarray, fixed: np.nd
 
 def _molecule(cp: CreasePattern, f: int) -> str:
     kind, el = cp.face_kind[f], cp.face_element[f]
+    if kind == "edge-tuck" and el < 0:  # on a diagonal of a face split into triangles (molecules.py)
+        return "edge molecule of a diagonal of a split mesh face"
     return {"surface": f"surface face (mesh face {el})", "edge-tuck": f"edge molecule of mesh edge {el}",
             "vertex-tuck": f"vertex molecule of mesh vertex {el}"}.get(kind, f"face {f}")
 

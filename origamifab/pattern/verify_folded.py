@@ -333,6 +333,8 @@ def is_closed(mesh: PolyMesh) -> bool:
 def _where_face(cp: CreasePattern, f: int) -> str:
     kind = cp.face_kind[f] if cp.face_kind else "face"
     el = cp.face_element[f] if cp.face_element else -1
+    if kind == "edge-tuck" and el is not None and el < 0:  # the molecule of a face's triangulation diagonal
+        return f"face {f} ({kind}, a diagonal of a split mesh face)"
     what = {"surface": "mesh face", "edge-tuck": "mesh edge", "vertex-tuck": "mesh vertex"}.get(kind, "element")
     return f"face {f} ({kind}, {what} {el})"
 
