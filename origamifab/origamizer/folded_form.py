@@ -12,6 +12,9 @@ Method, from the crease pattern and the mesh only:
   are mirror images and each corner coincides with its mirror corner. Those corners are merged
   into one unknown (union-find over the reflections). Solving with them apart is singular at the
   solution (a flat fold is a bifurcation point of the distance equations: Gauss-Newton crawls).
+  Only true mirrors merge: a corner's reflection within MIRROR_REL of the faces' shortest side
+  (a nearly cocircular vertex molecule can leave faces beside a valley that are mirror images
+  only to 4e-6 of that side; merged, they would stay stretched by as much).
 - Equations: for every face every pair of corners (sides and diagonals) keeps its length on the
   sheet: r = (|X_a - X_b| - d_ab) / d_ab, a sparse system in the free points' coordinates.
 - Tucks behind the surface: every point of an edge tuck stays behind the planes of the faces on
@@ -59,7 +62,8 @@ Method, from the crease pattern and the mesh only:
   fin next to it, or two, turned about its edge by FIN_TURNS (a fin between two faces only as
   far as it stays behind both; the turns that keep the fins behind the fans at their ends tried
   first), the tucks at the fins' other ends solved again (the bunny's vertex 29: a point of a
-  thin split fin's end in front of a face); then fold_exact
+  thin split fin's end in front of a face; fewer turns for a tuck of many points, each turn
+  solving it again: FIN_CHOICE_POINTS); then fold_exact
   stops with a DesignError
   naming that vertex tuck (keep_going: after trying all, with how many failed).
 - Sides shorter than NEAR_REL of the pattern (the valley between the two Voronoi vertices of
@@ -140,7 +144,7 @@ FIN_TURNS = (0.45, -0.45, 0.9, -0.9)  # radians: turns tried for one or two fins
 MAX_FIN_CHOICES = 32  # turns of the fins next to a failed tuck tried at most (singles first) ...
 # ... and at most this many divided by its points (at least MIN_FIN_CHOICES): each choice solves the
 # whole tuck again, a few seconds for the 337 points of a saddle split 2 x 2, whose 64 choices took
-# 170 s of a refusal; the bunny's tucks that fins rescue have 69 to 207 points
+# 170 s of a refusal; the bunny's tuck that they rescue has 89 points (its ninth choice folds)
 FIN_CHOICE_POINTS, MIN_FIN_CHOICES = 3200, 4
 TURN_ITER = 3000  # Levenberg-Marquardt steps for a tuck with its fins turned
 WORKERS = min(4, os.cpu_count() or 1)  # threads for the groups' first attempts (the solver releases the GIL)
