@@ -518,7 +518,7 @@ def test_the_fin_turns_tried_side_by_side_give_the_first_that_folds(folds, worke
     assert (found is None) if expected is None else found.tolist() == [expected]
 
 
-@pytest.mark.parametrize("points, count", [(69, 32), (207, 15), (337, 9), (5000, 4)])
+@pytest.mark.parametrize("points, count", [(89, 32), (137, 32), (207, 23), (337, 14), (5000, 4)])
 def test_a_large_tuck_tries_fewer_fin_turns(points, count):
     """Each fin turn solves the whole tuck again: a tuck of many points tries fewer of them
     (FIN_CHOICE_POINTS / points, at least MIN_FIN_CHOICES, at most MAX_FIN_CHOICES), the single

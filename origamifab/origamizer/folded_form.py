@@ -144,8 +144,9 @@ FIN_TURNS = (0.45, -0.45, 0.9, -0.9)  # radians: turns tried for one or two fins
 MAX_FIN_CHOICES = 32  # turns of the fins next to a failed tuck tried at most (singles first) ...
 # ... and at most this many divided by its points (at least MIN_FIN_CHOICES): each choice solves the
 # whole tuck again, a few seconds for the 337 points of a saddle split 2 x 2, whose 64 choices took
-# 170 s of a refusal; the bunny's tuck that they rescue has 89 points (its ninth choice folds)
-FIN_CHOICE_POINTS, MIN_FIN_CHOICES = 3200, 4
+# 170 s of a refusal; the tucks they rescue: the bunny's of 89 points (its 9th choice folds), the
+# 40-point random hull's (bench_shapes) of 137 (its 27th: at 3200 here it was refused)
+FIN_CHOICE_POINTS, MIN_FIN_CHOICES = 4800, 4
 TURN_ITER = 3000  # Levenberg-Marquardt steps for a tuck with its fins turned
 WORKERS = min(4, os.cpu_count() or 1)  # threads for the groups' first attempts (the solver releases the GIL)
 LOOKAHEAD = 2  # groups started ahead of the one fold_exact is at, per thread
