@@ -116,13 +116,13 @@ import numpy as np
 
 from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
-from ..pattern.crease_pattern import CreasePattern, face_corners
+from ..pattern.crease_pattern import CreasePattern, SideFaces, element_name, face_corners
 from ..pattern.verify_folded import (KnownWindings, check_angles, check_crossing, check_inside, check_isometry,
                                      check_surface, face_pairs, fully_flat_vertices, is_closed, signed_fold_angles)
 from .fins import Fins
 from .lm_solver import MAX_ITER, TOL, HalfSpaces, dogleg_lengths, levenberg_marquardt
-from .tuck_bounds import (MARGIN_REL, ScaledSurface, TuckTriangles, outside_half_spaces, sector_half_spaces,
-                          surface_mask, tuck_half_spaces)
+from .tuck_bounds import (MARGIN_REL, ScaledSurface, TuckTriangles, distinct_pairs, outside_half_spaces,
+                          sector_half_spaces, surface_mask, tuck_half_spaces)
 
 POLISH_TOL, POLISH_ITER = 1e-10, 100  # then every group is polished to this, in at most so many steps
 START_TOL = 1e-2  # the first solve (lengths alone) only needs to get this close
@@ -168,14 +168,7 @@ def flat_classes(cp: CreasePattern, fixed: np.ndarray) -> np.ndarray:
     parent = np.arange(n)
     fc = face_corners(cp.faces)
     here, there, face_of = fc.vertex, fc.following, fc.face
-    order = np.argsort(here * n + there, kind="stable")
-    keys = (here * n + there)[order]
-
-    def left_of(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """The face left of each side a -> b (the last such face), -1 where none is."""
-        k = np.searchsorted(keys, a * n + b, side="right") - 1
-        found = (k >= 0) & (keys[np.maximum(k, 0)] == a * n + b)
-        return np.where(found, face_of[order[np.maximum(k, 0)]], -1)
+    left_of = SideFaces.of(fc, n).left_of
 
     angle = np.asarray(cp.fold_angle, dtype=np.float64)
     flat = np.flatnonzero((np.array(cp.assignment, dtype=object) == "V") & (np.abs(angle - 180.0) < 1e-9))
@@ -232,10 +225,8 @@ def _snap_surface(cp: CreasePattern, mesh: PolyMesh, X: np.ndarray, fixed: np.nd
 
 def _molecule(cp: CreasePattern, f: int) -> str:
     kind, el = cp.face_kind[f], cp.face_element[f]
-    if kind == "edge-tuck" and el < 0:  # on a diagonal of a face split into triangles (molecules.py)
-        return "edge molecule of a diagonal of a split mesh face"
-    return {"surface": f"surface face (mesh face {el})", "edge-tuck": f"edge molecule of mesh edge {el}",
-            "vertex-tuck": f"vertex molecule of mesh vertex {el}"}.get(kind, f"face {f}")
+    what = {"surface": "surface face ({})", "edge-tuck": "edge molecule of {}", "vertex-tuck": "vertex molecule of {}"}
+    return what[kind].format(element_name(kind, el)) if kind in what else f"face {f}"
 
 
 FLAT_DEG = 1e-4  # a fold within this of +-180 degrees is flat; within this of 0, unfolded
@@ -397,10 +388,8 @@ def _equations(classes: np.ndarray, on_mesh: np.ndarray, pairs: np.ndarray,
     slightly, and the target is the mean of their lengths."""
     ends = np.sort(classes[pairs], axis=1)
     keep = ~(on_mesh[ends[:, 0]] & on_mesh[ends[:, 1]]) & (ends[:, 0] != ends[:, 1])
-    n = len(classes)
-    keys, inverse = np.unique(ends[keep, 0] * n + ends[keep, 1], return_inverse=True)  # rows in order
-    uniq = np.column_stack([keys // n, keys % n])
-    return uniq, np.bincount(inverse.ravel(), weights=d[keep]) / np.bincount(inverse.ravel())
+    uniq, inverse = distinct_pairs(ends[keep])
+    return uniq, np.bincount(inverse, weights=d[keep]) / np.bincount(inverse)
 
 
 def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray, behind: HalfSpaces,

@@ -229,18 +229,20 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_
         ends = _pairs(cones, point, nearer)
 
     def rows(chosen: np.ndarray) -> HalfSpaces:
-        arr = _distinct(chosen)
+        arr = distinct_pairs(chosen)[0]
         return HalfSpaces(arr[:, 0], normals[arr[:, 1]], offsets[arr[:, 1]] - margin_rel * scale, scale)
 
-    return rows(pairs), _distinct(saddle), rows(cone), rows(ends)
+    return rows(pairs), distinct_pairs(saddle)[0], rows(cone), rows(ends)
 
 
-def _distinct(rows: np.ndarray) -> np.ndarray:
-    """The distinct (a, b) rows of `rows` (numbers >= 0), in order (a, then b)."""
+def distinct_pairs(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct (a, b) rows of `rows` (numbers >= 0) in order (a, then b), and the place
+    of every row among them (np.unique(rows, axis=0, return_inverse=True), by integer keys:
+    several times faster)."""
     rows = np.asarray(rows, dtype=np.int64).reshape(-1, 2)
     width = int(rows[:, 1].max(initial=0)) + 1
-    keys = np.unique(rows[:, 0] * width + rows[:, 1])
-    return np.column_stack([keys // width, keys % width])
+    keys, inverse = np.unique(rows[:, 0] * width + rows[:, 1], return_inverse=True)
+    return np.column_stack([keys // width, keys % width]), inverse.ravel()
 
 
 def _pairs(lists: FaceCorners, c: np.ndarray, key: np.ndarray) -> np.ndarray:

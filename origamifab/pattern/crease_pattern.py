@@ -47,6 +47,41 @@ def face_corners(faces: list[list[int]]) -> FaceCorners:
     return FaceCorners(size, first, vertex, np.repeat(np.arange(len(faces)), size), position, following)
 
 
+@dataclass(frozen=True)
+class SideFaces:
+    """The face left of every directed side a -> b of a list of faces (the side's face, for a
+    counter-clockwise face), looked up by the key a * n + b: the first such face in order."""
+
+    n: int
+    keys: np.ndarray  # sorted
+    face: np.ndarray  # the face of each key
+
+    @staticmethod
+    def of(fc: FaceCorners, n: int) -> "SideFaces":
+        """From face_corners' arrays; n: more than every vertex index the lookups name."""
+        n = max(n, int(fc.vertex.max(initial=-1)) + 1)
+        keys = fc.vertex * n + fc.following
+        order = np.argsort(keys, kind="stable")
+        return SideFaces(n, keys[order], fc.face[order])
+
+    def left_of(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """The face left of each side a -> b, -1 where none is."""
+        if not len(self.keys):
+            return np.full(len(a), -1, dtype=np.int64)
+        want = a * self.n + b
+        k = np.minimum(np.searchsorted(self.keys, want), len(self.keys) - 1)
+        return np.where(self.keys[k] == want, self.face[k], -1)
+
+
+def element_name(kind: str | None, element) -> str:
+    """What a face's mesh element is, for messages: "mesh edge 7", or for the edge molecule of a
+    face's triangulation diagonal (element -1, molecules.py) "a diagonal of a split mesh face"."""
+    if kind == "edge-tuck" and element is not None and element < 0:
+        return "a diagonal of a split mesh face"
+    what = {"surface": "mesh face", "edge-tuck": "mesh edge", "vertex-tuck": "mesh vertex"}.get(kind, "element")
+    return f"{what} {element}"
+
+
 @dataclass
 class CreasePattern:
     """A planar crease pattern, optionally with its folded form and origamifab metadata."""

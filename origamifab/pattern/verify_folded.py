@@ -32,7 +32,7 @@ import numpy as np
 from numba import njit
 
 from ..mesh.polymesh import PolyMesh
-from .crease_pattern import CreasePattern, face_corners
+from .crease_pattern import CreasePattern, SideFaces, element_name, face_corners
 
 REL_TOL = 1e-6  # lengths, relative
 ANGLE_TOL_DEG = 1e-4  # fold angles, degrees
@@ -118,28 +118,8 @@ def signed_fold_angles(edges: np.ndarray, faces: list[list[int]], X: np.ndarray)
     in f1's counter-clockwise order) and f2 on its right: atan2(-(n1 x n2).e, n1.n2)."""
     n = face_normals(faces, X)
     e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
-    # the face on the left of every directed side a -> b, looked up by the key a * N + b
-    tails, heads, owner = [], [], []
-    for k, fs, F in faces_by_size(faces):
-        tails.append(F.ravel())
-        heads.append(np.roll(F, -1, axis=1).ravel())
-        owner.append(np.repeat(fs, k))
     N = int(max(len(X), int(e.max()) + 1 if len(e) else 0))
-    if tails:
-        keys = np.concatenate(tails) * N + np.concatenate(heads)
-        owner_all = np.concatenate(owner)
-        order = np.argsort(keys, kind="stable")
-        keys, owner_all = keys[order], owner_all[order]
-    else:
-        keys = owner_all = np.zeros(0, dtype=np.int64)
-
-    def left_of(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-        if not len(keys):
-            return np.full(len(u), -1, dtype=np.int64)
-        want = u * N + v
-        k = np.minimum(np.searchsorted(keys, want), len(keys) - 1)
-        return np.where(keys[k] == want, owner_all[k], -1)
-
+    left_of = SideFaces.of(face_corners(faces), N).left_of
     f1, f2 = left_of(e[:, 0], e[:, 1]), left_of(e[:, 1], e[:, 0])
     both = (f1 >= 0) & (f2 >= 0)
     out = np.zeros(len(e))
@@ -333,10 +313,7 @@ def is_closed(mesh: PolyMesh) -> bool:
 def _where_face(cp: CreasePattern, f: int) -> str:
     kind = cp.face_kind[f] if cp.face_kind else "face"
     el = cp.face_element[f] if cp.face_element else -1
-    if kind == "edge-tuck" and el is not None and el < 0:  # the molecule of a face's triangulation diagonal
-        return f"face {f} ({kind}, a diagonal of a split mesh face)"
-    what = {"surface": "mesh face", "edge-tuck": "mesh edge", "vertex-tuck": "mesh vertex"}.get(kind, "element")
-    return f"face {f} ({kind}, {what} {el})"
+    return f"face {f} ({kind}, {element_name(kind, el)})"
 
 
 def check_isometry(cp: CreasePattern, X: np.ndarray, rel_tol: float = REL_TOL,
