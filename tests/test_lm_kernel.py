@@ -1,6 +1,6 @@
 """The compiled banded Cholesky solve of lm_kernel (the Levenberg-Marquardt steps of the folded
-form): it solves every symmetric positive definite banded system as a dense solve does, and
-refuses one that is not positive definite."""
+form): it solves every symmetric positive definite banded system as a dense solve does, within
+its band or within a narrower envelope, and refuses one that is not positive definite."""
 
 from __future__ import annotations
 
@@ -21,6 +21,10 @@ def _banded(A: np.ndarray, band: int) -> np.ndarray:
     return ab
 
 
+def _whole_band(n: int, band: int) -> np.ndarray:
+    return np.maximum(np.arange(n) - band, 0)
+
+
 @settings(max_examples=60, deadline=None)
 @given(st.integers(1, 40), st.integers(0, 12), st.integers(0, 2**32 - 1))
 def test_the_banded_cholesky_solve_agrees_with_a_dense_solve(n, band, seed):
@@ -32,12 +36,36 @@ def test_the_banded_cholesky_solve_agrees_with_a_dense_solve(n, band, seed):
     A = B.T @ B  # symmetric positive definite, within the band
     b = rng.normal(size=n)
     x = b.copy()
-    assert _banded_cholesky_solve(_banded(A, band), x, band, np.empty(band + 1))
+    assert _banded_cholesky_solve(_banded(A, band), x, band, _whole_band(n, band), np.empty(band + 1))
+    expected = np.linalg.solve(A, b)
+    assert np.allclose(x, expected, rtol=1e-8, atol=1e-8 * np.abs(expected).max())
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 40), st.integers(0, 12), st.integers(0, 2**32 - 1))
+def test_within_an_envelope_the_solve_is_the_whole_bands_to_the_last_bit(n, band, seed):
+    """A matrix whose column j is zero above row top[j] (an envelope inside the band, as a
+    group's in reverse Cuthill-McKee order): its envelope's solve agrees with a dense solve and,
+    bit for bit, with the whole band's (the factor too)."""
+    band = min(band, n - 1)
+    rng = np.random.default_rng(seed)
+    top = np.minimum(np.arange(n), _whole_band(n, band) + rng.integers(0, band + 1, size=n))
+    B = rng.normal(size=(n, n)) * (np.arange(n)[:, None] >= top[None, :]) * (np.arange(n)[:, None] <= np.arange(n))
+    B[np.diag_indices(n)] = 1.0 + np.abs(B.diagonal())  # upper triangular within the envelope
+    A = B.T @ B  # its envelope: column j from min(top[i] for the rows i <= j that reach it)
+    top = np.array([int(np.flatnonzero(A[:, j])[0]) for j in range(n)])
+    b = rng.normal(size=n)
+    x, whole = b.copy(), b.copy()
+    factor, whole_factor = _banded(A, band), _banded(A, band)
+    assert _banded_cholesky_solve(factor, x, band, top, np.empty(band + 1))
+    assert _banded_cholesky_solve(whole_factor, whole, band, _whole_band(n, band), np.empty(band + 1))
+    assert np.array_equal(x, whole) and np.array_equal(factor, whole_factor)
     expected = np.linalg.solve(A, b)
     assert np.allclose(x, expected, rtol=1e-8, atol=1e-8 * np.abs(expected).max())
 
 
 def test_a_matrix_that_is_not_positive_definite_is_refused():
     A = np.array([[1.0, 2.0, 0.0], [2.0, 1.0, 0.5], [0.0, 0.5, 3.0]])  # eigenvalue -1 in the first two
-    assert not _banded_cholesky_solve(_banded(A, 1), np.ones(3), 1, np.empty(2))
-    assert not _banded_cholesky_solve(_banded(np.diag([1.0, np.nan]), 0), np.ones(2), 0, np.empty(1))
+    assert not _banded_cholesky_solve(_banded(A, 1), np.ones(3), 1, _whole_band(3, 1), np.empty(2))
+    assert not _banded_cholesky_solve(_banded(np.diag([1.0, np.nan]), 0), np.ones(2), 0, _whole_band(2, 0),
+                                    np.empty(1))

@@ -111,12 +111,15 @@ def _predicted_square(col, first, second, d, D, L, hs_point, hs_normal, r, step)
 
 
 @njit(cache=True, nogil=True)
-def _banded_cholesky_solve(ab, x, band, row) -> bool:
+def _banded_cholesky_solve(ab, x, band, top, row) -> bool:
     """Solve A x = b in place (x holds b), A symmetric positive definite in ab's banded form
     (_normal_equations), which is overwritten by its Cholesky factor U (A = U^T U,
-    ab[j, band + i - j] = U[i, j]); False where A is not positive definite. Right-looking, as
-    LAPACK's dpbtf2: row j of U (into `row`, at least band long), then the rank-one update of
-    the block after it, whose columns are contiguous here. (The update indexes the flat array
+    ab[j, band + i - j] = U[i, j]); False where A is not positive definite. Column j of A is
+    zero above row top[j] (its envelope, at least j - band), and so is U's: the work is that of
+    the envelope (a group in reverse Cuthill-McKee order: a quarter of its band's), each entry
+    computed in the same order as over the whole band. Right-looking, as LAPACK's dpbtf2: row
+    j of U (into `row`, at least band long), then the rank-one update of the columns after it
+    whose envelope reaches row j, each contiguous here. (The update indexes the flat array
     with unsigned integers: numba then drops its negative-index test, and the loop
     vectorises, 2.7 x faster.)"""
     n, width = ab.shape
@@ -134,22 +137,22 @@ def _banded_cholesky_solve(ab, x, band, row) -> bool:
             ab[c, band + j - c] = row[q]
         for q in range(count):
             c = j + 1 + q
+            if top[c] > j:  # U[j, c] is zero: nothing to update
+                continue
             u = row[q]
             start = np.uint64(c * width + band + j + 1 - c)  # ab[c, band + j + 1 - c]: U[j + 1, c]
             for p in range(np.uint64(q + 1)):
                 flat[start + p] -= u * row[p]
     for j in range(n):  # U^T y = b: y_j = (b_j - U[:j, j] . y[:j]) / U[j, j]
-        top = max(0, j - band)
         start = np.uint64(j * width + band - j)  # ab[j, band + k - j] at start + k
         s = x[j]
-        for k in range(np.uint64(top), np.uint64(j)):
+        for k in range(np.uint64(top[j]), np.uint64(j)):
             s -= flat[start + k] * x[k]
         x[j] = s / ab[j, band]
     for j in range(n - 1, -1, -1):  # U x = y, by columns: x_j, then y[:j] -= U[:j, j] x_j
         x[j] /= ab[j, band]
-        top = max(0, j - band)
         start = np.uint64(j * width + band - j)
-        for k in range(np.uint64(top), np.uint64(j)):
+        for k in range(np.uint64(top[j]), np.uint64(j)):
             x[k] -= flat[start + k] * x[j]
     return True
 
@@ -161,7 +164,7 @@ def _mean_or_one(values) -> float:
 
 
 @njit(cache=True, nogil=True)
-def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, band, tol, max_iter, far):
+def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, band, top, tol, max_iter, far):
     """Levenberg-Marquardt from X on the points with col >= 0 (their unknowns 3 col .. 3 col + 2):
     return (X, residuals: the lengths' then the half-spaces'). The damping is lam times the mean
     of J^T J's diagonal, or, once the solve crawls or from the start where `far` (a start far
@@ -207,7 +210,7 @@ def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, ban
                 damped[j, band] += lam * diagonal
         for j in range(n):
             step[j] = -g[j]
-        if not _banded_cholesky_solve(damped, step, band, row):
+        if not _banded_cholesky_solve(damped, step, band, top, row):
             break  # not positive definite: no step
         Y[:] = X
         for p in range(len(col)):

@@ -56,10 +56,12 @@ class _Jacobian:
         return J
 
 
-def _band_order(P: np.ndarray, free: np.ndarray, n_points: int) -> tuple[np.ndarray, int]:
-    """The free points in reverse Cuthill-McKee order of the bars between them, and the
-    bandwidth of J^T J's unknowns in that order (three per point). A tuck group is a strip of
-    faces, so the band is narrow (the bunny's groups of up to 313 points: at most 21 points)."""
+def _band_order(P: np.ndarray, free: np.ndarray, n_points: int) -> tuple[np.ndarray, int, np.ndarray]:
+    """The free points in reverse Cuthill-McKee order of the bars between them, the bandwidth
+    of J^T J's unknowns in that order (three per point), and each unknown's envelope: the first
+    unknown it shares a bar with (or its point's first). A tuck group is a strip of faces, so the
+    band is narrow (the bunny's groups of up to 313 points: at most 21 points) and the envelope
+    narrower (its squared widths a quarter of the band's)."""
     import scipy.sparse as sp
     from scipy.sparse.csgraph import reverse_cuthill_mckee
 
@@ -71,8 +73,11 @@ def _band_order(P: np.ndarray, free: np.ndarray, n_points: int) -> tuple[np.ndar
     order = reverse_cuthill_mckee(graph + graph.T, symmetric_mode=True)
     position = np.empty(len(free), dtype=np.int64)
     position[order] = np.arange(len(free))
-    width = int(np.abs(position[ends[:, 0]] - position[ends[:, 1]]).max(initial=0))
-    return free[order], 3 * width + 2
+    low, high = np.sort(position[ends], axis=1).T
+    width = int((high - low).max(initial=0))
+    first = np.arange(len(free))
+    np.minimum.at(first, high, low)
+    return free[order], 3 * width + 2, np.repeat(3 * first, 3)
 
 
 @dataclass(frozen=True)
@@ -144,7 +149,7 @@ def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.n
                          max_iter: int, behind: HalfSpaces, far: bool) -> tuple[np.ndarray, np.ndarray]:
     """levenberg_marquardt on the points it names only: the unknowns in band order, then the
     compiled steps (lm_kernel.solve)."""
-    free, band = _band_order(P, free, len(X))
+    free, band, top = _band_order(P, free, len(X))
     col = -np.ones(len(X), dtype=np.int64)
     col[free] = np.arange(len(free))
     hs = np.flatnonzero(col[behind.point] >= 0)
@@ -152,7 +157,7 @@ def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.n
     X, r = solve(np.ascontiguousarray(X, dtype=np.float64), col, np.ascontiguousarray(P[:, 0]),
                  np.ascontiguousarray(P[:, 1]), np.asarray(d, dtype=np.float64), behind.point[hs],
                  np.ascontiguousarray(behind.normal[hs], dtype=np.float64), behind.offset[hs].astype(np.float64),
-                 float(behind.scale), band, float(tol), int(max_iter), far)
+                 float(behind.scale), band, top, float(tol), int(max_iter), far)
     return X, r[: len(P)]
 
 
