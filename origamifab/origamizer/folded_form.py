@@ -149,7 +149,8 @@ MAX_FIN_CHOICES = 32  # turns of the fins next to a failed tuck tried at most (s
 FIN_CHOICE_POINTS, MIN_FIN_CHOICES = 4800, 4
 TURN_ITER = 3000  # Levenberg-Marquardt steps for a tuck with its fins turned
 WORKERS = min(4, os.cpu_count() or 1)  # threads for the groups' first attempts (the solver releases the GIL)
-LOOKAHEAD = 2  # groups started ahead of the one fold_exact is at, per thread
+LOOKAHEAD = 8  # groups started ahead of the one fold_exact is at, per thread (the threads keep busy
+# while fold_exact runs a group's fallbacks: the bunny's waits for results 4.8 -> 3.4 s, none made again)
 
 
 def _find(parent: np.ndarray, a: int) -> int:
