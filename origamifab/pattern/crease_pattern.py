@@ -103,7 +103,7 @@ class CreasePattern:
         self.vertices = np.asarray(self.vertices, dtype=np.float64).reshape(-1, 2)
         self.edges = np.asarray(self.edges, dtype=np.int64).reshape(-1, 2)
         self.fold_angle = np.asarray(self.fold_angle, dtype=np.float64).reshape(-1)
-        self.assignment = [str(a) for a in self.assignment]
+        self.assignment = list(map(str, self.assignment))
         if self.folded is not None:
             self.folded = np.asarray(self.folded, dtype=np.float64).reshape(-1, 3)
 

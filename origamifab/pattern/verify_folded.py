@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
+from itertools import chain
 from typing import Any
 
 import numpy as np
@@ -76,14 +77,15 @@ class FoldedResult:
 def faces_by_size(faces: list[list[int]], select: np.ndarray | None = None) -> list[tuple[int, np.ndarray, np.ndarray]]:
     """The faces (those `select` marks) grouped by their number of corners k, the sizes in the
     order they first come: [(k, the faces in order, their corners (faces, k))]."""
-    fc = face_corners(faces)
-    lengths, corners, starts = fc.size, fc.vertex, fc.first
     chosen = np.arange(len(faces)) if select is None else np.flatnonzero(select)
-    sizes, first = np.unique(lengths[chosen], return_index=True)
+    # only the chosen faces' corners (a sink trial asks for its few changed faces of 60k)
+    fc = face_corners(faces if select is None else [faces[f] for f in chosen.tolist()])
+    lengths, corners, starts = fc.size, fc.vertex, fc.first
+    sizes, first = np.unique(lengths, return_index=True)
     groups = []
     for k in sizes[np.argsort(first)].tolist():
-        fs = chosen[lengths[chosen] == k]
-        groups.append((k, fs, corners[starts[fs][:, None] + np.arange(k)]))
+        mine = lengths == k
+        groups.append((k, chosen[mine], corners[starts[mine][:, None] + np.arange(k)]))
     return groups
 
 
@@ -353,10 +355,10 @@ def check_surface(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, tol: float) 
 
 
 def tuck_vertices(cp: CreasePattern) -> np.ndarray:
+    """The vertices that are no corner of a surface face."""
     on_surface = np.zeros(len(cp.vertices), dtype=bool)
-    for f, kind in zip(cp.faces, cp.face_kind):
-        if kind == "surface":
-            on_surface[f] = True
+    surface = [f for f, kind in zip(cp.faces, cp.face_kind) if kind == "surface"]
+    on_surface[np.fromiter(chain.from_iterable(surface), dtype=np.int64)] = True
     return np.flatnonzero(~on_surface)
 
 
