@@ -41,7 +41,7 @@ Method, from the crease pattern and the mesh only:
   that solve triangulated, straight behind that face); that splits the problem into one small
   group of points per vertex tuck, each solved on its own by Levenberg-Marquardt (a group is a
   strip of faces: in reverse Cuthill-McKee order its normal equations are banded, solved by
-  banded Cholesky): first the lengths alone from
+  banded Cholesky within each column's envelope): first the lengths alone from
   crease's approximate form (to START_TOL), then with
   the half-spaces (to `tol`); these first attempts of the groups run WORKERS at a time, a few
   groups ahead (LOOKAHEAD; a group whose points or fins an earlier group's fallbacks moved is

@@ -1,6 +1,7 @@
 """The compiled inner loop of lm_solver.levenberg_marquardt (numba): the Levenberg-Marquardt
 steps on the distance equations of one group of points and its half-space rows, with the banded
-normal equations assembled row by row and solved by a banded Cholesky factorisation in place.
+normal equations assembled row by row and solved by a banded Cholesky factorisation in place,
+within each column's envelope.
 
 Place in the pipeline: lm_solver sets a solve up (the points it names, in their band order) and
 calls solve() here; nothing else calls it. A step of the bunny's groups costs a few microseconds

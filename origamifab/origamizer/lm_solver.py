@@ -1,7 +1,8 @@
 """Sparse least-squares solvers of the exact folded form (folded_form.fold_exact's inner loop):
 Levenberg-Marquardt on the distance equations of one group of points, with one-sided residuals
 for the half-spaces that hold tuck points behind the surface (a group is a strip of faces: in
-reverse Cuthill-McKee order its normal equations are banded, solved by banded Cholesky; its
+reverse Cuthill-McKee order its normal equations are banded, solved by a banded Cholesky that
+works within each column's envelope, a quarter of the band's work; its
 damping is lam times the mean of J^T J's diagonal, and Marquardt's scaling, the largest diagonal
 seen, once the solve crawls: the bunny's slowest groups crawled for 13k steps near flat folds,
 where that scaling takes a few hundred, while on others the scaling itself crawls; or from the
