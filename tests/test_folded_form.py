@@ -573,6 +573,27 @@ def test_a_generated_closed_box_folds_exactly_with_its_tucks_inside(tmp_path):
     result = verify_folded_file(tmp_path / "bar.fold", mesh)
     assert result.ok and result.check("isometry").worst <= 1e-6, result.summary()
     assert result.check("inside").ok and report["folded_form"]["sunk"] >= 1
+    assert report["folded_form"]["crimp_creases"] == 2  # the first crimps fold it
+
+
+def test_a_sharp_cone_folds_with_three_crimp_creases_a_flap(tmp_path):
+    """A hexagonal cone (trimesh's, height 1.5 over the unit circle; its apex on the cut): with
+    two crimp creases a flap its apex's tuck stays stretched (7e-5) in every layout tried, and
+    cannot hide behind the faces even with no margin; with three (crimp.FINE_FRACTIONS, design's
+    second try) it folds, and the written .fold passes every check from the file."""
+    import trimesh
+
+    from origamifab.mesh.load import load_mesh
+    from origamifab.origamizer.design import design
+
+    trimesh.creation.cone(radius=1.0, height=1.5, sections=6).export(tmp_path / "cone6.obj")
+    mesh = load_mesh(tmp_path / "cone6.obj")  # as the command loads it (the vertex order matters)
+    cp, report = design(mesh, fold="exact")
+    assert report["folded_form"]["crimp_creases"] == 3
+    write_fold(cp, tmp_path / "cone6.fold")
+    result = verify_folded_file(tmp_path / "cone6.fold", mesh)
+    assert result.ok and result.check("isometry").worst <= 1e-6, result.summary()
+    assert result.check("inside").ok and result.check("crossing").ok
 
 
 def test_a_generated_l_of_three_cubes_folds_exactly_with_its_tucks_inside(tmp_path):

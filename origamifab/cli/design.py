@@ -63,7 +63,8 @@ def summary_text(report: dict, outputs: list[str]) -> str:
     if folded["form"] == "exact":
         c12 = folded["conditions"]["12"]
         depth = ("ok" if not c12["violations"] else f"fails at {c12['violations']} ({c12['where']})")
-        lines.append(f"folded form: exact ({folded['edges_added']} crease edges added by crimps and "
+        crimps = "crimps" if folded.get("crimp_creases", 2) == 2 else f"crimps ({folded['crimp_creases']} a flap)"
+        lines.append(f"folded form: exact ({folded['edges_added']} crease edges added by {crimps} and "
                      f"{folded['sunk']} sink folds, solved in {t['fold'] * 1000:.0f} ms); "
                      f"(12) tuck depth slack {c12['min_slack']:.3g} {depth}")
         if folded.get("maekawa", {}).get("violations"):

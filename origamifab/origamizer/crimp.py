@@ -26,6 +26,9 @@ import numpy as np
 from ..pattern.crease_pattern import CreasePattern
 
 FRACTIONS = (1.0 / 3.0, 2.0 / 3.0)  # where the crimp creases split the flap's angle at its corner
+# design's second try where those do not fold (three creases a flap: the tucks at the apexes of
+# 6- and 12-sided cones and of a box of 192 triangles fold so, not with two)
+FINE_FRACTIONS = (0.25, 0.5, 0.75)
 END_GAP = 0.02  # no crimp crease meets its valley nearer an end than this fraction of it
 SAME_REL = 1e-6  # two points on a valley closer than this (x the sheet's size) are one point
 

@@ -93,20 +93,38 @@ def _fold_exactly(cp, mesh: PolyMesh):
     """The pattern with crimps, its exact folded form and sink folds, and the report's
     folded_form entry (with the fully flat vertices where Maekawa's theorem fails, which the
     signs of flat creases leave: pattern.verify_folded.check_maekawa); DesignError where it does
-    not fold exactly."""
+    not fold exactly. The crimps are first crimp.FRACTIONS (two creases a flap), and where that
+    does not fold, crimp.FINE_FRACTIONS (three: the tucks turn more freely, as the cones' apexes
+    and the twice split box need); where neither folds, the first one's DesignError."""
     from ..pattern.verify_folded import check_maekawa
+    from .crimp import FINE_FRACTIONS, FRACTIONS
+
+    first = None
+    for fractions in (FRACTIONS, FINE_FRACTIONS):
+        try:
+            out, sink = _crimped_and_folded(cp, mesh, fractions)
+            break
+        except DesignError as exc:
+            first = first or exc
+    else:
+        raise first
+    out = replace(out, extra={**out.extra, FOLDED_KEY: "exact"})
+    maekawa = check_maekawa(out)
+    return out, {"form": "exact", "edges_added": len(out.edges) - len(cp.edges), "sunk": sink["sunk"],
+                 "crimp_creases": len(fractions), "conditions": {"12": sink["12"]},
+                 "maekawa": {"violations": maekawa.violations, "where": maekawa.where}}
+
+
+def _crimped_and_folded(cp, mesh: PolyMesh, fractions: tuple[float, ...]):
+    """(the pattern with crimps at `fractions`, its exact folded form and sink folds, the sinks'
+    report), its tucks hidden; DesignError where it does not fold so."""
     from .crimp import add_crimps
     from .folded_form import check_hidden, fold_exact
     from .sink import sink_folds
 
-    n_creases = len(cp.edges)
-    out, sink = sink_folds(fold_exact(add_crimps(cp), mesh, hidden=False), mesh)
+    out, sink = sink_folds(fold_exact(add_crimps(cp, fractions), mesh, hidden=False), mesh)
     check_hidden(out, mesh)  # after the sinks, which hide tucks that reach through the surface
-    out = replace(out, extra={**out.extra, FOLDED_KEY: "exact"})
-    maekawa = check_maekawa(out)
-    return out, {"form": "exact", "edges_added": len(out.edges) - n_creases, "sunk": sink["sunk"],
-                 "conditions": {"12": sink["12"]},
-                 "maekawa": {"violations": maekawa.violations, "where": maekawa.where}}
+    return out, sink
 
 
 def _subdivided(mesh: PolyMesh, n: int, cuts: Iterable[object], cut_file: str | None) -> tuple[PolyMesh, list]:
