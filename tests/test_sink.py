@@ -89,16 +89,18 @@ def test_saddle_needs_no_sink(tmp_path):
 
 
 def _first_fold_fails(monkeypatch) -> list[int]:
-    """folded_form.fold_exact made to refuse its first pattern (naming mesh vertex 0) and fold the
-    others; the list it returns grows by one per call."""
+    """folded_form.fold_exact made to refuse the first layout's patterns (naming mesh vertex 0),
+    one for each of design's CRIMP_TRIES, and fold the others; the list it returns grows by one
+    per call."""
     from origamifab.errors import DesignError
     from origamifab.origamizer import folded_form
+    from origamifab.origamizer.design import CRIMP_TRIES
 
     real, calls = folded_form.fold_exact, []
 
     def first_fails(cp, mesh, *args, **kwargs):
         calls.append(len(cp.vertices))
-        if len(calls) == 1:
+        if len(calls) <= len(CRIMP_TRIES):
             raise DesignError("no exact folded form: the vertex molecule of mesh vertex 0 stays stretched")
         return real(cp, mesh, *args, **kwargs)
 
@@ -108,13 +110,15 @@ def _first_fold_fails(monkeypatch) -> list[int]:
 
 def test_a_layout_that_does_not_fold_gives_way_to_the_next(monkeypatch):
     """design(fold="exact") takes the layouts in efficiency order: where the most efficient one
-    has no exact folded form, the next one is folded, and the report says one was refused."""
-    from origamifab.origamizer.design import design
+    has no exact folded form (with any of its crimps), the next one is folded, and the report
+    says one was refused."""
+    from origamifab.origamizer.design import CRIMP_TRIES, design
 
     _, plain = design(EXAMPLES / "cube.obj")
     calls = _first_fold_fails(monkeypatch)
     _, report = design(EXAMPLES / "cube.obj", fold="exact")
-    assert len(calls) == 2 and report["folded_form"]["layouts_refused"] == 1
+    assert len(calls) == len(CRIMP_TRIES) + 1 and report["folded_form"]["layouts_refused"] == 1
+    assert report["folded_form"]["crimp_creases"] == 2
     assert report["efficiency"] <= plain["efficiency"]  # the runner-up, not the best
     assert report["folded_form"]["form"] == "exact"
 
@@ -125,16 +129,17 @@ def test_layouts_stop_when_the_same_tuck_fails_twice_in_a_row(monkeypatch):
     goes on, up to EXACT_LAYOUTS layouts."""
     from origamifab.errors import DesignError
     from origamifab.origamizer import folded_form
-    from origamifab.origamizer.design import EXACT_LAYOUTS, design
+    from origamifab.origamizer.design import CRIMP_TRIES, EXACT_LAYOUTS, design
 
     calls = []
+    tries = len(CRIMP_TRIES)  # folds a layout gets
 
-    def fails_at(vertices):
+    def fails_at(vertices):  # the vertex each layout fails at, with each of its crimps
         def fold(cp, mesh, *args, **kwargs):
             calls.append(len(cp.vertices))
-            error = DesignError(f"no exact folded form: the vertex molecule of mesh vertex "
-                                f"{vertices[len(calls) - 1]} stays stretched")
-            error.mesh_vertex = vertices[len(calls) - 1]
+            at = vertices[(len(calls) - 1) // tries]
+            error = DesignError(f"no exact folded form: the vertex molecule of mesh vertex {at} stays stretched")
+            error.mesh_vertex = at
             raise error
         return fold
 
@@ -142,12 +147,12 @@ def test_layouts_stop_when_the_same_tuck_fails_twice_in_a_row(monkeypatch):
     with pytest.raises(DesignError, match=r"vertex 4 stays stretched \(and 1 other layout\(s\) too\); the tuck at "
                                           r"mesh vertex 4 failed in the last two, so no more layouts were tried"):
         design(EXAMPLES / "cube.obj", fold="exact", max_trials=6)
-    assert len(calls) == 2
+    assert len(calls) == 2 * tries
     calls.clear()
     monkeypatch.setattr(folded_form, "fold_exact", fails_at([4, 5, 6, 7, 0, 1, 2, 3] * 3))
     with pytest.raises(DesignError, match="vertex 4 stays stretched") as failed:
         design(EXAMPLES / "cube.obj", fold="exact", max_trials=6)
-    assert len(calls) == EXACT_LAYOUTS and f"{EXACT_LAYOUTS} layouts failed, so no more layouts were tried" in str(failed.value)
+    assert len(calls) == EXACT_LAYOUTS * tries and f"{EXACT_LAYOUTS} layouts failed, so no more layouts were tried" in str(failed.value)
 
 
 def test_an_exact_design_searches_wider_where_no_layout_of_the_default_search_folds(monkeypatch):
@@ -157,16 +162,17 @@ def test_an_exact_design_searches_wider_where_no_layout_of_the_default_search_fo
     from origamifab.errors import DesignError
     from origamifab.origamizer import design as design_module
 
+    tries = len(design_module.CRIMP_TRIES)
     monkeypatch.setattr(design_module, "DEFAULT_TRIAL_FACES", 6)  # the cube (6 faces): 1 trial
     calls = _first_fold_fails(monkeypatch)
     cp, report = design_module.design(EXAMPLES / "cube.obj", fold="exact")
-    assert len(calls) == 2 and report["folded_form"]["form"] == "exact"
+    assert len(calls) == tries + 1 and report["folded_form"]["form"] == "exact"
     assert report["folded_form"]["layouts_refused"] == 1
     assert len(report["cuts_tried"]) > 1  # the wider search
     calls.clear()
     with pytest.raises(DesignError, match="mesh vertex 0 stays stretched"):
         design_module.design(EXAMPLES / "cube.obj", fold="exact", max_trials=1)
-    assert len(calls) == 1
+    assert len(calls) == tries
 
 
 def test_a_tuck_deeper_than_two_proxies_is_sunk_back_and_forth(monkeypatch):

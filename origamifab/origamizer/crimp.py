@@ -13,7 +13,10 @@ flap about A by up to twice the wedge's angle, which reduces the tuck angle but 
 it — exactly the freedom condition (10) asks for. The creases split the flap's angle at A at
 `fractions` of it (by angle, not by length: a long narrow fin still gets a wide wedge at its
 end); how far each wedge folds (from not at all to flat) is the folded form's choice, so the
-crease assignment is left to it ("U" until then).
+crease assignment is left to it ("U" until then). Two creases a flap (FRACTIONS) by default;
+where those leave a tuck no exact form, design tries three (FINE_FRACTIONS): each wedge turns
+the flap less, but the flap bends in more places (the apex of a sharp cone, where the tuck must
+fit a narrow solid, folds so).
 """
 
 from __future__ import annotations

@@ -24,6 +24,7 @@ from typing import Iterable
 from ..errors import DesignError, UserError
 from ..mesh.polymesh import PolyMesh
 from ..pattern.crease_pattern import FOLDED_KEY, SUBDIVIDE_KEY, TUCKS_KEY
+from .crimp import FINE_FRACTIONS, FRACTIONS
 from .layout import Layout
 
 
@@ -39,6 +40,7 @@ WIDER_TRIALS = MAX_DEFAULT_TRIALS  # trials of the wider search, where the defau
 WIDER_TRIAL_FACES = 4000
 MAX_WIDER_TRIALS = 36
 COARSE_SLACK = 1.0  # (11) short by more than this many edge lengths: the refusal suggests a finer mesh
+CRIMP_TRIES = (FRACTIONS, FINE_FRACTIONS)  # the crimps a layout is folded with, in turn, until one folds
 
 
 def default_trials(mesh: PolyMesh) -> int:
@@ -93,14 +95,14 @@ def _fold_exactly(cp, mesh: PolyMesh):
     """The pattern with crimps, its exact folded form and sink folds, and the report's
     folded_form entry (with the fully flat vertices where Maekawa's theorem fails, which the
     signs of flat creases leave: pattern.verify_folded.check_maekawa); DesignError where it does
-    not fold exactly. The crimps are first crimp.FRACTIONS (two creases a flap), and where that
-    does not fold, crimp.FINE_FRACTIONS (three: the tucks turn more freely, as the cones' apexes
-    and the twice split box need); where neither folds, the first one's DesignError."""
+    not fold exactly. The crimps are those of CRIMP_TRIES in turn: crimp.FRACTIONS (two creases a
+    flap), and where that does not fold, crimp.FINE_FRACTIONS (three: the flaps bend in more
+    places, as the tucks at sharp cones' apexes need); where none folds, the first one's
+    DesignError."""
     from ..pattern.verify_folded import check_maekawa
-    from .crimp import FINE_FRACTIONS, FRACTIONS
 
     first = None
-    for fractions in (FRACTIONS, FINE_FRACTIONS):
+    for fractions in CRIMP_TRIES:
         try:
             out, sink = _crimped_and_folded(cp, mesh, fractions)
             break
@@ -160,7 +162,8 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     the crimp creases (crimp.add_crimps), solves the exact folded form (folded_form.fold_exact),
     and sinks the tucks deeper than the tuck proxy (sink.sink_folds; the report's folded_form
     gets condition (12)), and splits the edge molecules where (11) or (10) fails (solve's
-    split_11 and split_10, unless given); a layout that does not fold exactly gives way to the next most
+    split_11 and split_10, unless given); a layout that does not fold exactly (with two crimp creases
+    a flap, nor then with three: _fold_exactly) gives way to the next most
     efficient one (at most EXACT_LAYOUTS of them, and not after the tuck at the same mesh vertex
     failed in two in a row); where every layout of the default search fails so, the search goes
     on to WIDER_TRIALS trials for more, and where it finds no valid layout at all, to
