@@ -15,7 +15,13 @@ MIRROR_REL = ISOMETRY_TOL of the shortest side). The exact refusals: the cones' 
 hull's apex tucks on the cut stay stretched (by 6e-5 to 7e-5: a local minimum, not the step
 budget); the 12-sided cone and the 72-face capsule leave a tuck point outside the solid; the
 twice-split box is coarse for its thickness (its tuck at vertex 4 stays stretched by 4e-4). The
-uv sphere folds in 56 to 85 s.
+uv sphere folds in 56 to 85 s. Sixteenth: exact 11 of 13: where a layout does not fold with two
+crimp creases a flap, design tries three (crimp.FINE_FRACTIONS), and the 6- and 12-sided cones
+and the twice-split box fold so (6.4, 5.5, 8.8 s; the 6-sided cone's apex tuck, with two, could
+not hide behind its faces even with no margin). Refused still: the coarse random hull (its apex
+tuck on the cut stretched 6e-5 with either crimps; 52 s, twice what it took, each layout now
+folded twice) and the 72-face capsule (coarse: edge tucks 6.4 edge lengths wider than the
+proxy allows, 197 tuck points outside the solid).
 
 Run: /tmp/venv/bin/python tests/bench/bench_shapes.py [--approximate] [shape names...]   (not
 collected by CI; all shapes with --fold exact take about 10 minutes).
