@@ -96,3 +96,23 @@ def test_a_faults_resume_command_repeats_the_choices_and_finishes_the_job(exact_
                 "--start-side", "front", "--start-line", line])
     assert r.exit_code == 0, r.output
     assert resumed_run_burned_the_job(exact_fold, first, second)
+
+
+def test_design_status_lines_go_to_a_terminal_only(monkeypatch):
+    """The design status (each layout folded exactly, with which crimps) is written to stderr
+    where that is a terminal, and not at all into a pipe or a log."""
+    import io
+    import sys
+
+    from origamifab.cli._design_options import terminal_status
+
+    class Tty(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    monkeypatch.setattr(sys, "stderr", io.StringIO())
+    assert terminal_status() is None
+    tty = Tty()
+    monkeypatch.setattr(sys, "stderr", tty)
+    terminal_status()("layout 1 (efficiency 0.181): folding with 2 crimp creases a flap")
+    assert tty.getvalue() == "layout 1 (efficiency 0.181): folding with 2 crimp creases a flap\n"

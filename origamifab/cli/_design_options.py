@@ -75,3 +75,13 @@ def as_arguments(choices: dict) -> list[str]:
             continue
         parts += [FLAGS[key]] if value is True else [FLAGS[key], str(value)]
     return parts
+
+
+def terminal_status():
+    """A status callback for design that writes each line to stderr where that is a terminal
+    (an exact fold takes seconds to minutes a layout), or None: logs and pipes stay clean."""
+    import sys
+
+    if not sys.stderr.isatty():
+        return None
+    return lambda line: click.echo(line, err=True)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import click
 
 from ..errors import UserError
-from ._design_options import design_options, for_input, sheet_option, with_machine_sheet
+from ._design_options import design_options, for_input, sheet_option, terminal_status, with_machine_sheet
 
 
 def _parse_place(value: str):
@@ -61,7 +61,7 @@ def build_job(input_path, machine, sides, scale, place, perforate, tolerance, dr
     choices = with_machine_sheet(input_path, choices, m)
     place_v = _parse_place(place)
     perf = _parse_perforate(perforate)
-    cp = load_pattern(input_path, **choices)
+    cp = load_pattern(input_path, status=terminal_status(), **choices)
     job = plan(cp, m, sides=sides, scale=scale, place=place_v, perforate=perf, tolerance=tolerance,
                draw=draw)
     return job, m

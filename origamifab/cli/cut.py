@@ -17,7 +17,8 @@ from pathlib import Path
 import click
 
 from ..errors import DeviceError, UserError
-from ._design_options import as_arguments, design_options, for_input, sheet_option, with_machine_sheet
+from ._design_options import (as_arguments, design_options, for_input, sheet_option, terminal_status,
+                              with_machine_sheet)
 
 
 def _interactive() -> bool:
@@ -119,7 +120,7 @@ def command(input_path, device, machine, yes, sides, scale, place, perforate, to
         click.echo(f"device at {device}: {said} -> machine profile {m.name}")
     else:
         m = get_machine(machine)
-    cp = load_pattern(input_path, **with_machine_sheet(input_path, choices, m))
+    cp = load_pattern(input_path, status=terminal_status(), **with_machine_sheet(input_path, choices, m))
     job = plan(cp, m, sides=sides, scale=scale, place=_parse_place(place),
                perforate=_parse_perforate(perforate), tolerance=tolerance)
     programs = [ENCODERS[m.protocol](job, m, i) for i in range(len(job.sides))]

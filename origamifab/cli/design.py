@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from ._design_options import design_options
+from ._design_options import design_options, terminal_status
 
 SUFFIXES = (".fold", ".svg", ".dxf", ".obj", ".glb")
 
@@ -130,7 +130,8 @@ def command(mesh: str, outputs: tuple[str, ...], sheet_mm: float, root, cuts, cu
     if preview_path and Path(preview_path).suffix.lower() not in (".png", ".svg", ".pdf"):
         raise UserError(f"{preview_path}: a preview is .png, .svg or .pdf")
     cp, report = design(mesh, sheet_mm=sheet_mm, root=root, cuts=cuts, cut_file=cut_file, method=method,
-                        max_trials=trials, fold=fold, flip_tucks=flip_tucks, subdivide=subdivide)
+                        max_trials=trials, fold=fold, flip_tucks=flip_tucks, subdivide=subdivide,
+                        status=terminal_status())
     for out in outputs:
         if Path(out).suffix.lower() in (".obj", ".glb"):
             from ..pattern.mesh_export import write_folded_mesh

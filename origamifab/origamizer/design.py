@@ -19,7 +19,7 @@ from __future__ import annotations
 import os
 import time
 from dataclasses import replace
-from typing import Iterable
+from typing import Callable, Iterable
 
 from ..errors import DesignError, UserError
 from ..mesh.polymesh import PolyMesh
@@ -91,18 +91,20 @@ def _coarse_hint(layout: Layout | None) -> str:
             "thickness, so split its faces (--subdivide 2, say) and try again")
 
 
-def _fold_exactly(cp, mesh: PolyMesh):
+def _fold_exactly(cp, mesh: PolyMesh, status: Callable[[str], None] = lambda line: None):
     """The pattern with crimps, its exact folded form and sink folds, and the report's
     folded_form entry (with the fully flat vertices where Maekawa's theorem fails, which the
     signs of flat creases leave: pattern.verify_folded.check_maekawa); DesignError where it does
     not fold exactly. The crimps are those of CRIMP_TRIES in turn: crimp.FRACTIONS (two creases a
     flap), and where that does not fold, crimp.FINE_FRACTIONS (three: the flaps bend in more
     places, as the tucks at sharp cones' apexes need); where none folds, the first one's
-    DesignError."""
+    DesignError. status gets a line before each fold."""
     from ..pattern.verify_folded import check_maekawa
 
     first = None
-    for fractions in CRIMP_TRIES:
+    for k, fractions in enumerate(CRIMP_TRIES):
+        status(f"folding with {len(fractions)} crimp creases a flap" if not k else
+               f"it does not fold so ({_first_words(first)}); folding with {len(fractions)} crimp creases a flap")
         try:
             out, sink = _crimped_and_folded(cp, mesh, fractions)
             break
@@ -115,6 +117,12 @@ def _fold_exactly(cp, mesh: PolyMesh):
     return out, {"form": "exact", "edges_added": len(out.edges) - len(cp.edges), "sunk": sink["sunk"],
                  "crimp_creases": len(fractions), "conditions": {"12": sink["12"]},
                  "maekawa": {"violations": maekawa.violations, "where": maekawa.where}}
+
+
+def _first_words(error: Exception, count: int = 12) -> str:
+    """The start of an error's message, for a status line."""
+    words = str(error).split()
+    return " ".join(words[:count]) + (" ..." if len(words) > count else "")
 
 
 def _crimped_and_folded(cp, mesh: PolyMesh, fractions: tuple[float, ...]):
@@ -150,7 +158,8 @@ def _subdivided(mesh: PolyMesh, n: int, cuts: Iterable[object], cut_file: str | 
 def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | None = None,
            root: int | None = None, cuts: Iterable[object] = (), cut_file: str | None = None,
            method: str = "lp", max_trials: int | None = None, time_budget: float | None = None,
-           fold: str = "approximate", flip_tucks: bool = False, subdivide: int = 1, **solve_options):
+           fold: str = "approximate", flip_tucks: bool = False, subdivide: int = 1,
+           status: Callable[[str], None] | None = None, **solve_options):
     """Run load -> cut -> solve -> crease; return (CreasePattern, report).
 
     sheet_mm: side of the square sheet the pattern is scaled to (default: crease's default,
@@ -174,7 +183,9 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     pattern is the mirror image and its other side shows. Other keyword options go to solve (see
     origamizer.solve.SolveOptions). subdivide: split every face of the mesh n x n first
     (mesh.subdivide; root and cuts still name the original mesh's face and edges, and the
-    pattern records n as "origamifab:subdivide", which verify applies to the mesh too). Raises
+    pattern records n as "origamifab:subdivide", which verify applies to the mesh too). status:
+    called with a line as each layout is folded exactly (which one, with which crimps; an exact
+    fold takes seconds to minutes), for the command to show. Raises
     DesignError when no cut gives a valid layout, UserError for bad input."""
     from ..mesh.cut import cut
     from ..mesh.cut_search import search_cuts
@@ -301,6 +312,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     fold_failures = 0
     first_unfolded = None  # the most efficient layout that creased but did not fold exactly
     done: set[int] = set()  # id() of the layouts creased (and folded) so far
+    say = status or (lambda line: None)
 
     def first_that_folds() -> tuple:
         """(pattern, layout) of the most efficient layout in `made` not tried yet that creases (and
@@ -320,8 +332,9 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
                 crease_time += time.perf_counter() - tc
             if fold == "exact":
                 tf = time.perf_counter()
+                what = f"layout {len(done)} (efficiency {layout.report['efficiency']:.3f})"
                 try:
-                    flat, folded = _fold_exactly(flat, mesh)
+                    flat, folded = _fold_exactly(flat, mesh, lambda line, what=what: say(f"{what}: {line}"))
                 except DesignError as exc:
                     refused.append(str(exc))
                     fold_failures += 1
