@@ -674,9 +674,10 @@ def test_the_double_torus_designs_with_its_tucks_hidden(tmp_path):
 
 
 def test_a_mesh_too_coarse_for_its_thickness_is_told_to_split_its_faces(monkeypatch):
-    """The L of three plain cubes does not fold: its edge tucks are up to 3.2 edge lengths wider
-    than the tuck proxy allows (condition (11)). The refusal says so and what to do (split the
-    faces: the same L split 2 x 2 folds, see above); a layout whose (11) is short by less than
+    """The L of three plain cubes does not fold in its first layout (its third does, after 2 to 3
+    minutes): its edge tucks are up to 3.2 edge lengths wider than the tuck proxy allows
+    (condition (11)). The refusal says so and what to do (split the faces: the same L of 56
+    half-size squares folds in its first, see above); a layout whose (11) is short by less than
     COARSE_SLACK (the cube's, -0.25, which folds) gets no such hint."""
     from types import SimpleNamespace
 

@@ -90,8 +90,10 @@ layout split for (11) has 1400 faces), the genus-2 double torus (~15 s, then ~13
 and the bunny (~11 s, then ~4 s of sinks); so do 11 of
 12 random 2 x 2 height fields. The twelfth fails at a boundary tuck that is a long thin spike
 between two wide boundary fins (stretched 60%, from every start tried). An L of three cubes
-with every face split 2 x 2 folds (tests), the L of three plain cubes does not (its tucks are up
-to three edges wide against a proxy depth of half an edge). The sharp-edged voxel slab 5 x 3
+with every face split 2 x 2 folds (tests); the L of three plain cubes only in the third layout
+design tries (its tucks are up to three edges wide against a proxy depth of half an edge). The
+6- and 12-sided cones fold with three crimp creases a flap (design's second try), not with two
+(the apex's tuck cannot hide behind the faces around it even with no margin). The sharp-edged voxel slab 5 x 3
 with two holes, its faces split 2 x 2, has an exact folded form (tests; ~75 s), but tucks at
 the holes' rims cross the hole walls and the sinks leave 18 tuck faces crossing; the plain
 slabs 5 x 3 and larger fail at boundary tucks with too little room.
