@@ -9,7 +9,11 @@ hour: 17.8 to 27 s, where the twelfth session's code took 23 to 33 s back to bac
 it the layout, 1.2 the crimps, 11 fold_exact and 3.7 the sinks; the solver's steps and the
 winding numbers are compiled (numba), the groups solved two at a time). Fourteenth session: the
 bunny's .fold byte for byte the same as at its start, A/B 20 to 26 s against 20 to 23 s (within
-the machine's noise; its layout 2.6 - 3.1 -> 1.9 - 2.3 s).
+the machine's noise; its layout 2.6 - 3.1 -> 1.9 - 2.3 s). Sixteenth: the banded Cholesky within
+each column's envelope (1.7 x faster factorisations), groups solved further ahead while one runs
+its fallbacks, sink trials that flatten only the faces they changed: the same patterns bit for
+bit; bunny fold 13.4 -> 11.4 s and sinks 4.5 -> 4.8 s (noise; CPU time 4.3 -> 4.2), the double
+torus's sinks 11.2 -> 7.5 s (CPU 10.1 -> 8.3); the bunny's whole design still 21 to 24 s.
 
 Run: /tmp/venv/bin/python tests/bench/bench_folded.py [--keep-going] [mesh names...]   (not collected
 by CI). A fold that fails stops at its first failing tuck, as the command does; with --keep-going it
