@@ -93,8 +93,8 @@ between two wide boundary fins (stretched 60%, from every start tried). An L of 
 with every face split 2 x 2 folds (tests); the L of three plain cubes only in the third layout
 design tries (its tucks are up to three edges wide against a proxy depth of half an edge). The
 6- and 12-sided cones fold with three crimp creases a flap (design's second try), not with two
-(the apex's tuck cannot hide behind the faces around it even with no margin). The sharp-edged voxel slab 5 x 3
-with two holes, its faces split 2 x 2, has an exact folded form (tests; ~75 s), but tucks at
+(the apex's tuck cannot hide behind the faces around it even with no margin). The sharp-edged
+voxel slab 5 x 3 with two holes, its faces split 2 x 2, has an exact folded form (tests; ~75 s), but tucks at
 the holes' rims cross the hole walls and the sinks leave 18 tuck faces crossing; the plain
 slabs 5 x 3 and larger fail at boundary tucks with too little room.
 design --fold exact splits the edge molecules where the width condition (11) or the tuck angle
