@@ -61,9 +61,12 @@ def summary_text(report: dict, outputs: list[str]) -> str:
         lines.append(tucks)
     folded = report.get("folded_form", {"form": "approximate"})
     if folded["form"] == "exact":
+        from ..origamizer.crimp import FRACTIONS
+
         c12 = folded["conditions"]["12"]
         depth = ("ok" if not c12["violations"] else f"fails at {c12['violations']} ({c12['where']})")
-        crimps = "crimps" if folded.get("crimp_creases", 2) == 2 else f"crimps ({folded['crimp_creases']} a flap)"
+        crimps = ("crimps" if folded["crimp_creases"] == len(FRACTIONS)
+                  else f"crimps ({folded['crimp_creases']} a flap)")
         lines.append(f"folded form: exact ({folded['edges_added']} crease edges added by {crimps} and "
                      f"{folded['sunk']} sink folds, solved in {t['fold'] * 1000:.0f} ms); "
                      f"(12) tuck depth slack {c12['min_slack']:.3g} {depth}")

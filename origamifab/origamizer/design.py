@@ -91,7 +91,7 @@ def _coarse_hint(layout: Layout | None) -> str:
             "thickness, so split its faces (--subdivide 2, say) and try again")
 
 
-def _fold_exactly(cp, mesh: PolyMesh, status: Callable[[str], None] = lambda line: None):
+def _fold_exactly(cp, mesh: PolyMesh, status: Callable[[str], None]):
     """The pattern with crimps, its exact folded form and sink folds, and the report's
     folded_form entry (with the fully flat vertices where Maekawa's theorem fails, which the
     signs of flat creases leave: pattern.verify_folded.check_maekawa); DesignError where it does
@@ -334,7 +334,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
                 tf = time.perf_counter()
                 what = f"layout {len(done)} (efficiency {layout.report['efficiency']:.3f})"
                 try:
-                    flat, folded = _fold_exactly(flat, mesh, lambda line, what=what: say(f"{what}: {line}"))
+                    flat, folded = _fold_exactly(flat, mesh, lambda line: say(f"{what}: {line}"))
                 except DesignError as exc:
                     refused.append(str(exc))
                     fold_failures += 1
