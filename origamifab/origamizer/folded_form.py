@@ -268,22 +268,30 @@ def _umbrella_start(Y: np.ndarray, part: np.ndarray, cp: CreasePattern, cls: np.
     direction of that vertex's axis tilted by `spread` towards the point's direction on the
     sheet (so the pages keep their order around the axis)."""
     Y = Y.copy()
-    members: dict[int, int] = {}
-    for v, c in enumerate(cls):
-        members.setdefault(int(c), v)
-    faces_of: dict[int, list[int]] = {}
-    mine = set(part.tolist())
-    for f, face in enumerate(cp.faces):
-        for v in face:
-            if int(cls[v]) in mine:
-                faces_of.setdefault(v, []).append(f)
+    n = len(cls)
+    member = np.full(n, n)
+    np.minimum.at(member, cls, np.arange(n))  # each class's first vertex
+    fc = face_corners(cp.faces)
+    is_member = np.zeros(n, dtype=bool)
+    is_member[member[part]] = True
+    at = np.flatnonzero(is_member[fc.vertex])  # (a member, one of its faces) ...
+    v_of, f_of = fc.vertex[at], fc.face[at]
+    size = fc.size[f_of]
+    start = np.cumsum(size) - size
+    w = fc.vertex[np.repeat(fc.first[f_of], size) + np.arange(int(size.sum())) - np.repeat(start, size)]
+    v = np.repeat(v_of, size)  # ... and every corner of that face
+    mesh_corner = on_mesh[cls[w]]
+    v, w = v[mesh_corner], w[mesh_corner]
+    dist = np.linalg.norm(cp.vertices[w] - cp.vertices[v], axis=1)
+    order = np.lexsort((w, dist, v))  # by member, nearest corner first
+    v, w = v[order], w[order]
+    nearest = dict(zip(v[::-1].tolist(), w[::-1].tolist()))  # each member's nearest corner on a mesh vertex
     Vm = mesh.vertices * float(cp.mesh_scale)
     for c in part.tolist():
-        v = members[c]
-        corners = {w for f in faces_of.get(v, []) for w in cp.faces[f] if on_mesh[cls[w]]}
-        if not corners:
+        v = int(member[c])
+        if v not in nearest:
             continue
-        k = min(corners, key=lambda w: float(np.linalg.norm(cp.vertices[w] - cp.vertices[v])))
+        k = nearest[v]
         i = int(np.argmin(np.linalg.norm(Vm - Y[cls[k]], axis=1)))
         u = axis[i]
         if not np.any(u):

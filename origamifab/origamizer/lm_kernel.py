@@ -16,6 +16,13 @@ from numba import njit
 STALL_STEPS = 200  # a solve that gains less than 1% in this many steps has stalled
 CRAWL = 0.3  # one whose cost stays above this fraction of what it was STALL_STEPS steps before crawls (below)
 HOPELESS = 10.0  # a crawling solve that needs this many times its steps left at its last window's rate stops
+# A solve gaining less than 2% (QUICK_STALL) in a short window stops too: in QUICK_WINDOW_FAR steps
+# from a far start, in QUICK_WINDOW while still STUCK x tol from it (a tuck point that cannot get
+# behind its plane: the bunny's failing attempts stuck at 3e-3). Found from every step of 25 meshes'
+# 17k solves (bench_shapes', the examples'): 16% of their steps, 38% of the bunny's failing
+# solves', and not one solve that reached tol would have stopped (one crawling 1% in 50 steps at
+# 2e-5, which then folds the 6-sided cone, is why STUCK is there).
+QUICK_STALL, QUICK_WINDOW, QUICK_WINDOW_FAR, STUCK = 0.98, 50, 100, 1000.0
 
 
 @njit(cache=True, nogil=True)
@@ -189,9 +196,14 @@ def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, ban
     diagonal = _mean_or_one(A[:, band])
     worst = np.abs(r).max()
     scale, scaled = A[:, band].copy(), far
+    window, recent = (QUICK_WINDOW_FAR if far else QUICK_WINDOW), cost
     for it in range(max_iter):
         if worst < tol:
             break
+        if it and it % window == 0:
+            if cost > QUICK_STALL * recent and (far or worst > STUCK * tol):
+                break  # stalled in a short window, far from tol
+            recent = cost
         if it and it % STALL_STEPS == 0:
             if cost > 0.99 * checkpoint:  # stalled: less than 1% better in STALL_STEPS steps
                 break
