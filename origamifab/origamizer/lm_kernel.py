@@ -18,10 +18,10 @@ CRAWL = 0.3  # one whose cost stays above this fraction of what it was STALL_STE
 HOPELESS = 10.0  # a crawling solve that needs this many times its steps left at its last window's rate stops
 # A solve gaining less than 2% (QUICK_STALL) in a short window stops too: in QUICK_WINDOW_FAR steps
 # from a far start, in QUICK_WINDOW while still STUCK x tol from it (a tuck point that cannot get
-# behind its plane: the bunny's failing attempts stuck at 3e-3). Found from every step of 25 meshes'
-# 17k solves (bench_shapes', the examples'): 16% of their steps, 38% of the bunny's failing
-# solves', and not one solve that reached tol would have stopped (one crawling 1% in 50 steps at
-# 2e-5, which then folds the 6-sided cone, is why STUCK is there).
+# behind its plane: the bunny's failing attempts stuck at 3e-3). Found from every step of the 9.3k
+# solves of 20 meshes' exact designs (bench_shapes', the examples'): it saves 15% of their 1.19M
+# steps (17% of the bunny's), and not one solve that reached tol would have stopped (one crawling
+# 1% in 50 steps at 2e-5, which then folds the 6-sided cone, is why STUCK is there).
 QUICK_STALL, QUICK_WINDOW, QUICK_WINDOW_FAR, STUCK = 0.98, 50, 100, 1000.0
 
 
