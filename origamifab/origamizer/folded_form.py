@@ -240,17 +240,12 @@ def assignments_from_angles(designed: list[str], angles: np.ndarray) -> list[str
     F where it stays unfolded; B stays B. A flat fold (+-180: the two faces coincide, and their
     order, which the positions cannot tell, decides the sign) keeps its designed assignment
     unless that was F or U, which become V."""
-    out = []
-    for a, ang in zip(designed, angles):
-        if a == "B":
-            out.append("B")
-        elif abs(ang) < FLAT_DEG:
-            out.append("F")
-        elif 180.0 - abs(ang) < FLAT_DEG:
-            out.append(a if a in ("M", "V") else "V")
-        else:
-            out.append("V" if ang > 0 else "M")
-    return out
+    a = np.asarray(designed, dtype=object)
+    size = np.abs(np.asarray(angles, dtype=np.float64))
+    flat_keeps = np.isin(a, ["M", "V"])
+    out = np.where(size < FLAT_DEG, "F",
+                   np.where(180.0 - size < FLAT_DEG, np.where(flat_keeps, a, "V"), np.where(angles > 0, "V", "M")))
+    return np.where(a == "B", "B", out).tolist()
 
 
 def _tuck_face(cp: CreasePattern, cls: np.ndarray, part: np.ndarray) -> int:

@@ -132,7 +132,7 @@ class TuckTriangles:
         keys = ta * self.n_mesh + mb
         at = np.minimum(np.searchsorted(self.near, keys), max(len(self.near) - 1, 0))
         k = np.flatnonzero(self.near[at] == keys) if len(self.near) else np.zeros(0, dtype=np.int64)
-        k = k[crossing_pairs(A[ta[k]], B[mb[k]], tol)]
+        k = k[crossing_pairs(A, B, tol, ta[k], mb[k])]
         rows = set()
         for t, m in zip(ta[k].tolist(), surface.tri_face[mb[k]].tolist()):
             rows.update((c, m) for c in self.tris[t].tolist()

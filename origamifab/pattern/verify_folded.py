@@ -229,48 +229,76 @@ def point_triangle_distance(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
     return best
 
 
-def crossing_pairs(ta: np.ndarray, tb: np.ndarray, tol: float) -> np.ndarray:
-    """Indices k where triangle ta[k] properly crosses tb[k] (see the module docstring)."""
-    if len(ta) == 0:
-        return np.zeros(0, dtype=np.int64)
+def crossing_pairs(A: np.ndarray, B: np.ndarray, tol: float, ia: np.ndarray | None = None,
+                   ib: np.ndarray | None = None) -> np.ndarray:
+    """Indices k where triangle A[ia[k]] properly crosses B[ib[k]] (see the module docstring; A,
+    B: (n, 3, 3); without ia and ib, A[k] against B[k])."""
+    if ia is None or ib is None:
+        ia = ib = np.arange(min(len(A), len(B)))
+    A, B = np.ascontiguousarray(A, dtype=np.float64), np.ascontiguousarray(B, dtype=np.float64)
+    return np.flatnonzero(_crossing(A, B, np.asarray(ia, dtype=np.int64), np.asarray(ib, dtype=np.int64), tol))
 
-    def plane(t):
-        n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
-        n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
-        return n, np.einsum("ij,ij->i", n, t[:, 0])
 
-    na, ca = plane(ta)
-    nb, cb = plane(tb)
-    da = np.einsum("kvj,kj->kv", ta, nb) - cb[:, None]  # ta's corners against tb's plane
-    db = np.einsum("kvj,kj->kv", tb, na) - ca[:, None]
-    straddle = np.flatnonzero((da.max(axis=1) > tol) & (da.min(axis=1) < -tol)
-                              & (db.max(axis=1) > tol) & (db.min(axis=1) < -tol))
-    # the intervals of the pairs that straddle each other's planes only (most touch along a side)
-    ta, tb, na, nb, da, db = ta[straddle], tb[straddle], na[straddle], nb[straddle], da[straddle], db[straddle]
-    line = np.cross(na, nb)
-    line /= np.maximum(np.linalg.norm(line, axis=1, keepdims=True), 1e-300)
+@njit(cache=True, nogil=True)
+def _plane(t: np.ndarray, n: np.ndarray) -> float:
+    """A triangle's unit normal (right-handed about its corners) into n; returns n . corner 0."""
+    u0, u1, u2 = t[1, 0] - t[0, 0], t[1, 1] - t[0, 1], t[1, 2] - t[0, 2]
+    v0, v1, v2 = t[2, 0] - t[0, 0], t[2, 1] - t[0, 1], t[2, 2] - t[0, 2]
+    n[0], n[1], n[2] = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
+    size = max(np.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]), 1e-300)
+    n[0], n[1], n[2] = n[0] / size, n[1] / size, n[2] / size
+    return n[0] * t[0, 0] + n[1] * t[0, 1] + n[2] * t[0, 2]
 
-    def interval(t, d):
-        lo = np.full(len(t), np.inf)
-        hi = np.full(len(t), -np.inf)
-        dz = np.where(np.abs(d) <= tol, 0.0, d)
-        for i, j in ((0, 1), (1, 2), (2, 0)):
-            on = dz[:, i] == 0
-            x = np.einsum("kj,kj->k", t[:, i], line)
-            lo = np.where(on, np.minimum(lo, x), lo)
-            hi = np.where(on, np.maximum(hi, x), hi)
-            cut = dz[:, i] * dz[:, j] < 0
-            w = np.where(cut, dz[:, i] / np.where(cut, dz[:, i] - dz[:, j], 1.0), 0.0)
-            p = t[:, i] + w[:, None] * (t[:, j] - t[:, i])
-            x = np.einsum("kj,kj->k", p, line)
-            lo = np.where(cut, np.minimum(lo, x), lo)
-            hi = np.where(cut, np.maximum(hi, x), hi)
-        return lo, hi
 
-    la, ha = interval(ta, da)
-    lb, hb = interval(tb, db)
-    overlap = np.minimum(ha, hb) - np.maximum(la, lb)
-    return straddle[overlap > tol]
+@njit(cache=True, nogil=True)
+def _overlap(ta: np.ndarray, da: np.ndarray, tb: np.ndarray, db: np.ndarray, line: np.ndarray,
+             tol: float) -> float:
+    """How far the intervals along `line` where each triangle meets the other's plane overlap
+    (d: its corners' heights over the other's plane; an interval: its corners on the plane and
+    its sides' crossings of it)."""
+    bounds = np.empty(4)
+    for which in range(2):
+        t, d = (ta, da) if which == 0 else (tb, db)
+        lo, hi = np.inf, -np.inf
+        for i in range(3):
+            j = (i + 1) % 3
+            di = 0.0 if abs(d[i]) <= tol else d[i]
+            dj = 0.0 if abs(d[j]) <= tol else d[j]
+            if di == 0.0:
+                x = t[i, 0] * line[0] + t[i, 1] * line[1] + t[i, 2] * line[2]
+                lo, hi = min(lo, x), max(hi, x)
+            if di * dj < 0.0:
+                w = di / (di - dj)
+                x = ((t[i, 0] + w * (t[j, 0] - t[i, 0])) * line[0] + (t[i, 1] + w * (t[j, 1] - t[i, 1])) * line[1]
+                     + (t[i, 2] + w * (t[j, 2] - t[i, 2])) * line[2])
+                lo, hi = min(lo, x), max(hi, x)
+        bounds[2 * which], bounds[2 * which + 1] = lo, hi
+    return min(bounds[1], bounds[3]) - max(bounds[0], bounds[2])
+
+
+@njit(cache=True, nogil=True)
+def _crossing(A: np.ndarray, B: np.ndarray, ia: np.ndarray, ib: np.ndarray, tol: float) -> np.ndarray:
+    """crossing_pairs' test for every pair, compiled (the bunny's 325k pairs near each other took
+    0.45 s in numpy's whole-array steps). Each triangle's corners against the other's plane: a
+    pair that straddles both planes crosses where the intervals on the planes' common line
+    overlap by more than tol (most pairs that meet touch along a side, and stop at that test)."""
+    out = np.zeros(len(ia), dtype=np.bool_)
+    na, nb, line, da, db = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    for k in range(len(ia)):
+        ta, tb = A[ia[k]], B[ib[k]]
+        ca, cb = _plane(ta, na), _plane(tb, nb)
+        for v in range(3):
+            da[v] = ta[v, 0] * nb[0] + ta[v, 1] * nb[1] + ta[v, 2] * nb[2] - cb
+            db[v] = tb[v, 0] * na[0] + tb[v, 1] * na[1] + tb[v, 2] * na[2] - ca
+        if not (max(da[0], da[1], da[2]) > tol and min(da[0], da[1], da[2]) < -tol
+                and max(db[0], db[1], db[2]) > tol and min(db[0], db[1], db[2]) < -tol):
+            continue
+        line[0], line[1], line[2] = (na[1] * nb[2] - na[2] * nb[1], na[2] * nb[0] - na[0] * nb[2],
+                                     na[0] * nb[1] - na[1] * nb[0])
+        size = max(np.sqrt(line[0] * line[0] + line[1] * line[1] + line[2] * line[2]), 1e-300)
+        line[0], line[1], line[2] = line[0] / size, line[1] / size, line[2] / size
+        out[k] = _overlap(ta, da, tb, db, line, tol) > tol
+    return out
 
 
 def fan_triangles(faces: list[list[int]], select: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -398,7 +426,7 @@ def crossing_triangles(A: np.ndarray, B: np.ndarray, tol: float) -> tuple[np.nda
     """(ia, ib): every pair of triangles A[ia[k]], B[ib[k]] (arrays (n, 3, 3)) that properly cross,
     the pairs whose bounding boxes overlap tested by crossing_pairs."""
     ia, ib = overlapping_boxes(A.min(axis=1), A.max(axis=1), B.min(axis=1), B.max(axis=1), tol)
-    k = crossing_pairs(A[ia], B[ib], tol)
+    k = crossing_pairs(A, B, tol, ia, ib)
     return ia[k], ib[k]
 
 
