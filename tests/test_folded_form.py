@@ -977,7 +977,7 @@ def test_the_surface_over_a_point_at_a_saddle_is_the_face_above_it_along_the_axi
     assert len(saddles) >= 10
     only_over = 0
     for v in saddles:
-        V, fan = surface.vertices[v], [f for f, _, _ in surface.corners[v]]
+        V, fan = surface.vertices[v], surface.fans[v][0]
         along = V + np.outer([0.2, -0.2], axis[v]) * surface.edge
         assert surface.front_over(v, along)[0] < 0 < surface.front_over(v, along)[1]
         tilt = rng.normal(size=(200, 3))

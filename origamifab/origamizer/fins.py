@@ -192,7 +192,7 @@ class _Fin:
                 if v < 0 or not len(mine):
                     continue
                 if self.convex[k]:
-                    fan = [f for f, _, _ in S.corners[v]]
+                    fan = S.fans[v][0]
                     worst = max(worst, float((mine @ S.normals[fan].T - S.offsets[fan]).max()))
                 else:
                     worst = max(worst, float(S.front_over(v, mine).max()))

@@ -255,13 +255,13 @@ def _pairs(lists: FaceCorners, c: np.ndarray, key: np.ndarray) -> np.ndarray:
 @dataclass(frozen=True)
 class ScaledSurface:
     """The scaled mesh as the half-space choices read it, built once per fold_exact: vertices,
-    face planes, every vertex's corners (face, side to the next corner, side to the previous
-    one), the joint axes, the mean edge length and the faces' fan triangles."""
+    face planes, every vertex's fan (its faces, each one's side to the next corner and to the
+    previous one, as arrays), the joint axes, the mean edge length and the faces' fan triangles."""
 
     vertices: np.ndarray
     normals: np.ndarray
     offsets: np.ndarray
-    corners: dict[int, list[tuple[int, np.ndarray, np.ndarray]]]
+    fans: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]]  # vertex -> (faces, next sides, previous sides)
     axis: np.ndarray  # (V, 3) tuck_proxy.joint_axes
     edge: float
     tris: np.ndarray  # (m, 3) mesh vertices of every face's fan triangles
@@ -275,23 +275,22 @@ class ScaledSurface:
         for f, face in enumerate(mesh.faces):
             for k, v in enumerate(face):
                 corners.setdefault(v, []).append((f, V[face[(k + 1) % len(face)]] - V[v], V[face[k - 1]] - V[v]))
+        fans = {v: (np.array([f for f, _, _ in c], dtype=np.int64), np.array([e for _, e, _ in c]),
+                    np.array([e for _, _, e in c])) for v, c in corners.items()}
         tris = np.array([(face[0], face[k], face[k + 1]) for face in mesh.faces for k in range(1, len(face) - 1)],
                         dtype=np.int64).reshape(-1, 3)
         tri_face = np.array([f for f, face in enumerate(mesh.faces) for _ in range(len(face) - 2)], dtype=np.int64)
-        return ScaledSurface(V, normals, offsets, corners, joint_axes(Topology(mesh))[0], edge, tris, tri_face)
+        return ScaledSurface(V, normals, offsets, fans, joint_axes(Topology(mesh))[0], edge, tris, tri_face)
 
     def over(self, i: int, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(faces around vertex i, (n, faces) mask): for each point of X (n, 3), the faces over it
         seen along the vertex's joint axis, those whose corner at i holds its direction (over
         none, the face it is most in front of)."""
-        corners = self.corners.get(i, [])
-        faces = np.array([f for f, _, _ in corners], dtype=np.int64)
-        if not corners:
-            return faces, np.zeros((len(X), 0), dtype=bool)
+        if i not in self.fans:
+            return np.zeros(0, dtype=np.int64), np.zeros((len(X), 0), dtype=bool)
+        faces, e_next, e_prev = self.fans[i]
         u = np.atleast_2d(X) - self.vertices[i]
         out = -self.axis[i]
-        e_next = np.array([e for _, e, _ in corners])
-        e_prev = np.array([e for _, _, e in corners])
         mask = ((np.cross(e_next[None], u[:, None]) @ out >= 0) & (np.cross(u[:, None], e_prev[None]) @ out >= 0))
         none = ~mask.any(axis=1)
         mask[none, np.argmax(u[none] @ self.normals[faces].T, axis=1)] = True
