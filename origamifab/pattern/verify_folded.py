@@ -194,38 +194,36 @@ class KnownWindings:
         return np.array([self.seen[key] for key in keys], dtype=np.float64)
 
 
-def point_segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """(n,) distance from each point to the nearest of the segments a[k]-b[k]."""
-    best = np.full(len(points), np.inf)
+def paired_segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(n,) distance from each point points[k] to the segment a[k]-b[k]."""
     d = b - a
-    dd = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
-    block = max(1, 2_000_000 // max(len(a), 1))
-    for s in range(0, len(points), block):
-        p = points[s:s + block, None, :]
-        t = np.clip(np.einsum("nkj,kj->nk", p - a[None], d) / dd, 0.0, 1.0)
-        q = a[None] + t[..., None] * d[None]
-        best[s:s + block] = np.linalg.norm(p - q, axis=-1).min(axis=1)
-    return best
+    t = np.clip(np.einsum("ij,ij->i", points - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300), 0.0, 1.0)
+    return np.linalg.norm(points - (a + t[:, None] * d), axis=1)
+
+
+def paired_triangle_distance(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    """(n,) distance from each point points[k] to the triangle tris[k] (its interior or sides)."""
+    a, b, c = tris[:, 0], tris[:, 1], tris[:, 2]
+    n = np.cross(b - a, c - a)
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+    h = np.einsum("ij,ij->i", points - a, n)
+    q = points - h[:, None] * n
+    inside = np.ones(len(points), dtype=bool)
+    for u, v in ((a, b), (b, c), (c, a)):
+        inside &= np.einsum("ij,ij->i", np.cross(v - u, q - u), n) >= 0
+    edge = np.minimum.reduce([paired_segment_distance(points, a, b), paired_segment_distance(points, b, c),
+                              paired_segment_distance(points, c, a)])
+    return np.where(inside, np.minimum(np.abs(h), edge), edge)
 
 
 def point_triangle_distance(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
     """(n,) distance from each point to the nearest triangle (interior or sides)."""
-    a, b, c = tris[:, 0], tris[:, 1], tris[:, 2]
-    n = np.cross(b - a, c - a)
-    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
-    edge = np.minimum.reduce([point_segment_distance(points, a, b), point_segment_distance(points, b, c),
-                              point_segment_distance(points, c, a)])
-    best = edge.copy()
-    block = max(1, 2_000_000 // max(len(tris), 1))
+    best = np.full(len(points), np.inf)
+    block = max(1, 200_000 // max(len(tris), 1))
     for s in range(0, len(points), block):
-        p = points[s:s + block, None, :]
-        h = np.einsum("nkj,kj->nk", p - a[None], n)
-        q = p - h[..., None] * n[None]
-        inside = np.ones(h.shape, dtype=bool)
-        for u, v in ((a, b), (b, c), (c, a)):
-            inside &= np.einsum("nkj,kj->nk", np.cross(v - u, q - u[None]), n) >= 0
-        plane = np.where(inside, np.abs(h), np.inf).min(axis=1)
-        best[s:s + block] = np.minimum(best[s:s + block], plane)
+        p = points[s:s + block]
+        d = paired_triangle_distance(np.repeat(p, len(tris), axis=0), np.tile(tris, (len(p), 1, 1)))
+        best[s:s + block] = d.reshape(len(p), len(tris)).min(axis=1, initial=np.inf)
     return best
 
 
@@ -368,18 +366,30 @@ def check_isometry(cp: CreasePattern, X: np.ndarray, rel_tol: float = REL_TOL,
 
 def check_surface(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, tol: float) -> FoldedCheck:
     tris, owner = mesh_triangles(mesh, float(cp.mesh_scale))
-    kinds = np.array(cp.face_kind)
-    elements = np.array(cp.face_element)
-    worst, where, bad = 0.0, "", 0
-    for f in np.flatnonzero(kinds == "surface"):
-        mine = tris[owner == elements[f]]
-        if len(mine) == 0:
-            return FoldedCheck("surface", False, None, f"{_where_face(cp, int(f))}: no such mesh face", 1)
-        dist = point_triangle_distance(X[cp.faces[f]], mine).max()
-        if dist > worst:
-            worst, where = float(dist), _where_face(cp, int(f))
-        bad += int(dist > tol)
-    return FoldedCheck("surface", bad == 0, worst, where, bad)
+    surface = np.flatnonzero(np.array(cp.face_kind) == "surface")
+    elements = np.array(cp.face_element, dtype=object)[surface].astype(np.int64)
+    # every surface face's triangles (those of its mesh face): owner is in order of the file's faces
+    order = np.argsort(owner, kind="stable")
+    first = np.searchsorted(owner[order], elements)
+    count = np.searchsorted(owner[order], elements, side="right") - first
+    if (count == 0).any():
+        f = int(surface[np.flatnonzero(count == 0)[0]])
+        return FoldedCheck("surface", False, None, f"{_where_face(cp, f)}: no such mesh face", 1)
+    fc = face_corners([cp.faces[f] for f in surface.tolist()])
+    # (corner, triangle of its face's mesh face) for every corner of every surface face
+    per_corner = count[fc.face]
+    corner = np.repeat(np.arange(len(fc.vertex)), per_corner)
+    tri = order[np.repeat(first[fc.face] - (np.cumsum(per_corner) - per_corner), per_corner) + np.arange(len(corner))]
+    dist = np.full(len(fc.vertex), np.inf)
+    np.minimum.at(dist, corner, paired_triangle_distance(X[fc.vertex[corner]], tris[tri]))
+    face_dist = np.zeros(len(surface))
+    np.maximum.at(face_dist, fc.face, dist)
+    if not len(surface):
+        return FoldedCheck("surface", True, 0.0, "", 0)
+    k = int(np.argmax(face_dist))
+    worst = float(face_dist[k])
+    return FoldedCheck("surface", bool((face_dist <= tol).all()), worst,
+                       _where_face(cp, int(surface[k])) if worst > 0 else "", int((face_dist > tol).sum()))
 
 
 def tuck_vertices(cp: CreasePattern) -> np.ndarray:
