@@ -445,25 +445,27 @@ def overlapping_boxes(lo_a: np.ndarray, hi_a: np.ndarray, lo_b: np.ndarray, hi_b
                       tol: float) -> tuple[np.ndarray, np.ndarray]:
     """(ia, ib): every pair of boxes a of (lo_a, hi_a) and b of (lo_b, hi_b) ((n, 3) corners)
     that overlap or lie within tol, in order of a. A sweep along x: with the boxes b in order of
-    their low x, each a looks only at those that start within its x range (less the widest b).
-    (Compiled: the bunny's 80k tuck triangles against its 374 surface triangles in milliseconds,
-    where numpy's all-pairs comparison took half a second.)"""
+    their low x (and their corners copied in that order, read one after another), each a looks
+    only at those that start within its x range (less the widest b). (Compiled: the bunny's 80k
+    tuck triangles against its 374 surface triangles in milliseconds, where numpy's all-pairs
+    comparison took half a second.)"""
     order = np.argsort(lo_b[:, 0])
-    start_x = lo_b[order, 0]
+    lo, hi = lo_b[order], hi_b[order]  # in that order, read one after another
+    start_x = lo[:, 0]
     widest = (hi_b[:, 0] - lo_b[:, 0]).max() if len(lo_b) else 0.0
     ia, ib = np.empty(1024, dtype=np.int64), np.empty(1024, dtype=np.int64)
     row = np.empty(len(lo_b), dtype=np.int64)  # the boxes b that meet box a
     k = 0
     for a in range(len(lo_a)):
         n = 0
-        for q in range(np.searchsorted(start_x, lo_a[a, 0] - tol - widest), len(order)):
-            if start_x[q] > hi_a[a, 0] + tol:
+        x0, y0, z0 = lo_a[a, 0], lo_a[a, 1], lo_a[a, 2]
+        x1, y1, z1 = hi_a[a, 0] + tol, hi_a[a, 1] + tol, hi_a[a, 2] + tol
+        for q in range(np.searchsorted(start_x, x0 - tol - widest), len(order)):
+            if start_x[q] > x1:
                 break
-            b = order[q]
-            if (lo_b[b, 0] <= hi_a[a, 0] + tol and lo_a[a, 0] <= hi_b[b, 0] + tol
-                    and lo_a[a, 1] <= hi_b[b, 1] + tol and lo_b[b, 1] <= hi_a[a, 1] + tol
-                    and lo_a[a, 2] <= hi_b[b, 2] + tol and lo_b[b, 2] <= hi_a[a, 2] + tol):
-                row[n] = b
+            if (x0 <= hi[q, 0] + tol and y0 <= hi[q, 1] + tol and lo[q, 1] <= y1
+                    and z0 <= hi[q, 2] + tol and lo[q, 2] <= z1):
+                row[n] = order[q]
                 n += 1
         if k + n > len(ia):  # full: at least twice the room
             room = max(2 * len(ia), k + n) - len(ia)
