@@ -13,8 +13,7 @@ import numpy as np
 
 from ..mesh.polymesh import PolyMesh
 from ..pattern.crease_pattern import CreasePattern, face_corners
-from .tuck_bounds import ScaledSurface, clear_fans, edge_faces, face_planes
-from .tuck_proxy import mean_edge_length
+from .tuck_bounds import ScaledSurface, clear_fans, edge_faces
 
 
 FIN_CLEARANCE = 0.05  # a fin between two faces turns only while this far behind both (a sine)
@@ -53,25 +52,25 @@ class Fins:
     the bisecting plane, are in front of the surface around the nearer end of their edge (where
     below all of that fan is below the surface: clear_fans; _Fin.front) takes the first of
     AUTO_TURNS that clears them all (where none does, it stays in the plane). Built once per
-    fold from the pattern, the classes, which are held (fixed_cls) and their positions X;
+    fold from the pattern, the classes, which are held (fixed_cls) and their positions X, and the
+    scaled surface (its edge: the mesh's mean edge length, scaled);
     edge_of: the key of every free class of every fin on a mesh edge; boundary: the keys of the
     fins on the disk's boundary."""
 
     def __init__(self, cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls: np.ndarray,
-                 X: np.ndarray) -> None:
-        outline = {tuple(sorted((int(cls[a]), int(cls[b])))) for (a, b), asg in zip(cp.edges.tolist(), cp.assignment)
-                   if asg == "B"}
+                 X: np.ndarray, surface: ScaledSurface) -> None:
+        ends = np.sort(cls[np.asarray(cp.edges, dtype=np.int64)[np.asarray(cp.assignment) == "B"]], axis=1)
+        outline = set(map(tuple, ends.tolist()))
         face_of_side = {}  # the classes of a surface polygon's side -> its mesh face
         for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
             if kind == "surface":
                 for a, b in zip(face, face[1:] + face[:1]):
                     face_of_side[tuple(sorted((int(cls[a]), int(cls[b]))))] = el
-        normals, _ = face_planes(mesh, float(cp.mesh_scale))
+        normals = surface.normals
         on_edge = edge_faces(mesh)
-        fans, convex = clear_fans(mesh, normals, float(cp.mesh_scale))
-        edge = mean_edge_length(mesh) * float(cp.mesh_scale)
-        self.tol = 1e-9 * edge  # a fin's point this close to a plane is behind it
-        surface = ScaledSurface.of(mesh, float(cp.mesh_scale), edge)
+        fans, convex = clear_fans(mesh, normals, float(cp.mesh_scale), surface.axis)
+        self.tol = 1e-9 * surface.edge  # a fin's point this close to a plane is behind it
+        centres = [mesh.vertices[list(face)].mean(axis=0) * float(cp.mesh_scale) for face in mesh.faces]
         # the faces with a free corner in a vertex tuck (not a fin's middle)
         fc = face_corners(cp.faces)
         corner_cls = cls[fc.vertex]
@@ -112,8 +111,7 @@ class Fins:
                 self.diagonal.update(zip(points[0].tolist(), A + points[1][:, None] * e + points[2][:, None] * inward))
                 continue
             own = on_edge[el][0] if len(on_edge[el]) == 1 else face_of_side.get(side, on_edge[el][0])
-            face_centre = mesh.vertices[list(mesh.faces[own])].mean(axis=0) * float(cp.mesh_scale)
-            under = face_centre - A
+            under = centres[own] - A
             under -= (under @ e) * e
             under /= np.linalg.norm(under)
             faces_of.setdefault((int(el), int(own)), []).append((A, e, inward, under, points))

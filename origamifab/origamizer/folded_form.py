@@ -125,6 +125,7 @@ from .fins import Fins
 from .lm_solver import MAX_ITER, TOL, HalfSpaces, dogleg_lengths, levenberg_marquardt
 from .tuck_bounds import (MARGIN_REL, ScaledSurface, TuckTriangles, distinct_pairs, outside_half_spaces,
                           sector_half_spaces, surface_mask, tuck_half_spaces)
+from .tuck_proxy import mean_edge_length
 
 POLISH_TOL, POLISH_ITER = 1e-10, 100  # then every group is polished to this, in at most so many steps
 START_TOL = 1e-2  # the first solve (lengths alone) only needs to get this close
@@ -702,7 +703,9 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
     Xc = np.where(counts[:, None] > 0, sums / np.maximum(counts, 1)[:, None], X)
     fixed_cls = on_mesh.copy()
     Xc[cls[fixed]] = X[fixed]
-    fins = Fins(cp, mesh, cls, on_mesh, Xc)
+    scale = float(cp.mesh_scale)
+    fin_surface = ScaledSurface.of(mesh, scale, mean_edge_length(mesh) * scale)
+    fins = Fins(cp, mesh, cls, on_mesh, Xc, fin_surface)
     fin_key = fins.edge_of if hold_fins else {}  # class of a fin -> its key
     if hold_fins:
         for c, pos in fins.positions().items():
@@ -717,8 +720,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
     in_cone, in_ends = np.zeros(len(Xc), dtype=bool), np.zeros(len(Xc), dtype=bool)
     in_cone[cone.point] = True
     in_ends[ends.point] = True
-    scale = float(cp.mesh_scale)
-    surface = ScaledSurface.of(mesh, scale, behind.scale)
+    surface = replace(fin_surface, edge=behind.scale)  # the half-spaces' mean edge
     parts = _components(free, uniq, fixed_cls)
     Y = Xc.copy()
     failures: list[str] = []

@@ -150,16 +150,18 @@ def edge_faces(mesh: PolyMesh) -> dict[int, list[int]]:
     return on_edge
 
 
-def clear_fans(mesh: PolyMesh, normals: np.ndarray, scale: float) -> tuple[list[list[int]], np.ndarray]:
+def clear_fans(mesh: PolyMesh, normals: np.ndarray, scale: float,
+               axis: np.ndarray | None = None) -> tuple[list[list[int]], np.ndarray]:
     """For every mesh vertex, the faces around it where below all of their planes is below the
     surface near it (locally convex, or a saddle whose joint axis is behind them all; else
-    none), and which vertices are locally convex (locally_convex)."""
+    none), and which vertices are locally convex (locally_convex). axis: the joint axes, where
+    the caller has them."""
     around: list[list[int]] = [[] for _ in range(mesh.n_vertices)]
     for f, face in enumerate(mesh.faces):
         for v in face:
             around[v].append(f)
     convex = locally_convex(mesh, around, normals, scale)
-    axis = joint_axes(Topology(mesh))[0]
+    axis = joint_axes(Topology(mesh))[0] if axis is None else axis
     return [fan if fan and (convex[v] or (normals[fan] @ axis[v]).max() < 0) else []
             for v, fan in enumerate(around)], convex
 
