@@ -199,10 +199,11 @@ class _Sink:
             return False
         shared = self._shared(i)
         for n in range(planes):
+            known = self.X.n
             live = self._split(i, z, h + n * p, shared, live)
             if live is None:
                 return False
-            z = (self.X.rows - origin) @ axis  # with the points the split added
+            z = np.concatenate([z, (self.X.rows[known:] - origin) @ axis])  # with the points the split added
         mine = sorted({v for f in self.tuck[i] for v in self.faces[f]})
         u = z[mine] - h
         beyond = u > SIDE_REL * h
@@ -287,21 +288,24 @@ class _Sink:
         # the faces split: the part before the plane in place, the part beyond it added
         outer_first = (ring_side[ring_start + k0 + 1] > 0).tolist()
         ring_list = ring.tolist()
-        chords = []
-        for f, s0, k0_, k1_, size, out_first in zip(crossed, ring_start.tolist(), k0.tolist(), k1.tolist(),
-                                                    length.tolist(), outer_first):
+        outers, inners = [], []
+        for s0, k0_, k1_, size, out_first in zip(ring_start.tolist(), k0.tolist(), k1.tolist(), length.tolist(),
+                                                 outer_first):
             r = ring_list[s0: s0 + size]
             part1, part2 = r[k0_:k1_ + 1], r[k1_:] + r[:k0_ + 1]
-            outer, inner = (part1, part2) if out_first else (part2, part1)
+            outers.append(part1 if out_first else part2)
+            inners.append(part2 if out_first else part1)
+        added = range(len(self.faces), len(self.faces) + len(crossed))
+        for f, inner in zip(crossed, inners):
             self.faces[f] = inner
-            self.tuck[i].append(len(self.faces))
-            later.append(len(self.faces))
-            self.faces.append(outer)
-            self.kind.append(self.kind[f])
-            self.element.append(self.element[f])
-            if self.molecule is not None:
-                self.molecule.append(self.molecule[f])
-            chords.append((outer[0], outer[-1]))
+        self.faces += outers
+        self.tuck[i] += added
+        later += added
+        self.kind += [self.kind[f] for f in crossed]
+        self.element += [self.element[f] for f in crossed]
+        if self.molecule is not None:
+            self.molecule += [self.molecule[f] for f in crossed]
+        chords = [(outer[0], outer[-1]) for outer in outers]
         self._add_edges(np.array(chords, dtype=self.E.data.dtype), ["U"] * len(chords), [0.0] * len(chords))
         return later
 
