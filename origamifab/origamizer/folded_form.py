@@ -115,6 +115,7 @@ from dataclasses import dataclass, replace
 from itertools import combinations, islice, product
 
 import numpy as np
+from numba import njit
 
 from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
@@ -156,11 +157,24 @@ LOOKAHEAD = 8  # groups started ahead of the one fold_exact is at, per thread (t
 # while fold_exact runs a group's fallbacks: the bunny's waits for results 4.8 -> 3.4 s, none made again)
 
 
+@njit(cache=True, nogil=True)
 def _find(parent: np.ndarray, a: int) -> int:
     while parent[a] != a:
         parent[a] = parent[parent[a]]
         a = parent[a]
     return a
+
+
+@njit(cache=True, nogil=True)
+def _merge(parent: np.ndarray, fixed: np.ndarray, a_corner: np.ndarray, b_corner: np.ndarray) -> None:
+    """Union-find: each a_corner[k] joins b_corner[k]'s class, a fixed vertex staying the root.
+    (Compiled: the bunny's 73k merges took 0.2 s in Python.)"""
+    for k in range(len(a_corner)):
+        a, b = _find(parent, a_corner[k]), _find(parent, b_corner[k])
+        if a != b:
+            if fixed[b]:
+                a, b = b, a
+            parent[b] = a
 
 
 def flat_classes(cp: CreasePattern, fixed: np.ndarray) -> np.ndarray:
@@ -204,12 +218,7 @@ def flat_classes(cp: CreasePattern, fixed: np.ndarray) -> np.ndarray:
     a_corner, b_corner = A[e, i], B[e, nearest[e, i]]
     # an end of the valley is its own mirror image (a short valley's two ends are not one)
     keep = ~(((a_corner == u[e]) | (a_corner == v[e])) & (a_corner != b_corner))
-    for a0, b0 in zip(a_corner[keep].tolist(), b_corner[keep].tolist()):
-        a, b = _find(parent, a0), _find(parent, b0)
-        if a != b:
-            if fixed[b]:
-                a, b = b, a
-            parent[b] = a
+    _merge(parent, np.asarray(fixed, dtype=np.bool_), a_corner[keep], b_corner[keep])
     while (parent[parent] != parent).any():  # every vertex to its root
         parent = parent[parent]
     return parent
