@@ -177,8 +177,8 @@ def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, ban
     return (X, residuals: the lengths' then the half-spaces'). The damping is lam times the mean
     of J^T J's diagonal, or, once the solve crawls or from the start where `far` (a start far
     from the solution), Marquardt's scaling (the largest diagonal seen, at least its mean); a
-    solve stops at tol, when stalled, when crawling hopelessly, or when the damping needs to
-    exceed 1e12."""
+    solve stops at tol, when stalled (over STALL_STEPS, or over a short window while far from
+    tol: QUICK_STALL), when crawling hopelessly, or when the damping needs to exceed 1e12."""
     m, k = len(first), len(hs_point)
     n = 3 * int(col.max() + 1)
     hs_normal = hs_plane / hs_scale  # a half-space row's gradient
