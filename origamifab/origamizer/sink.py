@@ -153,7 +153,7 @@ class _Sink:
 
     def pattern(self, cp: CreasePattern) -> CreasePattern:
         return replace(cp, vertices=self.V.rows.copy(), edges=self.E.rows.copy(), assignment=self.assignment,
-                       fold_angle=np.array(self.angle), faces=self.faces, face_kind=self.kind,
+                       fold_angle=np.fromiter(self.angle, dtype=np.float64, count=len(self.angle)), faces=self.faces, face_kind=self.kind,
                        face_element=self.element, face_molecule=self.molecule, folded=self.X.rows.copy())
 
     def base(self) -> _Base:

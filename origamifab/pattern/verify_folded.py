@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
-from itertools import chain
+from itertools import chain, compress
 from typing import Any
 
 import numpy as np
@@ -194,37 +194,54 @@ class KnownWindings:
         return np.array([self.seen[key] for key in keys], dtype=np.float64)
 
 
-def paired_segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """(n,) distance from each point points[k] to the segment a[k]-b[k]."""
-    d = b - a
-    t = np.clip(np.einsum("ij,ij->i", points - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300), 0.0, 1.0)
-    return np.linalg.norm(points - (a + t[:, None] * d), axis=1)
+@njit(cache=True, nogil=True)
+def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    d0, d1, d2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+    dd = max(d0 * d0 + d1 * d1 + d2 * d2, 1e-300)
+    t = min(max(((p[0] - a[0]) * d0 + (p[1] - a[1]) * d1 + (p[2] - a[2]) * d2) / dd, 0.0), 1.0)
+    e0, e1, e2 = a[0] + t * d0 - p[0], a[1] + t * d1 - p[1], a[2] + t * d2 - p[2]
+    return np.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
 
 
+@njit(cache=True, nogil=True)
+def _triangle_distance(p: np.ndarray, t: np.ndarray) -> float:
+    """The distance from point p to triangle t (3, 3): to its plane where p projects inside it,
+    else to its nearest side."""
+    u0, u1, u2 = t[1, 0] - t[0, 0], t[1, 1] - t[0, 1], t[1, 2] - t[0, 2]
+    v0, v1, v2 = t[2, 0] - t[0, 0], t[2, 1] - t[0, 1], t[2, 2] - t[0, 2]
+    n0, n1, n2 = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
+    size = max(np.sqrt(n0 * n0 + n1 * n1 + n2 * n2), 1e-300)
+    n0, n1, n2 = n0 / size, n1 / size, n2 / size
+    h = (p[0] - t[0, 0]) * n0 + (p[1] - t[0, 1]) * n1 + (p[2] - t[0, 2]) * n2
+    q0, q1, q2 = p[0] - h * n0, p[1] - h * n1, p[2] - h * n2
+    inside = True
+    for i in range(3):
+        j = (i + 1) % 3
+        e0, e1, e2 = t[j, 0] - t[i, 0], t[j, 1] - t[i, 1], t[j, 2] - t[i, 2]
+        w0, w1, w2 = q0 - t[i, 0], q1 - t[i, 1], q2 - t[i, 2]
+        if (e1 * w2 - e2 * w1) * n0 + (e2 * w0 - e0 * w2) * n1 + (e0 * w1 - e1 * w0) * n2 < 0:
+            inside = False
+    edge = min(_segment_distance(p, t[0], t[1]), _segment_distance(p, t[1], t[2]), _segment_distance(p, t[2], t[0]))
+    return min(abs(h), edge) if inside else edge
+
+
+@njit(cache=True, nogil=True)
 def paired_triangle_distance(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
     """(n,) distance from each point points[k] to the triangle tris[k] (its interior or sides)."""
-    a, b, c = tris[:, 0], tris[:, 1], tris[:, 2]
-    n = np.cross(b - a, c - a)
-    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
-    h = np.einsum("ij,ij->i", points - a, n)
-    q = points - h[:, None] * n
-    inside = np.ones(len(points), dtype=bool)
-    for u, v in ((a, b), (b, c), (c, a)):
-        inside &= np.einsum("ij,ij->i", np.cross(v - u, q - u), n) >= 0
-    edge = np.minimum.reduce([paired_segment_distance(points, a, b), paired_segment_distance(points, b, c),
-                              paired_segment_distance(points, c, a)])
-    return np.where(inside, np.minimum(np.abs(h), edge), edge)
+    out = np.empty(len(points))
+    for k in range(len(points)):
+        out[k] = _triangle_distance(points[k], tris[k])
+    return out
 
 
+@njit(cache=True, nogil=True)
 def point_triangle_distance(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
     """(n,) distance from each point to the nearest triangle (interior or sides)."""
-    best = np.full(len(points), np.inf)
-    block = max(1, 200_000 // max(len(tris), 1))
-    for s in range(0, len(points), block):
-        p = points[s:s + block]
-        d = paired_triangle_distance(np.repeat(p, len(tris), axis=0), np.tile(tris, (len(p), 1, 1)))
-        best[s:s + block] = d.reshape(len(p), len(tris)).min(axis=1, initial=np.inf)
-    return best
+    out = np.full(len(points), np.inf)
+    for k in range(len(points)):
+        for m in range(len(tris)):
+            out[k] = min(out[k], _triangle_distance(points[k], tris[m]))
+    return out
 
 
 def crossing_pairs(A: np.ndarray, B: np.ndarray, tol: float, ia: np.ndarray | None = None,
@@ -366,7 +383,7 @@ def check_isometry(cp: CreasePattern, X: np.ndarray, rel_tol: float = REL_TOL,
 
 def check_surface(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, tol: float) -> FoldedCheck:
     tris, owner = mesh_triangles(mesh, float(cp.mesh_scale))
-    surface = np.flatnonzero(np.array(cp.face_kind) == "surface")
+    surface = np.flatnonzero(np.asarray(cp.face_kind, dtype=object) == "surface")
     elements = np.array(cp.face_element, dtype=object)[surface].astype(np.int64)
     # every surface face's triangles (those of its mesh face): owner is in order of the file's faces
     order = np.argsort(owner, kind="stable")
@@ -381,7 +398,8 @@ def check_surface(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, tol: float) 
     corner = np.repeat(np.arange(len(fc.vertex)), per_corner)
     tri = order[np.repeat(first[fc.face] - (np.cumsum(per_corner) - per_corner), per_corner) + np.arange(len(corner))]
     dist = np.full(len(fc.vertex), np.inf)
-    np.minimum.at(dist, corner, paired_triangle_distance(X[fc.vertex[corner]], tris[tri]))
+    np.minimum.at(dist, corner, paired_triangle_distance(np.ascontiguousarray(X[fc.vertex[corner]], dtype=np.float64),
+                                                         np.ascontiguousarray(tris[tri], dtype=np.float64)))
     face_dist = np.zeros(len(surface))
     np.maximum.at(face_dist, fc.face, dist)
     if not len(surface):
@@ -395,7 +413,7 @@ def check_surface(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, tol: float) 
 def tuck_vertices(cp: CreasePattern) -> np.ndarray:
     """The vertices that are no corner of a surface face."""
     on_surface = np.zeros(len(cp.vertices), dtype=bool)
-    surface = [f for f, kind in zip(cp.faces, cp.face_kind) if kind == "surface"]
+    surface = compress(cp.faces, map("surface".__eq__, cp.face_kind))
     on_surface[np.fromiter(chain.from_iterable(surface), dtype=np.int64)] = True
     return np.flatnonzero(~on_surface)
 
@@ -426,7 +444,7 @@ def check_inside(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, tol: float) -
 def crossing_faces(cp: CreasePattern, X: np.ndarray, tol: float, among: np.ndarray | None = None) -> np.ndarray:
     """The tuck faces (every face not of kind "surface"; with `among`, a boolean mask over the
     faces, only those of them) that properly cross a surface face, in order."""
-    surf = np.array(cp.face_kind) == "surface"
+    surf = np.asarray(cp.face_kind, dtype=object) == "surface"  # (an object array: 3 x faster to make)
     ts, _ = fan_triangles(cp.faces, surf)
     tt, tt_face = fan_triangles(cp.faces, ~surf if among is None else ~surf & among)
     return np.unique(tt_face[crossing_triangles(X[tt], X[ts], tol)[0]])
