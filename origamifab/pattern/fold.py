@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import orjson
 
 from .. import __version__
 from ..errors import UserError
@@ -64,10 +65,12 @@ def to_fold_dict(cp: CreasePattern) -> dict[str, Any]:
 
 
 def write_fold(cp: CreasePattern, path: str | os.PathLike[str]) -> None:
-    """Write `cp` as a .fold file (atomically)."""
+    """Write `cp` as a .fold file (atomically): one top-level key per line, each value compact
+    (readable, and 3 x faster than indent=1), by orjson (the bunny's exact pattern: 0.8 s in the
+    json module's float formatting, 18 x less in orjson's; the same numbers, 1e-05 written 0.00001)."""
     data = to_fold_dict(cp)
-    # one top-level key per line, each value compact: readable, and 3x faster than indent=1
-    body = ",\n".join(f" {json.dumps(k)}: {json.dumps(v, separators=(',', ':'))}" for k, v in data.items())
+    body = ",\n".join(f" {json.dumps(k)}: {orjson.dumps(v, option=orjson.OPT_SERIALIZE_NUMPY).decode()}"
+                      for k, v in data.items())
     write_text(path, "{\n" + body + "\n}\n")
 
 
