@@ -26,8 +26,10 @@ DEFAULT_ANGLE = {"M": -180.0, "V": 180.0}
 UNIT_MM = {"mm": 1.0, "cm": 10.0, "m": 1000.0, "in": 25.4, "pt": 25.4 / 72.0}
 
 
-def to_fold_dict(cp: CreasePattern) -> dict[str, Any]:
-    """The FOLD object (a JSON-ready dict) for a crease pattern."""
+def to_fold_dict(cp: CreasePattern, arrays: bool = False) -> dict[str, Any]:
+    """The FOLD object (a JSON-ready dict) for a crease pattern; with arrays, its numbers as numpy
+    arrays (and the faces as they are), for orjson to write."""
+    as_list = np.ascontiguousarray if arrays else (lambda a: a.tolist())  # orjson writes C-ordered arrays
     data: dict[str, Any] = {
         "file_spec": 1.2,
         "file_creator": cp.creator or f"origamifab {__version__}",
@@ -35,18 +37,18 @@ def to_fold_dict(cp: CreasePattern) -> dict[str, Any]:
         "frame_classes": ["creasePattern"],
         "frame_attributes": ["2D"],
         "frame_unit": "mm",
-        "vertices_coords": np.asarray(cp.vertices, dtype=np.float64).tolist(),
-        "edges_vertices": np.asarray(cp.edges, dtype=np.int64).reshape(-1, 2).tolist(),
+        "vertices_coords": as_list(np.asarray(cp.vertices, dtype=np.float64)),
+        "edges_vertices": as_list(np.asarray(cp.edges, dtype=np.int64).reshape(-1, 2)),
         "edges_assignment": list(cp.assignment),
-        "edges_foldAngle": np.asarray(cp.fold_angle, dtype=np.float64).tolist(),
-        "faces_vertices": [list(map(int, f)) for f in cp.faces],
+        "edges_foldAngle": as_list(np.asarray(cp.fold_angle, dtype=np.float64)),
+        "faces_vertices": cp.faces if arrays else [list(map(int, f)) for f in cp.faces],
     }
     if cp.face_kind is not None:
         data["faces_origamifab:kind"] = list(cp.face_kind)
     if cp.face_element is not None:
-        data["faces_origamifab:element"] = np.asarray(cp.face_element, dtype=np.int64).tolist()
+        data["faces_origamifab:element"] = as_list(np.asarray(cp.face_element, dtype=np.int64))
     if cp.face_molecule is not None:
-        data["faces_origamifab:molecule"] = np.asarray(cp.face_molecule, dtype=np.int64).tolist()
+        data["faces_origamifab:molecule"] = as_list(np.asarray(cp.face_molecule, dtype=np.int64))
     if cp.mesh_scale is not None:
         data["origamifab:meshScale"] = float(cp.mesh_scale)
     for key, value in cp.extra.items():
@@ -58,7 +60,7 @@ def to_fold_dict(cp: CreasePattern) -> dict[str, Any]:
                 "frame_attributes": ["3D"],
                 "frame_parent": 0,
                 "frame_inherit": True,
-                "vertices_coords": np.asarray(cp.folded, dtype=np.float64).tolist(),
+                "vertices_coords": as_list(np.asarray(cp.folded, dtype=np.float64)),
             }
         ]
     return data
@@ -68,7 +70,7 @@ def write_fold(cp: CreasePattern, path: str | os.PathLike[str]) -> None:
     """Write `cp` as a .fold file (atomically): one top-level key per line, each value compact
     (readable, and 3 x faster than indent=1), by orjson (the bunny's exact pattern: 0.8 s in the
     json module's float formatting, 18 x less in orjson's; the same numbers, 1e-05 written 0.00001)."""
-    data = to_fold_dict(cp)
+    data = to_fold_dict(cp, arrays=True)
     body = ",\n".join(f" {json.dumps(k)}: {orjson.dumps(v, option=orjson.OPT_SERIALIZE_NUMPY).decode()}"
                       for k, v in data.items())
     write_text(path, "{\n" + body + "\n}\n")
