@@ -19,6 +19,7 @@ calls besides the factorisation), with the GIL released, so fold_exact runs grou
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -81,6 +82,33 @@ def _band_order(P: np.ndarray, free: np.ndarray, n_points: int) -> tuple[np.ndar
     return free[order], 3 * width + 2, np.repeat(3 * first, 3)
 
 
+def _among(values: np.ndarray, members: np.ndarray) -> np.ndarray:
+    """np.isin(values, members) for arrays of point indices, by a mask (isin sorts them)."""
+    mask = np.zeros(int(max(values.max(initial=-1), members.max(initial=-1))) + 1, dtype=bool)
+    mask[members] = True
+    return mask[values]
+
+
+_BAND_ORDERS: dict[bytes, tuple[np.ndarray, int, np.ndarray]] = {}
+_BAND_LOCK = threading.Lock()
+BAND_ORDERS_KEPT = 2048  # a fold solves each group several times (its lengths, its half-spaces, the polish)
+
+
+def _cached_band_order(P: np.ndarray, free: np.ndarray, n_points: int) -> tuple[np.ndarray, int, np.ndarray]:
+    """_band_order, kept for the last BAND_ORDERS_KEPT groups (by their bars and free points: the
+    same group gets the same order; the bunny's 756 solves took 1 s in scipy's sparse matrices
+    and reverse Cuthill-McKee, 1.3 ms a solve)."""
+    key = b"".join([np.int64(n_points).tobytes(), np.int64(len(free)).tobytes(), free.tobytes(), P.tobytes()])
+    found = _BAND_ORDERS.get(key)
+    if found is None:
+        found = _band_order(P, free, n_points)
+        with _BAND_LOCK:  # fold_exact solves groups on several threads
+            _BAND_ORDERS[key] = found
+            while len(_BAND_ORDERS) > BAND_ORDERS_KEPT:
+                del _BAND_ORDERS[next(iter(_BAND_ORDERS))]  # the oldest
+    return found
+
+
 @dataclass(frozen=True)
 class HalfSpaces:
     """Linear inequalities that keep tuck points behind the surface: for row k, point class
@@ -116,7 +144,7 @@ def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.nd
     if r is not None:
         return X.copy(), r
     local = np.unique(np.concatenate([P.ravel(), free]))
-    mine = np.isin(behind.point, free)
+    mine = _among(behind.point, free)
     held = HalfSpaces(np.searchsorted(local, behind.point[mine]), behind.normal[mine], behind.offset[mine],
                       behind.scale)
     Y, r = _levenberg_marquardt(X[local], np.searchsorted(local, free), np.searchsorted(local, P), d, tol,
@@ -137,7 +165,7 @@ def _solved_already(X: np.ndarray, P: np.ndarray, d: np.ndarray, behind: HalfSpa
     r = (L - d) / d
     if len(r) and not np.abs(r).max() < tol:
         return None
-    mine = np.isin(behind.point, free)
+    mine = _among(behind.point, free)
     if mine.any():
         Y, n = X[behind.point[mine]], behind.normal[mine]
         over = (n[:, 0] * Y[:, 0] + n[:, 1] * Y[:, 1] + n[:, 2] * Y[:, 2] - behind.offset[mine]) / behind.scale
@@ -150,7 +178,7 @@ def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.n
                          max_iter: int, behind: HalfSpaces, far: bool) -> tuple[np.ndarray, np.ndarray]:
     """levenberg_marquardt on the points it names only: the unknowns in band order, then the
     compiled steps (lm_kernel.solve)."""
-    free, band, top = _band_order(P, free, len(X))
+    free, band, top = _cached_band_order(P, free, len(X))
     col = -np.ones(len(X), dtype=np.int64)
     col[free] = np.arange(len(free))
     hs = np.flatnonzero(col[behind.point] >= 0)
