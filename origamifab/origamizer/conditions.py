@@ -192,16 +192,24 @@ def arc_clearance(mm: MoleculeMesh, corners: np.ndarray) -> tuple[np.ndarray, np
     scale = mm.mean_edge_length
     has = np.zeros(mm.n_vert, dtype=bool)
     has[mm.fan_vertex[_split_corner(mm)]] = True
-    polygons: dict[int, list[tuple[int, np.ndarray]]] = {}  # corner count -> (vertex, its corners)
-    for v in np.flatnonzero(has).tolist():
-        pts = corners[mm.fan_corner[mm.fan_start[v]:mm.fan_start[v + 1]]]
-        keep = np.linalg.norm(pts - np.roll(pts, 1, axis=0), axis=1) > 1e-9 * scale
-        pts = pts[keep] if keep.any() else pts[:1]
-        if len(pts) >= 4:  # a triangle (or less) is simple
-            polygons.setdefault(len(pts), []).append((v, pts))
+    # every such molecule's corners in order, less each that repeats the one before it (cyclically)
+    verts = np.flatnonzero(has)
+    size = mm.fan_start[verts + 1] - mm.fan_start[verts]
+    owner = np.repeat(np.arange(len(verts)), size)
+    entry = mm.fan_start[verts][owner] + np.arange(int(size.sum())) - np.repeat(np.cumsum(size) - size, size)
+    previous = entry - 1
+    first = np.cumsum(size) - size
+    previous[first] = entry[first + size - 1]  # the first corner's previous one is the last
+    pts = corners[mm.fan_corner[entry]]
+    keep = np.linalg.norm(pts - corners[mm.fan_corner[previous]], axis=1) > 1e-9 * scale
+    none = np.bincount(owner, weights=keep, minlength=len(verts)) == 0
+    keep[first[none]] = True  # all repeats: the first alone
+    kept = np.bincount(owner[keep], minlength=len(verts))
     found: dict[int, float] = {}
-    for k, group in polygons.items():
-        a = np.array([pts for _, pts in group])  # (molecules, k, 2)
+    for k in np.unique(kept[kept >= 4]).tolist():  # a triangle (or less) is simple
+        mine = kept[owner] == k
+        group = verts[kept == k]
+        a = pts[keep & mine].reshape(len(group), k, 2)  # (molecules, k, 2)
         b = np.roll(a, -1, axis=1)  # side q runs from a[:, q] to b[:, q]
         i, j = np.triu_indices(k, 2)
         ok = ~((i == 0) & (j == k - 1))  # sides sharing a corner are adjacent
@@ -211,7 +219,7 @@ def arc_clearance(mm: MoleculeMesh, corners: np.ndarray) -> tuple[np.ndarray, np
         crossings = ((d1 * d2 < 0) & (d3 * d4 < 0)).sum(axis=1)
         dist = np.minimum.reduce([_point_side(a[:, i], a[:, j], b[:, j]), _point_side(b[:, i], a[:, j], b[:, j]),
                                   _point_side(a[:, j], a[:, i], b[:, i]), _point_side(b[:, j], a[:, i], b[:, i])])
-        for (v, _), n, near in zip(group, crossings.tolist(), dist.min(axis=1).tolist()):
+        for v, n, near in zip(group.tolist(), crossings.tolist(), dist.min(axis=1).tolist()):
             found[v] = -float(n) if n else near / scale
     verts = sorted(found)
     return np.array(verts, dtype=np.int64), np.array([found[v] for v in verts], dtype=float)
