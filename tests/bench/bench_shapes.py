@@ -22,6 +22,10 @@ not hide behind its faces even with no margin). Refused still: the coarse random
 tuck on the cut stretched 6e-5 with either crimps; 52 s, twice what it took, each layout now
 folded twice) and the 72-face capsule (coarse: edge tucks 6.4 edge lengths wider than the
 proxy allows, 197 tuck points outside the solid).
+Seventeenth: the same 11 of 13, faster (failing solves stop sooner, the pattern's checks
+compiled): cone6 6.4 -> 4.7-5.0 s, box_sub2 8.8 -> 6.6-9.4, capsule8 12.0 -> 10.5-13.9, ico2
+10.4 -> 8.1-11.5, uv12 64.8 -> 56-70, ico3 71.5 -> 56-62 (two runs, a quiet and a busy hour); the
+refusals: hull20 52 -> 21 s, capsule6 8-10 s.
 
 Run: /tmp/venv/bin/python tests/bench/bench_shapes.py [--approximate] [shape names...]   (not
 collected by CI; all shapes with --fold exact take about 10 minutes).
