@@ -15,8 +15,9 @@ its fallbacks, sink trials that flatten only the faces they changed: the same pa
 bit; bunny fold 13.4 -> 11.4 s and sinks 4.5 -> 4.8 s (noise; CPU time 4.3 -> 4.2), the double
 torus's sinks 11.2 -> 7.5 s (CPU 10.1 -> 8.3); the bunny's whole design still 21 to 24 s.
 Seventeenth: failing solves stop in a short window, a group's band order kept for its next
-solves, the crossing and distance tests compiled, the .fold written by orjson (every change but
-the first two the same bytes; the bunny's .fold the same bytes as with them too): bunny design
+solves, the crossing and distance tests compiled, the .fold written by orjson (the bunny's .fold
+changed once, by the umbrella start's tie-break, and was the same bytes after each other change,
+the short-window stop included): bunny design
 4.0 -> 3.6-4.5 s, crimps + fold 11.4 -> 6.4-9.1 s, sinks 4.8 -> 2.3-3.6 s (the ranges: a quiet and
 a busy hour); the command alternating with the session's start: 23.8 / 26.7 s -> 19.3 / 18.4 s
 (user CPU 26.8 / 30.2 -> 21.5 / 21.1 s), 17.6 s at a quiet hour.
