@@ -24,7 +24,7 @@ from origamifab.origamizer.tuck_proxy import joint_axes, mean_edge_length
 from origamifab.pattern.crease_pattern import CreasePattern
 from origamifab.pattern.fold import read_fold, write_fold
 from origamifab.pattern.mesh_export import write_folded_mesh
-from origamifab.pattern.verify_folded import (crossing_pairs, signed_fold_angles, verify_folded,
+from origamifab.pattern.verify_folded import (crossing_pairs, signed_fold_angles, surface_corners, verify_folded,
                                               verify_folded_file, winding_numbers)
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -937,7 +937,7 @@ def test_a_tuck_face_crossing_a_face_near_it_is_held_behind_that_face():
     X = np.asarray(out.folded, dtype=np.float64)
     cls = np.arange(len(X))  # one class per point: the folded form has its mirror points apart
     fixed = np.zeros(len(X), dtype=bool)
-    fixed[tb.surface_mask(out)] = True
+    fixed[surface_corners(out)] = True
     s = float(out.mesh_scale)
     surface = tb.ScaledSurface.of(mesh, s, mean_edge_length(mesh) * s)
     tucks = tb.TuckTriangles.of(out, cls, mesh, surface)

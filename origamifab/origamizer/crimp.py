@@ -79,12 +79,12 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
     (an edge-tuck face with a side A B on a mesh edge and a flat valley side C D) gets creases
     from A and from B to points of CD, A's on the half of CD nearer A, B's on the other half.
     The points on a valley are shared with the mirror face across it."""
+    from ..pattern.verify_folded import surface_corners
     from .folded_form import flat_classes
-    from .tuck_bounds import surface_mask
 
     if cp.face_kind is None:
         return cp
-    surface = surface_mask(cp)
+    surface = surface_corners(cp)
     cls = flat_classes(cp, surface)
     on_mesh = surface[cls]  # the vertices that fold onto a mesh vertex
     valleys = _flat_valleys(cp)

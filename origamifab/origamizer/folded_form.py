@@ -121,11 +121,12 @@ from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
 from ..pattern.crease_pattern import CreasePattern, SideFaces, element_name, face_corners
 from ..pattern.verify_folded import (KnownWindings, check_angles, check_crossing, check_inside, check_isometry,
-                                     check_surface, face_pairs, fully_flat_vertices, is_closed, signed_fold_angles)
+                                     check_surface, face_pairs, fully_flat_vertices, is_closed, signed_fold_angles,
+                                     surface_corners)
 from .fins import Fins
 from .lm_solver import MAX_ITER, TOL, HalfSpaces, dogleg_lengths, levenberg_marquardt
 from .tuck_bounds import (MARGIN_REL, ScaledSurface, TuckTriangles, distinct_pairs, outside_half_spaces,
-                          sector_half_spaces, surface_mask, tuck_half_spaces)
+                          sector_half_spaces, tuck_half_spaces)
 from .tuck_proxy import mean_edge_length
 
 POLISH_TOL, POLISH_ITER = 1e-10, 100  # then every group is polished to this, in at most so many steps
@@ -288,7 +289,7 @@ def _umbrella_start(Y: np.ndarray, part: np.ndarray, cp: CreasePattern, cls: np.
     mesh_corner = on_mesh[cls[w]]
     v, w = v[mesh_corner], w[mesh_corner]
     dist = np.linalg.norm(cp.vertices[w] - cp.vertices[v], axis=1)
-    order = np.lexsort((w, dist, v))  # by member, nearest corner first
+    order = np.lexsort((w, dist, v))  # by member, nearest corner first (of two as near: the smaller)
     v, w = v[order], w[order]
     nearest = dict(zip(v[::-1].tolist(), w[::-1].tolist()))  # each member's nearest corner on a mesh vertex
     Vm = mesh.vertices * float(cp.mesh_scale)
@@ -692,7 +693,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
                 keep_going: bool, hidden: bool) -> CreasePattern:
     if cp.folded is None or cp.mesh_scale is None or cp.face_kind is None:
         raise DesignError("the crease pattern has no approximate folded form to start from; run crease first")
-    fixed = surface_mask(cp)
+    fixed = surface_corners(cp)
     X = np.array(cp.folded, dtype=np.float64)
     _snap_surface(cp, mesh, X, fixed)
     fine = flat_classes(cp, fixed)

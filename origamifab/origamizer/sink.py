@@ -152,9 +152,10 @@ class _Sink:
         self.shared = base.shared
 
     def pattern(self, cp: CreasePattern) -> CreasePattern:
+        angle = np.fromiter(self.angle, dtype=np.float64, count=len(self.angle))
         return replace(cp, vertices=self.V.rows.copy(), edges=self.E.rows.copy(), assignment=self.assignment,
-                       fold_angle=np.fromiter(self.angle, dtype=np.float64, count=len(self.angle)), faces=self.faces, face_kind=self.kind,
-                       face_element=self.element, face_molecule=self.molecule, folded=self.X.rows.copy())
+                       fold_angle=angle, faces=self.faces, face_kind=self.kind, face_element=self.element,
+                       face_molecule=self.molecule, folded=self.X.rows.copy())
 
     def base(self) -> _Base:
         """_Base.of the pattern this sink makes, from what it kept (a split gives a vertex's tuck

@@ -18,21 +18,12 @@ import numpy as np
 from ..mesh.polymesh import PolyMesh
 from ..mesh.topology import Topology
 from ..pattern.crease_pattern import CreasePattern, FaceCorners, face_corners
-from ..pattern.verify_folded import KnownWindings, crossing_pairs, fan_triangles, overlapping_boxes
+from ..pattern.verify_folded import KnownWindings, crossing_pairs, fan_triangles, overlapping_boxes, surface_corners
 from .lm_solver import HalfSpaces
 from .tuck_proxy import joint_axes
 
 
 MARGIN_REL = 1e-3  # tuck points stay this far (x the mean mesh edge) behind the surface planes
-
-
-def surface_mask(cp: CreasePattern) -> np.ndarray:
-    """True for the corners of surface faces."""
-    mask = np.zeros(len(cp.vertices), dtype=bool)
-    for face, kind in zip(cp.faces, cp.face_kind):
-        if kind == "surface":
-            mask[face] = True
-    return mask
 
 
 def face_planes(mesh: PolyMesh, scale: float) -> tuple[np.ndarray, np.ndarray]:
@@ -203,7 +194,7 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_
     E = mesh.edges
     scale = float(np.linalg.norm(V[E[:, 0]] - V[E[:, 1]], axis=1).mean()) if len(E) else 1.0
     fixed_cls = np.zeros(len(cls), dtype=bool)
-    fixed_cls[cls[surface_mask(cp)]] = True
+    fixed_cls[cls[surface_corners(cp)]] = True
     clear, convex = clear_fans(mesh, normals, s)  # non-empty at a convex vertex, and at a saddle: its cone
     fans, cones = face_corners(around_vertex), face_corners(clear)  # lists of faces, flattened
     edge_fans = face_corners([on_edge.get(e, []) for e in range(len(E))])

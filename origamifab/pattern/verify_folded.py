@@ -196,6 +196,7 @@ class KnownWindings:
 
 @njit(cache=True, nogil=True)
 def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    """The distance from point p to the segment a-b."""
     d0, d1, d2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
     dd = max(d0 * d0 + d1 * d1 + d2 * d2, 1e-300)
     t = min(max(((p[0] - a[0]) * d0 + (p[1] - a[1]) * d1 + (p[2] - a[2]) * d2) / dd, 0.0), 1.0)
@@ -410,12 +411,17 @@ def check_surface(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, tol: float) 
                        _where_face(cp, int(surface[k])) if worst > 0 else "", int((face_dist > tol).sum()))
 
 
-def tuck_vertices(cp: CreasePattern) -> np.ndarray:
-    """The vertices that are no corner of a surface face."""
+def surface_corners(cp: CreasePattern) -> np.ndarray:
+    """True for the vertices that are a corner of a surface face."""
     on_surface = np.zeros(len(cp.vertices), dtype=bool)
     surface = compress(cp.faces, map("surface".__eq__, cp.face_kind))
     on_surface[np.fromiter(chain.from_iterable(surface), dtype=np.int64)] = True
-    return np.flatnonzero(~on_surface)
+    return on_surface
+
+
+def tuck_vertices(cp: CreasePattern) -> np.ndarray:
+    """The vertices that are no corner of a surface face."""
+    return np.flatnonzero(~surface_corners(cp))
 
 
 def outside_points(points: np.ndarray, tris: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
