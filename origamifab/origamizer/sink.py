@@ -84,7 +84,8 @@ class _Base:
     """What every sink trial on one pattern starts from (_Sink): its edges' keys (a < b, as
     (a << 32) | b) in order and where each is, every vertex's tuck faces, and the points that
     are corners of one vertex's tuck and of another face (a split adds points only on edges of
-    the tuck's own faces, so these stay the same). Built once per pattern: the double torus's
+    the tuck's own faces, so these stay the same). Built once per pattern (a sink's from what it
+    kept, _Sink.base; handed from one round of sink_folds' tops to the next): the double torus's
     63 trials took 3 s building it again."""
 
     keys: np.ndarray
@@ -341,16 +342,17 @@ def _sunk(cp: CreasePattern, base: _Base, deep: list[tuple[int, float, float]], 
     return (None, worse) if worse else ((trial, step.base()), [])
 
 
-def _sink_all(cp: CreasePattern, deep: list[tuple[int, float, float]], origin: np.ndarray, axis: np.ndarray,
-              before: dict[int, int], outside: _Outside) -> tuple[CreasePattern, set[int]]:
+def _sink_all(cp: CreasePattern, base: _Base, deep: list[tuple[int, float, float]], origin: np.ndarray,
+              axis: np.ndarray, before: dict[int, int],
+              outside: _Outside) -> tuple[CreasePattern, _Base, set[int]]:
     """The pattern with as many of the tucks `deep` (vertex, h, top) sunk as pass _sunk's checks,
-    and which: all at once, leaving out the tucks a check names each time; where one names none,
-    one at a time."""
-    todo, base = deep, _Base.of(cp)
+    its _Base, and which: all at once, leaving out the tucks a check names each time; where one
+    names none, one at a time. base: cp's _Base."""
+    todo = deep
     while todo:
         kept, drop = _sunk(cp, base, todo, origin, axis, before, outside)
         if kept is not None:
-            return kept[0], {i for i, _, _ in todo}
+            return kept[0], kept[1], {i for i, _, _ in todo}
         if not drop:
             sunk = set()
             for one_tuck in todo:
@@ -358,9 +360,9 @@ def _sink_all(cp: CreasePattern, deep: list[tuple[int, float, float]], origin: n
                 if one is not None:
                     cp, base = one
                     sunk.add(one_tuck[0])
-            return cp, sunk
+            return cp, base, sunk
         todo = [t for t in todo if t[0] not in drop]
-    return cp, set()
+    return cp, base, set()
 
 
 def _cone_top(mine: np.ndarray, X: np.ndarray, h: float, origin: np.ndarray, axis: np.ndarray,
@@ -472,9 +474,10 @@ def sink_folds(cp: CreasePattern, mesh: PolyMesh) -> tuple[CreasePattern, dict]:
     # that cannot be sunk so (too many planes) or show more, with each of SINK_TOPS
     tops = [{i: min(max(SINK_TOPS[0] * h, cone[i]), MAX_TOP * h) for i, h in deep}]
     tops += [{i: share * h for i, h in deep} for share in SINK_TOPS]
+    base = _Base.of(cp)
     for top in tops:
-        cp, now = _sink_all(cp, [(i, h, top[i]) for i, h in deep if i not in sunk], origin, axis, before,
-                            outside)
+        cp, base, now = _sink_all(cp, base, [(i, h, top[i]) for i, h in deep if i not in sunk], origin, axis,
+                                  before, outside)
         sunk |= now
     if sunk:  # every crease's angle and assignment from the folded form (the sinks turned some over)
         cp = with_fold_angles(cp, np.asarray(cp.folded, dtype=np.float64), mesh, hidden=False)
