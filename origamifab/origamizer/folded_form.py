@@ -726,7 +726,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
 
     uniq, target = _equations(cls, on_mesh, pairs, closed)
     free = np.flatnonzero((counts > 0) & ~fixed_cls)
-    behind, saddle, cone, ends = tuck_half_spaces(cp, mesh, cls, held=fixed_cls, start=Xc)
+    behind, saddle, cone, ends = tuck_half_spaces(cp, mesh, cls, held=fixed_cls, start=Xc, surface=fin_surface)
     in_cone, in_ends = np.zeros(len(Xc), dtype=bool), np.zeros(len(Xc), dtype=bool)
     in_cone[cone.point] = True
     in_ends[ends.point] = True

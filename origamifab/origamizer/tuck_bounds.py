@@ -171,8 +171,8 @@ def locally_convex(mesh: PolyMesh, around_vertex: list[list[int]], normals: np.n
 
 
 def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_rel: float = MARGIN_REL,
-                     held: np.ndarray | None = None,
-                     start: np.ndarray | None = None) -> tuple[HalfSpaces, np.ndarray, HalfSpaces, HalfSpaces]:
+                     held: np.ndarray | None = None, start: np.ndarray | None = None,
+                     surface: ScaledSurface | None = None) -> tuple[HalfSpaces, np.ndarray, HalfSpaces, HalfSpaces]:
     """The half-spaces that keep each tuck point behind the surface near its element: a point of an
     edge tuck behind the planes of the faces on that edge, a point of a vertex tuck at a locally
     convex vertex behind the plane of every face around it (margin: `margin_rel` x the scaled
@@ -182,10 +182,11 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_
     (below every plane of the fan is below the surface there, but a tuck may need more room).
     Last, the ends: with `held` (classes that never move) and `start` (class positions), every
     other point of an edge tuck behind every face around the nearer end of its edge, where that
-    vertex is convex or has a cone (a fin's crimped end, which can cross a face there)."""
+    vertex is convex or has a cone (a fin's crimped end, which can cross a face there). surface:
+    the mesh scaled by the pattern's meshScale (ScaledSurface), where the caller has it."""
     s = float(cp.mesh_scale)
     V = mesh.vertices * s
-    normals, offsets = face_planes(mesh, s)
+    normals, offsets = face_planes(mesh, s) if surface is None else (surface.normals, surface.offsets)
     around_vertex: list[list[int]] = [[] for _ in range(mesh.n_vertices)]
     for f, face in enumerate(mesh.faces):
         for v in face:
@@ -195,7 +196,8 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_
     scale = float(np.linalg.norm(V[E[:, 0]] - V[E[:, 1]], axis=1).mean()) if len(E) else 1.0
     fixed_cls = np.zeros(len(cls), dtype=bool)
     fixed_cls[cls[surface_corners(cp)]] = True
-    clear, convex = clear_fans(mesh, normals, s)  # non-empty at a convex vertex, and at a saddle: its cone
+    # non-empty at a convex vertex, and at a saddle: its cone
+    clear, convex = clear_fans(mesh, normals, s, None if surface is None else surface.axis)
     fans, cones = face_corners(around_vertex), face_corners(clear)  # lists of faces, flattened
     edge_fans = face_corners([on_edge.get(e, []) for e in range(len(E))])
     # every free corner of a tuck face with a mesh element: its class, its face's kind and element
