@@ -20,7 +20,8 @@ changed once, by the umbrella start's tie-break, and was the same bytes after ea
 the short-window stop included): bunny design
 4.0 -> 3.6-4.5 s, crimps + fold 11.4 -> 6.4-9.1 s, sinks 4.8 -> 2.3-3.6 s (the ranges: a quiet and
 a busy hour); the command alternating with the session's start: 23.8 / 26.7 s -> 19.3 / 18.4 s
-(user CPU 26.8 / 30.2 -> 21.5 / 21.1 s), 17.6 s at a quiet hour.
+(user CPU 26.8 / 30.2 -> 21.5 / 21.1 s) at a busy hour, 21.1 / 19.4 s -> 15.6 / 14.0 s (user
+23.5 / 21.8 -> 17.8 / 16.0 s) at a quieter one; its design() 18.6 / 17.0 -> 14.2 / 12.8 s.
 
 Run: /tmp/venv/bin/python tests/bench/bench_folded.py [--keep-going] [mesh names...]   (not collected
 by CI). A fold that fails stops at its first failing tuck, as the command does; with --keep-going it
