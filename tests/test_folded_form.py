@@ -420,6 +420,21 @@ def test_fold_exact_on_random_height_fields_is_exact_or_refuses(data):
     assert result.check("isometry").worst <= 1e-6
 
 
+def test_a_refusal_by_the_hidden_checks_names_the_molecule():
+    """A height field (found by the test above) whose exact form has a tuck face crossing a surface
+    face: the refusal names the face and the molecule it is in, as the other refusals do."""
+    from _solver_meshes import height_grid
+    from origamifab.mesh.cut import cut
+    from origamifab.origamizer.crease import crease
+    from origamifab.origamizer.crimp import add_crimps
+    from origamifab.origamizer.solve import solve
+
+    h = [0.0, 0.6, 0.0, -0.5709539514491387, 0.2619550262396805, 0.0, 0.4, -0.4709134628022982, 0.0]
+    mesh = height_grid(2, 2, z=lambda x, y: h[int(x) * 3 + int(y)], name="random heights")
+    with pytest.raises(DesignError, match=r"crossing check .* at face \d+ .*, in the edge molecule of mesh edge \d+"):
+        fold_exact(add_crimps(crease(solve(cut(mesh)))), mesh)
+
+
 def test_flipped_tucks_fold_exactly_on_the_other_side(tmp_path):
     """`design --fold exact --flip-tucks` on a surface with a boundary: the file says so
     (origamifab:tucks), both verifiers accept it against the mesh as given, and every tuck point is

@@ -953,7 +953,7 @@ def with_fold_angles(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, hidden: b
     angles[flat] = np.where(np.array(assignment)[flat] == "V", 180.0, -180.0)
     result = replace(cp, folded=X, fold_angle=angles, assignment=assignment)
     size = float(np.ptp(X, axis=0).max()) or 1.0
-    _raise_failed(check_surface(result, X, mesh, 1e-9 * size), check_angles(result, X))
+    _raise_failed(result, check_surface(result, X, mesh, 1e-9 * size), check_angles(result, X))
     if hidden:
         check_hidden(result, mesh)
     return result
@@ -964,11 +964,25 @@ def check_hidden(cp: CreasePattern, mesh: PolyMesh) -> None:
     (check_inside), no tuck face crossing a surface face (check_crossing)."""
     X = np.asarray(cp.folded, dtype=np.float64)
     size = float(np.ptp(X, axis=0).max()) or 1.0
-    _raise_failed(check_inside(cp, X, mesh, 1e-9 * size), check_crossing(cp, X, 1e-9 * size))
+    _raise_failed(cp, check_inside(cp, X, mesh, 1e-9 * size), check_crossing(cp, X, 1e-9 * size))
 
 
-def _raise_failed(*checks) -> None:
+def _raise_failed(cp: CreasePattern, *checks) -> None:
+    """The DesignError of the first of `checks` (pattern.verify_folded) that fails, naming the
+    molecule where it does (the check names a face, or a vertex: the molecule of a tuck face at
+    it)."""
     for c in checks:
         if not c.ok:
-            raise DesignError(f"the exact folded form fails the {c.name} check ({c.violations}x) at {c.where}; "
-                              "try another cut or root face")
+            raise DesignError(f"the exact folded form fails the {c.name} check ({c.violations}x) at "
+                              f"{_in_molecule(cp, c.where)}; try another cut or root face")
+
+
+def _in_molecule(cp: CreasePattern, where: str) -> str:
+    """A check's `where` ("face 216 (edge-tuck, ...)", "vertex 2074 (...)") with the molecule it is in."""
+    words = where.split()
+    if len(words) < 2 or words[0] not in ("face", "vertex") or not words[1].isdigit() or cp.face_kind is None:
+        return where
+    k = int(words[1])
+    f = k if words[0] == "face" else next((f for f, face in enumerate(cp.faces)
+                                           if k in face and cp.face_kind[f] != "surface"), None)
+    return where if f is None or f >= len(cp.faces) else f"{where}, in the {_molecule(cp, f)}"
