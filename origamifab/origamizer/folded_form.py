@@ -876,7 +876,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
 
     check = check_isometry(cp, out, rel_tol=ISOMETRY_TOL)
     if not check.ok:
-        f = int(check.where.split()[1]) if check.where.startswith("face ") else 0
+        f = check.face if check.face is not None else 0
         raise DesignError(f"no exact folded form: faces stay stretched (largest relative length error "
                           f"{check.worst:.2g}, {check.violations} faces) around the {_molecule(cp, f)}; "
                           "try another cut or root face")
@@ -974,15 +974,12 @@ def _raise_failed(cp: CreasePattern, *checks) -> None:
     for c in checks:
         if not c.ok:
             raise DesignError(f"the exact folded form fails the {c.name} check ({c.violations}x) at "
-                              f"{_in_molecule(cp, c.where)}; try another cut or root face")
+                              f"{_in_molecule(cp, c)}; try another cut or root face")
 
 
-def _in_molecule(cp: CreasePattern, where: str) -> str:
-    """A check's `where` ("face 216 (edge-tuck, ...)", "vertex 2074 (...)") with the molecule it is in."""
-    words = where.split()
-    if len(words) < 2 or words[0] not in ("face", "vertex") or not words[1].isdigit() or cp.face_kind is None:
-        return where
-    k = int(words[1])
-    f = k if words[0] == "face" else next((f for f, face in enumerate(cp.faces)
-                                           if k in face and cp.face_kind[f] != "surface"), None)
-    return where if f is None or f >= len(cp.faces) else f"{where}, in the {_molecule(cp, f)}"
+def _in_molecule(cp: CreasePattern, check) -> str:
+    """A failed check's `where` with the molecule it is in, where it names a face or a vertex."""
+    f, v = check.face, check.vertex
+    if v is not None and cp.face_kind is not None:
+        f = next((f for f, face in enumerate(cp.faces) if v in face and cp.face_kind[f] != "surface"), None)
+    return check.where if f is None or cp.face_kind is None else f"{check.where}, in the {_molecule(cp, f)}"

@@ -332,8 +332,8 @@ def _sunk(cp: CreasePattern, base: _Base, deep: list[tuple[int, float, float]], 
     changed = np.concatenate([step.tuck[i] for i in vertices])
     iso = check_isometry(trial, trial.folded, rel_tol=ISOMETRY_TOL, among=changed)
     if not iso.ok:
-        f = int(iso.where.split()[1]) if iso.where.startswith("face ") else -1
-        named = f >= 0 and trial.face_kind[f] == "vertex-tuck" and trial.face_element[f] in vertices
+        f = iso.face
+        named = f is not None and trial.face_kind[f] == "vertex-tuck" and trial.face_element[f] in vertices
         return None, [int(trial.face_element[f])] if named else []
     now = _shown(trial, vertices, outside, changed)
     if now[-1] > before[-1]:

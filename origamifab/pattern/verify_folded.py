@@ -50,6 +50,20 @@ class FoldedCheck:
     violations: int = 0
     skipped: str = ""
 
+    @property
+    def face(self) -> int | None:
+        """The face `where` names ("face 216 (edge-tuck, ...)"), or None."""
+        return self._named("face")
+
+    @property
+    def vertex(self) -> int | None:
+        """The vertex `where` names ("vertex 2074 (winding number)"), or None."""
+        return self._named("vertex")
+
+    def _named(self, what: str) -> int | None:
+        words = self.where.split()
+        return int(words[1]) if len(words) > 1 and words[0] == what and words[1].isdigit() else None
+
     def line(self) -> str:
         if self.skipped:
             return f"{self.name}: skipped ({self.skipped})"
