@@ -945,7 +945,8 @@ def with_fold_angles(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, hidden: b
     after the independent checks (pattern.verify_folded: surface on the mesh, angles and
     assignments agreeing and, unless hidden=False, the tucks hidden: check_hidden); a DesignError
     naming the failed check otherwise."""
-    angles = signed_fold_angles(cp.edges, cp.faces, X)
+    folded = signed_fold_angles(cp.edges, cp.faces, X)
+    angles = folded.copy()
     assignment = assignments_from_angles(cp.assignment, angles)
     angles[np.array([a == "F" or a == "B" for a in assignment], dtype=bool)] = 0.0
     flat = 180.0 - np.abs(angles) < FLAT_DEG  # a flat fold's sign is its assignment's
@@ -953,7 +954,7 @@ def with_fold_angles(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, hidden: b
     angles[flat] = np.where(np.array(assignment)[flat] == "V", 180.0, -180.0)
     result = replace(cp, folded=X, fold_angle=angles, assignment=assignment)
     size = float(np.ptp(X, axis=0).max()) or 1.0
-    _raise_failed(result, check_surface(result, X, mesh, 1e-9 * size), check_angles(result, X))
+    _raise_failed(result, check_surface(result, X, mesh, 1e-9 * size), check_angles(result, X, folded=folded))
     if hidden:
         check_hidden(result, mesh)
     return result

@@ -521,8 +521,11 @@ def check_crossing(cp: CreasePattern, X: np.ndarray, tol: float) -> FoldedCheck:
     return FoldedCheck("crossing", len(bad) == 0, None, where, int(len(bad)))
 
 
-def check_angles(cp: CreasePattern, X: np.ndarray, angle_tol: float = ANGLE_TOL_DEG) -> FoldedCheck:
-    angle = signed_fold_angles(cp.edges, cp.faces, X)
+def check_angles(cp: CreasePattern, X: np.ndarray, angle_tol: float = ANGLE_TOL_DEG,
+                 folded: np.ndarray | None = None) -> FoldedCheck:
+    """The file's fold angles and assignments against the signed dihedral angles of X (folded:
+    signed_fold_angles(cp.edges, cp.faces, X), where the caller has computed them)."""
+    angle = signed_fold_angles(cp.edges, cp.faces, X) if folded is None else folded
     assign = np.array(cp.assignment)
     given = np.asarray(cp.fold_angle, dtype=np.float64)
     flat = np.abs(np.abs(angle) - 180.0) <= angle_tol
