@@ -16,6 +16,8 @@ command prints (faces, molecules, sheet, efficiency, per-step times) and every c
 
 from __future__ import annotations
 
+import functools
+import gc
 import os
 import time
 from dataclasses import replace
@@ -155,6 +157,24 @@ def _subdivided(mesh: PolyMesh, n: int, cuts: Iterable[object], cut_file: str | 
     return sub.mesh, mapped
 
 
+def _collector_paused(run):
+    """run with Python's cyclic garbage collector paused (and enabled again after, if it was):
+    a design makes millions of small objects and few cycles, and the collector's full passes
+    over everything the search keeps cost the bunny's exact design 0.6 s of its 11 s (its 11k
+    cyclic objects, freed at the next collection after, take no memory to speak of)."""
+    @functools.wraps(run)
+    def paused(*args, **kwargs):
+        was = gc.isenabled()
+        gc.disable()
+        try:
+            return run(*args, **kwargs)
+        finally:
+            if was:
+                gc.enable()
+    return paused
+
+
+@_collector_paused
 def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | None = None,
            root: int | None = None, cuts: Iterable[object] = (), cut_file: str | None = None,
            method: str = "lp", max_trials: int | None = None, time_budget: float | None = None,
