@@ -26,7 +26,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..pattern.crease_pattern import CreasePattern
+from ..pattern.crease_pattern import CreasePattern, face_corners
 
 FRACTIONS = (1.0 / 3.0, 2.0 / 3.0)  # where the crimp creases split the flap's angle at its corner
 # design's second try where those do not fold (three creases a flap: the tucks at the apexes of
@@ -69,6 +69,20 @@ def _through_points(face: list[int], place: dict[int, list[tuple[list[int], int]
                 out += [p for p in inner if p not in face]
                 break
     return out
+
+
+def _faces_past_points(faces: list[list[int]], chains: dict[tuple[int, int], list[int]], n: int) -> np.ndarray:
+    """The faces with a side that runs past points of a split valley's chain (from one point of
+    it to another that is not the next): the only ones _through_points changes (the bunny's 159
+    of 42k faces). n: more than every vertex index."""
+    fc = face_corners(faces)
+    ends = [(chain[i], chain[j]) for chain in chains.values()
+            for i in range(len(chain) - 2) for j in range(i + 2, len(chain))]
+    if not ends:
+        return np.zeros(0, dtype=np.int64)
+    a, b = np.array(ends, dtype=np.int64).T
+    past = np.concatenate([a * n + b, b * n + a])
+    return np.unique(fc.face[np.isin(fc.vertex * n + fc.following, past)])
 
 
 def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> CreasePattern:
@@ -172,7 +186,8 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
         return cp
     chains = {key: [key[0], *(pts[u] for u in sorted(pts)), key[1]] for key, pts in split_points.items()}
     place = _chain_places(chains)
-    faces = [_through_points(face, place) for face in faces]
+    for f in _faces_past_points(faces, chains, len(V)).tolist():
+        faces[f] = _through_points(faces[f], place)
     edges, assignment, angles = [], [], []
     for (a, b), asg, ang in zip(cp.edges.tolist(), cp.assignment, cp.fold_angle.tolist()):
         key = (a, b) if a < b else (b, a)
