@@ -12,6 +12,8 @@ that violate it beyond the tolerance. Angles are radians; lengths are mesh units
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 
 from .molecules import KIND_BOUNDARY, MoleculeMesh
@@ -72,30 +74,90 @@ def _entry(slack: np.ndarray, where, tol: float) -> dict:
     return {"min_slack": float(slack[k]), "where": where(k), "violations": int((slack < -tol).sum())}
 
 
+class _PerMolecule:
+    """What a computation gave on single vertex molecules, kept by the molecule's corners (their
+    coordinates in fan order, as bytes): one molecule's result depends on these alone but for
+    its tests of lengths against 1e-9 x the mean edge length (which a split changes), so each
+    result is kept with the nearest lengths on either side of that threshold, and it holds for
+    another mean edge that falls between them. The edge splitting for (10) and (11) evaluates
+    its trial layouts some 80 times, each new in a few molecules only (the bunny: 1.1k of 18k
+    molecules new to delaunay_side_angles, 0.4k of 3.4k to arc_clearance). At most KEPT
+    molecules, the oldest dropped first; a lock for callers on several threads."""
+
+    KEPT = 50_000
+
+    def __init__(self) -> None:
+        self.found: dict[bytes, tuple] = {}
+        self.lock = threading.Lock()
+
+    @staticmethod
+    def keys(mm: MoleculeMesh, corners: np.ndarray, verts: np.ndarray) -> list[bytes]:
+        pts = np.ascontiguousarray(corners[mm.fan_corner], dtype=np.float64)
+        return [pts[a:b].tobytes() for a, b in zip(mm.fan_start[verts].tolist(), mm.fan_start[verts + 1].tolist())]
+
+    def put(self, items) -> None:
+        with self.lock:
+            self.found.update(items)
+            while len(self.found) > self.KEPT:
+                del self.found[next(iter(self.found))]
+
+
+def _lengths_around(lengths: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """For each row of lengths (nan: none), the largest below t (-inf where none is) and the
+    smallest at or above it (inf where none is)."""
+    L = lengths.reshape(len(lengths), -1)
+    with np.errstate(invalid="ignore"):
+        below = np.where(L < t, L, -np.inf).max(axis=1, initial=-np.inf)
+        above = np.where(L >= t, L, np.inf).min(axis=1, initial=np.inf)
+    return below, above
+
+
+_SIDE_ANGLES = _PerMolecule()  # molecule -> (phi, beta0, beta1, apex - fan start, lengths below, above)
+_ARC_SLACK = _PerMolecule()  # molecule with split corners -> (crossings, distance, lengths below, above)
+
+
 def delaunay_side_angles(mm: MoleculeMesh, corners: np.ndarray, with_apex: bool = False):
     """For every fan entry k, the triangle of the Delaunay triangulation of VTM(v)'s corners that
     stands on the side after corner k: its apex angle phi and base angles beta0, beta1 (nan where
     the side has zero length), and with_apex the apex's fan entry. For a convex polygon the apex
     is the corner seeing the side under the largest angle. (Vertex molecules are taken in
-    groups of similar size: split molecules give a few with many corners.)"""
-    sizes = np.diff(mm.fan_start)
+    groups of similar size: split molecules give a few with many corners; each molecule's
+    angles are kept for the next call, _SIDE_ANGLES.)"""
     n = len(mm.fan_corner)
-    phi, beta0, beta1 = np.full(n, np.nan), np.full(n, np.nan), np.full(n, np.nan)
-    apex_k = np.full(n, -1, dtype=np.int64)
-    group = np.ceil(np.log2(np.maximum(sizes, 8))).astype(np.int64)  # 8, 16, 32, ... corners
-    entry_group = group[mm.fan_vertex]
-    for g in np.unique(group).tolist():
-        verts = np.flatnonzero(group == g)
-        entries = np.flatnonzero(entry_group == g)
-        _side_angles(mm, corners, verts, entries, phi, beta0, beta1, apex_k)
+    t = 1e-9 * mm.mean_edge_length
+    keys = _SIDE_ANGLES.keys(mm, corners, np.arange(mm.n_vert))
+    per = [_SIDE_ANGLES.found.get(key) for key in keys]  # each molecule's, where known and it holds
+    per = [got if got is not None and got[4] < t <= got[5] else None for got in per]
+    missing = np.array([v for v, got in enumerate(per) if got is None], dtype=np.int64)
+    if len(missing):
+        phi, beta0, beta1 = np.full(n, np.nan), np.full(n, np.nan), np.full(n, np.nan)
+        apex_k = np.full(n, -1, dtype=np.int64)
+        below, above = np.zeros(mm.n_vert), np.zeros(mm.n_vert)
+        sizes = np.diff(mm.fan_start)[missing]
+        group = np.ceil(np.log2(np.maximum(sizes, 8))).astype(np.int64)  # 8, 16, 32, ... corners
+        for g in np.unique(group).tolist():
+            mine = missing[group == g]
+            entries = np.concatenate([np.arange(mm.fan_start[v], mm.fan_start[v + 1]) for v in mine.tolist()])
+            below[mine], above[mine] = _side_angles(mm, corners, mine, entries, phi, beta0, beta1, apex_k)
+        for v in missing.tolist():
+            a, b = int(mm.fan_start[v]), int(mm.fan_start[v + 1])
+            per[v] = (phi[a:b].copy(), beta0[a:b].copy(), beta1[a:b].copy(),
+                      np.where(apex_k[a:b] >= 0, apex_k[a:b] - a, -1), below[v], above[v])
+        _SIDE_ANGLES.put((keys[v], per[v]) for v in missing.tolist())
+    if not per:
+        return (np.zeros(0), np.zeros(0), np.zeros(0)) + ((np.zeros(0, dtype=np.int64),) if with_apex else ())
+    phi, beta0, beta1, apex = (np.concatenate(parts) for parts in list(zip(*per))[:4])  # the fan entries in order
     if with_apex:
-        return phi, beta0, beta1, apex_k
+        start = np.repeat(mm.fan_start[:-1], np.diff(mm.fan_start))
+        return phi, beta0, beta1, np.where(apex >= 0, apex + start, -1)
     return phi, beta0, beta1
 
 
 def _side_angles(mm: MoleculeMesh, corners: np.ndarray, verts: np.ndarray, entries: np.ndarray,
-                 phi_out, beta0_out, beta1_out, apex_out) -> None:
-    """delaunay_side_angles for the vertex molecules `verts` (their fan entries `entries`)."""
+                 phi_out, beta0_out, beta1_out, apex_out) -> tuple[np.ndarray, np.ndarray]:
+    """delaunay_side_angles for the vertex molecules `verts` (their fan entries `entries`); for
+    each of them, the lengths it tested nearest below and at or above the threshold
+    (_lengths_around)."""
     sizes = np.diff(mm.fan_start)[verts]
     kmax = int(sizes.max())
     V = len(verts)
@@ -117,7 +179,8 @@ def _side_angles(mm: MoleculeMesh, corners: np.ndarray, verts: np.ndarray, entri
     with np.errstate(invalid="ignore", divide="ignore"):
         cos = np.einsum("vncd,vncd->vnc", ca, cb) / (la * lb)
         ang = np.arccos(np.clip(cos, -1, 1))
-    bad = ~np.isfinite(ang) | (la < 1e-9 * scale) | (lb < 1e-9 * scale)
+    t = 1e-9 * scale
+    bad = ~np.isfinite(ang) | (la < t) | (lb < t)
     ang = np.where(bad, -np.inf, ang)
     apex = np.argmax(ang, axis=2)  # (V, n)
     phi = np.take_along_axis(ang, apex[..., None], axis=2)[..., 0]
@@ -129,13 +192,14 @@ def _side_angles(mm: MoleculeMesh, corners: np.ndarray, verts: np.ndarray, entri
         bc = c - b
         beta0 = np.arccos(np.clip(np.einsum("vnd,vnd->vn", ab, ac) / (side_len * np.linalg.norm(ac, axis=-1)), -1, 1))
         beta1 = np.arccos(np.clip(np.einsum("vnd,vnd->vn", -ab, bc) / (side_len * np.linalg.norm(bc, axis=-1)), -1, 1))
-    degenerate = (side_len < 1e-9 * scale) | ~np.isfinite(phi)
+    degenerate = (side_len < t) | ~np.isfinite(phi)
     flat = lambda x: np.where(degenerate, np.nan, x)[row, col]
     phi_out[entries] = flat(phi)
     beta0_out[entries] = flat(beta0)
     beta1_out[entries] = flat(beta1)
     # the apex as a fan entry index, -1 where the side is degenerate
     apex_out[entries] = np.where(degenerate, -1, mm.fan_start[verts][:, None] + apex)[row, col]
+    return _lengths_around(np.concatenate([la.reshape(V, -1), lb.reshape(V, -1), side_len], axis=1), t)
 
 
 def outline_failures(mm: MoleculeMesh, corners: np.ndarray,
@@ -188,12 +252,33 @@ def arc_clearance(mm: MoleculeMesh, corners: np.ndarray) -> tuple[np.ndarray, np
     convex by (7) and (8)) that has more than three distinct corners: the smallest distance
     between two non-adjacent sides, in mean edge lengths, or minus the number of pairs of sides
     that cross. (No entries, and a None slack in the report, when nothing is split.) The
-    molecules with the same number of corners are measured together."""
-    scale = mm.mean_edge_length
+    molecules with the same number of corners are measured together; each molecule's slack is
+    kept for the next call (_ARC_SLACK)."""
     has = np.zeros(mm.n_vert, dtype=bool)
     has[mm.fan_vertex[_split_corner(mm)]] = True
-    # every such molecule's corners in order, less each that repeats the one before it (cyclically)
     verts = np.flatnonzero(has)
+    scale = mm.mean_edge_length
+    t = 1e-9 * scale
+    keys = _ARC_SLACK.keys(mm, corners, verts)
+    per = [_ARC_SLACK.found.get(key) for key in keys]  # where known and it holds (_PerMolecule)
+    per = [got if got is not None and got[2] <= t < got[3] else None for got in per]
+    missing = [k for k, got in enumerate(per) if got is None]
+    if missing:
+        found = _arc_slacks(mm, corners, verts[missing], t)
+        for k, got in zip(missing, found):
+            per[k] = got
+        _ARC_SLACK.put((keys[k], per[k]) for k in missing)
+    mine = [k for k, got in enumerate(per) if got[1] is not None]  # None: a triangle (or less), which is simple
+    return (verts[mine].astype(np.int64),
+            np.array([-float(per[k][0]) if per[k][0] else per[k][1] / scale for k in mine], dtype=float))
+
+
+def _arc_slacks(mm: MoleculeMesh, corners: np.ndarray, verts: np.ndarray, t: float) -> list[tuple]:
+    """For each of the vertex molecules `verts`, (how many pairs of its sides cross, the smallest
+    distance between two non-adjacent ones, the lengths it tested nearest at or below and above
+    t, _PerMolecule), the distance None where it has three distinct corners or fewer (a corner
+    is distinct more than t from the one before it)."""
+    # every molecule's corners in order, less each that repeats the one before it (cyclically)
     size = mm.fan_start[verts + 1] - mm.fan_start[verts]
     owner = np.repeat(np.arange(len(verts)), size)
     entry = mm.fan_start[verts][owner] + np.arange(int(size.sum())) - np.repeat(np.cumsum(size) - size, size)
@@ -201,14 +286,18 @@ def arc_clearance(mm: MoleculeMesh, corners: np.ndarray) -> tuple[np.ndarray, np
     first = np.cumsum(size) - size
     previous[first] = entry[first + size - 1]  # the first corner's previous one is the last
     pts = corners[mm.fan_corner[entry]]
-    keep = np.linalg.norm(pts - corners[mm.fan_corner[previous]], axis=1) > 1e-9 * scale
+    step = np.linalg.norm(pts - corners[mm.fan_corner[previous]], axis=1)
+    keep = step > t
+    below, above = np.full(len(verts), -np.inf), np.full(len(verts), np.inf)
+    np.maximum.at(below, owner[~keep], step[~keep])
+    np.minimum.at(above, owner[keep], step[keep])
     none = np.bincount(owner, weights=keep, minlength=len(verts)) == 0
     keep[first[none]] = True  # all repeats: the first alone
     kept = np.bincount(owner[keep], minlength=len(verts))
-    found: dict[int, float] = {}
+    out: list[tuple] = [(0, None, lo, hi) for lo, hi in zip(below.tolist(), above.tolist())]
     for k in np.unique(kept[kept >= 4]).tolist():  # a triangle (or less) is simple
         mine = kept[owner] == k
-        group = verts[kept == k]
+        group = np.flatnonzero(kept == k)
         a = pts[keep & mine].reshape(len(group), k, 2)  # (molecules, k, 2)
         b = np.roll(a, -1, axis=1)  # side q runs from a[:, q] to b[:, q]
         i, j = np.triu_indices(k, 2)
@@ -219,10 +308,9 @@ def arc_clearance(mm: MoleculeMesh, corners: np.ndarray) -> tuple[np.ndarray, np
         crossings = ((d1 * d2 < 0) & (d3 * d4 < 0)).sum(axis=1)
         dist = np.minimum.reduce([_point_side(a[:, i], a[:, j], b[:, j]), _point_side(b[:, i], a[:, j], b[:, j]),
                                   _point_side(a[:, j], a[:, i], b[:, i]), _point_side(b[:, j], a[:, i], b[:, i])])
-        for v, n, near in zip(group.tolist(), crossings.tolist(), dist.min(axis=1).tolist()):
-            found[v] = -float(n) if n else near / scale
-    verts = sorted(found)
-    return np.array(verts, dtype=np.int64), np.array([found[v] for v in verts], dtype=float)
+        for g, n, near in zip(group.tolist(), crossings.tolist(), dist.min(axis=1).tolist()):
+            out[g] = (n, near, out[g][2], out[g][3])
+    return out
 
 
 def evaluate(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners: np.ndarray,
