@@ -43,7 +43,8 @@ def condition_9_failures(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray,
 
 def _as_lists(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray) -> dict:
     """The molecule mesh's arrays as Python lists, the form split_molecules edits (built once
-    per unsplit layout: fix_condition_9 splits the same layout again with more parts)."""
+    per unsplit layout: fix_condition_9 splits the same layout again with more parts; its
+    "digons" are those of that layout's corners)."""
     lists = {
         "poly_kind": list(mm.poly_kind), "poly_element": mm.poly_element.tolist(),
         "poly_corners": list(mm.poly_corners), "poly_uv": list(mm.poly_uv),
@@ -51,6 +52,7 @@ def _as_lists(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray) -> dict:
         "corner_poly": mm.corner_poly.tolist(), "mol_p": mm.mol_p.tolist(),
         "mol_ci": mm.mol_ci.tolist(), "mol_cj": mm.mol_cj.tolist(), "mol_leg": mm.mol_leg.tolist(),
         "theta": theta.tolist(), "w": w.tolist(),
+        "digons": {},  # (molecule, parts) -> the corners of its digons and the parts' width (split_molecules)
         "fans": [list(zip(mm.fan_corner[a:b].tolist(), mm.fan_alpha[a:b].tolist(),
                           mm.fan_mol[a:b].tolist(), mm.fan_sign[a:b].tolist()))
                  for a, b in zip(mm.fan_start[:-1], mm.fan_start[1:])],
@@ -65,7 +67,9 @@ def split_molecules(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners:
     """Split molecule m into parts[m] molecules (Section 7.1). Returns the new molecule mesh
     and its theta, w, placed corners, and for every new molecule the molecule it is part of
     (the old molecule m becomes the part next to p0; the others are appended in order).
-    lists: _as_lists(mm, theta, w) if the caller has it (it is copied, not changed)."""
+    lists: _as_lists(mm, theta, w) if the caller has it (its lists are copied, not changed; it
+    keeps the digons' corners placed for each molecule and count of parts for the next call:
+    fix_condition_10 and _split_where_valid split the same molecules again and again)."""
     base = _as_lists(mm, theta, w) if lists is None else lists
     # shallow copies: the lists grow and entries are replaced, no entry is changed in place
     poly_kind, poly_element = list(base["poly_kind"]), list(base["poly_element"])
@@ -80,29 +84,16 @@ def split_molecules(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners:
     mol_leg = list(base["mol_leg"])
     theta_l, w_l = list(base["theta"]), list(base["w"])
     fans = list(base["fans"])
+    digons = base.setdefault("digons", {})
     for m, k in sorted(parts.items()):
         if k < 2:
             continue
         i, j = cols["mol_i"][m], cols["mol_j"][m]
         ell = cols["mol_len"][m]
-        th, wm = theta_l[m], w_l[m]
-        A0, A1 = corners[mol_ci[m][0]], corners[mol_ci[m][1]]
-        B0 = corners[mol_cj[m][0]]
-        if abs(th) < 1e-9:
-            shift = (A1 - A0) / k
-            place = lambda s: (A0 + s * shift, B0 + s * shift)
-            w_sub = wm / k
-        else:
-            c, s_ = np.cos(th), np.sin(th)
-            R = np.array([[c, -s_], [s_, c]])
-            apex = np.linalg.solve(np.eye(2) - R, A1 - R @ A0)
-
-            def place(s, apex=apex, th=th, A0=A0, B0=B0):
-                a = th * s / k
-                Rs = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
-                return apex + Rs @ (A0 - apex), apex + Rs @ (B0 - apex)
-
-            w_sub = wm * np.sin(th / (2 * k)) / np.sin(th / 2)
+        th = theta_l[m]
+        if (m, k) not in digons:
+            digons[m, k] = _digons(corners[mol_ci[m][0]], corners[mol_ci[m][1]], corners[mol_cj[m][0]], th, w_l[m], k)
+        placed, w_sub = digons[m, k]
         chain = [mol_p[m][0]]
         chain_ci = [mol_ci[m][0]]
         chain_cj = [mol_cj[m][0]]
@@ -113,11 +104,10 @@ def split_molecules(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners:
             poly_corners.append((i, j))
             poly_uv.append(np.array([[0.0, 0.0], [ell, 0.0]]))
             on_outline.append(False)
-            a_s, b_s = place(s)
             corner_vertex += [i, j]
             corner_poly += [d, d]
             corner_uv.append(poly_uv[-1])
-            new_corners.append(np.array([a_s, b_s]))
+            new_corners.append(placed[s - 1])
             chain.append(d)
             chain_ci.append(n_corner)
             chain_cj.append(n_corner + 1)
@@ -191,6 +181,24 @@ def split_molecules(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners:
             origin[n:n + k - 1] = m
             n += k - 1
     return new_mm, np.array(theta_l), np.array(w_l), np.concatenate(new_corners), origin
+
+
+def _digons(A0: np.ndarray, A1: np.ndarray, B0: np.ndarray, th: float, w: float, k: int) -> tuple[list, float]:
+    """The corners (at i, at j) of the k - 1 digons that split a molecule with corners A0, A1 at i
+    and B0 at j, angle th and width w into k parts (Section 7.1: on the arcs about its apex,
+    parallel copies for th = 0), and the parts' width at i."""
+    if abs(th) < 1e-9:
+        shift = (A1 - A0) / k
+        return [np.array([A0 + s * shift, B0 + s * shift]) for s in range(1, k)], w / k
+    c, s_ = np.cos(th), np.sin(th)
+    R = np.array([[c, -s_], [s_, c]])
+    apex = np.linalg.solve(np.eye(2) - R, A1 - R @ A0)
+    placed = []
+    for s in range(1, k):
+        a = th * s / k
+        Rs = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+        placed.append(np.array([apex + Rs @ (A0 - apex), apex + Rs @ (B0 - apex)]))
+    return placed, w * np.sin(th / (2 * k)) / np.sin(th / 2)
 
 
 def fix_condition_9(mp, delta: float, max_parts: int = 64, before: dict | None = None):
