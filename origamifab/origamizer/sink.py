@@ -37,8 +37,8 @@ from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
 from ..mesh.topology import Topology
 from ..pattern.crease_pattern import CreasePattern, face_corners
-from ..pattern.verify_folded import (check_isometry, crossing_faces, is_closed, mesh_triangles, outside_points,
-                                     tuck_vertices)
+from ..pattern.verify_folded import (crossing_faces, crossing_triangles, fan_triangles, is_closed,
+                                     isometry_errors, mesh_triangles, outside_points, tuck_vertices)
 from .folded_form import ISOMETRY_TOL, with_fold_angles
 from .solve import mesh_tuck_proxy
 from .tuck_bounds import MARGIN_REL, face_planes
@@ -136,9 +136,12 @@ def _keys(edges: np.ndarray) -> np.ndarray:
 
 
 class _Sink:
-    """One vertex's sink on a copy of the pattern: its points, folded points and edges as arrays
-    that the splits append to (_Rows), its faces and the edges' attributes as lists that they
-    append to (a split puts new lists in, it never changes one)."""
+    """The sinks of one trial on a copy of the pattern: its points, folded points and edges as
+    arrays that the splits append to (_Rows), its faces and the edges' attributes as lists that
+    they append to (a split puts new lists in, it never changes one). What a sink changes in
+    place (the edges it splits, the faces it cuts, the points it moves, the edge numbers it
+    sets) is logged, so that undo(mark()) takes one vertex's sink back: sink_folds leaves out a
+    tuck whose sink fails without doing the others again."""
 
     def __init__(self, cp: CreasePattern, X: np.ndarray, base: _Base) -> None:
         self.V, self.X, self.E = _Rows(cp.vertices), _Rows(X), _Rows(cp.edges)
@@ -151,6 +154,39 @@ class _Sink:
         self.angle = list(cp.fold_angle.tolist())
         self.tuck = {i: list(faces) for i, faces in base.tuck.items()}  # mesh vertex -> the faces of its tuck
         self.shared = base.shared
+        self._log: list[tuple] = []  # (what, where, the old value) of every change in place
+
+    def mark(self) -> tuple[int, ...]:
+        """Where the sink is now, for undo."""
+        return self.V.n, self.E.n, len(self.faces), len(self.assignment), len(self._log)
+
+    def undo(self, mark: tuple[int, ...]) -> None:
+        """Take back every change since mark()."""
+        points, edges, faces, attributes, logged = mark
+        for what, where, old in reversed(self._log[logged:]):
+            if what == "edges":
+                self.E.rows[where, 1] = old
+            elif what == "face":
+                self.faces[where] = old
+            elif what == "points":
+                self.X.rows[where] = old
+            elif what == "tuck":
+                del self.tuck[where][old:]
+            elif old < 0:  # "number": the key was not set
+                del self.number[where]
+            else:
+                self.number[where] = old
+        del self._log[logged:]
+        self.V.n = self.X.n = points
+        self.E.n = edges
+        for rows in (self.faces, self.kind, self.element) + ((self.molecule,) if self.molecule is not None else ()):
+            del rows[faces:]
+        del self.assignment[attributes:], self.angle[attributes:]
+
+    def _set_numbers(self, keys: list[int], numbers) -> None:
+        for key, number in zip(keys, numbers):
+            self._log.append(("number", key, self.number.get(key, -1)))
+            self.number[key] = number
 
     def pattern(self, cp: CreasePattern) -> CreasePattern:
         angle = np.fromiter(self.angle, dtype=np.float64, count=len(self.angle))
@@ -176,7 +212,7 @@ class _Sink:
         return out
 
     def _add_edges(self, edges: np.ndarray, assignment: list[str], angle: list[float]) -> None:
-        self.number.update(zip(_keys(edges).tolist(), range(self.E.n, self.E.n + len(edges))))
+        self._set_numbers(_keys(edges).tolist(), range(self.E.n, self.E.n + len(edges)))
         self.E.add(edges)
         self.assignment += assignment
         self.angle += angle
@@ -211,7 +247,9 @@ class _Sink:
         beyond = u > SIDE_REL * h
         k = np.floor(u / p)
         wave = np.where(k % 2 == 0, h - (u - k * p), top + (u - k * p))
-        self.X.rows[np.array(mine)[beyond]] += (wave - z[mine])[beyond, None] * axis
+        moved = np.array(mine, dtype=np.int64)[beyond]
+        self._log.append(("points", moved, self.X.rows[moved].copy()))
+        self.X.rows[moved] += (wave - z[mine])[beyond, None] * axis
         return True
 
     def _split(self, i: int, z: np.ndarray, h: float, shared: np.ndarray, faces: list[int]) -> list[int] | None:
@@ -283,8 +321,9 @@ class _Sink:
         # the crossed edges split at their new points: (a, p) in place, (p, b) added
         es = self._indices(uniq[order])
         ends = self.E.rows[es].copy()
+        self._log.append(("edges", es, ends[:, 1].copy()))
         self.E.rows[es, 1] = new
-        self.number.update(zip(_keys(self.E.rows[es]).tolist(), es.tolist()))
+        self._set_numbers(_keys(self.E.rows[es]).tolist(), es.tolist())
         self._add_edges(np.column_stack([new, ends[:, 1]]), [self.assignment[e] for e in es.tolist()],
                         [self.angle[e] for e in es.tolist()])
         # the faces split: the part before the plane in place, the part beyond it added
@@ -299,8 +338,10 @@ class _Sink:
             inners.append(part2 if out_first else part1)
         added = range(len(self.faces), len(self.faces) + len(crossed))
         for f, inner in zip(crossed, inners):
+            self._log.append(("face", f, self.faces[f]))
             self.faces[f] = inner
         self.faces += outers
+        self._log.append(("tuck", i, len(self.tuck[i])))
         self.tuck[i] += added
         later += added
         self.kind += [self.kind[f] for f in crossed]
@@ -315,54 +356,69 @@ class _Sink:
 def _sunk(cp: CreasePattern, base: _Base, deep: list[tuple[int, float, float]], origin: np.ndarray,
           axis: np.ndarray, before: dict[int, int],
           outside: _Outside) -> tuple[tuple[CreasePattern, _Base] | None, list[int]]:
-    """((The pattern with the tucks `deep` (vertex, depth h, top) sunk, folded back and forth between
-    the depths h and top, and its folded form checked (isometry, _shown; its creases' angles and
-    assignments are set by sink_folds at the end), its _Base), []), or (None, the vertices to leave out):
-    the one whose sink cannot be done, the one whose tuck fails the isometry check, or those whose
-    tucks show more than `before` (vertex -> count, -1 -> tuck points outside; _shown); none
-    where the failed check names no sunk vertex."""
+    """((The pattern with those of the tucks `deep` (vertex, depth h, top) sunk, folded back and
+    forth between the depths h and top, whose sink can be done and whose faces then pass the
+    checks (isometry; no more of them crossing a surface face than `before`, vertex -> count),
+    its _Base), the vertices left out), or (None, []) where the tuck points outside a closed mesh
+    are then more than before[-1] (its creases' angles and assignments are set by sink_folds at
+    the end). Each sink is checked as it is made and taken back where it fails (_Sink.undo): a
+    sink moves and cuts the faces of its own tuck only (_split refuses a plane with a shared
+    point beyond it), so its checks do not depend on the others, and the pattern is the one
+    the kept sinks alone make."""
     step = _Sink(cp, np.asarray(cp.folded, dtype=np.float64), base)
+    surface = np.asarray(step.kind, dtype=object) == "surface"  # the sinks never cut nor move these
+    ts, _ = fan_triangles(step.faces, surface)
+    surface_tris = step.X.rows[ts]
+    kept, left = [], []
     for i, h, top in deep:
-        if not step.apply(i, origin[i], axis[i], h, top):
-            return None, [i]
-    trial = step.pattern(cp)  # its fold angles and assignments: sink_folds, once at the end
-    vertices = sorted({i for i, _, _ in deep})
-    # the sinks move points of their own tucks only (_split refuses a plane with a shared point
-    # beyond it), so only those faces can have changed
-    changed = np.concatenate([step.tuck[i] for i in vertices])
-    iso = check_isometry(trial, trial.folded, rel_tol=ISOMETRY_TOL, among=changed)
-    if not iso.ok:
-        f = iso.face
-        named = f is not None and trial.face_kind[f] == "vertex-tuck" and trial.face_element[f] in vertices
-        return None, [int(trial.face_element[f])] if named else []
-    now = _shown(trial, vertices, outside, changed)
-    if now[-1] > before[-1]:
+        mark = step.mark()
+        if step.apply(i, origin[i], axis[i], h, top) and _holds(step, i, before[i], surface_tris):
+            kept.append(i)
+        else:
+            step.undo(mark)
+            left.append(i)
+    if not kept:
+        return None, left
+    trial = step.pattern(cp)
+    X = trial.folded
+    if outside.count(trial, X, 1e-9 * (float(np.ptp(X, axis=0).max()) or 1.0)) > before[-1]:
         return None, []
-    worse = [v for v, n in zip(vertices, now[:-1].tolist()) if n > before[v]]
-    return (None, worse) if worse else ((trial, step.base()), [])
+    return (trial, step.base()), left
+
+
+def _holds(step: _Sink, i: int, crossings: int, surface_tris: np.ndarray) -> bool:
+    """Whether vertex i's tuck as `step` has sunk it keeps every face isometric and has at most
+    `crossings` faces crossing a surface face (surface_tris: the surface's fan triangles, folded)."""
+    faces = step.tuck[i]
+    err, _ = isometry_errors(step.V.rows, step.faces, step.X.rows, np.asarray(faces, dtype=np.int64))
+    if (err > ISOMETRY_TOL).any():
+        return False
+    X = step.X.rows
+    tol = 1e-9 * (float(np.ptp(X, axis=0).max()) or 1.0)
+    mine = np.zeros(len(step.faces), dtype=bool)
+    mine[faces] = True
+    tt, tt_face = fan_triangles(step.faces, mine)
+    return len(np.unique(tt_face[crossing_triangles(X[tt], surface_tris, tol)[0]])) <= crossings
 
 
 def _sink_all(cp: CreasePattern, base: _Base, deep: list[tuple[int, float, float]], origin: np.ndarray,
               axis: np.ndarray, before: dict[int, int],
               outside: _Outside) -> tuple[CreasePattern, _Base, set[int]]:
     """The pattern with as many of the tucks `deep` (vertex, h, top) sunk as pass _sunk's checks,
-    its _Base, and which: all at once, leaving out the tucks a check names each time; where one
-    names none, one at a time. base: cp's _Base."""
-    todo = deep
-    while todo:
-        kept, drop = _sunk(cp, base, todo, origin, axis, before, outside)
-        if kept is not None:
-            return kept[0], kept[1], {i for i, _, _ in todo}
-        if not drop:
-            sunk = set()
-            for one_tuck in todo:
-                one, _ = _sunk(cp, base, [one_tuck], origin, axis, before, outside)
-                if one is not None:
-                    cp, base = one
-                    sunk.add(one_tuck[0])
-            return cp, base, sunk
-        todo = [t for t in todo if t[0] not in drop]
-    return cp, base, set()
+    its _Base, and which: all at once; where more tuck points are then outside the mesh, one
+    at a time. base: cp's _Base."""
+    kept, left = _sunk(cp, base, deep, origin, axis, before, outside)
+    if kept is not None:
+        return kept[0], kept[1], {i for i, _, _ in deep} - set(left)
+    if len(left) == len(deep):
+        return cp, base, set()
+    sunk = set()
+    for one_tuck in deep:
+        one, _ = _sunk(cp, base, [one_tuck], origin, axis, before, outside)
+        if one is not None:
+            cp, base = one
+            sunk.add(one_tuck[0])
+    return cp, base, sunk
 
 
 def _cone_top(mine: np.ndarray, X: np.ndarray, h: float, origin: np.ndarray, axis: np.ndarray,
@@ -422,18 +478,13 @@ class _Outside:
         return int(out.sum())
 
 
-def _shown(cp: CreasePattern, vertices: list[int], outside: _Outside, faces: np.ndarray | None = None) -> np.ndarray:
-    """For each of `vertices`, how many faces of its vertex tuck (`faces`, where the caller has
-    them) cross a surface face; last, how many tuck points lie outside a closed mesh
-    (pattern.verify_folded)."""
+def _shown(cp: CreasePattern, vertices: list[int], outside: _Outside) -> np.ndarray:
+    """For each of `vertices`, how many faces of its vertex tuck cross a surface face; last, how
+    many tuck points lie outside a closed mesh (pattern.verify_folded)."""
     X = np.asarray(cp.folded, dtype=np.float64)
     tol = 1e-9 * (float(np.ptp(X, axis=0).max()) or 1.0)
     mine = {v: k for k, v in enumerate(vertices)}
-    if faces is None:
-        among = np.array([kind == "vertex-tuck" and el in mine for kind, el in zip(cp.face_kind, cp.face_element)])
-    else:
-        among = np.zeros(len(cp.faces), dtype=bool)
-        among[faces] = True
+    among = np.array([kind == "vertex-tuck" and el in mine for kind, el in zip(cp.face_kind, cp.face_element)])
     count = np.zeros(len(vertices) + 1, dtype=np.int64)
     for f in crossing_faces(cp, X, tol, among).tolist():
         count[mine[cp.face_element[f]]] += 1

@@ -376,19 +376,26 @@ def _where_face(cp: CreasePattern, f: int) -> str:
     return f"face {f} ({kind}, {element_name(kind, el)})"
 
 
+def isometry_errors(vertices: np.ndarray, faces: list[list[int]], X: np.ndarray,
+                    among: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(the relative length error folded of every pair of corners of every face, of the faces
+    `among` (indices) where given; the face of each pair). vertices: the sheet's points."""
+    if among is None:
+        pairs, owner = face_pairs(faces)
+    else:
+        among = np.asarray(among, dtype=np.int64)
+        pairs, local = face_pairs([faces[f] for f in among.tolist()])
+        owner = among[local]
+    d2 = np.linalg.norm(vertices[pairs[:, 0]] - vertices[pairs[:, 1]], axis=1)
+    d3 = np.linalg.norm(X[pairs[:, 0]] - X[pairs[:, 1]], axis=1)
+    return np.abs(d3 - d2) / np.maximum(d2, 1e-300), owner
+
+
 def check_isometry(cp: CreasePattern, X: np.ndarray, rel_tol: float = REL_TOL,
                    among: np.ndarray | None = None) -> FoldedCheck:
     """Every pair of corners of every face (of the faces `among`, indices, where given) as long
     folded as on the sheet, within rel_tol relative."""
-    if among is None:
-        pairs, owner = face_pairs(cp.faces)
-    else:
-        among = np.asarray(among, dtype=np.int64)
-        pairs, local = face_pairs([cp.faces[f] for f in among.tolist()])
-        owner = among[local]
-    d2 = np.linalg.norm(cp.vertices[pairs[:, 0]] - cp.vertices[pairs[:, 1]], axis=1)
-    d3 = np.linalg.norm(X[pairs[:, 0]] - X[pairs[:, 1]], axis=1)
-    err = np.abs(d3 - d2) / np.maximum(d2, 1e-300)
+    err, owner = isometry_errors(cp.vertices, cp.faces, X, among)
     k = int(np.argmax(err)) if len(err) else 0
     bad = err > rel_tol
     worst = float(err[k]) if len(err) else 0.0
