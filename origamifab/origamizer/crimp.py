@@ -100,7 +100,7 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
         return cp
     surface = surface_corners(cp)
     cls = flat_classes(cp, surface)
-    on_mesh = surface[cls]  # the vertices that fold onto a mesh vertex
+    on_mesh = surface[cls].tolist()  # the vertices that fold onto a mesh vertex
     valleys = _flat_valleys(cp)
     V = [tuple(p) for p in cp.vertices.tolist()]
     size = float(np.ptp(cp.vertices, axis=0).max())
