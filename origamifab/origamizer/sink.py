@@ -154,16 +154,18 @@ class _Sink:
         self.angle = list(cp.fold_angle.tolist())
         self.tuck = {i: list(faces) for i, faces in base.tuck.items()}  # mesh vertex -> the faces of its tuck
         self.shared = base.shared
-        self._log: list[tuple] = []  # (what, where, the old value) of every change in place
+        self._log: list[tuple] = []  # (what, where, the old value) of every change in place since mark()
 
     def mark(self) -> tuple[int, ...]:
-        """Where the sink is now, for undo."""
-        return self.V.n, self.E.n, len(self.faces), len(self.assignment), len(self._log)
+        """Where the sink is now, for undo (which can take back the changes since the last mark
+        only: those before it are forgotten)."""
+        self._log.clear()
+        return self.V.n, self.E.n, len(self.faces), len(self.assignment)
 
     def undo(self, mark: tuple[int, ...]) -> None:
         """Take back every change since mark()."""
-        points, edges, faces, attributes, logged = mark
-        for what, where, old in reversed(self._log[logged:]):
+        points, edges, faces, attributes = mark
+        for what, where, old in reversed(self._log):
             if what == "edges":
                 self.E.rows[where, 1] = old
             elif what == "face":
@@ -172,11 +174,11 @@ class _Sink:
                 self.X.rows[where] = old
             elif what == "tuck":
                 del self.tuck[where][old:]
-            elif old < 0:  # "number": the key was not set
+            elif old < 0:  # a "number" that was not set
                 del self.number[where]
             else:
                 self.number[where] = old
-        del self._log[logged:]
+        self._log.clear()
         self.V.n = self.X.n = points
         self.E.n = edges
         for rows in (self.faces, self.kind, self.element) + ((self.molecule,) if self.molecule is not None else ()):

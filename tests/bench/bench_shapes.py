@@ -26,6 +26,11 @@ Seventeenth: the same 11 of 13, faster (failing solves stop sooner, the pattern'
 compiled): cone6 6.4 -> 4.7-5.0 s, box_sub2 8.8 -> 6.6-9.4, capsule8 12.0 -> 10.5-13.9, ico2
 10.4 -> 8.1-11.5, uv12 64.8 -> 56-70, ico3 71.5 -> 56-62 (two runs, a quiet and a busy hour); the
 refusals: hull20 52 -> 21 s, capsule6 8-10 s.
+Eighteenth: the same 11 of 13 and the same refusals, faster again (design pauses Python's
+garbage collector, the splitting's condition checks keep each vertex molecule's result, the
+sinks take back a failed sink instead of doing the trial again): cone6 3.2 s, box_sub2 3.6,
+capsule8 6.0, torus_12x8 8.5, ico2 4.7, uv12 23.9 (56-70), ico3 27.6 (56-62); the refusals
+hull20 13.9 s, capsule6 4.8 s (one run).
 
 Run: /tmp/venv/bin/python tests/bench/bench_shapes.py [--approximate] [shape names...]   (not
 collected by CI; all shapes with --fold exact take about 10 minutes).
