@@ -174,10 +174,12 @@ class _Sink:
                 self.X.rows[where] = old
             elif what == "tuck":
                 del self.tuck[where][old:]
-            elif old < 0:  # a "number" that was not set
-                del self.number[where]
-            else:
-                self.number[where] = old
+            else:  # "numbers": keys, and the number each had (-1: none)
+                for key, number in zip(reversed(where), reversed(old)):
+                    if number < 0:
+                        del self.number[key]
+                    else:
+                        self.number[key] = number
         self._log.clear()
         self.V.n = self.X.n = points
         self.E.n = edges
@@ -186,9 +188,8 @@ class _Sink:
         del self.assignment[attributes:], self.angle[attributes:]
 
     def _set_numbers(self, keys: list[int], numbers) -> None:
-        for key, number in zip(keys, numbers):
-            self._log.append(("number", key, self.number.get(key, -1)))
-            self.number[key] = number
+        self._log.append(("numbers", keys, [self.number.get(key, -1) for key in keys]))
+        self.number.update(zip(keys, numbers))
 
     def pattern(self, cp: CreasePattern) -> CreasePattern:
         angle = np.fromiter(self.angle, dtype=np.float64, count=len(self.angle))
