@@ -22,6 +22,15 @@ the short-window stop included): bunny design
 a busy hour); the command alternating with the session's start: 23.8 / 26.7 s -> 19.3 / 18.4 s
 (user CPU 26.8 / 30.2 -> 21.5 / 21.1 s) at a busy hour, 21.1 / 19.4 s -> 15.6 / 14.0 s (user
 23.5 / 21.8 -> 17.8 / 16.0 s) at a quieter one; its design() 18.6 / 17.0 -> 14.2 / 12.8 s.
+Eighteenth: design pauses Python's garbage collector (its full passes over the search's objects
+took 0.5-0.7 s), the edge splitting's condition checks keep each vertex molecule's result (the
+bunny's layout 2.2 -> 1.2 s), the sinks check each sink as they make it and take back one that
+fails (the bunny's sink trials 7 -> 3, sinks 1.75 -> 0.85 s), check_angles takes the angles
+with_fold_angles computed; every example's .fold the same bytes. The bunny's command alternating
+with the session's start at a quiet hour: 8.6 / 8.6 / 8.4 s -> 6.7 / 6.9 / 6.6 s (user CPU 10.0 /
+10.2 / 9.9 -> 8.1 / 8.4 / 8.0 s); in-process: layout 1.2 s, crimps 0.4, fold 3.1, sinks 0.8,
+hidden check 0.1 (the fold's solver steps are most of what is left: 53k Levenberg-Marquardt
+steps, a third of them in the four tucks that need fallbacks).
 
 Run: /tmp/venv/bin/python tests/bench/bench_folded.py [--keep-going] [mesh names...]   (not collected
 by CI). A fold that fails stops at its first failing tuck, as the command does; with --keep-going it
