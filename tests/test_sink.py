@@ -278,3 +278,45 @@ def test_the_outside_count_of_a_trial_recomputes_only_the_points_it_moved(monkey
     assert outside.count(cp, Y, tol) == check_inside(cp, Y, mesh, tol).violations >= 5
     points = {row.tobytes() for row in X[tuck_vertices(cp)]}
     assert computed == [len(points), 1]  # each position once; the five moved points are one point now
+
+
+def test_a_sink_taken_back_leaves_the_pattern_as_if_it_had_not_been_made(monkeypatch):
+    """sink_folds takes back a sink that fails its checks (_Sink.undo: the edges it split, the
+    faces it cut, the points it moved, the edge numbers it set): on the cube's accordion sinks
+    (the proxy made shallow, several planes a tuck), a vertex whose checks are made to fail
+    after its sink is made gives the pattern that not making that sink at all gives, bit for
+    bit, with one tuck fewer sunk."""
+    from dataclasses import replace
+
+    from origamifab.origamizer import sink
+    from origamifab.origamizer.crimp import add_crimps
+    from origamifab.origamizer.design import design
+    from origamifab.origamizer.folded_form import fold_exact
+    from origamifab.origamizer.solve import mesh_tuck_proxy
+
+    mesh = load_mesh(EXAMPLES / "cube.obj")
+    cp, _ = design(mesh, split_10=True, split_11=True)
+    folded = fold_exact(add_crimps(cp), mesh, hidden=False)
+    real = mesh_tuck_proxy(mesh)
+    monkeypatch.setattr(sink, "mesh_tuck_proxy", lambda m: replace(real, depth=0.3 * real.depth))
+    monkeypatch.setattr(sink, "SINK_TOPS", (0.8,))
+    plain, report = sink.sink_folds(folded, mesh)
+
+    def tuck_faces(pattern):
+        return np.bincount([el for k, el in zip(pattern.face_kind, pattern.face_element) if k == "vertex-tuck"],
+                           minlength=mesh.n_vertices)
+
+    sunk = np.flatnonzero(tuck_faces(plain) > tuck_faces(folded))
+    assert report["sunk"] >= 2 and len(sunk) == report["sunk"]
+    v = int(sunk[0])
+    holds, apply = sink._holds, sink._Sink.apply
+    monkeypatch.setattr(sink, "_holds", lambda step, i, *args: i != v and holds(step, i, *args))
+    undone, undone_report = sink.sink_folds(folded, mesh)
+    monkeypatch.setattr(sink, "_holds", holds)
+    monkeypatch.setattr(sink._Sink, "apply", lambda self, i, *args: i != v and apply(self, i, *args))
+    skipped, skipped_report = sink.sink_folds(folded, mesh)
+    assert undone_report["sunk"] == skipped_report["sunk"] == report["sunk"] - 1
+    assert undone.faces == skipped.faces and list(undone.assignment) == list(skipped.assignment)
+    for name in ("vertices", "edges", "fold_angle", "folded"):
+        assert np.array_equal(getattr(undone, name), getattr(skipped, name)), name
+    assert (undone.face_kind, undone.face_element) == (skipped.face_kind, skipped.face_element)

@@ -159,3 +159,28 @@ def test_a_genus_two_slab_designs_end_to_end(tmp_path):
     write_fold(cp, tmp_path / "g2.fold")
     result = verify_file(tmp_path / "g2.fold", mesh)
     assert result.ok, result.summary()
+
+
+def test_design_leaves_the_garbage_collector_as_it_found_it():
+    """design pauses Python's cyclic garbage collector while it runs (design._collector_paused:
+    off when it reports folding a layout) and leaves it enabled or disabled as it was, after a
+    refusal too."""
+    import gc
+
+    from origamifab.errors import UserError
+    from origamifab.origamizer.design import design
+
+    cube = EXAMPLES / "cube.obj"
+    was = gc.isenabled()
+    try:
+        for enabled in (True, False):
+            gc.enable() if enabled else gc.disable()
+            during = []
+            cp, _ = design(cube, fold="exact", status=lambda line: during.append(gc.isenabled()))
+            assert during and not any(during)
+            assert gc.isenabled() == enabled and cp.folded_exact
+            with pytest.raises(UserError):
+                design(cube, sheet_mm=1e-9)
+            assert gc.isenabled() == enabled
+    finally:
+        gc.enable() if was else gc.disable()

@@ -179,3 +179,76 @@ def test_a_split_that_spoils_the_layout_leaves_only_its_own_molecule_whole():
     assert len(_spoiled_vertices(split.mm, split.theta, split.w, split.corners)) == 0
     after = evaluate(split.mm, split.theta, split.w, split.corners)
     assert not [k for k, c in after.items() if c.get("required") and c["violations"]]
+
+
+def test_the_kept_molecule_results_are_those_computed_afresh():
+    """delaunay_side_angles and arc_clearance keep each vertex molecule's result by its corners
+    (conditions._PerMolecule): on the pyramid fan's layout, split in ways that change the mean
+    edge length (the tests' thresholds, 1e-9 x it), and with a digon corner moved so that a
+    molecule's sides cross, every result (kept or not) is the one computed with nothing kept."""
+    from origamifab.origamizer import conditions
+
+    mp = _mapping()
+    mm = mp.mm
+    inner = np.flatnonzero((mm.mol_kind != KIND_BOUNDARY) & (np.abs(mp.theta) > 0.05))
+    layouts = [(mm, mp.corners)]
+    for parts in ({int(inner[0]): 2}, {int(inner[0]): 3, int(inner[1]): 2}, {int(m): 4 for m in inner}):
+        new_mm, _, _, corners, origin = split_molecules(mm, mp.theta, mp.w, mp.corners, parts)
+        layouts.append((new_mm, corners))
+        d = int(np.flatnonzero(origin == int(inner[0]))[1])
+        ci, v = new_mm.mol_ci[d, 0], int(new_mm.mol_i[d])
+        centre = corners[new_mm.fan_corner[new_mm.fan_start[v]:new_mm.fan_start[v + 1]]].mean(axis=0)
+        bad = corners.copy()
+        bad[ci] = corners[ci] + 3.0 * (centre - corners[ci])  # across its vertex molecule: sides cross
+        layouts.append((new_mm, bad))
+    assert len({float(m.mean_edge_length) for m, _ in layouts}) >= 3
+
+    def fresh(f, *args):
+        conditions._SIDE_ANGLES.found.clear()
+        conditions._ARC_SLACK.found.clear()
+        return f(*args)
+
+    for f in (conditions.delaunay_side_angles, conditions.arc_clearance):
+        cold = [fresh(f, m, c) for m, c in layouts]
+        for _ in range(2):  # kept from the calls before (the first round: in the order given)
+            for (m, c), expected in zip(layouts, cold):
+                for got, want in zip(f(m, c), expected):
+                    assert np.array_equal(got, want, equal_nan=True)
+    apex = conditions.delaunay_side_angles(*layouts[-1], with_apex=True)[3]
+    assert np.array_equal(apex, fresh(conditions.delaunay_side_angles, *layouts[-1], True)[3])
+    assert (conditions.arc_clearance(*layouts[-1])[1] < 0).any()  # the crossing is seen
+
+
+def test_a_kept_molecule_result_holds_only_for_the_threshold_it_was_tested_at():
+    """A vertex molecule that a split leaves as it was, with a side as long as 1e-9 x a mean edge
+    length between the unsplit layout's and the split one's: its sides' angles and arcs are
+    tested against each layout's own threshold, kept result or not."""
+    from origamifab.origamizer import conditions
+
+    mp = _mapping()
+    mm = mp.mm
+    inner = np.flatnonzero((mm.mol_kind != KIND_BOUNDARY) & (np.abs(mp.theta) > 0.05))
+    m = int(inner[0])
+    split_mm, _, _, split_corners, _ = split_molecules(mm, mp.theta, mp.w, mp.corners, {m: 4})
+    t0, t1 = 1e-9 * mm.mean_edge_length, 1e-9 * split_mm.mean_edge_length
+    assert t0 != t1
+    v = next(v for v in range(mm.n_vert) if v not in (mm.mol_i[m], mm.mol_j[m]))
+    a, b = mm.fan_corner[mm.fan_start[v]], mm.fan_corner[mm.fan_start[v] + 1]
+    layouts = []
+    for layout_mm, corners in ((mm, mp.corners), (split_mm, split_corners)):
+        moved = corners.copy()
+        moved[b] = moved[a] + np.sqrt(t0 * t1) * np.array([1.0, 0.0])  # between the two thresholds
+        layouts.append((layout_mm, moved))
+    for f in (conditions.delaunay_side_angles, conditions.arc_clearance):
+        expected = []
+        for layout in layouts:
+            conditions._SIDE_ANGLES.found.clear()
+            conditions._ARC_SLACK.found.clear()
+            expected.append(f(*layout))
+        conditions._SIDE_ANGLES.found.clear()
+        conditions._ARC_SLACK.found.clear()
+        for layout, want in zip(layouts, expected):  # the second finds the first's results kept
+            for got, exp in zip(f(*layout), want):
+                assert np.array_equal(got, exp, equal_nan=True)
+    phi = [conditions.delaunay_side_angles(*layout)[0][layout[0].fan_start[v]] for layout in layouts]
+    assert np.isnan(phi[0]) != np.isnan(phi[1])  # the side is degenerate at one threshold only
