@@ -372,10 +372,11 @@ def _sunk(cp: CreasePattern, base: _Base, deep: list[tuple[int, float, float]], 
     surface = np.asarray(step.kind, dtype=object) == "surface"  # the sinks never cut nor move these
     ts, _ = fan_triangles(step.faces, surface)
     surface_tris = step.X.rows[ts]
+    tol = 1e-9 * (float(np.ptp(step.X.rows, axis=0).max()) or 1.0)  # as _shown's (the surface's extent)
     kept, left = [], []
     for i, h, top in deep:
         mark = step.mark()
-        if step.apply(i, origin[i], axis[i], h, top) and _holds(step, i, before[i], surface_tris):
+        if step.apply(i, origin[i], axis[i], h, top) and _holds(step, i, before[i], surface_tris, tol):
             kept.append(i)
         else:
             step.undo(mark)
@@ -389,15 +390,15 @@ def _sunk(cp: CreasePattern, base: _Base, deep: list[tuple[int, float, float]], 
     return (trial, step.base()), left
 
 
-def _holds(step: _Sink, i: int, crossings: int, surface_tris: np.ndarray) -> bool:
+def _holds(step: _Sink, i: int, crossings: int, surface_tris: np.ndarray, tol: float) -> bool:
     """Whether vertex i's tuck as `step` has sunk it keeps every face isometric and has at most
-    `crossings` faces crossing a surface face (surface_tris: the surface's fan triangles, folded)."""
+    `crossings` faces crossing a surface face (surface_tris: the surface's fan triangles, folded;
+    tol: the crossing test's distance)."""
     faces = step.tuck[i]
     err, _ = isometry_errors(step.V.rows, step.faces, step.X.rows, np.asarray(faces, dtype=np.int64))
     if (err > ISOMETRY_TOL).any():
         return False
     X = step.X.rows
-    tol = 1e-9 * (float(np.ptp(X, axis=0).max()) or 1.0)
     mine = np.zeros(len(step.faces), dtype=bool)
     mine[faces] = True
     tt, tt_face = fan_triangles(step.faces, mine)
