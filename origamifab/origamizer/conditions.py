@@ -8,6 +8,10 @@ refusal to return a layout that violates one); the paper method and the benchmar
 Each condition gives its minimum slack (>= 0 means satisfied; equalities give minus their largest
 residual) and where it occurs, in mesh terms (a vertex, an edge i-j), plus the number of places
 that violate it beyond the tolerance. Angles are radians; lengths are mesh units.
+
+The edge splitting (splitting.py) evaluates dozens of trial layouts that differ in a few vertex
+molecules: the two costliest measures of a vertex molecule (its Delaunay side angles, its arcs'
+clearance) are kept for each molecule's corners and given again (_PerMolecule), exactly.
 """
 
 from __future__ import annotations
