@@ -45,6 +45,35 @@ def _depths(cp, mesh):
     return tuck, border, proxy.depth * s, has
 
 
+@pytest.fixture(scope="module")
+def cube_folded():
+    """The cube's exact folded form before its sinks (design with the splits, crimps, fold_exact),
+    and its tuck proxy."""
+    from origamifab.origamizer.crimp import add_crimps
+    from origamifab.origamizer.design import design
+    from origamifab.origamizer.folded_form import fold_exact
+    from origamifab.origamizer.solve import mesh_tuck_proxy
+
+    mesh = load_mesh(EXAMPLES / "cube.obj")
+    cp, _ = design(mesh, split_10=True, split_11=True)
+    return mesh, fold_exact(add_crimps(cp), mesh, hidden=False), mesh_tuck_proxy(mesh)
+
+
+def _accordion(monkeypatch, cube_folded):
+    """cube_folded with the sinks set to a tuck proxy 0.3 as deep and SINK_TOPS = (0.8,): its
+    vertex tucks reach to 1.7 times the sink depth and are sunk back and forth, several planes
+    each. Returns (mesh, folded form, tuck proxy, the shallow proxy)."""
+    from dataclasses import replace
+
+    from origamifab.origamizer import sink
+
+    mesh, folded, real = cube_folded
+    shallow = replace(real, depth=0.3 * real.depth)
+    monkeypatch.setattr(sink, "mesh_tuck_proxy", lambda m: shallow)
+    monkeypatch.setattr(sink, "SINK_TOPS", (0.8,))
+    return mesh, folded, real, shallow
+
+
 @pytest.mark.parametrize("name", ["cube", "octahedron"])
 def test_design_sinks_tucks_to_the_proxy_or_their_border(name, tmp_path):
     """After `design --fold exact` every vertex tuck is no deeper than the larger of d'(i) and its
@@ -175,27 +204,15 @@ def test_an_exact_design_searches_wider_where_no_layout_of_the_default_search_fo
     assert len(calls) == tries
 
 
-def test_a_tuck_deeper_than_two_proxies_is_sunk_back_and_forth(monkeypatch):
+def test_a_tuck_deeper_than_two_proxies_is_sunk_back_and_forth(monkeypatch, cube_folded):
     """The cube's exact fold with a tuck proxy 0.3 as deep (so vertex tucks reach to 1.7 times the
     sink depth h) and SINK_TOPS = (0.8,): every point of a sunk tuck that was beyond h is folded back
     and forth between 0.8 h and h (the accordion of open sinks: each point's depth is the triangle
     wave of its old depth, its offset from the axis unchanged), more than one plane was needed,
     and the sunk pattern passes every folded-form check with faces isometric within 1e-6."""
-    from dataclasses import replace
-
     from origamifab.origamizer import sink
-    from origamifab.origamizer.crimp import add_crimps
-    from origamifab.origamizer.design import design
-    from origamifab.origamizer.folded_form import fold_exact
-    from origamifab.origamizer.solve import mesh_tuck_proxy
 
-    mesh = load_mesh(EXAMPLES / "cube.obj")
-    cp, _ = design(mesh, split_10=True, split_11=True)
-    folded = fold_exact(add_crimps(cp), mesh, hidden=False)
-    real = mesh_tuck_proxy(mesh)
-    shallow = replace(real, depth=0.3 * real.depth)
-    monkeypatch.setattr(sink, "mesh_tuck_proxy", lambda m: shallow)
-    monkeypatch.setattr(sink, "SINK_TOPS", (0.8,))
+    mesh, folded, real, shallow = _accordion(monkeypatch, cube_folded)
     out, report = sink.sink_folds(folded, mesh)
     assert report["sunk"] >= 1
     s = float(folded.mesh_scale)
@@ -221,25 +238,14 @@ def test_a_tuck_deeper_than_two_proxies_is_sunk_back_and_forth(monkeypatch):
     assert check.ok and check.check("isometry").worst <= 1e-6, check.summary()
 
 
-def test_the_sinks_do_not_turn_on_the_last_bit_of_a_depth(monkeypatch):
+def test_the_sinks_do_not_turn_on_the_last_bit_of_a_depth(monkeypatch, cube_folded):
     """The sinks' planes pass through the deepest point a tuck shares with its fins (depth h),
     and a point within SIDE_REL of a plane is on it: the cube's accordion sinks (the proxy made
     shallow) come out the same when the border depths change in their last bit (they once
     differed, 782 against 830 faces, with h computed in another order of sums)."""
-    from dataclasses import replace
-
     from origamifab.origamizer import sink
-    from origamifab.origamizer.crimp import add_crimps
-    from origamifab.origamizer.design import design
-    from origamifab.origamizer.folded_form import fold_exact
-    from origamifab.origamizer.solve import mesh_tuck_proxy
 
-    mesh = load_mesh(EXAMPLES / "cube.obj")
-    cp, _ = design(mesh, split_10=True, split_11=True)
-    folded = fold_exact(add_crimps(cp), mesh, hidden=False)
-    real = mesh_tuck_proxy(mesh)
-    monkeypatch.setattr(sink, "mesh_tuck_proxy", lambda m: replace(real, depth=0.3 * real.depth))
-    monkeypatch.setattr(sink, "SINK_TOPS", (0.8,))
+    mesh, folded, _, _ = _accordion(monkeypatch, cube_folded)
     plain, report = sink.sink_folds(folded, mesh)
     assert report["sunk"] >= 1
     depths = sink.tuck_depths
@@ -280,26 +286,15 @@ def test_the_outside_count_of_a_trial_recomputes_only_the_points_it_moved(monkey
     assert computed == [len(points), 1]  # each position once; the five moved points are one point now
 
 
-def test_a_sink_taken_back_leaves_the_pattern_as_if_it_had_not_been_made(monkeypatch):
+def test_a_sink_taken_back_leaves_the_pattern_as_if_it_had_not_been_made(monkeypatch, cube_folded):
     """sink_folds takes back a sink that fails its checks (_Sink.undo: the edges it split, the
     faces it cut, the points it moved, the edge numbers it set): on the cube's accordion sinks
     (the proxy made shallow, several planes a tuck), a vertex whose checks are made to fail
     after its sink is made gives the pattern that not making that sink at all gives, bit for
     bit, with one tuck fewer sunk."""
-    from dataclasses import replace
-
     from origamifab.origamizer import sink
-    from origamifab.origamizer.crimp import add_crimps
-    from origamifab.origamizer.design import design
-    from origamifab.origamizer.folded_form import fold_exact
-    from origamifab.origamizer.solve import mesh_tuck_proxy
 
-    mesh = load_mesh(EXAMPLES / "cube.obj")
-    cp, _ = design(mesh, split_10=True, split_11=True)
-    folded = fold_exact(add_crimps(cp), mesh, hidden=False)
-    real = mesh_tuck_proxy(mesh)
-    monkeypatch.setattr(sink, "mesh_tuck_proxy", lambda m: replace(real, depth=0.3 * real.depth))
-    monkeypatch.setattr(sink, "SINK_TOPS", (0.8,))
+    mesh, folded, _, _ = _accordion(monkeypatch, cube_folded)
     plain, report = sink.sink_folds(folded, mesh)
 
     def tuck_faces(pattern):
