@@ -163,7 +163,7 @@ def test_a_split_that_spoils_the_layout_leaves_only_its_own_molecule_whole():
     from origamifab.mesh.cut import cut
     from origamifab.mesh.load import load_mesh
     from origamifab.origamizer.solve import mesh_tuck_proxy
-    from origamifab.origamizer.splitting import _as_lists, _spoiled_vertices, condition_11_parts, fix_condition_11
+    from origamifab.origamizer.splitting import _spoiled_vertices, condition_11_parts, fix_condition_11
 
     mesh = load_mesh(Path(__file__).resolve().parents[1] / "examples" / "cube.obj")
     mp = map_lp(build_molecules(cut(mesh), "concave"), SolveOptions())
@@ -171,8 +171,8 @@ def test_a_split_that_spoils_the_layout_leaves_only_its_own_molecule_whole():
     base = (mp.mm, mp.theta, mp.w, mp.corners)
     assert len(_spoiled_vertices(*base)) == 0
     need = condition_11_parts(mp.mm, mp.theta, mp.w, proxy)
-    lists = _as_lists(mp.mm, mp.theta, mp.w)
-    alone = [m for m, k in need.items() if len(_spoiled_vertices(*split_molecules(*base, {m: k}, lists=lists)[:4]))]
+    memo: dict = {}
+    alone = [m for m, k in need.items() if len(_spoiled_vertices(*split_molecules(*base, {m: k}, memo)[:4]))]
     assert len(need) > len(alone) > 0
     split, n = fix_condition_11(mp, proxy)
     assert n == len(need) - len(alone)

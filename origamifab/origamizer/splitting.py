@@ -41,146 +41,113 @@ def condition_9_failures(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray,
     return np.flatnonzero(room < -tol * mm.mean_edge_length)
 
 
-def _as_lists(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray) -> dict:
-    """The molecule mesh's arrays as Python lists, the form split_molecules edits (built once
-    per unsplit layout: fix_condition_9 splits the same layout again with more parts; its
-    "digons" are those of that layout's corners)."""
-    lists = {
-        "poly_kind": list(mm.poly_kind), "poly_element": mm.poly_element.tolist(),
-        "poly_corners": list(mm.poly_corners), "poly_uv": list(mm.poly_uv),
-        "on_outline": mm.poly_on_outline.tolist(), "corner_vertex": mm.corner_vertex.tolist(),
-        "corner_poly": mm.corner_poly.tolist(), "mol_p": mm.mol_p.tolist(),
-        "mol_ci": mm.mol_ci.tolist(), "mol_cj": mm.mol_cj.tolist(), "mol_leg": mm.mol_leg.tolist(),
-        "theta": theta.tolist(), "w": w.tolist(),
-        "digons": {},  # (molecule, parts) -> the corners of its digons and the parts' width (split_molecules)
-        "fans": [list(zip(mm.fan_corner[a:b].tolist(), mm.fan_alpha[a:b].tolist(),
-                          mm.fan_mol[a:b].tolist(), mm.fan_sign[a:b].tolist()))
-                 for a, b in zip(mm.fan_start[:-1], mm.fan_start[1:])],
-    }
-    for k in ("mol_kind", "mol_i", "mol_j", "mol_edge", "mol_len"):
-        lists[k] = getattr(mm, k).tolist()
-    return lists
-
-
 def split_molecules(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, corners: np.ndarray,
-                    parts: dict[int, int], lists: dict | None = None):
+                    parts: dict[int, int], memo: dict | None = None):
     """Split molecule m into parts[m] molecules (Section 7.1). Returns the new molecule mesh
     and its theta, w, placed corners, and for every new molecule the molecule it is part of
-    (the old molecule m becomes the part next to p0; the others are appended in order).
-    lists: _as_lists(mm, theta, w) if the caller has it (its lists are copied, not changed; it
-    keeps the digons' corners placed for each molecule and count of parts for the next call:
-    fix_condition_10 and _split_where_valid split the same molecules again and again)."""
-    base = _as_lists(mm, theta, w) if lists is None else lists
-    # shallow copies: the lists grow and entries are replaced, no entry is changed in place
-    poly_kind, poly_element = list(base["poly_kind"]), list(base["poly_element"])
-    poly_corners, poly_uv = list(base["poly_corners"]), list(base["poly_uv"])
-    on_outline = list(base["on_outline"])
-    corner_vertex, corner_poly = list(base["corner_vertex"]), list(base["corner_poly"])
-    corner_uv = [mm.corner_uv]
-    new_corners = [corners]
-    n_corner = len(corner_vertex)
-    cols = {k: list(base[k]) for k in ("mol_kind", "mol_i", "mol_j", "mol_edge", "mol_len")}
-    mol_p, mol_ci, mol_cj = list(base["mol_p"]), list(base["mol_ci"]), list(base["mol_cj"])
-    mol_leg = list(base["mol_leg"])
-    theta_l, w_l = list(base["theta"]), list(base["w"])
-    fans = list(base["fans"])
-    digons = base.setdefault("digons", {})
-    for m, k in sorted(parts.items()):
-        if k < 2:
-            continue
-        i, j = cols["mol_i"][m], cols["mol_j"][m]
-        ell = cols["mol_len"][m]
-        th = theta_l[m]
-        if (m, k) not in digons:
-            digons[m, k] = _digons(corners[mol_ci[m][0]], corners[mol_ci[m][1]], corners[mol_cj[m][0]], th, w_l[m], k)
-        placed, w_sub = digons[m, k]
-        chain = [mol_p[m][0]]
-        chain_ci = [mol_ci[m][0]]
-        chain_cj = [mol_cj[m][0]]
-        for s in range(1, k):
-            d = len(poly_kind)
-            poly_kind.append("digon")
-            poly_element.append(cols["mol_edge"][m])
-            poly_corners.append((i, j))
-            poly_uv.append(np.array([[0.0, 0.0], [ell, 0.0]]))
-            on_outline.append(False)
-            corner_vertex += [i, j]
-            corner_poly += [d, d]
-            corner_uv.append(poly_uv[-1])
-            new_corners.append(placed[s - 1])
-            chain.append(d)
-            chain_ci.append(n_corner)
-            chain_cj.append(n_corner + 1)
-            n_corner += 2
-        chain.append(mol_p[m][1])
-        chain_ci.append(mol_ci[m][1])
-        chain_cj.append(mol_cj[m][1])
-        legs = [mol_leg[m][0]] + [0.0] * (k - 1) + [mol_leg[m][1]]
-        sub = [m]
-        for s in range(1, k):
-            sub.append(len(mol_p))
-            for key in cols:
-                cols[key].append(cols[key][m])
-            mol_p.append(None)
-            mol_ci.append(None)
-            mol_cj.append(None)
-            mol_leg.append(None)
-            theta_l.append(None)
-            w_l.append(None)
-        for s, ms in enumerate(sub):
-            mol_p[ms] = [chain[s], chain[s + 1]]
-            mol_ci[ms] = [chain_ci[s], chain_ci[s + 1]]
-            mol_cj[ms] = [chain_cj[s], chain_cj[s + 1]]
-            mol_leg[ms] = [legs[s], legs[s + 1]]
-            theta_l[ms] = th / k
-            w_l[ms] = w_sub
-        # fans: at i the corners of the digons follow p0 in order; at j they come in reverse
-        for v, order in ((i, range(1, k)), (j, range(k - 1, 0, -1))):
-            fan = fans[v]
-            pos = next(n for n, e in enumerate(fan) if e[2] == m)
-            corner, alpha, _, sign = fan[pos]
-            if v == i:
-                entries = [(corner, alpha, sub[0], sign)]
-                entries += [(chain_ci[s], 0.0, sub[s], sign) for s in order]
-            else:
-                entries = [(corner, alpha, sub[k - 1], sign)]
-                entries += [(chain_cj[s], 0.0, sub[s - 1], sign) for s in order]
-            fans[v] = fan[:pos] + entries + fan[pos + 1:]
-    flat = [e for fan in fans for e in fan]
-    sizes = [len(c) for c in poly_corners]
+    (the old molecule m becomes the part next to p0; the others are appended in order, and so
+    are the k - 1 digons between the parts, their corners at i and j, and the parts' fan
+    entries: at i after m's in order, at j before it in reverse). All at once on the arrays.
+    memo: a dict the caller keeps for one layout (mm, theta, w, corners) across calls, where the
+    digons' corners placed for each molecule and count of parts are kept (fix_condition_10 and
+    _split_where_valid split the same molecules again and again)."""
+    memo = {} if memo is None else memo
+    split = [(m, k) for m, k in sorted(parts.items()) if k >= 2]
+    n_mol, n_poly, n_corner = mm.n_mol, len(mm.poly_kind), len(mm.corner_vertex)
+    ms = np.array([m for m, _ in split], dtype=np.int64)
+    ks = np.array([k for _, k in split], dtype=np.int64)
+    extra = ks - 1
+    K = int(extra.sum())
+    first_new = np.cumsum(extra) - extra  # each split molecule's first digon (and new part), counted from 0
+    owner = np.repeat(ms, extra)  # the molecule of each digon and new part, in order
+    i_of, j_of = mm.mol_i[owner], mm.mol_j[owner]
+    digon = n_poly + np.arange(K)  # the digons' polygons
+    new_part = n_mol + np.arange(K)  # the new parts' molecules
+    at_i = n_corner + 2 * np.arange(K)  # each digon's corner at i (at j: the next)
+    placed, w_sub = [], np.empty(len(split))
+    for q, (m, k) in enumerate(split):
+        if (m, k) not in memo:
+            memo[m, k] = _digons(corners[mm.mol_ci[m, 0]], corners[mm.mol_ci[m, 1]], corners[mm.mol_cj[m, 0]],
+                                 float(theta[m]), float(w[m]), k)
+        these, w_sub[q] = memo[m, k]
+        placed += these
+    ell = mm.mol_len[owner]
+    uv = np.zeros((2 * K, 2))
+    uv[1::2, 0] = ell
+    # every part of every split molecule: t = 0 .. k - 1 of molecule m (t = 0 is m itself)
+    part_of = np.repeat(np.arange(len(split)), ks)
+    t = np.arange(int(ks.sum())) - np.repeat(np.cumsum(ks) - ks, ks)
+    k_of, m_of, base = ks[part_of], ms[part_of], first_new[part_of]
+    sub = np.where(t == 0, m_of, n_mol + base + t - 1)
+    below = base + np.maximum(t - 1, 0)  # the digon before part t (t >= 1)
+    above = base + np.minimum(t, k_of - 2)  # the digon after part t (t <= k - 2)
+    first, last = t == 0, t == k_of - 1
+    mol_p = np.concatenate([mm.mol_p, np.zeros((K, 2), dtype=mm.mol_p.dtype)])
+    mol_ci, mol_cj = (np.concatenate([a, np.zeros((K, 2), dtype=a.dtype)]) for a in (mm.mol_ci, mm.mol_cj))
+    mol_leg = np.concatenate([mm.mol_leg, np.zeros((K, 2))])
+    lo_p = np.where(first, mm.mol_p[m_of, 0], digon[below])
+    hi_p = np.where(last, mm.mol_p[m_of, 1], digon[above])
+    lo_i = np.where(first, mm.mol_ci[m_of, 0], at_i[below])
+    hi_i = np.where(last, mm.mol_ci[m_of, 1], at_i[above])
+    lo_j = np.where(first, mm.mol_cj[m_of, 0], at_i[below] + 1)
+    hi_j = np.where(last, mm.mol_cj[m_of, 1], at_i[above] + 1)
+    leg_lo, leg_hi = np.where(first, mm.mol_leg[m_of, 0], 0.0), np.where(last, mm.mol_leg[m_of, 1], 0.0)
+    # every part's row, m's own among them
+    mol_p[sub] = np.column_stack([lo_p, hi_p])
+    mol_ci[sub] = np.column_stack([lo_i, hi_i])
+    mol_cj[sub] = np.column_stack([lo_j, hi_j])
+    mol_leg[sub] = np.column_stack([leg_lo, leg_hi])
+    theta_new = np.concatenate([theta, np.zeros(K)])
+    w_new = np.concatenate([w, np.zeros(K)])
+    theta_new[sub] = theta[m_of] / k_of
+    w_new[sub] = w_sub[part_of]
+    # fans: the entry of m at i grows into m's parts in order, at j into them in reverse
+    entry_key = mm.fan_vertex * n_mol + mm.fan_mol
+    order = np.argsort(entry_key, kind="stable")
+    e_i = order[np.searchsorted(entry_key[order], mm.mol_i[ms] * n_mol + ms)]
+    e_j = order[np.searchsorted(entry_key[order], mm.mol_j[ms] * n_mol + ms)]
+    counts = np.ones(len(mm.fan_corner), dtype=np.int64)
+    counts[e_i] += extra
+    counts[e_j] += extra
+    fan_corner, fan_alpha, fan_mol, fan_sign = (np.repeat(a, counts) for a in
+                                                (mm.fan_corner, mm.fan_alpha, mm.fan_mol, mm.fan_sign))
+    block = np.cumsum(counts) - counts  # where each old entry's block starts
+    s = np.arange(K) - np.repeat(first_new, extra) + 1  # 1 .. k - 1 for each digon of its molecule
+    bi = np.repeat(block[e_i], extra) + s  # at i: digon s after the entry
+    fan_corner[bi], fan_alpha[bi], fan_mol[bi] = at_i, 0.0, new_part
+    bj = block[e_j]
+    fan_mol[bj] = n_mol + first_new + extra - 1  # the entry at j now is the last part's
+    kk = np.repeat(ks, extra)
+    pos = np.repeat(bj, extra) + 1 + (kk - 1 - s)  # digon s comes (k - 1 - s)th after it
+    fan_corner[pos], fan_alpha[pos] = at_i + 1, 0.0
+    fan_mol[pos] = np.where(s == 1, owner, n_mol + np.repeat(first_new, extra) + s - 2)
+    sizes = np.diff(mm.fan_start).astype(np.int64)
+    np.add.at(sizes, mm.mol_i[ms], extra)
+    np.add.at(sizes, mm.mol_j[ms], extra)
     new_mm = replace(
         mm,
-        poly_kind=poly_kind,
-        poly_element=np.array(poly_element, dtype=np.int64),
-        poly_corners=poly_corners,
-        poly_uv=poly_uv,
-        corner_start=np.concatenate([[0], np.cumsum(sizes)]),
-        corner_vertex=np.array(corner_vertex, dtype=np.int64),
-        corner_poly=np.array(corner_poly, dtype=np.int64),
-        corner_uv=np.concatenate(corner_uv),
-        mol_kind=np.array(cols["mol_kind"], dtype=np.int64),
-        mol_i=np.array(cols["mol_i"], dtype=np.int64),
-        mol_j=np.array(cols["mol_j"], dtype=np.int64),
-        mol_edge=np.array(cols["mol_edge"], dtype=np.int64),
-        mol_p=np.array(mol_p, dtype=np.int64),
-        mol_ci=np.array(mol_ci, dtype=np.int64),
-        mol_cj=np.array(mol_cj, dtype=np.int64),
-        mol_len=np.array(cols["mol_len"], dtype=float),
-        mol_leg=np.array(mol_leg, dtype=float),
-        fan_start=np.concatenate([[0], np.cumsum([len(f) for f in fans])]).astype(np.int64),
-        fan_corner=np.array([e[0] for e in flat], dtype=np.int64),
-        fan_alpha=np.array([e[1] for e in flat], dtype=float),
-        fan_mol=np.array([e[2] for e in flat], dtype=np.int64),
-        fan_sign=np.array([e[3] for e in flat], dtype=float),
-        poly_on_outline=np.array(on_outline, dtype=bool),
+        poly_kind=list(mm.poly_kind) + ["digon"] * K,
+        poly_element=np.concatenate([mm.poly_element, mm.mol_edge[owner]]).astype(np.int64),
+        poly_corners=list(mm.poly_corners) + list(zip(i_of.tolist(), j_of.tolist())),
+        poly_uv=list(mm.poly_uv) + [np.array([[0.0, 0.0], [e, 0.0]]) for e in ell.tolist()],
+        corner_start=np.concatenate([mm.corner_start, mm.corner_start[-1] + 2 * np.arange(1, K + 1)]).astype(np.int64),
+        corner_vertex=np.concatenate([mm.corner_vertex, np.column_stack([i_of, j_of]).ravel()]).astype(np.int64),
+        corner_poly=np.concatenate([mm.corner_poly, np.repeat(digon, 2)]).astype(np.int64),
+        corner_uv=np.concatenate([mm.corner_uv, uv]),
+        mol_kind=np.concatenate([mm.mol_kind, mm.mol_kind[owner]]).astype(np.int64),
+        mol_i=np.concatenate([mm.mol_i, i_of]).astype(np.int64),
+        mol_j=np.concatenate([mm.mol_j, j_of]).astype(np.int64),
+        mol_edge=np.concatenate([mm.mol_edge, mm.mol_edge[owner]]).astype(np.int64),
+        mol_p=mol_p.astype(np.int64), mol_ci=mol_ci.astype(np.int64), mol_cj=mol_cj.astype(np.int64),
+        mol_len=np.concatenate([mm.mol_len, ell]).astype(float),
+        mol_leg=mol_leg,
+        fan_start=np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64),
+        fan_corner=fan_corner.astype(np.int64), fan_alpha=fan_alpha.astype(float),
+        fan_mol=fan_mol.astype(np.int64), fan_sign=fan_sign.astype(float),
+        poly_on_outline=np.concatenate([mm.poly_on_outline, np.zeros(K, dtype=bool)]),
     )
-    origin = np.arange(len(mol_p))
-    n = mm.n_mol
-    for m, k in sorted(parts.items()):
-        if k >= 2:
-            origin[n:n + k - 1] = m
-            n += k - 1
-    return new_mm, np.array(theta_l), np.array(w_l), np.concatenate(new_corners), origin
+    origin = np.concatenate([np.arange(n_mol), owner])
+    return new_mm, theta_new, w_new, np.concatenate([corners] + placed), origin
 
 
 def _digons(A0: np.ndarray, A1: np.ndarray, B0: np.ndarray, th: float, w: float, k: int) -> tuple[list, float]:
@@ -213,14 +180,14 @@ def fix_condition_9(mp, delta: float, max_parts: int = 64, before: dict | None =
         before = evaluate(*base)["19"]
     parts: dict[int, int] = {}
     result = base
-    lists = _as_lists(mp.mm, mp.theta, mp.w)
+    memo: dict = {}  # split_molecules' digons of this layout
     while True:
         grow = [int(m) for m in bad]
         if not grow or any(parts.get(m, 1) * 2 > max_parts for m in grow):
             break
         for m in grow:
             parts[m] = parts.get(m, 1) * 2
-        mm, theta, w, corners, origin = split_molecules(*base, parts, lists=lists)
+        mm, theta, w, corners, origin = split_molecules(*base, parts, memo)
         result = (mm, theta, w, corners)
         still = condition_9_failures(mm, theta, w, corners)
         if len(still) == 0:
@@ -247,7 +214,7 @@ def fix_condition_10(mp, proxy: TuckProxy, max_parts: int = MAX_PARTS_10):
     split makes (9o), (9*) or the arcs fail are left whole (_split_where_valid).
     Returns (mapping, number of molecules split)."""
     base = (mp.mm, mp.theta, mp.w, mp.corners)
-    lists = _as_lists(mp.mm, mp.theta, mp.w)
+    memo: dict = {}  # split_molecules' digons of this layout
     first = condition_10_failures(*base, proxy)
 
     def split(whole: np.ndarray) -> tuple[dict[int, int], tuple]:
@@ -260,21 +227,21 @@ def fix_condition_10(mp, proxy: TuckProxy, max_parts: int = MAX_PARTS_10):
                 break
             for m in grow:
                 parts[m] = parts.get(m, 1) * 2
-            mm, theta, w, corners, origin = split_molecules(*base, parts, lists=lists)
+            mm, theta, w, corners, origin = split_molecules(*base, parts, memo)
             result = (mm, theta, w, corners)
             bad = np.unique(origin[condition_10_failures(mm, theta, w, corners, proxy)])
             bad = bad[~whole[bad]]
         return parts, result
 
-    return _split_where_valid(mp, split, lists)
+    return _split_where_valid(mp, split, memo)
 
 
-def _split_where_valid(mp, split, lists) -> tuple:
+def _split_where_valid(mp, split, memo: dict) -> tuple:
     """(mapping, number of molecules split) of split(whole) -> (parts, (mm, theta, w, corners)),
     called again with molecules left whole (whole: True for them) until its layout fails (9o),
     (9*) and the arcs nowhere: of the split molecules at the disk vertices where it fails, those
     whose split alone makes it fail somewhere, or where none does (they fail together), all of
-    them. lists: _as_lists of the layout."""
+    them. memo: split_molecules' for the layout."""
     whole = np.zeros(mp.mm.n_mol, dtype=bool)  # molecules that stay whole
     sound = None  # whether the unsplit layout holds (9o), (9*) and the arcs
     while True:
@@ -286,13 +253,13 @@ def _split_where_valid(mp, split, lists) -> tuple:
             break
         if sound is None:
             sound = not len(_spoiled_vertices(mp.mm, mp.theta, mp.w, mp.corners))
-        alone = _failing_alone(mp, parts, at, lists) if sound else at
+        alone = _failing_alone(mp, parts, at, memo) if sound else at
         whole[alone or at] = True
     mm, theta, w, corners = result
     return replace(mp, mm=mm, theta=theta, w=w, corners=corners), len(parts)
 
 
-def _failing_alone(mp, parts: dict[int, int], at: list[int], lists) -> list[int]:
+def _failing_alone(mp, parts: dict[int, int], at: list[int], memo: dict) -> list[int]:
     """The molecules of `at` whose split alone (into parts[m], the others whole) makes the layout
     `mp`, which holds (9o), (9*) and the arcs, fail one of them. A split changes those conditions
     only near the molecule: at its ends and at the vertices an edge molecule joins to them. So
@@ -320,7 +287,7 @@ def _failing_alone(mp, parts: dict[int, int], at: list[int], lists) -> list[int]
             batch[1].update(region)
     failing: set[int] = set()
     for members, _ in batches:
-        split = split_molecules(mm, mp.theta, mp.w, mp.corners, {m: parts[m] for m in members}, lists=lists)
+        split = split_molecules(mm, mp.theta, mp.w, mp.corners, {m: parts[m] for m in members}, memo)
         spoiled = set(_spoiled_vertices(*split[:4]).tolist())
         failing.update(m for m in members if spoiled & near(m))
     return [m for m in at if m in failing]
@@ -364,11 +331,11 @@ def fix_condition_11(mp, proxy: TuckProxy, max_parts: int = MAX_PARTS_11):
     (9) and (11)'). Molecules whose split makes (9o), (9*) or the arcs fail are left whole
     (_split_where_valid). Returns (mapping, number of molecules split)."""
     base = (mp.mm, mp.theta, mp.w, mp.corners)
-    lists = _as_lists(mp.mm, mp.theta, mp.w)
+    memo: dict = {}  # split_molecules' digons of this layout
     need = condition_11_parts(mp.mm, mp.theta, mp.w, proxy, max_parts)
 
     def split(whole: np.ndarray) -> tuple[dict[int, int], tuple]:
         parts = {m: k for m, k in need.items() if not whole[m]}
-        return parts, (split_molecules(*base, parts, lists=lists)[:4] if parts else base)
+        return parts, (split_molecules(*base, parts, memo)[:4] if parts else base)
 
-    return _split_where_valid(mp, split, lists)
+    return _split_where_valid(mp, split, memo)
