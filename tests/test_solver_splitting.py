@@ -181,6 +181,14 @@ def test_a_split_that_spoils_the_layout_leaves_only_its_own_molecule_whole():
     assert not [k for k, c in after.items() if c.get("required") and c["violations"]]
 
 
+def _forget_molecules() -> None:
+    """Drop every vertex molecule result conditions keeps (_PerMolecule)."""
+    from origamifab.origamizer import conditions
+
+    conditions._SIDE_ANGLES.found.clear()
+    conditions._ARC_SLACK.found.clear()
+
+
 def test_the_kept_molecule_results_are_those_computed_afresh():
     """delaunay_side_angles and arc_clearance keep each vertex molecule's result by its corners
     (conditions._PerMolecule): on the pyramid fan's layout, split in ways that change the mean
@@ -204,8 +212,7 @@ def test_the_kept_molecule_results_are_those_computed_afresh():
     assert len({float(m.mean_edge_length) for m, _ in layouts}) >= 3
 
     def fresh(f, *args):
-        conditions._SIDE_ANGLES.found.clear()
-        conditions._ARC_SLACK.found.clear()
+        _forget_molecules()
         return f(*args)
 
     for f in (conditions.delaunay_side_angles, conditions.arc_clearance):
@@ -242,11 +249,9 @@ def test_a_kept_molecule_result_holds_only_for_the_threshold_it_was_tested_at():
     for f in (conditions.delaunay_side_angles, conditions.arc_clearance):
         expected = []
         for layout in layouts:
-            conditions._SIDE_ANGLES.found.clear()
-            conditions._ARC_SLACK.found.clear()
+            _forget_molecules()
             expected.append(f(*layout))
-        conditions._SIDE_ANGLES.found.clear()
-        conditions._ARC_SLACK.found.clear()
+        _forget_molecules()
         for layout, want in zip(layouts, expected):  # the second finds the first's results kept
             for got, exp in zip(f(*layout), want):
                 assert np.array_equal(got, exp, equal_nan=True)

@@ -99,6 +99,12 @@ class _PerMolecule:
         pts = np.ascontiguousarray(corners[mm.fan_corner], dtype=np.float64)
         return [pts[a:b].tobytes() for a, b in zip(mm.fan_start[verts].tolist(), mm.fan_start[verts + 1].tolist())]
 
+    def known(self, keys: list[bytes], holds) -> list:
+        """For each key, its kept result where holds(result) (the threshold between its lengths),
+        else None."""
+        found = [self.found.get(key) for key in keys]
+        return [got if got is not None and holds(got) else None for got in found]
+
     def put(self, items) -> None:
         with self.lock:
             self.found.update(items)
@@ -130,8 +136,7 @@ def delaunay_side_angles(mm: MoleculeMesh, corners: np.ndarray, with_apex: bool 
     n = len(mm.fan_corner)
     t = 1e-9 * mm.mean_edge_length
     keys = _SIDE_ANGLES.keys(mm, corners, np.arange(mm.n_vert))
-    per = [_SIDE_ANGLES.found.get(key) for key in keys]  # each molecule's, where known and it holds
-    per = [got if got is not None and got[4] < t <= got[5] else None for got in per]
+    per = _SIDE_ANGLES.known(keys, lambda got: got[4] < t <= got[5])  # each molecule's, where kept
     missing = np.array([v for v, got in enumerate(per) if got is None], dtype=np.int64)
     if len(missing):
         phi, beta0, beta1 = np.full(n, np.nan), np.full(n, np.nan), np.full(n, np.nan)
@@ -264,8 +269,7 @@ def arc_clearance(mm: MoleculeMesh, corners: np.ndarray) -> tuple[np.ndarray, np
     scale = mm.mean_edge_length
     t = 1e-9 * scale
     keys = _ARC_SLACK.keys(mm, corners, verts)
-    per = [_ARC_SLACK.found.get(key) for key in keys]  # where known and it holds (_PerMolecule)
-    per = [got if got is not None and got[2] <= t < got[3] else None for got in per]
+    per = _ARC_SLACK.known(keys, lambda got: got[2] <= t < got[3])
     missing = [k for k, got in enumerate(per) if got is None]
     if missing:
         found = _arc_slacks(mm, corners, verts[missing], t)

@@ -121,8 +121,8 @@ from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
 from ..pattern.crease_pattern import CreasePattern, SideFaces, element_name, face_corners
 from ..pattern.verify_folded import (KnownWindings, check_angles, check_crossing, check_inside, check_isometry,
-                                     check_surface, face_pairs, fully_flat_vertices, is_closed, signed_fold_angles,
-                                     surface_corners)
+                                     check_surface, extent, face_pairs, fully_flat_vertices, is_closed,
+                                     signed_fold_angles, surface_corners)
 from .fins import Fins
 from .lm_solver import MAX_ITER, TOL, HalfSpaces, dogleg_lengths, levenberg_marquardt
 from .tuck_bounds import (MARGIN_REL, ScaledSurface, TuckTriangles, distinct_pairs, outside_half_spaces,
@@ -953,8 +953,7 @@ def with_fold_angles(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, hidden: b
     assignment = flat_crimp_signs(cp, assignment, flat)
     angles[flat] = np.where(np.array(assignment)[flat] == "V", 180.0, -180.0)
     result = replace(cp, folded=X, fold_angle=angles, assignment=assignment)
-    size = float(np.ptp(X, axis=0).max()) or 1.0
-    _raise_failed(result, check_surface(result, X, mesh, 1e-9 * size), check_angles(result, X, folded=folded))
+    _raise_failed(result, check_surface(result, X, mesh, 1e-9 * extent(X)), check_angles(result, X, folded=folded))
     if hidden:
         check_hidden(result, mesh)
     return result
@@ -964,8 +963,8 @@ def check_hidden(cp: CreasePattern, mesh: PolyMesh) -> None:
     """The DesignError of the first failing check of the folded form's tucks: inside a closed mesh
     (check_inside), no tuck face crossing a surface face (check_crossing)."""
     X = np.asarray(cp.folded, dtype=np.float64)
-    size = float(np.ptp(X, axis=0).max()) or 1.0
-    _raise_failed(cp, check_inside(cp, X, mesh, 1e-9 * size), check_crossing(cp, X, 1e-9 * size))
+    tol = 1e-9 * extent(X)
+    _raise_failed(cp, check_inside(cp, X, mesh, tol), check_crossing(cp, X, tol))
 
 
 def _raise_failed(cp: CreasePattern, *checks) -> None:

@@ -37,7 +37,7 @@ from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
 from ..mesh.topology import Topology
 from ..pattern.crease_pattern import CreasePattern, face_corners
-from ..pattern.verify_folded import (crossing_faces, crossing_triangles, fan_triangles, is_closed,
+from ..pattern.verify_folded import (crossing_faces, extent, faces_crossing, fan_triangles, is_closed,
                                      isometry_errors, mesh_triangles, outside_points, tuck_vertices)
 from .folded_form import ISOMETRY_TOL, with_fold_angles
 from .solve import mesh_tuck_proxy
@@ -372,7 +372,7 @@ def _sunk(cp: CreasePattern, base: _Base, deep: list[tuple[int, float, float]], 
     surface = np.asarray(step.kind, dtype=object) == "surface"  # the sinks never cut nor move these
     ts, _ = fan_triangles(step.faces, surface)
     surface_tris = step.X.rows[ts]
-    tol = 1e-9 * (float(np.ptp(step.X.rows, axis=0).max()) or 1.0)  # as _shown's (the surface's extent)
+    tol = 1e-9 * extent(step.X.rows)  # as _shown's (the surface's extent)
     kept, left = [], []
     for i, h, top in deep:
         mark = step.mark()
@@ -385,7 +385,7 @@ def _sunk(cp: CreasePattern, base: _Base, deep: list[tuple[int, float, float]], 
         return None, left
     trial = step.pattern(cp)
     X = trial.folded
-    if outside.count(trial, X, 1e-9 * (float(np.ptp(X, axis=0).max()) or 1.0)) > before[-1]:
+    if outside.count(trial, X, 1e-9 * extent(X)) > before[-1]:
         return None, []
     return (trial, step.base()), left
 
@@ -398,11 +398,9 @@ def _holds(step: _Sink, i: int, crossings: int, surface_tris: np.ndarray, tol: f
     err, _ = isometry_errors(step.V.rows, step.faces, step.X.rows, np.asarray(faces, dtype=np.int64))
     if (err > ISOMETRY_TOL).any():
         return False
-    X = step.X.rows
     mine = np.zeros(len(step.faces), dtype=bool)
     mine[faces] = True
-    tt, tt_face = fan_triangles(step.faces, mine)
-    return len(np.unique(tt_face[crossing_triangles(X[tt], surface_tris, tol)[0]])) <= crossings
+    return len(faces_crossing(step.faces, step.X.rows, mine, surface_tris, tol)) <= crossings
 
 
 def _sink_all(cp: CreasePattern, base: _Base, deep: list[tuple[int, float, float]], origin: np.ndarray,
@@ -486,7 +484,7 @@ def _shown(cp: CreasePattern, vertices: list[int], outside: _Outside) -> np.ndar
     """For each of `vertices`, how many faces of its vertex tuck cross a surface face; last, how
     many tuck points lie outside a closed mesh (pattern.verify_folded)."""
     X = np.asarray(cp.folded, dtype=np.float64)
-    tol = 1e-9 * (float(np.ptp(X, axis=0).max()) or 1.0)
+    tol = 1e-9 * extent(X)
     mine = {v: k for k, v in enumerate(vertices)}
     among = np.array([kind == "vertex-tuck" and el in mine for kind, el in zip(cp.face_kind, cp.face_element)])
     count = np.zeros(len(vertices) + 1, dtype=np.int64)

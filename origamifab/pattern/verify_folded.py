@@ -432,6 +432,12 @@ def check_surface(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, tol: float) 
                        _where_face(cp, int(surface[k])) if worst > 0 else "", int((face_dist > tol).sum()))
 
 
+def extent(X: np.ndarray) -> float:
+    """The folded form's largest extent along an axis (1 where it has none): the checks'
+    distances are fractions of it."""
+    return float(np.ptp(X, axis=0).max()) or 1.0
+
+
 def surface_corners(cp: CreasePattern) -> np.ndarray:
     """True for the vertices that are a corner of a surface face."""
     on_surface = np.zeros(len(cp.vertices), dtype=bool)
@@ -473,8 +479,15 @@ def crossing_faces(cp: CreasePattern, X: np.ndarray, tol: float, among: np.ndarr
     faces, only those of them) that properly cross a surface face, in order."""
     surf = np.asarray(cp.face_kind, dtype=object) == "surface"  # (an object array: 3 x faster to make)
     ts, _ = fan_triangles(cp.faces, surf)
-    tt, tt_face = fan_triangles(cp.faces, ~surf if among is None else ~surf & among)
-    return np.unique(tt_face[crossing_triangles(X[tt], X[ts], tol)[0]])
+    return faces_crossing(cp.faces, X, ~surf if among is None else ~surf & among, X[ts], tol)
+
+
+def faces_crossing(faces: list[list[int]], X: np.ndarray, select: np.ndarray, tris: np.ndarray,
+                   tol: float) -> np.ndarray:
+    """The faces `select` marks (a boolean mask) that properly cross one of the triangles
+    `tris` ((t, 3, 3), folded), in order."""
+    tt, tt_face = fan_triangles(faces, select)
+    return np.unique(tt_face[crossing_triangles(X[tt], tris, tol)[0]])
 
 
 def crossing_triangles(A: np.ndarray, B: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
@@ -584,8 +597,7 @@ def verify_folded(cp: CreasePattern, mesh: PolyMesh, rel_tol: float = REL_TOL) -
                                          "meshScale or face kinds/elements", violations=1)])
     mesh = cp.designed_mesh(mesh)
     X = np.asarray(cp.folded, dtype=np.float64)
-    size = float(np.ptp(X, axis=0).max()) or 1.0
-    tol = rel_tol * size
+    tol = rel_tol * extent(X)
     return FoldedResult([check_isometry(cp, X, rel_tol), check_surface(cp, X, mesh, tol),
                          check_inside(cp, X, mesh, tol), check_crossing(cp, X, tol), check_angles(cp, X)])
 
