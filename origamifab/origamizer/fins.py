@@ -119,14 +119,17 @@ class Fins:
             if len(on_edge[el]) == 1 or side in outline:
                 self.boundary.add((int(el), int(own)))
         self.fins: dict[tuple[int, int], _Fin] = {}
-        self.auto: dict[tuple[int, int], float] = {}  # the turn each fin takes by itself
         for key, faces in faces_of.items():
             ends = mesh.edges[key[0]]
             between = normals[on_edge[key[0]]] if len(on_edge[key[0]]) > 1 else None
-            fin = self.fins[key] = _Fin(faces, between, [int(v) if fans[v] else -1 for v in ends], convex[ends],
-                                        surface)
+            self.fins[key] = _Fin(faces, between, [int(v) if fans[v] else -1 for v in ends], convex[ends], surface)
+        between_two = [fin for fin in self.fins.values() if fin.between is not None]
+        for fin, front in zip(between_two, _unturned_fronts(between_two, surface).tolist()):
+            fin._front[0.0] = front
+        self.auto: dict[tuple[int, int], float] = {}  # the turn each fin takes by itself
+        for key, fin in self.fins.items():
             self.auto[key] = 0.0
-            if between is not None and fin.front(0.0) > self.tol:
+            if fin.between is not None and fin.front(0.0) > self.tol:
                 self.auto[key] = next((t for t in AUTO_TURNS[1:] if fin.front(t) <= self.tol), 0.0)
 
     def positions(self, turns: dict[tuple[int, int], float] | None = None,
@@ -196,3 +199,35 @@ class _Fin:
                     worst = max(worst, float(S.front_over(v, mine).max()))
             self._front[turn] = worst
         return self._front[turn]
+
+
+def _unturned_fronts(fins: list[_Fin], surface: ScaledSurface) -> np.ndarray:
+    """_Fin.front(0.0) of each of `fins`, all at once: their points (placed as _Fin.placed does,
+    the same arithmetic) grouped by the mesh vertex nearer each, one plane test per vertex rather
+    than per fin end (the bunny's 593 fins: 0.2 -> 0.03 s)."""
+    faces = [(k, face) for k, fin in enumerate(fins) for face in fin.faces]
+    if not faces:
+        return np.zeros(0)
+    count = np.array([len(off) for _, (_, _, _, _, (_, _, off)) in faces])
+    at_face = np.repeat(np.arange(len(faces)), count)
+    A, e, inward = (np.array([face[j] for _, face in faces])[at_face] for j in range(3))
+    along = np.concatenate([face[4][1] for _, face in faces])
+    off = np.concatenate([face[4][2] for _, face in faces])
+    P = A + along[:, None] * e + off[:, None] * inward
+    owner = np.array([k for k, _ in faces])[at_face]
+    P, owner = P[off > 0], owner[off > 0]
+    ends = np.array([fin.ends for fin in fins], dtype=np.int64)
+    convex = np.array([fin.convex for fin in fins], dtype=bool)
+    at = surface.vertices[np.maximum(ends, 0)][owner]  # (points, 2, 3): the ends of each point's edge
+    nearer = np.argmin(np.linalg.norm(P[:, None, :] - at, axis=2), axis=1)
+    vertex, is_convex = ends[owner, nearer], convex[owner, nearer]
+    worst = np.full(len(fins), -np.inf)
+    for v in np.unique(vertex[vertex >= 0]).tolist():
+        mine = np.flatnonzero(vertex == v)
+        if is_convex[mine[0]]:
+            fan = surface.fans[v][0]
+            h = (P[mine] @ surface.normals[fan].T - surface.offsets[fan]).max(axis=1)
+        else:
+            h = surface.front_over(v, P[mine])
+        np.maximum.at(worst, owner[mine], h)
+    return worst

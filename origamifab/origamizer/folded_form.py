@@ -113,13 +113,14 @@ import os
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from itertools import combinations, islice, product
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numba import njit
 
 from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
-from ..pattern.crease_pattern import CreasePattern, SideFaces, element_name, face_corners
+from ..pattern.crease_pattern import CreasePattern, FaceCorners, SideFaces, element_name, face_corners
 from ..pattern.verify_folded import (KnownWindings, check_angles, check_crossing, check_inside, check_isometry,
                                      check_surface, extent, face_pairs, fully_flat_vertices, is_closed,
                                      signed_fold_angles, surface_corners)
@@ -128,6 +129,9 @@ from .lm_solver import MAX_ITER, TOL, HalfSpaces, dogleg_lengths, levenberg_marq
 from .tuck_bounds import (MARGIN_REL, ScaledSurface, TuckTriangles, distinct_pairs, outside_half_spaces,
                           sector_half_spaces, tuck_half_spaces)
 from .tuck_proxy import mean_edge_length
+
+if TYPE_CHECKING:
+    from scipy.spatial import cKDTree
 
 POLISH_TOL, POLISH_ITER = 1e-10, 100  # then every group is polished to this, in at most so many steps
 START_TOL = 1e-2  # the first solve (lengths alone) only needs to get this close
@@ -267,50 +271,69 @@ def _tuck_face(cp: CreasePattern, cls: np.ndarray, part: np.ndarray) -> int:
     return next((f for f in faces if cp.face_kind[f] == "vertex-tuck"), faces[0] if faces else 0)
 
 
-def _umbrella_start(Y: np.ndarray, part: np.ndarray, cp: CreasePattern, cls: np.ndarray, on_mesh: np.ndarray,
-                    mesh: PolyMesh, axis: np.ndarray, spread: float = 0.3) -> np.ndarray:
-    """Positions for a group's points on an umbrella around the joint axis: each point at its
+@dataclass(frozen=True)
+class _Umbrella:
+    """Starts for a group's points on an umbrella around the joint axis (start): each point at its
     distance on the sheet from the nearest corner of its faces that goes to a mesh vertex, in the
     direction of that vertex's axis tilted by `spread` towards the point's direction on the
-    sheet (so the pages keep their order around the axis)."""
-    Y = Y.copy()
-    n = len(cls)
-    member = np.full(n, n)
-    np.minimum.at(member, cls, np.arange(n))  # each class's first vertex
-    fc = face_corners(cp.faces)
-    is_member = np.zeros(n, dtype=bool)
-    is_member[member[part]] = True
-    at = np.flatnonzero(is_member[fc.vertex])  # (a member, one of its faces) ...
-    v_of, f_of = fc.vertex[at], fc.face[at]
-    size = fc.size[f_of]
-    start = np.cumsum(size) - size
-    w = fc.vertex[np.repeat(fc.first[f_of], size) + np.arange(int(size.sum())) - np.repeat(start, size)]
-    v = np.repeat(v_of, size)  # ... and every corner of that face
-    mesh_corner = on_mesh[cls[w]]
-    v, w = v[mesh_corner], w[mesh_corner]
-    dist = np.linalg.norm(cp.vertices[w] - cp.vertices[v], axis=1)
-    order = np.lexsort((w, dist, v))  # by member, nearest corner first (of two as near: the smaller)
-    v, w = v[order], w[order]
-    nearest = dict(zip(v[::-1].tolist(), w[::-1].tolist()))  # each member's nearest corner on a mesh vertex
-    Vm = mesh.vertices * float(cp.mesh_scale)
-    for c in part.tolist():
-        v = int(member[c])
-        if v not in nearest:
-            continue
-        k = nearest[v]
-        i = int(np.argmin(np.linalg.norm(Vm - Y[cls[k]], axis=1)))
-        u = axis[i]
-        if not np.any(u):
-            continue
-        e1 = np.cross(u, [1.0, 0, 0] if abs(u[0]) < 0.9 else [0, 1.0, 0])
-        e1 /= np.linalg.norm(e1)
-        e2 = np.cross(u, e1)
-        d = cp.vertices[v] - cp.vertices[k]
-        r = float(np.linalg.norm(d))
-        phi = float(np.arctan2(d[1], d[0]))
-        direction = u + spread * (np.cos(phi) * e1 + np.sin(phi) * e2)
-        Y[c] = Y[cls[k]] + r * direction / np.linalg.norm(direction)
-    return Y
+    sheet (so the pages keep their order around the axis). Built once per fold: the pattern's
+    corners, each class's first vertex (its member) and the scaled mesh vertices (a k-d tree)."""
+
+    cp: CreasePattern
+    cls: np.ndarray
+    on_mesh: np.ndarray
+    axis: np.ndarray  # each mesh vertex's joint axis
+    corners: FaceCorners
+    member: np.ndarray  # each class's first vertex
+    tree: "cKDTree"  # of the scaled mesh vertices
+
+    @staticmethod
+    def of(cp: CreasePattern, cls: np.ndarray, on_mesh: np.ndarray, mesh: PolyMesh, axis: np.ndarray) -> "_Umbrella":
+        from scipy.spatial import cKDTree
+
+        n = len(cls)
+        member = np.full(n, n)
+        np.minimum.at(member, cls, np.arange(n))
+        scaled = mesh.vertices * float(cp.mesh_scale)
+        return _Umbrella(cp, cls, on_mesh, axis, face_corners(cp.faces), member, cKDTree(scaled))
+
+    def start(self, Y: np.ndarray, part: np.ndarray, spread: float = 0.3) -> np.ndarray:
+        """Y with the group `part`'s points on the umbrella (those with no corner on a mesh vertex,
+        or whose vertex has no axis, where they are)."""
+        cp, cls, fc, member = self.cp, self.cls, self.corners, self.member
+        Y = Y.copy()
+        is_member = np.zeros(len(cls), dtype=bool)
+        is_member[member[part]] = True
+        at = np.flatnonzero(is_member[fc.vertex])  # (a member, one of its faces) ...
+        v_of, f_of = fc.vertex[at], fc.face[at]
+        size = fc.size[f_of]
+        start = np.cumsum(size) - size
+        w = fc.vertex[np.repeat(fc.first[f_of], size) + np.arange(int(size.sum())) - np.repeat(start, size)]
+        v = np.repeat(v_of, size)  # ... and every corner of that face
+        mesh_corner = self.on_mesh[cls[w]]
+        v, w = v[mesh_corner], w[mesh_corner]
+        dist = np.linalg.norm(cp.vertices[w] - cp.vertices[v], axis=1)
+        order = np.lexsort((w, dist, v))  # by member, nearest corner first (of two as near: the smaller)
+        v, w = v[order], w[order]
+        nearest = dict(zip(v[::-1].tolist(), w[::-1].tolist()))  # each member's nearest corner on a mesh vertex
+        moved = [(c, m, nearest[m]) for c in part.tolist() if (m := int(member[c])) in nearest]
+        if not moved:
+            return Y
+        hinge = Y[cls[np.array([k for _, _, k in moved], dtype=np.int64)]]  # each one's corner, where it is
+        vertex = self.tree.query(hinge)[1]  # the mesh vertex it is on (the nearest)
+        for (c, m, k), i, A in zip(moved, vertex.tolist(), hinge):
+            u = self.axis[i]
+            if not np.any(u):
+                continue
+            e1 = np.cross(u, [1.0, 0, 0] if abs(u[0]) < 0.9 else [0, 1.0, 0])
+            e1 /= np.linalg.norm(e1)
+            e2 = np.cross(u, e1)
+            d = cp.vertices[m] - cp.vertices[k]
+            r = float(np.linalg.norm(d))
+            phi = float(np.arctan2(d[1], d[0]))
+            direction = u + spread * (np.cos(phi) * e1 + np.sin(phi) * e2)
+            Y[c] = A + r * direction / np.linalg.norm(direction)
+        return Y
 
 
 def _touching(pairs: np.ndarray, classes: np.ndarray) -> np.ndarray:
@@ -517,8 +540,7 @@ def _fin_choices(fins: list[tuple[int, int]], points: int) -> list[dict[tuple[in
 
 def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], pairs: np.ndarray,
                  target: np.ndarray, behind: HalfSpaces, saddle: np.ndarray, surface: ScaledSurface,
-                 tol: float, max_iter: int, cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray,
-                 on_mesh: np.ndarray, start: np.ndarray, fins: Fins,
+                 tol: float, max_iter: int, umbrellas: _Umbrella, start: np.ndarray, fins: Fins,
                  choices: list[dict[tuple[int, int], float]]) -> np.ndarray | None:
     """The folded form with the fins next to a vertex tuck that failed turned by the first of
     `choices` ({fin key: angle}, see Fins.positions) with which the tuck folds and so do the
@@ -554,7 +576,7 @@ def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], pairs
                 continue
             Z2, worst, front = _solve_part(Z, other, pairs, target, behind, saddle, surface, tol, min(max_iter, TURN_ITER))
             if not _folds(worst, front):  # from the umbrella, as fold_exact's second try
-                umbrella = _umbrella_start(Z, other, cp, cls, on_mesh, mesh, surface.axis)
+                umbrella = umbrellas.start(Z, other)
                 Z2, worst, front = _solve_part(umbrella, other, pairs, target, behind, saddle, surface, tol, max_iter)
             if not _folds(worst, front):
                 return None
@@ -732,6 +754,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
     in_ends[ends.point] = True
     surface = replace(fin_surface, edge=behind.scale)  # the half-spaces' mean edge
     parts = _components(free, uniq, fixed_cls)
+    umbrellas = _Umbrella.of(cp, cls, on_mesh, mesh, surface.axis)
     Y = Xc.copy()
     failures: list[str] = []
     failed_at: list[str] = []  # the mesh vertex of each failed tuck
@@ -768,7 +791,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
                 continue
             if not _folds(worst, front):
                 # start again from an umbrella around the joint axis
-                umbrella = _umbrella_start(Y, part, cp, cls, on_mesh, mesh, surface.axis)
+                umbrella = umbrellas.start(Y, part)
                 Y2, worst, front = _solve_part(umbrella, part, uniq, target, behind, saddle, surface, tol, max_iter)
                 if _folds(worst, front):
                     Y = Y2
@@ -792,8 +815,8 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
             edges = _fins_of(part, uniq, boundary_fin) if not _folds(worst, front) else []
             if edges:
                 # on the disk's boundary: turn the fins on the boundary edges and cut edges around it
-                Y2 = _turned_fins(Y, part, parts, uniq, target, behind, saddle, surface, tol, max_iter, cp, mesh, cls,
-                                  on_mesh, Xc, fins, [dict.fromkeys(edges, turn) for turn in BOUNDARY_TURNS])
+                Y2 = _turned_fins(Y, part, parts, uniq, target, behind, saddle, surface, tol, max_iter, umbrellas, Xc,
+                                  fins, [dict.fromkeys(edges, turn) for turn in BOUNDARY_TURNS])
                 if Y2 is not None:
                     Y = Y2
                     continue
@@ -811,8 +834,8 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
                 # ends and cones held as in the first attempt
                 Y2 = None
                 for level, held in [(2, levels[2]), (0, behind)]:
-                    Y2 = _turned_fins(Y, part, parts, uniq, target, held, saddle, surface, tol, max_iter, cp, mesh, cls,
-                                      on_mesh, Xc, fins, _fin_choices(_fins_of(part, uniq, fin_key), len(part)))
+                    Y2 = _turned_fins(Y, part, parts, uniq, target, held, saddle, surface, tol, max_iter, umbrellas,
+                                      Xc, fins, _fin_choices(_fins_of(part, uniq, fin_key), len(part)))
                     if Y2 is not None:
                         kept[part] = level
                         break

@@ -96,18 +96,28 @@ class TuckTriangles:
         for f, face in enumerate(mesh.faces):
             for v in face:
                 around[v].add(f)
-        near_vertex = [{g for f in fan for v in mesh.faces[f] for g in around[v]} for fan in around]
-        of_molecule: dict[tuple[str, int], list[int]] = {}  # (kind, element) -> its tuck triangles
-        for t, f in enumerate(tt_face.tolist()):
-            of_molecule.setdefault((cp.face_kind[f], cp.face_element[f]), []).append(t)
+        # each mesh vertex's near triangles: those of the faces around it and next to them
+        near_vertex = [np.flatnonzero(np.isin(surface.tri_face, sorted({g for f in fan for v in mesh.faces[f]
+                                                                          for g in around[v]})))
+                       for fan in around]
+        # each tuck triangle's molecule, by its kind (0 vertex, 1 edge tuck) and element
+        kinds = np.asarray(cp.face_kind)[tt_face]
+        kind = np.where(kinds == "vertex-tuck", 0, np.where(kinds == "edge-tuck", 1, 2))
+        element = np.array([-1 if e is None else e for e in cp.face_element], dtype=np.int64)[tt_face]
+        near = ((kind == 0) & (element < mesh.n_vertices) | (kind == 1)) & (element >= 0)  # molecules with ends
+        ts = np.flatnonzero(near)
+        order = ts[np.lexsort((element[ts], kind[ts]))]
+        molecules = np.split(order, np.flatnonzero(np.diff(kind[order] * (mesh.n_vertices + len(mesh.edges))
+                                                           + element[order])) + 1)
         n_mesh = len(surface.tris)
         keys = [np.zeros(0, dtype=np.int64)]
-        for (kind, el), ts in of_molecule.items():
-            ends = ([el] if kind == "vertex-tuck" and 0 <= el < mesh.n_vertices
-                    else mesh.edges[el].tolist() if kind == "edge-tuck" and el is not None and el >= 0 else [])
-            faces = sorted(set().union(*(near_vertex[v] for v in ends)))
-            tris = np.flatnonzero(np.isin(surface.tri_face, faces))
-            keys.append((np.asarray(ts, dtype=np.int64)[:, None] * n_mesh + tris[None]).ravel())
+        for mine in molecules:
+            if not len(mine):
+                continue
+            el = int(element[mine[0]])
+            tris = (near_vertex[el] if kind[mine[0]] == 0
+                    else np.union1d(*(near_vertex[v] for v in mesh.edges[el].tolist())))
+            keys.append((mine[:, None] * n_mesh + tris[None]).ravel())
         return TuckTriangles(cls[tt], np.sort(np.concatenate(keys)), n_mesh)
 
     def half_spaces(self, Y: np.ndarray, fixed_cls: np.ndarray, surface: ScaledSurface) -> HalfSpaces:
