@@ -499,6 +499,16 @@ def _first_attempts(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: 
     return _First(inputs, Y2[part], False, level, worst, front)
 
 
+@dataclass(frozen=True)
+class _Rescue:
+    """What the fallbacks that read only a group's own inputs made of a group whose first attempts
+    fail (fold_exact's umbrella start, smaller margins, random restarts, in that order): made
+    with its first attempts, side by side with the other groups', not while fold_exact waits."""
+
+    positions: np.ndarray | None  # the group's positions from the first of them that folds, or None
+    margin: float  # the margin it folds with (MARGIN_REL unless one of SMALL_MARGINS)
+
+
 def _restarted(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray, behind: HalfSpaces,
                saddle: np.ndarray, surface: ScaledSurface, tol: float, max_iter: int,
                seed: int) -> np.ndarray | None:
@@ -762,13 +772,33 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
     point_margin = np.full(len(Y), MARGIN_REL)  # how far behind the surface each class is held
     kept = np.zeros(len(Y), dtype=int)  # classes of the groups folded with the ends (2) or the cones (1)
     levels = _levels(behind, cone, ends)
-    def first_attempts(Y: np.ndarray, part: np.ndarray) -> _First:
+    def first_attempts(Y: np.ndarray, part: np.ndarray) -> tuple[_First, _Rescue | None]:
         # first with the fins' ends behind the faces around their vertices, and a saddle's tuck
         # within its cone, behind every face around it (else it can cross a face of its own fan
         # between two points each behind the face over it); then with the cone alone
         extra = [(2, levels[2])] if in_ends[part].any() else []
         extra += [(1, levels[1])] if in_cone[part].any() else []
-        return _first_attempts(Y, part, uniq, target, extra + [(0, behind)], saddle, surface, tol, max_iter)
+        first = _first_attempts(Y, part, uniq, target, extra + [(0, behind)], saddle, surface, tol, max_iter)
+        return first, None if _folds(first.worst, first.front) else own_fallbacks(Y, part, first)
+
+    def own_fallbacks(Y: np.ndarray, part: np.ndarray, first: _First) -> _Rescue:
+        # the fallbacks that read the group's own inputs only, in order
+        Y = Y.copy()
+        Y[part] = first.positions
+        # start again from an umbrella around the joint axis
+        Y2, worst, front = _solve_part(umbrellas.start(Y, part), part, uniq, target, behind, saddle, surface, tol,
+                                       max_iter)
+        if _folds(worst, front):
+            return _Rescue(Y2[part], MARGIN_REL)
+        if not first.stalled:
+            # a tuck that must lie closer to the surface than the margin: smaller margins
+            for margin in SMALL_MARGINS:
+                Y2, worst2, front2 = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter, margin)
+                if _folds(worst2, front2, margin):
+                    return _Rescue(Y2[part], margin)
+        # start again from random perturbations (the failure is often a flat-folded trap)
+        Y2 = _restarted(Y, part, uniq, target, behind, saddle, surface, tol, max_iter, seed=int(part[0]))
+        return _Rescue(None if Y2 is None else Y2[part], MARGIN_REL)
 
     pool = ThreadPoolExecutor(WORKERS)  # the groups are independent: their first attempts run side by side
     try:
@@ -780,39 +810,18 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
                 if j not in ahead:
                     ahead[j] = Y, pool.submit(first_attempts, Y, parts[j])
             started, future = ahead.pop(k)
-            first = future.result()
+            first, rescue = future.result()
             if not np.array_equal(Y[first.inputs], started[first.inputs]):
-                first = first_attempts(Y, part)  # an earlier group's fallbacks moved its inputs
+                first, rescue = first_attempts(Y, part)  # an earlier group's fallbacks moved its inputs
             Y = Y.copy()
             Y[part] = first.positions
-            worst, front, stalled = first.worst, first.front, first.stalled  # stalled: every attempt fails at once
-            if first.level and _folds(worst, front):
+            if rescue is None:  # it folds
                 kept[part] = first.level
                 continue
-            if not _folds(worst, front):
-                # start again from an umbrella around the joint axis
-                umbrella = umbrellas.start(Y, part)
-                Y2, worst, front = _solve_part(umbrella, part, uniq, target, behind, saddle, surface, tol, max_iter)
-                if _folds(worst, front):
-                    Y = Y2
-                    continue
-            if not _folds(worst, front) and not stalled:
-                # a tuck that must lie closer to the surface than the margin: smaller margins
-                for margin in SMALL_MARGINS:
-                    Y2, worst2, front2 = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter,
-                                                     margin)
-                    if _folds(worst2, front2, margin):
-                        Y, point_margin[part] = Y2, margin
-                        break
-                if point_margin[part[0]] < MARGIN_REL:
-                    continue
-            if not _folds(worst, front):
-                # start again from random perturbations (the failure is often a flat-folded trap)
-                Y2 = _restarted(Y, part, uniq, target, behind, saddle, surface, tol, max_iter, seed=int(part[0]))
-                if Y2 is not None:
-                    Y = Y2
-                    continue
-            edges = _fins_of(part, uniq, boundary_fin) if not _folds(worst, front) else []
+            if rescue.positions is not None:
+                Y[part], point_margin[part] = rescue.positions, rescue.margin
+                continue
+            edges = _fins_of(part, uniq, boundary_fin)
             if edges:
                 # on the disk's boundary: turn the fins on the boundary edges and cut edges around it
                 Y2 = _turned_fins(Y, part, parts, uniq, target, behind, saddle, surface, tol, max_iter, umbrellas, Xc,
@@ -820,39 +829,36 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
                 if Y2 is not None:
                     Y = Y2
                     continue
-            if not _folds(worst, front):
-                # let the fins around this vertex tuck turn about their edges too, with the vertex
-                # tucks at their other ends
-                wider = _with_neighbours(part, parts, uniq, fixed_cls & ~on_mesh)
-                Y2, worst, front = _solve_part(Y, wider, uniq, target, behind, saddle, surface, tol, max_iter)
-                if _folds(worst, front):
-                    Y = Y2
-                    continue
-            if not _folds(worst, front):
-                # turn one or two of the fins next to it (held in its edge's bisecting plane, a fin can
-                # hold a point of the tuck in front of a face: the bunny's vertex 29), first with the
-                # ends and cones held as in the first attempt
-                Y2 = None
-                for level, held in [(2, levels[2]), (0, behind)]:
-                    Y2 = _turned_fins(Y, part, parts, uniq, target, held, saddle, surface, tol, max_iter, umbrellas,
-                                      Xc, fins, _fin_choices(_fins_of(part, uniq, fin_key), len(part)))
-                    if Y2 is not None:
-                        kept[part] = level
-                        break
+            # let the fins around this vertex tuck turn about their edges too, with the vertex tucks
+            # at their other ends
+            wider = _with_neighbours(part, parts, uniq, fixed_cls & ~on_mesh)
+            Y2, worst, front = _solve_part(Y, wider, uniq, target, behind, saddle, surface, tol, max_iter)
+            if _folds(worst, front):
+                Y = Y2
+                continue
+            # turn one or two of the fins next to it (held in its edge's bisecting plane, a fin can
+            # hold a point of the tuck in front of a face: the bunny's vertex 29), first with the
+            # ends and cones held as in the first attempt
+            for level, held in [(2, levels[2]), (0, behind)]:
+                Y2 = _turned_fins(Y, part, parts, uniq, target, held, saddle, surface, tol, max_iter, umbrellas,
+                                  Xc, fins, _fin_choices(_fins_of(part, uniq, fin_key), len(part)))
                 if Y2 is not None:
-                    Y = Y2
-                    continue
-            if not _folds(worst, front):  # fail fast, naming the vertex tuck
-                f = _tuck_face(cp, cls, part)
-                what = (f"stays stretched (largest relative length error {worst:.2g})" if worst > ISOMETRY_TOL
-                        else f"cannot hide behind the surface (a point stays {front:.2g} edge lengths in front of a face plane)")
-                if not failures and edges:
-                    what += " on the disk's boundary (the cut or the surface's edge), where a tuck has the least room"
-                    hint = "try a cut that avoids that vertex, another root face, or --fold approximate"
-                failures.append(f"the {_molecule(cp, f)} {what}")
-                failed_at.append(str(cp.face_element[f]))
-                if not keep_going:
+                    kept[part] = level
                     break
+            if Y2 is not None:
+                Y = Y2
+                continue
+            # fail fast, naming the vertex tuck
+            f = _tuck_face(cp, cls, part)
+            what = (f"stays stretched (largest relative length error {worst:.2g})" if worst > ISOMETRY_TOL
+                    else f"cannot hide behind the surface (a point stays {front:.2g} edge lengths in front of a face plane)")
+            if not failures and edges:
+                what += " on the disk's boundary (the cut or the surface's edge), where a tuck has the least room"
+                hint = "try a cut that avoids that vertex, another root face, or --fold approximate"
+            failures.append(f"the {_molecule(cp, f)} {what}")
+            failed_at.append(str(cp.face_element[f]))
+            if not keep_going:
+                break
     finally:
         pool.shutdown(cancel_futures=True)  # after a failure: those started ahead end, the others do not start
     if failures:
