@@ -11,7 +11,7 @@ behind all of them (clear_fans); elsewhere only the face over a point tells.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -88,6 +88,7 @@ class TuckTriangles:
     tris: np.ndarray  # (t, 3) vertex classes
     near: np.ndarray  # (p,) sorted keys of the pairs
     n_mesh: int  # mesh triangles
+    known: list = field(default_factory=list, compare=False)  # half_spaces' last: [positions of tris, crossings]
 
     @staticmethod
     def of(cp: CreasePattern, cls: np.ndarray, mesh: PolyMesh, surface: ScaledSurface) -> "TuckTriangles":
@@ -125,21 +126,37 @@ class TuckTriangles:
         through the solid: the sinks' to mend), the half-space MARGIN_REL behind that face for
         each of its free points not already that far behind it. (The pairs whose boxes overlap
         first, then those of them that are near: 1.4M near pairs on the bunny, a few thousand
-        overlapping.)"""
+        overlapping. The crossings found are kept: the next call tests only the triangles with a
+        point moved since, fold_exact's rounds solving a few groups again.)"""
         edge = surface.edge
         tol = 1e-9 * edge
         A, B = Y[self.tris], surface.vertices[surface.tris]
-        ta, mb = overlapping_boxes(A.min(axis=1), A.max(axis=1), B.min(axis=1), B.max(axis=1), tol)
-        keys = ta * self.n_mesh + mb
-        at = np.minimum(np.searchsorted(self.near, keys), max(len(self.near) - 1, 0))
-        k = np.flatnonzero(self.near[at] == keys) if len(self.near) else np.zeros(0, dtype=np.int64)
-        k = k[crossing_pairs(A, B, tol, ta[k], mb[k])]
+        if self.known:
+            before, ta, mb = self.known
+            test = np.flatnonzero((A != before).any(axis=(1, 2)))
+            kept = ~np.isin(ta, test)
+            ta_new, mb_new = self._crossing(A, B, test, tol)
+            ta, mb = np.r_[ta[kept], ta_new], np.r_[mb[kept], mb_new]
+        else:
+            ta, mb = self._crossing(A, B, np.arange(len(A)), tol)
+        self.known[:] = [A, ta, mb]
         rows = set()
-        for t, m in zip(ta[k].tolist(), surface.tri_face[mb[k]].tolist()):
+        for t, m in zip(ta.tolist(), surface.tri_face[mb].tolist()):
             rows.update((c, m) for c in self.tris[t].tolist()
                         if not fixed_cls[c] and surface.normals[m] @ Y[c] > surface.offsets[m] - MARGIN_REL * edge)
         arr = np.array(sorted(rows), dtype=np.int64).reshape(-1, 2)
         return HalfSpaces(arr[:, 0], surface.normals[arr[:, 1]], surface.offsets[arr[:, 1]] - MARGIN_REL * edge, edge)
+
+    def _crossing(self, A: np.ndarray, B: np.ndarray, test: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+        """(tuck triangle, mesh triangle) of the near pairs that cross, the tuck triangles among `test`."""
+        At = A[test]
+        ta, mb = overlapping_boxes(At.min(axis=1), At.max(axis=1), B.min(axis=1), B.max(axis=1), tol)
+        ta = test[ta]
+        keys = ta * self.n_mesh + mb
+        at = np.minimum(np.searchsorted(self.near, keys), max(len(self.near) - 1, 0))
+        k = np.flatnonzero(self.near[at] == keys) if len(self.near) else np.zeros(0, dtype=np.int64)
+        k = k[crossing_pairs(A, B, tol, ta[k], mb[k])]
+        return ta[k], mb[k]
 
 
 def edge_faces(mesh: PolyMesh) -> dict[int, list[int]]:
