@@ -336,20 +336,42 @@ class _Umbrella:
         return Y
 
 
-def _touching(pairs: np.ndarray, classes: np.ndarray) -> np.ndarray:
-    """True for the equations (rows of pairs) that involve any of `classes`."""
-    mask = np.zeros(int(max(pairs.max(initial=0), np.max(classes, initial=0))) + 1, dtype=bool)
-    mask[classes] = True
-    return mask[pairs[:, 0]] | mask[pairs[:, 1]]
+@dataclass(frozen=True)
+class _Equations:
+    """The distance equations the folded form solves: one per pair of classes (rows of `pairs`)
+    with its target length, and where each class's equations are (`by_class`: the rows of the
+    equations at every class, class by class; class c's from start[c] to start[c + 1]), so
+    touching() finds a group's equations without a pass over all of them (0.2 ms a call, the
+    bunny's fold making 1.2k calls)."""
+
+    pairs: np.ndarray  # (p, 2) classes
+    target: np.ndarray  # (p,) lengths on the sheet
+    by_class: np.ndarray  # (2p,) rows
+    start: np.ndarray  # (classes + 1,)
+
+    @staticmethod
+    def of(pairs: np.ndarray, target: np.ndarray) -> "_Equations":
+        ends = pairs.ravel()
+        order = np.argsort(ends, kind="stable")
+        start = np.searchsorted(ends[order], np.arange(int(ends.max(initial=-1)) + 2))
+        return _Equations(pairs, target, order // 2, start)
+
+    def touching(self, classes: np.ndarray) -> np.ndarray:
+        """The rows, in order, of the equations that involve any of `classes`."""
+        classes = np.asarray(classes, dtype=np.int64)
+        classes = classes[classes < len(self.start) - 1]
+        first, count = self.start[classes], self.start[classes + 1] - self.start[classes]
+        at = np.repeat(first - np.cumsum(count) + count, count) + np.arange(int(count.sum()))
+        return np.unique(self.by_class[at])
 
 
-def _with_neighbours(part: np.ndarray, parts: list[np.ndarray], pairs: np.ndarray, held: np.ndarray) -> np.ndarray:
+def _with_neighbours(part: np.ndarray, parts: list[np.ndarray], eqs: _Equations, held: np.ndarray) -> np.ndarray:
     """The group `part` with the held fin classes it shares an equation with, and the groups on
     the fins' other ends."""
-    touch = _touching(pairs, part)
+    pairs = eqs.pairs
+    touch = eqs.touching(part)
     fins = np.unique(pairs[touch][held[pairs[touch]]])
-    touch = _touching(pairs, fins)
-    reached = set(pairs[touch].ravel().tolist())
+    reached = set(pairs[eqs.touching(fins)].ravel().tolist())
     out = [part, fins] + [p for p in parts if p is not part and reached.intersection(p.tolist())]
     return np.unique(np.concatenate(out))
 
@@ -382,14 +404,13 @@ def _folds(worst: float, front: float, margin: float = MARGIN_REL) -> bool:
     return worst <= ISOMETRY_TOL and front <= -0.5 * margin
 
 
-def _lengths_alone(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray,
-                   max_iter: int) -> tuple[np.ndarray, float]:
+def _lengths_alone(Y: np.ndarray, part: np.ndarray, eqs: _Equations, max_iter: int) -> tuple[np.ndarray, float]:
     """The first solve of a group (_solve_part): its lengths alone, to START_TOL; (positions,
     largest relative length error). It starts from crease's approximate form (lengths off by up to
     100%), far from a solution, where Marquardt's scaling from the first step takes a third of
     the steps (the bunny's 497 such solves that fold: 28k -> 10k steps)."""
-    rows = _touching(pairs, part)
-    Y, r = levenberg_marquardt(Y, part, pairs[rows], target[rows], START_TOL, max_iter, far=True)
+    rows = eqs.touching(part)
+    Y, r = levenberg_marquardt(Y, part, eqs.pairs[rows], eqs.target[rows], START_TOL, max_iter, far=True)
     return Y, float(np.abs(r).max()) if len(r) else 0.0
 
 
@@ -421,18 +442,17 @@ def _short_sides_closed(cp: CreasePattern, fine: np.ndarray, on_mesh: np.ndarray
     return root[label[fine]], closed
 
 
-def _equations(classes: np.ndarray, on_mesh: np.ndarray, pairs: np.ndarray,
-               d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _equations(classes: np.ndarray, on_mesh: np.ndarray, pairs: np.ndarray, d: np.ndarray) -> _Equations:
     """One equation per pair of classes (not both on the mesh, not one class) and its target
     length: where crease snapped a point (by < 1e-6 of the sheet) two mirror faces differ
     slightly, and the target is the mean of their lengths."""
     ends = np.sort(classes[pairs], axis=1)
     keep = ~(on_mesh[ends[:, 0]] & on_mesh[ends[:, 1]]) & (ends[:, 0] != ends[:, 1])
     uniq, inverse = distinct_pairs(ends[keep])
-    return uniq, np.bincount(inverse, weights=d[keep]) / np.bincount(inverse)
+    return _Equations.of(uniq, np.bincount(inverse, weights=d[keep]) / np.bincount(inverse))
 
 
-def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray, behind: HalfSpaces,
+def _solve_part(Y: np.ndarray, part: np.ndarray, eqs: _Equations, behind: HalfSpaces,
                 saddle: np.ndarray, surface: ScaledSurface, tol: float,
                 max_iter: int, margin: float = MARGIN_REL) -> tuple[np.ndarray, float, float]:
     """Solve one group of free classes: first its lengths alone (from the current positions), then
@@ -445,12 +465,11 @@ def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.n
     front of its plane, in mean edges: at most -margin / 2 is behind)."""
     inside = np.zeros(len(Y), dtype=bool)
     inside[part] = True
-    rows = _touching(pairs, part)
-    mine = inside[behind.point]
-    local = HalfSpaces(behind.point[mine], behind.normal[mine],
-                       behind.offset[mine] + (MARGIN_REL - margin) * behind.scale, behind.scale)
+    rows = eqs.touching(part)
+    mine = behind.of_points(np.unique(part))
+    local = HalfSpaces(mine.point, mine.normal, mine.offset + (MARGIN_REL - margin) * behind.scale, behind.scale)
     my_saddle = saddle[inside[saddle[:, 0]]] if len(saddle) else saddle
-    Y, worst = _lengths_alone(Y, part, pairs, target, max_iter)
+    Y, worst = _lengths_alone(Y, part, eqs, max_iter)
     if worst > START_TOL:
         # the lengths alone stall: the half-spaces then never fold the group (none of the 21
         # such solves of the bunny did), and solving on costs it ~5 s
@@ -463,7 +482,7 @@ def _solve_part(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.n
             break
         chosen = key
         held = local.extended(sector)
-        Y, r = levenberg_marquardt(Y, part, pairs[rows], target[rows], tol, max_iter, held)
+        Y, r = levenberg_marquardt(Y, part, eqs.pairs[rows], eqs.target[rows], tol, max_iter, held)
     over = (np.einsum("ij,ij->i", held.normal, Y[held.point]) - held.offset) / held.scale if len(held.point) else np.zeros(1)
     return Y, float(np.abs(r).max()) if len(r) else 0.0, float(over.max()) - margin
 
@@ -482,18 +501,18 @@ class _First:
     front: float
 
 
-def _first_attempts(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray,
+def _first_attempts(Y: np.ndarray, part: np.ndarray, eqs: _Equations,
                     attempts: list[tuple[int, HalfSpaces]], saddle: np.ndarray, surface: ScaledSurface,
                     tol: float, max_iter: int) -> _First:
     """A group's lengths alone (the same first solve for each attempt), then _solve_part from
     there with each of `attempts` ((level, half-spaces), the plain one last) until one folds; where
     the lengths stall above START_TOL, none (each would fail there at once)."""
-    inputs = np.unique(pairs[_touching(pairs, part)])
-    Y0, start = _lengths_alone(Y, part, pairs, target, max_iter)
+    inputs = np.unique(eqs.pairs[eqs.touching(part)])
+    Y0, start = _lengths_alone(Y, part, eqs, max_iter)
     if start > START_TOL:
         return _First(inputs, Y0[part], True, 0, start, np.inf)
     for level, held in attempts:
-        Y2, worst, front = _solve_part(Y0, part, pairs, target, held, saddle, surface, tol, max_iter)
+        Y2, worst, front = _solve_part(Y0, part, eqs, held, saddle, surface, tol, max_iter)
         if _folds(worst, front):
             break
     return _First(inputs, Y2[part], False, level, worst, front)
@@ -509,7 +528,7 @@ class _Rescue:
     margin: float  # the margin it folds with (MARGIN_REL unless one of SMALL_MARGINS)
 
 
-def _restarted(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.ndarray, behind: HalfSpaces,
+def _restarted(Y: np.ndarray, part: np.ndarray, eqs: _Equations, behind: HalfSpaces,
                saddle: np.ndarray, surface: ScaledSurface, tol: float, max_iter: int,
                seed: int) -> np.ndarray | None:
     """The group solved from RESTARTS random perturbations of its positions (by 1% to 30% of the
@@ -519,23 +538,22 @@ def _restarted(Y: np.ndarray, part: np.ndarray, pairs: np.ndarray, target: np.nd
     if len(part) > RESTART_MAX_POINTS:
         return None
     rng = np.random.default_rng(seed)
-    rows = _touching(pairs, part)
+    rows = eqs.touching(part)
     for _ in range(RESTARTS):
         Z = Y.copy()
         Z[part] += rng.normal(0.0, rng.uniform(0.01, 0.3) * surface.edge, (len(part), 3))
-        Z, r = dogleg_lengths(Z, part, pairs[rows], target[rows])
+        Z, r = dogleg_lengths(Z, part, eqs.pairs[rows], eqs.target[rows])
         if np.abs(r).max() > START_TOL:
             continue
-        Z, worst, front = _solve_part(Z, part, pairs, target, behind, saddle, surface, tol, max_iter)
+        Z, worst, front = _solve_part(Z, part, eqs, behind, saddle, surface, tol, max_iter)
         if _folds(worst, front):
             return Z
     return None
 
 
-def _fins_of(part: np.ndarray, pairs: np.ndarray, fin_key: dict[int, tuple[int, int]]) -> list[tuple[int, int]]:
+def _fins_of(part: np.ndarray, eqs: _Equations, fin_key: dict[int, tuple[int, int]]) -> list[tuple[int, int]]:
     """The keys (fin_key: class -> key) of the fins that share an equation with a group."""
-    touch = _touching(pairs, part)
-    return sorted({fin_key[c] for c in pairs[touch].ravel().tolist() if c in fin_key})
+    return sorted({fin_key[c] for c in eqs.pairs[eqs.touching(part)].ravel().tolist() if c in fin_key})
 
 
 def _fin_choices(fins: list[tuple[int, int]], points: int) -> list[dict[tuple[int, int], float]]:
@@ -548,8 +566,8 @@ def _fin_choices(fins: list[tuple[int, int]], points: int) -> list[dict[tuple[in
     return (singles + pairs)[:count]
 
 
-def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], pairs: np.ndarray,
-                 target: np.ndarray, behind: HalfSpaces, saddle: np.ndarray, surface: ScaledSurface,
+def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], eqs: _Equations,
+                 behind: HalfSpaces, saddle: np.ndarray, surface: ScaledSurface,
                  tol: float, max_iter: int, umbrellas: _Umbrella, start: np.ndarray, fins: Fins,
                  choices: list[dict[tuple[int, int], float]]) -> np.ndarray | None:
     """The folded form with the fins next to a vertex tuck that failed turned by the first of
@@ -576,18 +594,18 @@ def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], pairs
         Z[part] = start[part]  # the tuck from crease's form again, not from where it failed
         for c, pos in moved.items():
             Z[c] = pos
-        Z, worst, front = _solve_part(Z, part, pairs, target, behind, saddle, surface, tol, min(max_iter, TURN_ITER))
+        Z, worst, front = _solve_part(Z, part, eqs, behind, saddle, surface, tol, min(max_iter, TURN_ITER))
         if not _folds(worst, front):
             return None
         # the tucks at the fins' other ends, solved again with the fins where they are now
-        reached = set(pairs[_touching(pairs, np.array(list(moved), dtype=np.int64))].ravel().tolist())
+        reached = set(eqs.pairs[eqs.touching(np.array(list(moved), dtype=np.int64))].ravel().tolist())
         for other in parts:
             if other is part or not reached.intersection(other.tolist()):
                 continue
-            Z2, worst, front = _solve_part(Z, other, pairs, target, behind, saddle, surface, tol, min(max_iter, TURN_ITER))
+            Z2, worst, front = _solve_part(Z, other, eqs, behind, saddle, surface, tol, min(max_iter, TURN_ITER))
             if not _folds(worst, front):  # from the umbrella, as fold_exact's second try
                 umbrella = umbrellas.start(Z, other)
-                Z2, worst, front = _solve_part(umbrella, other, pairs, target, behind, saddle, surface, tol, max_iter)
+                Z2, worst, front = _solve_part(umbrella, other, eqs, behind, saddle, surface, tol, max_iter)
             if not _folds(worst, front):
                 return None
             Z = Z2
@@ -611,18 +629,16 @@ def _first_of(attempt, choices) -> np.ndarray | None:
 
 
 def _set_apart(Y: np.ndarray, coarse: np.ndarray, fine: np.ndarray, fixed_cls: np.ndarray,
-               equations: tuple[np.ndarray, np.ndarray], behind: HalfSpaces, saddle: np.ndarray,
+               eqs: _Equations, behind: HalfSpaces, saddle: np.ndarray,
                point_margin: np.ndarray, surface: ScaledSurface, tol: float, max_iter: int, cp: CreasePattern,
-               ) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray], list[np.ndarray], HalfSpaces, np.ndarray,
-                          np.ndarray]:
+               ) -> tuple[np.ndarray, list[np.ndarray], HalfSpaces, np.ndarray, np.ndarray]:
     """The folded form with the short sides that _short_sides_closed closed open again: every
     class merged there starts where its merged class is, the half-spaces and saddle rows of a
     merged class hold each of its classes, and the groups holding them are solved again with
     the pattern's own lengths (the refined genus-2 slab: its 9 such groups fold from there; from
-    crease's form its vertex 0 stalls stretched 10x). Returns (positions, equations, groups,
-    half-spaces, saddle rows, margins) on the fine classes; a DesignError names a group that
+    crease's form its vertex 0 stalls stretched 10x). Returns (positions, groups, half-spaces,
+    saddle rows, margins) on the fine classes (`eqs`: theirs); a DesignError names a group that
     does not fold."""
-    uniq, target = equations
     apart = np.flatnonzero((fine == np.arange(len(fine))) & (coarse != np.arange(len(fine))))  # merged roots
     into = coarse[apart]
     Y, point_margin = Y.copy(), point_margin.copy()
@@ -645,21 +661,21 @@ def _set_apart(Y: np.ndarray, coarse: np.ndarray, fine: np.ndarray, fixed_cls: n
     fixed = fixed_cls.copy()
     fixed[apart] = False
     free = np.flatnonzero((np.bincount(fine, minlength=len(fine)) > 0) & ~fixed)
-    parts = _components(free, uniq, fixed)
+    parts = _components(free, eqs.pairs, fixed)
     touched = np.zeros(len(fine), dtype=bool)
     touched[apart] = touched[into] = True
     for part in parts:
         if not touched[part].any():
             continue
         margin = float(point_margin[part].min())
-        Y2, worst, front = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter, margin)
+        Y2, worst, front = _solve_part(Y, part, eqs, behind, saddle, surface, tol, max_iter, margin)
         if not _folds(worst, front, margin):
             f = _tuck_face(cp, fine, part)
             raise DesignError(f"no exact folded form: the {_molecule(cp, f)} does not fold with its Voronoi "
                               f"vertices that nearly coincide set apart (largest relative length error {worst:.2g}); "
                               "try another cut or root face")
         Y = Y2
-    return Y, (uniq, target), parts, behind, saddle, point_margin
+    return Y, parts, behind, saddle, point_margin
 
 
 def _side_by_side(solve, parts: list[np.ndarray]) -> list:
@@ -668,7 +684,7 @@ def _side_by_side(solve, parts: list[np.ndarray]) -> list:
         return list(pool.map(solve, parts))
 
 
-def _held_rounds(Y: np.ndarray, parts: list[np.ndarray], pairs: np.ndarray, target: np.ndarray,
+def _held_rounds(Y: np.ndarray, parts: list[np.ndarray], eqs: _Equations,
                  behind: HalfSpaces, cone: HalfSpaces, ends: HalfSpaces, kept: np.ndarray,
                  point_margin: np.ndarray, saddle: np.ndarray, surface: ScaledSurface, tol: float,
                  max_iter: int, more_of, rounds: int) -> tuple[np.ndarray, HalfSpaces]:
@@ -689,7 +705,7 @@ def _held_rounds(Y: np.ndarray, parts: list[np.ndarray], pairs: np.ndarray, targ
 
         def again(part: np.ndarray) -> tuple[np.ndarray, bool]:  # (its positions, whether it folds)
             margin = float(point_margin[part[0]])
-            Y2, worst, front = _solve_part(start, part, pairs, target, levels[kept[part[0]]].extended(more), saddle,
+            Y2, worst, front = _solve_part(start, part, eqs, levels[kept[part[0]]].extended(more), saddle,
                                            surface, tol, max_iter, margin)
             return Y2[part], _folds(worst, front, margin)
 
@@ -756,14 +772,14 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
                 fixed_cls[c] = True
     boundary_fin = {c: key for c, key in fin_key.items() if key in fins.boundary}
 
-    uniq, target = _equations(cls, on_mesh, pairs, closed)
+    eqs = _equations(cls, on_mesh, pairs, closed)
     free = np.flatnonzero((counts > 0) & ~fixed_cls)
     behind, saddle, cone, ends = tuck_half_spaces(cp, mesh, cls, held=fixed_cls, start=Xc, surface=fin_surface)
     in_cone, in_ends = np.zeros(len(Xc), dtype=bool), np.zeros(len(Xc), dtype=bool)
     in_cone[cone.point] = True
     in_ends[ends.point] = True
     surface = replace(fin_surface, edge=behind.scale)  # the half-spaces' mean edge
-    parts = _components(free, uniq, fixed_cls)
+    parts = _components(free, eqs.pairs, fixed_cls)
     umbrellas = _Umbrella.of(cp, cls, on_mesh, mesh, surface.axis)
     Y = Xc.copy()
     failures: list[str] = []
@@ -778,7 +794,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
         # between two points each behind the face over it); then with the cone alone
         extra = [(2, levels[2])] if in_ends[part].any() else []
         extra += [(1, levels[1])] if in_cone[part].any() else []
-        first = _first_attempts(Y, part, uniq, target, extra + [(0, behind)], saddle, surface, tol, max_iter)
+        first = _first_attempts(Y, part, eqs, extra + [(0, behind)], saddle, surface, tol, max_iter)
         return first, None if _folds(first.worst, first.front) else own_fallbacks(Y, part, first)
 
     def own_fallbacks(Y: np.ndarray, part: np.ndarray, first: _First) -> _Rescue:
@@ -786,18 +802,17 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
         Y = Y.copy()
         Y[part] = first.positions
         # start again from an umbrella around the joint axis
-        Y2, worst, front = _solve_part(umbrellas.start(Y, part), part, uniq, target, behind, saddle, surface, tol,
-                                       max_iter)
+        Y2, worst, front = _solve_part(umbrellas.start(Y, part), part, eqs, behind, saddle, surface, tol, max_iter)
         if _folds(worst, front):
             return _Rescue(Y2[part], MARGIN_REL)
         if not first.stalled:
             # a tuck that must lie closer to the surface than the margin: smaller margins
             for margin in SMALL_MARGINS:
-                Y2, worst2, front2 = _solve_part(Y, part, uniq, target, behind, saddle, surface, tol, max_iter, margin)
+                Y2, worst2, front2 = _solve_part(Y, part, eqs, behind, saddle, surface, tol, max_iter, margin)
                 if _folds(worst2, front2, margin):
                     return _Rescue(Y2[part], margin)
         # start again from random perturbations (the failure is often a flat-folded trap)
-        Y2 = _restarted(Y, part, uniq, target, behind, saddle, surface, tol, max_iter, seed=int(part[0]))
+        Y2 = _restarted(Y, part, eqs, behind, saddle, surface, tol, max_iter, seed=int(part[0]))
         return _Rescue(None if Y2 is None else Y2[part], MARGIN_REL)
 
     pool = ThreadPoolExecutor(WORKERS)  # the groups are independent: their first attempts run side by side
@@ -821,18 +836,18 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
             if rescue.positions is not None:
                 Y[part], point_margin[part] = rescue.positions, rescue.margin
                 continue
-            edges = _fins_of(part, uniq, boundary_fin)
+            edges = _fins_of(part, eqs, boundary_fin)
             if edges:
                 # on the disk's boundary: turn the fins on the boundary edges and cut edges around it
-                Y2 = _turned_fins(Y, part, parts, uniq, target, behind, saddle, surface, tol, max_iter, umbrellas, Xc,
+                Y2 = _turned_fins(Y, part, parts, eqs, behind, saddle, surface, tol, max_iter, umbrellas, Xc,
                                   fins, [dict.fromkeys(edges, turn) for turn in BOUNDARY_TURNS])
                 if Y2 is not None:
                     Y = Y2
                     continue
             # let the fins around this vertex tuck turn about their edges too, with the vertex tucks
             # at their other ends
-            wider = _with_neighbours(part, parts, uniq, fixed_cls & ~on_mesh)
-            Y2, worst, front = _solve_part(Y, wider, uniq, target, behind, saddle, surface, tol, max_iter)
+            wider = _with_neighbours(part, parts, eqs, fixed_cls & ~on_mesh)
+            Y2, worst, front = _solve_part(Y, wider, eqs, behind, saddle, surface, tol, max_iter)
             if _folds(worst, front):
                 Y = Y2
                 continue
@@ -840,8 +855,8 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
             # hold a point of the tuck in front of a face: the bunny's vertex 29), first with the
             # ends and cones held as in the first attempt
             for level, held in [(2, levels[2]), (0, behind)]:
-                Y2 = _turned_fins(Y, part, parts, uniq, target, held, saddle, surface, tol, max_iter, umbrellas,
-                                  Xc, fins, _fin_choices(_fins_of(part, uniq, fin_key), len(part)))
+                Y2 = _turned_fins(Y, part, parts, eqs, held, saddle, surface, tol, max_iter, umbrellas,
+                                  Xc, fins, _fin_choices(_fins_of(part, eqs, fin_key), len(part)))
                 if Y2 is not None:
                     kept[part] = level
                     break
@@ -875,18 +890,19 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
               if is_closed(mesh) else [])
     rounds.append((CROSSING_ROUNDS, lambda Y: crossing.half_spaces(Y, fixed_cls, surface)))
     for count, more_of in rounds:
-        Y, behind = _held_rounds(Y, parts, uniq, target, behind, cone, ends, kept, point_margin, saddle, surface,
+        Y, behind = _held_rounds(Y, parts, eqs, behind, cone, ends, kept, point_margin, saddle, surface,
                                  tol, max_iter, more_of, count)
     if cls is not fine:  # the short sides closed so far: set their ends apart
-        Y, (uniq, target), parts, behind, saddle, point_margin = _set_apart(
-            Y, cls, fine, fixed_cls, _equations(fine, on_mesh, pairs, d), behind, saddle, point_margin, surface,
+        eqs = _equations(fine, on_mesh, pairs, d)
+        Y, parts, behind, saddle, point_margin = _set_apart(
+            Y, cls, fine, fixed_cls, eqs, behind, saddle, point_margin, surface,
             tol, max_iter, cp)
         cls = fine
     start = Y
 
     def polished(part: np.ndarray) -> np.ndarray:  # the sinks' cuts make thin faces, whose diagonals magnify errors
-        rows = _touching(uniq, part)
-        return levenberg_marquardt(start, part, uniq[rows], target[rows], POLISH_TOL, POLISH_ITER)[0][part]
+        rows = eqs.touching(part)
+        return levenberg_marquardt(start, part, eqs.pairs[rows], eqs.target[rows], POLISH_TOL, POLISH_ITER)[0][part]
 
     Y = start.copy()
     for part, rows in zip(parts, _side_by_side(polished, parts)):

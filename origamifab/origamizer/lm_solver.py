@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import threading
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -30,6 +31,7 @@ from .lm_kernel import solve
 MAX_ITER = 20000  # Levenberg-Marquardt steps per solve (slow near flat crimps; a stalled one stops sooner)
 TOL = 1e-7  # the solver stops at this largest relative length residual
 RESTART_NFEV = 2000  # dogleg evaluations per random start
+MAX_RUNS = 16  # HalfSpaces.of_points bisects at most so many runs of rows in order of their points
 
 
 class _Jacobian:
@@ -122,6 +124,31 @@ class HalfSpaces:
     def extended(self, other: "HalfSpaces") -> "HalfSpaces":
         return HalfSpaces(np.r_[self.point, other.point], np.vstack([self.normal, other.normal]),
                           np.r_[self.offset, other.offset], self.scale)
+
+    @cached_property
+    def _runs(self) -> np.ndarray:
+        """Where the runs of rows in order of their points begin (and the end): tuck_bounds makes
+        each set of rows in that order, extended() puts sets one after another."""
+        return np.r_[0, np.flatnonzero(np.diff(self.point) < 0) + 1, len(self.point)]
+
+    def of_points(self, points: np.ndarray) -> "HalfSpaces":
+        """The rows, in order, whose point is one of `points` (distinct, in order): found in each
+        run by bisection (a fold asks for a group's rows a few hundred times, of 144k for the
+        bunny: a mask over all of them cost 0.5 ms a call), or by a mask where the rows are in
+        no such order."""
+        runs = self._runs
+        if len(runs) > MAX_RUNS:
+            mask = np.zeros(int(max(self.point.max(initial=-1), points.max(initial=-1))) + 1, dtype=bool)
+            mask[points] = True
+            rows = np.flatnonzero(mask[self.point])
+        else:
+            pieces = [np.zeros(0, dtype=np.int64)]
+            for s, e in zip(runs[:-1].tolist(), runs[1:].tolist()):
+                low, high = np.searchsorted(self.point[s:e], points, "left"), np.searchsorted(self.point[s:e], points, "right")
+                count = high - low
+                pieces.append(s + np.repeat(low - np.cumsum(count) + count, count) + np.arange(int(count.sum())))
+            rows = np.concatenate(pieces)
+        return HalfSpaces(self.point[rows], self.normal[rows], self.offset[rows], self.scale)
 
     @staticmethod
     def none() -> "HalfSpaces":

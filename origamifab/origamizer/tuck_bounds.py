@@ -313,7 +313,7 @@ class ScaledSurface:
         faces, e_next, e_prev = self.fans[i]
         u = np.atleast_2d(X) - self.vertices[i]
         out = -self.axis[i]
-        mask = ((np.cross(e_next[None], u[:, None]) @ out >= 0) & (np.cross(u[:, None], e_prev[None]) @ out >= 0))
+        mask = ((_cross(e_next[None], u[:, None]) @ out >= 0) & (_cross(u[:, None], e_prev[None]) @ out >= 0))
         none = ~mask.any(axis=1)
         mask[none, np.argmax(u[none] @ self.normals[faces].T, axis=1)] = True
         return faces, mask
@@ -325,6 +325,13 @@ class ScaledSurface:
         return np.where(mask, h, -np.inf).max(axis=1, initial=-np.inf)
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """np.cross of (..., 3) arrays that broadcast, by the same arithmetic without its handling of
+    axes (which cost ~40 us a call: ScaledSurface.over runs a thousand times a fold)."""
+    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1], a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+
+
 def sector_half_spaces(Y: np.ndarray, saddle: np.ndarray, surface: ScaledSurface,
                        margin_rel: float = MARGIN_REL) -> HalfSpaces:
     """For tuck points (class, vertex) at saddle or concave vertices: the half-space of the face
@@ -334,12 +341,14 @@ def sector_half_spaces(Y: np.ndarray, saddle: np.ndarray, surface: ScaledSurface
     the point's direction projected along the axis (ScaledSurface.over)."""
     if len(saddle) == 0:
         return HalfSpaces.none()
-    found = []  # (row of saddle, face)
+    row, face = [np.zeros(0, dtype=np.int64)], [np.zeros(0, dtype=np.int64)]  # (row of saddle, face)
     for i in np.unique(saddle[:, 1]).tolist():
         at = np.flatnonzero(saddle[:, 1] == i)
         faces, mask = surface.over(i, Y[saddle[at, 0]])
-        found += [(int(at[k]), int(faces[j])) for k, j in zip(*np.nonzero(mask))]
-    rows = [(int(saddle[k, 0]), f) for k, f in sorted(found)]
-    arr = np.array(rows, dtype=np.int64).reshape(-1, 2)
-    return HalfSpaces(arr[:, 0], surface.normals[arr[:, 1]], surface.offsets[arr[:, 1]] - margin_rel * surface.edge,
-                      surface.edge)
+        k, j = np.nonzero(mask)
+        row.append(at[k])
+        face.append(faces[j])
+    rows, faces = np.concatenate(row), np.concatenate(face)
+    order = np.lexsort((faces, rows))
+    point, face_of = saddle[rows[order], 0], faces[order]
+    return HalfSpaces(point, surface.normals[face_of], surface.offsets[face_of] - margin_rel * surface.edge, surface.edge)
