@@ -826,6 +826,58 @@ def test_flat_crimp_pairs_of_the_saddle_get_a_mountain(monkeypatch):
     assert verify_folded(cp, mesh).ok  # the verdict does not include Maekawa (reported only)
 
 
+@settings(max_examples=40, deadline=None)
+@given(st.integers(1, 30), st.integers(0, 60), st.integers(0, 2**32 - 1))
+def test_a_groups_equations_are_those_at_its_classes(n, m, seed):
+    """_Equations.touching (by each class's rows) finds, in order, the equations that a mask over
+    all of them finds: those with an end among the classes."""
+    from origamifab.origamizer import folded_form as ff
+
+    rng = np.random.default_rng(seed)
+    pairs = rng.integers(0, n, (m, 2))
+    eqs = ff._Equations.of(pairs, rng.uniform(1, 2, m))
+    classes = np.unique(rng.integers(0, n + 3, rng.integers(0, n + 1)))  # some beyond every equation
+    mask = np.isin(pairs, classes).any(axis=1)
+    assert eqs.touching(classes).tolist() == np.flatnonzero(mask).tolist()
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(1, 30), st.lists(st.integers(0, 40), min_size=0, max_size=20), st.integers(0, 2**32 - 1))
+def test_a_groups_half_spaces_are_the_rows_at_its_points(n, runs, seed):
+    """HalfSpaces.of_points gives the rows whose point is among the points, in order, whether the
+    rows come in a few runs in order of their points (tuck_bounds' sets, extended) or not."""
+    rng = np.random.default_rng(seed)
+    point = np.concatenate([np.sort(rng.integers(0, n, k)) for k in runs] + [np.zeros(0, dtype=np.int64)])
+    rows = HalfSpaces(point, rng.normal(size=(len(point), 3)), rng.normal(size=len(point)), 1.0)
+    points = np.unique(rng.integers(0, n + 2, rng.integers(0, n + 1)))
+    mine = np.isin(point, points)
+    found = rows.of_points(points)
+    assert found.point.tolist() == point[mine].tolist()
+    assert np.array_equal(found.normal, rows.normal[mine]) and np.array_equal(found.offset, rows.offset[mine])
+
+
+def test_the_fins_fronts_tested_together_are_each_fins_own():
+    """Fins tests every fin's front in its bisecting plane at once (_unturned_fronts, per mesh
+    vertex): the same values as each fin's own test (_Fin.front), on the bunny, to rounding (the
+    plane tests' matrix products are grouped otherwise)."""
+    from origamifab.origamizer import fins as fm
+    from origamifab.origamizer.crimp import add_crimps
+    from origamifab.origamizer.design import design
+
+    mesh = load_mesh(EXAMPLES / "bunny.obj")
+    cp = add_crimps(design(mesh)[0])
+    fixed = surface_corners(cp)
+    s = float(cp.mesh_scale)
+    surface = tb.ScaledSurface.of(mesh, s, mean_edge_length(mesh) * s)
+    found = fm.Fins(cp, mesh, np.arange(len(cp.vertices)), fixed, np.asarray(cp.folded, dtype=np.float64), surface)
+    between = [fin for fin in found.fins.values() if fin.between is not None]
+    together = fm._unturned_fronts(between, surface)
+    for fin in between:
+        fin._front.clear()
+    alone = np.array([fin.front(0.0) for fin in between])
+    assert len(between) > 100 and np.allclose(together, alone, rtol=0, atol=1e-12 * surface.edge)
+
+
 def test_a_tuck_closer_to_the_surface_than_the_margin_folds_with_a_smaller_one():
     """A point whose exact place is 5e-4 edges behind a face plane stays stretched when held
     MARGIN_REL (1e-3) behind it, and is exact with the smaller margin 3e-4 (fold_exact's
@@ -843,9 +895,10 @@ def test_a_tuck_closer_to_the_surface_than_the_margin_folds_with_a_smaller_one()
                                np.array([[0, 1, 2]]), np.zeros(1, dtype=np.int64))
     part = np.array([3])
     none = np.zeros((0, 2), dtype=np.int64)
-    _, worst, front = ff._solve_part(X, part, pairs, target, behind, none, surface, 1e-10, 500)
+    eqs = ff._Equations.of(pairs, target)
+    _, worst, front = ff._solve_part(X, part, eqs, behind, none, surface, 1e-10, 500)
     assert worst > 1e-4  # the residuals of the lengths and of the margin share the difference
-    Y, worst, front = ff._solve_part(X, part, pairs, target, behind, none, surface, 1e-10, 500, margin=3e-4)
+    Y, worst, front = ff._solve_part(X, part, eqs, behind, none, surface, 1e-10, 500, margin=3e-4)
     assert worst < 1e-8 and np.allclose(Y[3], P, atol=1e-8) and front == pytest.approx(-depth, abs=1e-8)
     assert 3e-4 in ff.SMALL_MARGINS
 
@@ -942,7 +995,9 @@ def test_a_tuck_face_crossing_a_face_near_it_is_held_behind_that_face():
     """The crossing rounds' half-spaces (tuck_bounds.TuckTriangles): the cube's exact fold has no tuck
     triangle crossing a face, so none; with one free tuck point pushed out through a face of its
     vertex's fan, its tuck triangles cross that face, and each free corner in front of it (the
-    point itself) gets the half-space MARGIN_REL behind that face, and only free points do."""
+    point itself) gets the half-space MARGIN_REL behind that face, and only free points do; the
+    second call, which tests only the triangles with a point moved since the first, finds what a
+    fresh one does."""
     from origamifab.origamizer.crimp import add_crimps
     from origamifab.origamizer.design import design
 
@@ -965,7 +1020,9 @@ def test_a_tuck_face_crossing_a_face_near_it_is_held_behind_that_face():
     centre = surface.vertices[list(mesh.faces[face])].mean(axis=0)
     Y = X.copy()
     Y[p] = centre + 0.2 * surface.edge * surface.normals[face]  # out through that face, near its middle
-    rows = tucks.half_spaces(Y, fixed, surface)
+    rows = tucks.half_spaces(Y, fixed, surface)  # tests only the triangles at p again
+    fresh = tb.TuckTriangles.of(out, cls, mesh, surface).half_spaces(Y, fixed, surface)
+    assert rows.point.tolist() == fresh.point.tolist() and np.array_equal(rows.normal, fresh.normal)
     assert p in rows.point.tolist()
     k = rows.point.tolist().index(p)
     assert np.allclose(rows.normal[k], surface.normals[face])

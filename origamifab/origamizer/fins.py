@@ -204,7 +204,8 @@ class _Fin:
 def _unturned_fronts(fins: list[_Fin], surface: ScaledSurface) -> np.ndarray:
     """_Fin.front(0.0) of each of `fins`, all at once: their points (placed as _Fin.placed does,
     the same arithmetic) grouped by the mesh vertex nearer each, one plane test per vertex rather
-    than per fin end (the bunny's 593 fins: 0.2 -> 0.03 s)."""
+    than per fin end (the bunny's 593 fins: 0.2 -> 0.03 s); the same values to rounding (the
+    products with the planes grouped otherwise: in the bunny's fold, bit for bit)."""
     faces = [(k, face) for k, fin in enumerate(fins) for face in fin.faces]
     if not faces:
         return np.zeros(0)

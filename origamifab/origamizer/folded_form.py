@@ -110,6 +110,7 @@ and Maekawa is reported (check_maekawa), not enforced.
 from __future__ import annotations
 
 import os
+from collections import deque
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from itertools import combinations, islice, product
@@ -616,15 +617,17 @@ def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], eqs: 
 
 def _first_of(attempt, choices) -> np.ndarray | None:
     """The result of attempt(choice) for the first of `choices` (in their order) where it is not
-    None, or None: the choices tried WORKERS at a time (each from its own copy of the positions),
-    so the answer is the one trying them in order gives."""
+    None, or None: WORKERS choices tried at a time (each from its own copy of the positions), the
+    next started as soon as the earliest one running fails, so the answer is the one trying them
+    in order gives."""
+    choices = iter(choices)
     with ThreadPoolExecutor(WORKERS) as pool:
-        batch = list(islice(choices, WORKERS))
-        while batch:
-            for result in pool.map(attempt, batch):
-                if result is not None:
-                    return result
-            batch = list(islice(choices, WORKERS))
+        running = deque(pool.submit(attempt, choice) for choice in islice(choices, WORKERS))
+        while running:
+            result = running.popleft().result()
+            if result is not None:
+                return result
+            running.extend(pool.submit(attempt, choice) for choice in islice(choices, 1))
     return None
 
 
