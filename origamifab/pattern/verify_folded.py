@@ -33,7 +33,7 @@ import numpy as np
 from numba import njit
 
 from ..mesh.polymesh import PolyMesh
-from .crease_pattern import CreasePattern, SideFaces, element_name, face_corners
+from .crease_pattern import CreasePattern, FaceCorners, SideFaces, element_name, face_corners
 
 REL_TOL = 1e-6  # lengths, relative
 ANGLE_TOL_DEG = 1e-4  # fold angles, degrees
@@ -88,12 +88,15 @@ class FoldedResult:
 
 
 # --------------------------------------------------------------------------- geometry
-def faces_by_size(faces: list[list[int]], select: np.ndarray | None = None) -> list[tuple[int, np.ndarray, np.ndarray]]:
+def faces_by_size(faces: list[list[int]], select: np.ndarray | None = None,
+                  corners: FaceCorners | None = None) -> list[tuple[int, np.ndarray, np.ndarray]]:
     """The faces (those `select` marks) grouped by their number of corners k, the sizes in the
-    order they first come: [(k, the faces in order, their corners (faces, k))]."""
+    order they first come: [(k, the faces in order, their corners (faces, k))]; `corners`: the
+    faces' face_corners where the caller has them (without select)."""
     chosen = np.arange(len(faces)) if select is None else np.flatnonzero(select)
     # only the chosen faces' corners (a sink trial asks for its few changed faces of 60k)
-    fc = face_corners(faces if select is None else [faces[f] for f in chosen.tolist()])
+    fc = corners if corners is not None and select is None else face_corners(
+        faces if select is None else [faces[f] for f in chosen.tolist()])
     lengths, corners, starts = fc.size, fc.vertex, fc.first
     sizes, first = np.unique(lengths, return_index=True)
     groups = []
@@ -118,10 +121,11 @@ def face_pairs(faces: list[list[int]]) -> tuple[np.ndarray, np.ndarray]:
     return pairs[order], owner_all[order]
 
 
-def face_normals(faces: list[list[int]], X: np.ndarray) -> np.ndarray:
-    """Unit Newell normals of the faces at positions X (front side: counter-clockwise)."""
+def face_normals(faces: list[list[int]], X: np.ndarray, corners: FaceCorners | None = None) -> np.ndarray:
+    """Unit Newell normals of the faces at positions X (front side: counter-clockwise); corners:
+    their face_corners, where the caller has them."""
     n = np.zeros((len(faces), 3))
-    for _, fs, F in faces_by_size(faces):
+    for _, fs, F in faces_by_size(faces, corners=corners):
         P = X[F]
         n[fs] = np.cross(P, np.roll(P, -1, axis=1)).sum(axis=1)
     length = np.linalg.norm(n, axis=1, keepdims=True)
@@ -132,10 +136,11 @@ def signed_fold_angles(edges: np.ndarray, faces: list[list[int]], X: np.ndarray)
     """Signed dihedral angle (degrees, valley +, mountain -) of every edge at positions X; 0 for
     an edge with fewer than two faces. For edge u->v with face f1 on its left on the sheet (u->v
     in f1's counter-clockwise order) and f2 on its right: atan2(-(n1 x n2).e, n1.n2)."""
-    n = face_normals(faces, X)
+    fc = face_corners(faces)
+    n = face_normals(faces, X, fc)
     e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
     N = int(max(len(X), int(e.max()) + 1 if len(e) else 0))
-    left_of = SideFaces.of(face_corners(faces), N).left_of
+    left_of = SideFaces.of(fc, N).left_of
     f1, f2 = left_of(e[:, 0], e[:, 1]), left_of(e[:, 1], e[:, 0])
     both = (f1 >= 0) & (f2 >= 0)
     out = np.zeros(len(e))
