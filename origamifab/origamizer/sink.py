@@ -54,8 +54,8 @@ def _tuck_corners(cp: CreasePattern) -> tuple[np.ndarray, np.ndarray, np.ndarray
     """(corner, the mesh vertex of its vertex tuck or -1, whether another face shares it) for
     every corner of every face, face after face: a point is shared where the faces around it do
     not all belong to one vertex's tuck."""
-    owner = np.array([int(el) if kind == "vertex-tuck" and el is not None and el >= 0 else -1
-                      for kind, el in zip(cp.face_kind, cp.face_element)], dtype=np.int64)
+    element = np.array([-1 if el is None else el for el in cp.face_element], dtype=np.int64)
+    owner = np.where((np.asarray(cp.face_kind) == "vertex-tuck") & (element >= 0), element, -1)
     fc = face_corners(cp.faces)
     corners, owners = fc.vertex, np.repeat(owner, fc.size)
     lo = np.full(len(cp.vertices), np.iinfo(np.int64).max)
@@ -97,10 +97,12 @@ class _Base:
     def of(cp: CreasePattern) -> "_Base":
         keys = _keys(cp.edges)
         by_key = np.argsort(keys, kind="stable")
-        tuck: dict[int, list[int]] = {}
-        for f, (k, el) in enumerate(zip(cp.face_kind, cp.face_element)):
-            if k == "vertex-tuck":
-                tuck.setdefault(int(el), []).append(f)
+        faces = np.flatnonzero(np.asarray(cp.face_kind) == "vertex-tuck")
+        element = np.array([cp.face_element[f] for f in faces.tolist()], dtype=np.int64)
+        order = np.argsort(element, kind="stable")  # each vertex's faces in order
+        first = np.flatnonzero(np.r_[True, np.diff(element[order]) != 0]) if len(faces) else np.zeros(0, dtype=np.int64)
+        tuck = {int(element[order[a]]): faces[order[a:b]].tolist()
+                for a, b in zip(first.tolist(), first[1:].tolist() + [len(faces)])}
         corners, _, shared_corner = _tuck_corners(cp)
         shared = np.zeros(len(cp.vertices), dtype=bool)
         shared[corners[shared_corner]] = True
