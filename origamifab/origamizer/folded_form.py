@@ -53,8 +53,9 @@ Method, from the crease pattern and the mesh only:
   1e-5); then from RESTARTS seeded random
   perturbations, its lengths solved by a dogleg trust
   region (scipy's least_squares, "dogbox"), which escapes the flat folds that trap
-  Levenberg-Marquardt (crimps folded fully back; a failing group's local minimum is often one);
-  on the disk's boundary (a boundary edge, or a copy of a cut edge, whose fin's far side is
+  Levenberg-Marquardt (crimps folded fully back; a failing group's local minimum is often one)
+  (the umbrella and the margins read the group's own points only: the worker that made its first
+  attempts makes them too, ahead, _Rescue); then on the disk's boundary (a boundary edge, or a copy of a cut edge, whose fin's far side is
   on the sheet's outline) with those fins turned by BOUNDARY_TURNS towards or away from their
   faces (a cut edge's fin only as far as it stays behind both faces: the bunny's vertex 192,
   whose fins' bisecting planes leave the tuck between them too little paper), the groups at
@@ -110,6 +111,7 @@ and Maekawa is reported (check_maekawa), not enforced.
 from __future__ import annotations
 
 import os
+import threading
 from collections import deque
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, replace
@@ -521,9 +523,11 @@ def _first_attempts(Y: np.ndarray, part: np.ndarray, eqs: _Equations,
 
 @dataclass(frozen=True)
 class _Rescue:
-    """What the fallbacks that read only a group's own inputs made of a group whose first attempts
-    fail (fold_exact's umbrella start, smaller margins, random restarts, in that order): made
-    with its first attempts, side by side with the other groups', not while fold_exact waits."""
+    """What fold_exact's first two fallbacks made of a group whose first attempts fail (the
+    umbrella start, then smaller margins; they read the group's own inputs only): made with its
+    first attempts, side by side with the other groups', not while fold_exact waits. (Not the
+    random restarts: mostly Python, they would hold up fold_exact's own work, and where the fold
+    stops at an earlier group, a refused design, they are made for nothing.)"""
 
     positions: np.ndarray | None  # the group's positions from the first of them that folds, or None
     margin: float  # the margin it folds with (MARGIN_REL unless one of SMALL_MARGINS)
@@ -801,7 +805,8 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
         return first, None if _folds(first.worst, first.front) else own_fallbacks(Y, part, first)
 
     def own_fallbacks(Y: np.ndarray, part: np.ndarray, first: _First) -> _Rescue:
-        # the fallbacks that read the group's own inputs only, in order
+        # the fallbacks that read the group's own inputs only, in order (given up once the fold
+        # has stopped: a refusal does not wait for the groups ahead of the one that failed)
         Y = Y.copy()
         Y[part] = first.positions
         # start again from an umbrella around the joint axis
@@ -811,12 +816,14 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
         if not first.stalled:
             # a tuck that must lie closer to the surface than the margin: smaller margins
             for margin in SMALL_MARGINS:
+                if stopped.is_set():
+                    return _Rescue(None, MARGIN_REL)
                 Y2, worst2, front2 = _solve_part(Y, part, eqs, behind, saddle, surface, tol, max_iter, margin)
                 if _folds(worst2, front2, margin):
                     return _Rescue(Y2[part], margin)
-        # start again from random perturbations (the failure is often a flat-folded trap)
-        Y2 = _restarted(Y, part, eqs, behind, saddle, surface, tol, max_iter, seed=int(part[0]))
-        return _Rescue(None if Y2 is None else Y2[part], MARGIN_REL)
+        return _Rescue(None, MARGIN_REL)
+
+    stopped = threading.Event()
 
     pool = ThreadPoolExecutor(WORKERS)  # the groups are independent: their first attempts run side by side
     try:
@@ -838,6 +845,11 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
                 continue
             if rescue.positions is not None:
                 Y[part], point_margin[part] = rescue.positions, rescue.margin
+                continue
+            # start again from random perturbations (the failure is often a flat-folded trap)
+            Y2 = _restarted(Y, part, eqs, behind, saddle, surface, tol, max_iter, seed=int(part[0]))
+            if Y2 is not None:
+                Y = Y2
                 continue
             edges = _fins_of(part, eqs, boundary_fin)
             if edges:
@@ -878,7 +890,8 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
             if not keep_going:
                 break
     finally:
-        pool.shutdown(cancel_futures=True)  # after a failure: those started ahead end, the others do not start
+        stopped.set()  # after a failure: those started ahead end soon, the others do not start
+        pool.shutdown(cancel_futures=True)
     if failures:
         more = (f" (and {len(failures) - 1} other vertex tucks of {len(parts)}, at mesh vertices "
                 f"{', '.join(failed_at[1:])})" if len(failures) > 1 else "")
