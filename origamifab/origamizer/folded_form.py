@@ -55,9 +55,9 @@ Method, from the crease pattern and the mesh only:
   region (scipy's least_squares, "dogbox"), which escapes the flat folds that trap
   Levenberg-Marquardt (crimps folded fully back; a failing group's local minimum is often one)
   (the umbrella and the margins read the group's own points only: the worker that made its first
-  attempts makes them too, ahead, _Rescue); then on the disk's boundary (a boundary edge, or a copy of a cut edge, whose fin's far side is
-  on the sheet's outline) with those fins turned by BOUNDARY_TURNS towards or away from their
-  faces (a cut edge's fin only as far as it stays behind both faces: the bunny's vertex 192,
+  attempts makes them too, ahead, _Rescue); then on the disk's boundary (a boundary edge, or a
+  copy of a cut edge, whose fin's far side is on the sheet's outline) with those fins turned by
+  BOUNDARY_TURNS towards or away from their faces (a cut edge's fin only as far as it stays behind both faces: the bunny's vertex 192,
   whose fins' bisecting planes leave the tuck between them too little paper), the groups at
   the fins' other ends solved again; then with the fins around it free to turn; then with one
   fin next to it, or two, turned about its edge by FIN_TURNS (a fin between two faces only as

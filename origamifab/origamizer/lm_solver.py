@@ -144,7 +144,8 @@ class HalfSpaces:
         else:
             pieces = [np.zeros(0, dtype=np.int64)]
             for s, e in zip(runs[:-1].tolist(), runs[1:].tolist()):
-                low, high = np.searchsorted(self.point[s:e], points, "left"), np.searchsorted(self.point[s:e], points, "right")
+                run = self.point[s:e]
+                low, high = np.searchsorted(run, points, "left"), np.searchsorted(run, points, "right")
                 count = high - low
                 pieces.append(s + np.repeat(low - np.cumsum(count) + count, count) + np.arange(int(count.sum())))
             rows = np.concatenate(pieces)

@@ -351,4 +351,5 @@ def sector_half_spaces(Y: np.ndarray, saddle: np.ndarray, surface: ScaledSurface
     rows, faces = np.concatenate(row), np.concatenate(face)
     order = np.lexsort((faces, rows))
     point, face_of = saddle[rows[order], 0], faces[order]
-    return HalfSpaces(point, surface.normals[face_of], surface.offsets[face_of] - margin_rel * surface.edge, surface.edge)
+    edge = surface.edge
+    return HalfSpaces(point, surface.normals[face_of], surface.offsets[face_of] - margin_rel * edge, edge)

@@ -31,6 +31,14 @@ with the session's start at a quiet hour: 8.6 / 8.6 / 8.4 s -> 6.7 / 6.9 / 6.6 s
 10.2 / 9.9 -> 8.1 / 8.4 / 8.0 s); in-process: layout 1.2 s, crimps 0.4, fold 3.1, sinks 0.8,
 hidden check 0.1 (the fold's solver steps are most of what is left: 53k Levenberg-Marquardt
 steps, a third of them in the four tucks that need fallbacks).
+Nineteenth: the fold's Python between the solver's steps cut down (each group's equations and
+half-spaces found by index, not by masks over all 150k: 0.2 and 0.5 ms a solve; the fins'
+fronts tested per mesh vertex; the umbrella start made once per fold; the crossing rounds
+testing only moved triangles again), the umbrella start and the smaller margins of a group that
+fails made ahead with its first attempts, the fin turns streamed; every example's .fold the
+same bytes. The bunny's fold alternating with the session's start (15 runs each): 3.61 -> 3.07 s
+mean, CPU 5.27 -> 4.53 s; in-process: layout 1.2-1.3 s, crimps 0.5, fold 2.8-3.2, sinks 0.8-0.9,
+hidden check 0.1; the command 6.4-7.4 s (7.2-7.7 at a busy hour, 7.9-9.5 for the session's start).
 
 Run: /tmp/venv/bin/python tests/bench/bench_folded.py [--keep-going] [mesh names...]   (not collected
 by CI). A fold that fails stops at its first failing tuck, as the command does; with --keep-going it

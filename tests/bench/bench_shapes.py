@@ -31,6 +31,11 @@ garbage collector, the splitting's condition checks keep each vertex molecule's 
 sinks take back a failed sink instead of doing the trial again): cone6 3.2 s, box_sub2 3.6,
 capsule8 6.0, torus_12x8 8.5, ico2 4.7, uv12 23.9 (56-70), ico3 27.6 (56-62); the refusals
 hull20 13.9 s, capsule6 4.8 s (one run).
+Nineteenth: the same 11 of 13 and the same refusals (the fold's bookkeeping by index, fallbacks
+made ahead); run after the session's start at the same hour: cone6 3.1 -> 2.4 s, capsule8 4.5 ->
+3.7, box_sub2 2.4 -> 2.2, torus_12x8 5.9 -> 5.2, ico2 3.6 -> 3.0, ellipsoid 1.7 -> 1.4, uv12
+22.6 -> 19.1, ico3 27.3 -> 24.3; the refusals hull20 11-13 s either way (3 runs each), capsule6
+3.5 -> 3.3 s.
 
 Run: /tmp/venv/bin/python tests/bench/bench_shapes.py [--approximate] [shape names...]   (not
 collected by CI; all shapes with --fold exact take about 10 minutes).
