@@ -1,6 +1,7 @@
-"""The compiled banded Cholesky solve of lm_kernel (the Levenberg-Marquardt steps of the folded
-form): it solves every symmetric positive definite banded system as a dense solve does, within
-its band or within a narrower envelope, and refuses one that is not positive definite."""
+"""The compiled parts of lm_kernel (the Levenberg-Marquardt steps of the folded form): the banded
+Cholesky solve solves every symmetric positive definite banded system as a dense solve does,
+within its band or within a narrower envelope, and refuses one that is not positive definite;
+the normal equations are J^T J and J^T r of the distance and half-space rows."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from origamifab.origamizer.lm_kernel import _banded_cholesky_solve
+from origamifab.origamizer.lm_kernel import _banded_cholesky_solve, _normal_equations, _residuals
 
 
 def _banded(A: np.ndarray, band: int) -> np.ndarray:
@@ -69,3 +70,45 @@ def test_a_matrix_that_is_not_positive_definite_is_refused():
     assert not _banded_cholesky_solve(_banded(A, 1), np.ones(3), 1, _whole_band(3, 1), np.empty(2))
     assert not _banded_cholesky_solve(_banded(np.diag([1.0, np.nan]), 0), np.ones(2), 0, _whole_band(2, 0),
                                     np.empty(1))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(2, 12), st.integers(1, 30), st.integers(0, 6), st.integers(0, 2**32 - 1))
+def test_the_normal_equations_are_those_of_the_jacobian(points, bars, planes, seed):
+    """_normal_equations' banded J^T J and J^T r agree with the dense ones made from J (each bar's
+    row +-D / (L d) at its free ends, an active half-space's its normal over the scale at its
+    point), and G holds each bar's row at its first end."""
+    rng = np.random.default_rng(seed)
+    X = rng.normal(size=(points, 3))
+    free = rng.random(points) < 0.7
+    free[0] = True
+    col = np.where(free, np.cumsum(free) - 1, -1)
+    ends = np.array([rng.choice(points, 2, replace=False) for _ in range(bars)], dtype=np.int64)
+    first, second = np.ascontiguousarray(ends[:, 0]), np.ascontiguousarray(ends[:, 1])
+    d = rng.uniform(0.5, 2.0, bars)
+    hs_point = rng.choice(np.flatnonzero(free), planes).astype(np.int64)
+    hs_plane = rng.normal(size=(planes, 3))
+    hs_offset, scale = rng.normal(size=planes), 0.7
+    m, n = bars, 3 * int(free.sum())
+    r, D, L = np.empty(m + planes), np.empty((m, 3)), np.empty(m)
+    _residuals(X, first, second, d, hs_point, hs_plane, hs_offset, scale, r, D, L)
+    both = (col[first] >= 0) & (col[second] >= 0)
+    band = min(3 * int(np.abs(col[first] - col[second])[both].max(initial=0)) + 2, n - 1)
+    ab, g, G = np.empty((n, band + 1)), np.empty(n), np.empty((m, 3))
+    _normal_equations(col, first, second, d, D, L, hs_point, hs_plane / scale, r, band, ab, g, G)
+    J = np.zeros((m + planes, n))
+    row = D / (L * d)[:, None]
+    for k in range(m):
+        for c, sign in ((col[first[k]], 1.0), (col[second[k]], -1.0)):
+            if c >= 0:
+                J[k, 3 * c:3 * c + 3] = sign * row[k]
+    for h in range(planes):
+        if r[m + h] > 0:
+            J[m + h, 3 * col[hs_point[h]]:3 * col[hs_point[h]] + 3] = hs_plane[h] / scale
+    dense = J.T @ J
+    assert np.allclose(G, row, rtol=1e-15, atol=0)
+    assert np.allclose(g, J.T @ r, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(J.T @ r).max()))
+    for j in range(n):
+        for i in range(max(0, j - band), j + 1):
+            assert abs(ab[j, band + i - j] - dense[i, j]) <= 1e-12 * max(1.0, np.abs(dense).max())
+    assert np.abs(np.triu(dense, band + 1)).max(initial=0) == 0  # nothing outside the band

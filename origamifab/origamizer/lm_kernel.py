@@ -62,33 +62,44 @@ def _residuals(X, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, r, 
 
 
 @njit(cache=True, nogil=True)
-def _normal_equations(col, first, second, d, D, L, hs_point, hs_normal, r, band, ab, g) -> None:
+def _normal_equations(col, first, second, d, D, L, hs_point, hs_normal, r, band, ab, g, G) -> None:
     """J^T J into ab (banded by columns: ab[j, band + i - j] holds entry (i, j), i <= j, so a
-    column's band is contiguous) and J^T r into g. A pair's row is +-D / (L d) at its free
-    ends, an active half-space's its normal at its point. (Written out in one loop: a call per
-    row to a compiled helper costs more than the row.)"""
+    column's band is contiguous) and J^T r into g; G gets each pair's row at its first end. A
+    pair's row is +-D / (L d) at its free ends (G[k] at the first, -G[k] at the second), an active
+    half-space's its normal at its point: each pair adds the outer product of its row to the
+    two ends' diagonal blocks and subtracts it from the block between them. (Every entry gets one
+    product a pair, added in the order of the pairs, so the sums are those of a loop over the
+    row's entries; written out in one loop: a call per row to a compiled helper costs more than
+    the row.)"""
     ab[:] = 0.0
     g[:] = 0.0
     m = len(first)
-    row = np.empty(3)
     for k in range(m):
-        for t in range(3):
-            row[t] = D[k, t] / (L[k] * d[k])  # at the first end; its negative at the second
-        for e in range(2):
-            ce, se = (col[first[k]], 1.0) if e == 0 else (col[second[k]], -1.0)
-            if ce < 0:
+        den = L[k] * d[k]
+        x, y, z = D[k, 0] / den, D[k, 1] / den, D[k, 2] / den
+        G[k, 0], G[k, 1], G[k, 2] = x, y, z
+        xx, xy, xz, yy, yz, zz = x * x, x * y, x * z, y * y, y * z, z * z
+        a, b = col[first[k]], col[second[k]]
+        for c, sign in ((a, 1.0), (b, -1.0)):
+            if c < 0:
                 continue
-            for s in range(3):
-                g[3 * ce + s] += se * row[s] * r[k]
-            for f in range(2):
-                cf, sf = (col[first[k]], 1.0) if f == 0 else (col[second[k]], -1.0)
-                if cf < 0:
-                    continue
-                for s in range(3):
-                    for t in range(3):
-                        i, j = 3 * ce + s, 3 * cf + t
-                        if i <= j:
-                            ab[j, band + i - j] += se * sf * row[s] * row[t]
+            i = 3 * c
+            g[i] += sign * x * r[k]
+            g[i + 1] += sign * y * r[k]
+            g[i + 2] += sign * z * r[k]
+            ab[i, band] += xx
+            ab[i + 1, band - 1] += xy
+            ab[i + 1, band] += yy
+            ab[i + 2, band - 2] += xz
+            ab[i + 2, band - 1] += yz
+            ab[i + 2, band] += zz
+        if a >= 0 and b >= 0:
+            lo, hi = 3 * min(a, b), 3 * max(a, b)  # rows lo.., columns hi..: U's part of the block
+            for t in range(3):
+                j = hi + t
+                ab[j, band + lo - j] -= x * G[k, t]
+                ab[j, band + lo + 1 - j] -= y * G[k, t]
+                ab[j, band + lo + 2 - j] -= z * G[k, t]
     for h in range(len(hs_point)):
         if r[m + h] > 0.0:
             c = col[hs_point[h]]
@@ -99,16 +110,15 @@ def _normal_equations(col, first, second, d, D, L, hs_point, hs_normal, r, band,
 
 
 @njit(cache=True, nogil=True)
-def _predicted_square(col, first, second, d, D, L, hs_point, hs_normal, r, step) -> float:
-    """|J step|^2."""
+def _predicted_square(col, first, second, G, hs_point, hs_normal, r, step) -> float:
+    """|J step|^2 (G: the pairs' rows, _normal_equations)."""
     m = len(first)
     total = 0.0
     for k in range(m):
         a, b = col[first[k]], col[second[k]]
         s = 0.0
         for t in range(3):
-            gradient = D[k, t] / (L[k] * d[k])
-            s += gradient * ((step[3 * a + t] if a >= 0 else 0.0) - (step[3 * b + t] if b >= 0 else 0.0))
+            s += G[k, t] * ((step[3 * a + t] if a >= 0 else 0.0) - (step[3 * b + t] if b >= 0 else 0.0))
         total += s * s
     for h in range(len(hs_point)):
         if r[m + h] > 0.0:
@@ -192,7 +202,8 @@ def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, ban
     cost = _residuals(X, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, r, D, L)
     lam, nu = 1e-3, 2.0
     checkpoint = cost
-    _normal_equations(col, first, second, d, D, L, hs_point, hs_normal, r, band, A, g)  # after accepted steps only
+    G = np.empty((m, 3))  # the pairs' rows of J at their first ends, at X
+    _normal_equations(col, first, second, d, D, L, hs_point, hs_normal, r, band, A, g, G)  # after accepted steps only
     diagonal = _mean_or_one(A[:, band])
     worst = np.abs(r).max()
     scale, scaled = A[:, band].copy(), far
@@ -232,12 +243,12 @@ def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, ban
                     Y[p, t] += step[3 * col[p] + t]
         cn = _residuals(Y, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, rn, Dn, Ln)
         if cn < cost:
-            Js2 = _predicted_square(col, first, second, d, D, L, hs_point, hs_normal, r, step)
+            Js2 = _predicted_square(col, first, second, G, hs_point, hs_normal, r, step)
             rho = (cost - cn) / max(-(2.0 * (g @ step) + Js2), 1e-300)  # actual / predicted gain
             X, Y, r, rn, D, Dn, L, Ln, cost = Y, X, rn, r, Dn, D, Ln, L, cn
             lam = max(lam * max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3), 1e-9)
             nu = 2.0
-            _normal_equations(col, first, second, d, D, L, hs_point, hs_normal, r, band, A, g)
+            _normal_equations(col, first, second, d, D, L, hs_point, hs_normal, r, band, A, g, G)
             diagonal = _mean_or_one(A[:, band])
             worst = np.abs(r).max()
         else:
