@@ -9,7 +9,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from origamifab.origamizer.lm_kernel import _banded_cholesky_solve, _normal_equations, _residuals
+from origamifab.origamizer.lm_kernel import _banded_cholesky_solve, _normal_equations, _residuals, reach_of
 
 
 def _banded(A: np.ndarray, band: int) -> np.ndarray:
@@ -26,6 +26,11 @@ def _whole_band(n: int, band: int) -> np.ndarray:
     return np.maximum(np.arange(n) - band, 0)
 
 
+def _solve(ab: np.ndarray, x: np.ndarray, band: int, top: np.ndarray) -> bool:
+    """_banded_cholesky_solve as lm_kernel.solve calls it (its row buffer, its rows' reach)."""
+    return _banded_cholesky_solve(ab, x, band, top, np.empty(band + 1), reach_of(top))
+
+
 @settings(max_examples=60, deadline=None)
 @given(st.integers(1, 40), st.integers(0, 12), st.integers(0, 2**32 - 1))
 def test_the_banded_cholesky_solve_agrees_with_a_dense_solve(n, band, seed):
@@ -37,7 +42,7 @@ def test_the_banded_cholesky_solve_agrees_with_a_dense_solve(n, band, seed):
     A = B.T @ B  # symmetric positive definite, within the band
     b = rng.normal(size=n)
     x = b.copy()
-    assert _banded_cholesky_solve(_banded(A, band), x, band, _whole_band(n, band), np.empty(band + 1))
+    assert _solve(_banded(A, band), x, band, _whole_band(n, band))
     expected = np.linalg.solve(A, b)
     assert np.allclose(x, expected, rtol=1e-8, atol=1e-8 * np.abs(expected).max())
 
@@ -58,18 +63,29 @@ def test_within_an_envelope_the_solve_is_the_whole_bands_to_the_last_bit(n, band
     b = rng.normal(size=n)
     x, whole = b.copy(), b.copy()
     factor, whole_factor = _banded(A, band), _banded(A, band)
-    assert _banded_cholesky_solve(factor, x, band, top, np.empty(band + 1))
-    assert _banded_cholesky_solve(whole_factor, whole, band, _whole_band(n, band), np.empty(band + 1))
+    assert _solve(factor, x, band, top)
+    assert _solve(whole_factor, whole, band, _whole_band(n, band))
     assert np.array_equal(x, whole) and np.array_equal(factor, whole_factor)
     expected = np.linalg.solve(A, b)
     assert np.allclose(x, expected, rtol=1e-8, atol=1e-8 * np.abs(expected).max())
 
 
+@settings(max_examples=30, deadline=None)
+@given(st.integers(1, 30), st.integers(0, 10), st.integers(0, 2**32 - 1))
+def test_each_rows_reach_is_its_last_column_in_an_envelope(n, band, seed):
+    """reach_of: row j reaches the last column c whose envelope starts at or above it (over the
+    whole band: min(band, n - 1 - j))."""
+    band = min(band, n - 1)
+    top = np.minimum(np.arange(n), _whole_band(n, band) + np.random.default_rng(seed).integers(0, band + 1, size=n))
+    expected = [max([c - j for c in range(j + 1, n) if top[c] <= j], default=0) for j in range(n)]
+    assert reach_of(top).tolist() == expected
+    assert reach_of(_whole_band(n, band)).tolist() == [min(band, n - 1 - j) for j in range(n)]
+
+
 def test_a_matrix_that_is_not_positive_definite_is_refused():
     A = np.array([[1.0, 2.0, 0.0], [2.0, 1.0, 0.5], [0.0, 0.5, 3.0]])  # eigenvalue -1 in the first two
-    assert not _banded_cholesky_solve(_banded(A, 1), np.ones(3), 1, _whole_band(3, 1), np.empty(2))
-    assert not _banded_cholesky_solve(_banded(np.diag([1.0, np.nan]), 0), np.ones(2), 0, _whole_band(2, 0),
-                                    np.empty(1))
+    assert not _solve(_banded(A, 1), np.ones(3), 1, _whole_band(3, 1))
+    assert not _solve(_banded(np.diag([1.0, np.nan]), 0), np.ones(2), 0, _whole_band(2, 0))
 
 
 @settings(max_examples=60, deadline=None)

@@ -129,7 +129,18 @@ def _predicted_square(col, first, second, G, hs_point, hs_normal, r, step) -> fl
 
 
 @njit(cache=True, nogil=True)
-def _banded_cholesky_solve(ab, x, band, top, row) -> bool:
+def reach_of(top):
+    """For every row j, how far right its row of U can reach: the largest c - j over the columns
+    c > j whose envelope starts at or above row j (top[c] <= j), 0 where none does."""
+    reach = np.zeros(len(top), dtype=np.int64)
+    for c in range(len(top)):
+        for j in range(top[c], c):
+            reach[j] = max(reach[j], c - j)
+    return reach
+
+
+@njit(cache=True, nogil=True)
+def _banded_cholesky_solve(ab, x, band, top, row, reach) -> bool:
     """Solve A x = b in place (x holds b), A symmetric positive definite in ab's banded form
     (_normal_equations), which is overwritten by its Cholesky factor U (A = U^T U,
     ab[j, band + i - j] = U[i, j]); False where A is not positive definite. Column j of A is
@@ -137,9 +148,10 @@ def _banded_cholesky_solve(ab, x, band, top, row) -> bool:
     the envelope (a group in reverse Cuthill-McKee order: a quarter of its band's), each entry
     computed in the same order as over the whole band. Right-looking, as LAPACK's dpbtf2: row
     j of U (into `row`, at least band long), then the rank-one update of the columns after it
-    whose envelope reaches row j, each contiguous here. (The update indexes the flat array
-    with unsigned integers: numba then drops its negative-index test, and the loop
-    vectorises, 2.7 x faster.)"""
+    whose envelope reaches row j, each contiguous here, as far as row j of U reaches (reach:
+    reach_of(top); beyond it U's row is zero, and the entries there stay the zeros they are).
+    (The update indexes the flat array with unsigned integers: numba then drops its
+    negative-index test, and the loop vectorises, 2.7 x faster.)"""
     n, width = ab.shape
     flat = ab.reshape(n * width)
     for j in range(n):
@@ -148,7 +160,7 @@ def _banded_cholesky_solve(ab, x, band, top, row) -> bool:
             return False
         pivot = np.sqrt(pivot)
         ab[j, band] = pivot
-        count = min(band, n - 1 - j)
+        count = reach[j]
         for q in range(count):
             c = j + 1 + q
             row[q] = ab[c, band + j - c] / pivot
@@ -203,6 +215,7 @@ def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, ban
     lam, nu = 1e-3, 2.0
     checkpoint = cost
     G = np.empty((m, 3))  # the pairs' rows of J at their first ends, at X
+    reach = reach_of(top)
     _normal_equations(col, first, second, d, D, L, hs_point, hs_normal, r, band, A, g, G)  # after accepted steps only
     diagonal = _mean_or_one(A[:, band])
     worst = np.abs(r).max()
@@ -234,7 +247,7 @@ def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, ban
                 damped[j, band] += lam * diagonal
         for j in range(n):
             step[j] = -g[j]
-        if not _banded_cholesky_solve(damped, step, band, top, row):
+        if not _banded_cholesky_solve(damped, step, band, top, row, reach):
             break  # not positive definite: no step
         Y[:] = X
         for p in range(len(col)):
