@@ -35,10 +35,13 @@ Nineteenth: the fold's Python between the solver's steps cut down (each group's 
 half-spaces found by index, not by masks over all 150k: 0.2 and 0.5 ms a solve; the fins'
 fronts tested per mesh vertex; the umbrella start made once per fold; the crossing rounds
 testing only moved triangles again), the umbrella start and the smaller margins of a group that
-fails made ahead with its first attempts, the fin turns streamed; every example's .fold the
-same bytes. The bunny's fold alternating with the session's start (15 runs each): 3.61 -> 3.07 s
-mean, CPU 5.27 -> 4.53 s; in-process: layout 1.2-1.3 s, crimps 0.5, fold 2.8-3.2, sinks 0.8-0.9,
-hidden check 0.1; the command 6.4-7.4 s (7.2-7.7 at a busy hour, 7.9-9.5 for the session's start).
+fails made ahead with its first attempts, the fin turns streamed, and the solver's normal
+equations and Cholesky factorisation doing less with the same sums (all 759 solves of a bunny
+design replayed from their recorded inputs: the same bits); every example's .fold the same
+bytes. The bunny's fold alternating with the session's start (15 runs each): 3.61 -> 3.07 s
+mean (CPU 5.27 -> 4.53) before the solver's change, 2.81 -> 2.04 s (CPU 4.08 -> 2.98) after it,
+at a quieter hour; in-process then: layout 1.1 s, crimps 0.4, fold 2.1, sinks 0.7, hidden check
+0.1; the command 5.60 / 5.83 / 5.91 -> 5.02 / 4.76 / 5.15 s (user CPU 6.6-7.1 -> 5.5-5.9).
 
 Run: /tmp/venv/bin/python tests/bench/bench_folded.py [--keep-going] [mesh names...]   (not collected
 by CI). A fold that fails stops at its first failing tuck, as the command does; with --keep-going it
