@@ -249,11 +249,10 @@ def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, ban
             step[j] = -g[j]
         if not _banded_cholesky_solve(damped, step, band, top, row, reach):
             break  # not positive definite: no step
-        Y[:] = X
-        for p in range(len(col)):
+        for p in range(len(col)):  # Y = X + step (their fixed points are the same: never moved)
             if col[p] >= 0:
                 for t in range(3):
-                    Y[p, t] += step[3 * col[p] + t]
+                    Y[p, t] = X[p, t] + step[3 * col[p] + t]
         cn = _residuals(Y, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, rn, Dn, Ln)
         if cn < cost:
             Js2 = _predicted_square(col, first, second, G, hs_point, hs_normal, r, step)
