@@ -54,7 +54,7 @@ def _tuck_corners(cp: CreasePattern) -> tuple[np.ndarray, np.ndarray, np.ndarray
     """(corner, the mesh vertex of its vertex tuck or -1, whether another face shares it) for
     every corner of every face, face after face: a point is shared where the faces around it do
     not all belong to one vertex's tuck."""
-    element = np.array([-1 if el is None else el for el in cp.face_element], dtype=np.int64)
+    element = cp.element_array()
     owner = np.where((np.asarray(cp.face_kind) == "vertex-tuck") & (element >= 0), element, -1)
     fc = face_corners(cp.faces)
     corners, owners = fc.vertex, np.repeat(owner, fc.size)
@@ -98,11 +98,10 @@ class _Base:
         keys = _keys(cp.edges)
         by_key = np.argsort(keys, kind="stable")
         faces = np.flatnonzero(np.asarray(cp.face_kind) == "vertex-tuck")
-        element = np.array([cp.face_element[f] for f in faces.tolist()], dtype=np.int64)
+        element = cp.element_array()[faces]
         order = np.argsort(element, kind="stable")  # each vertex's faces in order
-        first = np.flatnonzero(np.r_[True, np.diff(element[order]) != 0]) if len(faces) else np.zeros(0, dtype=np.int64)
-        tuck = {int(element[order[a]]): faces[order[a:b]].tolist()
-                for a, b in zip(first.tolist(), first[1:].tolist() + [len(faces)])}
+        vertices, starts = np.unique(element[order], return_index=True)
+        tuck = {v: part.tolist() for v, part in zip(vertices.tolist(), np.split(faces[order], starts[1:]))}
         corners, _, shared_corner = _tuck_corners(cp)
         shared = np.zeros(len(cp.vertices), dtype=bool)
         shared[corners[shared_corner]] = True

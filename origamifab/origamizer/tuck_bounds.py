@@ -104,7 +104,7 @@ class TuckTriangles:
         # each tuck triangle's molecule, by its kind (0 vertex, 1 edge tuck) and element
         kinds = np.asarray(cp.face_kind)[tt_face]
         kind = np.where(kinds == "vertex-tuck", 0, np.where(kinds == "edge-tuck", 1, 2))
-        element = np.array([-1 if e is None else e for e in cp.face_element], dtype=np.int64)[tt_face]
+        element = cp.element_array()[tt_face]
         near = ((kind == 0) & (element < mesh.n_vertices) | (kind == 1)) & (element >= 0)  # molecules with ends
         ts = np.flatnonzero(near)
         order = ts[np.lexsort((element[ts], kind[ts]))]
@@ -230,7 +230,7 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_
     # every free corner of a tuck face with a mesh element: its class, its face's kind and element
     fc = face_corners(cp.faces)
     corner_cls, face_of = cls[fc.vertex], fc.face
-    element = np.array([-1 if e is None else e for e in cp.face_element], dtype=np.int64)
+    element = cp.element_array()
     kinds = np.array(cp.face_kind, dtype=object)
     keep = ~fixed_cls[corner_cls] & (element[face_of] >= 0)
     c, el, kind = corner_cls[keep], element[face_of[keep]], kinds[face_of[keep]]

@@ -132,6 +132,10 @@ class CreasePattern:
         (pattern.verify_folded). Otherwise it is crease's approximate form (tucks as flat fins)."""
         return self.extra.get(FOLDED_KEY) == "exact"
 
+    def element_array(self) -> np.ndarray:
+        """face_element as an int64 array, -1 for a face with none (None)."""
+        return np.array([-1 if e is None else e for e in self.face_element or ()], dtype=np.int64)
+
     def edges_with(self, *kinds: str) -> np.ndarray:
         """Indices of the edges whose assignment is one of `kinds`."""
         return np.array([i for i, a in enumerate(self.assignment) if a in kinds], dtype=np.int64)
