@@ -623,16 +623,21 @@ def _first_of(attempt, choices) -> np.ndarray | None:
     """The result of attempt(choice) for the first of `choices` (in their order) where it is not
     None, or None: WORKERS choices tried at a time (each from its own copy of the positions), the
     next started as soon as the earliest one running fails, so the answer is the one trying them
-    in order gives."""
+    in order gives. It returns as soon as it has that answer: a later choice still running then
+    ends on its own, on its own copy (one of the bunny's tucks had its answer in 0.035 s and
+    waited until 0.1 s for the choice after it)."""
     choices = iter(choices)
-    with ThreadPoolExecutor(WORKERS) as pool:
+    pool = ThreadPoolExecutor(WORKERS)
+    try:
         running = deque(pool.submit(attempt, choice) for choice in islice(choices, WORKERS))
         while running:
             result = running.popleft().result()
             if result is not None:
                 return result
             running.extend(pool.submit(attempt, choice) for choice in islice(choices, 1))
-    return None
+        return None
+    finally:
+        pool.shutdown(wait=False, cancel_futures=True)
 
 
 def _set_apart(Y: np.ndarray, coarse: np.ndarray, fine: np.ndarray, fixed_cls: np.ndarray,
