@@ -44,12 +44,14 @@ def _flat_valleys(cp: CreasePattern) -> dict[tuple[int, int], int]:
     return out
 
 
-def _chain_places(chains: dict[tuple[int, int], list[int]]) -> dict[int, list[tuple[list[int], int]]]:
-    """Every point of a split valley's chain -> [(chain, its index in it)]."""
+def _chain_places(chains: dict[tuple[int, int], list[int]], among: set[int]) -> dict[int, list[tuple[list[int], int]]]:
+    """Every point of a split valley's chain that is `among` the given ones -> [(chain, its
+    index in it)]."""
     place: dict[int, list[tuple[list[int], int]]] = {}
     for chain in chains.values():
         for k, v in enumerate(chain):
-            place.setdefault(v, []).append((chain, k))
+            if v in among:
+                place.setdefault(v, []).append((chain, k))
     return place
 
 
@@ -106,24 +108,31 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
     size = float(np.ptp(cp.vertices, axis=0).max())
     F = None if cp.folded is None else [tuple(p) for p in cp.folded.tolist()]
     split_points: dict[tuple[int, int], dict[float, int]] = {}  # valley (a < b) -> {t from a: point}
+    rooms: dict[tuple[int, int], float] = {}  # valley (a < b) -> SAME_REL of the sheet as a fraction of it
 
     def point_on(x: int, y: int, t: float) -> int:
         """The point at fraction t from x to y on the valley xy (made once, shared), kept
         END_GAP away from the ends."""
         t = min(max(t, END_GAP), 1.0 - END_GAP)
         a, b, u = (x, y, t) if x < y else (y, x, 1.0 - t)
-        made = split_points.setdefault((a, b), {})
+        made = split_points.get((a, b))
+        if made is None:
+            made = split_points[a, b] = {}
+            rooms[a, b] = SAME_REL * size / max(math.dist(V[a], V[b]), 1e-300)
         # the mirror face's point, found again (or one within SAME_REL of the sheet: crease snapped
         # the mirror corners by up to that much)
-        room = SAME_REL * size / max(math.dist(V[a], V[b]), 1e-300)
-        same = [k for k in made if abs(k - u) < room]
-        if same:
-            return made[same[0]]
-        if u not in made:
-            V.append(tuple((1 - u) * p + u * q for p, q in zip(V[a], V[b])))
-            if F is not None:
-                F.append(tuple((1 - u) * p + u * q for p, q in zip(F[a], F[b])))
-            made[u] = len(V) - 1
+        room = rooms[a, b]
+        for k, point in made.items():
+            if abs(k - u) < room:
+                return point
+        if u in made:  # (room 0: a sheet of no size)
+            return made[u]
+        (px, py), (qx, qy) = V[a], V[b]
+        V.append(((1 - u) * px + u * qx, (1 - u) * py + u * qy))
+        if F is not None:
+            (px, py, pz), (qx, qy, qz) = F[a], F[b]
+            F.append(((1 - u) * px + u * qx, (1 - u) * py + u * qy, (1 - u) * pz + u * qz))
+        made[u] = len(V) - 1
         return made[u]
 
     def at_angle(a: int, x: int, y: int, t: float) -> float:
@@ -141,6 +150,8 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
         return (min(x, y), max(x, y)) in valleys
 
     faces, kinds, elements, molecules = [], [], [], []
+    element = cp.face_element if cp.face_element is not None else [-1] * len(cp.faces)
+    molecule = cp.face_molecule if cp.face_molecule is not None else [-1] * len(cp.faces)
     chords: list[tuple[int, int]] = []
     for f, face in enumerate(cp.faces):
         parts = [face]
@@ -177,16 +188,16 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
                         parts += [[a, p, q] for p, q in zip(near_a, near_a[1:])]
                         parts += [[a, near_a[-1], d]]
                         chords += [(b, p) for p in near_b] + [(a, p) for p in near_a]
-        for part in parts:
-            faces.append(part)
-            kinds.append(cp.face_kind[f])
-            elements.append(cp.face_element[f] if cp.face_element is not None else -1)
-            molecules.append(cp.face_molecule[f] if cp.face_molecule is not None else -1)
+        faces += parts
+        kinds += [cp.face_kind[f]] * len(parts)
+        elements += [element[f]] * len(parts)
+        molecules += [molecule[f]] * len(parts)
     if not split_points:
         return cp
     chains = {key: [key[0], *(pts[u] for u in sorted(pts)), key[1]] for key, pts in split_points.items()}
-    place = _chain_places(chains)
-    for f in _faces_past_points(faces, chains, len(V)).tolist():
+    past = _faces_past_points(faces, chains, len(V)).tolist()
+    place = _chain_places(chains, {v for f in past for v in faces[f]})
+    for f in past:
         faces[f] = _through_points(faces[f], place)
     edges, assignment, angles = [], [], []
     for (a, b), asg, ang in zip(cp.edges.tolist(), cp.assignment, cp.fold_angle.tolist()):
