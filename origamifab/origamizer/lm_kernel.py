@@ -196,9 +196,9 @@ def _mean_or_one(values) -> float:
 @njit(cache=True, nogil=True)
 def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, band, top, tol, max_iter, far):
     """Levenberg-Marquardt from X on the points with col >= 0 (their unknowns 3 col .. 3 col + 2):
-    return (X, residuals: the lengths' then the half-spaces'). The damping is lam times the mean
-    of J^T J's diagonal, or, once the solve crawls or from the start where `far` (a start far
-    from the solution), Marquardt's scaling (the largest diagonal seen, at least its mean); a
+    return (X, residuals: the lengths' then the half-spaces', the trial steps taken). The damping
+    is lam times the mean of J^T J's diagonal, or, once the solve crawls or from the start where
+    `far` (a start far from the solution), Marquardt's scaling (the largest diagonal seen, at least its mean); a
     solve stops at tol, when stalled (over STALL_STEPS, or over a short window while far from
     tol: QUICK_STALL), when crawling hopelessly, or when the damping needs to exceed 1e12."""
     m, k = len(first), len(hs_point)
@@ -221,6 +221,7 @@ def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, ban
     worst = np.abs(r).max()
     scale, scaled = A[:, band].copy(), far
     window, recent = (QUICK_WINDOW_FAR if far else QUICK_WINDOW), cost
+    steps = 0
     for it in range(max_iter):
         if worst < tol:
             break
@@ -247,6 +248,7 @@ def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, ban
                 damped[j, band] += lam * diagonal
         for j in range(n):
             step[j] = -g[j]
+        steps += 1  # a trial step (accepted or not)
         if not _banded_cholesky_solve(damped, step, band, top, row, reach):
             break  # not positive definite: no step
         for p in range(len(col)):  # Y = X + step (their fixed points are the same: never moved)
@@ -268,4 +270,4 @@ def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, ban
             nu *= 2.0
             if lam > 1e12:
                 break
-    return X, r
+    return X, r, steps

@@ -34,10 +34,10 @@ def record(name: str) -> list[tuple[tuple, np.ndarray]]:
     calls, lock, solve = [], threading.Lock(), lm_solver.solve
 
     def recorded(*args):
-        X, r = solve(*args)
+        X, r, steps = solve(*args)
         with lock:
             calls.append((tuple(a.copy() if isinstance(a, np.ndarray) else a for a in args), X))
-        return X, r
+        return X, r, steps
 
     lm_solver.solve = recorded
     try:
