@@ -128,3 +128,42 @@ def test_the_normal_equations_are_those_of_the_jacobian(points, bars, planes, se
         for i in range(max(0, j - band), j + 1):
             assert abs(ab[j, band + i - j] - dense[i, j]) <= 1e-12 * max(1.0, np.abs(dense).max())
     assert np.abs(np.triu(dense, band + 1)).max(initial=0) == 0  # nothing outside the band
+
+
+def _hinge(theta: float, tol: float, max_iter: int = 20000):
+    """lm_kernel.solve's arguments for a hinge that must unfold flat: A, B, C fixed, D free with
+    |DA| = |DB| = |CA| = |CB| and |DC| = 2, which only the flat unfolded D = (0.5, -1, 0) meets
+    (the largest |DC| over D's turns about AB: a degenerate solution, J's row of |DC| vanishing
+    there), from D turned up by theta."""
+    X = np.array([[0, 0, 0], [1, 0, 0], [0.5, 1, 0], [0.5, -np.cos(theta), np.sin(theta)]], dtype=float)
+    return (X, np.array([-1, -1, -1, 0]), np.array([3, 3, 3]), np.array([0, 1, 2]),
+            np.array([np.sqrt(1.25), np.sqrt(1.25), 2.0]), np.zeros(0, dtype=np.int64), np.zeros((0, 3)),
+            np.zeros(0), 1.0, 2, np.zeros(3, dtype=np.int64), tol, max_iter, True)
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.floats(0.05, 1.5), st.sampled_from([1e-7, 1e-10, 1e-12]))
+def test_a_hinge_unfolds_flat_to_tol_in_few_steps(theta, tol):
+    """Near a degenerate solution the damping floor must not limit the steps: the hinge reaches
+    1e-12 in tens of steps (with the floor at 1e-9, as until the twentieth session, it crawled:
+    1472 steps from theta = 0.5)."""
+    from origamifab.origamizer.lm_kernel import solve
+
+    X, r, steps = solve(*_hinge(theta, tol))
+    assert np.abs(r).max() < tol
+    assert steps < 120
+    assert np.allclose(X[3], [0.5, -1.0, 0.0], atol=5 * np.sqrt(tol))  # |DC| is quadratic in D's turn there
+
+
+def test_a_trial_that_is_not_positive_definite_is_rejected_not_the_end():
+    """A damped matrix that is not positive definite (here NaN lengths: every trial) counts as a
+    rejected step, the damping grows, and the solve stops when it would exceed 1e12 (ten trials
+    from 1e-3, the factor doubling each time), its start unchanged; until the twentieth session
+    the first such trial ended the solve."""
+    from origamifab.origamizer.lm_kernel import solve
+
+    args = list(_hinge(0.5, 1e-7))
+    args[4] = np.array([np.nan, 1.0, 2.0])
+    X, r, steps = solve(*args)
+    assert steps == 10
+    assert np.array_equal(X, args[0])

@@ -23,6 +23,13 @@ HOPELESS = 10.0  # a crawling solve that needs this many times its steps left at
 # steps (17% of the bunny's), and not one solve that reached tol would have stopped (one crawling
 # 1% in 50 steps at 2e-5, which then folds the 6-sided cone, is why STUCK is there).
 QUICK_STALL, QUICK_WINDOW, QUICK_WINDOW_FAR, STUCK = 0.98, 50, 100, 1000.0
+# The damping never falls below this fraction of its scale. At 1e-9 (until the twentieth session)
+# a solve near a degenerate solution (a crease folding flat, J^T J's diagonal there falling
+# towards 0 while Marquardt's scaling keeps the largest seen) crawled at that floor, its cost
+# falling as 1 / steps: torus_12x8's four longest solves took 56k steps, two of them failing at
+# 1e-6; at 1e-12, 5.3k, all four reaching tol (the same below 1e-12); the exact designs of 20
+# meshes 1.02M -> 0.70M steps, each the same or fewer (tests/bench/bench_lm_census.py).
+LAM_FLOOR = 1e-12
 
 
 @njit(cache=True, nogil=True)
@@ -197,10 +204,12 @@ def _mean_or_one(values) -> float:
 def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, band, top, tol, max_iter, far):
     """Levenberg-Marquardt from X on the points with col >= 0 (their unknowns 3 col .. 3 col + 2):
     return (X, residuals: the lengths' then the half-spaces', the trial steps taken). The damping
-    is lam times the mean of J^T J's diagonal, or, once the solve crawls or from the start where
-    `far` (a start far from the solution), Marquardt's scaling (the largest diagonal seen, at least its mean); a
-    solve stops at tol, when stalled (over STALL_STEPS, or over a short window while far from
-    tol: QUICK_STALL), when crawling hopelessly, or when the damping needs to exceed 1e12."""
+    is lam (at least LAM_FLOOR) times the mean of J^T J's diagonal, or, once the solve crawls or
+    from the start where `far` (a start far from the solution), Marquardt's scaling (the largest
+    diagonal seen, at least its mean); a trial whose damped matrix is not positive definite in
+    floating point is rejected like one that does not lower the cost. A solve stops at tol, when
+    stalled (over STALL_STEPS, or over a short window while far from tol: QUICK_STALL), when
+    crawling hopelessly, or when the damping needs to exceed 1e12."""
     m, k = len(first), len(hs_point)
     n = 3 * int(col.max() + 1)
     hs_normal = hs_plane / hs_scale  # a half-space row's gradient
@@ -249,18 +258,18 @@ def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, ban
         for j in range(n):
             step[j] = -g[j]
         steps += 1  # a trial step (accepted or not)
-        if not _banded_cholesky_solve(damped, step, band, top, row, reach):
-            break  # not positive definite: no step
-        for p in range(len(col)):  # Y = X + step (their fixed points are the same: never moved)
-            if col[p] >= 0:
-                for t in range(3):
-                    Y[p, t] = X[p, t] + step[3 * col[p] + t]
-        cn = _residuals(Y, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, rn, Dn, Ln)
+        cn = np.inf  # where the damped matrix is not positive definite in floating point: more damping
+        if _banded_cholesky_solve(damped, step, band, top, row, reach):
+            for p in range(len(col)):  # Y = X + step (their fixed points are the same: never moved)
+                if col[p] >= 0:
+                    for t in range(3):
+                        Y[p, t] = X[p, t] + step[3 * col[p] + t]
+            cn = _residuals(Y, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, rn, Dn, Ln)
         if cn < cost:
             Js2 = _predicted_square(col, first, second, G, hs_point, hs_normal, r, step)
             rho = (cost - cn) / max(-(2.0 * (g @ step) + Js2), 1e-300)  # actual / predicted gain
             X, Y, r, rn, D, Dn, L, Ln, cost = Y, X, rn, r, Dn, D, Ln, L, cn
-            lam = max(lam * max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3), 1e-9)
+            lam = max(lam * max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3), LAM_FLOOR)
             nu = 2.0
             _normal_equations(col, first, second, d, D, L, hs_point, hs_normal, r, band, A, g, G)
             diagonal = _mean_or_one(A[:, band])

@@ -10,10 +10,15 @@ turns" (the same within TURN_ITER, with fins turned), "polish" (lengths alone to
 the end). Twentieth session, 20 meshes (the seven examples and the 13 shapes): 1.02M steps in
 9.5k solves; with half-spaces that did not reach tol: 464 solves, 32% of all steps (uv12's 13 of
 them 111k steps, two thirds of its fold: long crawls stopped near max_iter), fin turns that did
-not: 12%; the bunny: 53k steps, 22% of them in failing solves, its lengths alone 8.8k (median 24
-steps) and with half-spaces 17.9k (about 80 a group: a slow start at ~1e-2 where rho stays near
-0.5, then quadratic convergence). Replays of the bunny's solves with the damping carried over
-from the lengths-alone solve, or START_TOL 1e-3 to 3e-1, took as many steps or more.
+not: 12%. The long crawls sat at the damping's floor (then 1e-9 of its scale) with their cost
+falling as 1 / steps: near a degenerate solution (a crease folding flat) J^T J's diagonal falls
+below the floor's damping. With the floor at 1e-12 (lm_kernel.LAM_FLOOR): 0.70M steps (uv12
+167k -> 56k, ico3 148k -> 90k, torus_12x8 84k -> 30k, cone6 66k -> 32k, the bunny 53k -> 51k,
+no mesh more), failing solves with half-spaces 96k steps; the same meshes fold. The bunny:
+lengths alone 8.8k steps (median 24 a solve), with half-spaces 17.6k (about 80 a group: a slow
+start near 1e-2, the gain ratio rho near 0.5, then quadratic convergence); replays of its
+solves with the damping carried over from the lengths-alone solve, or START_TOL from 1e-3 to
+3e-1, took as many steps or more.
 
 Run: /tmp/venv/bin/python tests/bench/bench_lm_census.py [mesh names...]   (not collected by CI;
 the bunny alone takes a few seconds, every mesh about 2 minutes; default: bunny)
