@@ -42,6 +42,17 @@ bytes. The bunny's fold alternating with the session's start (15 runs each): 3.6
 mean (CPU 5.27 -> 4.53) before the solver's change, 2.81 -> 2.04 s (CPU 4.08 -> 2.98) after it,
 at a quieter hour; in-process then: layout 1.1 s, crimps 0.4, fold 2.1, sinks 0.7, hidden check
 0.1; the command 5.60 / 5.83 / 5.91 -> 5.02 / 4.76 / 5.15 s (user CPU 6.6-7.1 -> 5.5-5.9).
+Twentieth: the solver's damping floor 1e-9 -> 1e-12 (lm_kernel.LAM_FLOOR): near a degenerate
+solution the solves had crawled at the floor; the exact designs of the examples and
+bench_shapes' shapes 1.02M -> 0.70M solver steps (bench_lm_census), the bunny's only 53k -> 51k
+(its polishes: 44 -> 9 not reaching 1e-10), the torus's isometry 3.1e-8 -> 5.1e-9; the fin turns
+return as soon as one works; five examples' exact .fold files change (folded positions by up to
+4e-5 of the model's size). This table, a busy hour, one run each, the session's start -> now:
+bunny design 1.57 -> 1.22 s, fold 3.99 -> 3.40, sinks 1.32 -> 1.05; the bunny's command
+alternating with the session's start (three runs each, busy): 6.2 / 6.2 / 6.4 -> 5.7 / 6.5 / 7.3
+s, within the noise. What is left of the bunny's fold is the steps themselves (two fifths of
+them in solves that fail, at a first attempt's level or in the fallbacks of its four tucks that
+need them), and the layout's, crimps' and sinks' serial Python.
 
 Run: /tmp/venv/bin/python tests/bench/bench_folded.py [--keep-going] [mesh names...]   (not collected
 by CI). A fold that fails stops at its first failing tuck, as the command does; with --keep-going it
