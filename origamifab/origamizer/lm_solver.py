@@ -212,9 +212,9 @@ def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.n
     hs = np.flatnonzero(col[behind.point] >= 0)
     band = min(band, 3 * len(free) - 1)
     X, r, _ = solve(np.ascontiguousarray(X, dtype=np.float64), col, np.ascontiguousarray(P[:, 0]),
-                 np.ascontiguousarray(P[:, 1]), np.asarray(d, dtype=np.float64), behind.point[hs],
-                 np.ascontiguousarray(behind.normal[hs], dtype=np.float64), behind.offset[hs].astype(np.float64),
-                 float(behind.scale), band, top, float(tol), int(max_iter), far)
+                    np.ascontiguousarray(P[:, 1]), np.asarray(d, dtype=np.float64), behind.point[hs],
+                    np.ascontiguousarray(behind.normal[hs], dtype=np.float64), behind.offset[hs].astype(np.float64),
+                    float(behind.scale), band, top, float(tol), int(max_iter), far)
     return X, r[: len(P)]
 
 
