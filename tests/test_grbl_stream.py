@@ -207,3 +207,16 @@ def test_resume_line_of_a_stop_just_before_a_line_end_is_that_line():
     assert line_at(lines, (9.986, 0.0), last=4) == 2
     assert line_at(lines, (10.0, 0.0), last=4) == 3  # line 2 done: resume at line 3
     assert line_at(lines, (10.0, 5.0), last=4) == 3
+
+
+def test_resume_line_where_a_later_pass_crosses_the_same_place_is_the_earlier_line():
+    """The outline cut twice: a machine stopped on the first stroke's line 3, with lines of the
+    second stroke already sent, resumes at line 3, not at the second stroke's line through the
+    same place (which left the rest of the first stroke out: a flaky fault test under load)."""
+    from origamifab.drivers.gcode_track import line_at
+
+    square = ["G1 X0 Y10", "G1 X10 Y10", "G1 X10 Y0", "G1 X0 Y0"]
+    lines = ["G21 G90", "G0 X0 Y0", *square, *square, "M5"]  # line 2 .. 5, again 6 .. 9
+    assert line_at(lines, (5.0, 10.0), last=9) == 3
+    assert line_at(lines, (5.0, 10.0), last=9, first=4) == 7  # the first stroke's line done
+    assert line_at(lines, (3.0, 3.0), last=9, first=4) == 4  # nowhere on a move: the first that may run

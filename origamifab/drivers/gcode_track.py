@@ -154,26 +154,28 @@ def rescale_power(lines: list[str], assumed_max: float, device_max: float) -> li
     return [_S_WORD.sub(fix, strip_line(line)) for line in lines]
 
 
-def line_at(lines: list[str], position: tuple[float, float], last: int, window: int = 64, tol: float = 0.05) -> int:
-    """Index of the line whose move contains `position`, searching back from line `last`.
+RESUME_WINDOW = 64  # lines before the first unanswered one where a stopped machine can still be
+# (GRBL's planner holds 16 moves, some 32-bit ports' more; a few lines hold no move)
+
+
+def line_at(lines: list[str], position: tuple[float, float], last: int, first: int = 0, tol: float = 0.05) -> int:
+    """Index of the line to resume from for a machine stopped at `position`: the earliest of the
+    lines first .. last whose move contains it, or the next line where the position is that
+    move's end; `first` where none does. The earliest: a job passes the same place again (the
+    outline cut twice, crossing creases), and resuming at a later pass would leave out what lies
+    between; an earlier one burns a little twice at worst.
 
     Used after a stop to resume where the machine really was: GRBL acknowledges a line when it
-    enters the planner, up to 15 blocks before it runs. Falls back to `last` - window."""
+    enters the planner, moves before it runs (the caller gives `first` RESUME_WINDOW lines before
+    the first line not acknowledged)."""
     st = states(lines[: last + 1])
     px, py = position
-    at_start = None  # a line the position lies just before: the line ending there may be unfinished
-    for i in range(min(last, len(lines) - 1), max(-1, last - window), -1):
+    for i in range(max(first, 0), min(last, len(lines) - 1) + 1):
         a, b = st[i], st[i + 1]
         if (a.x, a.y) == (b.x, b.y):
             continue
         dx, dy = b.x - a.x, b.y - a.y
         t = ((px - a.x) * dx + (py - a.y) * dy) / (dx * dx + dy * dy)
-        if math.hypot(a.x + min(max(t, 0.0), 1.0) * dx - px, a.y + min(max(t, 0.0), 1.0) * dy - py) > tol:
-            if at_start is not None:
-                return at_start
-            continue
-        if t <= 1e-9 and at_start is None:
-            at_start = i  # look one move further back before deciding
-            continue
-        return i if t < 1.0 - 1e-9 else i + 1
-    return at_start if at_start is not None else max(0, last - window)
+        if math.hypot(a.x + min(max(t, 0.0), 1.0) * dx - px, a.y + min(max(t, 0.0), 1.0) * dy - py) <= tol:
+            return i if t < 1.0 - 1e-9 else i + 1
+    return max(first, 0)

@@ -26,7 +26,7 @@ from typing import Callable
 import serial
 
 from ..errors import DeviceError, StreamFault
-from .gcode_track import line_at, strip_line
+from .gcode_track import RESUME_WINDOW, line_at, strip_line
 from .grbl_codes import alarm_meaning, error_meaning
 from .progress import Progress, ProgressCallback
 from .serial_io import DeviceIO
@@ -383,7 +383,8 @@ class _Run:
         if st is not None and st.work_xy is not None:
             # GRBL goes on after an error:N, so the machine may be past the line that failed
             newest = self.sent[-1][0] if self.sent else max(self.done - 1, 0)
-            resume = min(line_at(self.lines, st.work_xy, newest), line_index)
+            first = max(line_index - RESUME_WINDOW, 0)
+            resume = min(line_at(self.lines, st.work_xy, newest, first), line_index)
         return StreamFault(message, said=said, resume_line=resume + 1, done=self.done, total=self.total)
 
     def fill(self) -> None:
