@@ -40,6 +40,17 @@ def _turned_within(inward: np.ndarray, under: np.ndarray, turn: float, planes: n
     return direction(low) if clear(low) else inward
 
 
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise dot products, each as np.dot of the two rows computes it (a stack of 1 x n by n x 1
+    products: bit for bit the same sums)."""
+    return (a[:, None, :] @ b[:, :, None])[:, 0, 0]
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    """Each row divided by its length (np.linalg.norm's, bit for bit)."""
+    return v / np.sqrt(_dot(v, v))[:, None]
+
+
 class Fins:
     """Exact folded positions of the middle of every fin: an edge-tuck face hinged on its mesh edge
     (a side whose two corners are on that edge's ends) none of whose other corners is in a vertex
@@ -61,63 +72,72 @@ class Fins:
                  X: np.ndarray, surface: ScaledSurface) -> None:
         ends = np.sort(cls[np.asarray(cp.edges, dtype=np.int64)[np.asarray(cp.assignment) == "B"]], axis=1)
         outline = set(map(tuple, ends.tolist()))
-        face_of_side = {}  # the classes of a surface polygon's side -> its mesh face
-        for face, kind, el in zip(cp.faces, cp.face_kind, cp.face_element):
-            if kind == "surface":
-                for a, b in zip(face, face[1:] + face[:1]):
-                    face_of_side[tuple(sorted((int(cls[a]), int(cls[b]))))] = el
+        fc = face_corners(cp.faces)
+        kind, element = np.array(cp.face_kind, dtype=object), cp.element_array()
+        corner_cls, next_cls = cls[fc.vertex], cls[fc.following]
+        sides = np.sort(np.stack([corner_cls, next_cls], axis=1), axis=1)  # each corner's side, as classes
+        on_surface = np.repeat(kind == "surface", fc.size)
+        face_of_side = dict(zip(map(tuple, sides[on_surface].tolist()), element[fc.face[on_surface]].tolist()))
         normals = surface.normals
         on_edge = edge_faces(mesh)
         fans, convex = clear_fans(mesh, normals, float(cp.mesh_scale), surface.axis)
         self.tol = 1e-9 * surface.edge  # a fin's point this close to a plane is behind it
         centres = [mesh.vertices[list(face)].mean(axis=0) * float(cp.mesh_scale) for face in mesh.faces]
-        # the faces with a free corner in a vertex tuck (not a fin's middle)
-        fc = face_corners(cp.faces)
-        corner_cls = cls[fc.vertex]
+        # the edge-tuck faces hinged on a side with both corners held, none of whose free corners
+        # is in a vertex tuck (not a fin's middle); the first such side of each
         in_vertex_tuck = np.zeros(len(cls), dtype=bool)
-        in_vertex_tuck[corner_cls[np.repeat(np.array(cp.face_kind, dtype=object) == "vertex-tuck", fc.size)]] = True
+        in_vertex_tuck[corner_cls[np.repeat(kind == "vertex-tuck", fc.size)]] = True
         tucked = np.add.reduceat(in_vertex_tuck[corner_cls] & ~fixed_cls[corner_cls], fc.first) > 0
-        self.diagonal: dict[int, np.ndarray] = {}  # the fins on the diagonals of triangulated faces
+        known = np.array([e is not None for e in cp.face_element], dtype=bool)
+        on_mesh_edge = (element < 0) | np.isin(element, np.fromiter(on_edge, dtype=np.int64, count=len(on_edge)))
+        fin_face = (kind == "edge-tuck") & known & on_mesh_edge & ~tucked
+        hinged = np.flatnonzero(fin_face[fc.face] & fixed_cls[corner_cls] & fixed_cls[next_cls])
+        face, first = np.unique(fc.face[hinged], return_index=True)
+        hinge = hinged[first]
+        side = sides[hinge]
+        # the way into the tuck, square to the hinge: behind a diagonal's face, between an edge's
+        # faces (none for a diagonal whose face is not found, or where that way runs along the edge)
+        diagonal = element[face] < 0  # on the diagonal of a face that solve triangulated
+        summed = {k: -normals[faces].sum(axis=0) for k, faces in on_edge.items()}
+        below = [face_of_side.get(s) if d else k for s, d, k in zip(map(tuple, side.tolist()), diagonal.tolist(),
+                                                                      element[face].tolist())]
+        inward = np.array([np.zeros(3) if k is None else -normals[k] if d else summed[k]
+                           for k, d in zip(below, diagonal.tolist())]).reshape(-1, 3)
+        A = X[corner_cls[hinge]]
+        e = _unit(X[next_cls[hinge]] - A)
+        inward = inward - _dot(inward, e)[:, None] * e
+        keep = np.sqrt(_dot(inward, inward)) >= 1e-12
+        face, hinge, side, A, e, diagonal = face[keep], hinge[keep], side[keep], A[keep], e[keep], diagonal[keep]
+        inward = _unit(inward[keep])
+        a, el = fc.vertex[hinge], element[face]
+        ecp = _unit(cp.vertices[fc.following[hinge]] - cp.vertices[a])
+        # every corner of those faces: its class, how far along the hinge and off it on the sheet
+        size = fc.size[face]
+        at = np.repeat(np.arange(len(face)), size)
+        corner = np.repeat(fc.first[face] - np.cumsum(size) + size, size) + np.arange(int(size.sum()))
+        p = cp.vertices[fc.vertex[corner]] - cp.vertices[a][at]
+        off = np.abs(p[:, 0] * ecp[at, 1] - p[:, 1] * ecp[at, 0])
+        bounds = np.cumsum(size)[:-1]
+        classes, offs = np.split(corner_cls[corner], bounds), np.split(off, bounds)
+        alongs = [q @ u for q, u in zip(np.split(p, bounds), ecp)]  # each face's own product (BLAS's sums)
+        d = diagonal[at]
+        along = np.concatenate(alongs)[d] if d.any() else np.zeros(0)
+        self.diagonal: dict[int, np.ndarray] = dict(zip(  # the fins on the diagonals of triangulated faces
+            corner_cls[corner][d].tolist(), A[at][d] + along[:, None] * e[at][d] + off[d][:, None] * inward[at][d]))
         self.edge_of: dict[int, tuple[int, int]] = {}
         self.boundary: set[tuple[int, int]] = set()
         faces_of: dict[tuple[int, int], list] = {}  # key -> (A, e, inward, under, points) of each of its faces
-        for face, kind, el, in_tuck in zip(cp.faces, cp.face_kind, cp.face_element, tucked.tolist()):
-            if kind != "edge-tuck" or el is None or (el >= 0 and el not in on_edge):
-                continue
-            if in_tuck:
-                continue
-            n = len(face)
-            hinge = next((k for k in range(n) if fixed_cls[cls[face[k]]] and fixed_cls[cls[face[(k + 1) % n]]]), None)
-            if hinge is None:
-                continue
-            a, b = face[hinge], face[(hinge + 1) % n]
-            A, B = X[cls[a]], X[cls[b]]
-            e = (B - A) / np.linalg.norm(B - A)
-            side = tuple(sorted((int(cls[a]), int(cls[b]))))
-            if el < 0:  # on the diagonal of a face that solve triangulated: straight behind that face
-                if side not in face_of_side:
-                    continue
-                inward = -normals[face_of_side[side]]
-            else:
-                inward = -normals[on_edge[el]].sum(axis=0)
-            inward -= (inward @ e) * e
-            if np.linalg.norm(inward) < 1e-12:
-                continue
-            inward /= np.linalg.norm(inward)
-            ecp = (cp.vertices[b] - cp.vertices[a]) / np.linalg.norm(cp.vertices[b] - cp.vertices[a])
-            p = cp.vertices[face] - cp.vertices[a]
-            points = (cls[face], p @ ecp, np.abs(p[:, 0] * ecp[1] - p[:, 1] * ecp[0]))  # classes, along, off
-            if el < 0:
-                self.diagonal.update(zip(points[0].tolist(), A + points[1][:, None] * e + points[2][:, None] * inward))
-                continue
-            own = on_edge[el][0] if len(on_edge[el]) == 1 else face_of_side.get(side, on_edge[el][0])
-            under = centres[own] - A
-            under -= (under @ e) * e
-            under /= np.linalg.norm(under)
-            faces_of.setdefault((int(el), int(own)), []).append((A, e, inward, under, points))
-            self.edge_of.update((int(cls[v]), (int(el), int(own))) for v in face if not fixed_cls[cls[v]])
-            if len(on_edge[el]) == 1 or side in outline:
-                self.boundary.add((int(el), int(own)))
+        fin = np.flatnonzero(~diagonal)
+        own = [on_edge[k][0] if len(on_edge[k]) == 1 else face_of_side.get(s, on_edge[k][0])
+               for k, s in zip(el[fin].tolist(), map(tuple, side[fin].tolist()))]
+        under = np.array([centres[o] for o in own]).reshape(-1, 3) - A[fin]
+        under = _unit(under - _dot(under, e[fin])[:, None] * e[fin])
+        for j, k in enumerate(fin.tolist()):
+            key = (int(el[k]), int(own[j]))
+            faces_of.setdefault(key, []).append((A[k], e[k], inward[k], under[j], (classes[k], alongs[k], offs[k])))
+            self.edge_of.update((c, key) for c in classes[k].tolist() if not fixed_cls[c])
+            if len(on_edge[key[0]]) == 1 or tuple(side[k].tolist()) in outline:
+                self.boundary.add(key)
         self.fins: dict[tuple[int, int], _Fin] = {}
         for key, faces in faces_of.items():
             ends = mesh.edges[key[0]]
