@@ -129,6 +129,7 @@ from ..pattern.verify_folded import (KnownWindings, check_angles, check_crossing
                                      signed_fold_angles, surface_corners)
 from .fins import Fins
 from .lm_solver import MAX_ITER, TOL, HalfSpaces, dogleg_lengths, levenberg_marquardt
+from .solve import mesh_tuck_proxy
 from .tuck_bounds import (MARGIN_REL, ScaledSurface, TuckTriangles, distinct_pairs, outside_half_spaces,
                           sector_half_spaces, tuck_half_spaces)
 from .tuck_proxy import mean_edge_length
@@ -774,7 +775,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
     fixed_cls = on_mesh.copy()
     Xc[cls[fixed]] = X[fixed]
     scale = float(cp.mesh_scale)
-    fin_surface = ScaledSurface.of(mesh, scale, mean_edge_length(mesh) * scale)
+    fin_surface = ScaledSurface.of(mesh, scale, mean_edge_length(mesh) * scale, mesh_tuck_proxy(mesh).axis)
     fins = Fins(cp, mesh, cls, on_mesh, Xc, fin_surface)
     fin_key = fins.edge_of if hold_fins else {}  # class of a fin -> its key
     if hold_fins:

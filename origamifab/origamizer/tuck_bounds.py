@@ -29,13 +29,16 @@ MARGIN_REL = 1e-3  # tuck points stay this far (x the mean mesh edge) behind the
 def face_planes(mesh: PolyMesh, scale: float) -> tuple[np.ndarray, np.ndarray]:
     """(outward unit normal, normal . centroid) of every mesh face, scaled by `scale`."""
     V = mesh.vertices * scale
-    normals = np.zeros((mesh.n_faces, 3))
-    for f, face in enumerate(mesh.faces):
-        P = V[list(face)]
-        n = np.cross(P[1:-1] - P[0], P[2:] - P[0]).sum(axis=0)  # area vector of the polygon's fan
-        normals[f] = n / (np.linalg.norm(n) or 1.0)
-    offsets = np.einsum("ij,ij->i", normals, np.array([V[list(f)].mean(axis=0) for f in mesh.faces]))
-    return normals, offsets
+    normals, centroids = np.zeros((mesh.n_faces, 3)), np.zeros((mesh.n_faces, 3))
+    sizes = np.fromiter(map(len, mesh.faces), dtype=np.int64, count=mesh.n_faces)
+    for k in np.unique(sizes).tolist():  # the faces of k corners at once
+        mine = np.flatnonzero(sizes == k)
+        P = V[np.array([mesh.faces[f] for f in mine.tolist()], dtype=np.int64)]  # (faces, k, 3)
+        n = np.cross(P[:, 1:-1] - P[:, :1], P[:, 2:] - P[:, :1]).sum(axis=1)  # area vector of each fan
+        length = np.sqrt((n[:, None, :] @ n[:, :, None])[:, 0, 0])  # np.linalg.norm's, bit for bit
+        normals[mine] = n / np.where(length > 0, length, 1.0)[:, None]
+        centroids[mine] = P.mean(axis=1)
+    return normals, np.einsum("ij,ij->i", normals, centroids)
 
 
 def _triangle_distances(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
@@ -290,7 +293,8 @@ class ScaledSurface:
     tri_face: np.ndarray  # (m,) the face of each
 
     @staticmethod
-    def of(mesh: PolyMesh, scale: float, edge: float) -> "ScaledSurface":
+    def of(mesh: PolyMesh, scale: float, edge: float, axis: np.ndarray | None = None) -> "ScaledSurface":
+        """axis: the joint axes where the caller has them (the solve's tuck proxy's)."""
         V = mesh.vertices * scale
         normals, offsets = face_planes(mesh, scale)
         corners: dict[int, list[tuple[int, np.ndarray, np.ndarray]]] = {}
@@ -302,7 +306,8 @@ class ScaledSurface:
         tris = np.array([(face[0], face[k], face[k + 1]) for face in mesh.faces for k in range(1, len(face) - 1)],
                         dtype=np.int64).reshape(-1, 3)
         tri_face = np.array([f for f, face in enumerate(mesh.faces) for _ in range(len(face) - 2)], dtype=np.int64)
-        return ScaledSurface(V, normals, offsets, fans, joint_axes(Topology(mesh))[0], edge, tris, tri_face)
+        axis = joint_axes(Topology(mesh))[0] if axis is None else axis
+        return ScaledSurface(V, normals, offsets, fans, axis, edge, tris, tri_face)
 
     def over(self, i: int, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(faces around vertex i, (n, faces) mask): for each point of X (n, 3), the faces over it
