@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..mesh.polymesh import PolyMesh
-from ..pattern.crease_pattern import CreasePattern, face_corners
+from ..pattern.crease_pattern import CreasePattern, FaceCorners, face_corners
 from .tuck_bounds import ScaledSurface, clear_fans, edge_faces
 
 
@@ -64,15 +64,16 @@ class Fins:
     below all of that fan is below the surface: clear_fans; _Fin.front) takes the first of
     AUTO_TURNS that clears them all (where none does, it stays in the plane). Built once per
     fold from the pattern, the classes, which are held (fixed_cls) and their positions X, and the
-    scaled surface (its edge: the mesh's mean edge length, scaled);
+    scaled surface (its edge: the mesh's mean edge length, scaled), and face_corners(cp.faces)
+    where the caller has them;
     edge_of: the key of every free class of every fin on a mesh edge; boundary: the keys of the
     fins on the disk's boundary."""
 
     def __init__(self, cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, fixed_cls: np.ndarray,
-                 X: np.ndarray, surface: ScaledSurface) -> None:
+                 X: np.ndarray, surface: ScaledSurface, corners: FaceCorners | None = None) -> None:
         ends = np.sort(cls[np.asarray(cp.edges, dtype=np.int64)[np.asarray(cp.assignment) == "B"]], axis=1)
         outline = set(map(tuple, ends.tolist()))
-        fc = face_corners(cp.faces)
+        fc = face_corners(cp.faces) if corners is None else corners
         kind, element = np.array(cp.face_kind, dtype=object), cp.element_array()
         corner_cls, next_cls = cls[fc.vertex], cls[fc.following]
         sides = np.sort(np.stack([corner_cls, next_cls], axis=1), axis=1)  # each corner's side, as classes

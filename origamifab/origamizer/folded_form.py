@@ -186,14 +186,15 @@ def _merge(parent: np.ndarray, fixed: np.ndarray, a_corner: np.ndarray, b_corner
             parent[b] = a
 
 
-def flat_classes(cp: CreasePattern, fixed: np.ndarray) -> np.ndarray:
+def flat_classes(cp: CreasePattern, fixed: np.ndarray, corners: FaceCorners | None = None) -> np.ndarray:
     """Class of every vertex: vertices that a flat valley makes coincide share a class; the root
-    of a class holding a fixed vertex is a fixed vertex."""
+    of a class holding a fixed vertex is a fixed vertex. corners: face_corners(cp.faces), where
+    the caller has them."""
     V, n = cp.vertices, len(cp.vertices)
     size = float(np.ptp(V, axis=0).max())
     tol = MERGE_REL * size
     parent = np.arange(n)
-    fc = face_corners(cp.faces)
+    fc = face_corners(cp.faces) if corners is None else corners
     here, there, face_of = fc.vertex, fc.following, fc.face
     left_of = SideFaces.of(fc, n).left_of
 
@@ -212,18 +213,26 @@ def flat_classes(cp: CreasePattern, fixed: np.ndarray) -> np.ndarray:
     t = (V[v] - p) / np.linalg.norm(V[v] - p, axis=1)[:, None]
     off = V[A] - p[:, None]
     mirrored = p[:, None] + 2 * np.einsum("ekj,ej->ek", off, t)[..., None] * t[:, None] - off  # A's corners reflected
-    dist = np.linalg.norm(mirrored[:, :, None] - V[B][:, None], axis=3)
-    dist[~np.broadcast_to((B >= 0)[:, None], dist.shape)] = np.inf
+    # the distance from each reflected corner to the nearest corner of the other face, and which
+    # that is: the valleys whose faces have at most w corners at once (most are triangles)
+    width = np.maximum(fc.size[f1], fc.size[f2])
+    nearest, gap = np.zeros(A.shape, dtype=np.int64), np.full(A.shape, np.inf)
+    for w in np.unique(width).tolist():
+        g = np.flatnonzero(width == w)
+        dist = np.linalg.norm(mirrored[g, :w, None] - V[B[g, :w]][:, None], axis=3)
+        dist[~np.broadcast_to((B[g, :w] >= 0)[:, None], dist.shape)] = np.inf
+        nearest[g, :w] = np.argmin(dist, axis=2)
+        gap[g, :w] = np.take_along_axis(dist, nearest[g, :w, None], axis=2)[..., 0]
     # each corner's mirror corner is the nearest, and near by the faces' sides too: a crimp can
     # put corners of one face closer than tol (the 1280-face icosphere's, 6e-6 mm apart, were all
     # merged into one; those lie within 1 of the shortest side), and a corner whose mirror image
     # is further than MIRROR_REL of it from the corner keeps its own position (its faces are not
     # quite mirror images, so no folded form lays one exactly on the other)
     shortest = np.full(len(cp.faces), np.inf)
-    np.minimum.at(shortest, face_of, np.linalg.norm(V[here] - V[there], axis=1))
+    has = fc.size > 0
+    shortest[has] = np.minimum.reduceat(np.linalg.norm(V[here] - V[there], axis=1), fc.first[has])
     near = np.minimum(tol, MIRROR_REL * np.minimum(shortest[f1], shortest[f2]))
-    nearest = np.argmin(dist, axis=2)
-    e, i = np.nonzero((np.take_along_axis(dist, nearest[..., None], axis=2)[..., 0] < near[:, None]) & (A >= 0))
+    e, i = np.nonzero((gap < near[:, None]) & (A >= 0))
     a_corner, b_corner = A[e, i], B[e, nearest[e, i]]
     # an end of the valley is its own mirror image (a short valley's two ends are not one)
     keep = ~(((a_corner == u[e]) | (a_corner == v[e])) & (a_corner != b_corner))
@@ -292,14 +301,15 @@ class _Umbrella:
     tree: "cKDTree"  # of the scaled mesh vertices
 
     @staticmethod
-    def of(cp: CreasePattern, cls: np.ndarray, on_mesh: np.ndarray, mesh: PolyMesh, axis: np.ndarray) -> "_Umbrella":
+    def of(cp: CreasePattern, cls: np.ndarray, on_mesh: np.ndarray, mesh: PolyMesh, axis: np.ndarray,
+           corners: FaceCorners) -> "_Umbrella":
         from scipy.spatial import cKDTree
 
         n = len(cls)
         member = np.full(n, n)
         np.minimum.at(member, cls, np.arange(n))
         scaled = mesh.vertices * float(cp.mesh_scale)
-        return _Umbrella(cp, cls, on_mesh, axis, face_corners(cp.faces), member, cKDTree(scaled))
+        return _Umbrella(cp, cls, on_mesh, axis, corners, member, cKDTree(scaled))
 
     def start(self, Y: np.ndarray, part: np.ndarray, spread: float = 0.3) -> np.ndarray:
         """Y with the group `part`'s points on the umbrella (those with no corner on a mesh vertex,
@@ -757,8 +767,9 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
     fixed = surface_corners(cp)
     X = np.array(cp.folded, dtype=np.float64)
     _snap_surface(cp, mesh, X, fixed)
-    fine = flat_classes(cp, fixed)
-    pairs, owner = face_pairs(cp.faces)
+    fc = face_corners(cp.faces)  # for each of the steps below
+    fine = flat_classes(cp, fixed, fc)
+    pairs, owner = face_pairs(cp.faces, fc)
     if (fine[pairs[:, 0]] == fine[pairs[:, 1]]).any():
         f = int(owner[np.flatnonzero(fine[pairs[:, 0]] == fine[pairs[:, 1]])[0]])
         raise DesignError(f"two corners of one face must coincide when the valleys fold flat, in the "
@@ -776,7 +787,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
     Xc[cls[fixed]] = X[fixed]
     scale = float(cp.mesh_scale)
     fin_surface = ScaledSurface.of(mesh, scale, mean_edge_length(mesh) * scale, mesh_tuck_proxy(mesh).axis)
-    fins = Fins(cp, mesh, cls, on_mesh, Xc, fin_surface)
+    fins = Fins(cp, mesh, cls, on_mesh, Xc, fin_surface, fc)
     fin_key = fins.edge_of if hold_fins else {}  # class of a fin -> its key
     if hold_fins:
         for c, pos in fins.positions().items():
@@ -787,13 +798,14 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
 
     eqs = _equations(cls, on_mesh, pairs, closed)
     free = np.flatnonzero((counts > 0) & ~fixed_cls)
-    behind, saddle, cone, ends = tuck_half_spaces(cp, mesh, cls, held=fixed_cls, start=Xc, surface=fin_surface)
+    behind, saddle, cone, ends = tuck_half_spaces(cp, mesh, cls, held=fixed_cls, start=Xc, surface=fin_surface,
+                                                 corners=fc)
     in_cone, in_ends = np.zeros(len(Xc), dtype=bool), np.zeros(len(Xc), dtype=bool)
     in_cone[cone.point] = True
     in_ends[ends.point] = True
     surface = replace(fin_surface, edge=behind.scale)  # the half-spaces' mean edge
     parts = _components(free, eqs.pairs, fixed_cls)
-    umbrellas = _Umbrella.of(cp, cls, on_mesh, mesh, surface.axis)
+    umbrellas = _Umbrella.of(cp, cls, on_mesh, mesh, surface.axis, fc)
     Y = Xc.copy()
     failures: list[str] = []
     failed_at: list[str] = []  # the mesh vertex of each failed tuck

@@ -202,7 +202,8 @@ def locally_convex(mesh: PolyMesh, around_vertex: list[list[int]], normals: np.n
 
 def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_rel: float = MARGIN_REL,
                      held: np.ndarray | None = None, start: np.ndarray | None = None,
-                     surface: ScaledSurface | None = None) -> tuple[HalfSpaces, np.ndarray, HalfSpaces, HalfSpaces]:
+                     surface: ScaledSurface | None = None,
+                     corners: FaceCorners | None = None) -> tuple[HalfSpaces, np.ndarray, HalfSpaces, HalfSpaces]:
     """The half-spaces that keep each tuck point behind the surface near its element: a point of an
     edge tuck behind the planes of the faces on that edge, a point of a vertex tuck at a locally
     convex vertex behind the plane of every face around it (margin: `margin_rel` x the scaled
@@ -213,7 +214,8 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_
     Last, the ends: with `held` (classes that never move) and `start` (class positions), every
     other point of an edge tuck behind every face around the nearer end of its edge, where that
     vertex is convex or has a cone (a fin's crimped end, which can cross a face there). surface:
-    the mesh scaled by the pattern's meshScale (ScaledSurface), where the caller has it."""
+    the mesh scaled by the pattern's meshScale (ScaledSurface), and corners, face_corners(cp.faces),
+    where the caller has them."""
     s = float(cp.mesh_scale)
     V = mesh.vertices * s
     normals, offsets = face_planes(mesh, s) if surface is None else (surface.normals, surface.offsets)
@@ -231,7 +233,7 @@ def tuck_half_spaces(cp: CreasePattern, mesh: PolyMesh, cls: np.ndarray, margin_
     fans, cones = face_corners(around_vertex), face_corners(clear)  # lists of faces, flattened
     edge_fans = face_corners([on_edge.get(e, []) for e in range(len(E))])
     # every free corner of a tuck face with a mesh element: its class, its face's kind and element
-    fc = face_corners(cp.faces)
+    fc = face_corners(cp.faces) if corners is None else corners
     corner_cls, face_of = cls[fc.vertex], fc.face
     element = cp.element_array()
     kinds = np.array(cp.face_kind, dtype=object)

@@ -106,11 +106,12 @@ def faces_by_size(faces: list[list[int]], select: np.ndarray | None = None,
     return groups
 
 
-def face_pairs(faces: list[list[int]]) -> tuple[np.ndarray, np.ndarray]:
+def face_pairs(faces: list[list[int]], corners: FaceCorners | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(pairs (p, 2), face of each pair): every pair of corners of every face (faces in order,
-    each face's pairs in np.triu_indices order)."""
+    each face's pairs in np.triu_indices order); corners: the faces' face_corners, where the
+    caller has them."""
     out, owner = [], []
-    for k, fs, F in faces_by_size(faces):
+    for k, fs, F in faces_by_size(faces, corners=corners):
         a, b = np.triu_indices(k, 1)
         out.append(np.stack([F[:, a], F[:, b]], axis=2).reshape(-1, 2))
         owner.append(np.repeat(fs, len(a)))
