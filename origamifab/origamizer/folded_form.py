@@ -918,7 +918,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
         raise error
     # tuck points that reach through a closed solid elsewhere, then tuck faces that cross a mesh
     # face near their molecule: held behind that face too, kept where the part still folds
-    crossing = TuckTriangles.of(cp, cls, mesh, surface)
+    crossing = TuckTriangles.of(cp, cls, mesh, surface, fc)
     windings = KnownWindings(surface.vertices[surface.tris])  # a round moves a few groups' points only
     rounds = ([(OUTSIDE_ROUNDS, lambda Y: outside_half_spaces(Y, cls, fixed_cls, surface, windings))]
               if is_closed(mesh) else [])

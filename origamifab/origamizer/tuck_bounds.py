@@ -83,46 +83,48 @@ def outside_half_spaces(Y: np.ndarray, cls: np.ndarray, fixed_cls: np.ndarray, s
 
 @dataclass(frozen=True)
 class TuckTriangles:
-    """The tuck faces as triangles of vertex classes, and the pairs (tuck triangle, mesh triangle
-    of ScaledSurface.tris) to test for crossing: each tuck triangle with the triangles of the
+    """The tuck faces as triangles of vertex classes, and which mesh triangles (of
+    ScaledSurface.tris) to test them for crossing: each tuck triangle with the triangles of the
     mesh faces near its molecule (those of the fans around its mesh vertex, or its edge's two
-    ends, and the faces next to them), as sorted keys tuck * n_mesh + mesh."""
+    ends, and the faces next to them): `ends`, the mesh vertices of each one's molecule (twice
+    a vertex tuck's; -1 for none), and `near`, the sorted keys vertex * n_mesh + mesh triangle
+    of each mesh vertex's near triangles (a few thousand keys, where the pairs are 1.4M on the
+    bunny)."""
 
     tris: np.ndarray  # (t, 3) vertex classes
-    near: np.ndarray  # (p,) sorted keys of the pairs
+    ends: np.ndarray  # (t, 2) mesh vertices, -1 for none
+    near: np.ndarray  # (p,) sorted keys
     n_mesh: int  # mesh triangles
     known: list = field(default_factory=list, compare=False)  # half_spaces' last: [positions of tris, crossings]
 
     @staticmethod
-    def of(cp: CreasePattern, cls: np.ndarray, mesh: PolyMesh, surface: ScaledSurface) -> "TuckTriangles":
-        tt, tt_face = fan_triangles(cp.faces, np.array(cp.face_kind) != "surface")
-        around: list[set[int]] = [set() for _ in range(mesh.n_vertices)]
-        for f, face in enumerate(mesh.faces):
-            for v in face:
-                around[v].add(f)
-        # each mesh vertex's near triangles: those of the faces around it and next to them
-        near_vertex = [np.flatnonzero(np.isin(surface.tri_face, sorted({g for f in fan for v in mesh.faces[f]
-                                                                          for g in around[v]})))
-                       for fan in around]
-        # each tuck triangle's molecule, by its kind (0 vertex, 1 edge tuck) and element
-        kinds = np.asarray(cp.face_kind)[tt_face]
-        kind = np.where(kinds == "vertex-tuck", 0, np.where(kinds == "edge-tuck", 1, 2))
-        element = cp.element_array()[tt_face]
-        near = ((kind == 0) & (element < mesh.n_vertices) | (kind == 1)) & (element >= 0)  # molecules with ends
-        ts = np.flatnonzero(near)
-        order = ts[np.lexsort((element[ts], kind[ts]))]
-        molecules = np.split(order, np.flatnonzero(np.diff(kind[order] * (mesh.n_vertices + len(mesh.edges))
-                                                           + element[order])) + 1)
+    def of(cp: CreasePattern, cls: np.ndarray, mesh: PolyMesh, surface: ScaledSurface,
+           corners: FaceCorners | None = None) -> "TuckTriangles":
+        """corners: face_corners(cp.faces), where the caller has them."""
+        import scipy.sparse as sp
+
+        tt, tt_face = fan_triangles(cp.faces, np.array(cp.face_kind) != "surface", corners)
         n_mesh = len(surface.tris)
-        keys = [np.zeros(0, dtype=np.int64)]
-        for mine in molecules:
-            if not len(mine):
-                continue
-            el = int(element[mine[0]])
-            tris = (near_vertex[el] if kind[mine[0]] == 0
-                    else np.union1d(*(near_vertex[v] for v in mesh.edges[el].tolist())))
-            keys.append((mine[:, None] * n_mesh + tris[None]).ravel())
-        return TuckTriangles(cls[tt], np.sort(np.concatenate(keys)), n_mesh)
+        # each mesh vertex's near triangles: those of the faces around it and next to them (the
+        # faces with a corner that shares a face with it), vertex by vertex, in order
+        mf = face_corners([list(f) for f in mesh.faces])
+        at = sp.csr_matrix((np.ones(len(mf.vertex)), (mf.vertex, mf.face)), shape=(mesh.n_vertices, mesh.n_faces))
+        v, f = ((at @ (at.T @ at)) > 0).tocoo().coords
+        order = np.lexsort((f, v))
+        v, f = v[order], f[order]
+        first = np.searchsorted(surface.tri_face, np.arange(mesh.n_faces + 1))  # each face's triangles
+        count = (first[1:] - first[:-1])[f]
+        tri = np.repeat(first[f] - np.cumsum(count) + count, count) + np.arange(int(count.sum()))
+        near = np.repeat(v.astype(np.int64), count) * n_mesh + tri
+        # each tuck triangle's molecule, by its kind and element
+        kinds = np.asarray(cp.face_kind)[tt_face]
+        element = cp.element_array()[tt_face]
+        ends = np.full((len(tt), 2), -1, dtype=np.int64)
+        at_vertex = (kinds == "vertex-tuck") & (element >= 0) & (element < mesh.n_vertices)
+        ends[at_vertex] = element[at_vertex, None]
+        at_edge = (kinds == "edge-tuck") & (element >= 0)
+        ends[at_edge] = mesh.edges[element[at_edge]]
+        return TuckTriangles(cls[tt], ends, near, n_mesh)
 
     def half_spaces(self, Y: np.ndarray, fixed_cls: np.ndarray, surface: ScaledSurface) -> HalfSpaces:
         """For every tuck triangle that crosses a mesh face near its molecule (farther ones reach
@@ -155,9 +157,13 @@ class TuckTriangles:
         At = A[test]
         ta, mb = overlapping_boxes(At.min(axis=1), At.max(axis=1), B.min(axis=1), B.max(axis=1), tol)
         ta = test[ta]
-        keys = ta * self.n_mesh + mb
-        at = np.minimum(np.searchsorted(self.near, keys), max(len(self.near) - 1, 0))
-        k = np.flatnonzero(self.near[at] == keys) if len(self.near) else np.zeros(0, dtype=np.int64)
+        ends = self.ends[ta]
+        near = np.zeros(len(ta), dtype=bool)
+        for v in ends.T:  # near either end of the molecule
+            keys = v * self.n_mesh + mb
+            at = np.minimum(np.searchsorted(self.near, keys), max(len(self.near) - 1, 0))
+            near |= (v >= 0) & (self.near[at] == keys) if len(self.near) else False
+        k = np.flatnonzero(near)
         k = k[crossing_pairs(A, B, tol, ta[k], mb[k])]
         return ta[k], mb[k]
 

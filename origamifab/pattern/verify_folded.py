@@ -91,13 +91,17 @@ class FoldedResult:
 def faces_by_size(faces: list[list[int]], select: np.ndarray | None = None,
                   corners: FaceCorners | None = None) -> list[tuple[int, np.ndarray, np.ndarray]]:
     """The faces (those `select` marks) grouped by their number of corners k, the sizes in the
-    order they first come: [(k, the faces in order, their corners (faces, k))]; `corners`: the
-    faces' face_corners where the caller has them (without select)."""
+    order they first come: [(k, the faces in order, their corners (faces, k))]; `corners`: all
+    the faces' face_corners where the caller has them."""
     chosen = np.arange(len(faces)) if select is None else np.flatnonzero(select)
-    # only the chosen faces' corners (a sink trial asks for its few changed faces of 60k)
-    fc = corners if corners is not None and select is None else face_corners(
-        faces if select is None else [faces[f] for f in chosen.tolist()])
-    lengths, corners, starts = fc.size, fc.vertex, fc.first
+    if corners is None:  # only the chosen faces' corners (a sink trial asks for its few changed faces of 60k)
+        fc = face_corners(faces if select is None else [faces[f] for f in chosen.tolist()])
+        lengths, corners, starts = fc.size, fc.vertex, fc.first
+    elif select is None:
+        lengths, corners, starts = corners.size, corners.vertex, corners.first
+    else:
+        lengths, corners = corners.size[chosen], corners.vertex[np.asarray(select, dtype=bool)[corners.face]]
+        starts = np.cumsum(lengths) - lengths
     sizes, first = np.unique(lengths, return_index=True)
     groups = []
     for k in sizes[np.argsort(first)].tolist():
@@ -337,11 +341,13 @@ def _crossing(A: np.ndarray, B: np.ndarray, ia: np.ndarray, ib: np.ndarray, tol:
     return out
 
 
-def fan_triangles(faces: list[list[int]], select: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def fan_triangles(faces: list[list[int]], select: np.ndarray,
+                  corners: FaceCorners | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(triangles (t, 3) of vertex indices, face of each) for the selected convex faces: each
-    face's fan from its first corner, the faces in order."""
+    face's fan from its first corner, the faces in order; corners: all the faces' face_corners,
+    where the caller has them."""
     tris, owner, turn = [], [], []
-    for k, fs, F in faces_by_size(faces, select):
+    for k, fs, F in faces_by_size(faces, select, corners):
         if k < 3:
             continue
         j = np.arange(1, k - 1)
