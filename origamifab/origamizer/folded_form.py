@@ -263,17 +263,17 @@ def _molecule(cp: CreasePattern, f: int) -> str:
 FLAT_DEG = 1e-4  # a fold within this of +-180 degrees is flat; within this of 0, unfolded
 
 
-def assignments_from_angles(designed: list[str], angles: np.ndarray) -> list[str]:
-    """Each crease's assignment from its folded dihedral angle (FOLD's sign): M below 0, V above,
-    F where it stays unfolded; B stays B. A flat fold (+-180: the two faces coincide, and their
-    order, which the positions cannot tell, decides the sign) keeps its designed assignment
-    unless that was F or U, which become V."""
-    a = np.asarray(designed, dtype=object)
+def assignments_from_angles(designed: list[str] | np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """Each crease's assignment (an array of strings) from its folded dihedral angle (FOLD's
+    sign): M below 0, V above, F where it stays unfolded; B stays B. A flat fold (+-180: the two
+    faces coincide, and their order, which the positions cannot tell, decides the sign) keeps
+    its designed assignment unless that was F or U, which become V."""
+    a = np.asarray(designed)
     size = np.abs(np.asarray(angles, dtype=np.float64))
-    flat_keeps = np.isin(a, ["M", "V"])
+    flat_keeps = (a == "M") | (a == "V")
     out = np.where(size < FLAT_DEG, "F",
                    np.where(180.0 - size < FLAT_DEG, np.where(flat_keeps, a, "V"), np.where(angles > 0, "V", "M")))
-    return np.where(a == "B", "B", out).tolist()
+    return np.where(a == "B", "B", out)
 
 
 def _tuck_face(cp: CreasePattern, cls: np.ndarray, part: np.ndarray) -> int:
@@ -959,7 +959,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
         raise DesignError(f"no exact folded form: faces stay stretched (largest relative length error "
                           f"{check.worst:.2g}, {check.violations} faces) around the {_molecule(cp, f)}; "
                           "try another cut or root face")
-    return with_fold_angles(cp, out, mesh, hidden)
+    return with_fold_angles(cp, out, mesh, hidden, fc)
 
 
 def flat_crimp_signs(cp: CreasePattern, assignment: list[str], flat: np.ndarray) -> list[str]:
@@ -974,10 +974,11 @@ def flat_crimp_signs(cp: CreasePattern, assignment: list[str], flat: np.ndarray)
     right angles (the sheet folded flat in quarters: the bunny's three and the double torus's
     two Maekawa failures), the first of the four, counter-clockwise, whose other end is not fully
     flat. Which layer lies on top is not computed, so this is the local choice, not a checked
-    layer order; check_maekawa counts what is left."""
-    out = list(assignment)
+    layer order; check_maekawa counts what is left. The assignments come back as they were given
+    (a list, or a copy of an array)."""
+    marks = np.asarray(assignment)
+    out = marks.copy() if isinstance(assignment, np.ndarray) else list(assignment)
     V = cp.vertices
-    marks = np.array(out)
     # flipping V to M keeps every crease folded, so which vertices are fully flat stays the same
     all_flat = fully_flat_vertices(cp.edges, marks, flat, len(V))
     ends_of = cp.edges.astype(np.int64)
@@ -1018,21 +1019,23 @@ def flat_crimp_signs(cp: CreasePattern, assignment: list[str], flat: np.ndarray)
     return out
 
 
-def with_fold_angles(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, hidden: bool = True) -> CreasePattern:
+def with_fold_angles(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, hidden: bool = True,
+                     corners: FaceCorners | None = None) -> CreasePattern:
     """The pattern with the exact folded form X (one 3D point per vertex), every edge's fold angle
     the signed dihedral angle of X and its assignment following the sign (assignments_from_angles),
     after the independent checks (pattern.verify_folded: surface on the mesh, angles and
     assignments agreeing and, unless hidden=False, the tucks hidden: check_hidden); a DesignError
-    naming the failed check otherwise."""
-    folded = signed_fold_angles(cp.edges, cp.faces, X)
+    naming the failed check otherwise. corners: face_corners(cp.faces), where the caller has them."""
+    folded = signed_fold_angles(cp.edges, cp.faces, X, corners)
     angles = folded.copy()
-    assignment = assignments_from_angles(cp.assignment, angles)
-    angles[np.array([a == "F" or a == "B" for a in assignment], dtype=bool)] = 0.0
+    marks = assignments_from_angles(cp.assignment, angles)
+    angles[(marks == "F") | (marks == "B")] = 0.0
     flat = 180.0 - np.abs(angles) < FLAT_DEG  # a flat fold's sign is its assignment's
-    assignment = flat_crimp_signs(cp, assignment, flat)
-    angles[flat] = np.where(np.array(assignment)[flat] == "V", 180.0, -180.0)
-    result = replace(cp, folded=X, fold_angle=angles, assignment=assignment)
-    _raise_failed(result, check_surface(result, X, mesh, 1e-9 * extent(X)), check_angles(result, X, folded=folded))
+    marks = np.asarray(flat_crimp_signs(cp, marks, flat))
+    angles[flat] = np.where(marks[flat] == "V", 180.0, -180.0)
+    result = replace(cp, folded=X, fold_angle=angles, assignment=marks.tolist())
+    _raise_failed(result, check_surface(result, X, mesh, 1e-9 * extent(X)),
+                  check_angles(result, X, folded=folded, assign=marks))
     if hidden:
         check_hidden(result, mesh)
     return result

@@ -137,11 +137,13 @@ def face_normals(faces: list[list[int]], X: np.ndarray, corners: FaceCorners | N
     return n / np.where(length > 0, length, 1.0)
 
 
-def signed_fold_angles(edges: np.ndarray, faces: list[list[int]], X: np.ndarray) -> np.ndarray:
+def signed_fold_angles(edges: np.ndarray, faces: list[list[int]], X: np.ndarray,
+                       corners: FaceCorners | None = None) -> np.ndarray:
     """Signed dihedral angle (degrees, valley +, mountain -) of every edge at positions X; 0 for
     an edge with fewer than two faces. For edge u->v with face f1 on its left on the sheet (u->v
-    in f1's counter-clockwise order) and f2 on its right: atan2(-(n1 x n2).e, n1.n2)."""
-    fc = face_corners(faces)
+    in f1's counter-clockwise order) and f2 on its right: atan2(-(n1 x n2).e, n1.n2). corners:
+    the faces' face_corners, where the caller has them."""
+    fc = face_corners(faces) if corners is None else corners
     n = face_normals(faces, X, fc)
     e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
     N = int(max(len(X), int(e.max()) + 1 if len(e) else 0))
@@ -554,11 +556,12 @@ def check_crossing(cp: CreasePattern, X: np.ndarray, tol: float) -> FoldedCheck:
 
 
 def check_angles(cp: CreasePattern, X: np.ndarray, angle_tol: float = ANGLE_TOL_DEG,
-                 folded: np.ndarray | None = None) -> FoldedCheck:
+                 folded: np.ndarray | None = None, assign: np.ndarray | None = None) -> FoldedCheck:
     """The file's fold angles and assignments against the signed dihedral angles of X (folded:
-    signed_fold_angles(cp.edges, cp.faces, X), where the caller has computed them)."""
+    signed_fold_angles(cp.edges, cp.faces, X), and assign: np.array(cp.assignment), where the
+    caller has them)."""
     angle = signed_fold_angles(cp.edges, cp.faces, X) if folded is None else folded
-    assign = np.array(cp.assignment)
+    assign = np.array(cp.assignment) if assign is None else assign
     given = np.asarray(cp.fold_angle, dtype=np.float64)
     flat = np.abs(np.abs(angle) - 180.0) <= angle_tol
     wrong = np.zeros(len(angle), dtype=bool)
