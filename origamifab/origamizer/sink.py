@@ -36,7 +36,7 @@ import numpy as np
 from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
 from ..mesh.topology import Topology
-from ..pattern.crease_pattern import CreasePattern, face_corners
+from ..pattern.crease_pattern import CreasePattern, FaceCorners, face_corners
 from ..pattern.verify_folded import (crossing_faces, extent, faces_crossing, fan_triangles, is_closed,
                                      isometry_errors, mesh_triangles, outside_points, tuck_vertices)
 from .folded_form import ISOMETRY_TOL, with_fold_angles
@@ -50,13 +50,13 @@ MAX_TOP = 0.9  # the top _cone_top asks for, at most this x h
 MAX_PLANES = 64  # a tuck that would need more planes is not sunk
 
 
-def _tuck_corners(cp: CreasePattern) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _tuck_corners(cp: CreasePattern, fc: FaceCorners | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(corner, the mesh vertex of its vertex tuck or -1, whether another face shares it) for
     every corner of every face, face after face: a point is shared where the faces around it do
-    not all belong to one vertex's tuck."""
+    not all belong to one vertex's tuck. fc: face_corners(cp.faces), where the caller has them."""
     element = cp.element_array()
     owner = np.where((np.asarray(cp.face_kind) == "vertex-tuck") & (element >= 0), element, -1)
-    fc = face_corners(cp.faces)
+    fc = face_corners(cp.faces) if fc is None else fc
     corners, owners = fc.vertex, np.repeat(owner, fc.size)
     lo = np.full(len(cp.vertices), np.iinfo(np.int64).max)
     hi = np.full(len(cp.vertices), np.iinfo(np.int64).min)
@@ -94,7 +94,8 @@ class _Base:
     shared: np.ndarray
 
     @staticmethod
-    def of(cp: CreasePattern) -> "_Base":
+    def of(cp: CreasePattern, tucks: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> "_Base":
+        """tucks: cp's _tuck_corners, where the caller has them."""
         keys = _keys(cp.edges)
         by_key = np.argsort(keys, kind="stable")
         faces = np.flatnonzero(np.asarray(cp.face_kind) == "vertex-tuck")
@@ -102,7 +103,7 @@ class _Base:
         order = np.argsort(element, kind="stable")  # each vertex's faces in order
         vertices, starts = np.unique(element[order], return_index=True)
         tuck = {v: part.tolist() for v, part in zip(vertices.tolist(), np.split(faces[order], starts[1:]))}
-        corners, _, shared_corner = _tuck_corners(cp)
+        corners, _, shared_corner = _tuck_corners(cp) if tucks is None else tucks
         shared = np.zeros(len(cp.vertices), dtype=bool)
         shared[corners[shared_corner]] = True
         return _Base(keys[by_key], by_key, tuck, shared)
@@ -528,14 +529,15 @@ def sink_folds(cp: CreasePattern, mesh: PolyMesh) -> tuple[CreasePattern, dict]:
     # that cannot be sunk so (too many planes) or show more, with each of SINK_TOPS
     tops = [{i: min(max(SINK_TOPS[0] * h, cone[i]), MAX_TOP * h) for i, h in deep}]
     tops += [{i: share * h for i, h in deep} for share in SINK_TOPS]
-    base = _Base.of(cp)
+    base = _Base.of(cp, tucks)
     for top in tops:
         cp, base, now = _sink_all(cp, base, [(i, h, top[i]) for i, h in deep if i not in sunk], origin, axis,
                                   before, outside)
         sunk |= now
+    fc = face_corners(cp.faces)
     if sunk:  # every crease's angle and assignment from the folded form (the sinks turned some over)
-        cp = with_fold_angles(cp, np.asarray(cp.folded, dtype=np.float64), mesh, hidden=False)
-    tucks = _tuck_corners(cp)
+        cp = with_fold_angles(cp, np.asarray(cp.folded, dtype=np.float64), mesh, hidden=False, corners=fc)
+    tucks = _tuck_corners(cp, fc)
     depth = tuck_depths(cp, cp.folded, axis, origin, corners=tucks)
     has_tuck = np.zeros(mesh.n_vertices, dtype=bool)
     has_tuck[tucks[1][tucks[1] >= 0]] = True
