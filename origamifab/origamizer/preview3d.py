@@ -10,7 +10,8 @@ exactly hides every tuck (verified), so there only the surface's faces that face
 drawn (hidden_tucks): a depth sort of big surface faces against the small tuck faces just
 behind them would draw some tucks over the surface. Seams (the surface faces'
 sides, i.e. the mesh edges) are drawn as dark lines with the faces. Right: the crease pattern,
-mountains red, valleys blue, boundary black, flat edges light grey. Matplotlib's Agg backend.
+mountains red, valleys blue, boundary black, flat edges light grey (one NaN-broken line per
+assignment). Matplotlib's Agg backend.
 """
 
 from __future__ import annotations
@@ -95,7 +96,7 @@ def render_preview(cp: CreasePattern, path: str | os.PathLike[str], title: str =
     import matplotlib
 
     matplotlib.use("Agg")
-    from matplotlib.collections import LineCollection, PolyCollection
+    from matplotlib.collections import PolyCollection
     from matplotlib.figure import Figure
 
     from ..fileio import atomic_open
@@ -117,8 +118,12 @@ def render_preview(cp: CreasePattern, path: str | os.PathLike[str], title: str =
     order = {"F": 0, "B": 1, "V": 2, "M": 3}
     for a in sorted(set(cp.assignment), key=lambda a: order.get(a, 0)):
         idx = cp.edges_with(a)
-        ax2.add_collection(LineCollection(cp.vertices[cp.edges[idx]], colors=EDGE_COLOURS.get(a, "#ff00ff"),
-                                          linewidths=0.4 if a == "F" else 0.6, label=f"{a} ({len(idx)})"))
+        # one polyline broken by NaNs per assignment: Agg draws it as one path (the bunny's exact
+        # pattern, 180k creases: 1.4 -> 0.3 s, where a LineCollection draws a path per crease)
+        segments = cp.vertices[cp.edges[idx]]
+        xy = np.concatenate([segments, np.full((len(idx), 1, 2), np.nan)], axis=1).reshape(-1, 2)
+        ax2.plot(xy[:, 0], xy[:, 1], color=EDGE_COLOURS.get(a, "#ff00ff"), linewidth=0.4 if a == "F" else 0.6,
+                 label=f"{a} ({len(idx)})")
     xmin, ymin, xmax, ymax = cp.bounds()
     ax2.set_xlim(xmin, xmax)
     ax2.set_ylim(ymin, ymax)
