@@ -1,8 +1,10 @@
-"""Benchmark of the folded form (issue 4): per example, the full design time, the exact folded form
+"""Benchmark of the folded form (issue 4): per example, the layout's design time, the exact folded form
 (crimp creases + fold_exact: time, and whether it folds or where it refuses), the sink folds (time,
 tucks sunk, condition (12)'s smallest slack and failures), whether the tucks are then hidden
 (check_hidden: "no" with the failed check in the note), the folded-form checks and the preview
-render time. "isometry" is the worst relative length error of the folded form the pattern keeps
+render time (every face drawn), and "full s": the whole of design --fold exact once more, as the command
+runs it (the stages before are run one by one with the garbage collector paused, as design pauses
+it). "isometry" is the worst relative length error of the folded form the pattern keeps
 (crease's approximate one where fold_exact refuses). Target: the bunny's design including the
 folded form within 1.5 s (thirteenth session, on a 2-core machine whose speed varies 2 x by the
 hour: 17.8 to 27 s, where the twelfth session's code took 23 to 33 s back to back; about 3 s of
@@ -72,6 +74,8 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
 def main(names: list[str], keep_going: bool = False) -> None:
+    import gc
+
     from origamifab.errors import DesignError
     from origamifab.mesh.load import load_mesh
     from origamifab.origamizer.design import design
@@ -83,15 +87,16 @@ def main(names: list[str], keep_going: bool = False) -> None:
 
     print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs")
     print(f"{'mesh':<13}{'faces':>6}{'cp verts':>9}{'design s':>9}{'fold s':>8}  {'exact':<6}"
-          f"{'isometry':>9}{'sink s':>7}{'sunk':>5}{'(12) slack':>13}{'preview s':>10}  note")
+          f"{'isometry':>9}{'sink s':>7}{'sunk':>5}{'(12) slack':>13}{'preview s':>10}{'full s':>8}  note")
     for name in names:
         mesh = load_mesh(EXAMPLES / f"{name}.obj")
+        gc.disable()  # as design does for all of it (its stages are called one by one here)
         t0 = time.perf_counter()
         try:
             cp, _ = design(mesh, split_10=True, split_11=True)  # the layout design --fold exact folds
         except DesignError as exc:
             print(f"{name:<13}{mesh.n_faces:>6}{'-':>9}{time.perf_counter() - t0:>9.2f}{'-':>8}  {'-':<6}"
-                  f"{'-':>9}{'-':>7}{'-':>5}{'-':>13}{'-':>10}  design fails: {str(exc)[:70]}")
+                  f"{'-':>9}{'-':>7}{'-':>5}{'-':>13}{'-':>10}{'-':>8}  design fails: {str(exc)[:70]}")
             continue
         t_design = time.perf_counter() - t0
         t1 = time.perf_counter()
@@ -112,11 +117,17 @@ def main(names: list[str], keep_going: bool = False) -> None:
             except DesignError as exc:
                 exact, note = "no", str(exc)[:170]
         iso = verify_folded(cp, mesh).check("isometry").worst
+        gc.enable()
         with tempfile.TemporaryDirectory() as tmp:
             t_prev = render_preview(cp, Path(tmp) / "p.png")
+        full = "-"
+        if exact == "yes":  # the whole of design --fold exact, as the command runs it (warm: after the above)
+            t3 = time.perf_counter()
+            design(mesh, fold="exact")
+            full = f"{time.perf_counter() - t3:.2f}"
         print(f"{name:<13}{mesh.n_faces:>6}{len(cp.vertices):>9}{t_design:>9.2f}{t_fold:>8.2f}  {exact:<6}"
-              f"{iso:>9.2g}{sink[0]:>7}{sink[1]:>5}{sink[2]:>13}{t_prev:>10.2f}  {note}")
-    print("target: bunny design + folded form <= 1.5 s; preview of 374 triangles: a few seconds at most")
+              f"{iso:>9.2g}{sink[0]:>7}{sink[1]:>5}{sink[2]:>13}{t_prev:>10.2f}{full:>8}  {note}")
+    print("target: bunny design + folded form (full s) <= 1.5 s; preview of 374 triangles: a few seconds at most")
     print("(12) slack: d'(i) - d_vert(i) in mean edge lengths after the sinks, smallest / how many vertices fail")
 
 
