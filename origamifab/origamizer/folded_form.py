@@ -87,8 +87,9 @@ and checks the result.
 
 What works and what does not (measured, tests/bench/bench_folded.py): every example folds
 exactly with its tucks hidden: the cube, octahedron, saddle, bump (0.1-0.4 s), torus (~0.5 s: its
-layout split for (11) has 1400 faces), the genus-2 double torus (~4 s with its crimps, then ~1.2 s
-of sinks) and the bunny (~3.4 s, then ~1 s of sinks; bench_folded, twentieth session); so do 11 of
+layout split for (11) has 1400 faces), the genus-2 double torus (~3 s with its crimps, then ~0.8 s
+of sinks) and the bunny (2-3 s with its crimps, then 0.7-1 s of sinks, by the machine's load;
+bench_folded, twenty-first session); so do 11 of
 12 random 2 x 2 height fields. The twelfth fails at a boundary tuck that is a long thin spike
 between two wide boundary fins (stretched 60%, from every start tried). An L of three cubes
 with every face split 2 x 2 folds (tests); the L of three plain cubes only in the third layout

@@ -55,6 +55,18 @@ alternating with the session's start (three runs each, busy): 6.2 / 6.2 / 6.4 ->
 s, within the noise. What is left of the bunny's fold is the steps themselves (two fifths of
 them in solves that fail, at a first attempt's level or in the fallbacks of its four tucks that
 need them), and the layout's, crimps' and sinks' serial Python.
+Twenty-first: the serial Python around the solves (Fins and face_planes by array operations, the
+pattern's face_corners made once for all of fold_exact's steps, flat_classes by face width,
+TuckTriangles' near triangles per mesh vertex, the assignments as one array, the sinks' tuck
+corners once), every example's .fold the same bytes; the bunny's design(fold="exact") alternating
+with the session's start (three runs each, three rounds, a quiet hour): 4.29 / 4.10 / 4.13,
+4.01 / 3.91 / 4.11, 4.33 / 4.30 / 4.37 -> 3.75 / 3.81 / 3.94, 3.78 / 3.91 / 4.05, 3.75 / 3.88 /
+4.14 s (layout 0.8, crimps 0.3, fold 1.8-1.9, sinks 0.7, hidden check 0.12); the command 6.9 /
+7.2 / 6.9 -> 6.3 / 7.0 / 6.1 s at a busy one. The fold is now about 0.75 s of serial Python and
+2.1 s of compiled solver steps on two cores (its CPU 2.8 s against 1.85 s of wall): two workers
+beat three or four. "full s" (added here) times the whole command's work in-process. The
+preview draws the crease pattern as one path per assignment (the bunny's 2.8 -> 1.5 s with
+every face drawn).
 
 Run: /tmp/venv/bin/python tests/bench/bench_folded.py [--keep-going] [mesh names...]   (not collected
 by CI). A fold that fails stops at its first failing tuck, as the command does; with --keep-going it
