@@ -963,7 +963,8 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
     return with_fold_angles(cp, out, mesh, hidden, fc)
 
 
-def flat_crimp_signs(cp: CreasePattern, assignment: list[str], flat: np.ndarray) -> list[str]:
+def flat_crimp_signs(cp: CreasePattern, assignment: list[str] | np.ndarray,
+                     flat: np.ndarray) -> list[str] | np.ndarray:
     """Assignments that satisfy Maekawa's theorem (|M - V| = 2) at every vertex whose folded
     creases all fold flat, where a flat crimp had kept its designed sign: at such a vertex of
     degree 4 with all four valleys, two of them on one straight line (a Voronoi valley or a fin

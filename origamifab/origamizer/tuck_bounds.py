@@ -108,8 +108,8 @@ class TuckTriangles:
         # each mesh vertex's near triangles: those of the faces around it and next to them (the
         # faces with a corner that shares a face with it), vertex by vertex, in order
         mf = face_corners([list(f) for f in mesh.faces])
-        at = sp.csr_matrix((np.ones(len(mf.vertex)), (mf.vertex, mf.face)), shape=(mesh.n_vertices, mesh.n_faces))
-        v, f = ((at @ (at.T @ at)) > 0).tocoo().coords
+        incidence = sp.csr_matrix((np.ones(len(mf.vertex)), (mf.vertex, mf.face)), shape=(mesh.n_vertices, mesh.n_faces))
+        v, f = ((incidence @ (incidence.T @ incidence)) > 0).tocoo().coords
         order = np.lexsort((f, v))
         v, f = v[order], f[order]
         first = np.searchsorted(surface.tri_face, np.arange(mesh.n_faces + 1))  # each face's triangles
@@ -157,12 +157,12 @@ class TuckTriangles:
         At = A[test]
         ta, mb = overlapping_boxes(At.min(axis=1), At.max(axis=1), B.min(axis=1), B.max(axis=1), tol)
         ta = test[ta]
-        ends = self.ends[ta]
         near = np.zeros(len(ta), dtype=bool)
-        for v in ends.T:  # near either end of the molecule
-            keys = v * self.n_mesh + mb
-            at = np.minimum(np.searchsorted(self.near, keys), max(len(self.near) - 1, 0))
-            near |= (v >= 0) & (self.near[at] == keys) if len(self.near) else False
+        if len(self.near):
+            for v in self.ends[ta].T:  # near either end of the molecule
+                keys = v * self.n_mesh + mb
+                at = np.minimum(np.searchsorted(self.near, keys), len(self.near) - 1)
+                near |= (v >= 0) & (self.near[at] == keys)
         k = np.flatnonzero(near)
         k = k[crossing_pairs(A, B, tol, ta[k], mb[k])]
         return ta[k], mb[k]
