@@ -56,9 +56,18 @@ def distinct_corners(corners: np.ndarray, tol: float) -> np.ndarray:
     return np.array(out, dtype=np.float64).reshape(-1, 2)
 
 
-def _angle_at(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
-    u, v = a - p, b - p
-    return math.atan2(abs(u[0] * v[1] - u[1] * v[0]), float(u @ v))
+def _widest(pts: np.ndarray, candidates: list[int], a: np.ndarray, b: np.ndarray) -> int:
+    """The first of `candidates` (corners p) that sees a b under the largest angle, atan2(|u x v|,
+    u . v) with u = a - p, v = b - p: for all at once (the dot products as a stack of 1 x 2 by
+    2 x 1 products, the sums np.dot makes, bit for bit), a single candidate without it."""
+    if len(candidates) == 1:
+        return candidates[0]
+    P = pts[candidates]
+    U, V = a - P, b - P
+    cross = np.abs(U[:, 0] * V[:, 1] - U[:, 1] * V[:, 0]).tolist()
+    dot = (U[:, None, :] @ V[:, :, None])[:, 0, 0].tolist()
+    angles = [math.atan2(c, d) for c, d in zip(cross, dot)]
+    return candidates[angles.index(max(angles))]
 
 
 MANY_CORNERS = 8  # delaunay_polygon tests longer chains of corners in array operations (_fitting)
@@ -116,11 +125,13 @@ def delaunay_polygon(pts: np.ndarray) -> list[tuple[int, int, int]]:
             return not any(_cross(qi, qm, pl[c]) > 0 and _cross(qm, qj, pl[c]) > 0 and _cross(qj, qi, pl[c]) > 0
                            for c in chain if c != m)
 
-        if len(chain) > MANY_CORNERS:
+        if len(chain) == 1:
+            candidates = [i + 1]  # fitting or not, the only one
+        elif len(chain) > MANY_CORNERS:
             candidates = [i + 1 + int(n) for n in np.flatnonzero(_fitting(pts[i + 1:j], qi, qj))] or list(chain)
         else:
             candidates = [m for m in chain if fits(m)] or list(chain)
-        m = max(candidates, key=lambda c: _angle_at(pts[c], pi, pj))
+        m = _widest(pts, candidates, pi, pj)
         tris.append((i % k, m, j % k))
         stack.append((i, m))
         stack.append((m, j))
