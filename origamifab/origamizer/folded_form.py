@@ -64,7 +64,8 @@ Method, from the crease pattern and the mesh only:
   far as it stays behind both; the turns that keep the fins behind the fans at their ends tried
   first), the tucks at the fins' other ends solved again (the bunny's vertex 29: a point of a
   thin split fin's end in front of a face; fewer turns for a tuck of many points, each turn
-  solving it again: FIN_CHOICE_POINTS); then fold_exact
+  solving it again: FIN_CHOICE_POINTS); the boundary turns and these start the tuck from the form
+  it failed in (from crease's form where its lengths alone stalled); then fold_exact
   stops with a DesignError
   naming that vertex tuck (keep_going: after trying all, with how many failed).
 - Sides shorter than NEAR_REL of the pattern (the valley between the two Voronoi vertices of
@@ -588,10 +589,10 @@ def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], eqs: 
                  tol: float, max_iter: int, umbrellas: _Umbrella, start: np.ndarray, fins: Fins,
                  choices: list[dict[tuple[int, int], float]]) -> np.ndarray | None:
     """The folded form with the fins next to a vertex tuck that failed turned by the first of
-    `choices` ({fin key: angle}, see Fins.positions) with which the tuck folds and so do the
-    other tucks those fins touch (from where they are, then from the umbrella; each solved in at
-    most TURN_ITER steps), the choices that keep the fins clear of the surface at their ends
-    first (Fins.positions' unclear); None where no choice does."""
+    `choices` ({fin key: angle}, see Fins.positions) with which the tuck (from its positions in
+    `start`) folds and so do the other tucks those fins touch (from where they are, then from the
+    umbrella; each solved in at most TURN_ITER steps), the choices that keep the fins clear of
+    the surface at their ends first (Fins.positions' unclear); None where no choice does."""
     def placed():  # (turns, fin positions), the clear choices first
         later = []
         for turns in choices:
@@ -608,7 +609,7 @@ def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], eqs: 
         turns, turned = choice
         moved = {c: pos for c, pos in turned.items() if fins.edge_of.get(c) in turns}
         Z = Y.copy()
-        Z[part] = start[part]  # the tuck from crease's form again, not from where it failed
+        Z[part] = start[part]  # the tuck from `start`, the turned fins where they are turned to
         for c, pos in moved.items():
             Z[c] = pos
         Z, worst, front = _solve_part(Z, part, eqs, behind, saddle, surface, tol, min(max_iter, TURN_ITER))
@@ -870,10 +871,15 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
             if Y2 is not None:
                 Y = Y2
                 continue
+            # the fin turns start the tuck from its failed form (only the turned fins' neighbours
+            # move much: the bunny's fold 51k -> 46k steps, hull20's refusal 198k -> 122k), or
+            # where its lengths alone stalled, from crease's form again (from a stalled form
+            # they stall again, and for longer)
+            turn_from = Xc if first.stalled else Y
             edges = _fins_of(part, eqs, boundary_fin)
             if edges:
                 # on the disk's boundary: turn the fins on the boundary edges and cut edges around it
-                Y2 = _turned_fins(Y, part, parts, eqs, behind, saddle, surface, tol, max_iter, umbrellas, Xc,
+                Y2 = _turned_fins(Y, part, parts, eqs, behind, saddle, surface, tol, max_iter, umbrellas, turn_from,
                                   fins, [dict.fromkeys(edges, turn) for turn in BOUNDARY_TURNS])
                 if Y2 is not None:
                     Y = Y2
@@ -890,7 +896,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
             # ends and cones held as in the first attempt
             for level, held in [(2, levels[2]), (0, behind)]:
                 Y2 = _turned_fins(Y, part, parts, eqs, held, saddle, surface, tol, max_iter, umbrellas,
-                                  Xc, fins, _fin_choices(_fins_of(part, eqs, fin_key), len(part)))
+                                  turn_from, fins, _fin_choices(_fins_of(part, eqs, fin_key), len(part)))
                 if Y2 is not None:
                     kept[part] = level
                     break
