@@ -66,7 +66,9 @@ with the session's start (three runs each, three rounds, a quiet hour): 4.29 / 4
 2.1 s of compiled solver steps on two cores (its CPU 2.8 s against 1.85 s of wall): two workers
 beat three or four. "full s" (added here) times the whole command's work in-process. The
 preview draws the crease pattern as one path per assignment (the bunny's 2.8 -> 1.5 s with
-every face drawn).
+every face drawn). Last, the fin turns start the tuck from the form it failed in (not from
+crease's form again, except where its lengths stalled): the bunny's solver steps 51k -> 46k, the
+20 meshes' 0.70M -> 0.60M (hull20's refusal 198k -> 122k); the bunny's .fold changes there.
 
 Run: /tmp/venv/bin/python tests/bench/bench_folded.py [--keep-going] [mesh names...]   (not collected
 by CI). A fold that fails stops at its first failing tuck, as the command does; with --keep-going it
