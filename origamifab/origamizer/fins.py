@@ -13,6 +13,7 @@ import numpy as np
 
 from ..mesh.polymesh import PolyMesh
 from ..pattern.crease_pattern import CreasePattern, FaceCorners, face_corners
+from .rowwise import row_dots, row_lengths
 from .tuck_bounds import ScaledSurface, clear_fans, edge_faces
 
 
@@ -40,15 +41,9 @@ def _turned_within(inward: np.ndarray, under: np.ndarray, turn: float, planes: n
     return direction(low) if clear(low) else inward
 
 
-def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise dot products, each as np.dot of the two rows computes it (a stack of 1 x n by n x 1
-    products: bit for bit the same sums)."""
-    return (a[:, None, :] @ b[:, :, None])[:, 0, 0]
-
-
 def _unit(v: np.ndarray) -> np.ndarray:
     """Each row divided by its length (np.linalg.norm's, bit for bit)."""
-    return v / np.sqrt(_dot(v, v))[:, None]
+    return v / row_lengths(v)[:, None]
 
 
 class Fins:
@@ -106,8 +101,8 @@ class Fins:
                            for k, d in zip(below, diagonal.tolist())]).reshape(-1, 3)
         A = X[corner_cls[hinge]]
         e = _unit(X[next_cls[hinge]] - A)
-        inward = inward - _dot(inward, e)[:, None] * e
-        keep = np.sqrt(_dot(inward, inward)) >= 1e-12
+        inward = inward - row_dots(inward, e)[:, None] * e
+        keep = row_lengths(inward) >= 1e-12
         face, hinge, side, A, e, diagonal = face[keep], hinge[keep], side[keep], A[keep], e[keep], diagonal[keep]
         inward = _unit(inward[keep])
         a, el = fc.vertex[hinge], element[face]
@@ -132,7 +127,7 @@ class Fins:
         own = [on_edge[k][0] if len(on_edge[k]) == 1 else face_of_side.get(s, on_edge[k][0])
                for k, s in zip(el[fin].tolist(), map(tuple, side[fin].tolist()))]
         under = np.array([centres[o] for o in own]).reshape(-1, 3) - A[fin]
-        under = _unit(under - _dot(under, e[fin])[:, None] * e[fin])
+        under = _unit(under - row_dots(under, e[fin])[:, None] * e[fin])
         for j, k in enumerate(fin.tolist()):
             key = (int(el[k]), int(own[j]))
             faces_of.setdefault(key, []).append((A[k], e[k], inward[k], under[j], (classes[k], alongs[k], offs[k])))

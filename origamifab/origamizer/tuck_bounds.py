@@ -20,6 +20,7 @@ from ..mesh.topology import Topology
 from ..pattern.crease_pattern import CreasePattern, FaceCorners, face_corners
 from ..pattern.verify_folded import KnownWindings, crossing_pairs, fan_triangles, overlapping_boxes, surface_corners
 from .lm_solver import HalfSpaces
+from .rowwise import row_lengths
 from .tuck_proxy import joint_axes
 
 
@@ -35,7 +36,7 @@ def face_planes(mesh: PolyMesh, scale: float) -> tuple[np.ndarray, np.ndarray]:
         mine = np.flatnonzero(sizes == k)
         P = V[np.array([mesh.faces[f] for f in mine.tolist()], dtype=np.int64)]  # (faces, k, 3)
         n = np.cross(P[:, 1:-1] - P[:, :1], P[:, 2:] - P[:, :1]).sum(axis=1)  # area vector of each fan
-        length = np.sqrt((n[:, None, :] @ n[:, :, None])[:, 0, 0])  # np.linalg.norm's, bit for bit
+        length = row_lengths(n)  # np.linalg.norm's, bit for bit
         normals[mine] = n / np.where(length > 0, length, 1.0)[:, None]
         centroids[mine] = P.mean(axis=1)
     return normals, np.einsum("ij,ij->i", normals, centroids)
@@ -107,7 +108,7 @@ class TuckTriangles:
         n_mesh = len(surface.tris)
         # each mesh vertex's near triangles: those of the faces around it and next to them (the
         # faces with a corner that shares a face with it), vertex by vertex, in order
-        mf = face_corners([list(f) for f in mesh.faces])
+        mf = face_corners(mesh.faces)
         incidence = sp.csr_matrix((np.ones(len(mf.vertex)), (mf.vertex, mf.face)), shape=(mesh.n_vertices, mesh.n_faces))
         v, f = ((incidence @ (incidence.T @ incidence)) > 0).tocoo().coords
         order = np.lexsort((f, v))

@@ -25,6 +25,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .rowwise import row_dots
+
 # a snap beyond the corner tolerance moves a Voronoi vertex by at most this times its radius: the
 # cube's nearly right angles (off by up to 1.5e-6, the layout's precision) still snap, and its
 # folded form still meets 1e-6 (measured); the genus-2 slab's ladders (1e-4) no longer do
@@ -58,14 +60,14 @@ def distinct_corners(corners: np.ndarray, tol: float) -> np.ndarray:
 
 def _widest(pts: np.ndarray, candidates: list[int], a: np.ndarray, b: np.ndarray) -> int:
     """The first of `candidates` (corners p) that sees a b under the largest angle, atan2(|u x v|,
-    u . v) with u = a - p, v = b - p: for all at once (the dot products as a stack of 1 x 2 by
-    2 x 1 products, the sums np.dot makes, bit for bit), a single candidate without it."""
+    u . v) with u = a - p, v = b - p: for all at once (row_dots: the sums np.dot makes, bit for
+    bit), a single candidate without it."""
     if len(candidates) == 1:
         return candidates[0]
     P = pts[candidates]
     U, V = a - P, b - P
     cross = np.abs(U[:, 0] * V[:, 1] - U[:, 1] * V[:, 0]).tolist()
-    dot = (U[:, None, :] @ V[:, :, None])[:, 0, 0].tolist()
+    dot = row_dots(U, V).tolist()
     angles = [math.atan2(c, d) for c, d in zip(cross, dot)]
     return candidates[angles.index(max(angles))]
 
