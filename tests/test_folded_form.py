@@ -553,7 +553,8 @@ def test_a_tuck_that_levenberg_marquardt_folds_flat_folds_from_a_restart(monkeyp
     with the fins' turns, which do not help here) it is refused, naming that vertex. With the
     defaults (MAX_ITER steps, the restarts) it folds. (Whether Levenberg-Marquardt alone crawls
     out of that minimum within MAX_ITER steps is chance: it did until add_crimps' points moved by
-    1e-14 mm.)"""
+    1e-14 mm; the field before this one folded without restarts once add_crimps left out the
+    wedges under MIN_WEDGE.)"""
     from _solver_meshes import height_grid
 
     from origamifab.mesh.cut import cut
@@ -562,7 +563,7 @@ def test_a_tuck_that_levenberg_marquardt_folds_flat_folds_from_a_restart(monkeyp
     from origamifab.origamizer.crimp import add_crimps
     from origamifab.origamizer.solve import solve
 
-    h = [0.512909, 0.561511, -0.582352, 0.436368, 0.577434, 0.548652, -0.421483, 0.567155, 0.467923]
+    h = [-0.283444, 0.383858, 0.432607, -0.45259, 0.370531, 0.368747, 0.088413, -0.125354, 0.086796]
     mesh = height_grid(2, 2, z=lambda x, y: h[int(x) * 3 + int(y)], name="heights")
     crimped = add_crimps(crease(solve(cut(mesh))))
     result = verify_folded(fold_exact(crimped, mesh, max_iter=3000), mesh)
@@ -645,13 +646,16 @@ def test_a_refined_genus_2_slab_has_an_exact_folded_form():
     crease keeps their two Voronoi vertices and the short valley between (merged, the mountains
     could not all keep their lengths: the isometry failed at 3.3e-4), and fold_exact solves the
     pattern with those valleys closed first, then sets them apart (from crease's form, the tuck
-    at vertex 0 stalled stretched 10x). The folded form is isometric within 1e-6 with every
+    at vertex 0 stalled stretched 10x), with the crimps of CRIMP_TRIES in turn as design does
+    (with two creases a flap, its tuck at vertex 110 stays stretched on some machines: the
+    solver's path depends on the last bits of OpenBLAS's products, whose kernels differ between
+    CPUs: it folds with OPENBLAS_CORETYPE=SkylakeX, not with Haswell; with three, it folds). The folded form is isometric within 1e-6 with every
     surface face on the mesh. Its tucks are not all hidden yet (tucks at the holes' rims cross
     the hole walls, and the sinks leave some), so hidden=False, as design runs it."""
     from _meshes import voxels
 
     from origamifab.origamizer.crimp import add_crimps
-    from origamifab.origamizer.design import design
+    from origamifab.origamizer.design import CRIMP_TRIES, design
     from origamifab.mesh.topology import Topology
     from origamifab.pattern.verify_folded import check_isometry, check_surface
 
@@ -660,7 +664,13 @@ def test_a_refined_genus_2_slab_has_an_exact_folded_form():
                   name="slab")
     assert mesh.n_faces == 200 and Topology(mesh).euler == -2  # genus 2
     cp, _ = design(mesh, split_10=True, split_11=True)
-    folded = fold_exact(add_crimps(cp), mesh, hidden=False)
+    for k, fractions in enumerate(CRIMP_TRIES):  # as design folds it
+        try:
+            folded = fold_exact(add_crimps(cp, fractions), mesh, hidden=False)
+            break
+        except DesignError:
+            if k == len(CRIMP_TRIES) - 1:
+                raise
     assert check_isometry(folded, folded.folded, rel_tol=1e-6).ok
     assert check_surface(folded, folded.folded, mesh, 1e-9 * float(np.ptp(folded.folded, axis=0).max())).ok
 

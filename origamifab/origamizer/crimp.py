@@ -12,7 +12,11 @@ mirror creases meet XY at the same points): folding the wedge A P1 P2 under turn
 flap about A by up to twice the wedge's angle, which reduces the tuck angle but cannot increase
 it — exactly the freedom condition (10) asks for. The creases split the flap's angle at A at
 `fractions` of it (by angle, not by length: a long narrow fin still gets a wide wedge at its
-end); how far each wedge folds (from not at all to flat) is the folded form's choice, so the
+end), except where a crease would meet its valley nearer an end of it or another crease than
+MIN_WEDGE of the flap's longer side: a sliver of a flap (a short valley far from its corner) gets
+fewer creases or none. Such a wedge turns the flap by a degree at most, too little to matter and
+too small to fold by hand, while its short pieces of valley, stiff in the folded form's
+equations, slowed their solver more than anything else (MIN_WEDGE's note); how far each wedge folds (from not at all to flat) is the folded form's choice, so the
 crease assignment is left to it ("U" until then). Two creases a flap (FRACTIONS) by default;
 where those leave a tuck no exact form, design tries three (FINE_FRACTIONS): each wedge turns
 the flap less, but the flap bends in more places (the apex of a sharp cone, where the tuck must
@@ -34,6 +38,19 @@ FRACTIONS = (1.0 / 3.0, 2.0 / 3.0)  # where the crimp creases split the flap's a
 FINE_FRACTIONS = (0.25, 0.5, 0.75)
 END_GAP = 0.02  # no crimp crease meets its valley nearer an end than this fraction of it
 SAME_REL = 1e-6  # two points on a valley closer than this (x the sheet's size) are one point
+# A flap's crimp crease meets its valley at least this far (x the flap's longer side from its
+# corner: about the wedge's angle at the corner, in radians) from an end of the valley and from
+# the flap's other creases; a point nearer another is that point, one nearer an end is left out.
+# Twenty-second session: a Voronoi valley across a sliver of a flap can be 0.1% of the tuck's
+# median side, and its crimp points cut it into pieces as short; the relative residual of such
+# a piece weighs 1e6 times a side's, so the solver's damping, scaled by the mean of J^T J's
+# diagonal, held back the soft directions of the rest of the group: its solves converged
+# linearly, ~5% a step (the bunny's groups with a side under 1% of their median took 190 to 900
+# steps a solve, those without, 18 to 60). At 0.01, over the 20 meshes of bench_lm_census,
+# 0.58M -> 0.42M solver steps, every mesh's the same or fewer (the torus's 27k -> 7.6k, the
+# 642-face icosphere's 90k -> 48k, the bunny's 44k -> 34k) with the same outcomes; at 0.03 the
+# 2 x 2 split box no longer folds, at 0.1 the bunny does not.
+MIN_WEDGE = 0.01
 
 
 def _flat_valleys(cp: CreasePattern) -> dict[tuple[int, int], int]:
@@ -91,7 +108,8 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
     """The pattern with crimp creases in every tuck flap hinged at a mesh vertex (see the module
     docstring): a tuck face with one corner A that goes to a mesh vertex and a flat valley XY
     across from it (the longest, if several) is split by creases from A to points of XY that
-    divide the angle X A Y at `fractions`; a fin
+    divide the angle X A Y at `fractions` (none within MIN_WEDGE of the flap's longer side of
+    an end of XY or of another); a fin
     (an edge-tuck face with a side A B on a mesh edge and a flat valley side C D) gets creases
     from A and from B to points of CD, A's on the half of CD nearer A, B's on the other half.
     The points on a valley are shared with the mirror face across it."""
@@ -110,9 +128,10 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
     split_points: dict[tuple[int, int], dict[float, int]] = {}  # valley (a < b) -> {t from a: point}
     rooms: dict[tuple[int, int], float] = {}  # valley (a < b) -> SAME_REL of the sheet as a fraction of it
 
-    def point_on(x: int, y: int, t: float) -> int:
+    def point_on(x: int, y: int, t: float, least: float = 0.0) -> int | None:
         """The point at fraction t from x to y on the valley xy (made once, shared), kept
-        END_GAP away from the ends."""
+        END_GAP away from the ends; where `least` (a length) is given, None if nearer an end
+        than that, and a point of the valley nearer than that instead of a new one."""
         t = min(max(t, END_GAP), 1.0 - END_GAP)
         a, b, u = (x, y, t) if x < y else (y, x, 1.0 - t)
         made = split_points.get((a, b))
@@ -122,6 +141,11 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
         # the mirror face's point, found again (or one within SAME_REL of the sheet: crease snapped
         # the mirror corners by up to that much)
         room = rooms[a, b]
+        if least > 0.0:
+            length = math.dist(V[a], V[b])
+            if min(u, 1.0 - u) * length < least:
+                return None
+            room = max(room, least / length)
         for k, point in made.items():
             if abs(k - u) < room:
                 return point
@@ -166,11 +190,14 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
                 if sides:
                     m = max(sides, key=lambda m: math.dist(V[ring[m]], V[ring[m + 1]]))
                     a, x, y = ring[0], ring[m], ring[m + 1]
-                    chain = list(dict.fromkeys([x, *(point_on(x, y, at_angle(a, x, y, t)) for t in fractions), y]))
-                    parts = [[a, *ring[1:m], chain[0], chain[1]]]
-                    parts += [[a, chain[q], chain[q + 1]] for q in range(1, len(chain) - 2)]
-                    parts += [[a, chain[-2], chain[-1], *ring[m + 2:]]]
-                    chords += [(a, p) for p in chain[1:-1]]
+                    least = MIN_WEDGE * max(math.dist(V[a], V[x]), math.dist(V[a], V[y]))
+                    points = (point_on(x, y, at_angle(a, x, y, t), least) for t in fractions)
+                    chain = list(dict.fromkeys([x, *(p for p in points if p is not None), y]))
+                    if len(chain) > 2:
+                        parts = [[a, *ring[1:m], chain[0], chain[1]]]
+                        parts += [[a, chain[q], chain[q + 1]] for q in range(1, len(chain) - 2)]
+                        parts += [[a, chain[-2], chain[-1], *ring[m + 2:]]]
+                        chords += [(a, p) for p in chain[1:-1]]
             elif n == 4 and cp.face_kind[f] == "edge-tuck" and len(hinged) == 2:
                 k = next((k for k in hinged if (k + 1) % 4 in hinged), None)
                 if k is not None:
