@@ -69,6 +69,19 @@ preview draws the crease pattern as one path per assignment (the bunny's 2.8 -> 
 every face drawn). Last, the fin turns start the tuck from the form it failed in (not from
 crease's form again, except where its lengths stalled): the bunny's solver steps 51k -> 46k, the
 20 meshes' 0.70M -> 0.60M (hull20's refusal 198k -> 122k); the bunny's .fold changes there.
+Twenty-second (two sessions, the first cut off): the crimps leave out wedges narrower than
+crimp.MIN_WEDGE (their short pieces of valley had slowed the solver most: bench_lm_census's
+note): the 20 meshes' solver steps 0.58M -> 0.42M, the bunny's 44k -> 34k, its pattern 61155
+-> 60043 vertices, the same outcomes; the bunny's .fold changes. On the first session's machine
+(OpenBLAS's SkylakeX kernels) the bunny's fold 2.3-2.5 -> 1.9-2.3 s and full 4.1-5.0 -> 3.6-3.9
+s; the second's (a noisier one, Haswell kernels), alternating with the session's start, three
+runs each: fold 3.35 / 3.30 / 2.92 -> 2.55 / 3.21 / 2.90 s, full 4.61 / 5.69 / 5.16 -> 5.74 /
+4.92 / 4.69 s (design() alone 4.2-5.6 s either way: the noise is larger than the change). The
+bunny's design there: layout about 0.8 s, crimps 0.4, fold 2.1 (its CPU 3.0 s: 1.7 s of it
+the compiled steps, 1.3 s Python), sinks 0.8-1.1, hidden check 0.2. Tried and left out: the
+lengths' errors weighed over max(d, 0.3 x the median) (bench_lm_census's note), the damping's
+envelope-only copy in the kernel (no faster), a smaller first damping for the polish (3.3k ->
+2.4k of the bunny's steps, within the noise).
 
 Run: /tmp/venv/bin/python tests/bench/bench_folded.py [--keep-going] [mesh names...]   (not collected
 by CI). A fold that fails stops at its first failing tuck, as the command does; with --keep-going it

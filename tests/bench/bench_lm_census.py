@@ -18,7 +18,21 @@ no mesh more), failing solves with half-spaces 96k steps; the same meshes fold. 
 lengths alone 8.8k steps (median 24 a solve), with half-spaces 17.6k (about 80 a group: a slow
 start near 1e-2, the gain ratio rho near 0.5, then quadratic convergence); replays of its
 solves with the damping carried over from the lengths-alone solve, or START_TOL from 1e-3 to
-3e-1, took as many steps or more.
+3e-1, took as many steps or more. Twenty-second session: the slow solves were those with very
+short bars (pieces of crimp chains on sliver flaps, down to 0.4% of the group's median side):
+their relative residuals make J^T J's mean diagonal huge, so the damping scaled by it starves the
+soft directions (an SVD of a stalled solve: 81% of |r|^2 in directions whose squared singular
+values are under 1e-4 of the mean); the bunny's solves with a side under 1% of their median took
+190 to 900 steps, the others 18 to 60. crimp.MIN_WEDGE leaves those crimps out: 0.58M -> 0.42M
+steps, no mesh more, the same outcomes (the same 0.42M with OpenBLAS's Haswell kernels as with
+SkylakeX's, though the meshes' counts differ a little). Weighting each length's error over
+max(d, 0.3 x the group's median d) instead, in the kernel, halved the steps of most meshes'
+solves (ico3 48k -> 28k, uv12 36k -> 23k) but changed which forms the solves find: the bunny's
+first layout then refused (58k steps, its second layout folding) and cone6 refused; trying
+that weighting first and the relative one where a group fails: the bunny 72k, cone6 still
+refused. Left out. The failing far starts (the bunny's 8, 6.9k steps) cannot be stopped earlier
+by their error alone: at step 300, 24 of the 3.2k solves that reach START_TOL are still above
+0.2 (one at 1.13), more than the failing ones.
 
 Run: /tmp/venv/bin/python tests/bench/bench_lm_census.py [mesh names...]   (not collected by CI;
 the bunny alone takes a few seconds, every mesh about 2 minutes; default: bunny)
