@@ -114,17 +114,24 @@ def test_a_smooth_sphere_gets_a_cut_that_lays_out():
 
 def test_a_capsule_without_a_valid_layout_in_the_default_search_gets_one_from_the_wider(tmp_path):
     """A 128-face capsule (from an .obj file, as a user brings it): the default search's 6 trials
-    and the old wider search's 12 give no valid layout; wider_trials (31 at 128 faces) does."""
+    and the old wider search's 12 give no valid layout, or only a poor one (its 3-edge slit lays
+    out at an efficiency of 5e-5, or not, with the machine's last bits); wider_trials (31 at 128
+    faces) gives one of 0.05."""
     import trimesh
 
     from origamifab.mesh.load import load_mesh
-    from origamifab.origamizer.design import WIDER_TRIALS, default_trials, design, wider_trials
+    from origamifab.origamizer.design import POOR_EFFICIENCY, WIDER_TRIALS, default_trials, design, wider_trials
 
     path = tmp_path / "capsule.obj"
     trimesh.creation.capsule(height=2.0, radius=1.0, count=[8, 8]).export(path)
     mesh = load_mesh(path)
     assert default_trials(mesh) < WIDER_TRIALS < wider_trials(mesh) == 31
-    with pytest.raises(DesignError, match="failed too"):
-        design(mesh, max_trials=WIDER_TRIALS)
+    try:
+        _, narrow = design(mesh, max_trials=WIDER_TRIALS)
+    except DesignError as exc:
+        assert "failed too" in str(exc)
+    else:
+        assert narrow["efficiency"] < POOR_EFFICIENCY
     cp, report = design(mesh)
     assert WIDER_TRIALS < len(report["cuts_tried"]) <= wider_trials(mesh)
+    assert report["efficiency"] >= POOR_EFFICIENCY

@@ -546,15 +546,17 @@ def test_a_large_tuck_tries_fewer_fin_turns(points, count):
     assert _fin_choices(fins, points) == every[:count]
 
 
-def test_a_tuck_that_levenberg_marquardt_folds_flat_folds_from_a_restart(monkeypatch):
-    """A height field whose tuck at corner vertex 2 Levenberg-Marquardt, within 3000 steps,
-    drives into a local minimum from every start it has (crimps folded fully back, stretched by
-    3%): the dogleg restarts find its exact form, which passes every check; without restarts (and
-    with the fins' turns, which do not help here) it is refused, naming that vertex. With the
-    defaults (MAX_ITER steps, the restarts) it folds. (Whether Levenberg-Marquardt alone crawls
-    out of that minimum within MAX_ITER steps is chance: it did until add_crimps' points moved by
-    1e-14 mm; the field before this one folded without restarts once add_crimps left out the
-    wedges under MIN_WEDGE.)"""
+def test_tucks_that_levenberg_marquardt_folds_flat_fold_from_restarts(monkeypatch):
+    """Where every solve from a tuck's own starts ends in a local minimum (as Levenberg-Marquardt
+    does on some height fields within 3000 steps: crimps folded fully back, stretched by 3%; which
+    ones, and whether it crawls out, changes with the CPU's last bits), the random restarts
+    (perturbed starts, the lengths by the dogleg, then the half-spaces) find the exact form, which
+    passes every check; without restarts the design is refused, naming the vertex. The traps are
+    made here: every solve of a tuck the restarts take (of at most RESTART_MAX_POINTS points: the
+    height field's eight on its boundary, not the middle's 48) reports failure outside the
+    restarts (its start kept), so each of those tucks must come from a restart."""
+    import threading
+
     from _solver_meshes import height_grid
 
     from origamifab.mesh.cut import cut
@@ -566,14 +568,31 @@ def test_a_tuck_that_levenberg_marquardt_folds_flat_folds_from_a_restart(monkeyp
     h = [-0.283444, 0.383858, 0.432607, -0.45259, 0.370531, 0.368747, 0.088413, -0.125354, 0.086796]
     mesh = height_grid(2, 2, z=lambda x, y: h[int(x) * 3 + int(y)], name="heights")
     crimped = add_crimps(crease(solve(cut(mesh))))
+    solve_part, restarted, restarting = folded_form._solve_part, folded_form._restarted, threading.local()
+    restarts: list[bool] = []
+
+    def trapped(Y, part, *args, **kwargs):
+        if getattr(restarting, "on", False) or len(part) > folded_form.RESTART_MAX_POINTS:
+            return solve_part(Y, part, *args, **kwargs)
+        return Y, np.inf, np.inf
+
+    def counted(*args, **kwargs):
+        restarting.on = True
+        try:
+            found = restarted(*args, **kwargs)
+        finally:
+            restarting.on = False
+        restarts.append(found is not None)
+        return found
+
+    monkeypatch.setattr(folded_form, "_solve_part", trapped)
+    monkeypatch.setattr(folded_form, "_restarted", counted)
     result = verify_folded(fold_exact(crimped, mesh, max_iter=3000), mesh)
     assert result.ok and result.check("isometry").worst <= 1e-6, result.summary()
+    assert len(restarts) == 8 and all(restarts)
     monkeypatch.setattr(folded_form, "RESTARTS", 0)
-    with pytest.raises(DesignError, match="vertex 2 "):
+    with pytest.raises(DesignError, match=r"mesh vertex \d+ stays stretched"):
         fold_exact(crimped, mesh, max_iter=3000)
-    monkeypatch.undo()
-    result = verify_folded(fold_exact(crimped, mesh), mesh)
-    assert result.ok and result.check("isometry").worst <= 1e-6, result.summary()
 
 
 def test_a_generated_closed_box_folds_exactly_with_its_tucks_inside(tmp_path):

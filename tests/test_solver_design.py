@@ -116,29 +116,29 @@ def test_bunny_designs_and_verifies(tmp_path):
             assert entry["min_slack"] >= -1e-9, key
 
 
-def test_a_default_search_without_a_valid_layout_searches_wider():
-    """The double torus smoothed in memory (its digits not the example's): the default search's
-    2 trials give no valid layout ((9o) fails at a boundary molecule), so design searches
-    wider_trials(mesh) and finds one; with max_trials=2 given, it keeps to them and refuses."""
+def test_a_default_search_without_a_valid_layout_searches_wider(monkeypatch):
+    """A smooth icosphere (320 faces, no vertex past cut.SHARP_THRESHOLD) with a default search
+    of one trial: its one cut is the two-edge slit between the two most curved vertices, which no
+    layout fits, so design searches wider_trials(mesh) and finds one; with max_trials=1 given, it
+    keeps to it and refuses."""
     import numpy as np
     import trimesh
 
     from origamifab.errors import DesignError
     from origamifab.mesh.polymesh import PolyMesh
-    from origamifab.origamizer.design import default_trials, design, wider_trials
+    from origamifab.origamizer import design as pipeline
     from origamifab.pattern.fold import to_fold_dict
     from origamifab.pattern.verify import verify_fold_dict
-    from test_cut import double_torus
 
-    slab = double_torus()
-    tris = [(f[0], f[k], f[k + 1]) for f in slab.faces for k in (1, 2)]
-    vertices, faces = trimesh.remesh.subdivide_loop(slab.vertices, np.array(tris), iterations=1)
-    mesh = PolyMesh(vertices, [tuple(int(v) for v in f) for f in faces], name="smooth double torus")
-    assert default_trials(mesh) == 2
-    with pytest.raises(DesignError, match="no valid layout"):
-        design(mesh, max_trials=2)
-    cp, report = design(mesh)
-    assert 2 < len(report["cuts_tried"]) <= wider_trials(mesh)
+    sphere = trimesh.creation.icosphere(2)
+    mesh = PolyMesh(np.asarray(sphere.vertices, float), [tuple(f) for f in sphere.faces.tolist()], name="ico2")
+    with pytest.raises(DesignError, match="no translation satisfies"):
+        pipeline.design(mesh, max_trials=1)
+    monkeypatch.setattr(pipeline, "default_trials", lambda mesh: 1)
+    cp, report = pipeline.design(mesh)
+    tried = report["cuts_tried"]
+    assert tried[0]["cut_edges"] == 2 and not tried[0]["valid"]
+    assert 1 < len(tried) <= pipeline.wider_trials(mesh)
     result = verify_fold_dict(to_fold_dict(cp), mesh)
     assert result.ok, result.summary()
 

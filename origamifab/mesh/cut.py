@@ -52,6 +52,18 @@ ROOT_WEIGHT = 3.0  # how strongly edge costs are raised near a user-chosen root 
 # A closed surface needs a cut of at least two edges: a slit along one edge would leave a disk
 # whose boundary is a digon, two edges between the same two vertices.
 MIN_CLOSED_CUT = 2
+# Angle defects and edge costs are rounded to this (radians; a fraction of the longest edge) before
+# they are compared: on a symmetric mesh, values equal in exact arithmetic differ in their last bits
+# with the CPU (numpy's vector maths, the BLAS), and without the rounding the cut, and with it the
+# whole design, would depend on the machine.
+TIE = 1e-12
+
+
+def rounded(values: np.ndarray, unit: float) -> np.ndarray:
+    """`values` rounded to multiples of `unit` (made a power of two, at most `unit`): values that
+    differ only by rounding noise tie, and sums of them (path lengths) are exact in any order."""
+    step = 2.0 ** math.floor(math.log2(unit)) if unit > 0 else 1.0
+    return np.round(values / step) * step
 
 
 _EDGE_TEXT = re.compile(r"(\d+)\s*(?:-|,|\s)\s*(\d+)")
@@ -144,7 +156,7 @@ def _user_edge_ids(mesh: PolyMesh, edges: Sequence[CutEdge]) -> list[int]:
 # --------------------------------------------------------------------------- geometry
 def angle_defects(topo: Topology) -> np.ndarray:
     """(V,) angle defect per vertex: 2*pi - sum of corner angles inside, pi - sum on the boundary
-    (the discrete Gauss curvature and geodesic curvature)."""
+    (the discrete Gauss curvature and geodesic curvature), rounded to TIE."""
     he = topo.he
     verts = topo.mesh.vertices
     a = verts[he.he_to] - verts[he.he_from]
@@ -153,7 +165,7 @@ def angle_defects(topo: Topology) -> np.ndarray:
     angle = np.arctan2(cross, np.einsum("ij,ij->i", a, b))
     total = np.bincount(he.he_from, weights=angle, minlength=topo.n_vertices)
     full = np.where(topo.boundary_vertex_mask, math.pi, 2 * math.pi)
-    return full - total
+    return rounded(full - total, TIE)
 
 
 class _UnionFind:
@@ -489,11 +501,11 @@ def _topology(mesh: PolyMesh) -> Topology:
 
 def _edge_costs(topo: Topology, defect: np.ndarray, root: int | None, curvature_weight: float) -> np.ndarray:
     """Cost of cutting along each edge: its length, discounted at sharp vertices (positive angle
-    defect) and raised near the root face."""
+    defect) and raised near the root face; rounded to TIE of the longest edge."""
     edges = topo.edges
     verts = topo.mesh.vertices
     length = np.linalg.norm(verts[edges[:, 1]] - verts[edges[:, 0]], axis=1)
-    length = np.maximum(length, 1e-12 * max(float(length.max()), 1e-300))
+    length = np.maximum(length, 1e-9 * max(float(length.max()), 1e-300))  # well above TIE
     sharp = np.clip(np.where(topo.boundary_vertex_mask | ~_used(topo), 0.0, defect), 0.0, None)
     scale = float(sharp.max()) if sharp.max() > 0 else 1.0
     s = sharp / scale
@@ -504,7 +516,7 @@ def _edge_costs(topo: Topology, defect: np.ndarray, root: int | None, curvature_
         edge_hops = np.where(ef >= 0, hops[np.maximum(ef, 0)], np.inf).min(axis=1)
         radius = max(float(hops.max()) / 2.0, 1.0)
         cost = cost * (1.0 + ROOT_WEIGHT * np.clip(1.0 - edge_hops / radius, 0.0, None))
-    return cost
+    return rounded(cost, TIE * float(length.max()))
 
 
 def _face_hops(topo: Topology, root: int) -> np.ndarray:

@@ -9,7 +9,7 @@ their even rotation spread leaves (solve.rotation_margin, no LP), solved in that
 pass, without holding tilted molecules), then the best valid ones are solved again holding
 them (solve.SolveOptions.hold) while trials remain; the most efficient layout that creases
 wins. A trial is one solve: the count is fixed (default_trials; wider_trials where the default
-search gives no valid layout, WIDER_TRIALS where with the exact folded form none folds), never a
+search gives no valid layout or only a poor one, WIDER_TRIALS where with the exact folded form none folds), never a
 wall-clock budget, so a mesh always gives the same pattern. The report holds the figures the
 command prints (faces, molecules, sheet, efficiency, per-step times) and every condition's slack.
 """
@@ -41,6 +41,10 @@ WIDER_TRIALS = MAX_DEFAULT_TRIALS  # trials of the wider search, where the defau
 # layout is its 18th cut
 WIDER_TRIAL_FACES = 4000
 MAX_WIDER_TRIALS = 36
+# a valid layout that covers less of the sheet than this (a 10 cm model's surface on a 1 m square)
+# sends the default search on to the wider one too (a 128-face capsule's 3-edge slit can lay out
+# at 5e-5, or not, with the machine's last bits; the wider search finds 0.05)
+POOR_EFFICIENCY = 0.01
 COARSE_SLACK = 1.0  # (11) short by more than this many edge lengths: the refusal suggests a finer mesh
 CRIMP_TRIES = (FRACTIONS, FINE_FRACTIONS)  # the crimps a layout is folded with, in turn, until one folds
 
@@ -55,6 +59,11 @@ def wider_trials(mesh: PolyMesh) -> int:
     """How many solves the wider search makes where the default one finds no valid layout:
     WIDER_TRIAL_FACES // faces, at least WIDER_TRIALS, at most MAX_WIDER_TRIALS."""
     return max(WIDER_TRIALS, min(MAX_WIDER_TRIALS, WIDER_TRIAL_FACES // max(mesh.n_faces, 1)))
+
+
+def _best_efficiency(made: dict) -> float:
+    """The highest efficiency of the layouts in `made` ({key: (disk, layout)}), 0 if none."""
+    return max((layout.report["efficiency"] for _, layout in made.values()), default=0.0)
 
 
 def _disk_key(disk) -> tuple:
@@ -195,8 +204,8 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     a flap, nor then with three: _fold_exactly) gives way to the next most
     efficient one (at most EXACT_LAYOUTS of them, and not after the tuck at the same mesh vertex
     failed in two in a row); where every layout of the default search fails so, the search goes
-    on to WIDER_TRIALS trials for more, and where it finds no valid layout at all, to
-    wider_trials(mesh) (either only when neither max_trials, time_budget nor a cut is given);
+    on to WIDER_TRIALS trials for more, and where it finds no valid layout at all (or none of
+    POOR_EFFICIENCY at least), to wider_trials(mesh) (either only when neither max_trials, time_budget nor a cut is given);
     when none folds the DesignError names the molecule of the first. flip_tucks: for
     a surface with a boundary, put the tucks on the side its face normals point to (the paper's
     Figure 20 (b)): the design of the mesh with its orientation reversed (flipped_tucks), so the
@@ -318,8 +327,9 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
         except DesignError:
             if not wider or trials >= wider_trials(mesh):
                 raise
+        if wider and trials < wider_trials(mesh) and _best_efficiency(made) < POOR_EFFICIENCY:
             trials = wider_trials(mesh)
-            search(trials)  # no valid layout in the default search: a wider one (a few seconds)
+            search(trials)  # no valid layout in the default search, or only a poor one: a wider one (a few seconds)
     if fold not in ("approximate", "exact"):
         raise UserError(f"fold={fold!r}: give 'approximate' or 'exact'")
     # the crease stage checks the whole planar crease graph (no crossing anywhere): a layout it
