@@ -3,8 +3,6 @@ the cut through that vertex."""
 
 from __future__ import annotations
 
-import pytest
-
 from origamifab.errors import DesignError
 from origamifab.mesh.cut_search import hint_vertices, search_cuts
 from test_cut import check_disk, cube_quads, pyramid_disk

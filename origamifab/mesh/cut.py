@@ -54,8 +54,8 @@ ROOT_WEIGHT = 3.0  # how strongly edge costs are raised near a user-chosen root 
 MIN_CLOSED_CUT = 2
 # Angle defects and edge costs are rounded to this (radians; a fraction of the longest edge) before
 # they are compared: on a symmetric mesh, values equal in exact arithmetic differ in their last bits
-# with the CPU (numpy's vector maths, the BLAS), and without the rounding the cut, and with it the
-# whole design, would depend on the machine.
+# from one CPU to another, and without the rounding the cut, and with it the whole design, would
+# depend on the machine (an icosphere's, a torus's, a capsule's and a 6-sided cone's did).
 TIE = 1e-12
 
 
