@@ -1007,7 +1007,7 @@ def flat_crimp_signs(cp: CreasePattern, assignment: list[str] | np.ndarray,
             continue
         ends = [int(cp.edges[e][1] if cp.edges[e][0] == v else cp.edges[e][0]) for e in folded]
         d = V[ends] - V[v]
-        order = np.argsort(np.arctan2(d[:, 1], d[:, 0]))
+        order = np.argsort(np.arctan2(d[:, 1], d[:, 0]), kind="stable")
         folded, ends = [folded[k] for k in order], [ends[k] for k in order]
         u = d[order] / np.linalg.norm(d[order], axis=1)[:, None]
         lines = [k for k in range(2) if u[k] @ u[k + 2] < -1 + 1e-9]  # creases k, k + 2 on one line

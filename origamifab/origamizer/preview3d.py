@@ -71,7 +71,7 @@ def folded_polygons(cp: CreasePattern, basis: np.ndarray, hidden_tucks: bool = F
         colours[m] = (0.45 + 0.55 * lambert[m])[:, None] * rgb
     other = ~surface & ~np.isin(kinds, list(TUCK_COLOURS))
     colours[other] = 0.6
-    order = np.argsort(depth)
+    order = np.argsort(depth, kind="stable")
     if hidden_tucks:
         order = order[front[order]]
     edge = np.where(surface, "#202020", "none")

@@ -292,7 +292,7 @@ class _Sink:
         cut = side * side[after] < 0  # the plane crosses the side from this corner to the next
         a, b = c[cut], c[after][cut]
         uniq, seen_at, which = np.unique(_keys(np.column_stack([a, b])), return_index=True, return_inverse=True)
-        order = np.argsort(seen_at)  # the new points in the order the sides are met
+        order = np.argsort(seen_at, kind="stable")  # the new points in the order the sides are met
         rank = np.empty(len(uniq), dtype=np.int64)
         rank[order] = np.arange(len(uniq))
         fa, fb = a[seen_at[order]], b[seen_at[order]]  # each side as its first face has it

@@ -104,7 +104,7 @@ def faces_by_size(faces: list[list[int]], select: np.ndarray | None = None,
         starts = np.cumsum(lengths) - lengths
     sizes, first = np.unique(lengths, return_index=True)
     groups = []
-    for k in sizes[np.argsort(first)].tolist():
+    for k in sizes[np.argsort(first, kind="stable")].tolist():
         mine = lengths == k
         groups.append((k, chosen[mine], corners[starts[mine][:, None] + np.arange(k)]))
     return groups
@@ -521,7 +521,7 @@ def overlapping_boxes(lo_a: np.ndarray, hi_a: np.ndarray, lo_b: np.ndarray, hi_b
     only at those that start within its x range (less the widest b). (Compiled: the bunny's 80k
     tuck triangles against its 374 surface triangles in milliseconds, where numpy's all-pairs
     comparison took half a second.)"""
-    order = np.argsort(lo_b[:, 0])
+    order = np.argsort(lo_b[:, 0], kind="stable")
     lo, hi = lo_b[order], hi_b[order]  # in that order, read one after another
     start_x = lo[:, 0]
     widest = (hi_b[:, 0] - lo_b[:, 0]).max() if len(lo_b) else 0.0
