@@ -9,8 +9,11 @@ their even rotation spread leaves (solve.rotation_margin, no LP), solved in that
 pass, without holding tilted molecules), then the best valid ones are solved again holding
 them (solve.SolveOptions.hold) while trials remain; the most efficient layout that creases
 wins. A trial is one solve: the count is fixed (default_trials; wider_trials where the default
-search gives no valid layout or only a poor one, WIDER_TRIALS where with the exact folded form none folds), never a
-wall-clock budget, so a mesh always gives the same pattern. The report holds the figures the
+search gives no valid layout or only a poor one, WIDER_TRIALS where with the exact folded form
+none folds), never a wall-clock budget, so a mesh always gives the same pattern on one machine.
+(On another CPU the last bits of numpy's and the BLAS's arithmetic can differ: the cut's
+comparisons are rounded so that it does not move, but the later stages are floating point, and
+their points, rarely whether a hard mesh folds exactly, can differ.) The report holds the figures the
 command prints (faces, molecules, sheet, efficiency, per-step times) and every condition's slack.
 """
 
