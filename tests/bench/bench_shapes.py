@@ -36,6 +36,17 @@ made ahead); run after the session's start at the same hour: cone6 3.1 -> 2.4 s,
 3.7, box_sub2 2.4 -> 2.2, torus_12x8 5.9 -> 5.2, ico2 3.6 -> 3.0, ellipsoid 1.7 -> 1.4, uv12
 22.6 -> 19.1, ico3 27.3 -> 24.3; the refusals hull20 11-13 s either way (3 runs each), capsule6
 3.5 -> 3.3 s.
+Twenty-third, on another kind of 2-core machine (an AMD EPYC, znver3, without AVX-512): at the
+session's start (85b2856) exact 8 of 13 here (cone6, cone12, cyl12, hull20 and capsule6
+refused; capsule8 folded in 3.2 s): the cones' and the cylinder's symmetric vertices, whose angle
+defects and edge costs are equal in exact arithmetic, tied otherwise than on the machine before,
+and the cut went elsewhere. With those values rounded before they are compared (mesh.cut.TIE)
+and the wider search also where the default one's best layout is poor (design.POOR_EFFICIENCY):
+11 of 13 (cone6 2.4 s, cone12 1.6, cyl12 1.9, capsule6 5.3, box_sub2 2.6, torus_12x8 5.5, ico2
+1.8, ellipsoid 1.7, uv12 14.4, ico3 22.1); refused: hull20 (vertex 0, 9.2 s, as before) and now
+capsule8 (16.5 s: its one good layout, 0.051, leaves a tuck point outside the solid, the others
+are 5e-5 slits whose tuck at vertex 4 stays stretched; the 15-edge cut whose 0.041 layout folded
+before is no longer among its candidates).
 
 Run: /tmp/venv/bin/python tests/bench/bench_shapes.py [--approximate] [shape names...]   (not
 collected by CI; all shapes with --fold exact take about 10 minutes).
