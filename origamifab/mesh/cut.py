@@ -480,6 +480,7 @@ def _middle_face(disk_topo: Topology, mesh: PolyMesh) -> int:
     dist = dijkstra(graph, directed=False, indices=sources, min_only=True, unweighted=True)
     dist = np.where(np.isfinite(dist), dist, 0.0)
     areas = disk_topo.face_areas
+    areas = rounded(areas, TIE * max(float(areas.max()), 1e-300))
     return int(np.lexsort((-areas, -dist))[0])
 
 

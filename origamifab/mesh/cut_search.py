@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import DesignError
-from .cut import CANDIDATE_SETTINGS, angle_defects, cut
+from .cut import CANDIDATE_SETTINGS, TIE, angle_defects, cut, rounded
 from .disk import Disk
 from .polymesh import PolyMesh
 from .topology import Topology
@@ -86,11 +86,17 @@ def diverse_roots(mesh: PolyMesh, count: int) -> list[int]:
     """`count` faces spread over the mesh (farthest-point sampling of face centroids, starting
     from the face farthest from the centroid of all), as file face numbers."""
     centres = np.array([mesh.vertices[list(f)].mean(axis=0) for f in mesh.faces])
-    chosen = [int(np.argmax(np.linalg.norm(centres - centres.mean(axis=0), axis=1)))]
-    dist = np.linalg.norm(centres - centres[chosen[0]], axis=1)
+    spread = centres - centres.mean(axis=0)
+    unit = TIE * max(float(np.abs(spread).max()), 1e-300)  # ties as in cut: the same faces on every CPU
+
+    def distances(to: np.ndarray) -> np.ndarray:
+        return rounded(np.linalg.norm(centres - to, axis=1), unit)
+
+    chosen = [int(np.argmax(distances(centres.mean(axis=0))))]
+    dist = distances(centres[chosen[0]])
     while len(chosen) < min(count, mesh.n_faces):
         chosen.append(int(np.argmax(dist)))
-        dist = np.minimum(dist, np.linalg.norm(centres - centres[chosen[-1]], axis=1))
+        dist = np.minimum(dist, distances(centres[chosen[-1]]))
     return list(dict.fromkeys(mesh.file_face(f) for f in chosen))
 
 

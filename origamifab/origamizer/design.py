@@ -41,12 +41,14 @@ EXACT_LAYOUTS = 3  # design(fold="exact") folds at most this many layouts (a fai
 WIDER_TRIALS = MAX_DEFAULT_TRIALS  # trials of the wider search, where the default one gives no layout (that folds)
 # where it gives no valid layout at all, about this many faces are solved in all (at most
 # MAX_WIDER_TRIALS trials): failing solves are quick, and a 128-face capsule's first valid
-# layout is its 18th cut
+# layout was its 18th cut (before the cut's ties were rounded; now its 3-edge slit lays out at
+# 1e-4, and its 6th cut at 0.058)
 WIDER_TRIAL_FACES = 4000
 MAX_WIDER_TRIALS = 36
 # a valid layout that covers less of the sheet than this (a 10 cm model's surface on a 1 m square)
-# sends the default search on to the wider one too (a 128-face capsule's 3-edge slit can lay out
-# at 5e-5, or not, with the machine's last bits; the wider search finds 0.05)
+# sends the default search on to the wider one too (on one machine, before the cut's ties were
+# rounded, a 128-face capsule's default search gave only its 3-edge slit, laid out at 5e-5; the
+# wider search found 0.05)
 POOR_EFFICIENCY = 0.01
 COARSE_SLACK = 1.0  # (11) short by more than this many edge lengths: the refusal suggests a finer mesh
 CRIMP_TRIES = (FRACTIONS, FINE_FRACTIONS)  # the crimps a layout is folded with, in turn, until one folds
