@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from origamifab.errors import DesignError, UserError
@@ -740,13 +740,16 @@ def test_a_mesh_too_coarse_for_its_thickness_is_told_to_split_its_faces(monkeypa
 
 @settings(max_examples=10, deadline=None)
 @given(st.integers(0, 2**32 - 1))
+@example(968832876)  # two minima
 def test_levenberg_marquardt_reaches_the_least_squares_point(seed):
     """The banded Levenberg-Marquardt (points in reverse Cuthill-McKee order, the normal equations
-    summed from the Jacobian's nonzeros) reaches the least-squares point that scipy's
-    least_squares reaches: random points tied to four fixed anchors and to each other by slightly
-    inconsistent bars (a unique minimum), with a half-space pulling one point below a plane (a
-    penalty), within 1e-6; the free points given in any order; with Marquardt's scaling from the
-    first step (far=True, as the lengths-alone solves from crease's form) or from a crawl."""
+    summed from the Jacobian's nonzeros) reaches a least-squares point, within 1e-6 the one that
+    scipy's least_squares reaches from the same start: random points tied to four fixed anchors
+    and to each other by slightly inconsistent bars, with a half-space pulling one point below a
+    plane (a penalty; seldom, as for seed 968832876, the bars make two minima, 1% apart in cost,
+    and the two solvers each find one: then ours is a minimum too, scipy's from it staying
+    there); the free points given in any order; with Marquardt's scaling from the first step
+    (far=True, as the lengths-alone solves from crease's form) or from a crawl."""
     from scipy.optimize import least_squares
 
     from origamifab.origamizer.lm_solver import levenberg_marquardt
@@ -770,12 +773,23 @@ def test_levenberg_marquardt_reaches_the_least_squares_point(seed):
         L = np.linalg.norm(Y[P[:, 0]] - Y[P[:, 1]], axis=1)
         return np.r_[(L - d) / d, max(Y[free[0], 2] - plane, 0.0)]
 
-    reference = least_squares(residual, start[free].ravel(), xtol=1e-15, ftol=1e-15, gtol=1e-15).x
-    # the minimum has a nonzero residual: ours stops on the stall test, within about 1e-8 of it
-    assert np.allclose(ours[free], reference.reshape(-1, 3), rtol=0, atol=1e-6)
-    assert np.allclose(r_ours, residual(reference)[: len(P)], atol=1e-6)
-    assert np.allclose(scaled[free], reference.reshape(-1, 3), rtol=0, atol=1e-6)
-    assert np.allclose(r_scaled, residual(reference)[: len(P)], atol=1e-6)
+    def least_squares_point(z):
+        return least_squares(residual, z, xtol=1e-15, ftol=1e-15, gtol=1e-15).x
+
+    def cost(z):
+        return float((residual(z) ** 2).sum())
+
+    reference = least_squares_point(start[free].ravel())
+    for Z, r in ((ours, r_ours), (scaled, r_scaled)):
+        # the minimum has a nonzero residual: ours stops on the stall test, within about 1e-8 of
+        # it: scipy started there stays there
+        z = Z[free].ravel()
+        assert np.allclose(z, least_squares_point(z), rtol=0, atol=1e-6)
+        assert np.allclose(r, residual(z)[: len(P)], atol=1e-6)
+        if abs(cost(z) - cost(reference)) <= 1e-9 * cost(reference):
+            assert np.allclose(z, reference, rtol=0, atol=1e-6)  # the same minimum as scipy's
+        else:  # (seldom: the inconsistent bars can make two minima, and each solver find one)
+            assert cost(z) <= 1.05 * cost(reference)
     assert (ours[:n_fixed] == X[:n_fixed]).all()  # the anchors stay
     unheld, _ = levenberg_marquardt(start, free, P, d, 1e-12, 300)
     if unheld[free[0], 2] > plane:  # the half-space was active: it pulled the point down

@@ -43,6 +43,7 @@ import numpy as np
 from ..errors import UserError
 from .disk import Disk
 from .polymesh import PolyMesh
+from .ties import TIE, rounded
 from .topology import Topology
 
 SHARP_THRESHOLD = 0.5  # radians of angle defect above which an interior vertex is "sharp"
@@ -52,18 +53,6 @@ ROOT_WEIGHT = 3.0  # how strongly edge costs are raised near a user-chosen root 
 # A closed surface needs a cut of at least two edges: a slit along one edge would leave a disk
 # whose boundary is a digon, two edges between the same two vertices.
 MIN_CLOSED_CUT = 2
-# Angle defects and edge costs are rounded to this (radians; a fraction of the longest edge) before
-# they are compared: on a symmetric mesh, values equal in exact arithmetic differ in their last bits
-# from one CPU to another, and without the rounding the cut, and with it the whole design, would
-# depend on the machine (an icosphere's, a torus's, a capsule's and a 6-sided cone's did).
-TIE = 1e-12
-
-
-def rounded(values: np.ndarray, unit: float) -> np.ndarray:
-    """`values` rounded to multiples of `unit` (made a power of two, at most `unit`): values that
-    differ only by rounding noise tie, and sums of them (path lengths) are exact in any order."""
-    step = 2.0 ** math.floor(math.log2(unit)) if unit > 0 else 1.0
-    return np.round(values / step) * step
 
 
 _EDGE_TEXT = re.compile(r"(\d+)\s*(?:-|,|\s)\s*(\d+)")

@@ -28,9 +28,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import DesignError
-from .cut import CANDIDATE_SETTINGS, TIE, angle_defects, cut, rounded
+from .cut import CANDIDATE_SETTINGS, angle_defects, cut
 from .disk import Disk
 from .polymesh import PolyMesh
+from .ties import TIE, rounded
 from .topology import Topology
 
 _HINT = re.compile(r"cut through (?:mesh )?vertex (\d+)")

@@ -31,6 +31,7 @@ from scipy.optimize import linprog
 from scipy.sparse.linalg import splu
 
 from ..errors import DesignError
+from ..mesh.ties import TIE, rounded
 from .molecules import KIND_BOUNDARY, MoleculeMesh
 
 # The LP meets bounds to about 1e-7 and the projection onto (1) moves theta by as much: the
@@ -239,8 +240,7 @@ def theta_margin(mm: MoleculeMesh, theta: np.ndarray, room: float | np.ndarray =
 
 
 def _theta_failure(mm: MoleculeMesh, res) -> str:
-    g = mm.gauss_area
-    worst = int(np.argmin(g))
+    worst = int(np.argmin(rounded(mm.gauss_area, TIE)))  # the first of those that tie (mesh.ties)
     return (
         "no rotation satisfies conditions (1), (4), (6), (8) (HiGHS: "
         f"{res.message.strip().rstrip('.')}); the Gauss area is most negative at disk vertex {worst} "

@@ -25,6 +25,7 @@ import numpy as np
 
 from ..errors import DesignError, UserError
 from ..mesh.disk import Disk
+from ..mesh.ties import TIE, rounded, rounded_value
 from .conditions import corner_conditions, delaunay_side_angles, evaluate, failing, outline_failures, tuck_conditions
 from .layout import EdgeMolecule, Layout, PlacedPolygon, VertexMolecule
 from .molecules import KIND_BOUNDARY, MoleculeMesh, build_molecules
@@ -216,8 +217,9 @@ def map_lp(mm: MoleculeMesh, opts: SolveOptions, hold: bool = True, memo: _Memo 
 
 
 def _worst_vertex(mm: MoleculeMesh) -> str:
-    """The interior vertex with the largest |Gauss area|: where a cut helps most."""
-    g = np.abs(mm.gauss_area)
+    """The interior vertex with the largest |Gauss area| (the first of those that tie: mesh.ties):
+    where a cut helps most."""
+    g = rounded(np.abs(mm.gauss_area), TIE)
     g[mm.vertex_boundary] = -1
     v = int(np.argmax(g))
     return f"vertex {int(mm.disk.vertex_origin[v])}"
@@ -310,7 +312,7 @@ def rotation_margin(disk: Disk, mm: MoleculeMesh | None = None) -> float:
     that leaves a vertex-tucking corner near pi there forces large tucks; the cut search tries
     the disks with the most room first. mm: the disk's molecule mesh if already built."""
     mm = build_molecules(disk, "concave") if mm is None else mm
-    return upper_margin(mm, least_squares_theta(mm))
+    return rounded_value(upper_margin(mm, least_squares_theta(mm)))  # compared between cuts: mesh.ties
 
 
 _PROXIES: list[tuple[object, TuckProxy]] = []  # the last few tuck proxies built, by mesh
@@ -459,7 +461,7 @@ def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> La
         },
         "square_side": float(side),
         "surface_area": float(area),
-        "efficiency": float(area / side**2),
+        "efficiency": rounded_value(float(area / side**2)),  # compared between layouts: ties as in mesh.ties
         "min_width": opts.min_width * mp.mm.mean_edge_length,
         "remapped": mp.remapped,
         "remap_blend": mp.remap_blend,

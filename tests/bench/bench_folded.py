@@ -82,6 +82,15 @@ the compiled steps, 1.3 s Python), sinks 0.8-1.1, hidden check 0.2. Tried and le
 lengths' errors weighed over max(d, 0.3 x the median) (bench_lm_census's note), the damping's
 envelope-only copy in the kernel (no faster), a smaller first damping for the polish (3.3k ->
 2.4k of the bunny's steps, within the noise).
+Twenty-third, on another kind of 2-core machine (an AMD EPYC, znver3, no AVX-512; OpenBLAS's
+Haswell kernels): the bunny's design 1.9-2.1 s, fold 4.1-4.3, sinks 1.2-1.3, full 5.4-7.1 s
+(two runs); in-process design(fold="exact") 5.1 / 6.3 / 6.4 s (cut 0.2, solve 0.35, crease
+0.7, crimps + fold + sinks + checks 3.9-4.9); fold_exact alone, warm, 2.1 s of wall and 3.1 of
+CPU, 1.2 s of it waiting on the groups' solves; the same 34,324 solver steps as on the machine
+before, and bench_lm_replay's kernel 1.73-1.97 s on one core (1.3-1.5 there): this machine's
+steps are slower, not more. The session's work was the cut's ties (mesh.ties: the examples'
+.fold files the same bytes but the bump's, whose three near-equal layouts, 0.63266024840847 /
+...88453 / ...84641, now tie and the first wins), not the time.
 
 Run: /tmp/venv/bin/python tests/bench/bench_folded.py [--keep-going] [mesh names...]   (not collected
 by CI). A fold that fails stops at its first failing tuck, as the command does; with --keep-going it

@@ -46,7 +46,13 @@ and the wider search also where the default one's best layout is poor (design.PO
 1.8, ellipsoid 1.7, uv12 14.4, ico3 22.1); refused: hull20 (vertex 0, 9.2 s, as before) and now
 capsule8 (16.5 s: its one good layout, 0.051, leaves a tuck point outside the solid, the others
 are 5e-5 slits whose tuck at vertex 4 stays stretched; the 15-edge cut whose 0.041 layout folded
-before is no longer among its candidates).
+before is no longer among its candidates). Then the other ties the search breaks rounded too (the
+spread roots' and the middle face's distances and areas, the layouts' efficiency and rank, the
+vertex a failure asks to cut through: its |Gauss area|; with 2e-16 noise on their vertices a
+12-sided cylinder's and a 72-face capsule's trials had still gone two to four ways, now one, and
+their exact outcomes are the same for four noises): 11 of 13 (cone6 1.8 s, cone12 1.7, capsule6
+5.6, capsule8 2.2, box_sub2 2.8, torus_12x8 5.8, ico2 2.0, ellipsoid 2.1, uv12 20.1, ico3 22.6);
+refused: hull20 (8.6 s) and cyl12 (one tuck point outside the solid, 4.5 s).
 
 Run: /tmp/venv/bin/python tests/bench/bench_shapes.py [--approximate] [shape names...]   (not
 collected by CI; all shapes with --fold exact take about 10 minutes).
