@@ -611,13 +611,13 @@ def test_a_generated_closed_box_folds_exactly_with_its_tucks_inside(tmp_path):
     assert report["folded_form"]["crimp_creases"] == 2  # the first crimps fold it
 
 
-def test_a_sharp_cone_folds_with_three_crimp_creases_a_flap(tmp_path):
+def test_a_sharp_cone_folds_exactly_with_more_crimp_creases_where_two_do_not(tmp_path):
     """A hexagonal cone (trimesh's, height 1.5 over the unit circle; its apex on the cut): with
-    two crimp creases a flap its apex's tuck stays stretched (7e-5) in every layout tried, and
-    cannot hide behind the faces even with no margin; with three (crimp.FINE_FRACTIONS, design's
-    second try) it folds, and the written .fold passes every check from the file. The status
-    lines (what the command shows on a terminal) say which layout is folded with which crimps,
-    and why the two did not fold."""
+    two crimp creases a flap its apex's tuck mostly stays stretched (7e-5; with 2e-16 noise on
+    the vertices, one run in four folds so: bench_noise), and with three (crimp.FINE_FRACTIONS,
+    design's second try) it folds; either way the written .fold passes every check from the
+    file. The status lines (what the command shows on a terminal) say which layout is folded
+    with which crimps, and why two did not fold where they did not."""
     import trimesh
 
     from origamifab.mesh.load import load_mesh
@@ -627,10 +627,13 @@ def test_a_sharp_cone_folds_with_three_crimp_creases_a_flap(tmp_path):
     mesh = load_mesh(tmp_path / "cone6.obj")  # as the command loads it (the vertex order matters)
     lines: list[str] = []
     cp, report = design(mesh, fold="exact", status=lines.append)
-    assert report["folded_form"]["crimp_creases"] == 3
+    crimps = report["folded_form"]["crimp_creases"]
     assert lines[0].startswith("layout 1 (efficiency ") and lines[0].endswith("folding with 2 crimp creases a flap")
-    assert lines[1].startswith("layout 1 ") and "it does not fold so (no exact folded form: " in lines[1]
-    assert lines[-1].endswith("folding with 3 crimp creases a flap")
+    assert lines[-1].endswith(f"folding with {crimps} crimp creases a flap")
+    if crimps == 3:
+        assert lines[1].startswith("layout 1 ") and "it does not fold so (no exact folded form: " in lines[1]
+    else:
+        assert crimps == 2 and len(lines) == 1
     write_fold(cp, tmp_path / "cone6.fold")
     result = verify_folded_file(tmp_path / "cone6.fold", mesh)
     assert result.ok and result.check("isometry").worst <= 1e-6, result.summary()
