@@ -1,10 +1,12 @@
 """Rounding before comparison, so that the choices the pipeline makes between values equal in
 exact arithmetic (a symmetric mesh's vertices, faces, cuts and layouts) are the same on every
-CPU: their last bits differ from one machine to another (numpy's vector maths and the BLAS
-differ), and a tie broken by them sent the cut, and with it the whole design, elsewhere.
+CPU: their last bits can differ from one machine to another, and a tie broken by them sent the
+cut, and with it the whole design, elsewhere (on an AMD machine the 6- and 12-sided cones and a
+cylinder no longer folded, where they did on an Intel one: tests/bench/bench_shapes.py).
 
 Place in the pipeline: used by mesh.cut (angle defects, edge costs, the middle face), by
-mesh.cut_search (the spread roots) and by origamizer.solve (a layout's efficiency and rank).
+mesh.cut_search (the spread roots) and by origamizer.solve and rotation (a layout's efficiency
+and rank, the vertex a failing layout asks to cut through).
 """
 
 from __future__ import annotations

@@ -11,10 +11,11 @@ them (solve.SolveOptions.hold) while trials remain; the most efficient layout th
 wins. A trial is one solve: the count is fixed (default_trials; wider_trials where the default
 search gives no valid layout or only a poor one, WIDER_TRIALS where with the exact folded form
 none folds), never a wall-clock budget, so a mesh always gives the same pattern on one machine.
-(On another CPU the last bits of numpy's and the BLAS's arithmetic can differ: the cut's
-comparisons are rounded so that it does not move, but the later stages are floating point, and
-their points, rarely whether a hard mesh folds exactly, can differ.) The report holds the figures the
-command prints (faces, molecules, sheet, efficiency, per-step times) and every condition's slack.
+(On another CPU the last bits of the arithmetic can differ: the comparisons that choose the
+cut and the layout are rounded so that those do not move (mesh.ties), but the folded form's
+solves are floating point, and its points, rarely whether a hard mesh folds exactly, can
+differ.) The report holds the figures the command prints (faces, molecules, sheet, efficiency,
+per-step times) and every condition's slack.
 """
 
 from __future__ import annotations
@@ -210,8 +211,9 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     efficient one (at most EXACT_LAYOUTS of them, and not after the tuck at the same mesh vertex
     failed in two in a row); where every layout of the default search fails so, the search goes
     on to WIDER_TRIALS trials for more, and where it finds no valid layout at all (or none of
-    POOR_EFFICIENCY at least), to wider_trials(mesh) (either only when neither max_trials, time_budget nor a cut is given);
-    when none folds the DesignError names the molecule of the first. flip_tucks: for
+    POOR_EFFICIENCY at least), to wider_trials(mesh) (either only when neither max_trials,
+    time_budget nor a cut is given); when none folds the DesignError names the molecule of the
+    first. flip_tucks: for
     a surface with a boundary, put the tucks on the side its face normals point to (the paper's
     Figure 20 (b)): the design of the mesh with its orientation reversed (flipped_tucks), so the
     pattern is the mirror image and its other side shows. Other keyword options go to solve (see
