@@ -593,6 +593,9 @@ def test_tucks_that_levenberg_marquardt_folds_flat_fold_from_restarts(monkeypatc
     monkeypatch.setattr(folded_form, "RESTARTS", 0)
     with pytest.raises(DesignError, match=r"mesh vertex \d+ stays stretched"):
         fold_exact(crimped, mesh, max_iter=3000)
+    monkeypatch.undo()  # with the defaults (MAX_ITER steps, the restarts, no traps) it folds
+    result = verify_folded(fold_exact(crimped, mesh), mesh)
+    assert result.ok and result.check("isometry").worst <= 1e-6, result.summary()
 
 
 def test_a_generated_closed_box_folds_exactly_with_its_tucks_inside(tmp_path):
@@ -671,8 +674,8 @@ def test_a_refined_genus_2_slab_has_an_exact_folded_form():
     at vertex 0 stalled stretched 10x), with the crimps of CRIMP_TRIES in turn as design does
     (with two creases a flap, its tuck at vertex 110 stays stretched on some machines: the
     solver's path depends on the last bits of OpenBLAS's products, whose kernels differ between
-    CPUs: it folds with OPENBLAS_CORETYPE=SkylakeX, not with Haswell; with three, it folds). The folded form is isometric within 1e-6 with every
-    surface face on the mesh. Its tucks are not all hidden yet (tucks at the holes' rims cross
+    CPUs: it folds with OPENBLAS_CORETYPE=SkylakeX, not with Haswell; with three, it folds).
+    The folded form is isometric within 1e-6 with every surface face on the mesh. Its tucks are not all hidden yet (tucks at the holes' rims cross
     the hole walls, and the sinks leave some), so hidden=False, as design runs it."""
     from _meshes import voxels
 

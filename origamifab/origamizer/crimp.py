@@ -16,8 +16,9 @@ end), except where a crease would meet its valley nearer an end of it or another
 MIN_WEDGE of the flap's longer side: a sliver of a flap (a short valley far from its corner) gets
 fewer creases or none. Such a wedge turns the flap by a degree at most, too little to matter and
 too small to fold by hand, while its short pieces of valley, stiff in the folded form's
-equations, slowed their solver more than anything else (MIN_WEDGE's note); how far each wedge folds (from not at all to flat) is the folded form's choice, so the
-crease assignment is left to it ("U" until then). Two creases a flap (FRACTIONS) by default;
+equations, slowed their solver more than anything else (MIN_WEDGE's note). How far each wedge
+folds (from not at all to flat) is the folded form's choice, so the crease assignment is left
+to it ("U" until then). Two creases a flap (FRACTIONS) by default;
 where those leave a tuck no exact form, design tries three (FINE_FRACTIONS): each wedge turns
 the flap less, but the flap bends in more places (the apex of a sharp cone, where the tuck must
 fit a narrow solid, folds so).
@@ -127,6 +128,7 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
     F = None if cp.folded is None else [tuple(p) for p in cp.folded.tolist()]
     split_points: dict[tuple[int, int], dict[float, int]] = {}  # valley (a < b) -> {t from a: point}
     rooms: dict[tuple[int, int], float] = {}  # valley (a < b) -> SAME_REL of the sheet as a fraction of it
+    lengths: dict[tuple[int, int], float] = {}  # valley (a < b) -> its length
 
     def point_on(x: int, y: int, t: float, least: float = 0.0) -> int | None:
         """The point at fraction t from x to y on the valley xy (made once, shared), kept
@@ -137,12 +139,13 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
         made = split_points.get((a, b))
         if made is None:
             made = split_points[a, b] = {}
-            rooms[a, b] = SAME_REL * size / max(math.dist(V[a], V[b]), 1e-300)
+            lengths[a, b] = math.dist(V[a], V[b])
+            rooms[a, b] = SAME_REL * size / max(lengths[a, b], 1e-300)
         # the mirror face's point, found again (or one within SAME_REL of the sheet: crease snapped
         # the mirror corners by up to that much)
         room = rooms[a, b]
         if least > 0.0:
-            length = math.dist(V[a], V[b])
+            length = lengths[a, b]
             if min(u, 1.0 - u) * length < least:
                 return None
             room = max(room, least / length)
