@@ -32,6 +32,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..pattern.crease_pattern import CreasePattern, face_corners
+from .crimp_kernel import crimp_faces
 
 FRACTIONS = (1.0 / 3.0, 2.0 / 3.0)  # where the crimp creases split the flap's angle at its corner
 # design's second try where those do not fold (three creases a flap: the tucks at the apexes of
@@ -52,14 +53,21 @@ SAME_REL = 1e-6  # two points on a valley closer than this (x the sheet's size) 
 # 642-face icosphere's 90k -> 48k, the bunny's 44k -> 34k) with the same outcomes; at 0.03 the
 # 2 x 2 split box no longer folds, at 0.1 the bunny does not.
 MIN_WEDGE = 0.01
+KINDS = {"vertex-tuck": 1, "edge-tuck": 2}  # crimp_kernel's codes of the faces it crimps
 
 
-def _flat_valleys(cp: CreasePattern) -> dict[tuple[int, int], int]:
-    out = {}
-    for e, ((a, b), asg, ang) in enumerate(zip(cp.edges.tolist(), cp.assignment, cp.fold_angle)):
-        if asg == "V" and abs(ang - 180.0) < 1e-9:
-            out[(a, b) if a < b else (b, a)] = e
-    return out
+def _flat_valleys(cp: CreasePattern) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The flat valleys (V at 180): (their keys min * n + max over the vertex count n, sorted,
+    unique; their ends (a < b); their lengths on the sheet, math.dist's)."""
+    angle = np.asarray(cp.fold_angle, dtype=np.float64)
+    flat = (np.asarray(cp.assignment, dtype=object) == "V") & (np.abs(angle - 180.0) < 1e-9)
+    edges = np.sort(np.asarray(cp.edges, dtype=np.int64).reshape(-1, 2)[flat], axis=1)
+    n = len(cp.vertices)
+    keys, at = np.unique(edges[:, 0] * n + edges[:, 1], return_index=True)
+    ends = edges[at]
+    points = cp.vertices.tolist()
+    length = np.array([math.dist(points[a], points[b]) for a, b in ends.tolist()], dtype=np.float64)
+    return keys, ends, length
 
 
 def _chain_places(chains: dict[tuple[int, int], list[int]], among: set[int]) -> dict[int, list[tuple[list[int], int]]]:
@@ -91,16 +99,69 @@ def _through_points(face: list[int], place: dict[int, list[tuple[list[int], int]
     return out
 
 
+def _chains(asked: np.ndarray, count: np.ndarray, slot_u: np.ndarray, slot_p: np.ndarray,
+            ends: np.ndarray) -> dict[tuple[int, int], list[int]]:
+    """Every valley asked for points (crimp_faces' asked, in that order) -> its chain: its smaller
+    end, its points by their fraction u from that end, its other end."""
+    k = count[asked]
+    rows = np.repeat(asked, k)
+    col = np.arange(int(k.sum())) - np.repeat(np.cumsum(k) - k, k)
+    valley = np.repeat(np.arange(len(asked)), k)
+    order = np.lexsort((slot_u[rows, col], valley))  # u is distinct within a valley
+    points = slot_p[rows, col][order].tolist()
+    first = (np.cumsum(k) - k).tolist()
+    return {(a, b): [a, *points[s: s + m], b] for (a, b), s, m in zip(ends[asked].tolist(), first, k.tolist())}
+
+
+def _edges_through(cp: CreasePattern, keys: np.ndarray, asked: np.ndarray,
+                   chains: dict[tuple[int, int], list[int]]) -> tuple[np.ndarray, list[str], np.ndarray]:
+    """(edges, assignments, fold angles) of the pattern's edges with every valley in `chains`
+    replaced by the pieces of its chain (in the chain's order, each with the valley's
+    assignment and angle)."""
+    E = np.asarray(cp.edges, dtype=np.int64).reshape(-1, 2)
+    n = len(cp.vertices)
+    lo, hi = E.min(axis=1), E.max(axis=1)
+    in_chain = np.zeros(len(keys), dtype=np.int64)
+    in_chain[asked] = np.arange(len(asked)) + 1  # 1 + the chain's index, 0: none
+    key = lo * n + hi
+    chain_of = np.full(len(E), -1, dtype=np.int64)  # the chain replacing each edge, -1: none
+    if len(keys):
+        at = np.minimum(np.searchsorted(keys, key), len(keys) - 1)
+        hit = keys[at] == key
+        chain_of[hit] = in_chain[at[hit]] - 1
+    flat = list(chains.values())
+    sizes = np.array([len(c) for c in flat], dtype=np.int64)
+    points = np.fromiter((v for c in flat for v in c), dtype=np.int64, count=int(sizes.sum()))
+    starts = np.cumsum(sizes) - sizes
+    pieces = np.where(chain_of >= 0, sizes[np.maximum(chain_of, 0)] - 1, 1)
+    edge = np.repeat(np.arange(len(E)), pieces)
+    step = np.arange(int(pieces.sum())) - np.repeat(np.cumsum(pieces) - pieces, pieces)
+    out = E[edge].copy()
+    mine = chain_of[edge] >= 0
+    first = starts[chain_of[edge][mine]] + step[mine]
+    out[mine, 0], out[mine, 1] = points[first], points[first + 1]
+    assignment = np.asarray(cp.assignment, dtype=object)[edge].tolist()
+    return out, assignment, np.asarray(cp.fold_angle, dtype=np.float64)[edge]
+
+
 def _faces_past_points(faces: list[list[int]], chains: dict[tuple[int, int], list[int]], n: int) -> np.ndarray:
     """The faces with a side that runs past points of a split valley's chain (from one point of
     it to another that is not the next): the only ones _through_points changes (the bunny's 159
     of 42k faces). n: more than every vertex index."""
     fc = face_corners(faces)
-    ends = [(chain[i], chain[j]) for chain in chains.values()
-            for i in range(len(chain) - 2) for j in range(i + 2, len(chain))]
-    if not ends:
+    by_length: dict[int, list[list[int]]] = {}
+    for chain in chains.values():
+        if len(chain) > 2:
+            by_length.setdefault(len(chain), []).append(chain)
+    if not by_length:
         return np.zeros(0, dtype=np.int64)
-    a, b = np.array(ends, dtype=np.int64).T
+    a_parts, b_parts = [], []
+    for k, group in by_length.items():  # every point of a chain with every one after the next
+        i, j = np.triu_indices(k, 2)
+        rows = np.array(group, dtype=np.int64)
+        a_parts.append(rows[:, i].ravel())
+        b_parts.append(rows[:, j].ravel())
+    a, b = np.concatenate(a_parts), np.concatenate(b_parts)
     past = np.concatenate([a * n + b, b * n + a])
     return np.unique(fc.face[np.isin(fc.vertex * n + fc.following, past)])
 
@@ -120,130 +181,38 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
     if cp.face_kind is None:
         return cp
     surface = surface_corners(cp)
-    cls = flat_classes(cp, surface)
-    on_mesh = surface[cls].tolist()  # the vertices that fold onto a mesh vertex
-    valleys = _flat_valleys(cp)
-    V = [tuple(p) for p in cp.vertices.tolist()]
-    size = float(np.ptp(cp.vertices, axis=0).max())
-    F = None if cp.folded is None else [tuple(p) for p in cp.folded.tolist()]
-    split_points: dict[tuple[int, int], dict[float, int]] = {}  # valley (a < b) -> {t from a: point}
-    rooms: dict[tuple[int, int], float] = {}  # valley (a < b) -> SAME_REL of the sheet as a fraction of it
-    lengths: dict[tuple[int, int], float] = {}  # valley (a < b) -> its length
-
-    def point_on(x: int, y: int, t: float, least: float = 0.0) -> int | None:
-        """The point at fraction t from x to y on the valley xy (made once, shared), kept
-        END_GAP away from the ends; where `least` (a length) is given, None if nearer an end
-        than that, and a point of the valley nearer than that instead of a new one."""
-        t = min(max(t, END_GAP), 1.0 - END_GAP)
-        a, b, u = (x, y, t) if x < y else (y, x, 1.0 - t)
-        made = split_points.get((a, b))
-        if made is None:
-            made = split_points[a, b] = {}
-            lengths[a, b] = math.dist(V[a], V[b])
-            rooms[a, b] = SAME_REL * size / max(lengths[a, b], 1e-300)
-        # the mirror face's point, found again (or one within SAME_REL of the sheet: crease snapped
-        # the mirror corners by up to that much)
-        room = rooms[a, b]
-        if least > 0.0:
-            length = lengths[a, b]
-            if min(u, 1.0 - u) * length < least:
-                return None
-            room = max(room, least / length)
-        for k, point in made.items():
-            if abs(k - u) < room:
-                return point
-        if u in made:  # (room 0: a sheet of no size)
-            return made[u]
-        (px, py), (qx, qy) = V[a], V[b]
-        V.append(((1 - u) * px + u * qx, (1 - u) * py + u * qy))
-        if F is not None:
-            (px, py, pz), (qx, qy, qz) = F[a], F[b]
-            F.append(((1 - u) * px + u * qx, (1 - u) * py + u * qy, (1 - u) * pz + u * qz))
-        made[u] = len(V) - 1
-        return made[u]
-
-    def at_angle(a: int, x: int, y: int, t: float) -> float:
-        """The fraction along x -> y where the ray from a turned by t x angle(x a y) meets xy.
-        (In floats, not arrays: it runs 30k times on the bunny.)"""
-        (ax, ay), (xx, xy), (yx, yy) = V[a], V[x], V[y]
-        ux, uy, vx, vy = xx - ax, xy - ay, yx - ax, yy - ay
-        cross = ux * vy - uy * vx
-        phi = math.copysign(t * math.atan2(abs(cross), ux * vx + uy * vy), cross if cross else -1.0)
-        rx, ry = ux * math.cos(phi) - uy * math.sin(phi), ux * math.sin(phi) + uy * math.cos(phi)
-        # X + f (Y - X) = A + s ray: f = cross(A - X, ray) / cross(Y - X, ray)
-        return ((ax - xx) * ry - (ay - xy) * rx) / ((yx - xx) * ry - (yy - xy) * rx)
-
-    def is_valley(x: int, y: int) -> bool:
-        return (min(x, y), max(x, y)) in valleys
-
-    faces, kinds, elements, molecules = [], [], [], []
-    element = cp.face_element if cp.face_element is not None else [-1] * len(cp.faces)
-    molecule = cp.face_molecule if cp.face_molecule is not None else [-1] * len(cp.faces)
-    chords: list[tuple[int, int]] = []
-    for f, face in enumerate(cp.faces):
-        parts = [face]
-        n = len(face)
-        if cp.face_kind[f] in ("vertex-tuck", "edge-tuck"):
-            hinged = [k for k in range(n) if on_mesh[face[k]]]
-            if len(hinged) == 1:
-                # a flap (A, ..., X, Y, ...) with the flat valley XY across from its corner A
-                k = hinged[0]
-                ring = [face[(k + m) % n] for m in range(n)]  # A first
-                sides = [m for m in range(1, n - 1) if is_valley(ring[m], ring[m + 1])]
-                if sides:
-                    m = max(sides, key=lambda m: math.dist(V[ring[m]], V[ring[m + 1]]))
-                    a, x, y = ring[0], ring[m], ring[m + 1]
-                    least = MIN_WEDGE * max(math.dist(V[a], V[x]), math.dist(V[a], V[y]))
-                    points = (point_on(x, y, at_angle(a, x, y, t), least) for t in fractions)
-                    chain = list(dict.fromkeys([x, *(p for p in points if p is not None), y]))
-                    if len(chain) > 2:
-                        parts = [[a, *ring[1:m], chain[0], chain[1]]]
-                        parts += [[a, chain[q], chain[q + 1]] for q in range(1, len(chain) - 2)]
-                        parts += [[a, chain[-2], chain[-1], *ring[m + 2:]]]
-                        chords += [(a, p) for p in chain[1:-1]]
-            elif n == 4 and cp.face_kind[f] == "edge-tuck" and len(hinged) == 2:
-                k = next((k for k in hinged if (k + 1) % 4 in hinged), None)
-                if k is not None:
-                    a, b, c, d = (face[(k + m) % 4] for m in range(4))  # hinge a b, valley c d
-                    if is_valley(c, d):
-                        mid = point_on(c, d, 0.5)  # c is b's end of the valley, d is a's
-                        near_b = list(dict.fromkeys(point_on(c, d, min(at_angle(b, c, mid, t), 1 - 2 * END_GAP) / 2)
-                                                    for t in fractions))
-                        near_a = list(dict.fromkeys(point_on(c, d, 1.0 - min(at_angle(a, d, mid, t), 1 - 2 * END_GAP) / 2)
-                                                    for t in fractions))
-                        parts = [[b, c, near_b[0]]]
-                        parts += [[b, p, q] for p, q in zip(near_b, near_b[1:])]
-                        near_a = near_a[::-1]  # in the order c -> d like near_b
-                        parts += [[a, b, near_b[-1], mid, near_a[0]]]
-                        parts += [[a, p, q] for p, q in zip(near_a, near_a[1:])]
-                        parts += [[a, near_a[-1], d]]
-                        chords += [(b, p) for p in near_b] + [(a, p) for p in near_a]
-        faces += parts
-        kinds += [cp.face_kind[f]] * len(parts)
-        elements += [element[f]] * len(parts)
-        molecules += [molecule[f]] * len(parts)
-    if not split_points:
+    on_mesh = surface[flat_classes(cp, surface)]  # the vertices that fold onto a mesh vertex
+    keys, ends, length = _flat_valleys(cp)
+    fc = face_corners(cp.faces)
+    kind = np.fromiter((KINDS.get(k, 0) for k in cp.face_kind), dtype=np.int64, count=len(cp.faces))
+    folded = np.zeros((0, 3)) if cp.folded is None else np.asarray(cp.folded, dtype=np.float64)
+    rings, ring_size, parts, new_V, new_F, asked, count, slot_u, slot_p, chord_rows = crimp_faces(
+        fc.vertex, fc.size, fc.first, kind, on_mesh, keys, ends, length, np.asarray(cp.vertices, dtype=np.float64),
+        folded, np.array(fractions, dtype=np.float64), float(np.ptp(cp.vertices, axis=0).max()), END_GAP, SAME_REL,
+        MIN_WEDGE)
+    if not len(asked):
         return cp
-    chains = {key: [key[0], *(pts[u] for u in sorted(pts)), key[1]] for key, pts in split_points.items()}
+    corners = rings.tolist()
+    ring_first = (np.cumsum(ring_size) - ring_size).tolist()
+    faces = [corners[s: s + k] for s, k in zip(ring_first, ring_size.tolist())]
+    source = np.repeat(np.arange(len(cp.faces)), parts)
+
+    def spread(values) -> list:
+        return np.asarray(values, dtype=object)[source].tolist()
+
+    kinds = spread(cp.face_kind)
+    elements = spread(cp.face_element) if cp.face_element is not None else [-1] * len(faces)
+    molecules = spread(cp.face_molecule) if cp.face_molecule is not None else None
+    V = np.vstack([cp.vertices, new_V])
+    chains = _chains(asked, count, slot_u, slot_p, ends)
     past = _faces_past_points(faces, chains, len(V)).tolist()
     place = _chain_places(chains, {v for f in past for v in faces[f]})
     for f in past:
         faces[f] = _through_points(faces[f], place)
-    edges, assignment, angles = [], [], []
-    for (a, b), asg, ang in zip(cp.edges.tolist(), cp.assignment, cp.fold_angle.tolist()):
-        key = (a, b) if a < b else (b, a)
-        pieces = [(a, b)]
-        if key in chains:
-            pieces = list(zip(chains[key], chains[key][1:]))
-        for piece in pieces:
-            edges.append(piece)
-            assignment.append(asg)
-            angles.append(ang)
-    for a, p in chords:
-        edges.append((a, p))
-        assignment.append("U")
-        angles.append(0.0)
-    return replace(cp, vertices=np.array(V), edges=np.array(edges), assignment=assignment,
-                   fold_angle=np.array(angles), faces=faces, face_kind=kinds, face_element=elements,
-                   face_molecule=molecules if cp.face_molecule is not None else None,
-                   folded=None if F is None else np.array(F))
+    edges, assignment, angles = _edges_through(cp, keys, asked, chains)
+    edges = np.vstack([edges, chord_rows])
+    assignment += ["U"] * len(chord_rows)
+    angles = np.concatenate([angles, np.zeros(len(chord_rows))])
+    return replace(cp, vertices=V, edges=edges, assignment=assignment,
+                   fold_angle=angles, faces=faces, face_kind=kinds, face_element=elements, face_molecule=molecules,
+                   folded=None if cp.folded is None else np.vstack([folded, new_F]))
