@@ -391,11 +391,13 @@ def _where_face(cp: CreasePattern, f: int) -> str:
 
 
 def isometry_errors(vertices: np.ndarray, faces: list[list[int]], X: np.ndarray,
-                    among: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+                    among: np.ndarray | None = None,
+                    corners: FaceCorners | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(the relative length error folded of every pair of corners of every face, of the faces
-    `among` (indices) where given; the face of each pair). vertices: the sheet's points."""
+    `among` (indices) where given; the face of each pair). vertices: the sheet's points.
+    corners: all the faces' face_corners (without among), where the caller has them."""
     if among is None:
-        pairs, owner = face_pairs(faces)
+        pairs, owner = face_pairs(faces, corners)
     else:
         among = np.asarray(among, dtype=np.int64)
         pairs, local = face_pairs([faces[f] for f in among.tolist()])
@@ -497,10 +499,11 @@ def crossing_faces(cp: CreasePattern, X: np.ndarray, tol: float, among: np.ndarr
 
 
 def faces_crossing(faces: list[list[int]], X: np.ndarray, select: np.ndarray, tris: np.ndarray,
-                   tol: float) -> np.ndarray:
+                   tol: float, corners: FaceCorners | None = None) -> np.ndarray:
     """The faces `select` marks (a boolean mask) that properly cross one of the triangles
-    `tris` ((t, 3, 3), folded), in order."""
-    tt, tt_face = fan_triangles(faces, select)
+    `tris` ((t, 3, 3), folded), in order; corners: all the faces' face_corners, where the
+    caller has them."""
+    tt, tt_face = fan_triangles(faces, select, corners)
     return np.unique(tt_face[crossing_triangles(X[tt], tris, tol)[0]])
 
 
