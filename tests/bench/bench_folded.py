@@ -101,6 +101,7 @@ from __future__ import annotations
 
 import os
 import platform
+import subprocess
 import sys
 import tempfile
 import time
@@ -123,7 +124,7 @@ def main(names: list[str], keep_going: bool = False) -> None:
 
     print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs")
     print(f"{'mesh':<13}{'faces':>6}{'cp verts':>9}{'design s':>9}{'fold s':>8}  {'exact':<6}"
-          f"{'isometry':>9}{'sink s':>7}{'sunk':>5}{'(12) slack':>13}{'preview s':>10}{'full s':>8}  note")
+          f"{'isometry':>9}{'sink s':>7}{'sunk':>5}{'(12) slack':>13}{'preview s':>10}{'full s':>8}{'cmd s':>7}  note")
     for name in names:
         mesh = load_mesh(EXAMPLES / f"{name}.obj")
         gc.disable()  # as design does for all of it (its stages are called one by one here)
@@ -132,7 +133,7 @@ def main(names: list[str], keep_going: bool = False) -> None:
             cp, _ = design(mesh, split_10=True, split_11=True)  # the layout design --fold exact folds
         except DesignError as exc:
             print(f"{name:<13}{mesh.n_faces:>6}{'-':>9}{time.perf_counter() - t0:>9.2f}{'-':>8}  {'-':<6}"
-                  f"{'-':>9}{'-':>7}{'-':>5}{'-':>13}{'-':>10}{'-':>8}  design fails: {str(exc)[:70]}")
+                  f"{'-':>9}{'-':>7}{'-':>5}{'-':>13}{'-':>10}{'-':>8}{'-':>7}  design fails: {str(exc)[:70]}")
             continue
         t_design = time.perf_counter() - t0
         t1 = time.perf_counter()
@@ -156,14 +157,22 @@ def main(names: list[str], keep_going: bool = False) -> None:
         gc.enable()
         with tempfile.TemporaryDirectory() as tmp:
             t_prev = render_preview(cp, Path(tmp) / "p.png")
-        full = "-"
+        full = command = "-"
         if exact == "yes":  # the whole of design --fold exact, as the command runs it (warm: after the above)
             t3 = time.perf_counter()
             design(mesh, fold="exact")
             full = f"{time.perf_counter() - t3:.2f}"
+            with tempfile.TemporaryDirectory() as tmp:  # and the command itself, in a new process
+                t4 = time.perf_counter()
+                subprocess.run([sys.executable, "-m", "origamifab", "design", str(EXAMPLES / f"{name}.obj"),
+                                "--fold", "exact", "-o", str(Path(tmp) / "out.fold")], check=True,
+                               stdout=subprocess.DEVNULL)
+                command = f"{time.perf_counter() - t4:.2f}"
         print(f"{name:<13}{mesh.n_faces:>6}{len(cp.vertices):>9}{t_design:>9.2f}{t_fold:>8.2f}  {exact:<6}"
-              f"{iso:>9.2g}{sink[0]:>7}{sink[1]:>5}{sink[2]:>13}{t_prev:>10.2f}{full:>8}  {note}")
+              f"{iso:>9.2g}{sink[0]:>7}{sink[1]:>5}{sink[2]:>13}{t_prev:>10.2f}{full:>8}{command:>7}  {note}")
     print("target: bunny design + folded form (full s) <= 1.5 s; preview of 374 triangles: a few seconds at most")
+    print("cmd s: origamifab design MESH --fold exact -o out.fold in a new process (imports, numba's cached kernels "
+          "loaded, the .fold written)")
     print("(12) slack: d'(i) - d_vert(i) in mean edge lengths after the sinks, smallest / how many vertices fail")
 
 
