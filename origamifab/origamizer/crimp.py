@@ -32,7 +32,6 @@ from dataclasses import replace
 import numpy as np
 
 from ..pattern.crease_pattern import CreasePattern, face_corners
-from .crimp_kernel import crimp_faces
 
 FRACTIONS = (1.0 / 3.0, 2.0 / 3.0)  # where the crimp creases split the flap's angle at its corner
 # design's second try where those do not fold (three creases a flap: the tucks at the apexes of
@@ -176,6 +175,7 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
     from A and from B to points of CD, A's on the half of CD nearer A, B's on the other half.
     The points on a valley are shared with the mirror face across it."""
     from ..pattern.verify_folded import surface_corners
+    from .crimp_kernel import crimp_faces  # (numba: imported where crimps are made, not with design)
     from .folded_form import flat_classes
 
     if cp.face_kind is None:
