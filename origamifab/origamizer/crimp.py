@@ -2,7 +2,8 @@
 own plane so that its edges meet the surface edges and its inner side follows the joint axis.
 
 Place in the pipeline: after `crease`, before `folded_form.fold_exact`, which decides how far each
-crimp folds.
+crimp folds. The loop over the faces is compiled (crimp_kernel); this module makes the pattern of
+what it returns.
 
 Every vertex-tucking molecule is Voronoi-folded (crease.py): its faces are fans of triangles
 (A, X, Y) from a polygon corner A (which goes to the mesh vertex) to a Voronoi valley XY folded

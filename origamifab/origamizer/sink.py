@@ -2,7 +2,9 @@
 
 Place in the pipeline: after `folded_form.fold_exact` (run with hidden=False), on its exact folded
 form; `design --fold exact` runs it, reports condition (12), and then checks that every tuck is
-hidden (folded_form.check_hidden): a sink can hide a tuck that reached through the surface.
+hidden (folded_form.check_hidden): a sink can hide a tuck that reached through the surface. Which
+faces a plane crosses, and how each is split, is compiled (sink_kernel); this module keeps the
+pattern's points, edges and faces as a sink changes them.
 
 (12) asks that the depth d_vert(i) of the folded vertex tuck at mesh vertex i (the largest
 distance from the vertex, along its joint axis, of a point of the tuck) be at most the tuck

@@ -91,6 +91,25 @@ before, and bench_lm_replay's kernel 1.73-1.97 s on one core (1.3-1.5 there): th
 steps are slower, not more. The session's work was the cut's ties (mesh.ties: the examples'
 .fold files the same bytes but the bump's, whose three near-equal layouts, 0.63266024840847 /
 ...88453 / ...84641, now tie and the first wins), not the time.
+Twenty-fourth, the same kind of machine (noisier: the same run 4.2 to 7 s by the minute): the
+crimps' per-face loop compiled (crimp_kernel) and the sinks' split (sink_kernel), every
+example's .fold the same bytes; design(fold="exact") in-process, three runs each, 5.9 / 5.4 /
+5.2 -> 4.6 / 4.3 / 4.2 s (crimps 0.47 -> 0.10 s, sinks 0.9-1.3 -> 0.7-0.8, fold 2.0-2.6 as
+before); this table 6.44 -> 4.75 / 5.53 "full s". The new "cmd s" column times the command in a
+new process: 6.1-6.8 s, 1.5-2 s more than "full s": Python's imports (0.9 s with scipy's and
+numba's), numba's first compiled call in a process (0.45 s, whatever the kernel; then 6-20 ms
+a kernel loaded from its cache), the solver's band orders (0.3 s, kept for the next design in
+the same process) and the .fold written. Where the fold's time goes (one thread, its pool made
+synchronous: 3.1-3.4 s): the compiled steps 1.74 s, the Python around them 1.6 s in ~550k calls,
+none above 0.1 s (the set-up before the first solve 0.35-0.5 s, Fins 0.15-0.2 of it); on two
+threads 2.0-2.3 s, both cores busy only part of the time (the Python holds the GIL). The
+Cholesky factorisation is ~70% of a step of the larger groups (the 207-point group: residuals
+5 us, normal equations 14, factorisation and solve 94 a step, 50k multiply-adds: short inner
+loops), and 41% of the steps are in solves that fail (the 207-point tuck's lengths from crease's
+form and from the umbrella, 1800 and 2000 steps, stalling at 1.6e-2 against START_TOL 1e-2,
+before a fin turn folds it in 300). So the target is not within reach of this design of the
+fold: it would need the folded form solved in far fewer steps and its Python compiled, and the
+command's fixed 1.4 s of imports and numba.
 
 Run: /tmp/venv/bin/python tests/bench/bench_folded.py [--keep-going] [mesh names...]   (not collected
 by CI). A fold that fails stops at its first failing tuck, as the command does; with --keep-going it
