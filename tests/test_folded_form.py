@@ -515,15 +515,18 @@ def test_the_folded_form_is_the_same_on_any_number_of_threads(monkeypatch):
 @given(st.lists(st.booleans(), max_size=9), st.integers(1, 4), st.integers(0, 2**32 - 1))
 def test_the_fin_turns_tried_side_by_side_give_the_first_that_folds(folds, workers, seed):
     """_first_of (the fin turns of _turned_fins, WORKERS at a time) returns the result of the first
-    choice, in order, whose attempt succeeds, however long each attempt takes."""
+    choice, in order, whose attempt succeeds, however long each attempt takes; the choices after
+    it that were started get their cancel flag set (the solver stops those), no other does."""
     import time
     from unittest import mock
 
     from origamifab.origamizer import folded_form
 
     delay = np.random.default_rng(seed).uniform(0, 0.003, len(folds))
+    flags = {}
 
-    def attempt(k):
+    def attempt(k, cancel):
+        flags[k] = cancel
         time.sleep(delay[k])  # later choices may finish first
         return np.array([k]) if folds[k] else None
 
@@ -531,6 +534,9 @@ def test_the_fin_turns_tried_side_by_side_give_the_first_that_folds(folds, worke
         found = folded_form._first_of(attempt, iter(range(len(folds))))
     expected = next((k for k, ok in enumerate(folds) if ok), None)
     assert (found is None) if expected is None else found.tolist() == [expected]
+    time.sleep(0.01)  # (a cancelled attempt may still be starting)
+    cancelled = sorted(k for k, flag in flags.items() if flag[0])
+    assert cancelled == ([] if expected is None else sorted(k for k in flags if k > expected))
 
 
 @pytest.mark.parametrize("points, count", [(89, 32), (137, 32), (207, 23), (337, 14), (5000, 4)])

@@ -138,7 +138,7 @@ def _hinge(theta: float, tol: float, max_iter: int = 20000):
     X = np.array([[0, 0, 0], [1, 0, 0], [0.5, 1, 0], [0.5, -np.cos(theta), np.sin(theta)]], dtype=float)
     return (X, np.array([-1, -1, -1, 0]), np.array([3, 3, 3]), np.array([0, 1, 2]),
             np.array([np.sqrt(1.25), np.sqrt(1.25), 2.0]), np.zeros(0, dtype=np.int64), np.zeros((0, 3)),
-            np.zeros(0), 1.0, 2, np.zeros(3, dtype=np.int64), tol, max_iter, True)
+            np.zeros(0), 1.0, 2, np.zeros(3, dtype=np.int64), tol, max_iter, True, np.zeros(1, dtype=np.bool_))
 
 
 @settings(max_examples=20, deadline=None)
@@ -167,3 +167,15 @@ def test_a_trial_that_is_not_positive_definite_is_rejected_not_the_end():
     X, r, steps = solve(*args)
     assert steps == 10
     assert np.array_equal(X, args[0])
+
+
+def test_a_cancelled_solve_stops_at_its_next_step():
+    """A solve whose cancel flag is set (by another thread: folded_form._first_of, once an earlier
+    choice has its answer) takes no more steps: here none, its start unchanged."""
+    from origamifab.origamizer.lm_kernel import solve
+
+    args = list(_hinge(0.5, 1e-12))
+    assert solve(*args)[2] > 0
+    args[-1] = np.ones(1, dtype=np.bool_)
+    X, r, steps = solve(*args)
+    assert steps == 0 and np.array_equal(X, args[0])

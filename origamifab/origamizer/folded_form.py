@@ -113,7 +113,6 @@ and Maekawa is reported (check_maekawa), not enforced.
 from __future__ import annotations
 
 import os
-import threading
 from collections import deque
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, replace
@@ -420,13 +419,15 @@ def _folds(worst: float, front: float, margin: float = MARGIN_REL) -> bool:
     return worst <= ISOMETRY_TOL and front <= -0.5 * margin
 
 
-def _lengths_alone(Y: np.ndarray, part: np.ndarray, eqs: _Equations, max_iter: int) -> tuple[np.ndarray, float]:
+def _lengths_alone(Y: np.ndarray, part: np.ndarray, eqs: _Equations, max_iter: int,
+                   cancel: np.ndarray | None = None) -> tuple[np.ndarray, float]:
     """The first solve of a group (_solve_part): its lengths alone, to START_TOL; (positions,
     largest relative length error). It starts from crease's approximate form (lengths off by up to
     100%), far from a solution, where Marquardt's scaling from the first step takes a third of
     the steps (the bunny's 497 such solves that fold: 28k -> 10k steps)."""
     rows = eqs.touching(part)
-    Y, r = levenberg_marquardt(Y, part, eqs.pairs[rows], eqs.target[rows], START_TOL, max_iter, far=True)
+    Y, r = levenberg_marquardt(Y, part, eqs.pairs[rows], eqs.target[rows], START_TOL, max_iter, far=True,
+                               cancel=cancel)
     return Y, float(np.abs(r).max()) if len(r) else 0.0
 
 
@@ -470,7 +471,8 @@ def _equations(classes: np.ndarray, on_mesh: np.ndarray, pairs: np.ndarray, d: n
 
 def _solve_part(Y: np.ndarray, part: np.ndarray, eqs: _Equations, behind: HalfSpaces,
                 saddle: np.ndarray, surface: ScaledSurface, tol: float,
-                max_iter: int, margin: float = MARGIN_REL) -> tuple[np.ndarray, float, float]:
+                max_iter: int, margin: float = MARGIN_REL,
+                cancel: np.ndarray | None = None) -> tuple[np.ndarray, float, float]:
     """Solve one group of free classes: first its lengths alone (from the current positions), then
     with its tuck points held behind the surface (started together, the half-spaces stall the
     solver far from any exact form; where the lengths alone stall above START_TOL, the group
@@ -478,14 +480,15 @@ def _solve_part(Y: np.ndarray, part: np.ndarray, eqs: _Equations, behind: HalfSp
     over them, chosen again after each solve until the choice stays the same. `behind` holds
     them MARGIN_REL (x the mean edge) behind the face planes, here `margin` instead. Returns
     (positions, largest relative length error, how far the point nearest the surface is in
-    front of its plane, in mean edges: at most -margin / 2 is behind)."""
+    front of its plane, in mean edges: at most -margin / 2 is behind). cancel: as
+    levenberg_marquardt's."""
     inside = np.zeros(len(Y), dtype=bool)
     inside[part] = True
     rows = eqs.touching(part)
     mine = behind.of_points(np.unique(part))
     local = HalfSpaces(mine.point, mine.normal, mine.offset + (MARGIN_REL - margin) * behind.scale, behind.scale)
     my_saddle = saddle[inside[saddle[:, 0]]] if len(saddle) else saddle
-    Y, worst = _lengths_alone(Y, part, eqs, max_iter)
+    Y, worst = _lengths_alone(Y, part, eqs, max_iter, cancel)
     if worst > START_TOL:
         # the lengths alone stall: the half-spaces then never fold the group (none of the 21
         # such solves of the bunny did), and solving on costs it ~5 s
@@ -498,7 +501,7 @@ def _solve_part(Y: np.ndarray, part: np.ndarray, eqs: _Equations, behind: HalfSp
             break
         chosen = key
         held = local.extended(sector)
-        Y, r = levenberg_marquardt(Y, part, eqs.pairs[rows], eqs.target[rows], tol, max_iter, held)
+        Y, r = levenberg_marquardt(Y, part, eqs.pairs[rows], eqs.target[rows], tol, max_iter, held, cancel=cancel)
     over = (np.einsum("ij,ij->i", held.normal, Y[held.point]) - held.offset) / held.scale if len(held.point) else np.zeros(1)
     return Y, float(np.abs(r).max()) if len(r) else 0.0, float(over.max()) - margin
 
@@ -519,16 +522,17 @@ class _First:
 
 def _first_attempts(Y: np.ndarray, part: np.ndarray, eqs: _Equations,
                     attempts: list[tuple[int, HalfSpaces]], saddle: np.ndarray, surface: ScaledSurface,
-                    tol: float, max_iter: int) -> _First:
+                    tol: float, max_iter: int, cancel: np.ndarray | None = None) -> _First:
     """A group's lengths alone (the same first solve for each attempt), then _solve_part from
     there with each of `attempts` ((level, half-spaces), the plain one last) until one folds; where
-    the lengths stall above START_TOL, none (each would fail there at once)."""
+    the lengths stall above START_TOL, none (each would fail there at once). cancel: as
+    levenberg_marquardt's."""
     inputs = np.unique(eqs.pairs[eqs.touching(part)])
-    Y0, start = _lengths_alone(Y, part, eqs, max_iter)
+    Y0, start = _lengths_alone(Y, part, eqs, max_iter, cancel)
     if start > START_TOL:
         return _First(inputs, Y0[part], True, 0, start, np.inf)
     for level, held in attempts:
-        Y2, worst, front = _solve_part(Y0, part, eqs, held, saddle, surface, tol, max_iter)
+        Y2, worst, front = _solve_part(Y0, part, eqs, held, saddle, surface, tol, max_iter, cancel=cancel)
         if _folds(worst, front):
             break
     return _First(inputs, Y2[part], False, level, worst, front)
@@ -605,14 +609,16 @@ def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], eqs: 
         for turns in later:
             yield turns, fins.positions(turns)
 
-    def attempt(choice: tuple[dict[tuple[int, int], float], dict[int, np.ndarray]]) -> np.ndarray | None:
+    def attempt(choice: tuple[dict[tuple[int, int], float], dict[int, np.ndarray]],
+                cancel: np.ndarray) -> np.ndarray | None:
         turns, turned = choice
         moved = {c: pos for c, pos in turned.items() if fins.edge_of.get(c) in turns}
         Z = Y.copy()
         Z[part] = start[part]  # the tuck from `start`, the turned fins where they are turned to
         for c, pos in moved.items():
             Z[c] = pos
-        Z, worst, front = _solve_part(Z, part, eqs, behind, saddle, surface, tol, min(max_iter, TURN_ITER))
+        Z, worst, front = _solve_part(Z, part, eqs, behind, saddle, surface, tol, min(max_iter, TURN_ITER),
+                                      cancel=cancel)
         if not _folds(worst, front):
             return None
         # the tucks at the fins' other ends, solved again with the fins where they are now
@@ -620,10 +626,12 @@ def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], eqs: 
         for other in parts:
             if other is part or not reached.intersection(other.tolist()):
                 continue
-            Z2, worst, front = _solve_part(Z, other, eqs, behind, saddle, surface, tol, min(max_iter, TURN_ITER))
+            Z2, worst, front = _solve_part(Z, other, eqs, behind, saddle, surface, tol, min(max_iter, TURN_ITER),
+                                           cancel=cancel)
             if not _folds(worst, front):  # from the umbrella, as fold_exact's second try
                 umbrella = umbrellas.start(Z, other)
-                Z2, worst, front = _solve_part(umbrella, other, eqs, behind, saddle, surface, tol, max_iter)
+                Z2, worst, front = _solve_part(umbrella, other, eqs, behind, saddle, surface, tol, max_iter,
+                                               cancel=cancel)
             if not _folds(worst, front):
                 return None
             Z = Z2
@@ -633,21 +641,33 @@ def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], eqs: 
 
 
 def _first_of(attempt, choices) -> np.ndarray | None:
-    """The result of attempt(choice) for the first of `choices` (in their order) where it is not
-    None, or None: WORKERS choices tried at a time (each from its own copy of the positions), the
-    next started as soon as the earliest one running fails, so the answer is the one trying them
-    in order gives. It returns as soon as it has that answer: a later choice still running then
-    ends on its own, on its own copy (one of the bunny's tucks had its answer in 0.035 s and
-    waited until 0.1 s for the choice after it)."""
+    """The result of attempt(choice, cancel) for the first of `choices` (in their order) where it
+    is not None, or None: WORKERS choices tried at a time (each from its own copy of the
+    positions), the next started as soon as the earliest one running fails, so the answer is the
+    one trying them in order gives. It returns as soon as it has that answer (one of the bunny's
+    tucks had its answer in 0.035 s and waited until 0.1 s for the choice after it), and sets the
+    cancel flag (an array of one bool, for the solver) of every later choice still running: their
+    solves stop at their next step (the bunny's fin turns kept a core busy 0.25 s after their
+    answer)."""
     choices = iter(choices)
     pool = ThreadPoolExecutor(WORKERS)
+    running: deque[tuple[np.ndarray, Future]] = deque()
+
+    def start(choice) -> None:
+        cancel = np.zeros(1, dtype=np.bool_)
+        running.append((cancel, pool.submit(attempt, choice, cancel)))
+
     try:
-        running = deque(pool.submit(attempt, choice) for choice in islice(choices, WORKERS))
+        for choice in islice(choices, WORKERS):
+            start(choice)
         while running:
-            result = running.popleft().result()
+            result = running.popleft()[1].result()
             if result is not None:
+                for cancel, _ in running:
+                    cancel[0] = True
                 return result
-            running.extend(pool.submit(attempt, choice) for choice in islice(choices, 1))
+            for choice in islice(choices, 1):
+                start(choice)
         return None
     finally:
         pool.shutdown(wait=False, cancel_futures=True)
@@ -821,7 +841,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
         # between two points each behind the face over it); then with the cone alone
         extra = [(2, levels[2])] if in_ends[part].any() else []
         extra += [(1, levels[1])] if in_cone[part].any() else []
-        first = _first_attempts(Y, part, eqs, extra + [(0, behind)], saddle, surface, tol, max_iter)
+        first = _first_attempts(Y, part, eqs, extra + [(0, behind)], saddle, surface, tol, max_iter, stopped)
         return first, None if _folds(first.worst, first.front) else own_fallbacks(Y, part, first)
 
     def own_fallbacks(Y: np.ndarray, part: np.ndarray, first: _First) -> _Rescue:
@@ -830,20 +850,22 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
         Y = Y.copy()
         Y[part] = first.positions
         # start again from an umbrella around the joint axis
-        Y2, worst, front = _solve_part(umbrellas.start(Y, part), part, eqs, behind, saddle, surface, tol, max_iter)
+        Y2, worst, front = _solve_part(umbrellas.start(Y, part), part, eqs, behind, saddle, surface, tol, max_iter,
+                                       cancel=stopped)
         if _folds(worst, front):
             return _Rescue(Y2[part], MARGIN_REL)
         if not first.stalled:
             # a tuck that must lie closer to the surface than the margin: smaller margins
             for margin in SMALL_MARGINS:
-                if stopped.is_set():
+                if stopped[0]:
                     return _Rescue(None, MARGIN_REL)
-                Y2, worst2, front2 = _solve_part(Y, part, eqs, behind, saddle, surface, tol, max_iter, margin)
+                Y2, worst2, front2 = _solve_part(Y, part, eqs, behind, saddle, surface, tol, max_iter, margin,
+                                                 stopped)
                 if _folds(worst2, front2, margin):
                     return _Rescue(Y2[part], margin)
         return _Rescue(None, MARGIN_REL)
 
-    stopped = threading.Event()
+    stopped = np.zeros(1, dtype=np.bool_)  # set once the fold has stopped: the solves of its pool stop too
 
     pool = ThreadPoolExecutor(WORKERS)  # the groups are independent: their first attempts run side by side
     try:
@@ -915,7 +937,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
             if not keep_going:
                 break
     finally:
-        stopped.set()  # after a failure: those started ahead end soon, the others do not start
+        stopped[0] = True  # after a failure: those started ahead stop at their next step, the others do not start
         pool.shutdown(cancel_futures=True)
     if failures:
         more = (f" (and {len(failures) - 1} other vertex tucks of {len(parts)}, at mesh vertices "

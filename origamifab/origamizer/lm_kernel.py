@@ -201,7 +201,7 @@ def _mean_or_one(values) -> float:
 
 
 @njit(cache=True, nogil=True)
-def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, band, top, tol, max_iter, far):
+def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, band, top, tol, max_iter, far, cancel):
     """Levenberg-Marquardt from X on the points with col >= 0 (their unknowns 3 col .. 3 col + 2):
     return (X, residuals: the lengths' then the half-spaces', the trial steps taken). The damping
     is lam (at least LAM_FLOOR) times the mean of J^T J's diagonal, or, once the solve crawls or
@@ -209,7 +209,8 @@ def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, ban
     diagonal seen, at least its mean); a trial whose damped matrix is not positive definite in
     floating point is rejected like one that does not lower the cost. A solve stops at tol, when
     stalled (over STALL_STEPS, or over a short window while far from tol: QUICK_STALL), when
-    crawling hopelessly, or when the damping needs to exceed 1e12."""
+    crawling hopelessly, or when the damping needs to exceed 1e12, and at once when another
+    thread sets cancel[0] (its answer is no longer wanted: folded_form._first_of)."""
     m, k = len(first), len(hs_point)
     n = 3 * int(col.max() + 1)
     hs_normal = hs_plane / hs_scale  # a half-space row's gradient
@@ -232,7 +233,7 @@ def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, ban
     window, recent = (QUICK_WINDOW_FAR if far else QUICK_WINDOW), cost
     steps = 0
     for it in range(max_iter):
-        if worst < tol:
+        if worst < tol or cancel[0]:
             break
         if it and it % window == 0:
             if cost > QUICK_STALL * recent and (far or worst > STUCK * tol):

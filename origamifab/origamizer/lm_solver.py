@@ -32,6 +32,7 @@ MAX_ITER = 20000  # Levenberg-Marquardt steps per solve (slow near flat crimps; 
 TOL = 1e-7  # the solver stops at this largest relative length residual
 RESTART_NFEV = 2000  # dogleg evaluations per random start
 MAX_RUNS = 16  # HalfSpaces.of_points bisects at most so many runs of rows in order of their points
+NEVER = np.zeros(1, dtype=np.bool_)  # the cancel flag of a solve nobody cancels (never written)
 
 
 class _Jacobian:
@@ -158,11 +159,13 @@ class HalfSpaces:
 
 def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.ndarray,
                         tol: float = TOL, max_iter: int = 100,
-                        behind: HalfSpaces | None = None, far: bool = False) -> tuple[np.ndarray, np.ndarray]:
+                        behind: HalfSpaces | None = None, far: bool = False,
+                        cancel: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Minimise sum(((|X_a - X_b| - d) / d)^2) + sum(max(0, n.X_p - c) / scale)^2 over the rows
     `free` of X (the second sum over the half-spaces `behind`); return (X, length residuals).
     `far`: X is far from a solution (lengths off by tens of percent), so the damping follows
-    Marquardt's scaling from the first step (lm_kernel.solve).
+    Marquardt's scaling from the first step (lm_kernel.solve). cancel: a flag (an array of one
+    bool) that another thread may set to stop the solve at its next step, its answer unwanted.
     It works on the points that the equations and `free` name only (a group's few hundred, not
     the pattern's tens of thousands), and returns a copy of X with those rows solved."""
     behind = behind or HalfSpaces.none()
@@ -176,7 +179,7 @@ def levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.nd
     held = HalfSpaces(np.searchsorted(local, behind.point[mine]), behind.normal[mine], behind.offset[mine],
                       behind.scale)
     Y, r = _levenberg_marquardt(X[local], np.searchsorted(local, free), np.searchsorted(local, P), d, tol,
-                                max_iter, held, far)
+                                max_iter, held, far, NEVER if cancel is None else cancel)
     out = X.copy()
     out[local] = Y
     return out, r
@@ -203,7 +206,8 @@ def _solved_already(X: np.ndarray, P: np.ndarray, d: np.ndarray, behind: HalfSpa
 
 
 def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.ndarray, tol: float,
-                         max_iter: int, behind: HalfSpaces, far: bool) -> tuple[np.ndarray, np.ndarray]:
+                         max_iter: int, behind: HalfSpaces, far: bool,
+                         cancel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """levenberg_marquardt on the points it names only: the unknowns in band order, then the
     compiled steps (lm_kernel.solve)."""
     free, band, top = _cached_band_order(P, free, len(X))
@@ -214,7 +218,7 @@ def _levenberg_marquardt(X: np.ndarray, free: np.ndarray, P: np.ndarray, d: np.n
     X, r, _ = solve(np.ascontiguousarray(X, dtype=np.float64), col, np.ascontiguousarray(P[:, 0]),
                     np.ascontiguousarray(P[:, 1]), np.asarray(d, dtype=np.float64), behind.point[hs],
                     np.ascontiguousarray(behind.normal[hs], dtype=np.float64), behind.offset[hs].astype(np.float64),
-                    float(behind.scale), band, top, float(tol), int(max_iter), far)
+                    float(behind.scale), band, top, float(tol), int(max_iter), far, cancel)
     return X, r[: len(P)]
 
 

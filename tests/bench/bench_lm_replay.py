@@ -34,9 +34,11 @@ def record(name: str) -> list[tuple[tuple, np.ndarray]]:
     calls, lock, solve = [], threading.Lock(), lm_solver.solve
 
     def recorded(*args):
+        inputs = tuple(a.copy() if isinstance(a, np.ndarray) else a for a in args)
         X, r, steps = solve(*args)
-        with lock:
-            calls.append((tuple(a.copy() if isinstance(a, np.ndarray) else a for a in args), X))
+        if not args[-1][0]:  # (a solve cancelled while it ran is left out: its answer was not wanted)
+            with lock:
+                calls.append((inputs, X))
         return X, r, steps
 
     lm_solver.solve = recorded
