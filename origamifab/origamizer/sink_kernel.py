@@ -101,26 +101,13 @@ def cut_faces(corners: np.ndarray, sizes: np.ndarray, z: np.ndarray, h: float, e
         if on != 2 or changes != 2 or k1 - k0 < 2 or length - (k1 - k0) < 2:
             return (False, beyond & ~across, crossed, ends_a[:0], ends_b[:0], t[:0], inner[:0], inner_size[:0],
                     outer[:0], outer_size[:0])
-        out_first = ring_side[k0 + 1] > 0
-        # part 1: ring[k0 .. k1], part 2: ring[k1 ..] + ring[.. k0]
-        for part in range(2):
-            target, n_target = (outer, n_outer) if (part == 0) == out_first else (inner, n_inner)
-            if part == 0:
-                for q in range(k0, k1 + 1):
-                    target[n_target] = ring[q]
-                    n_target += 1
-                size = k1 - k0 + 1
-            else:
-                for q in range(k1, length):
-                    target[n_target] = ring[q]
-                    n_target += 1
-                for q in range(k0 + 1):
-                    target[n_target] = ring[q]
-                    n_target += 1
-                size = length - k1 + k0 + 1
-            if (part == 0) == out_first:
-                outer_size[j], n_outer = size, n_target
-            else:
-                inner_size[j], n_inner = size, n_target
+        # the part from the first point on the plane to the second, and the rest
+        part1 = ring[k0:k1 + 1]
+        part2 = np.concatenate((ring[k1:length], ring[:k0 + 1]))
+        beyond_part, before_part = (part1, part2) if ring_side[k0 + 1] > 0 else (part2, part1)
+        outer[n_outer:n_outer + len(beyond_part)] = beyond_part
+        outer_size[j], n_outer = len(beyond_part), n_outer + len(beyond_part)
+        inner[n_inner:n_inner + len(before_part)] = before_part
+        inner_size[j], n_inner = len(before_part), n_inner + len(before_part)
     return (True, beyond & ~across, crossed, ends_a[:n_new], ends_b[:n_new], t[:n_new], inner[:n_inner],
             inner_size, outer[:n_outer], outer_size)
