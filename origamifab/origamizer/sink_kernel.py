@@ -42,7 +42,8 @@ def cut_faces(corners: np.ndarray, sizes: np.ndarray, z: np.ndarray, h: float, e
         beyond[f] = hi > 0
         across[f] = hi > 0 and lo < 0
     crossed = np.flatnonzero(across)
-    number = Dict.empty(key_type=types.int64, value_type=types.int64)  # a crossed side's key (a * n + b, a < b) -> its new point's number
+    # a crossed side's key (a * n + b, a < b) -> the number of its new point
+    number = Dict.empty(key_type=types.int64, value_type=types.int64)
     n = np.int64(len(z))
     room = 0
     for f in crossed:
