@@ -109,7 +109,13 @@ loops), and 41% of the steps are in solves that fail (the 207-point tuck's lengt
 form and from the umbrella, 1800 and 2000 steps, stalling at 1.6e-2 against START_TOL 1e-2,
 before a fin turn folds it in 300). So the target is not within reach of this design of the
 fold: it would need the folded form solved in far fewer steps and its Python compiled, and the
-command's fixed 1.4 s of imports and numba.
+command's fixed 1.4 s of imports and numba. Later the same session: a solve whose answer is no
+longer wanted (a fin-turn choice after the one that folded) stops at its next step (the bunny
+34,324 -> 33,205 steps). Tried and left out: stopping a solve whose worst residual gains less
+than 1% in a window (over the 20 meshes' 9,949 solves it would have stopped some that then
+reached tol, and saved at most 4% of the 460k steps); the triangulation of the vertex molecules
+compiled (0.1 s of crease's 0.65 s, the same triangles on 31k polygons), because crease runs in
+every design and numba's import and first call would have added 0.5 s to an approximate one.
 
 Run: /tmp/venv/bin/python tests/bench/bench_folded.py [--keep-going] [mesh names...]   (not collected
 by CI). A fold that fails stops at its first failing tuck, as the command does; with --keep-going it
