@@ -315,34 +315,3 @@ def test_a_sink_taken_back_leaves_the_pattern_as_if_it_had_not_been_made(monkeyp
     for name in ("vertices", "edges", "fold_angle", "folded"):
         assert np.array_equal(getattr(undone, name), getattr(skipped, name)), name
     assert (undone.face_kind, undone.face_element) == (skipped.face_kind, skipped.face_element)
-
-
-def test_a_plane_cuts_each_crossed_face_in_two_at_shared_new_points():
-    """sink_kernel.cut_faces, the compiled part of a sink's split: two squares side by side
-    (0 1 2 3 and 1 4 5 2, depth z = x) cut by the plane z = 0.5 and z = 1.5. The plane at 0.5
-    crosses the first square only: one new point on each of its crossed sides (0-1, then 2-3, in
-    the order met), its part before the plane (0, p0, p1, 3) and beyond it (p0, 1, 2, p1), the
-    second square wholly beyond. The plane at 1 runs through their shared side: no face is
-    crossed (the second lies beyond, corners on the plane count on neither side). A plane that
-    meets a face in one corner only leaves it uncut; one through a face's two opposite corners
-    splits it along that diagonal, with no new point."""
-    from origamifab.origamizer.sink_kernel import cut_faces
-
-    z = np.array([0.0, 1.0, 1.0, 0.0, 2.0, 2.0])
-    corners = np.array([0, 1, 2, 3, 1, 4, 5, 2])
-    sizes = np.array([4, 4])
-    ok, wholly, crossed, a, b, t, inner, inner_size, outer, outer_size = cut_faces(corners, sizes, z, 0.5, 1e-12)
-    assert ok and wholly.tolist() == [False, True] and crossed.tolist() == [0]
-    assert (a.tolist(), b.tolist(), t.tolist()) == ([0, 2], [1, 3], [0.5, 0.5])
-    assert inner.tolist() == [-2, 3, 0, -1] and inner_size.tolist() == [4]  # new point p is -1 - p
-    assert outer.tolist() == [-1, 1, 2, -2] and outer_size.tolist() == [4]
-    ok, wholly, crossed, *_ = cut_faces(corners, sizes, z, 1.0, 1e-12)
-    assert ok and wholly.tolist() == [False, True] and len(crossed) == 0
-    # a square whose depth is its diagonal's: the plane through corners 1 and 3 splits it there
-    ok, wholly, crossed, a, b, t, inner, inner_size, outer, outer_size = cut_faces(
-        np.array([0, 1, 2, 3]), np.array([4]), np.array([0.0, 1.0, 2.0, 1.0]), 1.0, 1e-12)
-    assert ok and crossed.tolist() == [0] and len(a) == 0
-    assert outer.tolist() == [1, 2, 3] and inner.tolist() == [3, 0, 1]
-    # a triangle that meets the plane in one corner, the others before it: neither cut nor beyond
-    ok, wholly, crossed, *_ = cut_faces(np.array([0, 1, 2]), np.array([3]), np.array([1.0, 0.0, 0.0]), 1.0, 1e-12)
-    assert ok and wholly.tolist() == [False] and len(crossed) == 0

@@ -2,9 +2,7 @@
 
 Place in the pipeline: after `folded_form.fold_exact` (run with hidden=False), on its exact folded
 form; `design --fold exact` runs it, reports condition (12), and then checks that every tuck is
-hidden (folded_form.check_hidden): a sink can hide a tuck that reached through the surface. Which
-faces a plane crosses, and how each is split, is compiled (sink_kernel); this module keeps the
-pattern's points, edges and faces as a sink changes them.
+hidden (folded_form.check_hidden): a sink can hide a tuck that reached through the surface.
 
 (12) asks that the depth d_vert(i) of the folded vertex tuck at mesh vertex i (the largest
 distance from the vertex, along its joint axis, of a point of the tuck) be at most the tuck
@@ -42,7 +40,6 @@ from ..pattern.crease_pattern import CreasePattern, FaceCorners, face_corners
 from ..pattern.verify_folded import (crossing_faces, extent, faces_crossing, fan_triangles, is_closed,
                                      isometry_errors, mesh_triangles, outside_points, tuck_vertices)
 from .folded_form import ISOMETRY_TOL, with_fold_angles
-from .sink_kernel import cut_faces
 from .solve import mesh_tuck_proxy
 from .tuck_bounds import MARGIN_REL, face_planes
 from .tuck_proxy import mean_edge_length, slack_entry
@@ -275,42 +272,80 @@ class _Sink:
             return None
         if not faces:
             return []
-        sizes = np.fromiter(map(len, map(self.faces.__getitem__, faces)), dtype=np.int64, count=len(faces))
-        corners = np.fromiter(chain.from_iterable(map(self.faces.__getitem__, faces)), dtype=np.int64,
-                              count=int(sizes.sum()))
-        ok, wholly, across, fa, fb, t, inner, inner_size, outer, outer_size = cut_faces(corners, sizes, z, h, eps)
-        if not ok:
-            return None
-        live = np.asarray(faces, dtype=np.int64)
-        later = live[wholly].tolist()  # wholly beyond
-        if not len(across):
+        sizes = np.array([len(self.faces[f]) for f in faces])
+        corners = np.fromiter(chain.from_iterable(self.faces[f] for f in faces), dtype=np.int64, count=int(sizes.sum()))
+        starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+        zc = z[corners]
+        at = np.where(zc > h + eps, 1, np.where(zc < h - eps, -1, 0))  # each corner's side of the plane
+        beyond = np.maximum.reduceat(at, starts) > 0
+        across = beyond & (np.minimum.reduceat(at, starts) < 0)  # the faces with corners on both sides
+        later = np.asarray(faces)[beyond & ~across].tolist()  # wholly beyond
+        crossed = np.asarray(faces)[across].tolist()
+        if not crossed:
             return later
-        crossed = live[across].tolist()
-        new = self.V.n + np.arange(len(fa))
-        t = t[:, None]
+        # the crossed faces' corners in order, each with the next one around its face
+        take = np.repeat(across, sizes)
+        c, side, n = corners[take], at[take], sizes[across]
+        face_of = np.repeat(np.arange(len(n)), n)
+        first = np.cumsum(n) - n
+        after = np.arange(len(c)) + 1
+        after[first + n - 1] = first
+        cut = side * side[after] < 0  # the plane crosses the side from this corner to the next
+        a, b = c[cut], c[after][cut]
+        uniq, seen_at, which = np.unique(_keys(np.column_stack([a, b])), return_index=True, return_inverse=True)
+        order = np.argsort(seen_at, kind="stable")  # the new points in the order the sides are met
+        rank = np.empty(len(uniq), dtype=np.int64)
+        rank[order] = np.arange(len(uniq))
+        fa, fb = a[seen_at[order]], b[seen_at[order]]  # each side as its first face has it
+        t = ((h - z[fa]) / (z[fb] - z[fa]))[:, None]
+        new = self.V.n + np.arange(len(uniq))
+        # the rings with the new points in: each corner, then its side's new point where cut
+        place = np.arange(len(c)) + np.cumsum(cut) - cut
+        ring = np.empty(len(c) + len(a), dtype=np.int64)
+        ring_side = np.zeros(len(ring), dtype=np.int64)
+        ring[place], ring_side[place] = c, side
+        ring[place[cut] + 1] = new[rank[which.ravel()]]
+        length = n + np.bincount(face_of[cut], minlength=len(n))
+        ring_start = np.cumsum(length) - length
+        # one crossing each: two points on the plane, the others' signs changing twice around
+        on = np.flatnonzero(ring_side == 0)
+        nonzero = side != 0
+        signs, owner = side[nonzero], face_of[nonzero]
+        following = np.arange(len(signs)) + 1
+        last = np.r_[owner[1:] != owner[:-1], True]
+        group_first = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]])
+        following[last] = group_first
+        changes = np.bincount(owner, weights=signs != signs[following], minlength=len(n))
+        if (np.bincount(np.searchsorted(ring_start, on, side="right") - 1, minlength=len(n)) != 2).any() \
+                or (changes != 2).any():
+            return None
+        k0, k1 = on[0::2] - ring_start, on[1::2] - ring_start
+        if ((k1 - k0) < 2).any() or ((length - (k1 - k0)) < 2).any():
+            return None
         self.V.add((1 - t) * self.V.rows[fa] + t * self.V.rows[fb])
         self.X.add((1 - t) * self.X.rows[fa] + t * self.X.rows[fb])
         # the crossed edges split at their new points: (a, p) in place, (p, b) added
-        es = self._indices(_keys(np.column_stack([fa, fb])))
+        es = self._indices(uniq[order])
         ends = self.E.rows[es].copy()
         self._log.append(("edges", es, ends[:, 1].copy()))
         self.E.rows[es, 1] = new
         self._set_numbers(_keys(self.E.rows[es]).tolist(), es.tolist())
-        split = es.tolist()
-        self._add_edges(np.column_stack([new, ends[:, 1]]), list(map(self.assignment.__getitem__, split)),
-                        list(map(self.angle.__getitem__, split)))
-        # the faces split: the part before the plane in place, the part beyond it added (a new
-        # point p is -1 - p there)
-        inner_list = np.where(inner < 0, self.V.n - len(fa) - 1 - inner, inner).tolist()
-        outer_list = np.where(outer < 0, self.V.n - len(fa) - 1 - outer, outer).tolist()
-        inner_first = (np.cumsum(inner_size) - inner_size).tolist()
-        outer_first = (np.cumsum(outer_size) - outer_size).tolist()
-        inners = [inner_list[s: s + k] for s, k in zip(inner_first, inner_size.tolist())]
-        outers = [outer_list[s: s + k] for s, k in zip(outer_first, outer_size.tolist())]
+        self._add_edges(np.column_stack([new, ends[:, 1]]), [self.assignment[e] for e in es.tolist()],
+                        [self.angle[e] for e in es.tolist()])
+        # the faces split: the part before the plane in place, the part beyond it added
+        outer_first = (ring_side[ring_start + k0 + 1] > 0).tolist()
+        ring_list = ring.tolist()
+        outers, inners = [], []
+        for s0, k0_, k1_, size, out_first in zip(ring_start.tolist(), k0.tolist(), k1.tolist(), length.tolist(),
+                                                 outer_first):
+            r = ring_list[s0: s0 + size]
+            part1, part2 = r[k0_:k1_ + 1], r[k1_:] + r[:k0_ + 1]
+            outers.append(part1 if out_first else part2)
+            inners.append(part2 if out_first else part1)
         added = range(len(self.faces), len(self.faces) + len(crossed))
-        for f, ring in zip(crossed, inners):
+        for f, inner in zip(crossed, inners):
             self._log.append(("face", f, self.faces[f]))
-            self.faces[f] = ring
+            self.faces[f] = inner
         self.faces += outers
         self._log.append(("tuck", i, len(self.tuck[i])))
         self.tuck[i] += added

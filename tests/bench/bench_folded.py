@@ -92,8 +92,8 @@ steps are slower, not more. The session's work was the cut's ties (mesh.ties: th
 .fold files the same bytes but the bump's, whose three near-equal layouts, 0.63266024840847 /
 ...88453 / ...84641, now tie and the first wins), not the time.
 Twenty-fourth, the same kind of machine (noisier: the same run 4.2 to 7 s by the minute): the
-crimps' per-face loop compiled (crimp_kernel) and the sinks' split (sink_kernel), every
-example's .fold the same bytes; design(fold="exact") in-process, three runs each, 5.9 / 5.4 /
+crimps' per-face loop compiled (crimp_kernel), the sinks' checks taking the tuck's faces once,
+every example's .fold the same bytes; design(fold="exact") in-process, three runs each, 5.9 / 5.4 /
 5.2 -> 4.6 / 4.3 / 4.2 s (crimps 0.47 -> 0.10 s, sinks 0.9-1.3 -> 0.7-0.8, fold 2.0-2.6 as
 before); this table 6.44 -> 4.75 / 5.53 "full s". The new "cmd s" column times the command in a
 new process: 6.1-6.8 s, 1.5-2 s more than "full s": Python's imports (0.9 s with scipy's and
@@ -115,7 +115,11 @@ longer wanted (a fin-turn choice after the one that folded) stops at its next st
 than 1% in a window (over the 20 meshes' 9,949 solves it would have stopped some that then
 reached tol, and saved at most 4% of the 460k steps); the triangulation of the vertex molecules
 compiled (0.1 s of crease's 0.65 s, the same triangles on 31k polygons), because crease runs in
-every design and numba's import and first call would have added 0.5 s to an approximate one.
+every design and numba's import and first call would have added 0.5 s to an approximate one;
+the sinks' split compiled (the same patterns; 0.07 s of CPU a bunny design, for 6.4 s more of
+compiling once after installing). What a kernel costs to compile counts: the first exact design
+after installing compiles every kernel (numba's cache is empty), 23.5 s at the session's start,
+40 s with both new kernels, 31 s with crimp_kernel alone (its 8-10 s for 0.35 s a design).
 
 Run: /tmp/venv/bin/python tests/bench/bench_folded.py [--keep-going] [mesh names...]   (not collected
 by CI). A fold that fails stops at its first failing tuck, as the command does; with --keep-going it
