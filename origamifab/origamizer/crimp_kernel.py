@@ -73,6 +73,8 @@ def _point_on(x, y, t, least, points, valleys, state, params):
     for k in range(count[e]):  # (room 0: a sheet of no size)
         if slot_u[e, k] == u:
             return slot_p[e, k]
+    if count[e] == slot_u.shape[1]:  # (a planar pattern's valley has two faces: never)
+        raise ValueError("a valley of the crease pattern borders more than two faces")
     p = state[MADE]
     V[p, 0] = (1 - u) * V[a, 0] + u * V[b, 0]
     V[p, 1] = (1 - u) * V[a, 1] + u * V[b, 1]
