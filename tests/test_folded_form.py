@@ -681,8 +681,9 @@ def test_a_refined_genus_2_slab_has_an_exact_folded_form():
     (with two creases a flap, its tuck at vertex 110 stays stretched on some machines: the
     solver's path depends on the last bits of OpenBLAS's products, whose kernels differ between
     CPUs: it folds with OPENBLAS_CORETYPE=SkylakeX, not with Haswell; with three, it folds).
-    The folded form is isometric within 1e-6 with every surface face on the mesh. Its tucks are not all hidden yet (tucks at the holes' rims cross
-    the hole walls, and the sinks leave some), so hidden=False, as design runs it."""
+    The folded form is isometric within 1e-6 with every surface face on the mesh. Its tucks are
+    not all hidden yet (tucks at the holes' rims cross the hole walls, and the sinks leave some),
+    so hidden=False, as design runs it."""
     from _meshes import voxels
 
     from origamifab.origamizer.crimp import add_crimps

@@ -110,7 +110,7 @@ def _ring(output, state, corners) -> None:
 
 @njit(cache=True)
 def _chord(output, state, a: int, p: int) -> None:
-    chords = output[2]
+    _, _, chords = output
     chords[state[CHORDS], 0], chords[state[CHORDS], 1] = a, p
     state[CHORDS] += 1
 
@@ -120,9 +120,9 @@ def _flap(rot, fractions, points, valleys, output, state, params) -> int:
     """A flap (A, ..., X, Y, ...) (rot: its corners, A first) with the flat valley XY across from
     its corner A (the longest, if several), split by crimp creases from A: its rings added, and
     their count returned; 0 where it has no such valley or gets no crease."""
-    keys, length = valleys[0], valleys[2]
-    n, min_wedge = params[0], params[4]
-    V = points[0]
+    keys, _, length, _, _, _, _, _ = valleys
+    n, _, _, _, min_wedge = params
+    V, _ = points
     best, best_len = -1, -1.0
     for m in range(1, len(rot) - 1):
         e = _valley(keys, rot[m], rot[m + 1], n)
@@ -157,8 +157,8 @@ def _fin(a, b, c, d, fractions, points, valleys, output, state, params) -> int:
     """A fin (hinge a b on a mesh edge, flat valley c d; c is b's end of the valley, d is a's)
     split by crimp creases from a to points on the half of cd nearer a and from b to points on
     the other half: its rings added, and their count returned."""
-    V = points[0]
-    end_gap = params[2]
+    V, _ = points
+    _, _, end_gap, _, _ = params
     mid = _point_on(c, d, 0.5, 0.0, points, valleys, state, params)
     near_b = np.empty(len(fractions), dtype=np.int64)
     near_a = np.empty(len(fractions), dtype=np.int64)
