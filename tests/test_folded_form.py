@@ -649,6 +649,28 @@ def test_a_sharp_cone_folds_exactly_with_more_crimp_creases_where_two_do_not(tmp
     assert result.check("inside").ok and result.check("crossing").ok
 
 
+def test_a_cylinder_whose_edge_tucks_the_splits_alone_leave_too_wide_folds_exactly(tmp_path):
+    """trimesh's 12-sided cylinder of height 1: splitting only the edge molecules whose split keeps
+    the layout valid left its edge tucks up to 2.4 edge lengths wider than the tuck proxy allows,
+    and a fin's point outside the solid in every layout tried (the twenty-fourth session: refused,
+    and with --subdivide 2 too). With the widths solved again for all of them split
+    (splitting.fix_condition_11), (11) holds everywhere and the written .fold passes every check
+    from the file, tucks inside and crossing no surface face."""
+    import trimesh
+
+    from origamifab.mesh.load import load_mesh
+    from origamifab.origamizer.design import design
+
+    trimesh.creation.cylinder(radius=1.0, height=1.0, sections=12).export(tmp_path / "cyl12.obj")
+    mesh = load_mesh(tmp_path / "cyl12.obj")
+    cp, report = design(mesh, fold="exact")
+    assert report["conditions"]["11"]["violations"] == 0
+    write_fold(cp, tmp_path / "cyl12.fold")
+    result = verify_folded_file(tmp_path / "cyl12.fold", mesh)
+    assert result.ok and result.check("isometry").worst <= 1e-6, result.summary()
+    assert result.check("inside").ok and result.check("crossing").ok
+
+
 def test_a_generated_l_of_three_cubes_folds_exactly_with_its_tucks_inside(tmp_path):
     """A non-convex closed mesh: an L of three cubes, each face split 2 x 2 (voxels of half the
     size, 56 quads; its flat vertices and the vertices on its straight edges have tucks that lie

@@ -174,7 +174,7 @@ def test_a_split_that_spoils_the_layout_leaves_only_its_own_molecule_whole():
     memo: dict = {}
     alone = [m for m, k in need.items() if len(_spoiled_vertices(*split_molecules(*base, {m: k}, memo)[:4]))]
     assert len(need) > len(alone) > 0
-    split, n = fix_condition_11(mp, proxy)
+    split, n = fix_condition_11(mp, proxy, SolveOptions().min_width * mp.mm.mean_edge_length)
     assert n == len(need) - len(alone)
     assert len(_spoiled_vertices(split.mm, split.theta, split.w, split.corners)) == 0
     after = evaluate(split.mm, split.theta, split.w, split.corners)
@@ -257,3 +257,69 @@ def test_a_kept_molecule_result_holds_only_for_the_threshold_it_was_tested_at():
                 assert np.array_equal(got, exp, equal_nan=True)
     phi = [conditions.delaunay_side_angles(*layout)[0][layout[0].fan_start[v]] for layout in layouts]
     assert np.isnan(phi[0]) != np.isnan(phi[1])  # the side is degenerate at one threshold only
+
+
+def _cylinder12(tmp_path):
+    """trimesh's 12-sided cylinder of height 1 as a user brings it (an .obj file: the vertex order
+    decides the cut), and its tuck proxy."""
+    import trimesh
+
+    from origamifab.mesh.load import load_mesh
+    from origamifab.origamizer.solve import mesh_tuck_proxy
+
+    path = tmp_path / "cylinder12.obj"
+    trimesh.creation.cylinder(radius=1.0, height=1.0, sections=12).export(path)
+    mesh = load_mesh(path)
+    return mesh, mesh_tuck_proxy(mesh)
+
+
+def test_the_widths_solved_again_where_splitting_alone_leaves_11_far_short(tmp_path, monkeypatch):
+    """On the 12-sided cylinder's layout the molecules whose split keeps the layout valid leave
+    (11) short by more than WIDEN_SLACK edge lengths (each split of the others spoils (9o) at its
+    boundary vertex or (9*) at its unsplit neighbours); with all of them split and the widths
+    solved again, (11) holds at every side, every required condition holds, and the sheet is
+    smaller."""
+    from origamifab.mesh.cut import cut
+    from origamifab.origamizer import splitting
+    from origamifab.origamizer.conditions import failing, tuck_conditions
+    from origamifab.origamizer.splitting import WIDEN_SLACK, fix_condition_9, fix_condition_11
+
+    mesh, proxy = _cylinder12(tmp_path)
+    mp = map_lp(build_molecules(cut(mesh), "concave"), SolveOptions())
+    delta = SolveOptions().min_width * mp.mm.mean_edge_length
+    mp = fix_condition_9(mp, delta)[0]
+    assert not failing(evaluate(mp.mm, mp.theta, mp.w, mp.corners))
+
+    def split(layout):
+        return tuck_conditions(layout.mm, layout.theta, layout.w, layout.corners, proxy)["11"]
+
+    with monkeypatch.context() as patch:
+        patch.setattr(splitting, "WIDEN_SLACK", np.inf)
+        kept, _ = fix_condition_11(mp, proxy, delta)
+    assert split(kept)["min_slack"] < -WIDEN_SLACK
+    widened, n = fix_condition_11(mp, proxy, delta)
+    assert n > 0 and split(widened)["violations"] == 0
+    assert not failing(evaluate(widened.mm, widened.theta, widened.w, widened.corners))
+    assert widened.side < kept.side
+
+
+def test_the_width_bounds_are_where_11_holds_with_no_slack(tmp_path):
+    """width_bounds_11: at its bound every edge molecule meets (11) exactly at one end and with
+    room at the other; a bound is left out (inf) only where it is below the margin of (7)."""
+    from origamifab.mesh.cut import cut
+    from origamifab.origamizer.splitting import _width_slack_11, width_bounds_11
+    from origamifab.origamizer.translation import width_lower_bounds
+
+    mesh, proxy = _cylinder12(tmp_path)
+    mp = map_lp(build_molecules(cut(mesh), "concave"), SolveOptions())
+    mm, delta = mp.mm, SolveOptions().min_width * mp.mm.mean_edge_length
+    bounds = width_bounds_11(mm, mp.theta, proxy, delta)
+    edge = np.flatnonzero(mm.mol_kind != KIND_BOUNDARY)
+    assert np.isinf(bounds[mm.mol_kind == KIND_BOUNDARY]).all()
+    bounded = edge[np.isfinite(bounds[edge])]
+    assert len(bounded) > len(edge) // 2
+    assert np.allclose(_width_slack_11(mm, mp.theta, bounds, proxy, bounded), 0.0, atol=1e-12)
+    assert (_width_slack_11(mm, mp.theta, bounds + 1e-9, proxy, bounded) < 0).all()
+    free = edge[np.isinf(bounds[edge])]
+    lower = width_lower_bounds(mm, mp.theta, delta)
+    assert (_width_slack_11(mm, mp.theta, lower, proxy, free) < 0).all()

@@ -422,15 +422,19 @@ def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> La
         mp, conditions, n_split, (side, angle) = best
         bad = []
         # (11) before (10): the pieces of (11)'s split change the angles (10) depends on
-        for wanted, fix in ((opts.split_11, fix_condition_11), (opts.split_10, fix_condition_10)):
+        delta = opts.min_width * mm.mean_edge_length
+        for wanted, fix in ((opts.split_11, lambda layout: fix_condition_11(layout, proxy, delta)),
+                            (opts.split_10, lambda layout: fix_condition_10(layout, proxy))):
             if not wanted:
                 continue
-            split, n = fix(mp, proxy)
+            split, n = fix(mp)
             if n:
                 after = evaluate(split.mm, split.theta, split.w, split.corners)
                 if not failing(after):
                     after["19"] = conditions["19"]
                     mp, conditions, n_split = split, after, n_split + n
+        if mp is not best[0]:  # split (where its widths were solved again, the outline moved)
+            side, angle = smallest_square(outline_points(mp.mm, mp.corners))
     if bad:
         detail = "; ".join(f"({k}) at {conditions[k]['where']} (slack {conditions[k]['min_slack']:.3g})"
                            for k in bad)

@@ -13,6 +13,12 @@ is local: no polygon moves. A rectangle (theta = 0) splits into parallel copies;
 puts the digon corners at its wide end on an arc bulging into that vertex molecule, which is then
 dented there (the paper accepts this under (19)): conditions.py checks only the upper side of (8)
 at those corners, and the crease stage (voronoi.py) and the verifier accept dents exactly there.
+
+Splitting alone moves no polygon, so a split that spoils the layout is left out, and with it
+the narrower pieces (11) needs. Where that leaves (11) far short, fix_condition_11 splits every
+molecule that needs it and solves the widths again (the translation LP on the split molecule
+mesh, theta kept, each width bounded by (11)): the polygons move, the pieces keep (11), and the
+sheet is often smaller (the paper's (19) in the translation step serves the same end).
 """
 
 from __future__ import annotations
@@ -21,8 +27,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from .conditions import arc_clearance, axis_room, delaunay_side_angles, evaluate, outline_failures, tuck_sides
+from .conditions import arc_clearance, axis_room, delaunay_side_angles, evaluate, failing, outline_failures, tuck_sides
 from .molecules import KIND_BOUNDARY, MoleculeMesh
+from .translation import place_rotations, solve_translation, width_lower_bounds
 from .tuck_proxy import TuckProxy, tuck_angle_slack, tuck_width_slack
 
 # below this |theta| a molecule is a rectangle: its split leaves every vertex molecule convex, so
@@ -30,6 +37,10 @@ from .tuck_proxy import TuckProxy, tuck_angle_slack, tuck_width_slack
 SMALL_THETA = 1e-9
 MAX_PARTS_10 = 8  # an edge molecule is split into at most this many for (10)
 MAX_PARTS_11 = 32  # and into at most this many for (11)
+# where the molecules whose split keeps the layout valid leave (11) short by more than this many
+# mean edge lengths, the widths are solved again with all of them split (fix_condition_11; the
+# examples' layouts fold with (11) short by 0.25-0.41, a 12-sided cylinder's failed with 1.9-3.1)
+WIDEN_SLACK = 1.0
 
 
 def condition_9_failures(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray,
@@ -233,11 +244,12 @@ def fix_condition_10(mp, proxy: TuckProxy, max_parts: int = MAX_PARTS_10):
             bad = bad[~whole[bad]]
         return parts, result
 
-    return _split_where_valid(mp, split, memo)
+    split_mp, parts = _split_where_valid(mp, split, memo)
+    return split_mp, len(parts)
 
 
 def _split_where_valid(mp, split, memo: dict) -> tuple:
-    """(mapping, number of molecules split) of split(whole) -> (parts, (mm, theta, w, corners)),
+    """(mapping, the parts of each molecule split) of split(whole) -> (parts, (mm, theta, w, corners)),
     called again with molecules left whole (whole: True for them) until its layout fails (9o),
     (9*) and the arcs nowhere: of the split molecules at the disk vertices where it fails, those
     whose split alone makes it fail somewhere, or where none does (they fail together), all of
@@ -256,7 +268,7 @@ def _split_where_valid(mp, split, memo: dict) -> tuple:
         alone = _failing_alone(mp, parts, at, memo) if sound else at
         whole[alone or at] = True
     mm, theta, w, corners = result
-    return replace(mp, mm=mm, theta=theta, w=w, corners=corners), len(parts)
+    return replace(mp, mm=mm, theta=theta, w=w, corners=corners), parts
 
 
 def _failing_alone(mp, parts: dict[int, int], at: list[int], memo: dict) -> list[int]:
@@ -325,11 +337,14 @@ def condition_11_parts(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, proxy
     return {int(m): int(n) for m, n in zip(edge, need) if n > 1}
 
 
-def fix_condition_11(mp, proxy: TuckProxy, max_parts: int = MAX_PARTS_11):
+def fix_condition_11(mp, proxy: TuckProxy, delta: float, max_parts: int = MAX_PARTS_11):
     """Split the edge molecules where the width condition (11) fails into pieces narrow enough
     for the tuck proxy (Section 7.1: 'sufficiently narrow edge-tucking molecules, which satisfy
     (9) and (11)'). Molecules whose split makes (9o), (9*) or the arcs fail are left whole
-    (_split_where_valid). Returns (mapping, number of molecules split)."""
+    (_split_where_valid); where one of those left whole is short of (11) by more than
+    WIDEN_SLACK mean edge lengths, the widths are solved again with every molecule split
+    (_split_and_widen), and that layout is taken where it is valid. delta: the margin of (7), as
+    the translation LP has it. Returns (mapping, number of molecules split)."""
     base = (mp.mm, mp.theta, mp.w, mp.corners)
     memo: dict = {}  # split_molecules' digons of this layout
     need = condition_11_parts(mp.mm, mp.theta, mp.w, proxy, max_parts)
@@ -338,4 +353,57 @@ def fix_condition_11(mp, proxy: TuckProxy, max_parts: int = MAX_PARTS_11):
         parts = {m: k for m, k in need.items() if not whole[m]}
         return parts, (split_molecules(*base, parts, memo)[:4] if parts else base)
 
-    return _split_where_valid(mp, split, memo)
+    kept, parts = _split_where_valid(mp, split, memo)
+    whole = np.array([m for m in need if m not in parts], dtype=np.int64)
+    if _width_slack_11(mp.mm, mp.theta, mp.w, proxy, whole).min(initial=0.0) >= -WIDEN_SLACK * mp.mm.mean_edge_length:
+        return kept, len(parts)
+    return _split_and_widen(mp, proxy, delta, need, memo) or (kept, len(parts))
+
+
+def _width_slack_11(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, proxy: TuckProxy,
+                    molecules: np.ndarray) -> np.ndarray:
+    """(11)'s slack (tuck_width_slack, mesh units) of the given edge molecules at the end where
+    it is smaller."""
+    origin = np.asarray(mm.disk.vertex_origin, dtype=np.int64)
+    i, j = origin[mm.mol_i[molecules]], origin[mm.mol_j[molecules]]
+    th, w_i = theta[molecules], w[molecules]
+    w_j = w_i + 2 * mm.mol_len[molecules] * np.sin(th / 2)
+    return np.minimum(tuck_width_slack(w_i, proxy.tau_prime(i, j), th, proxy.depth[i]),
+                      tuck_width_slack(w_j, proxy.tau_prime(j, i), -th, proxy.depth[j]))
+
+
+def width_bounds_11(mm: MoleculeMesh, theta: np.ndarray, proxy: TuckProxy, delta: float) -> np.ndarray:
+    """(M,) the widest w(i, j) each edge molecule can have with (11) holding at both of its ends
+    (w(j, i) = w(i, j) + 2 l sin(theta / 2)); inf for the boundary molecules and where even the
+    margin delta of (7) is too wide (there no width fits, and none is asked)."""
+    edge = np.flatnonzero(mm.mol_kind != KIND_BOUNDARY)
+    origin = np.asarray(mm.disk.vertex_origin, dtype=np.int64)
+    i, j = origin[mm.mol_i[edge]], origin[mm.mol_j[edge]]
+    th = theta[edge]
+    at_i = tuck_width_slack(0.0, proxy.tau_prime(i, j), th, proxy.depth[i])
+    at_j = tuck_width_slack(0.0, proxy.tau_prime(j, i), -th, proxy.depth[j]) - 2 * mm.mol_len[edge] * np.sin(th / 2)
+    widest = np.minimum(at_i, at_j)
+    bounds = np.full(mm.n_mol, np.inf)
+    bounds[edge] = np.where(widest >= width_lower_bounds(mm, theta, delta)[edge], widest, np.inf)
+    return bounds
+
+
+def _split_and_widen(mp, proxy: TuckProxy, delta: float, need: dict[int, int], memo: dict):
+    """(mapping, number of molecules split) with every molecule of `need` split into its parts
+    and the widths solved again for the split molecule mesh (theta kept: the translation LP,
+    its widths bounded by (11), width_bounds_11), then split where (9*) fails (fix_condition_9);
+    None where that LP has no solution or the layout fails a required condition. Splitting
+    only the molecules whose split keeps the widths valid can leave whole the very molecules
+    (11) needs split (a 12-sided cylinder's: 15 of 37, each split spoiling (9o) at its
+    boundary vertex or pushing Voronoi vertices into its unsplit neighbours, (9*)); with all of
+    them split and the widths solved again, (9o) and (11) hold (and the sheet is smaller)."""
+    mm, theta = split_molecules(mp.mm, mp.theta, mp.w, mp.corners, need, memo)[:2]
+    placement = place_rotations(mm, theta)
+    solved = solve_translation(mm, theta, placement, delta, w_upper=width_bounds_11(mm, theta, proxy, delta))
+    if solved.status != 0:
+        return None
+    widened = replace(mp, mm=mm, theta=theta, w=solved.w, corners=solved.corners, side=solved.side)
+    widened, n_split, _ = fix_condition_9(widened, delta)
+    if failing(evaluate(widened.mm, widened.theta, widened.w, widened.corners)):
+        return None
+    return widened, len(need) + n_split
