@@ -671,6 +671,38 @@ def test_a_cylinder_whose_edge_tucks_the_splits_alone_leave_too_wide_folds_exact
     assert result.check("inside").ok and result.check("crossing").ok
 
 
+def test_a_flattened_box_split_2_x_2_folds_exactly(tmp_path):
+    """A box of 2 x 2 x 0.5 (trimesh's, 12 triangles) split 2 x 2: its smallest vertex molecules
+    have a radius of 4e-3 of the layout, where crease's old merge tolerance (1e-8 of the layout)
+    moved a Voronoi vertex onto a side's midpoint by 2e-6 of that radius, and the folded form,
+    splitting the difference of its mountains' lengths, stayed stretched by 1.000001e-6. Now every
+    mountain from a vertex to the corners of one mesh vertex (which all fold to one point) has
+    the same length within voronoi.EXACT_REL, and the exact design verifies from its file."""
+    import trimesh
+
+    from origamifab.mesh.load import load_mesh
+    from origamifab.origamizer.design import design
+    from origamifab.origamizer.voronoi import EXACT_REL
+
+    trimesh.creation.box(extents=[2.0, 2.0, 0.5]).export(tmp_path / "slab.obj")
+    mesh = load_mesh(tmp_path / "slab.obj")
+    flat, _ = design(mesh, subdivide=2)
+    mountains = flat.edges[[a == "M" for a in flat.assignment]]
+    both_ways = np.concatenate([mountains, mountains[:, ::-1]])
+    lengths = np.linalg.norm(flat.vertices[both_ways[:, 0]] - flat.vertices[both_ways[:, 1]], axis=1)
+    # each vertex's mountains grouped by the point their other ends fold to
+    groups: dict[tuple, list[float]] = {}
+    for (p, q), length in zip(both_ways.tolist(), lengths):
+        groups.setdefault((p, *flat.folded[q].tolist()), []).append(length)
+    spread = max(max(g) / min(g) - 1 for g in groups.values())
+    assert 0 < spread <= EXACT_REL
+    cp, report = design(mesh, fold="exact", subdivide=2)
+    write_fold(cp, tmp_path / "slab.fold")
+    result = verify_folded_file(tmp_path / "slab.fold", mesh)  # the file says subdivide 2
+    assert result.ok and result.check("isometry").worst <= 1e-6, result.summary()
+    assert result.check("inside").ok and result.check("crossing").ok
+
+
 def test_a_generated_l_of_three_cubes_folds_exactly_with_its_tucks_inside(tmp_path):
     """A non-convex closed mesh: an L of three cubes, each face split 2 x 2 (voxels of half the
     size, 56 quads; its flat vertices and the vertices on its straight edges have tucks that lie

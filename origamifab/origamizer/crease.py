@@ -47,7 +47,10 @@ from .voronoi import distinct_corners, voronoi_fold
 
 DEFAULT_SHEET_MM = 300.0
 DEFAULT_MARGIN_MM = 5.0
-MERGE_REL = 1e-8  # points closer than this times the layout's size are one point
+MERGE_REL = 1e-10  # points closer than this times the layout's size are one point (at 1e-8, until the
+# twenty-fifth session, a flattened box split 2 x 2, whose smallest vertex molecules have a radius of
+# 4e-3 of its layout, had a Voronoi vertex moved onto a side's midpoint by 2e-6 of that radius: the
+# folded form split the difference of its mountains' lengths and stayed stretched by 1.000001e-6)
 SNAP_REL = 1e-6  # Voronoi vertices this close (relative) to each other or to a side's midpoint merge
 
 # segment kinds: their assignment and the priority when two coincide

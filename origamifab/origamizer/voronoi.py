@@ -29,8 +29,10 @@ from .rowwise import row_dots
 
 # a snap beyond the corner tolerance moves a Voronoi vertex by at most this times its radius: the
 # cube's nearly right angles (off by up to 1.5e-6, the layout's precision) still snap, and its
-# folded form still meets 1e-6 (measured); the genus-2 slab's ladders (1e-4) no longer do
-EXACT_REL = 2e-6
+# folded form still meets 1e-6 (measured); the genus-2 slab's ladders (1e-4) no longer do. The
+# folded form splits the difference of the mountains' lengths, so half of this plus the solver's
+# 1e-7 must stay below the 1e-6 of the isometry check (at 2e-6 a tuck stayed stretched by 1.000001e-6)
+EXACT_REL = 1.6e-6
 
 
 @dataclass
