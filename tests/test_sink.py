@@ -152,6 +152,20 @@ def test_a_layout_that_does_not_fold_gives_way_to_the_next(monkeypatch):
     assert report["folded_form"]["form"] == "exact"
 
 
+def _failing_at(vertices: list[int], calls: list[int], tries: int):
+    """A fold_exact that fails every layout, the k-th (with each of its `tries` crimps) at the
+    tuck of mesh vertex vertices[k]; each call appends to `calls`."""
+    from origamifab.errors import DesignError
+
+    def fold(cp, mesh, *args, **kwargs):
+        calls.append(len(cp.vertices))
+        at = vertices[(len(calls) - 1) // tries]
+        error = DesignError(f"no exact folded form: the vertex molecule of mesh vertex {at} stays stretched")
+        error.mesh_vertex = at
+        raise error
+    return fold
+
+
 def test_layouts_stop_when_the_same_tuck_fails_twice_in_a_row(monkeypatch):
     """A tuck that fails at the same mesh vertex in two layouts in a row is the mesh's, not the
     layout's: design(fold="exact") stops there and says so; where the failing vertex changes it
@@ -160,28 +174,42 @@ def test_layouts_stop_when_the_same_tuck_fails_twice_in_a_row(monkeypatch):
     from origamifab.origamizer import folded_form
     from origamifab.origamizer.design import CRIMP_TRIES, EXACT_LAYOUTS, design
 
-    calls = []
+    calls: list[int] = []
     tries = len(CRIMP_TRIES)  # folds a layout gets
-
-    def fails_at(vertices):  # the vertex each layout fails at, with each of its crimps
-        def fold(cp, mesh, *args, **kwargs):
-            calls.append(len(cp.vertices))
-            at = vertices[(len(calls) - 1) // tries]
-            error = DesignError(f"no exact folded form: the vertex molecule of mesh vertex {at} stays stretched")
-            error.mesh_vertex = at
-            raise error
-        return fold
-
-    monkeypatch.setattr(folded_form, "fold_exact", fails_at([4] * 20))
+    monkeypatch.setattr(folded_form, "fold_exact", _failing_at([4] * 20, calls, tries))
     with pytest.raises(DesignError, match=r"vertex 4 stays stretched \(and 1 other layout\(s\) too\); the tuck at "
                                           r"mesh vertex 4 failed in the last two, so no more layouts were tried"):
         design(EXAMPLES / "cube.obj", fold="exact", max_trials=6)
     assert len(calls) == 2 * tries
     calls.clear()
-    monkeypatch.setattr(folded_form, "fold_exact", fails_at([4, 5, 6, 7, 0, 1, 2, 3] * 3))
+    monkeypatch.setattr(folded_form, "fold_exact", _failing_at([4, 5, 6, 7, 0, 1, 2, 3] * 3, calls, tries))
     with pytest.raises(DesignError, match="vertex 4 stays stretched") as failed:
         design(EXAMPLES / "cube.obj", fold="exact", max_trials=6)
     assert len(calls) == EXACT_LAYOUTS * tries and f"{EXACT_LAYOUTS} layouts failed, so no more layouts were tried" in str(failed.value)
+
+
+def test_an_exact_design_folds_more_layouts_of_the_widest_search_unless_one_tuck_fails_twice(monkeypatch):
+    """Where none of the layouts of the default search (and of WIDER_TRIALS) folds, each failing
+    at another tuck, design(fold="exact") searches wider_trials(mesh) and folds more layouts, at
+    most WIDER_EXACT_LAYOUTS in all (the cube: as many as that search finds, up to that); where
+    one tuck fails in two layouts in a row it stops there and searches no wider."""
+    from origamifab.errors import DesignError
+    from origamifab.origamizer import folded_form
+    from origamifab.origamizer.design import CRIMP_TRIES, EXACT_LAYOUTS, WIDER_EXACT_LAYOUTS, design
+
+    calls: list[int] = []
+    tries = len(CRIMP_TRIES)
+    monkeypatch.setattr(folded_form, "fold_exact", _failing_at([4, 5, 6, 7, 0, 1, 2, 3] * 5, calls, tries))
+    with pytest.raises(DesignError, match="vertex 4 stays stretched") as failed:
+        design(EXAMPLES / "cube.obj", fold="exact")
+    layouts = len(calls) // tries
+    assert EXACT_LAYOUTS < layouts <= WIDER_EXACT_LAYOUTS
+    assert (layouts == WIDER_EXACT_LAYOUTS) == (f"{WIDER_EXACT_LAYOUTS} layouts failed" in str(failed.value))
+    calls.clear()
+    monkeypatch.setattr(folded_form, "fold_exact", _failing_at([4] * 40, calls, tries))
+    with pytest.raises(DesignError, match="the tuck at mesh vertex 4 failed in the last two"):
+        design(EXAMPLES / "cube.obj", fold="exact")
+    assert len(calls) == 2 * tries
 
 
 def test_an_exact_design_searches_wider_where_no_layout_of_the_default_search_folds(monkeypatch):

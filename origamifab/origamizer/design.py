@@ -9,8 +9,8 @@ their even rotation spread leaves (solve.rotation_margin, no LP), solved in that
 pass, without holding tilted molecules), then the best valid ones are solved again holding
 them (solve.SolveOptions.hold) while trials remain; the most efficient layout that creases
 wins. A trial is one solve: the count is fixed (default_trials; wider_trials where the default
-search gives no valid layout or only a poor one, WIDER_TRIALS where with the exact folded form
-none folds), never a wall-clock budget, so a mesh always gives the same pattern on one machine.
+search gives no valid layout or only a poor one, WIDER_TRIALS and then wider_trials where with
+the exact folded form none folds), never a wall-clock budget, so a mesh always gives the same pattern on one machine.
 (On another CPU the last bits of the arithmetic can differ: the comparisons that choose the
 cut and the layout are rounded so that those do not move (mesh.ties), but the folded form's
 solves are floating point, and its points, rarely whether a hard mesh folds exactly, can
@@ -38,7 +38,11 @@ from .layout import Layout
 # mesh: 1; small meshes: MAX_DEFAULT_TRIALS)
 DEFAULT_TRIAL_FACES = 800
 MAX_DEFAULT_TRIALS = 12
-EXACT_LAYOUTS = 3  # design(fold="exact") folds at most this many layouts (a failing one costs seconds)
+EXACT_LAYOUTS = 3  # design(fold="exact") folds at most this many layouts (a failing one costs seconds) ...
+# ... and, where none of them folds (not for the same tuck twice), searches wider_trials(mesh) and
+# folds at most this many in all: a box of 12 triangles folds its 4th layout, a flattened one its
+# 11th, an 8-sided cone its 8th (the more efficient layouts leave edge tucks through the solid)
+WIDER_EXACT_LAYOUTS = 12
 WIDER_TRIALS = MAX_DEFAULT_TRIALS  # trials of the wider search, where the default one gives no layout (that folds)
 # where it gives no valid layout at all, about this many faces are solved in all (at most
 # MAX_WIDER_TRIALS trials): failing solves are quick, and a 128-face capsule's first valid
@@ -210,10 +214,11 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     a flap, nor then with three: _fold_exactly) gives way to the next most
     efficient one (at most EXACT_LAYOUTS of them, and not after the tuck at the same mesh vertex
     failed in two in a row); where every layout of the default search fails so, the search goes
-    on to WIDER_TRIALS trials for more, and where it finds no valid layout at all (or none of
-    POOR_EFFICIENCY at least), to wider_trials(mesh) (either only when neither max_trials,
-    time_budget nor a cut is given); when none folds the DesignError names the molecule of the
-    first. flip_tucks: for
+    on to WIDER_TRIALS trials for more, and then (unless one tuck failed so) to wider_trials(mesh),
+    folding at most WIDER_EXACT_LAYOUTS layouts in all; where it finds no valid layout at all (or
+    none of POOR_EFFICIENCY at least), to wider_trials(mesh) too (each only when neither
+    max_trials, time_budget nor a cut is given); when none folds the DesignError names the
+    molecule of the first. flip_tucks: for
     a surface with a boundary, put the tucks on the side its face normals point to (the paper's
     Figure 20 (b)): the design of the mesh with its orientation reversed (flipped_tucks), so the
     pattern is the mirror image and its other side shows. Other keyword options go to solve (see
@@ -346,6 +351,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     fold_time = 0.0
     folded: dict = {"form": "approximate"}
     last_vertex = stopped = None  # the mesh vertex of the last layout's failing tuck; why the search stopped
+    one_tuck_fails = False  # it stopped where the tuck at one mesh vertex failed in two layouts in a row
     fold_failures = 0
     first_unfolded = None  # the most efficient layout that creased but did not fold exactly
     done: set[int] = set()  # id() of the layouts creased (and folded) so far
@@ -354,7 +360,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     def first_that_folds() -> tuple:
         """(pattern, layout) of the most efficient layout in `made` not tried yet that creases (and
         folds exactly, with fold="exact"), or (None, None)."""
-        nonlocal crease_time, fold_time, folded, last_vertex, stopped, fold_failures, first_unfolded
+        nonlocal crease_time, fold_time, folded, last_vertex, stopped, one_tuck_fails, fold_failures, first_unfolded
         for disk, layout in sorted(made.values(), key=lambda dl: -dl[1].report["efficiency"]):
             if id(layout) in done:
                 continue
@@ -380,9 +386,10 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
                     at = getattr(exc, "mesh_vertex", None)
                     if at is not None and at == last_vertex:
                         stopped = f"the tuck at mesh vertex {at} failed in the last two"  # the mesh's, not the layout's
+                        one_tuck_fails = True
                         return None, None
-                    if fold_failures >= EXACT_LAYOUTS:
-                        stopped = f"{EXACT_LAYOUTS} layouts failed"
+                    if fold_failures >= layout_cap:
+                        stopped = f"{layout_cap} layouts failed"
                         return None, None
                     last_vertex = at
                     continue
@@ -391,11 +398,19 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
             return flat, layout
         return None, None
 
+    layout_cap = EXACT_LAYOUTS
     cp, best = first_that_folds()
     if cp is None and stopped is None and fold == "exact" and wider and trials < WIDER_TRIALS:
         # every layout of the default search failed to fold (a few solves, where one fold costs
         # tens of seconds): search wider for more (the double torus unrounded folds the 8th trial's)
         search(WIDER_TRIALS)
+        cp, best = first_that_folds()
+    if (cp is None and fold == "exact" and wider and trials < wider_trials(mesh) and not one_tuck_fails
+            and fold_failures < WIDER_EXACT_LAYOUTS):
+        # none of those folds, and not by one tuck that fails in every layout: a small mesh's
+        # solves are quick, so search as wide as for a layout at all, and fold more of them
+        trials, layout_cap, stopped = wider_trials(mesh), WIDER_EXACT_LAYOUTS, None
+        search(trials)
         cp, best = first_that_folds()
     if "cut" not in timings:
         timings["cut"] = time.perf_counter() - t1 - solve_time - crease_time - fold_time
