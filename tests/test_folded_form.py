@@ -707,18 +707,18 @@ def test_a_box_of_12_triangles_folds_a_layout_of_the_wider_search(tmp_path):
     """trimesh's unit box (12 triangles): none of the default search's three most efficient
     layouts folds exactly (two tucks stay stretched at different vertices, one leaves a fin
     outside the solid), so design searches wider_trials(mesh) and folds more layouts (at most
-    WIDER_EXACT_LAYOUTS); one of them folds, and its .fold passes every check from the file."""
+    wider_exact_layouts(mesh)); one of them folds, and its .fold passes every check from the file."""
     import trimesh
 
     from origamifab.mesh.load import load_mesh
-    from origamifab.origamizer.design import EXACT_LAYOUTS, WIDER_EXACT_LAYOUTS, design
+    from origamifab.origamizer.design import EXACT_LAYOUTS, design, wider_exact_layouts
 
     trimesh.creation.box().export(tmp_path / "box.obj")
     mesh = load_mesh(tmp_path / "box.obj")
     lines: list[str] = []
     cp, report = design(mesh, fold="exact", status=lines.append)
     folded = [line for line in lines if line.endswith("folding with 2 crimp creases a flap")]
-    assert EXACT_LAYOUTS < len(folded) <= WIDER_EXACT_LAYOUTS
+    assert EXACT_LAYOUTS < len(folded) <= wider_exact_layouts(mesh) == 12
     assert report["folded_form"]["layouts_refused"] == len(folded) - 1
     write_fold(cp, tmp_path / "box.fold")
     result = verify_folded_file(tmp_path / "box.fold", mesh)
@@ -820,7 +820,7 @@ def test_a_mesh_too_coarse_for_its_thickness_is_told_to_split_its_faces(monkeypa
     from origamifab.origamizer import design as design_module
 
     monkeypatch.setattr(design_module, "EXACT_LAYOUTS", 1)  # one layout is enough to see the message
-    monkeypatch.setattr(design_module, "WIDER_EXACT_LAYOUTS", 1)  # and no wider search for more
+    monkeypatch.setattr(design_module, "wider_exact_layouts", lambda mesh: 1)  # and no wider search for more
     with pytest.raises(DesignError, match=r"edge tucks are up to 3.2 edge lengths wider than the tuck proxy "
                                           r"allows \(condition \(11\) fails at \d+ edges\): the mesh is coarse "
                                           r"for its thickness, so split its faces"):

@@ -191,11 +191,11 @@ def test_layouts_stop_when_the_same_tuck_fails_twice_in_a_row(monkeypatch):
 def test_an_exact_design_folds_more_layouts_of_the_widest_search_unless_one_tuck_fails_twice(monkeypatch):
     """Where none of the layouts of the default search (and of WIDER_TRIALS) folds, each failing
     at another tuck, design(fold="exact") searches wider_trials(mesh) and folds more layouts, at
-    most WIDER_EXACT_LAYOUTS in all (the cube: as many as that search finds, up to that); where
+    most wider_exact_layouts(mesh) in all (the cube: as many as that search finds, up to 12); where
     one tuck fails in two layouts in a row it stops there and searches no wider."""
     from origamifab.errors import DesignError
     from origamifab.origamizer import folded_form
-    from origamifab.origamizer.design import CRIMP_TRIES, EXACT_LAYOUTS, WIDER_EXACT_LAYOUTS, design
+    from origamifab.origamizer.design import CRIMP_TRIES, EXACT_LAYOUTS, MAX_WIDER_EXACT_LAYOUTS, design
 
     calls: list[int] = []
     tries = len(CRIMP_TRIES)
@@ -203,8 +203,8 @@ def test_an_exact_design_folds_more_layouts_of_the_widest_search_unless_one_tuck
     with pytest.raises(DesignError, match="vertex 4 stays stretched") as failed:
         design(EXAMPLES / "cube.obj", fold="exact")
     layouts = len(calls) // tries
-    assert EXACT_LAYOUTS < layouts <= WIDER_EXACT_LAYOUTS
-    assert (layouts == WIDER_EXACT_LAYOUTS) == (f"{WIDER_EXACT_LAYOUTS} layouts failed" in str(failed.value))
+    assert EXACT_LAYOUTS < layouts <= MAX_WIDER_EXACT_LAYOUTS  # the cube's 6 faces: 200 // 6 -> 12
+    assert (layouts == MAX_WIDER_EXACT_LAYOUTS) == (f"{MAX_WIDER_EXACT_LAYOUTS} layouts failed" in str(failed.value))
     calls.clear()
     monkeypatch.setattr(folded_form, "fold_exact", _failing_at([4] * 40, calls, tries))
     with pytest.raises(DesignError, match="the tuck at mesh vertex 4 failed in the last two"):

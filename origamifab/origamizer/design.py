@@ -40,9 +40,11 @@ DEFAULT_TRIAL_FACES = 800
 MAX_DEFAULT_TRIALS = 12
 EXACT_LAYOUTS = 3  # design(fold="exact") folds at most this many layouts (a failing one costs seconds) ...
 # ... and, where none of them folds (not for the same tuck twice), searches wider_trials(mesh) and
-# folds at most this many in all: a box of 12 triangles folds its 4th layout, a flattened one its
-# 11th, an 8-sided cone its 8th (the more efficient layouts leave edge tucks through the solid)
-WIDER_EXACT_LAYOUTS = 12
+# folds at most wider_exact_layouts(mesh) in all: WIDER_EXACT_FACES // faces, at least
+# MIN_WIDER_EXACT_LAYOUTS, at most MAX_WIDER_EXACT_LAYOUTS (a box of 12 triangles folds its 4th
+# layout, a flattened one its 10th, an 8-sided cone its 7th, a flat 12-sided cylinder (48 faces)
+# after more than 6; a 96-face torus's failing layouts take 20 s each)
+WIDER_EXACT_FACES, MIN_WIDER_EXACT_LAYOUTS, MAX_WIDER_EXACT_LAYOUTS = 600, 6, 12
 WIDER_TRIALS = MAX_DEFAULT_TRIALS  # trials of the wider search, where the default one gives no layout (that folds)
 # where it gives no valid layout at all, about this many faces are solved in all (at most
 # MAX_WIDER_TRIALS trials): failing solves are quick, and a 128-face capsule's first valid
@@ -63,6 +65,12 @@ def default_trials(mesh: PolyMesh) -> int:
     """How many solves the automatic cut search makes when the caller does not say:
     DEFAULT_TRIAL_FACES // faces, at least 1, at most MAX_DEFAULT_TRIALS."""
     return max(1, min(MAX_DEFAULT_TRIALS, DEFAULT_TRIAL_FACES // max(mesh.n_faces, 1)))
+
+
+def wider_exact_layouts(mesh: PolyMesh) -> int:
+    """How many layouts design(fold="exact") folds at most once its search widens for one that
+    folds (see EXACT_LAYOUTS)."""
+    return max(MIN_WIDER_EXACT_LAYOUTS, min(MAX_WIDER_EXACT_LAYOUTS, WIDER_EXACT_FACES // max(mesh.n_faces, 1)))
 
 
 def wider_trials(mesh: PolyMesh) -> int:
@@ -215,7 +223,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     efficient one (at most EXACT_LAYOUTS of them, and not after the tuck at the same mesh vertex
     failed in two in a row); where every layout of the default search fails so, the search goes
     on to WIDER_TRIALS trials for more, and then (unless one tuck failed so) to wider_trials(mesh),
-    folding at most WIDER_EXACT_LAYOUTS layouts in all; where it finds no valid layout at all (or
+    folding at most wider_exact_layouts(mesh) layouts in all; where it finds no valid layout at all (or
     none of POOR_EFFICIENCY at least), to wider_trials(mesh) too (each only when neither
     max_trials, time_budget nor a cut is given); when none folds the DesignError names the
     molecule of the first. flip_tucks: for
@@ -406,10 +414,10 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
         search(WIDER_TRIALS)
         cp, best = first_that_folds()
     if (cp is None and fold == "exact" and wider and trials < wider_trials(mesh) and not one_tuck_fails
-            and fold_failures < WIDER_EXACT_LAYOUTS):
+            and fold_failures < wider_exact_layouts(mesh)):
         # none of those folds, and not by one tuck that fails in every layout: a small mesh's
         # solves are quick, so search as wide as for a layout at all, and fold more of them
-        trials, layout_cap, stopped = wider_trials(mesh), WIDER_EXACT_LAYOUTS, None
+        trials, layout_cap, stopped = wider_trials(mesh), wider_exact_layouts(mesh), None
         search(trials)
         cp, best = first_that_folds()
     if "cut" not in timings:

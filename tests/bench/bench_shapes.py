@@ -53,9 +53,26 @@ vertex a failure asks to cut through: its |Gauss area|; with 2e-16 noise on thei
 their exact outcomes are the same for four noises): 11 of 13 (cone6 1.8 s, cone12 1.7, capsule6
 5.6, capsule8 2.2, box_sub2 2.8, torus_12x8 5.8, ico2 2.0, ellipsoid 2.1, uv12 20.1, ico3 22.6);
 refused: hull20 (8.6 s) and cyl12 (one tuck point outside the solid, 4.5 s).
+Twenty-fifth (the same kind of machine): seven shapes added of the kind a user brings first
+(trimesh's 12-triangle box, a flattened box 2 x 2 x 0.5, an 8- and a 16-sided cone, random hulls
+of 30 and 50 points, a 12-sided cylinder of height 0.4): at the session's start all seven were
+refused exactly, and cyl12. Now: cyl12 folds (2.3 s: splitting only the edge molecules whose
+split keeps the layout valid had left its edge tucks 2.4 edge lengths too wide for the proxy,
+(11); the widths are now solved again with all of them split, splitting.fix_condition_11), and
+box (4.4 s), box_flat (18.9 s), cone8 (3.4 s), hull30 (5.8 s) and cyl12_flat (12.8 s) fold in a
+later layout of the widest search (design.wider_exact_layouts: the more efficient layouts leave a
+fin through the solid or a boundary tuck stretched); refused: hull20 (7.9 s), hull50 (5.8 s) and
+cone16 (4.6 s), each by one tuck that stays stretched in two layouts in a row (the 16-sided
+cone's apex: 1% even with four crimp creases a flap). uv12 14 -> 34 s: its first layout is now
+the widened one (efficiency 0.029 -> 0.046), which does not fold; the wider search's 0.108 does
+(50k pattern vertices where the old one had 84k). Outside this table: a flattened box split 2 x
+2 folds (its tuck had stayed stretched by 1.000001e-6: crease's merge tolerance had moved a small
+molecule's Voronoi vertex; crease.MERGE_REL); a 96-face torus is refused after six layouts
+(about 2.5 minutes), a 256-face one folds its fourth (90 s); trimesh's capsule of radius 0.5,
+count 10 x 10, has no valid layout at all ((9o)).
 
 Run: /tmp/venv/bin/python tests/bench/bench_shapes.py [--approximate] [shape names...]   (not
-collected by CI; all shapes with --fold exact take about 10 minutes).
+collected by CI; all shapes with --fold exact take about 5 minutes).
 """
 
 from __future__ import annotations
@@ -73,11 +90,18 @@ def shapes() -> dict:
 
     c = trimesh.creation
     return {
+        "box": c.box(),
+        "box_flat": c.box(extents=[2.0, 2.0, 0.5]),
         "cone6": c.cone(radius=1.0, height=1.5, sections=6),
+        "cone8": c.cone(radius=1.0, height=1.0, sections=8),
         "hull20": trimesh.convex.convex_hull(np.random.default_rng(3).normal(size=(20, 3))),
+        "hull30": trimesh.convex.convex_hull(np.random.default_rng(7).normal(size=(30, 3))),
         "hull40": trimesh.convex.convex_hull(np.random.default_rng(4).normal(size=(40, 3))),
         "cone12": c.cone(radius=1.0, height=1.0, sections=12),
+        "cone16": c.cone(radius=1.0, height=2.0, sections=16),
+        "hull50": trimesh.convex.convex_hull(np.random.default_rng(8).normal(size=(50, 3))),
         "cyl12": c.cylinder(radius=1.0, height=1.0, sections=12),
+        "cyl12_flat": c.cylinder(radius=1.0, height=0.4, sections=12),
         "capsule6": c.capsule(height=1.0, radius=1.0, count=[6, 6]),
         "capsule8": c.capsule(height=2.0, radius=1.0, count=[8, 8]),
         "box_sub2": c.box().subdivide().subdivide(),
