@@ -116,6 +116,30 @@ def test_bunny_designs_and_verifies(tmp_path):
             assert entry["min_slack"] >= -1e-9, key
 
 
+def test_a_wider_search_without_a_valid_layout_searches_as_wide_as_it_goes(tmp_path):
+    """trimesh's capsule of radius 0.5, 10 x 10 (200 faces): no cut of the default search nor of
+    wider_trials(mesh) (20) lays out ((9o) and (9*) fail), so design searches MAX_WIDER_TRIALS
+    and finds one, which verifies; with max_trials given it keeps to them and refuses."""
+    import trimesh
+
+    from origamifab.errors import DesignError
+    from origamifab.mesh.load import load_mesh
+    from origamifab.origamizer import design as pipeline
+    from origamifab.pattern.fold import to_fold_dict
+    from origamifab.pattern.verify import verify_fold_dict
+
+    trimesh.creation.capsule(height=1.0, radius=0.5, count=[10, 10]).export(tmp_path / "capsule.obj")
+    mesh = load_mesh(tmp_path / "capsule.obj")
+    assert pipeline.wider_trials(mesh) < pipeline.MAX_WIDER_TRIALS
+    with pytest.raises(DesignError, match="no valid layout"):
+        pipeline.design(mesh, max_trials=pipeline.wider_trials(mesh))
+    cp, report = pipeline.design(mesh)
+    tried = report["cuts_tried"]
+    assert pipeline.wider_trials(mesh) < len(tried) <= pipeline.MAX_WIDER_TRIALS and any(t["valid"] for t in tried)
+    result = verify_fold_dict(to_fold_dict(cp), mesh)
+    assert result.ok, result.summary()
+
+
 def test_a_default_search_without_a_valid_layout_searches_wider(monkeypatch):
     """A smooth icosphere (320 faces, no vertex past cut.SHARP_THRESHOLD) with a default search
     of one trial: its one cut is the two-edge slit between the two most curved vertices, which no

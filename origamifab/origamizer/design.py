@@ -224,7 +224,8 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     failed in two in a row); where every layout of the default search fails so, the search goes
     on to WIDER_TRIALS trials for more, and then (unless one tuck failed so) to wider_trials(mesh),
     folding at most wider_exact_layouts(mesh) layouts in all; where it finds no valid layout at all (or
-    none of POOR_EFFICIENCY at least), to wider_trials(mesh) too (each only when neither
+    none of POOR_EFFICIENCY at least), to wider_trials(mesh) too, and where that finds none
+    either, to MAX_WIDER_TRIALS (each only when neither
     max_trials, time_budget nor a cut is given); when none folds the DesignError names the
     molecule of the first. flip_tucks: for
     a surface with a boundary, put the tucks on the side its face normals point to (the paper's
@@ -349,7 +350,13 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
                 raise
         if wider and trials < wider_trials(mesh) and _best_efficiency(made) < POOR_EFFICIENCY:
             trials = wider_trials(mesh)
-            search(trials)  # no valid layout in the default search, or only a poor one: a wider one (a few seconds)
+            try:
+                search(trials)  # no valid layout in the default search, or only a poor one: a wider one (a few seconds)
+            except DesignError:
+                if trials >= MAX_WIDER_TRIALS:
+                    raise
+                trials = MAX_WIDER_TRIALS  # still none at all: as wide as it goes (a 200-face capsule's 24th)
+                search(trials)
     if fold not in ("approximate", "exact"):
         raise UserError(f"fold={fold!r}: give 'approximate' or 'exact'")
     # the crease stage checks the whole planar crease graph (no crossing anywhere): a layout it
