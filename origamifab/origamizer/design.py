@@ -10,8 +10,8 @@ pass, without holding tilted molecules), then the best valid ones are solved aga
 them (solve.SolveOptions.hold) while trials remain; the most efficient layout that creases
 wins. A trial is one solve: the count is fixed (default_trials; wider_trials where the default
 search gives no valid layout or only a poor one, WIDER_TRIALS and then wider_trials where with
-the exact folded form none folds), never a wall-clock budget, so a mesh always gives the same pattern on one machine.
-(On another CPU the last bits of the arithmetic can differ: the comparisons that choose the
+the exact folded form none folds), never a wall-clock budget, so a mesh always gives the same
+pattern on one machine. (On another CPU the last bits of the arithmetic can differ: the comparisons that choose the
 cut and the layout are rounded so that those do not move (mesh.ties), but the folded form's
 solves are floating point, and its points, rarely whether a hard mesh folds exactly, can
 differ.) The report holds the figures the command prints (faces, molecules, sheet, efficiency,

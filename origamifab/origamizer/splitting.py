@@ -377,12 +377,7 @@ def width_bounds_11(mm: MoleculeMesh, theta: np.ndarray, proxy: TuckProxy, delta
     (w(j, i) = w(i, j) + 2 l sin(theta / 2)); inf for the boundary molecules and where even the
     margin delta of (7) is too wide (there no width fits, and none is asked)."""
     edge = np.flatnonzero(mm.mol_kind != KIND_BOUNDARY)
-    origin = np.asarray(mm.disk.vertex_origin, dtype=np.int64)
-    i, j = origin[mm.mol_i[edge]], origin[mm.mol_j[edge]]
-    th = theta[edge]
-    at_i = tuck_width_slack(0.0, proxy.tau_prime(i, j), th, proxy.depth[i])
-    at_j = tuck_width_slack(0.0, proxy.tau_prime(j, i), -th, proxy.depth[j]) - 2 * mm.mol_len[edge] * np.sin(th / 2)
-    widest = np.minimum(at_i, at_j)
+    widest = _width_slack_11(mm, theta, np.zeros(mm.n_mol), proxy, edge)  # the slack of w = 0
     bounds = np.full(mm.n_mol, np.inf)
     bounds[edge] = np.where(widest >= width_lower_bounds(mm, theta, delta)[edge], widest, np.inf)
     return bounds
