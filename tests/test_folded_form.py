@@ -649,6 +649,35 @@ def test_a_sharp_cone_folds_exactly_with_more_crimp_creases_where_two_do_not(tmp
     assert result.check("inside").ok and result.check("crossing").ok
 
 
+def test_a_refusal_at_a_sharp_vertex_on_the_cut_says_it_is_sharp(tmp_path):
+    """A 16-sided cone of height 2 over the unit circle: its apex (its faces' angles sum to 160
+    degrees) is on the cut in every layout, and its tuck stays stretched in the two tried. The
+    refusal says the vertex is sharp and to design with --fold approximate, and neither asks for
+    a cut that avoids it (no layout does) nor for its faces split (its edge tucks are wider than
+    the proxy, but split 2 x 2 it is refused just the same), as it does at a vertex that is not
+    sharp."""
+    import trimesh
+
+    from origamifab.errors import DesignError
+    from origamifab.mesh.load import load_mesh
+    from origamifab.origamizer.design import design
+    from origamifab.origamizer.folded_form import _sharp_angle_sum
+
+    trimesh.creation.cone(radius=1.0, height=2.0, sections=16).export(tmp_path / "cone16.obj")
+    mesh = load_mesh(tmp_path / "cone16.obj")
+    apex = int(np.argmax(mesh.vertices[:, 2]))
+    apex_angles = 32 * np.degrees(np.arcsin(np.sin(np.pi / 16) / np.sqrt(5)))  # 16 faces' (slant sqrt(5))
+    assert _sharp_angle_sum(mesh, apex) == pytest.approx(apex_angles, rel=1e-6)  # the .obj rounds
+    assert all(_sharp_angle_sum(mesh, v) is None for v in range(mesh.n_vertices) if v != apex)
+    with pytest.raises(DesignError) as refused:
+        design(mesh, fold="exact")
+    message = str(refused.value)
+    assert f"the vertex molecule of mesh vertex {apex} stays stretched" in message
+    assert f"mesh vertex {apex} is sharp (its faces' angles sum to 160 degrees)" in message
+    assert "--fold approximate" in message
+    assert "avoids that vertex" not in message and "--subdivide 2, say" not in message
+
+
 def test_a_cylinder_whose_edge_tucks_the_splits_alone_leave_too_wide_folds_exactly(tmp_path):
     """trimesh's 12-sided cylinder of height 1: splitting only the edge molecules whose split keeps
     the layout valid left its edge tucks up to 2.4 edge lengths wider than the tuck proxy allows,

@@ -368,7 +368,8 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     last_vertex = stopped = None  # the mesh vertex of the last layout's failing tuck; why the search stopped
     one_tuck_fails = False  # it stopped where the tuck at one mesh vertex failed in two layouts in a row
     fold_failures = 0
-    first_unfolded = None  # the most efficient layout that creased but did not fold exactly
+    first_unfolded = None  # the most efficient layout that creased but did not fold exactly (None where it
+    # failed at a sharp vertex, folded_form._sharp_angle_sum: splitting its faces rarely helps there)
     done: set[int] = set()  # id() of the layouts creased (and folded) so far
     say = status or (lambda line: None)
 
@@ -396,7 +397,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
                 except DesignError as exc:
                     refused.append(str(exc))
                     fold_failures += 1
-                    if first_unfolded is None:
+                    if fold_failures == 1 and not getattr(exc, "sharp", False):
                         first_unfolded = layout
                     at = getattr(exc, "mesh_vertex", None)
                     if at is not None and at == last_vertex:

@@ -112,6 +112,7 @@ and Maekawa is reported (check_maekawa), not enforced.
 
 from __future__ import annotations
 
+import math
 import os
 from collections import deque
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -153,6 +154,7 @@ MERGE_REL = 1e-7  # mirror corners closer than this times the pattern size are t
 # stretch those faces by more than ISOMETRY_TOL (the 1280-face icosphere's nearly cocircular
 # vertex molecule puts a Voronoi vertex 4e-6 of such a side off an edge molecule's axis)
 MIRROR_REL = ISOMETRY_TOL
+SHARP_DEFECT = 2.0  # radians of angle defect (115 degrees): a boundary tuck failing there is sharp (_sharp_angle_sum)
 BOUNDARY_TURNS = (0.5, -0.5, 1.0, -1.0)  # radians: turns tried for the fins on the disk's boundary
 FIN_TURNS = (0.45, -0.45, 0.9, -0.9)  # radians: turns tried for one or two fins next to a failed tuck
 MAX_FIN_CHOICES = 32  # turns of the fins next to a failed tuck tried at most (singles first) ...
@@ -673,6 +675,28 @@ def _first_of(attempt, choices) -> np.ndarray | None:
         pool.shutdown(wait=False, cancel_futures=True)
 
 
+def _sharp_angle_sum(mesh: PolyMesh, vertex: int) -> float | None:
+    """The sum, in degrees, of the face angles at an interior mesh vertex whose angle defect is at
+    least SHARP_DEFECT; None at any other vertex (and for vertex -1). Where a vertex tuck on the
+    disk's boundary fails at such a vertex, the refusal says so: another cut or root face is
+    rarely a way out there, since the automatic cut runs through the sharpest vertices
+    (mesh.cut), and where the tuck there failed, it failed in every layout tried (the
+    twenty-sixth session's census of 13 random convex hulls of 20 to 50 points: 11 refused, 10
+    of them at a vertex with a defect of 129 to 200 degrees, in up to 12 layouts each; one of
+    them also from 9 root faces and with its faces split 2 x 2, and 40 cut files of two edges
+    that leave its sharpest vertex off the cut give it no layout at all)."""
+    from ..mesh.cut import angle_defects
+    from ..mesh.topology import Topology
+
+    if vertex < 0:
+        return None
+    topo = Topology(mesh)
+    defect = float(angle_defects(topo)[vertex])
+    if defect < SHARP_DEFECT or topo.boundary_vertex_mask[vertex]:
+        return None
+    return math.degrees(2 * math.pi - defect)
+
+
 def _set_apart(Y: np.ndarray, coarse: np.ndarray, fine: np.ndarray, fixed_cls: np.ndarray,
                eqs: _Equations, behind: HalfSpaces, saddle: np.ndarray,
                point_margin: np.ndarray, surface: ScaledSurface, tol: float, max_iter: int, cp: CreasePattern,
@@ -832,6 +856,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
     failures: list[str] = []
     failed_at: list[str] = []  # the mesh vertex of each failed tuck
     hint = "try another cut or root face, or --fold approximate"
+    sharp = None  # the angle sum at the sharp mesh vertex whose boundary tuck failed first (_sharp_angle_sum)
     point_margin = np.full(len(Y), MARGIN_REL)  # how far behind the surface each class is held
     kept = np.zeros(len(Y), dtype=int)  # classes of the groups folded with the ends (2) or the cones (1)
     levels = _levels(behind, cone, ends)
@@ -931,7 +956,13 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
                     else f"cannot hide behind the surface (a point stays {front:.2g} edge lengths in front of a face plane)")
             if not failures and edges:
                 what += " on the disk's boundary (the cut or the surface's edge), where a tuck has the least room"
-                hint = "try a cut that avoids that vertex, another root face, or --fold approximate"
+                sharp = _sharp_angle_sum(mesh, int(cp.face_element[f]) if cp.face_kind[f] == "vertex-tuck" else -1)
+                hint = ("try a cut that avoids that vertex, another root face, or --fold approximate" if sharp is None
+                        else f"mesh vertex {cp.face_element[f]} is sharp (its faces' angles sum to {sharp:.0f} "
+                        "degrees), so the cut runs through it and its tuck must fit the narrow solid behind it, "
+                        "which the exact folded form does not manage at every sharp vertex yet (another cut, "
+                        "root face or --subdivide rarely helps there); --fold approximate designs it with its "
+                        "tucks folded approximately")
             failures.append(f"the {_molecule(cp, f)} {what}")
             failed_at.append(str(cp.face_element[f]))
             if not keep_going:
@@ -944,6 +975,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
                 f"{', '.join(failed_at[1:])})" if len(failures) > 1 else "")
         error = DesignError(f"no exact folded form: {failures[0]}{more}; {hint}")
         error.mesh_vertex = int(failed_at[0])  # design stops trying layouts when this repeats
+        error.sharp = sharp is not None  # and then leaves out its advice to split the faces
         raise error
     # tuck points that reach through a closed solid elsewhere, then tuck faces that cross a mesh
     # face near their molecule: held behind that face too, kept where the part still folds
