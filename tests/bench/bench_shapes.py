@@ -71,6 +71,23 @@ molecule's Voronoi vertex; crease.MERGE_REL); a 96-face torus is refused after s
 (about 2.5 minutes), a 256-face one folds its fourth (90 s); trimesh's capsule of radius 0.5,
 count 10 x 10, has no valid layout at all ((9o)).
 
+Twenty-sixth: random convex hulls are where exact designs give up most. Of 13 (20 to 50 normal
+points, seeds 0 to 5 and 8), 2 folded (hull20 seed 5, 15.9 s; hull50 seed 0, 1.4 s); 10 of the 11
+refusals were at one of the mesh's two sharpest vertices (angle defect 129 to 200 degrees, its
+faces' angles summing to as little as 160), on the cut (the eleventh at a vertex of 81). Allowing
+up to 12 layouts with no stop at one tuck failing twice: none more folded, the last layout of each
+failing at that vertex; for hull20 seed 0 also none of 9 root faces, nor its faces split 2 x 2, nor 2 to 8
+crimp creases a flap; 40 cut files of two edges that leave its sharpest vertex off the cut give no
+layout at all ((9o), or no rotation or translation). There its lengths alone solve exactly (to
+1e-11) but then 121 of the tuck's 422 half-spaces are violated, by up to 0.07 edge lengths, along
+the whole Voronoi tree of the tuck; with the half-spaces (even with no margin) the solves stop
+stretched by 1e-3. Condition (11) fails at that vertex's edge tucks by up to 1.4 edge lengths:
+their split spoils (9o) at the boundary vertex, and fix_condition_11's widened layout fails (9o)
+too (its LP's elastic outline rows pay for it; a penalty of 1000 instead of 10 changes nothing). So
+such refusals now say the vertex is sharp and to use --fold approximate
+(folded_form._sharp_angle_sum), not to cut around it or split the faces. The same run: hull20 (7.2
+s), hull50 (5.6 s) and cone16 (4.4 s) refused as before.
+
 Run: /tmp/venv/bin/python tests/bench/bench_shapes.py [--approximate] [shape names...]   (not
 collected by CI; all shapes with --fold exact take about 5 minutes).
 """
