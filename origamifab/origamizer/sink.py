@@ -312,9 +312,8 @@ class _Sink:
         nonzero = side != 0
         signs, owner = side[nonzero], face_of[nonzero]
         following = np.arange(len(signs)) + 1
-        last = np.r_[owner[1:] != owner[:-1], True]
-        group_first = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]])
-        following[last] = group_first
+        new_owner = owner[1:] != owner[:-1]
+        following[np.r_[new_owner, True]] = np.flatnonzero(np.r_[True, new_owner])  # each face's last -> its first
         changes = np.bincount(owner, weights=signs != signs[following], minlength=len(n))
         if (np.bincount(np.searchsorted(ring_start, on, side="right") - 1, minlength=len(n)) != 2).any() \
                 or (changes != 2).any():
@@ -330,8 +329,9 @@ class _Sink:
         self._log.append(("edges", es, ends[:, 1].copy()))
         self.E.rows[es, 1] = new
         self._set_numbers(_keys(self.E.rows[es]).tolist(), es.tolist())
-        self._add_edges(np.column_stack([new, ends[:, 1]]), [self.assignment[e] for e in es.tolist()],
-                        [self.angle[e] for e in es.tolist()])
+        split = es.tolist()
+        self._add_edges(np.column_stack([new, ends[:, 1]]), [self.assignment[e] for e in split],
+                        [self.angle[e] for e in split])
         # the faces split: the part before the plane in place, the part beyond it added
         outer_first = (ring_side[ring_start + k0 + 1] > 0).tolist()
         ring_list = ring.tolist()
