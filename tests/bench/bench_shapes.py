@@ -87,6 +87,19 @@ too (its LP's elastic outline rows pay for it; a penalty of 1000 instead of 10 c
 such refusals now say the vertex is sharp and to use --fold approximate
 (folded_form._sharp_angle_sum), not to cut around it or split the faces. The same run: hull20 (7.2
 s), hull50 (5.6 s) and cone16 (4.4 s) refused as before.
+Twenty-seventh, why the widened layout fails (9o) (cone16, experiments not kept): (9o) asks every
+corner of a boundary vertex molecule to lie outside the circle on its outline side (length L) as
+diameter. Where the molecule's interior angle psi at an outline corner is acute, the corner next
+to it must lie at least L cos(psi) from it; that neighbour is the first piece of a split edge
+molecule, whose width (11) caps at about 0.5 edge lengths, while the molecule's closure keeps L at
+3 to 9 (the rest of its sides are pieces at their (11) caps or at (7)'s lower bound). Rows that
+say exactly this in the widened LP (each corner beyond the tangent of that circle) leave it
+infeasible, each violated row alone too. Asking the rotation step for psi >= 93 degrees at both
+outline corners: at every boundary vertex it has no solution; at the sharp vertex's copies (11)
+then fails at 2 places instead of 6 (by 0.68 instead of 1.21 edge lengths), but (9o) fails at the
+next vertex on the cut, and adding that one moves it to the next again. Leaving the outline
+side's two neighbours uncapped by (11) where (9o) fails lets 2 of the 7 widened layouts hold
+every 2D condition; the cone is then still refused at its apex (layout 2, 0.085, stretched 1%).
 
 Run: /tmp/venv/bin/python tests/bench/bench_shapes.py [--approximate] [shape names...]   (not
 collected by CI; all shapes with --fold exact take about 5 minutes).
