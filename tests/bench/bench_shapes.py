@@ -99,7 +99,9 @@ outline corners: at every boundary vertex it has no solution; at the sharp verte
 then fails at 2 places instead of 6 (by 0.68 instead of 1.21 edge lengths), but (9o) fails at the
 next vertex on the cut, and adding that one moves it to the next again. Leaving the outline
 side's two neighbours uncapped by (11) where (9o) fails lets 2 of the 7 widened layouts hold
-every 2D condition; the cone is then still refused at its apex (layout 2, 0.085, stretched 1%).
+every 2D condition (one of them with (11) short only at its uncapped neighbour, by 0.63 edge
+lengths, where before six failed by up to 1.21); the cone is still refused at its apex (its
+first two layouts, 0.105 and 0.085, stretched there by 1%).
 
 Run: /tmp/venv/bin/python tests/bench/bench_shapes.py [--approximate] [shape names...]   (not
 collected by CI; all shapes with --fold exact take about 5 minutes).
