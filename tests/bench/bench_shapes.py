@@ -101,7 +101,14 @@ next vertex on the cut, and adding that one moves it to the next again. Leaving 
 side's two neighbours uncapped by (11) where (9o) fails lets 2 of the 7 widened layouts hold
 every 2D condition (one of them with (11) short only at its uncapped neighbour, by 0.63 edge
 lengths, where before six failed by up to 1.21); the cone is still refused at its apex (its
-first two layouts, 0.105 and 0.085, stretched there by 1%).
+first two layouts, 0.105 and 0.085, stretched there by 1%). What keeps the sharp vertex's
+molecules wide there is theta: an edge molecule whose wide end is at it needs 2 l sin(theta / 2)
+more width there, split or not. Holding theta >= 0 as seen from the sharp vertex (the rotation
+LP's bounds): the cone's (11) then holds everywhere (slack +0.01) and its sheet is better (0.105
+-> 0.199), but its apex tuck still stays stretched, by 2.6e-4 (with 2, 3, 5 or 8 crimp creases a
+flap); of six refused hulls it makes four worse (stretched 0.036 to 0.14 instead of 2e-5 to
+0.15), and hull20 seed 0 gets no valid layout. So (11), the paper's sufficient condition for the
+tuck proxy, is not what the exact fold lacks at a sharp vertex.
 
 Run: /tmp/venv/bin/python tests/bench/bench_shapes.py [--approximate] [shape names...]   (not
 collected by CI; all shapes with --fold exact take about 5 minutes).
