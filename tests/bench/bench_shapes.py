@@ -106,8 +106,8 @@ molecules wide there is theta: an edge molecule whose wide end is at it needs 2 
 more width there, split or not. Holding theta >= 0 as seen from the sharp vertex (the rotation
 LP's bounds): the cone's (11) then holds everywhere (slack +0.01) and its sheet is better (0.105
 -> 0.199), but its apex tuck still stays stretched, by 2.6e-4 (with 2, 3, 5 or 8 crimp creases a
-flap); of six refused hulls it makes four worse (stretched 0.036 to 0.14 instead of 2e-5 to
-0.15), and hull20 seed 0 gets no valid layout. So (11), the paper's sufficient condition for the
+flap); of six refused hulls, three then stay stretched far more (0.036 to 0.14 instead of 2e-5
+to 5e-4), two about as much, and hull20 seed 0 gets no valid layout. So (11), the paper's sufficient condition for the
 tuck proxy, is not what the exact fold lacks at a sharp vertex.
 
 Run: /tmp/venv/bin/python tests/bench/bench_shapes.py [--approximate] [shape names...]   (not
