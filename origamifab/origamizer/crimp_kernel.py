@@ -198,9 +198,11 @@ def crimp_faces(vertex, size, first, kind, on_mesh, keys, ends, length, V0, F0, 
     n, faces, width = len(V0), len(size), len(fractions)
     room = faces * (1 + 2 * width) + 1  # the points a face can make: a fin's
     V = np.empty((n + room, 2))
-    V[:n] = V0
     F = np.empty((n + room if len(F0) else 0, 3))
-    F[:len(F0)] = F0
+    for q in range(n):  # copied by element: a slice assignment's shape check compiles for seconds
+        V[q, 0], V[q, 1] = V0[q, 0], V0[q, 1]
+    for q in range(len(F0)):
+        F[q, 0], F[q, 1], F[q, 2] = F0[q, 0], F0[q, 1], F0[q, 2]
     slots = 2 * (1 + 2 * width)  # the points one valley can get: its two faces', a fin's each
     count = np.full(len(keys), -1, dtype=np.int64)  # -1: no point asked of the valley yet
     slot_u, slot_p = np.empty((len(keys), slots)), np.empty((len(keys), slots), dtype=np.int64)

@@ -246,7 +246,9 @@ def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, ban
                 break  # crawling far too slowly to reach tol in the steps left
             scaled = scaled or cost > CRAWL * checkpoint
             checkpoint = cost
-        damped[:] = A  # A + lam * diag, symmetric positive definite
+        for j in range(n):  # damped = A + lam * diag, symmetric positive definite (by element: see crimp_faces)
+            for c in range(band + 1):
+                damped[j, c] = A[j, c]
         if scaled:
             for j in range(n):
                 scale[j] = max(scale[j], A[j, band])

@@ -515,21 +515,29 @@ def crossing_triangles(A: np.ndarray, B: np.ndarray, tol: float) -> tuple[np.nda
     return ia[k], ib[k]
 
 
-@njit(cache=True, nogil=True)
 def overlapping_boxes(lo_a: np.ndarray, hi_a: np.ndarray, lo_b: np.ndarray, hi_b: np.ndarray,
                       tol: float) -> tuple[np.ndarray, np.ndarray]:
     """(ia, ib): every pair of boxes a of (lo_a, hi_a) and b of (lo_b, hi_b) ((n, 3) corners)
     that overlap or lie within tol, in order of a. A sweep along x: with the boxes b in order of
     their low x (and their corners copied in that order, read one after another), each a looks
-    only at those that start within its x range (less the widest b). (Compiled: the bunny's 80k
-    tuck triangles against its 374 surface triangles in milliseconds, where numpy's all-pairs
-    comparison took half a second.)"""
+    only at those that start within its x range (less the widest b). (The sweep compiled: the
+    bunny's 80k tuck triangles against its 374 surface triangles in milliseconds, where numpy's
+    all-pairs comparison took half a second. The sort is numpy's: the same stable order, and
+    numba's took 1.4 s to compile.)"""
     order = np.argsort(lo_b[:, 0], kind="stable")
-    lo, hi = lo_b[order], hi_b[order]  # in that order, read one after another
+    widest = float((hi_b[:, 0] - lo_b[:, 0]).max()) if len(lo_b) else 0.0
+    return _sweep(np.ascontiguousarray(lo_a, dtype=np.float64), np.ascontiguousarray(hi_a, dtype=np.float64),
+                  np.ascontiguousarray(lo_b[order], dtype=np.float64),
+                  np.ascontiguousarray(hi_b[order], dtype=np.float64), order, widest, float(tol))
+
+
+@njit(cache=True, nogil=True)
+def _sweep(lo_a: np.ndarray, hi_a: np.ndarray, lo: np.ndarray, hi: np.ndarray, order: np.ndarray,
+           widest: float, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """overlapping_boxes' sweep, the boxes b (lo, hi) in `order` of their low x."""
     start_x = lo[:, 0]
-    widest = (hi_b[:, 0] - lo_b[:, 0]).max() if len(lo_b) else 0.0
     ia, ib = np.empty(1024, dtype=np.int64), np.empty(1024, dtype=np.int64)
-    row = np.empty(len(lo_b), dtype=np.int64)  # the boxes b that meet box a
+    row = np.empty(len(lo), dtype=np.int64)  # the boxes b that meet box a
     k = 0
     for a in range(len(lo_a)):
         n = 0
@@ -546,8 +554,8 @@ def overlapping_boxes(lo_a: np.ndarray, hi_a: np.ndarray, lo_b: np.ndarray, hi_b
             room = max(2 * len(ia), k + n) - len(ia)
             ia = np.concatenate((ia, np.empty(room, dtype=np.int64)))
             ib = np.concatenate((ib, np.empty(room, dtype=np.int64)))
-        ia[k:k + n] = a
-        ib[k:k + n] = row[:n]
+        for q in range(n):  # by element: a slice assignment's shape check compiles for seconds
+            ia[k + q], ib[k + q] = a, row[q]
         k += n
     return ia[:k], ib[:k]
 
