@@ -222,6 +222,12 @@ def test_stl_soup_is_welded_and_collapsed_triangles_dropped(tmp_path):
         ("junk.ply", b"ply\nformat nonsense\n", "no end_header"),
         ("junk2.ply", b"PK\x03\x04zip", "not a PLY file"),
         ("junk.glb", b"glTF\x02\x00\x00\x00garbage", "cannot read it as GLB"),
+        # bytes that are neither: said so, not what trimesh's last guess tripped on
+        ("noise.stl", bytes(range(256)) * 2, r"not ASCII text, nor binary STL: its header's count of "
+                                              r"triangles does not fit its 512 bytes"),
+        ("noise.gltf", b"\x00\xff" * 40, "a glTF file is JSON text, and this is not"),
+        ("broken.gltf", b'{"asset": {"version": "2.0"}, "meshes": [{"primitives": [{"attributes": {"POSITION": 5}}]}]}',
+         "its meshes, accessors or buffers are missing or broken"),
     ],
 )
 def test_unreadable_files(tmp_path, name, content, message):
@@ -230,6 +236,16 @@ def test_unreadable_files(tmp_path, name, content, message):
     with pytest.raises(UserError, match=message) as info:
         load_mesh(path)
     assert "\n" not in str(info.value)
+
+
+def test_gltf_without_its_buffer_file(tmp_path):
+    files = trimesh.creation.box().export(file_type="gltf")
+    for name, data in files.items():
+        if name == "model.gltf":
+            (tmp_path / name).write_bytes(data)
+    missing = sorted(n for n in files if n != "model.gltf")[0]
+    with pytest.raises(UserError, match=f"the file {missing} it refers to is not beside it"):
+        load_mesh(tmp_path / "model.gltf")
 
 
 def test_missing_file_or_folder(tmp_path):

@@ -212,11 +212,39 @@ def _read_with_trimesh(file: Path, kind: str) -> tuple[np.ndarray, list[tuple[in
     try:
         loaded = trimesh.load(str(file), force="mesh", process=False)
     except Exception as exc:  # trimesh raises many types for broken files
-        detail = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        detail = _not_the_format(file, kind, exc) or (str(exc).splitlines()[0] if str(exc) else type(exc).__name__)
         raise UserError(f"{file.name}: cannot read it as {kind} ({detail}); check the file") from exc
     vertices = np.asarray(getattr(loaded, "vertices", np.zeros((0, 3))), dtype=np.float64)
     faces = np.asarray(getattr(loaded, "faces", np.zeros((0, 3))), dtype=np.int64)
     return vertices.reshape(-1, 3), [tuple(f) for f in faces.reshape(-1, 3).tolist()]
+
+
+def _not_the_format(file: Path, kind: str, exc: Exception) -> str | None:
+    """Why trimesh could not read an STL or glTF file, where its error `exc` would not say (None
+    otherwise): it names whatever its last guess tripped on (an optional module for guessing a
+    text encoding, a variable of its own glTF reader)."""
+    import json
+
+    data = file.read_bytes()
+    if kind == "STL":
+        count = int.from_bytes(data[80:84], "little") if len(data) >= 84 else 0
+        if len(data) >= 84 and len(data) == 84 + 50 * count:
+            return None  # a binary STL by its size: trimesh's error is about its contents
+        try:
+            text = data.decode("ascii")
+        except UnicodeDecodeError:
+            return f"not ASCII text, nor binary STL: its header's count of triangles does not fit its {len(data)} bytes"
+        return None if text.lstrip().lower().startswith("solid") else "ASCII STL starts with 'solid'"
+    if kind == "glTF":
+        try:
+            json.loads(data)
+        except (UnicodeDecodeError, ValueError):
+            return "a glTF file is JSON text, and this is not"
+        if isinstance(exc, FileNotFoundError):
+            return f"the file {exc} it refers to is not beside it"
+        if isinstance(exc, (NameError, KeyError, IndexError, TypeError, AttributeError)):
+            return "its meshes, accessors or buffers are missing or broken"
+    return None
 
 
 # ---------------------------------------------------------------------------------- shared
