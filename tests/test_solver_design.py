@@ -167,6 +167,33 @@ def test_a_default_search_without_a_valid_layout_searches_wider(monkeypatch):
     assert result.ok, result.summary()
 
 
+def test_a_flat_square_of_two_triangles_is_refused_with_what_helps():
+    """A unit square of two triangles: each boundary molecule at least the width margin wide, (9o)
+    at its corners asks more turn of the tucks than its four corners can give together (at the two
+    on the diagonal the vertex molecule is a trapezoid), so no layout exists. The refusal says to
+    split the faces, not to cut through a vertex (nothing is curved: no cut helps); split 3 x 3,
+    it designs and verifies."""
+    import numpy as np
+
+    from origamifab.errors import DesignError
+    from origamifab.mesh.polymesh import PolyMesh
+    from origamifab.origamizer import design as pipeline
+    from origamifab.pattern.fold import to_fold_dict
+    from origamifab.pattern.verify import verify_fold_dict
+
+    square = PolyMesh(np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float), [(0, 1, 2), (0, 2, 3)],
+                      name="square")
+    with pytest.raises(DesignError) as info:
+        pipeline.design(square)
+    message = str(info.value)
+    assert "(9o)" in message and "on the surface's edge: split the faces (--subdivide 3" in message
+    assert "cut through" not in message
+    cp, report = pipeline.design(square, subdivide=3)
+    assert report["efficiency"] > 0.3
+    result = verify_fold_dict(to_fold_dict(cp), square)
+    assert result.ok, result.summary()
+
+
 def test_a_genus_two_slab_designs_end_to_end(tmp_path):
     """A closed surface of genus 2 (a 5 x 3 slab with two holes): cut to a disk through both
     handles, solved, creased, written, and accepted by the independent verifier."""

@@ -209,20 +209,43 @@ def map_lp(mm: MoleculeMesh, opts: SolveOptions, hold: bool = True, memo: _Memo 
         if lam == 1.0 and got is None:
             break
     if best is None:
-        raise DesignError(
-            "no translation satisfies conditions (2), (5), (7) even after remapping; "
-            f"add a cut through {_worst_vertex(mm)} or choose another root face (--root)")
+        raise DesignError("no translation satisfies conditions (2), (5), (7) even after remapping; "
+                          + _what_to_change(mm))
     lam, theta, tr = best
     return Mapping(mm, theta, tr.w, tr.corners, tr.side, lam > 0, lam, tilted_9=bool(seen))
 
 
-def _worst_vertex(mm: MoleculeMesh) -> str:
+def _worst_vertex(mm: MoleculeMesh) -> str | None:
     """The interior vertex with the largest |Gauss area| (the first of those that tie: mesh.ties):
-    where a cut helps most."""
+    where a cut helps most; None where no interior vertex is curved (a flat disk: no cut helps)."""
     g = rounded(np.abs(mm.gauss_area), TIE)
     g[mm.vertex_boundary] = -1
-    v = int(np.argmax(g))
-    return f"vertex {int(mm.disk.vertex_origin[v])}"
+    v = int(np.argmax(g)) if len(g) else 0
+    return f"vertex {int(mm.disk.vertex_origin[v])}" if len(g) and g[v] > 0 else None
+
+
+def _what_to_change(mm: MoleculeMesh, outline: tuple[np.ndarray, np.ndarray] | None = None) -> str:
+    """The end of a refusal: what to change. outline: where (9o) fails (outline_failures).
+    Where one of them is on the surface's own edge (not only on the cut), the outline lacks
+    room there: a flat corner of a surface with few vertices along its edge cannot give it (a
+    triangle's, a square's of two triangles; with boundary molecules at least the width margin
+    wide, (9o) at its corners asks more turn of the tucks than the other corners can give), and
+    splitting the faces adds vertices along the edge that can (the square, a strip of
+    triangles and a triangle split 3 x 3 fold)."""
+    from ..mesh.topology import Topology
+
+    advice = []
+    if outline is not None and len(outline[0]):
+        at = np.asarray(mm.disk.vertex_origin)[outline[0]]
+        on_edge = Topology(mm.disk.mesh).boundary_vertex_mask[at]
+        if on_edge.any():
+            worst_at = int(at[on_edge][np.argmax(outline[1][on_edge])])
+            advice.append(f"the sheet's outline has too little room at mesh vertex {worst_at} on the surface's "
+                          "edge: split the faces (--subdivide 3, or more) for more vertices along the edge")
+    worst = _worst_vertex(mm)
+    advice.append(f"add a cut through {worst} or choose another root face (--root)" if worst
+                  else "choose another root face (--root)")
+    return ", or ".join(advice)
 
 
 def outline_points(mm: MoleculeMesh, corners: np.ndarray) -> np.ndarray:
@@ -438,8 +461,8 @@ def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> La
     if bad:
         detail = "; ".join(f"({k}) at {conditions[k]['where']} (slack {conditions[k]['min_slack']:.3g})"
                            for k in bad)
-        error = DesignError(f"no valid layout: conditions fail: {detail}; add a cut through "
-                            f"{_worst_vertex(mp.mm)} or choose another root face (--root)")
+        outline = outline_failures(mp.mm, mp.corners) if "9o" in bad else None
+        error = DesignError(f"no valid layout: conditions fail: {detail}; {_what_to_change(mp.mm, outline)}")
         error.hold_would_change = bool(hold_changes)  # a pass with hold=True might succeed
         raise error
     t3 = time.perf_counter()
