@@ -109,9 +109,17 @@ LP's bounds): the cone's (11) then holds everywhere (slack +0.01) and its sheet 
 flap); of six refused hulls, three then stay stretched far more (0.036 to 0.14 instead of 2e-5
 to 5e-4), two about as much, and hull20 seed 0 gets no valid layout. So (11), the paper's sufficient condition for the
 tuck proxy, is not what the exact fold lacks at a sharp vertex.
+Also the twenty-seventh: five shapes added that a user tries first (a square of two triangles, a
+tetrahedron, a square pyramid, a wedge, a flat hexagonal prism). The square has no layout at
+all: (9o) at its corners asks the tucks for more turn than its four corners give together (the
+refusal says to split its faces, and split 3 x 3 it folds exactly, as do a strip of triangles
+and a triangle). The four solids design approximately; exactly, the tetrahedron (every vertex
+defect 180 degrees) and the pyramid leave tuck points outside the solid, by up to 0.16 and 0.04
+edge lengths after the fold's own active-set rounds for such points, the wedge and the prism a
+boundary tuck stretched 1% (7.6 and 22.5 s).
 
 Run: /tmp/venv/bin/python tests/bench/bench_shapes.py [--approximate] [shape names...]   (not
-collected by CI; all shapes with --fold exact take about 5 minutes).
+collected by CI; all shapes with --fold exact take about 6 minutes).
 """
 
 from __future__ import annotations
@@ -123,12 +131,19 @@ import time
 
 
 def shapes() -> dict:
-    """name -> trimesh.Trimesh, smallest first."""
+    """name -> trimesh.Trimesh, the small ones first."""
     import numpy as np
     import trimesh
 
     c = trimesh.creation
+    hull = trimesh.convex.convex_hull
+    ring = [[np.cos(t), np.sin(t)] for t in 2 * np.pi * np.arange(6) / 6]
     return {
+        "square2": trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], [[0, 1, 2], [0, 2, 3]]),
+        "tetra": hull([[1, 1, 1], [1, -1, -1], [-1, 1, -1], [-1, -1, 1]]),
+        "pyr4": hull([[1, 0, 0], [0, 1, 0], [-1, 0, 0], [0, -1, 0], [0, 0, 1]]),
+        "wedge": hull([[0, 0, 0], [2, 0, 0], [0, 1, 0], [2, 1, 0], [0, 0, 1], [2, 0, 1]]),
+        "prism6": hull([[x, y, z] for x, y in ring for z in (0.0, 0.5)]),
         "box": c.box(),
         "box_flat": c.box(extents=[2.0, 2.0, 0.5]),
         "cone6": c.cone(radius=1.0, height=1.5, sections=6),
