@@ -234,7 +234,7 @@ def _not_the_format(file: Path, kind: str, exc: Exception) -> str | None:
             text = data.decode("ascii")
         except UnicodeDecodeError:
             return f"not ASCII text, nor binary STL: its header's count of triangles does not fit its {len(data)} bytes"
-        return None if text.lstrip().lower().startswith("solid") else "ASCII STL starts with 'solid'"
+        return None if text.lstrip().lower().startswith("solid") else "it is text, but not ASCII STL, which starts with 'solid'"
     if kind == "glTF":
         try:
             json.loads(data)

@@ -220,18 +220,16 @@ def _worst_vertex(mm: MoleculeMesh) -> str | None:
     where a cut helps most; None where no interior vertex is curved (a flat disk: no cut helps)."""
     g = rounded(np.abs(mm.gauss_area), TIE)
     g[mm.vertex_boundary] = -1
-    v = int(np.argmax(g)) if len(g) else 0
-    return f"vertex {int(mm.disk.vertex_origin[v])}" if len(g) and g[v] > 0 else None
+    v = int(np.argmax(g))
+    return f"vertex {int(mm.disk.vertex_origin[v])}" if g[v] > 0 else None
 
 
 def _what_to_change(mm: MoleculeMesh, outline: tuple[np.ndarray, np.ndarray] | None = None) -> str:
-    """The end of a refusal: what to change. outline: where (9o) fails (outline_failures).
-    Where one of them is on the surface's own edge (not only on the cut), the outline lacks
-    room there: a flat corner of a surface with few vertices along its edge cannot give it (a
-    triangle's, a square's of two triangles; with boundary molecules at least the width margin
-    wide, (9o) at its corners asks more turn of the tucks than the other corners can give), and
-    splitting the faces adds vertices along the edge that can (the square, a strip of
-    triangles and a triangle split 3 x 3 fold)."""
+    """The end of a refusal: what to change. outline: where (9o) fails (outline_failures). Where
+    that is on the surface's own edge (not only on the cut), the edge has too few vertices to
+    give the outline room: with every boundary molecule at least the width margin wide, (9o) at
+    a triangle's corners, or a square's of two triangles, asks more turn of the tucks than the
+    other corners can give; split 3 x 3 (more vertices along the edge) they design."""
     from ..mesh.topology import Topology
 
     advice = []
