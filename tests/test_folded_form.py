@@ -652,10 +652,10 @@ def test_a_sharp_cone_folds_exactly_with_more_crimp_creases_where_two_do_not(tmp
 def test_a_refusal_at_a_sharp_vertex_on_the_cut_says_it_is_sharp(tmp_path):
     """A 16-sided cone of height 2 over the unit circle: its apex (its faces' angles sum to 160
     degrees) is on the cut in every layout, and its tuck stays stretched in the two tried. The
-    refusal says the vertex is sharp and to design with --fold approximate, and neither asks for
-    a cut that avoids it (no layout does) nor for its faces split (its edge tucks are wider than
-    the proxy, but split 2 x 2 it is refused just the same), as it does at a vertex that is not
-    sharp."""
+    refusal says the vertex is sharp and to design with --fold approximate; it does not ask for a
+    cut that avoids it (no layout does), and of splitting its faces it says only that it sometimes
+    helps (its edge tucks are wider than the proxy, but split 2 x 2 it is refused just the same;
+    a wedge's sharp vertices fold split so), not the coarse mesh's advice."""
     import trimesh
 
     from origamifab.errors import DesignError
@@ -676,6 +676,7 @@ def test_a_refusal_at_a_sharp_vertex_on_the_cut_says_it_is_sharp(tmp_path):
     assert f"mesh vertex {apex} is sharp (its faces' angles sum to 160 degrees)" in message
     assert "--fold approximate" in message
     assert "avoids that vertex" not in message and "--subdivide 2, say" not in message
+    assert "its faces split, --subdivide 2 or 3, sometimes do" in message
 
 
 def test_a_cylinder_whose_edge_tucks_the_splits_alone_leave_too_wide_folds_exactly(tmp_path):

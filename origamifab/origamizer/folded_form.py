@@ -684,7 +684,10 @@ def _sharp_angle_sum(mesh: PolyMesh, vertex: int) -> float | None:
     twenty-sixth session's census of 13 random convex hulls of 20 to 50 points: 11 refused, 10
     of them at a vertex with a defect of 129 to 200 degrees, in up to 12 layouts each; one of
     them also from 9 root faces and with its faces split 2 x 2, and 40 cut files of two edges
-    that leave its sharpest vertex off the cut give it no layout at all)."""
+    that leave its sharpest vertex off the cut give it no layout at all). Splitting the faces
+    sometimes helps (the twenty-seventh's: a wedge and a flat hexagonal prism fold split 2 x 2,
+    a square pyramid 3 x 3; a tetrahedron, the 16-sided cone and 8 of 9 random hulls split 2 x 2
+    do not, the ninth folding unsplit too), so the refusal mentions it."""
     from ..mesh.cut import angle_defects
     from ..mesh.topology import Topology
 
@@ -960,9 +963,9 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
                 hint = ("try a cut that avoids that vertex, another root face, or --fold approximate" if sharp is None
                         else f"mesh vertex {cp.face_element[f]} is sharp (its faces' angles sum to {sharp:.0f} "
                         "degrees), so the cut runs through it and its tuck must fit the narrow solid behind it, "
-                        "which the exact folded form does not manage at every sharp vertex yet (another cut, "
-                        "root face or --subdivide rarely helps there); --fold approximate designs it with its "
-                        "tucks folded approximately")
+                        "which the exact folded form does not manage at every sharp vertex yet (another cut "
+                        "or root face rarely helps there; its faces split, --subdivide 2 or 3, sometimes do); "
+                        "--fold approximate designs it with its tucks folded approximately")
             failures.append(f"the {_molecule(cp, f)} {what}")
             failed_at.append(str(cp.face_element[f]))
             if not keep_going:
