@@ -685,9 +685,9 @@ def _sharp_angle_sum(mesh: PolyMesh, vertex: int) -> float | None:
     of them at a vertex with a defect of 129 to 200 degrees, in up to 12 layouts each; one of
     them also from 9 root faces and with its faces split 2 x 2, and 40 cut files of two edges
     that leave its sharpest vertex off the cut give it no layout at all). Splitting the faces
-    sometimes helps (the twenty-seventh's: a wedge and a flat hexagonal prism fold split 2 x 2,
-    a square pyramid 3 x 3; a tetrahedron, the 16-sided cone and 8 of 9 random hulls split 2 x 2
-    do not, the ninth folding unsplit too), so the refusal mentions it."""
+    sometimes helps (the twenty-seventh's: a wedge, refused at its vertices of 225 degrees, folds
+    split 2 x 2, a square pyramid 3 x 3; a tetrahedron, the 16-sided cone and 8 of 9 random
+    hulls split 2 x 2 do not, the ninth folding unsplit too), so the refusal mentions it."""
     from ..mesh.cut import angle_defects
     from ..mesh.topology import Topology
 
