@@ -116,7 +116,9 @@ refusal says to split its faces, and split 3 x 3 it folds exactly, as do a strip
 and a triangle). The four solids design approximately; exactly, the tetrahedron (every vertex
 defect 180 degrees) and the pyramid leave tuck points outside the solid, by up to 0.16 and 0.04
 edge lengths after the fold's own active-set rounds for such points, the wedge and the prism a
-boundary tuck stretched 1% (7.6 and 22.5 s).
+boundary tuck stretched 1% (7.6 and 22.5 s). Split 2 x 2 the wedge folds (35.7 s, 0.380) and
+the prism (3.0 s, 0.108), split 3 x 3 the pyramid (10.1 s, 0.164); the tetrahedron neither way;
+of nine random hulls and the 16-sided cone split 2 x 2, only hull30 folds, as it does unsplit.
 
 Run: /tmp/venv/bin/python tests/bench/bench_shapes.py [--approximate] [shape names...]   (not
 collected by CI; all shapes with --fold exact take about 6 minutes).
