@@ -676,7 +676,7 @@ def test_a_refusal_at_a_sharp_vertex_on_the_cut_says_it_is_sharp(tmp_path):
     assert f"mesh vertex {apex} is sharp (its faces' angles sum to 160 degrees)" in message
     assert "--fold approximate" in message
     assert "avoids that vertex" not in message and "--subdivide 2, say" not in message
-    assert "its faces split, --subdivide 2 or 3, sometimes do" in message
+    assert "its faces split, --subdivide 2 to 4, sometimes do" in message
 
 
 def test_a_cylinder_whose_edge_tucks_the_splits_alone_leave_too_wide_folds_exactly(tmp_path):

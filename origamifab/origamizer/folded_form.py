@@ -686,8 +686,9 @@ def _sharp_angle_sum(mesh: PolyMesh, vertex: int) -> float | None:
     them also from 9 root faces and with its faces split 2 x 2, and 40 cut files of two edges
     that leave its sharpest vertex off the cut give it no layout at all). Splitting the faces
     sometimes helps (the twenty-seventh's: a wedge, refused at its vertices of 225 degrees, folds
-    split 2 x 2, a square pyramid 3 x 3; a tetrahedron, the 16-sided cone and 8 of 9 random
-    hulls split 2 x 2 do not, the ninth folding unsplit too), so the refusal mentions it."""
+    split 2 x 2 but not 4 x 4, a square pyramid 3 x 3 and 4 x 4, a tetrahedron 4 x 4 only, a
+    random hull of 30 points 4 x 4 only; the 16-sided cone and three other hulls neither 2 x 2
+    nor 4 x 4), so the refusal mentions it."""
     from ..mesh.cut import angle_defects
     from ..mesh.topology import Topology
 
@@ -964,7 +965,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
                         else f"mesh vertex {cp.face_element[f]} is sharp (its faces' angles sum to {sharp:.0f} "
                         "degrees), so the cut runs through it and its tuck must fit the narrow solid behind it, "
                         "which the exact folded form does not manage at every sharp vertex yet (another cut "
-                        "or root face rarely helps there; its faces split, --subdivide 2 or 3, sometimes do); "
+                        "or root face rarely helps there; its faces split, --subdivide 2 to 4, sometimes do); "
                         "--fold approximate designs it with its tucks folded approximately")
             failures.append(f"the {_molecule(cp, f)} {what}")
             failed_at.append(str(cp.face_element[f]))

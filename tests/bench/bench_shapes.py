@@ -117,8 +117,10 @@ and a triangle). The four solids design approximately; exactly, the tetrahedron 
 defect 180 degrees) and the pyramid leave tuck points outside the solid, by up to 0.16 and 0.04
 edge lengths after the fold's own active-set rounds for such points, the wedge and the prism a
 boundary tuck stretched 1% (7.6 and 22.5 s). Split 2 x 2 the wedge folds (35.7 s, 0.380) and
-the prism (3.0 s, 0.108), split 3 x 3 the pyramid (10.1 s, 0.164); the tetrahedron neither way;
-of nine random hulls and the 16-sided cone split 2 x 2, only hull30 folds, as it does unsplit.
+the prism (3.0 s, 0.108), split 3 x 3 the pyramid (10.1 s, 0.164); the tetrahedron only split
+4 x 4 (3.5 s, 0.262), and the wedge not so (a tuck point outside). Of nine random hulls and the
+16-sided cone split 2 x 2, only hull30 folds, as it does unsplit; split 4 x 4, a hull of 30
+points (seed 0) folds (21.5 s), not the cone, hull20 (seeds 0 and 3) nor hull50.
 
 Run: /tmp/venv/bin/python tests/bench/bench_shapes.py [--approximate] [shape names...]   (not
 collected by CI; all shapes with --fold exact take about 6 minutes).
