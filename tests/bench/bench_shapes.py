@@ -120,7 +120,10 @@ boundary tuck stretched 1% (7.6 and 22.5 s). Split 2 x 2 the wedge folds (35.7 s
 the prism (3.0 s, 0.108), split 3 x 3 the pyramid (10.1 s, 0.164); the tetrahedron only split
 4 x 4 (3.5 s, 0.262), and the wedge not so (a tuck point outside). Of nine random hulls and the
 16-sided cone split 2 x 2, only hull30 folds, as it does unsplit; split 4 x 4, a hull of 30
-points (seed 0) folds (21.5 s), not the cone, hull20 (seeds 0 and 3) nor hull50.
+points (seed 0) folds (21.5 s), not the cone, hull20 (seeds 0 and 3) nor hull50. The whole
+table at the session's end: approximate 24 of 25 (not square2), exact 17 (the older shapes as
+before: cone6 0.96 s, box 3.1, box_flat 13.8, cyl12_flat 9.7, uv12 30.0, ico3 17.4; refused
+hull20 5.6 s, cone16 3.2, hull50 5.0, and the four new solids).
 
 Run: /tmp/venv/bin/python tests/bench/bench_shapes.py [--approximate] [shape names...]   (not
 collected by CI; all shapes with --fold exact take about 6 minutes).
