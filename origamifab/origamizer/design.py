@@ -369,7 +369,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     one_tuck_fails = False  # it stopped where the tuck at one mesh vertex failed in two layouts in a row
     fold_failures = 0
     first_unfolded = None  # the most efficient layout that creased but did not fold exactly (None where it
-    # failed at a sharp vertex, folded_form._sharp_angle_sum: splitting its faces rarely helps there)
+    # failed at a sharp vertex, folded_form._sharp_angle_sum: that refusal says itself what splitting does there)
     done: set[int] = set()  # id() of the layouts creased (and folded) so far
     say = status or (lambda line: None)
 
