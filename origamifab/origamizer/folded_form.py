@@ -979,7 +979,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
                 f"{', '.join(failed_at[1:])})" if len(failures) > 1 else "")
         error = DesignError(f"no exact folded form: {failures[0]}{more}; {hint}")
         error.mesh_vertex = int(failed_at[0])  # design stops trying layouts when this repeats
-        error.sharp = sharp is not None  # and then leaves out its advice to split the faces
+        error.sharp = sharp is not None  # design then leaves out the coarse mesh's advice (the hint has its own)
         raise error
     # tuck points that reach through a closed solid elsewhere, then tuck faces that cross a mesh
     # face near their molecule: held behind that face too, kept where the part still folds

@@ -322,17 +322,11 @@ def condition_11_parts(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, proxy
     sin(theta / 2) at i and that plus 2 l sin(theta / 2k) at j) satisfy it at both ends (or
     max_parts where none does). Every piece fits as k grows: its widths shrink like 1 / k."""
     edge = np.flatnonzero(mm.mol_kind != KIND_BOUNDARY)
-    origin = np.asarray(mm.disk.vertex_origin, dtype=np.int64)
-    i, j = origin[mm.mol_i[edge]], origin[mm.mol_j[edge]]
-    th, wm, ell = theta[edge], w[edge], mm.mol_len[edge]
+    th = theta[edge]
     k = np.arange(1, max_parts + 1, dtype=float)[:, None]
     small = np.abs(th) < SMALL_THETA
     ratio = np.where(small, 1.0 / k, np.sin(th / (2 * k)) / np.where(small, 1.0, np.sin(th / 2)))
-    w_i = wm * ratio
-    w_j = w_i + 2 * ell * np.sin(th / (2 * k))
-    s_i = tuck_width_slack(w_i, proxy.tau_prime(i, j), th / k, proxy.depth[i])
-    s_j = tuck_width_slack(w_j, proxy.tau_prime(j, i), -th / k, proxy.depth[j])
-    fits = (s_i >= -tol * mm.mean_edge_length) & (s_j >= -tol * mm.mean_edge_length)
+    fits = _piece_slack_11(mm, proxy, edge, th / k, w[edge] * ratio) >= -tol * mm.mean_edge_length
     need = np.where(fits.any(axis=0), fits.argmax(axis=0) + 1, max_parts)
     return {int(m): int(n) for m, n in zip(edge, need) if n > 1}
 
@@ -364,9 +358,16 @@ def _width_slack_11(mm: MoleculeMesh, theta: np.ndarray, w: np.ndarray, proxy: T
                     molecules: np.ndarray) -> np.ndarray:
     """(11)'s slack (tuck_width_slack, mesh units) of the given edge molecules at the end where
     it is smaller."""
+    return _piece_slack_11(mm, proxy, molecules, theta[molecules], w[molecules])
+
+
+def _piece_slack_11(mm: MoleculeMesh, proxy: TuckProxy, molecules: np.ndarray, th: np.ndarray,
+                    w_i: np.ndarray) -> np.ndarray:
+    """(11)'s slack at the end where it is smaller of a piece of each of the given edge molecules
+    with angle th and width w_i at i (w_i + 2 l sin(th / 2) at j); th and w_i broadcast against
+    the molecules (condition_11_parts: a row of pieces for each count of parts)."""
     origin = np.asarray(mm.disk.vertex_origin, dtype=np.int64)
     i, j = origin[mm.mol_i[molecules]], origin[mm.mol_j[molecules]]
-    th, w_i = theta[molecules], w[molecules]
     w_j = w_i + 2 * mm.mol_len[molecules] * np.sin(th / 2)
     return np.minimum(tuck_width_slack(w_i, proxy.tau_prime(i, j), th, proxy.depth[i]),
                       tuck_width_slack(w_j, proxy.tau_prime(j, i), -th, proxy.depth[j]))
