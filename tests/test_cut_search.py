@@ -136,3 +136,32 @@ def test_a_capsule_whose_default_search_is_poor_searches_wider(tmp_path, monkeyp
     cp, wide = pipeline.design(mesh)
     assert trials < len(wide["cuts_tried"]) <= pipeline.wider_trials(mesh) + trials
     assert wide["efficiency"] >= best
+
+
+def test_a_cut_is_swapped_where_no_setting_lays_out():
+    """The regular tetrahedron (in _meshes' vertex order) laid out by no setting's cut: its paths
+    of three edges lay out in one handedness only, and every setting and root gave the other.
+    Then the cuts one edge swap away are tried (each a spanning tree one edge from a failed cut),
+    and one of them lays out."""
+    import itertools
+
+    from _meshes import tetrahedron
+
+    from origamifab.mesh.cut import cut
+    from origamifab.mesh.cut_search import _swaps
+    from origamifab.mesh.topology import Topology
+    from origamifab.origamizer.solve import solve
+
+    mesh = tetrahedron()
+    path = cut(mesh, given=[(0, 2), (0, 3), (1, 2)], root=0)  # 3-0-2-1, one that fails
+    swaps = _swaps(Topology(mesh), [(path, {"root": 0})])
+    assert len(swaps) == 7 and len({s["given"] for s in swaps}) == 7  # 2 + 3 + 2 ways to join the pieces
+    for s in swaps:
+        edges = set(s["given"])
+        assert len(edges - set(path.cut_edges)) == 1 and len(edges) == 3
+        assert len(set(itertools.chain(*edges))) == 4  # three edges on four vertices: a spanning tree
+        check_disk(mesh, cut(mesh, **s))
+    result = search_cuts(mesh, lambda disk: solve(disk).report["efficiency"], max_trials=12)
+    assert result.best is not None and result.efficiency > 0.16
+    first = next(k for k, t in enumerate(result.trials) if t.efficiency is not None)
+    assert "given" in result.trials[first].settings and all(t.error for t in result.trials[:first])

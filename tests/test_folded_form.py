@@ -859,6 +859,20 @@ def test_a_mesh_too_coarse_for_its_thickness_is_told_to_split_its_faces(monkeypa
     assert design_module._coarse_hint(cube_like) == "" and design_module._coarse_hint(None) == ""
 
 
+def test_a_tetrahedron_whose_tucks_reach_out_is_told_to_split_its_faces():
+    """The regular tetrahedron's one layout leaves edge-tuck points outside the solid (its (11) is
+    short by 0.94 edge lengths, under COARSE_SLACK): the refusal names (11)'s shortfall and asks
+    for split faces, with which it folds (split 4 x 4, 3.5 s: bench_shapes)."""
+    from _meshes import tetrahedron
+
+    from origamifab.origamizer.design import design
+
+    with pytest.raises(DesignError, match=r"fails the inside check .* its edge tucks are up to 0.94 edge lengths "
+                                          r"wider than the tuck proxy allows \(condition \(11\) fails at 7 edges\), "
+                                          r"so they reach out of the solid: .* split its faces \(--subdivide 2, 3 or 4"):
+        design(tetrahedron(), fold="exact")
+
+
 @settings(max_examples=10, deadline=None)
 @given(st.integers(0, 2**32 - 1))
 @example(968832876)  # two minima

@@ -585,6 +585,7 @@ def cut(
     saddle_threshold: float | None = None,
     curvature_weight: float = CURVATURE_WEIGHT,
     chains: bool = False,
+    given: Iterable[object] | None = None,
 ) -> Disk:
     """Cut `mesh` into one topological disk along mesh edges.
 
@@ -603,12 +604,13 @@ def cut(
       vertices whose angle defect is below minus this (saddles), up to sharp_count of them.
       curvature_weight: how much cheaper a cut through sharp vertices is than its length says.
       chains: string the sharp vertices on unbranched paths (from the boundary, or one path on a
-      closed surface) instead of joining them by a branching tree.
+      closed surface) instead of joining them by a branching tree. given: cut edges that replace
+      the automatic choice as a cut file's do (cut_search tries such edge sets).
     """
     topo = _topology(mesh)
     root = _root_face(mesh, root)
     user = as_cut_edges(cuts)
-    from_file = read_cut_file(cut_file) if cut_file is not None else []
+    from_file = read_cut_file(cut_file) if cut_file is not None else as_cut_edges(given or ())
     user_ids = set(_user_edge_ids(mesh, user + from_file))
     user_ids = {e for e in user_ids if not topo.boundary_edge_mask[e]}  # already on the boundary
     through_ids = _through_vertices(topo, through)
@@ -626,7 +628,7 @@ def cut(
 
     defect = angle_defects(topo)
     closed_genus0 = topo.closed and topo.genus == 0
-    if cut_file is not None:
+    if cut_file is not None or given is not None:
         sharp = [] if (user_ids or not closed_genus0) else _sharp_terminals(topo, defect, 2, math.inf, True)
     else:
         sharp = _sharp_terminals(topo, defect, sharp_count, sharp_threshold, closed_genus0)

@@ -4,8 +4,8 @@ Place in the pipeline: between `cut` and `solve`, for a caller (the `design` com
 the most efficient pattern rather than the first cut's. The paper's designer moved cuts by hand
 until the bunny's efficiency rose from 0.007 to 0.172 (Figure 24); this does the same by trial:
 it scores the cuts of several settings (cut.CANDIDATE_SETTINGS), other root faces, the cut also
-through the vertices the solver names when it fails ("add a cut through vertex N"), and small
-changes to the best cut so far.
+through the vertices the solver names when it fails ("add a cut through vertex N"), where all of
+those fail the cuts one edge swap away from theirs, and small changes to the best cut so far.
 
 Scoring a cut (a full solve) is the expensive part, so the search is a fixed number of trials
 (no wall-clock budget: the same mesh gives the same result on a loaded machine) and the cut
@@ -33,6 +33,8 @@ from .disk import Disk
 from .polymesh import PolyMesh
 from .ties import TIE, rounded
 from .topology import Topology
+
+MAX_SWAPS = 48  # cuts one edge swap away from the failed ones tried at most (ranked first), where none laid out
 
 _HINT = re.compile(r"cut through (?:mesh )?vertex (\d+)")
 _WHERE = re.compile(r"at (?:edge (\d+)-(\d+)|vertex (\d+))")
@@ -117,8 +119,10 @@ def search_cuts(
     disks first, when given); if none succeeded, the
     first two of them with each of `roots` root faces spread over the mesh; the same settings
     with the cut also through a vertex that a failure named (up to `follow_hints` vertices added
-    per starting setting); then, while trials remain, cuts near the best so far (through one
-    more strongly curved vertex, or one fewer, or with another of the spread roots). A root given
+    per starting setting); if still none succeeded, the cuts one edge swap away from those that
+    failed (_swaps, at most MAX_SWAPS, highest `rank` first); then, while trials remain, cuts
+    near the best so far (through one more strongly curved vertex, or one fewer, or with
+    another of the spread roots). A root given
     by the caller is kept throughout. (On the bunny the solver is very sensitive to the root:
     3 roots in 94 gave valid patterns, efficiency 0.12 to 0.14.)"""
     start = time.perf_counter()
@@ -126,7 +130,7 @@ def search_cuts(
     made: dict[str, Disk] = {}
 
     def make(settings: dict) -> Disk:
-        key = repr(sorted(settings.items()))
+        key = _key(settings)
         if key not in made:
             made[key] = cut(mesh, **settings)
         return made[key]
@@ -138,7 +142,9 @@ def search_cuts(
     best_settings: dict | None = None
     explored: set[object] = set()
     hinted: list[dict] = []  # retries through the vertices failures named, tried after the roots
-    defect = _interior_defects(mesh)
+    failed: list[dict] = []  # the settings whose cuts failed, in the order tried
+    topo = Topology(mesh)
+    defect = _interior_defects(topo)
     spread = diverse_roots(mesh, roots) if root is None else []
     while len(result.trials) < max_trials:
         if time_budget is not None and result.trials and time.perf_counter() - start > time_budget:
@@ -152,7 +158,12 @@ def search_cuts(
                 queue, hinted = hinted, []
                 continue
             if result.best is None:
-                break
+                if "swaps" in explored:
+                    break
+                explored.add("swaps")  # every setting failed: the cuts one edge swap away from theirs
+                queue = _swaps(topo, [(made[_key(st)], st) for st in failed])[:MAX_SWAPS]
+                queue = _ranked(queue, make, rank) if rank is not None else queue
+                continue
             key = tuple(sorted((k, str(v)) for k, v in best_settings.items()))
             if key in explored:
                 break
@@ -169,6 +180,7 @@ def search_cuts(
             value = float(score(disk))
         except DesignError as exc:
             result.trials.append(Trial(settings, len(disk.cut_edges), None, str(exc), time.perf_counter() - t0))
+            failed.append(settings)
             through = tuple(settings["through"])
             on_cut = {int(disk.vertex_origin[v]) for v in disk.boundary}
             fresh = [v for v in hint_vertices(exc) if v not in on_cut and 0 <= v < mesh.n_vertices]
@@ -200,9 +212,56 @@ def _ranked(queue: list[dict], make: Callable[[dict], Disk], rank: Callable[[Dis
     return [settings for _, _, settings in sorted(scored, key=lambda item: item[:2])]
 
 
-def _interior_defects(mesh: PolyMesh):
+def _key(settings: dict) -> str:
+    return repr(sorted(settings.items()))
+
+
+def _swaps(topo: Topology, tried: list[tuple[Disk, dict]]) -> list[dict]:
+    """Settings for the cuts one swap away from each tried disk's (in their order): one cut edge
+    left out and another mesh edge put in that joins again the two pieces it leaves (a spanning
+    tree's neighbours; the surface's own edges join the vertices on its boundary, and a cut edge
+    on a cycle, round a handle, is kept), as given edges (cut's `given`), with the disk's root.
+    Where no setting gives a valid layout, such a swap often does: the regular tetrahedron's
+    six-edge paths lay out in one handedness and not in the other, whichever the root, and in
+    one vertex order of its file in three every setting gave the wrong one."""
+    edges = [tuple(e) for e in topo.edges.tolist()]
+    on_boundary = [e for e, b in zip(edges, topo.boundary_edge_mask.tolist()) if b]
+    found: list[dict] = []
+    seen: set[tuple] = set()
+    for disk, settings in tried:
+        cut_edges = [tuple(e) for e in disk.cut_edges]
+        for k, left_out in enumerate(cut_edges):
+            rest = cut_edges[:k] + cut_edges[k + 1:]
+            piece = _pieces(topo.n_vertices, rest + on_boundary)
+            a, b = left_out
+            if piece[a] == piece[b]:
+                continue
+            for e in edges:
+                if e != left_out and {piece[e[0]], piece[e[1]]} == {piece[a], piece[b]}:
+                    given = tuple(sorted(rest + [e]))
+                    if (given, settings["root"]) not in seen:
+                        seen.add((given, settings["root"]))
+                        found.append({"given": given, "through": (), "root": settings["root"]})
+    return found
+
+
+def _pieces(n: int, edges: list[tuple[int, int]]) -> list[int]:
+    """The connected piece of each of n vertices joined by `edges` (a vertex alone is its own)."""
+    parent = list(range(n))
+
+    def find(v: int) -> int:
+        while parent[v] != v:
+            parent[v] = parent[parent[v]]
+            v = parent[v]
+        return v
+
+    for a, b in edges:
+        parent[find(a)] = find(b)
+    return [find(v) for v in range(n)]
+
+
+def _interior_defects(topo: Topology):
     """Angle defect of every interior vertex; NaN on the boundary and where no face is."""
-    topo = Topology(mesh)
     defect = angle_defects(topo)
     used = np.bincount(topo.he.he_from, minlength=topo.n_vertices) > 0
     return np.where(topo.boundary_vertex_mask | ~used, np.nan, defect)

@@ -108,16 +108,22 @@ def flipped_tucks(mesh: PolyMesh) -> PolyMesh:
     return mesh.reversed()
 
 
-def _coarse_hint(layout: Layout | None) -> str:
+def _coarse_hint(layout: Layout | None, reached_out: bool = False) -> str:
     """Where the layout's edge tucks are far wider than the tuck proxy allows (condition (11) short
     by more than COARSE_SLACK mean edge lengths, as on an L of three plain cubes: 3.2), what to do
-    about it: the tucks scale with the faces, the proxy with the solid's thickness."""
+    about it: the tucks scale with the faces, the proxy with the solid's thickness. reached_out:
+    the layout's tucks reached out of the solid (the inside check failed); then any shortfall of
+    (11) is named (the tetrahedron's 0.94, the square pyramid's 0.43: they fold split 4 x 4 and
+    3 x 3; the cube folds with (11) short by 0.25, so the plain hint asks for more)."""
     entry = layout.report["conditions"].get("11") if layout is not None else None
-    if not entry or entry["min_slack"] is None or entry["min_slack"] >= -COARSE_SLACK:
+    if not entry or entry["min_slack"] is None or entry["min_slack"] >= (0.0 if reached_out else -COARSE_SLACK):
         return ""
-    return (f"; its edge tucks are up to {-entry['min_slack']:.2g} edge lengths wider than the tuck proxy "
-            f"allows (condition (11) fails at {entry['violations']} edges): the mesh is coarse for its "
-            "thickness, so split its faces (--subdivide 2, say) and try again")
+    wider = (f"; its edge tucks are up to {-entry['min_slack']:.2g} edge lengths wider than the tuck proxy "
+             f"allows (condition (11) fails at {entry['violations']} edges)")
+    if reached_out:
+        return (wider + ", so they reach out of the solid: the mesh is coarse for its thickness; split its faces "
+                "(--subdivide 2, 3 or 4: the finer, the narrower its tucks) and try again")
+    return wider + ": the mesh is coarse for its thickness, so split its faces (--subdivide 2, say) and try again"
 
 
 def _fold_exactly(cp, mesh: PolyMesh, status: Callable[[str], None]):
@@ -370,6 +376,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     fold_failures = 0
     first_unfolded = None  # the most efficient layout that creased but did not fold exactly (None where it
     # failed at a sharp vertex, folded_form._sharp_angle_sum: that refusal says itself what splitting does there)
+    reached_out = False  # whether that layout's tucks reached out of the solid (the inside check failed)
     done: set[int] = set()  # id() of the layouts creased (and folded) so far
     say = status or (lambda line: None)
 
@@ -377,6 +384,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
         """(pattern, layout) of the most efficient layout in `made` not tried yet that creases (and
         folds exactly, with fold="exact"), or (None, None)."""
         nonlocal crease_time, fold_time, folded, last_vertex, stopped, one_tuck_fails, fold_failures, first_unfolded
+        nonlocal reached_out
         for disk, layout in sorted(made.values(), key=lambda dl: -dl[1].report["efficiency"]):
             if id(layout) in done:
                 continue
@@ -398,7 +406,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
                     refused.append(str(exc))
                     fold_failures += 1
                     if fold_failures == 1 and not getattr(exc, "sharp", False):
-                        first_unfolded = layout
+                        first_unfolded, reached_out = layout, getattr(exc, "check", None) == "inside"
                     at = getattr(exc, "mesh_vertex", None)
                     if at is not None and at == last_vertex:
                         stopped = f"the tuck at mesh vertex {at} failed in the last two"  # the mesh's, not the layout's
@@ -434,7 +442,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
         more = f" (and {len(refused) - 1} other layout(s) too)" if len(refused) > 1 else ""
         if stopped is not None:
             more += f"; {stopped}, so no more layouts were tried"
-        raise DesignError(refused[0] + more + _coarse_hint(first_unfolded))
+        raise DesignError(refused[0] + more + _coarse_hint(first_unfolded, reached_out))
     timings["solve"] = solve_time
     timings["crease"] = crease_time
     if fold == "exact":

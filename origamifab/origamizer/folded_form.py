@@ -1118,11 +1118,13 @@ def check_hidden(cp: CreasePattern, mesh: PolyMesh) -> None:
 def _raise_failed(cp: CreasePattern, *checks) -> None:
     """The DesignError of the first of `checks` (pattern.verify_folded) that fails, naming the
     molecule where it does (the check names a face, or a vertex: the molecule of a tuck face at
-    it)."""
+    it); its `check` is that check's name."""
     for c in checks:
         if not c.ok:
-            raise DesignError(f"the exact folded form fails the {c.name} check ({c.violations}x) at "
-                              f"{_in_molecule(cp, c)}; try another cut or root face")
+            error = DesignError(f"the exact folded form fails the {c.name} check ({c.violations}x) at "
+                                f"{_in_molecule(cp, c)}; try another cut or root face")
+            error.check = c.name  # design's refusal adds the coarse mesh's advice to an inside check's
+            raise error
 
 
 def _in_molecule(cp: CreasePattern, check) -> str:
