@@ -38,6 +38,18 @@ def tuck_line(conditions: dict) -> str:
     return "3D conditions: " + ", ".join(parts) + "; (10), (11) not required"
 
 
+SHORT_EDGE_MM = 3.0  # mesh edges shorter than this on the sheet, on average, are hard to fold by hand
+
+
+def _short_edges(report: dict) -> list[str]:
+    """A note where the mesh's edges are short on the sheet (none where they are not)."""
+    mm = report.get("mean_edge_mm")
+    if mm is None or mm >= SHORT_EDGE_MM:
+        return []
+    return [f"note: the mesh's edges are {mm:.2g} mm long on the sheet on average, short to fold by hand: a larger "
+            "--sheet, or fewer faces (origamifab simplify MESH --faces N -o OUT), gives longer ones"]
+
+
 def summary_text(report: dict, outputs: list[str]) -> str:
     """The short summary the command prints (also a library helper for the same text)."""
     m = report["molecules"]
@@ -51,6 +63,7 @@ def summary_text(report: dict, outputs: list[str]) -> str:
         f"{m['vertex_tucking']} vertex-tucking, {m['splits']} split",
         f"sheet: {report['sheet_mm']:g} mm square (pattern {w:.1f} x {h:.1f} mm, scale {report['mesh_scale']:.4g} mm per mesh unit)",
         f"efficiency: {report['efficiency']:.3f} (mesh area / smallest square holding the sheet)",
+        *_short_edges(report),
         "time: " + ", ".join(f"{k} {t[k] * 1000:.0f} ms" for k in ("load", "cut", "solve", "crease", "total")),
     ]
     worst = [(k, e["min_slack"]) for k, e in report["conditions"].items()

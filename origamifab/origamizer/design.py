@@ -58,6 +58,10 @@ MAX_WIDER_TRIALS = 36
 # wider search found 0.05)
 POOR_EFFICIENCY = 0.01
 COARSE_SLACK = 1.0  # (11) short by more than this many edge lengths: the refusal suggests a finer mesh
+# a mesh of more faces than this gets a status line before its search (a 20k-face scan takes a
+# minute, its faces about 1 mm on the sheet: `origamifab simplify` makes a coarser one), the face
+# size told by TYPICAL_EFFICIENCY (the examples' layouts cover 0.13 to 0.2 of the sheet)
+LARGE_FACES, TYPICAL_EFFICIENCY = 5000, 0.17
 CRIMP_TRIES = (FRACTIONS, FINE_FRACTIONS)  # the crimps a layout is folded with, in turn, until one folds
 
 
@@ -249,6 +253,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     from .crease import DEFAULT_SHEET_MM, crease
     from .molecules import build_molecules
     from .solve import rotation_margin, solve
+    from .tuck_proxy import mean_edge_length
 
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
@@ -262,10 +267,15 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     if flip_tucks:
         mesh = flipped_tucks(mesh)
     timings["load"] = time.perf_counter() - t0
+    sheet = DEFAULT_SHEET_MM if sheet_mm is None else sheet_mm
+    if status is not None and mesh.n_faces > LARGE_FACES:
+        across = (TYPICAL_EFFICIENCY * sheet ** 2 / mesh.n_faces) ** 0.5
+        status(f"{mesh.n_faces} faces: the design takes a while (a minute for 20,000), and on a {sheet:g} mm sheet its faces come out "
+               f"about {across:.2g} mm across; `origamifab simplify MESH --faces 500 -o smaller.obj` makes a "
+               "coarser mesh of the same shape")
 
     t1 = time.perf_counter()
     cuts = list(cuts)
-    sheet = DEFAULT_SHEET_MM if sheet_mm is None else sheet_mm
     trials = default_trials(mesh) if max_trials is None else max_trials
     crease_time = solve_time = 0.0
     molecules: dict[int, object] = {}  # id(disk) -> its molecule mesh (built to rank it)
@@ -471,6 +481,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
         "sheet_mm": sheet,
         "pattern_size_mm": [hi_x - lo_x, hi_y - lo_y],
         "mesh_scale": cp.mesh_scale,
+        "mean_edge_mm": mean_edge_length(mesh) * cp.mesh_scale,
         "efficiency": r["efficiency"],
         "conditions": r["conditions"],
         "remapped": r["remapped"],
