@@ -116,3 +116,22 @@ def test_design_status_lines_go_to_a_terminal_only(monkeypatch):
     monkeypatch.setattr(sys, "stderr", tty)
     terminal_status()("layout 1 (efficiency 0.181): folding with 2 crimp creases a flap")
     assert tty.getvalue() == "layout 1 (efficiency 0.181): folding with 2 crimp creases a flap\n"
+
+
+def test_subdivide_auto_splits_as_little_as_designs(tmp_path):
+    """--subdivide auto: a square of two triangles, which has no layout as it is, is designed split
+    2 x 2 (the summary says so, the .fold records 2, verify accepts it against the square); the
+    resume command repeats "auto"; any other word is a usage error."""
+    from origamifab.cli._design_options import as_arguments
+
+    square = tmp_path / "square.obj"
+    square.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n")
+    out = tmp_path / "square.fold"
+    r = invoke(["design", square, "--subdivide", "auto", "-o", out])
+    assert r.exit_code == 0, r.output
+    assert "(each input face split 2 x 2)" in r.output
+    assert read_fold(out).extra["origamifab:subdivide"] == 2
+    assert invoke(["verify", out, square]).exit_code == 0
+    assert as_arguments({"fold": "approximate", "subdivide": "auto"}) == ["--subdivide", "auto"]
+    bad = CliRunner().invoke(main, ["design", str(square), "--subdivide", "some", "-o", str(out)])
+    assert bad.exit_code == 2 and "'some' is neither a whole number of at least 1 nor 'auto'" in bad.output

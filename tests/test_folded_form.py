@@ -676,7 +676,7 @@ def test_a_refusal_at_a_sharp_vertex_on_the_cut_says_it_is_sharp(tmp_path):
     assert f"mesh vertex {apex} is sharp (its faces' angles sum to 160 degrees)" in message
     assert "--fold approximate" in message
     assert "avoids that vertex" not in message and "--subdivide 2, say" not in message
-    assert "its faces split, --subdivide 2 to 4, sometimes do" in message
+    assert "its faces split, --subdivide auto tries 2 to 6, sometimes do" in message
 
 
 def test_a_cylinder_whose_edge_tucks_the_splits_alone_leave_too_wide_folds_exactly(tmp_path):
@@ -869,8 +869,28 @@ def test_a_tetrahedron_whose_tucks_reach_out_is_told_to_split_its_faces():
 
     with pytest.raises(DesignError, match=r"fails the inside check .* its edge tucks are up to 0.94 edge lengths "
                                           r"wider than the tuck proxy allows \(condition \(11\) fails at 7 edges\), "
-                                          r"so they reach out of the solid: .* split its faces \(--subdivide 2, 3 or 4"):
+                                          r"so they reach out of the solid: .* split its faces \(--subdivide auto tries 2 to 6"):
         design(tetrahedron(), fold="exact")
+
+
+def test_subdivide_auto_folds_the_tetrahedron_split_as_finely_as_it_needs(tmp_path):
+    """--subdivide auto tries 1 to 6 in turn: the tetrahedron (in trimesh's order of its hull)
+    folds exactly split 4 x 4 (about 14 s; in _meshes' order it folds only 6 x 6), and the .fold
+    it writes verifies against the tetrahedron as given."""
+    import trimesh
+
+    from origamifab.origamizer.design import design
+
+    hull = trimesh.convex.convex_hull([[1, 1, 1], [1, -1, -1], [-1, 1, -1], [-1, -1, 1]])
+    tetra = PolyMesh(np.asarray(hull.vertices), [tuple(f) for f in np.asarray(hull.faces).tolist()], name="tetra")
+    said: list[str] = []
+    cp, report = design(tetra, fold="exact", subdivide="auto", status=said.append)
+    assert report["subdivide"] == 4 and report["folded_form"]["form"] == "exact"
+    assert sum("splitting its faces" in line for line in said) == 3
+    path = tmp_path / "tetra.fold"
+    write_fold(cp, path)
+    result = verify_folded_file(path, tetra)
+    assert result.ok and result.check("inside").ok, result.summary()
 
 
 @settings(max_examples=10, deadline=None)

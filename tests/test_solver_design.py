@@ -192,6 +192,20 @@ def test_a_flat_square_of_two_triangles_is_refused_with_what_helps():
     assert report["efficiency"] > 0.3
     result = verify_fold_dict(to_fold_dict(cp), square)
     assert result.ok, result.summary()
+    said: list[str] = []
+    cp, report = pipeline.design(square, subdivide="auto", status=said.append)  # the least split that lays out
+    assert report["subdivide"] == 2 and said == [said[0]] and "does not lay out as it is" in said[0]
+    assert verify_fold_dict(to_fold_dict(cp), square).ok
+    from dataclasses import replace
+
+    def never(n: int):
+        raise DesignError(f"no layout split {n} x {n}")
+
+    with pytest.raises(DesignError, match=r"^no layout split 1 x 1; split 2 x 2, 3 x 3, 4 x 4, 5 x 5, 6 x 6 "
+                                          r"\(--subdivide auto\) it does not lay out either$"):
+        pipeline._least_split(square, "approximate", None, never)
+    with pytest.raises(DesignError, match=r"^no layout split 1 x 1; --subdivide auto splits a mesh only up to 2000"):
+        pipeline._least_split(replace(square, faces=square.faces * 600), "approximate", None, never)
 
 
 def test_a_genus_two_slab_designs_end_to_end(tmp_path):

@@ -15,6 +15,22 @@ DEFAULTS = {"fold": "approximate", "flip_tucks": False, "subdivide": 1, "sheet_m
 FLAGS = {"fold": "--fold", "flip_tucks": "--flip-tucks", "subdivide": "--subdivide", "sheet_mm": "--sheet"}
 
 
+class _Split(click.ParamType):
+    """--subdivide's value: a whole number of at least 1, or "auto"."""
+
+    name = "N|auto"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, int) or value == "auto":
+            return value
+        text = str(value).strip().lower()
+        if text == "auto":
+            return text
+        if text.isdigit() and int(text) >= 1:
+            return int(text)
+        self.fail(f"{value!r} is neither a whole number of at least 1 nor 'auto'", param, ctx)
+
+
 def design_options(func):
     """Decorate a click command with --fold, --flip-tucks and --subdivide."""
     options = [
@@ -27,11 +43,12 @@ def design_options(func):
                      help="For a surface with a boundary: fold the tucks to the side the face normals "
                           "point to instead of behind the surface (the paper's Figure 20 (b)); the "
                           "pattern is then the mirror image, folded with its other side showing."),
-        click.option("--subdivide", type=click.IntRange(min=1), default=DEFAULTS["subdivide"], metavar="N",
+        click.option("--subdivide", type=_Split(), default=DEFAULTS["subdivide"], metavar="N|auto",
                      help="Split every face N x N first (triangles into N x N triangles, quads into an "
                           "N x N grid), the shape unchanged: for a mesh too coarse for its thickness. "
                           "--root and --cut still name the input's face and vertices; verify splits the "
-                          "mesh the same way."),
+                          "mesh the same way. auto: the least split of 1 to 6 that designs (with --fold "
+                          "exact, that folds exactly), while the split mesh has at most 2000 faces."),
     ]
     for option in reversed(options):
         func = option(func)

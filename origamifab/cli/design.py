@@ -126,7 +126,7 @@ def summary_text(report: dict, outputs: list[str]) -> str:
               help="Write the JSON report (the summary's figures and every condition's slack).")
 def command(mesh: str, outputs: tuple[str, ...], sheet_mm: float, root, cuts, cut_file, method,
             trials: int | None, report_path, preview_path=None, fold: str = "approximate",
-            flip_tucks: bool = False, subdivide: int = 1) -> None:
+            flip_tucks: bool = False, subdivide: int | str = 1) -> None:
     """Design the crease pattern that folds into MESH (Tachi's Origamizer).
 
     Prints faces, molecules, sheet size, efficiency and the time of each step. When no valid

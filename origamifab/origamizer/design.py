@@ -62,6 +62,12 @@ COARSE_SLACK = 1.0  # (11) short by more than this many edge lengths: the refusa
 # minute, its faces about 1 mm on the sheet: `origamifab simplify` makes a coarser one), the face
 # size told by TYPICAL_EFFICIENCY (the examples' layouts cover 0.13 to 0.2 of the sheet)
 LARGE_FACES, TYPICAL_EFFICIENCY = 5000, 0.17
+AUTO = "auto"  # subdivide=AUTO: the least split of AUTO_SPLITS that designs (folds, with fold="exact")
+# ... tried while the split mesh has at most AUTO_MAX_FACES faces: the refused shapes that a split
+# folds are small (a wedge 2 x 2, a square pyramid 3 x 3, a tetrahedron 4 x 4 or, in another
+# vertex order, 6 x 6; a square of two triangles lays out 2 x 2), and a bunny split 4 x 4 (6000
+# faces) takes minutes
+AUTO_SPLITS, AUTO_MAX_FACES = (1, 2, 3, 4, 5, 6), 2000
 CRIMP_TRIES = (FRACTIONS, FINE_FRACTIONS)  # the crimps a layout is folded with, in turn, until one folds
 
 
@@ -126,7 +132,7 @@ def _coarse_hint(layout: Layout | None, reached_out: bool = False) -> str:
              f"allows (condition (11) fails at {entry['violations']} edges)")
     if reached_out:
         return (wider + ", so they reach out of the solid: the mesh is coarse for its thickness; split its faces "
-                "(--subdivide 2, 3 or 4: the finer, the narrower its tucks) and try again")
+                "(--subdivide auto tries 2 to 6: the finer, the narrower its tucks)")
     return wider + ": the mesh is coarse for its thickness, so split its faces (--subdivide 2, say) and try again"
 
 
@@ -194,6 +200,31 @@ def _subdivided(mesh: PolyMesh, n: int, cuts: Iterable[object], cut_file: str | 
     return sub.mesh, mapped
 
 
+def _least_split(mesh: PolyMesh, fold: str, status: Callable[[str], None] | None,
+                 attempt: Callable[[int], tuple]) -> tuple:
+    """attempt(n) (a design with the faces split n x n) for the first n of AUTO_SPLITS that gives
+    no DesignError, each while mesh split so has at most AUTO_MAX_FACES faces (n = 1 always);
+    where none does, the first one's DesignError with what was tried. status gets a line before
+    each split."""
+    what = "fold exactly" if fold == "exact" else "lay out"
+    first = last = None
+    tried: list[int] = []
+    for n in AUTO_SPLITS:
+        if n > 1 and mesh.n_faces * n * n > AUTO_MAX_FACES:
+            break
+        if n > 1 and status is not None:
+            was = "as it is" if tried[-1] == 1 else f"split {tried[-1]} x {tried[-1]}"
+            status(f"it does not {what} {was} ({_first_words(last)}); splitting its faces {n} x {n}")
+        tried.append(n)
+        try:
+            return attempt(n)
+        except DesignError as exc:
+            first, last = first or exc, exc
+    splits = ", ".join(f"{n} x {n}" for n in tried[1:])
+    raise DesignError(f"{first}" + (f"; split {splits} (--subdivide auto) it does not {what} either" if splits else
+                                    f"; --subdivide auto splits a mesh only up to {AUTO_MAX_FACES} faces"))
+
+
 def _collector_paused(run):
     """run with Python's cyclic garbage collector paused (and enabled again after, if it was):
     a design makes millions of small objects and few cycles, and the collector's full passes
@@ -215,7 +246,7 @@ def _collector_paused(run):
 def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | None = None,
            root: int | None = None, cuts: Iterable[object] = (), cut_file: str | None = None,
            method: str = "lp", max_trials: int | None = None, time_budget: float | None = None,
-           fold: str = "approximate", flip_tucks: bool = False, subdivide: int = 1,
+           fold: str = "approximate", flip_tucks: bool = False, subdivide: int | str = 1,
            status: Callable[[str], None] | None = None, **solve_options):
     """Run load -> cut -> solve -> crease; return (CreasePattern, report).
 
@@ -243,7 +274,9 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     pattern is the mirror image and its other side shows. Other keyword options go to solve (see
     origamizer.solve.SolveOptions). subdivide: split every face of the mesh n x n first
     (mesh.subdivide; root and cuts still name the original mesh's face and edges, and the
-    pattern records n as "origamifab:subdivide", which verify applies to the mesh too). status:
+    pattern records n as "origamifab:subdivide", which verify applies to the mesh too); "auto":
+    the first of AUTO_SPLITS with which it designs (with fold="exact": folds exactly), each while
+    the split mesh has at most AUTO_MAX_FACES faces (_least_split). status:
     called with a line as each layout is folded exactly (which one, with which crimps; an exact
     fold takes seconds to minutes), for the command to show. Raises
     DesignError when no cut gives a valid layout, UserError for bad input."""
@@ -261,6 +294,11 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
         solve_options.setdefault("split_11", True)
         solve_options.setdefault("split_10", True)
     mesh = mesh_or_path if isinstance(mesh_or_path, PolyMesh) else load_mesh(mesh_or_path)
+    if subdivide == AUTO:
+        cuts = list(cuts)
+        return _least_split(mesh, fold, status, lambda n: design(
+            mesh, sheet_mm, root, cuts, cut_file, method, max_trials, time_budget, fold, flip_tucks, n, status,
+            **solve_options))
     if subdivide != 1:
         mesh, cuts = _subdivided(mesh, subdivide, cuts, cut_file)
         cut_file = None

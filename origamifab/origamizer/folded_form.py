@@ -965,7 +965,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
                         else f"mesh vertex {cp.face_element[f]} is sharp (its faces' angles sum to {sharp:.0f} "
                         "degrees), so the cut runs through it and its tuck must fit the narrow solid behind it, "
                         "which the exact folded form does not manage at every sharp vertex yet (another cut "
-                        "or root face rarely helps there; its faces split, --subdivide 2 to 4, sometimes do); "
+                        "or root face rarely helps there; its faces split, --subdivide auto tries 2 to 6, sometimes do); "
                         "--fold approximate designs it with its tucks folded approximately")
             failures.append(f"the {_molecule(cp, f)} {what}")
             failed_at.append(str(cp.face_element[f]))

@@ -239,7 +239,7 @@ def _what_to_change(mm: MoleculeMesh, outline: tuple[np.ndarray, np.ndarray] | N
         if on_edge.any():
             worst_at = int(at[on_edge][np.argmax(outline[1][on_edge])])
             advice.append(f"the sheet's outline has too little room at mesh vertex {worst_at} on the surface's "
-                          "edge: split the faces (--subdivide 3, or more) for more vertices along the edge")
+                          "edge: split the faces (--subdivide 3, or more, or auto) for more vertices along the edge")
     worst = _worst_vertex(mm)
     advice.append(f"add a cut through {worst} or choose another root face (--root)" if worst
                   else "choose another root face (--root)")
