@@ -19,13 +19,11 @@ def command(mesh: str, faces: int, output: str) -> None:
     into the coarser mesh). Prints the face counts and the largest deviation from the input."""
     from pathlib import Path
 
-    from ..errors import UserError
     from ..mesh.load import load_mesh
     from ..mesh.simplify import simplify
-    from ..mesh.write import SUFFIXES, write_mesh
+    from ..mesh.write import mesh_suffix, write_mesh
 
-    if Path(output).suffix.lower() not in SUFFIXES:
-        raise UserError(f"{output}: a mesh is written as {', '.join(SUFFIXES)}; give one of those suffixes")
+    mesh_suffix(output)  # a bad suffix is refused before the work
     result = simplify(load_mesh(mesh), faces)
     name = result.mesh.name or Path(mesh).name
     if result.faces_before <= faces:

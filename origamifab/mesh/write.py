@@ -20,11 +20,18 @@ from .polymesh import PolyMesh
 SUFFIXES = (".obj", ".off", ".stl", ".ply", ".glb")
 
 
-def write_mesh(mesh: PolyMesh, path: str | os.PathLike[str]) -> None:
-    """Write `mesh` to `path`, its format by the suffix (SUFFIXES)."""
+def mesh_suffix(path: str | os.PathLike[str]) -> str:
+    """The suffix of a mesh file to write, one of SUFFIXES; UserError for any other (a caller
+    checks it before its work, write_mesh again)."""
     suffix = Path(path).suffix.lower()
     if suffix not in SUFFIXES:
         raise UserError(f"{Path(path).name}: a mesh is written as {', '.join(SUFFIXES)}; give one of those suffixes")
+    return suffix
+
+
+def write_mesh(mesh: PolyMesh, path: str | os.PathLike[str]) -> None:
+    """Write `mesh` to `path`, its format by the suffix (SUFFIXES)."""
+    suffix = mesh_suffix(path)
     if suffix == ".obj":
         write_text(path, "".join([f"# {mesh.name or 'mesh'}, written by origamifab\n"] +
                                  [f"v {x!r} {y!r} {z!r}\n" for x, y, z in mesh.vertices.tolist()] +
