@@ -733,22 +733,22 @@ def test_a_flattened_box_split_2_x_2_folds_exactly(tmp_path):
     assert result.check("inside").ok and result.check("crossing").ok
 
 
-def test_a_box_of_12_triangles_folds_a_layout_of_the_wider_search(tmp_path):
-    """trimesh's unit box (12 triangles): none of the default search's three most efficient
-    layouts folds exactly (two tucks stay stretched at different vertices, one leaves a fin
-    outside the solid), so design searches wider_trials(mesh) and folds more layouts (at most
-    wider_exact_layouts(mesh)); one of them folds, and its .fold passes every check from the file."""
+def test_a_box_of_12_triangles_folds_a_later_layout(tmp_path):
+    """trimesh's unit box (12 triangles): its most efficient layout (0.138) does not fold exactly
+    (with 12 default trials, none of the first three did, and its wider search's fourth folded),
+    so design folds the next ones (at most wider_exact_layouts(mesh)); one of them folds, and its
+    .fold passes every check from the file."""
     import trimesh
 
     from origamifab.mesh.load import load_mesh
-    from origamifab.origamizer.design import EXACT_LAYOUTS, design, wider_exact_layouts
+    from origamifab.origamizer.design import design, wider_exact_layouts
 
     trimesh.creation.box().export(tmp_path / "box.obj")
     mesh = load_mesh(tmp_path / "box.obj")
     lines: list[str] = []
     cp, report = design(mesh, fold="exact", status=lines.append)
     folded = [line for line in lines if line.endswith("folding with 2 crimp creases a flap")]
-    assert EXACT_LAYOUTS < len(folded) <= wider_exact_layouts(mesh) == 12
+    assert 1 < len(folded) <= wider_exact_layouts(mesh) == 12
     assert report["folded_form"]["layouts_refused"] == len(folded) - 1
     write_fold(cp, tmp_path / "box.fold")
     result = verify_folded_file(tmp_path / "box.fold", mesh)
@@ -838,9 +838,10 @@ def test_the_double_torus_designs_with_its_tucks_hidden(tmp_path):
 
 
 def test_a_mesh_too_coarse_for_its_thickness_is_told_to_split_its_faces(monkeypatch):
-    """The L of three plain cubes does not fold in its first layout (its third does, after 2 to 3
-    minutes): its edge tucks are up to 3.2 edge lengths wider than the tuck proxy allows
-    (condition (11)). The refusal says so and what to do (split the faces: the same L of 56
+    """The L of three plain cubes does not fold in the first layout of a search of 12 trials (its
+    third does, after 2 to 3 minutes): its edge tucks are up to 3.2 edge lengths wider than the
+    tuck proxy allows (condition (11)); its default search's first, (11) short by 1.4, leaves a
+    tuck point outside the solid and gets the hint for tucks that reach out. The refusal says so and what to do (split the faces: the same L of 56
     half-size squares folds in its first, see above); a layout whose (11) is short by less than
     COARSE_SLACK (the cube's, -0.25, which folds) gets no such hint."""
     from types import SimpleNamespace
@@ -854,7 +855,7 @@ def test_a_mesh_too_coarse_for_its_thickness_is_told_to_split_its_faces(monkeypa
     with pytest.raises(DesignError, match=r"edge tucks are up to 3.2 edge lengths wider than the tuck proxy "
                                           r"allows \(condition \(11\) fails at \d+ edges\): the mesh is coarse "
                                           r"for its thickness, so split its faces"):
-        design_module.design(voxels({(0, 0, 0), (1, 0, 0), (0, 1, 0)}, name="L"), fold="exact")
+        design_module.design(voxels({(0, 0, 0), (1, 0, 0), (0, 1, 0)}, name="L"), fold="exact", max_trials=12)
     cube_like = SimpleNamespace(report={"conditions": {"11": {"min_slack": -0.25, "violations": 14}}})
     assert design_module._coarse_hint(cube_like) == "" and design_module._coarse_hint(None) == ""
 
@@ -875,8 +876,8 @@ def test_a_tetrahedron_whose_tucks_reach_out_is_told_to_split_its_faces():
 
 def test_subdivide_auto_folds_the_tetrahedron_split_as_finely_as_it_needs(tmp_path):
     """--subdivide auto tries 1 to 6 in turn: the tetrahedron (in trimesh's order of its hull)
-    folds exactly split 4 x 4 (about 14 s; in _meshes' order it folds only 6 x 6), and the .fold
-    it writes verifies against the tetrahedron as given."""
+    folds exactly split 3 x 3 (about 10 s; with 12 default trials it folded only 4 x 4, and in
+    _meshes' order only 6 x 6), and the .fold it writes verifies against the tetrahedron as given."""
     import trimesh
 
     from origamifab.origamizer.design import design
@@ -885,8 +886,8 @@ def test_subdivide_auto_folds_the_tetrahedron_split_as_finely_as_it_needs(tmp_pa
     tetra = PolyMesh(np.asarray(hull.vertices), [tuple(f) for f in np.asarray(hull.faces).tolist()], name="tetra")
     said: list[str] = []
     cp, report = design(tetra, fold="exact", subdivide="auto", status=said.append)
-    assert report["subdivide"] == 4 and report["folded_form"]["form"] == "exact"
-    assert sum("splitting its faces" in line for line in said) == 3
+    assert report["subdivide"] == 3 and report["folded_form"]["form"] == "exact"
+    assert sum("splitting its faces" in line for line in said) == 2
     path = tmp_path / "tetra.fold"
     write_fold(cp, path)
     result = verify_folded_file(path, tetra)

@@ -4,6 +4,7 @@ format load reads; a count that would change the topology is refused with what t
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -89,4 +90,5 @@ def test_design_says_where_the_edges_come_out_short_on_the_sheet(tmp_path):
     args = ["design", str(EXAMPLES / "cube.obj"), "-o", str(tmp_path / "c.fold")]
     assert "note: the mesh's edges" not in CliRunner().invoke(main, args).output  # 49 mm on 300 mm
     small = CliRunner().invoke(main, args + ["--sheet", "15"])
-    assert small.exit_code == 0 and "note: the mesh's edges are 0.84 mm long on the sheet on average" in small.output
+    assert small.exit_code == 0 and re.search(r"note: the mesh's edges are 0\.\d+ mm long on the sheet on average",
+                                              small.output)

@@ -77,13 +77,15 @@ def _accordion(monkeypatch, cube_folded):
 @pytest.mark.parametrize("name", ["cube", "octahedron"])
 def test_design_sinks_tucks_to_the_proxy_or_their_border(name, tmp_path):
     """After `design --fold exact` every vertex tuck is no deeper than the larger of d'(i) and its
-    border with the edge tucks (the paper's max d_edge); the cube's and octahedron's tucks are
-    deeper than d' before, so some are sunk; the sunk pattern passes both verifiers; the reported
-    (12) is the one recomputed from the file."""
+    border with the edge tucks (the paper's max d_edge); the octahedron's tucks, and the cube's in
+    its layout of 12 trials (0.170; its default search's 0.193 needs no sink), are deeper than d'
+    before, so some are sunk; the sunk pattern passes both verifiers; the reported (12) is the one
+    recomputed from the file."""
     mesh_path = EXAMPLES / f"{name}.obj"
     out, report = tmp_path / f"{name}.fold", tmp_path / f"{name}.json"
+    trials = ["--trials", "12"] if name == "cube" else []
     proc = subprocess.run([sys.executable, "-m", "origamifab", "design", str(mesh_path), "-o", str(out),
-                           "--fold", "exact", "--report", str(report)], capture_output=True, text=True)
+                           "--fold", "exact", "--report", str(report), *trials], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     import json
 

@@ -105,7 +105,7 @@ def test_search_tries_the_highest_rank_first_and_keeps_ties_in_order():
 
 def test_default_trials_and_their_split():
     assert default_trials(load_mesh(EXAMPLES / "bunny.obj")) == 2
-    assert default_trials(load_mesh(EXAMPLES / "cube.obj")) == 12
+    assert default_trials(load_mesh(EXAMPLES / "cube.obj")) == 36
     assert default_trials(height_grid(22, 22)) == 1
     assert split_trials(1) == (1, 0) and split_trials(3) == (3, 0)
     for n in range(1, 30):

@@ -117,7 +117,7 @@ def summary_text(report: dict, outputs: list[str]) -> str:
                    "given (more trials, more cuts and roots tried); cuts are tried best-predicted "
                    "first (about a third of them, beyond two, re-solve the best holding tilted "
                    "molecules) and the valid pattern with the highest efficiency wins. The same "
-                   "mesh always gives the same pattern. Default: 800 // faces, between 1 and 12 "
+                   "mesh always gives the same pattern. Default: 800 // faces, between 1 and 36 "
                    "(the bunny, 374 faces: 2); where those give no valid pattern, 4000 // faces, "
                    "between 12 and 36 (then 36), and with --fold exact where none folds, 12, then 4000 // "
                    "faces (folding up to 600 // faces layouts, 6 to 12).")

@@ -5,7 +5,8 @@ the most efficient pattern rather than the first cut's. The paper's designer mov
 until the bunny's efficiency rose from 0.007 to 0.172 (Figure 24); this does the same by trial:
 it scores the cuts of several settings (cut.CANDIDATE_SETTINGS), other root faces, the cut also
 through the vertices the solver names when it fails ("add a cut through vertex N"), where all of
-those fail the cuts one edge swap away from theirs, and small changes to the best cut so far.
+those fail the cuts one edge swap away from theirs, and small changes to the best cut so far
+(its swaps among them).
 
 Scoring a cut (a full solve) is the expensive part, so the search is a fixed number of trials
 (no wall-clock budget: the same mesh gives the same result on a loaded machine) and the cut
@@ -121,8 +122,11 @@ def search_cuts(
     with the cut also through a vertex that a failure named (up to `follow_hints` vertices added
     per starting setting); if still none succeeded, the cuts one edge swap away from those that
     failed (_swaps, at most MAX_SWAPS, highest `rank` first); then, while trials remain, cuts
-    near the best so far (through one more strongly curved vertex, or one fewer, or with
-    another of the spread roots). A root given
+    near the best so far: through one more strongly curved vertex, or one fewer, or with
+    another of the spread roots, each followed by one of the best cut's swaps (highest `rank`
+    first; on small meshes, whose default search has the trials for them, they raise the sheet's
+    efficiency: a box of 12 triangles in 8 vertex orders from 0.122 to 0.142 on average with 36
+    trials, an 8-sided cone 0.263 -> 0.268, a flat hexagonal prism 0.131 -> 0.136). A root given
     by the caller is kept throughout. (On the bunny the solver is very sensitive to the root:
     3 roots in 94 gave valid patterns, efficiency 0.12 to 0.14.)"""
     start = time.perf_counter()
@@ -168,8 +172,10 @@ def search_cuts(
             if key in explored:
                 break
             explored.add(key)
-            queue = _neighbours(mesh, result.best, best_settings, defect)
-            queue += [{**best_settings, "root": r} for r in spread if r != best_settings["root"]]
+            near = _neighbours(mesh, result.best, best_settings, defect)
+            near += [{**best_settings, "root": r} for r in spread if r != best_settings["root"]]
+            swaps = _swaps(topo, [(result.best, best_settings)])
+            queue = _alternating(near, (_ranked(swaps, make, rank) if rank is not None else swaps)[:MAX_SWAPS])
         settings = queue.pop(0)
         disk = make(settings)
         if (disk.cut_edges, disk.root_face) in seen:
@@ -210,6 +216,12 @@ def _ranked(queue: list[dict], make: Callable[[dict], Disk], rank: Callable[[Dis
             value = -np.inf
         scored.append((-value if np.isfinite(value) else np.inf, k, settings))
     return [settings for _, _, settings in sorted(scored, key=lambda item: item[:2])]
+
+
+def _alternating(a: list, b: list) -> list:
+    """a[0], b[0], a[1], b[1], ..., then the rest of the longer one."""
+    out = [x for pair in zip(a, b) for x in pair]
+    return out + a[len(b):] + b[len(a):]
 
 
 def _key(settings: dict) -> str:

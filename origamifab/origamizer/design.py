@@ -37,7 +37,7 @@ from .layout import Layout
 # the default search solves about this many faces in all (bunny, 374 faces: 2 trials; a 1000-face
 # mesh: 1; small meshes: MAX_DEFAULT_TRIALS)
 DEFAULT_TRIAL_FACES = 800
-MAX_DEFAULT_TRIALS = 12
+MAX_DEFAULT_TRIALS = 36
 EXACT_LAYOUTS = 3  # design(fold="exact") folds at most this many layouts (a failing one costs seconds) ...
 # ... and, where none of them folds (not for the same tuck twice), searches wider_trials(mesh) and
 # folds at most wider_exact_layouts(mesh) in all: WIDER_EXACT_FACES // faces, at least
@@ -45,7 +45,7 @@ EXACT_LAYOUTS = 3  # design(fold="exact") folds at most this many layouts (a fai
 # layout, a flattened one its 10th, an 8-sided cone its 7th, a flat 12-sided cylinder (48 faces)
 # after more than 6; a 96-face torus's failing layouts take 20 s each)
 WIDER_EXACT_FACES, MIN_WIDER_EXACT_LAYOUTS, MAX_WIDER_EXACT_LAYOUTS = 600, 6, 12
-WIDER_TRIALS = MAX_DEFAULT_TRIALS  # trials of the wider search, where the default one gives no layout (that folds)
+WIDER_TRIALS = 12  # trials of the wider search, where the default one gives no layout (that folds)
 # where it gives no valid layout at all, about this many faces are solved in all (at most
 # MAX_WIDER_TRIALS trials): failing solves are quick, and a 128-face capsule's first valid
 # layout was its 18th cut (before the cut's ties were rounded; now its 3-edge slit lays out at
@@ -477,12 +477,15 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
         # tens of seconds): search wider for more (the double torus unrounded folds the 8th trial's)
         search(WIDER_TRIALS)
         cp, best = first_that_folds()
-    if (cp is None and fold == "exact" and wider and trials < wider_trials(mesh) and not one_tuck_fails
+    if (cp is None and fold == "exact" and wider and not one_tuck_fails
             and fold_failures < wider_exact_layouts(mesh)):
         # none of those folds, and not by one tuck that fails in every layout: a small mesh's
-        # solves are quick, so search as wide as for a layout at all, and fold more of them
-        trials, layout_cap, stopped = wider_trials(mesh), wider_exact_layouts(mesh), None
-        search(trials)
+        # solves are quick, so search as wide as for a layout at all (where the default search
+        # was not as wide already), and fold more of them
+        layout_cap, stopped = wider_exact_layouts(mesh), None
+        if trials < wider_trials(mesh):
+            trials = wider_trials(mesh)
+            search(trials)
         cp, best = first_that_folds()
     if "cut" not in timings:
         timings["cut"] = time.perf_counter() - t1 - solve_time - crease_time - fold_time
