@@ -168,21 +168,24 @@ def _failing_at(vertices: list[int], calls: list[int], tries: int):
     return fold
 
 
-def test_layouts_stop_when_the_same_tuck_fails_twice_in_a_row(monkeypatch):
-    """A tuck that fails at the same mesh vertex in two layouts in a row is the mesh's, not the
-    layout's: design(fold="exact") stops there and says so; where the failing vertex changes it
-    goes on, up to EXACT_LAYOUTS layouts."""
+def test_layouts_stop_when_the_same_tuck_fails_three_times_in_a_row(monkeypatch):
+    """A tuck that fails at the same mesh vertex in SAME_TUCK_FAILURES layouts in a row is the
+    mesh's, not the layout's: design(fold="exact") stops there and says so; where the failing
+    vertex changes it goes on, up to EXACT_LAYOUTS layouts."""
     from origamifab.errors import DesignError
+    from origamifab.origamizer import design as design_module
     from origamifab.origamizer import folded_form
-    from origamifab.origamizer.design import CRIMP_TRIES, EXACT_LAYOUTS, design
+    from origamifab.origamizer.design import CRIMP_TRIES, EXACT_LAYOUTS, SAME_TUCK_FAILURES, design
 
     calls: list[int] = []
     tries = len(CRIMP_TRIES)  # folds a layout gets
+    monkeypatch.setattr(design_module, "EXACT_LAYOUTS", SAME_TUCK_FAILURES + 1)  # the run, not the cap, stops it
     monkeypatch.setattr(folded_form, "fold_exact", _failing_at([4] * 20, calls, tries))
-    with pytest.raises(DesignError, match=r"vertex 4 stays stretched \(and 1 other layout\(s\) too\); the tuck at "
-                                          r"mesh vertex 4 failed in the last two, so no more layouts were tried"):
-        design(EXAMPLES / "cube.obj", fold="exact", max_trials=6)
-    assert len(calls) == 2 * tries
+    with pytest.raises(DesignError, match=r"vertex 4 stays stretched \(and 2 other layout\(s\) too\); the tuck at "
+                                          r"mesh vertex 4 failed in the last 3, so no more layouts were tried"):
+        design(EXAMPLES / "cube.obj", fold="exact", max_trials=8)
+    assert len(calls) == SAME_TUCK_FAILURES * tries
+    monkeypatch.setattr(design_module, "EXACT_LAYOUTS", EXACT_LAYOUTS)
     calls.clear()
     monkeypatch.setattr(folded_form, "fold_exact", _failing_at([4, 5, 6, 7, 0, 1, 2, 3] * 3, calls, tries))
     with pytest.raises(DesignError, match="vertex 4 stays stretched") as failed:
@@ -190,14 +193,15 @@ def test_layouts_stop_when_the_same_tuck_fails_twice_in_a_row(monkeypatch):
     assert len(calls) == EXACT_LAYOUTS * tries and f"{EXACT_LAYOUTS} layouts failed, so no more layouts were tried" in str(failed.value)
 
 
-def test_an_exact_design_folds_more_layouts_of_the_widest_search_unless_one_tuck_fails_twice(monkeypatch):
+def test_an_exact_design_folds_more_layouts_of_the_widest_search_unless_one_tuck_keeps_failing(monkeypatch):
     """Where none of the layouts of the default search (and of WIDER_TRIALS) folds, each failing
     at another tuck, design(fold="exact") searches wider_trials(mesh) and folds more layouts, at
     most wider_exact_layouts(mesh) in all (the cube: as many as that search finds, up to 12); where
-    one tuck fails in two layouts in a row it stops there and searches no wider."""
+    one tuck fails in SAME_TUCK_FAILURES layouts in a row it stops there and searches no wider."""
     from origamifab.errors import DesignError
     from origamifab.origamizer import folded_form
-    from origamifab.origamizer.design import CRIMP_TRIES, EXACT_LAYOUTS, MAX_WIDER_EXACT_LAYOUTS, design
+    from origamifab.origamizer.design import (CRIMP_TRIES, EXACT_LAYOUTS, MAX_WIDER_EXACT_LAYOUTS,
+                                              SAME_TUCK_FAILURES, design)
 
     calls: list[int] = []
     tries = len(CRIMP_TRIES)
@@ -209,9 +213,9 @@ def test_an_exact_design_folds_more_layouts_of_the_widest_search_unless_one_tuck
     assert (layouts == MAX_WIDER_EXACT_LAYOUTS) == (f"{MAX_WIDER_EXACT_LAYOUTS} layouts failed" in str(failed.value))
     calls.clear()
     monkeypatch.setattr(folded_form, "fold_exact", _failing_at([4] * 40, calls, tries))
-    with pytest.raises(DesignError, match="the tuck at mesh vertex 4 failed in the last two"):
+    with pytest.raises(DesignError, match="the tuck at mesh vertex 4 failed in the last 3"):
         design(EXAMPLES / "cube.obj", fold="exact")
-    assert len(calls) == 2 * tries
+    assert len(calls) == SAME_TUCK_FAILURES * tries
 
 
 def test_an_exact_design_searches_wider_where_no_layout_of_the_default_search_folds(monkeypatch):

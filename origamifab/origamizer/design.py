@@ -45,6 +45,10 @@ EXACT_LAYOUTS = 3  # design(fold="exact") folds at most this many layouts (a fai
 # layout, a flattened one its 10th, an 8-sided cone its 7th, a flat 12-sided cylinder (48 faces)
 # after more than 6; a 96-face torus's failing layouts take 20 s each)
 WIDER_EXACT_FACES, MIN_WIDER_EXACT_LAYOUTS, MAX_WIDER_EXACT_LAYOUTS = 600, 6, 12
+# ... and stops where the tuck at one mesh vertex failed in this many layouts in a row (at a sharp
+# vertex it fails in every layout; with two, a flattened box and a flat 12-sided cylinder, whose
+# nearly equal layouts fail at one vertex two by two, stopped short of the layout that folds)
+SAME_TUCK_FAILURES = 3
 WIDER_TRIALS = 12  # trials of the wider search, where the default one gives no layout (that folds)
 # where it gives no valid layout at all, about this many faces are solved in all (at most
 # MAX_WIDER_TRIALS trials): failing solves are quick, and a 128-face capsule's first valid
@@ -262,7 +266,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     split_11 and split_10, unless given); a layout that does not fold exactly (with two crimp creases
     a flap, nor then with three: _fold_exactly) gives way to the next most
     efficient one (at most EXACT_LAYOUTS of them, and not after the tuck at the same mesh vertex
-    failed in two in a row); where every layout of the default search fails so, the search goes
+    failed in SAME_TUCK_FAILURES in a row); where every layout of the default search fails so, the search goes
     on to WIDER_TRIALS trials for more, and then (unless one tuck failed so) to wider_trials(mesh),
     folding at most wider_exact_layouts(mesh) layouts in all; where it finds no valid layout at all (or
     none of POOR_EFFICIENCY at least), to wider_trials(mesh) too, and where that finds none
@@ -420,7 +424,8 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     fold_time = 0.0
     folded: dict = {"form": "approximate"}
     last_vertex = stopped = None  # the mesh vertex of the last layout's failing tuck; why the search stopped
-    one_tuck_fails = False  # it stopped where the tuck at one mesh vertex failed in two layouts in a row
+    in_a_row = 0  # how many layouts in a row failed at that vertex's tuck
+    one_tuck_fails = False  # it stopped where the tuck at one mesh vertex failed in SAME_TUCK_FAILURES in a row
     fold_failures = 0
     first_unfolded = None  # the most efficient layout that creased but did not fold exactly (None where it
     # failed at a sharp vertex, folded_form._sharp_angle_sum: that refusal says itself what splitting does there)
@@ -432,7 +437,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
         """(pattern, layout) of the most efficient layout in `made` not tried yet that creases (and
         folds exactly, with fold="exact"), or (None, None)."""
         nonlocal crease_time, fold_time, folded, last_vertex, stopped, one_tuck_fails, fold_failures, first_unfolded
-        nonlocal reached_out
+        nonlocal reached_out, in_a_row
         for disk, layout in sorted(made.values(), key=lambda dl: -dl[1].report["efficiency"]):
             if id(layout) in done:
                 continue
@@ -456,8 +461,9 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
                     if fold_failures == 1 and not getattr(exc, "sharp", False):
                         first_unfolded, reached_out = layout, getattr(exc, "check", None) == "inside"
                     at = getattr(exc, "mesh_vertex", None)
-                    if at is not None and at == last_vertex:
-                        stopped = f"the tuck at mesh vertex {at} failed in the last two"  # the mesh's, not the layout's
+                    in_a_row = in_a_row + 1 if at is not None and at == last_vertex else 1
+                    if at is not None and in_a_row >= SAME_TUCK_FAILURES:
+                        stopped = f"the tuck at mesh vertex {at} failed in the last {in_a_row}"  # the mesh's vertex
                         one_tuck_fails = True
                         return None, None
                     if fold_failures >= layout_cap:
