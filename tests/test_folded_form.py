@@ -877,7 +877,7 @@ def test_a_tetrahedron_whose_tucks_reach_out_is_told_to_split_its_faces():
 def test_subdivide_auto_folds_the_tetrahedron_split_as_finely_as_it_needs(tmp_path):
     """--subdivide auto tries 1 to 6 in turn: the tetrahedron (in trimesh's order of its hull)
     folds exactly split 3 x 3 (about 10 s; with 12 default trials it folded only 4 x 4, and in
-    _meshes' order only 6 x 6), and the .fold it writes verifies against the tetrahedron as given."""
+    _meshes' order it folds 4 x 4), and the .fold it writes verifies against the tetrahedron as given."""
     import trimesh
 
     from origamifab.origamizer.design import design

@@ -68,9 +68,9 @@ COARSE_SLACK = 1.0  # (11) short by more than this many edge lengths: the refusa
 LARGE_FACES, TYPICAL_EFFICIENCY = 5000, 0.17
 AUTO = "auto"  # subdivide=AUTO: the least split of AUTO_SPLITS that designs (folds, with fold="exact")
 # ... tried while the split mesh has at most AUTO_MAX_FACES faces: the refused shapes that a split
-# folds are small (a wedge 2 x 2, a square pyramid 3 x 3, a tetrahedron 4 x 4 or, in another
-# vertex order, 6 x 6; a square of two triangles lays out 2 x 2), and a bunny split 4 x 4 (6000
-# faces) takes minutes
+# folds are small (a wedge and a flat hexagonal prism 2 x 2, a tetrahedron 3 x 3 or, in another
+# vertex order, 4 x 4; a square of two triangles 3 x 3), and a bunny split 4 x 4 (6000 faces)
+# takes minutes
 AUTO_SPLITS, AUTO_MAX_FACES = (1, 2, 3, 4, 5, 6), 2000
 CRIMP_TRIES = (FRACTIONS, FINE_FRACTIONS)  # the crimps a layout is folded with, in turn, until one folds
 

@@ -124,6 +124,22 @@ points (seed 0) folds (21.5 s), not the cone, hull20 (seeds 0 and 3) nor hull50.
 table at the session's end: approximate 24 of 25 (not square2), exact 17 (the older shapes as
 before: cone6 0.96 s, box 3.1, box_flat 13.8, cyl12_flat 9.7, uv12 30.0, ico3 17.4; refused
 hull20 5.6 s, cone16 3.2, hull50 5.0, and the four new solids).
+Twenty-eighth: small meshes get up to 36 default trials (design.MAX_DEFAULT_TRIALS, was 12),
+the refinement around the best cut alternates its neighbours with its edge swaps (cut_search:
+the cuts one mesh edge away), and where no setting's cut lays out at all the failed cuts' swaps
+are tried (the regular tetrahedron in a third of its vertex orders had no layout). The sheets
+of the small shapes, approximately (from 0.6-1 s to 1.6-3 s a design): box 0.098 -> 0.138,
+cone6 0.246 -> 0.286, cone8 0.241 -> 0.256, hull30 0.102 -> 0.153, hull40 0.122 -> 0.135,
+hull50 0.054 -> 0.074, cyl12 0.090 -> 0.116, cyl12_flat 0.191 -> 0.202, none worse; in 8
+vertex orders each, the box's mean 0.113 -> 0.142, cone8 0.232 -> 0.268, prism6 0.105 ->
+0.136. Exactly, the pyramid now folds unsplit (4.4 s), and box_flat and cyl12_flat, whose
+nearly equal layouts fail at one vertex two by two, fold once design stops only after three
+layouts in a row fail at one tuck (design.SAME_TUCK_FAILURES; 27.4 and 15.3 s). The whole
+table: approximate 24 of 25, exact 18 (refused: tetra, wedge, prism6, hull20, cone16, hull50,
+and square2 with no layout). --subdivide auto (the least split of 1 to 6 that folds) folds the
+tetrahedron split 3 x 3 (13.8 s, 0.289), the wedge 2 x 2 (21.8 s, 0.380), the prism 2 x 2 (37.2
+s, 0.108) and the square 3 x 3 (20.8 s, 0.589); hull20 it refused after 85 s, split up to 6 x 6
+(before the trials' change).
 
 Run: /tmp/venv/bin/python tests/bench/bench_shapes.py [--approximate] [shape names...]   (not
 collected by CI; all shapes with --fold exact take about 6 minutes).
