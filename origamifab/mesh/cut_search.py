@@ -35,7 +35,7 @@ from .polymesh import PolyMesh
 from .ties import TIE, rounded
 from .topology import Topology
 
-MAX_SWAPS = 48  # cuts one edge swap away from the failed ones tried at most (ranked first), where none laid out
+MAX_SWAPS = 48  # cuts one edge swap away from a cut (the best, or the failed ones where none laid out) made at most
 
 _HINT = re.compile(r"cut through (?:mesh )?vertex (\d+)")
 _WHERE = re.compile(r"at (?:edge (\d+)-(\d+)|vertex (\d+))")
@@ -165,7 +165,7 @@ def search_cuts(
                 if "swaps" in explored:
                     break
                 explored.add("swaps")  # every setting failed: the cuts one edge swap away from theirs
-                queue = _swaps(topo, [(made[_key(st)], st) for st in failed])[:MAX_SWAPS]
+                queue = _at_most(_swaps(topo, [(made[_key(st)], st) for st in failed]), MAX_SWAPS)
                 queue = _ranked(queue, make, rank) if rank is not None else queue
                 continue
             key = tuple(sorted((k, str(v)) for k, v in best_settings.items()))
@@ -174,8 +174,8 @@ def search_cuts(
             explored.add(key)
             near = _neighbours(mesh, result.best, best_settings, defect)
             near += [{**best_settings, "root": r} for r in spread if r != best_settings["root"]]
-            swaps = _swaps(topo, [(result.best, best_settings)])
-            queue = _alternating(near, (_ranked(swaps, make, rank) if rank is not None else swaps)[:MAX_SWAPS])
+            swaps = _at_most(_swaps(topo, [(result.best, best_settings)]), MAX_SWAPS)
+            queue = _alternating(near, _ranked(swaps, make, rank) if rank is not None else swaps)
         settings = queue.pop(0)
         disk = make(settings)
         if (disk.cut_edges, disk.root_face) in seen:
@@ -216,6 +216,15 @@ def _ranked(queue: list[dict], make: Callable[[dict], Disk], rank: Callable[[Dis
             value = -np.inf
         scored.append((-value if np.isfinite(value) else np.inf, k, settings))
     return [settings for _, _, settings in sorted(scored, key=lambda item: item[:2])]
+
+
+def _at_most(items: list, count: int) -> list:
+    """`count` of `items` spread evenly over them, in their order (all where there are no more):
+    each swap is a cut and, to rank it, a molecule mesh, so a large mesh's hundreds are not all
+    made."""
+    if len(items) <= count:
+        return items
+    return [items[k * len(items) // count] for k in range(count)]
 
 
 def _alternating(a: list, b: list) -> list:

@@ -39,7 +39,7 @@ from .layout import Layout
 DEFAULT_TRIAL_FACES = 800
 MAX_DEFAULT_TRIALS = 36
 EXACT_LAYOUTS = 3  # design(fold="exact") folds at most this many layouts (a failing one costs seconds) ...
-# ... and, where none of them folds (not for the same tuck twice), searches wider_trials(mesh) and
+# ... and, where none of them folds (nor one tuck in a row), searches wider_trials(mesh) and
 # folds at most wider_exact_layouts(mesh) in all: WIDER_EXACT_FACES // faces, at least
 # MIN_WIDER_EXACT_LAYOUTS, at most MAX_WIDER_EXACT_LAYOUTS (a box of 12 triangles folds its 4th
 # layout, a flattened one its 10th, an 8-sided cone its 7th, a flat 12-sided cylinder (48 faces)
@@ -127,8 +127,8 @@ def _coarse_hint(layout: Layout | None, reached_out: bool = False) -> str:
     by more than COARSE_SLACK mean edge lengths, as on an L of three plain cubes: 3.2), what to do
     about it: the tucks scale with the faces, the proxy with the solid's thickness. reached_out:
     the layout's tucks reached out of the solid (the inside check failed); then any shortfall of
-    (11) is named (the tetrahedron's 0.94, the square pyramid's 0.43: they fold split 4 x 4 and
-    3 x 3; the cube folds with (11) short by 0.25, so the plain hint asks for more)."""
+    (11) is named (the tetrahedron's 0.94: it folds split 3 x 3; the cube folds with (11) short by
+    0.25, so the plain hint asks for more)."""
     entry = layout.report["conditions"].get("11") if layout is not None else None
     if not entry or entry["min_slack"] is None or entry["min_slack"] >= (0.0 if reached_out else -COARSE_SLACK):
         return ""
