@@ -21,7 +21,7 @@ class _Split(click.ParamType):
     name = "N|auto"
 
     def convert(self, value, param, ctx):
-        if isinstance(value, int) or value == "auto":
+        if isinstance(value, int):  # the default
             return value
         text = str(value).strip().lower()
         if text == "auto":

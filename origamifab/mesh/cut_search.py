@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import DesignError
-from .cut import CANDIDATE_SETTINGS, angle_defects, cut
+from .cut import CANDIDATE_SETTINGS, _UnionFind, angle_defects, cut
 from .disk import Disk
 from .polymesh import PolyMesh
 from .ties import TIE, rounded
@@ -134,7 +134,7 @@ def search_cuts(
     made: dict[str, Disk] = {}
 
     def make(settings: dict) -> Disk:
-        key = _key(settings)
+        key = repr(sorted(settings.items()))
         if key not in made:
             made[key] = cut(mesh, **settings)
         return made[key]
@@ -146,7 +146,7 @@ def search_cuts(
     best_settings: dict | None = None
     explored: set[object] = set()
     hinted: list[dict] = []  # retries through the vertices failures named, tried after the roots
-    failed: list[dict] = []  # the settings whose cuts failed, in the order tried
+    failed: list[tuple[Disk, dict]] = []  # the cuts that failed and their settings, in the order tried
     topo = Topology(mesh)
     defect = _interior_defects(topo)
     spread = diverse_roots(mesh, roots) if root is None else []
@@ -165,7 +165,7 @@ def search_cuts(
                 if "swaps" in explored:
                     break
                 explored.add("swaps")  # every setting failed: the cuts one edge swap away from theirs
-                queue = _at_most(_swaps(topo, [(made[_key(st)], st) for st in failed]), MAX_SWAPS)
+                queue = _at_most(_swaps(topo, failed), MAX_SWAPS)
                 queue = _ranked(queue, make, rank) if rank is not None else queue
                 continue
             key = tuple(sorted((k, str(v)) for k, v in best_settings.items()))
@@ -186,7 +186,7 @@ def search_cuts(
             value = float(score(disk))
         except DesignError as exc:
             result.trials.append(Trial(settings, len(disk.cut_edges), None, str(exc), time.perf_counter() - t0))
-            failed.append(settings)
+            failed.append((disk, settings))
             through = tuple(settings["through"])
             on_cut = {int(disk.vertex_origin[v]) for v in disk.boundary}
             fresh = [v for v in hint_vertices(exc) if v not in on_cut and 0 <= v < mesh.n_vertices]
@@ -233,10 +233,6 @@ def _alternating(a: list, b: list) -> list:
     return out + a[len(b):] + b[len(a):]
 
 
-def _key(settings: dict) -> str:
-    return repr(sorted(settings.items()))
-
-
 def _swaps(topo: Topology, tried: list[tuple[Disk, dict]]) -> list[dict]:
     """Settings for the cuts one swap away from each tried disk's (in their order): one cut edge
     left out and another mesh edge put in that joins again the two pieces it leaves (a spanning
@@ -268,17 +264,10 @@ def _swaps(topo: Topology, tried: list[tuple[Disk, dict]]) -> list[dict]:
 
 def _pieces(n: int, edges: list[tuple[int, int]]) -> list[int]:
     """The connected piece of each of n vertices joined by `edges` (a vertex alone is its own)."""
-    parent = list(range(n))
-
-    def find(v: int) -> int:
-        while parent[v] != v:
-            parent[v] = parent[parent[v]]
-            v = parent[v]
-        return v
-
+    pieces = _UnionFind(n)
     for a, b in edges:
-        parent[find(a)] = find(b)
-    return [find(v) for v in range(n)]
+        pieces.union(a, b)
+    return [pieces.find(v) for v in range(n)]
 
 
 def _interior_defects(topo: Topology):
