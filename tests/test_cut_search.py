@@ -165,3 +165,48 @@ def test_a_cut_is_swapped_where_no_setting_lays_out():
     assert result.best is not None and result.efficiency > 0.16
     first = next(k for k, t in enumerate(result.trials) if t.efficiency is not None)
     assert "given" in result.trials[first].settings and all(t.error for t in result.trials[:first])
+
+
+def test_round_robin():
+    from origamifab.mesh.cut_search import _alternating
+
+    assert _alternating([1, 2, 3], ["a"], ["x", "y"]) == [1, "a", "x", 2, "y", 3]
+    assert _alternating([], [4]) == [4] and _alternating() == []
+
+
+def test_the_refinement_tries_the_plain_cut_with_one_more_path():
+    """Where a mesh has more trials than the refinement's neighbours and swaps, the plain cut
+    (CANDIDATE_SETTINGS[0]) with one more path, through an interior vertex off it, is tried for
+    vertices in farthest-point order (on the bunny such cuts lay out up to 0.177 where the
+    default search gives 0.124). Here the score rewards only the cut through the vertex
+    farthest from the plain cut, which no setting, neighbour or swap gives."""
+    import numpy as np
+    import trimesh
+
+    from origamifab.mesh.cut import CANDIDATE_SETTINGS, cut
+    from origamifab.mesh.cut_search import _interior_defects, _one_paths
+    from origamifab.mesh.polymesh import PolyMesh
+    from origamifab.mesh.topology import Topology
+
+    box = trimesh.creation.box().subdivide()
+    mesh = PolyMesh(np.asarray(box.vertices, float), [tuple(f) for f in box.faces.tolist()], name="box")
+    plain = cut(mesh, **CANDIDATE_SETTINGS[0])
+    paths = _one_paths(mesh, plain, _interior_defects(Topology(mesh)), None, 48)
+    through = [p["through"][0] for p in paths]
+    assert len(set(through)) == len(through) > 5 and not set(through) & on_cut(plain)
+    chosen = sorted(on_cut(plain))
+    far = []
+    for v in through:  # each the farthest from the cut and those before it
+        far.append(np.linalg.norm(mesh.vertices[chosen] - mesh.vertices[v], axis=1).min())
+        chosen.append(v)
+    assert all(a >= b - 1e-9 for a, b in zip(far, far[1:]))
+    for p in paths:
+        disk = cut(mesh, **p)
+        assert p["through"][0] in on_cut(disk)
+        check_disk(mesh, disk)
+
+    target = cut(mesh, **paths[0]).cut_edges
+    result = search_cuts(mesh, lambda disk: 2.0 if disk.cut_edges == target else 1.0, max_trials=200)
+    found = next(k for k, t in enumerate(result.trials) if t.efficiency == 2.0)
+    assert result.trials[found].settings["through"] == paths[0]["through"]
+    assert any("given" in t.settings for t in result.trials[:found])  # after swaps of the best cut

@@ -5,8 +5,9 @@ the most efficient pattern rather than the first cut's. The paper's designer mov
 until the bunny's efficiency rose from 0.007 to 0.172 (Figure 24); this does the same by trial:
 it scores the cuts of several settings (cut.CANDIDATE_SETTINGS), other root faces, the cut also
 through the vertices the solver names when it fails ("add a cut through vertex N"), where all of
-those fail the cuts one edge swap away from theirs, and small changes to the best cut so far
-(its swaps among them).
+those fail the cuts one edge swap away from theirs, small changes to the best cut so far
+(its swaps among them), and then the plain cut with one more path through a vertex spread over
+the mesh.
 
 Scoring a cut (a full solve) is the expensive part, so the search is a fixed number of trials
 (no wall-clock budget: the same mesh gives the same result on a loaded machine) and the cut
@@ -126,7 +127,10 @@ def search_cuts(
     another of the spread roots, each followed by one of the best cut's swaps (highest `rank`
     first; on small meshes, whose default search has the trials for them, they raise the sheet's
     efficiency: a box of 12 triangles in 8 vertex orders from 0.122 to 0.142 on average with 36
-    trials, an 8-sided cone 0.263 -> 0.268, a flat hexagonal prism 0.131 -> 0.136). A root given
+    trials, an 8-sided cone 0.263 -> 0.268, a flat hexagonal prism 0.131 -> 0.136); once there
+    are as many swaps tried as neighbours, the swaps left in turn with the plain cut through one
+    more vertex (_one_paths; with 100 trials the bunny's efficiency 0.157 -> 0.175, the double
+    torus's with 60 0.095 -> 0.103). A root given
     by the caller is kept throughout. (On the bunny the solver is very sensitive to the root:
     3 roots in 94 gave valid patterns, efficiency 0.12 to 0.14.)"""
     start = time.perf_counter()
@@ -175,7 +179,12 @@ def search_cuts(
             near = _neighbours(mesh, result.best, best_settings, defect)
             near += [{**best_settings, "root": r} for r in spread if r != best_settings["root"]]
             swaps = _at_most(_swaps(topo, [(result.best, best_settings)]), MAX_SWAPS)
-            queue = _alternating(near, _ranked(swaps, make, rank) if rank is not None else swaps)
+            paths = _one_paths(mesh, make({**CANDIDATE_SETTINGS[0], "through": (), "root": best_settings["root"]}),
+                               defect, best_settings["root"], MAX_SWAPS)
+            swaps = _ranked(swaps, make, rank) if rank is not None else swaps
+            # the refinement around the best cut first, then the swaps left and the plain cut
+            # with one more path in turn
+            queue = _alternating(near, swaps[:len(near)]) + _alternating(swaps[len(near):], paths)
         settings = queue.pop(0)
         disk = make(settings)
         if (disk.cut_edges, disk.root_face) in seen:
@@ -227,10 +236,40 @@ def _at_most(items: list, count: int) -> list:
     return [items[k * len(items) // count] for k in range(count)]
 
 
-def _alternating(a: list, b: list) -> list:
-    """a[0], b[0], a[1], b[1], ..., then the rest of the longer one."""
-    out = [x for pair in zip(a, b) for x in pair]
-    return out + a[len(b):] + b[len(a):]
+def _alternating(*lists: list) -> list:
+    """Their first items in turn, then their second ones, ...: a[0], b[0], a[1], b[1], ..., and
+    the rest of the longer ones so."""
+    out = []
+    for k in range(max(map(len, lists), default=0)):
+        out += [items[k] for items in lists if k < len(items)]
+    return out
+
+
+def _one_paths(mesh: PolyMesh, plain: Disk, defect: np.ndarray, root: int | None, count: int) -> list[dict]:
+    """Settings for the plain cut (CANDIDATE_SETTINGS[0], the disk `plain`) with one more path,
+    through an interior vertex not on it, for `count` such vertices spread over the mesh: the
+    one farthest from the plain cut first, then the one farthest from the cut and it, and so on
+    (farthest-point order). Each such cut is a small change from the plain one, yet where the
+    search's settings lay out poorly they often lay out better: the bunny's 121 distinct ones
+    lay out in 93 cases, up to efficiency 0.177 (the default search's 0.124), and the double
+    torus's best, 0.109, against its 0.071."""
+    from scipy.spatial import cKDTree
+
+    on_cut = sorted({int(plain.vertex_origin[v]) for v in plain.boundary})
+    free = np.array([v for v in range(mesh.n_vertices) if v not in set(on_cut) and np.isfinite(defect[v])],
+                    dtype=np.int64)
+    if not len(free) or not on_cut:
+        return []
+    P = mesh.vertices[free]
+    unit = TIE * max(float(np.ptp(mesh.vertices, axis=0).max()), 1e-300)  # ties as in cut: the same order on every CPU
+    far = rounded(cKDTree(mesh.vertices[on_cut]).query(P)[0], unit)
+    order = []
+    for _ in range(min(count, len(free))):
+        k = int(np.argmax(far))
+        order.append(int(free[k]))
+        far = np.minimum(far, rounded(np.linalg.norm(P - P[k], axis=1), unit))
+        far[k] = -1.0
+    return [{**CANDIDATE_SETTINGS[0], "through": (v,), "root": root} for v in order]
 
 
 def _swaps(topo: Topology, tried: list[tuple[Disk, dict]]) -> list[dict]:
