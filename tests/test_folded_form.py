@@ -158,7 +158,7 @@ def test_the_two_ends_of_a_short_flat_valley_stay_two_corners():
     mirror image, within MERGE_REL of the sheet): an end of the valley is its own mirror image,
     and is not merged with the other end even where the valley is shorter than that tolerance;
     the two corners that do mirror each other are merged."""
-    from origamifab.origamizer.folded_form import MERGE_REL, flat_classes
+    from origamifab.origamizer.mirror_corners import MERGE_REL, flat_classes
 
     short = 0.3 * MERGE_REL * 20.0  # the sheet is 20 wide
     V = np.array([[0.0, 0.0], [0.0, short], [-10.0, 0.0], [10.0, 0.0], [0.0, 20.0]])
@@ -176,7 +176,7 @@ def test_two_close_corners_of_a_face_are_not_merged_with_each_others_mirror():
     1280-face icosphere) each merge with their own mirror image only: each mirror is within the
     tolerance of both, but the nearer one, and within MIRROR_REL of the faces' shortest side, is
     the mirror."""
-    from origamifab.origamizer.folded_form import MERGE_REL, flat_classes
+    from origamifab.origamizer.mirror_corners import MERGE_REL, flat_classes
 
     close = 0.3 * MERGE_REL * 200.0  # the sheet is 200 wide
     V = np.array([[100.0, 0.0], [100.0, 200.0], [0.0, 100.0 + close], [0.0, 100.0],
@@ -196,7 +196,8 @@ def test_corners_that_are_not_quite_mirror_images_keep_their_own_positions(offse
     faces by more than ISOMETRY_TOL): on the 1280-face icosphere a Voronoi vertex 4e-6 of such a
     side off an edge molecule's axis made two tuck faces that no folded form lays on each other.
     Both offsets here are within MERGE_REL of the sheet."""
-    from origamifab.origamizer.folded_form import ISOMETRY_TOL, MERGE_REL, MIRROR_REL, flat_classes
+    from origamifab.origamizer.folded_form import ISOMETRY_TOL
+    from origamifab.origamizer.mirror_corners import MERGE_REL, MIRROR_REL, flat_classes
 
     side = 0.01  # the faces' shortest sides are about this long; the sheet is 20 wide
     assert MIRROR_REL == ISOMETRY_TOL and offset < MERGE_REL * 20.0
@@ -982,7 +983,7 @@ def test_maekawa_check_refuses_a_flat_vertex_with_four_valleys():
     """check_maekawa: at a vertex whose creases all fold flat, #M - #V must be +-2; four valleys
     (what a fully flat crimp kept from its design) is refused, one of the crimp pair a mountain
     passes, and flat_crimp_signs makes that choice (on the crimp pair, not on the straight valley)."""
-    from origamifab.origamizer.folded_form import flat_crimp_signs
+    from origamifab.origamizer.fold_angles import flat_crimp_signs
     from origamifab.pattern.verify_folded import check_maekawa
 
     four = _crimp_vertex(["V", "V", "V", "V"])
@@ -998,7 +999,7 @@ def test_a_vertex_folded_flat_in_quarters_gets_one_mountain():
     """Four valleys on two lines crossing at right angles, all folded flat (the bunny's three
     Maekawa failures): flat_crimp_signs turns one of them into a mountain and Maekawa holds; on
     two lines crossing at 60 degrees (which cannot fold flat so) it changes nothing."""
-    from origamifab.origamizer.folded_form import flat_crimp_signs
+    from origamifab.origamizer.fold_angles import flat_crimp_signs
     from origamifab.pattern.verify_folded import check_maekawa
 
     for ends, turned in [(((-1.0, 0.0), (0.0, 1.0), (1.0, 0.0), (0.0, -1.0)), 1),
@@ -1013,13 +1014,13 @@ def test_flat_crimp_pairs_of_the_saddle_get_a_mountain(monkeypatch):
     """The saddle's exact fold has vertices where a straight valley and a fully flat crimp pair
     meet, all four valleys as designed (Maekawa fails there: the report counts them); with
     flat_crimp_signs none is left, and the pattern still passes every folded-form check."""
-    from origamifab.origamizer import folded_form
+    from origamifab.origamizer import fold_angles
     from origamifab.origamizer.design import design
 
     mesh = load_mesh(EXAMPLES / "saddle.obj")
     _, report = design(mesh, fold="exact", max_trials=1)
     assert report["folded_form"]["maekawa"]["violations"] == 0
-    monkeypatch.setattr(folded_form, "flat_crimp_signs", lambda cp, assignment, flat: list(assignment))
+    monkeypatch.setattr(fold_angles, "flat_crimp_signs", lambda cp, assignment, flat: list(assignment))
     cp, kept = design(mesh, fold="exact", max_trials=1)
     assert kept["folded_form"]["maekawa"]["violations"] >= 1
     assert verify_folded(cp, mesh).ok  # the verdict does not include Maekawa (reported only)
@@ -1299,13 +1300,13 @@ def test_the_preview_of_a_closed_exact_fold_draws_only_the_surface_facing_the_vi
 def test_a_failure_on_a_diagonal_molecule_names_it_so():
     """An edge molecule on the diagonal of a mesh face split into triangles (a non-planar quad of
     the saddle) has no mesh edge (element -1): a failure there says so, not "mesh edge -1"."""
-    from origamifab.origamizer.folded_form import _molecule
+    from origamifab.pattern.crease_pattern import molecule_name
     from origamifab.pattern.verify_folded import _where_face
 
     V = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
     cp = CreasePattern(vertices=V, edges=np.array([[0, 1], [1, 2], [2, 0], [1, 3], [3, 2]]),
                        assignment=["B"] * 5, fold_angle=[0.0] * 5, faces=[[0, 1, 2], [1, 3, 2]],
                        face_kind=["edge-tuck", "edge-tuck"], face_element=[-1, 7], creator="test")
-    assert _molecule(cp, 0) == "edge molecule of a diagonal of a split mesh face"
+    assert molecule_name(cp, 0) == "edge molecule of a diagonal of a split mesh face"
     assert _where_face(cp, 0) == "face 0 (edge-tuck, a diagonal of a split mesh face)"
-    assert _molecule(cp, 1) == "edge molecule of mesh edge 7" and _where_face(cp, 1) == "face 1 (edge-tuck, mesh edge 7)"
+    assert molecule_name(cp, 1) == "edge molecule of mesh edge 7" and _where_face(cp, 1) == "face 1 (edge-tuck, mesh edge 7)"

@@ -177,7 +177,7 @@ def add_crimps(cp: CreasePattern, fractions: tuple[float, ...] = FRACTIONS) -> C
     The points on a valley are shared with the mirror face across it."""
     from ..pattern.verify_folded import surface_corners
     from .crimp_kernel import crimp_faces  # (numba: imported where crimps are made, not with design)
-    from .folded_form import flat_classes
+    from .mirror_corners import flat_classes
 
     if cp.face_kind is None:
         return cp

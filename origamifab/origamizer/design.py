@@ -178,7 +178,8 @@ def _crimped_and_folded(cp, mesh: PolyMesh, fractions: tuple[float, ...]):
     """(the pattern with crimps at `fractions`, its exact folded form and sink folds, the sinks'
     report), its tucks hidden; DesignError where it does not fold so."""
     from .crimp import add_crimps
-    from .folded_form import check_hidden, fold_exact
+    from .fold_angles import check_hidden
+    from .folded_form import fold_exact
     from .sink import sink_folds
 
     out, sink = sink_folds(fold_exact(add_crimps(cp, fractions), mesh, hidden=False), mesh)

@@ -10,11 +10,8 @@ Method, from the crease pattern and the mesh only:
   nearest scaled mesh vertex; a corner that is on no mesh vertex keeps crease's exact position).
 - Flat valleys: a valley at +180 (ETM axes, Voronoi edges) folds flat, so the two faces beside it
   are mirror images and each corner coincides with its mirror corner. Those corners are merged
-  into one unknown (union-find over the reflections). Solving with them apart is singular at the
-  solution (a flat fold is a bifurcation point of the distance equations: Gauss-Newton crawls).
-  Only true mirrors merge: a corner's reflection within MIRROR_REL of the faces' shortest side
-  (a nearly cocircular vertex molecule can leave faces beside a valley that are mirror images
-  only to 4e-6 of that side; merged, they would stay stretched by as much).
+  into one unknown (mirror_corners.flat_classes: solving with them apart is singular at the
+  solution).
 - Equations: for every face every pair of corners (sides and diagonals) keeps its length on the
   sheet: r = (|X_a - X_b| - d_ab) / d_ab, a sparse system in the free points' coordinates.
 - Tucks behind the surface: every point of an edge tuck stays behind the planes of the faces on
@@ -74,17 +71,15 @@ Method, from the crease pattern and the mesh only:
   the solver). Then they are set apart and the groups holding them solved again (_set_apart).
 - Then every group is polished to POLISH_TOL (at most POLISH_ITER steps, lengths alone: the sinks'
   cuts make thin faces whose diagonals magnify length errors 100-fold).
-- Then every edge's fold angle is the signed dihedral angle of the folded faces (FOLD's sign), its
-  assignment follows the sign (the crimp creases, "U" until now, get theirs here; a Voronoi
-  "mountain" the folded form bends the other way becomes a valley), and the result is checked
-  (pattern.verify_folded): isometry within 1e-6, surface on the mesh, tucks inside and no tuck
-  face crossing a surface face (check_hidden; with hidden=False left to the caller: design runs
-  them after the sink folds), each assignment agreeing with its angle (flat_crimp_signs first
-  gives one of each fully flat crimp pair its mountain, for Maekawa's theorem).
+- Then the result is checked for isometry within 1e-6 (pattern.verify_folded), and
+  fold_angles.with_fold_angles gives every edge the signed dihedral angle of the folded faces and
+  the assignment that follows it, and runs the other checks (surface on the mesh, angles and
+  assignments agreeing, tucks hidden: with hidden=False left to the caller, as design runs them
+  after the sink folds).
 
-The parts: lm_solver (the solvers), tuck_bounds (the half-spaces behind the surface), fins (the
-fins' middles); this module decomposes the pattern, runs the attempts and fallbacks per group,
-and checks the result.
+The parts: mirror_corners (the classes), lm_solver (the solvers), tuck_bounds (the half-spaces
+behind the surface), fins (the fins' middles), fold_angles (angles, assignments, checks); this
+module decomposes the pattern, runs the attempts and fallbacks per group, and checks the result.
 
 What works and what does not (measured, tests/bench/bench_folded.py): every example folds
 exactly with its tucks hidden: the cube, octahedron, saddle, bump (0.1-0.4 s), torus (~0.5 s: its
@@ -105,9 +100,7 @@ condition (10) fails (solve's split_11 and split_10, Section 7): where (10) fail
 rarely fold, and an edge tuck wider than (11) allows reaches out of the proxy (the bunny's
 vertex 115). The half-spaces hold tuck points behind planes, not tuck
 faces behind the surface; where the surface is not convex the crossing rounds add the planes a
-face crosses. A flat crease (+-180) keeps its designed sign, except in a fully flat crimp pair,
-where one becomes a mountain (Maekawa); the layer order that decides which one is not computed,
-and Maekawa is reported (check_maekawa), not enforced.
+face crosses.
 """
 
 from __future__ import annotations
@@ -121,16 +114,15 @@ from itertools import combinations, islice, product
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numba import njit
 
 from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
-from ..pattern.crease_pattern import CreasePattern, FaceCorners, SideFaces, element_name, face_corners
-from ..pattern.verify_folded import (KnownWindings, check_angles, check_crossing, check_inside, check_isometry,
-                                     check_surface, extent, face_pairs, fully_flat_vertices, is_closed,
-                                     signed_fold_angles, surface_corners)
+from ..pattern.crease_pattern import CreasePattern, FaceCorners, face_corners, molecule_name
+from ..pattern.verify_folded import REL_TOL, KnownWindings, check_isometry, face_pairs, is_closed, surface_corners
 from .fins import Fins
+from .fold_angles import with_fold_angles
 from .lm_solver import MAX_ITER, TOL, HalfSpaces, dogleg_lengths, levenberg_marquardt
+from .mirror_corners import flat_classes
 from .solve import mesh_tuck_proxy
 from .tuck_bounds import (MARGIN_REL, ScaledSurface, TuckTriangles, distinct_pairs, outside_half_spaces,
                           sector_half_spaces, tuck_half_spaces)
@@ -141,7 +133,7 @@ if TYPE_CHECKING:
 
 POLISH_TOL, POLISH_ITER = 1e-10, 100  # then every group is polished to this, in at most so many steps
 START_TOL = 1e-2  # the first solve (lengths alone) only needs to get this close
-ISOMETRY_TOL = 1e-6  # largest relative length error accepted (issue 4: every side and diagonal within 1e-6)
+ISOMETRY_TOL = REL_TOL  # largest relative length error accepted (issue 4: every side and diagonal within 1e-6)
 RESTARTS = 8  # random starts tried for a group that fails from its own (a test height field needs 1 to 7)
 RESTART_MAX_POINTS = 30  # larger groups are not restarted (a start costs seconds there; none helped the bunny)
 SECTOR_ROUNDS = 4  # re-choices of the faces over the tuck points at saddle vertices
@@ -149,11 +141,6 @@ OUTSIDE_ROUNDS = 6  # rounds of holding points that reach through a closed solid
 CROSSING_ROUNDS = 4  # rounds of holding the points of tuck faces that cross a face near them behind it
 SMALL_MARGINS = (3e-4, 1e-4, 3e-5, 1e-5, 3e-6)  # tried for a tuck that fails with MARGIN_REL (it lies closer to the surface)
 NEAR_REL = 1e-6  # sides shorter than this times the pattern size are closed at first (_short_sides_closed)
-MERGE_REL = 1e-7  # mirror corners closer than this times the pattern size are the same corner
-# ... and than this times the shortest side of their faces: merging corners further apart would
-# stretch those faces by more than ISOMETRY_TOL (the 1280-face icosphere's nearly cocircular
-# vertex molecule puts a Voronoi vertex 4e-6 of such a side off an edge molecule's axis)
-MIRROR_REL = ISOMETRY_TOL
 SHARP_DEFECT = 2.0  # radians of angle defect (115 degrees): a boundary tuck failing there is sharp (_sharp_angle_sum)
 BOUNDARY_TURNS = (0.5, -0.5, 1.0, -1.0)  # radians: turns tried for the fins on the disk's boundary
 FIN_TURNS = (0.45, -0.45, 0.9, -0.9)  # radians: turns tried for one or two fins next to a failed tuck
@@ -169,82 +156,6 @@ LOOKAHEAD = 8  # groups started ahead of the one fold_exact is at, per thread (t
 # while fold_exact runs a group's fallbacks: the bunny's waits for results 4.8 -> 3.4 s, none made again)
 
 
-@njit(cache=True, nogil=True)
-def _find(parent: np.ndarray, a: int) -> int:
-    while parent[a] != a:
-        parent[a] = parent[parent[a]]
-        a = parent[a]
-    return a
-
-
-@njit(cache=True, nogil=True)
-def _merge(parent: np.ndarray, fixed: np.ndarray, a_corner: np.ndarray, b_corner: np.ndarray) -> None:
-    """Union-find: each a_corner[k] joins b_corner[k]'s class, a fixed vertex staying the root.
-    (Compiled: the bunny's 73k merges took 0.2 s in Python.)"""
-    for k in range(len(a_corner)):
-        a, b = _find(parent, a_corner[k]), _find(parent, b_corner[k])
-        if a != b:
-            if fixed[b]:
-                a, b = b, a
-            parent[b] = a
-
-
-def flat_classes(cp: CreasePattern, fixed: np.ndarray, corners: FaceCorners | None = None) -> np.ndarray:
-    """Class of every vertex: vertices that a flat valley makes coincide share a class; the root
-    of a class holding a fixed vertex is a fixed vertex. corners: face_corners(cp.faces), where
-    the caller has them."""
-    V, n = cp.vertices, len(cp.vertices)
-    size = float(np.ptp(V, axis=0).max())
-    tol = MERGE_REL * size
-    parent = np.arange(n)
-    fc = face_corners(cp.faces) if corners is None else corners
-    here, there, face_of = fc.vertex, fc.following, fc.face
-    left_of = SideFaces.of(fc, n).left_of
-
-    angle = np.asarray(cp.fold_angle, dtype=np.float64)
-    flat = np.flatnonzero((np.array(cp.assignment, dtype=object) == "V") & (np.abs(angle - 180.0) < 1e-9))
-    u, v = (np.asarray(cp.edges, dtype=np.int64)[flat].T if len(flat) else (np.zeros(0, np.int64),) * 2)
-    f1, f2 = left_of(u, v), left_of(v, u)  # the faces left of u -> v and of v -> u
-    both = (f1 >= 0) & (f2 >= 0)
-    f1, f2, u, v = f1[both], f2[both], u[both], v[both]
-    if not len(f1):
-        return parent
-    corners = np.full((len(cp.faces), int(fc.size.max())), -1, dtype=np.int64)  # each face's corners, padded with -1
-    corners[face_of, fc.position] = here
-    A, B = corners[f1], corners[f2]  # (valleys, width)
-    p = V[u]
-    t = (V[v] - p) / np.linalg.norm(V[v] - p, axis=1)[:, None]
-    off = V[A] - p[:, None]
-    mirrored = p[:, None] + 2 * np.einsum("ekj,ej->ek", off, t)[..., None] * t[:, None] - off  # A's corners reflected
-    # the distance from each reflected corner to the nearest corner of the other face, and which
-    # that is: the valleys whose faces have at most w corners at once (most are triangles)
-    width = np.maximum(fc.size[f1], fc.size[f2])
-    nearest, gap = np.zeros(A.shape, dtype=np.int64), np.full(A.shape, np.inf)
-    for w in np.unique(width).tolist():
-        g = np.flatnonzero(width == w)
-        dist = np.linalg.norm(mirrored[g, :w, None] - V[B[g, :w]][:, None], axis=3)
-        dist[~np.broadcast_to((B[g, :w] >= 0)[:, None], dist.shape)] = np.inf
-        nearest[g, :w] = np.argmin(dist, axis=2)
-        gap[g, :w] = np.take_along_axis(dist, nearest[g, :w, None], axis=2)[..., 0]
-    # each corner's mirror corner is the nearest, and near by the faces' sides too: a crimp can
-    # put corners of one face closer than tol (the 1280-face icosphere's, 6e-6 mm apart, were all
-    # merged into one; those lie within 1 of the shortest side), and a corner whose mirror image
-    # is further than MIRROR_REL of it from the corner keeps its own position (its faces are not
-    # quite mirror images, so no folded form lays one exactly on the other)
-    shortest = np.full(len(cp.faces), np.inf)
-    has = fc.size > 0
-    shortest[has] = np.minimum.reduceat(np.linalg.norm(V[here] - V[there], axis=1), fc.first[has])
-    near = np.minimum(tol, MIRROR_REL * np.minimum(shortest[f1], shortest[f2]))
-    e, i = np.nonzero((gap < near[:, None]) & (A >= 0))
-    a_corner, b_corner = A[e, i], B[e, nearest[e, i]]
-    # an end of the valley is its own mirror image (a short valley's two ends are not one)
-    keep = ~(((a_corner == u[e]) | (a_corner == v[e])) & (a_corner != b_corner))
-    _merge(parent, np.asarray(fixed, dtype=np.bool_), a_corner[keep], b_corner[keep])
-    while (parent[parent] != parent).any():  # every vertex to its root
-        parent = parent[parent]
-    return parent
-
-
 def _snap_surface(cp: CreasePattern, mesh: PolyMesh, X: np.ndarray, fixed: np.ndarray) -> None:
     """Put every surface corner exactly on s * its (nearest) mesh vertex."""
     from scipy.spatial import cKDTree
@@ -255,28 +166,6 @@ def _snap_surface(cp: CreasePattern, mesh: PolyMesh, X: np.ndarray, fixed: np.nd
     near = dist <= 1e-6 * size
     rows = np.flatnonzero(fixed)[near]
     X[rows] = target[idx[near]]
-
-
-def _molecule(cp: CreasePattern, f: int) -> str:
-    kind, el = cp.face_kind[f], cp.face_element[f]
-    what = {"surface": "surface face ({})", "edge-tuck": "edge molecule of {}", "vertex-tuck": "vertex molecule of {}"}
-    return what[kind].format(element_name(kind, el)) if kind in what else f"face {f}"
-
-
-FLAT_DEG = 1e-4  # a fold within this of +-180 degrees is flat; within this of 0, unfolded
-
-
-def assignments_from_angles(designed: list[str] | np.ndarray, angles: np.ndarray) -> np.ndarray:
-    """Each crease's assignment (an array of strings) from its folded dihedral angle (FOLD's
-    sign): M below 0, V above, F where it stays unfolded; B stays B. A flat fold (+-180: the two
-    faces coincide, and their order, which the positions cannot tell, decides the sign) keeps
-    its designed assignment unless that was F or U, which become V."""
-    a = np.asarray(designed)
-    size = np.abs(np.asarray(angles, dtype=np.float64))
-    flat_keeps = (a == "M") | (a == "V")
-    out = np.where(size < FLAT_DEG, "F",
-                   np.where(180.0 - size < FLAT_DEG, np.where(flat_keeps, a, "V"), np.where(angles > 0, "V", "M")))
-    return np.where(a == "B", "B", out)
 
 
 def _tuck_face(cp: CreasePattern, cls: np.ndarray, part: np.ndarray) -> int:
@@ -744,7 +633,7 @@ def _set_apart(Y: np.ndarray, coarse: np.ndarray, fine: np.ndarray, fixed_cls: n
         Y2, worst, front = _solve_part(Y, part, eqs, behind, saddle, surface, tol, max_iter, margin)
         if not _folds(worst, front, margin):
             f = _tuck_face(cp, fine, part)
-            raise DesignError(f"no exact folded form: the {_molecule(cp, f)} does not fold with its Voronoi "
+            raise DesignError(f"no exact folded form: the {molecule_name(cp, f)} does not fold with its Voronoi "
                               f"vertices that nearly coincide set apart (largest relative length error {worst:.2g}); "
                               "try another cut or root face")
         Y = Y2
@@ -810,92 +699,190 @@ def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: in
         return _fold_exact(cp, mesh, tol, max_iter, hold_fins, keep_going, hidden)
 
 
-def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, hold_fins: bool,
-                keep_going: bool, hidden: bool) -> CreasePattern:
-    if cp.folded is None or cp.mesh_scale is None or cp.face_kind is None:
-        raise DesignError("the crease pattern has no approximate folded form to start from; run crease first")
-    fixed = surface_corners(cp)
-    X = np.array(cp.folded, dtype=np.float64)
-    _snap_surface(cp, mesh, X, fixed)
-    fc = face_corners(cp.faces)  # for each of the steps below
-    fine = flat_classes(cp, fixed, fc)
-    pairs, owner = face_pairs(cp.faces, fc)
-    if (fine[pairs[:, 0]] == fine[pairs[:, 1]]).any():
-        f = int(owner[np.flatnonzero(fine[pairs[:, 0]] == fine[pairs[:, 1]])[0]])
-        raise DesignError(f"two corners of one face must coincide when the valleys fold flat, in the "
-                          f"{_molecule(cp, f)}; the molecule is degenerate")
-    d = np.linalg.norm(cp.vertices[pairs[:, 0]] - cp.vertices[pairs[:, 1]], axis=1)
-    on_mesh = np.zeros(len(X), dtype=bool)  # classes on a mesh vertex: never move
-    on_mesh[fine[fixed]] = True
-    cls, closed = _short_sides_closed(cp, fine, on_mesh, pairs, d)  # solved first, then set apart
-    # start: each class at the mean of its members' approximate positions (fixed: the fixed one)
-    sums = np.zeros_like(X)
-    np.add.at(sums, cls, X)
-    counts = np.bincount(cls, minlength=len(X)).astype(float)
-    Xc = np.where(counts[:, None] > 0, sums / np.maximum(counts, 1)[:, None], X)
-    fixed_cls = on_mesh.copy()
-    Xc[cls[fixed]] = X[fixed]
-    scale = float(cp.mesh_scale)
-    fin_surface = ScaledSurface.of(mesh, scale, mean_edge_length(mesh) * scale, mesh_tuck_proxy(mesh).axis)
-    fins = Fins(cp, mesh, cls, on_mesh, Xc, fin_surface, fc)
-    fin_key = fins.edge_of if hold_fins else {}  # class of a fin -> its key
-    if hold_fins:
-        for c, pos in fins.positions().items():
-            if not fixed_cls[c]:
-                Xc[c] = pos
-                fixed_cls[c] = True
-    boundary_fin = {c: key for c, key in fin_key.items() if key in fins.boundary}
+@dataclass(frozen=True)
+class _Failure:
+    """A group that no attempt folds: its largest relative length error and how far its point
+    nearest the surface is in front of its plane (in the attempt with the fins around it free to
+    turn), and whether it is on the disk's boundary."""
 
-    eqs = _equations(cls, on_mesh, pairs, closed)
-    free = np.flatnonzero((counts > 0) & ~fixed_cls)
-    behind, saddle, cone, ends = tuck_half_spaces(cp, mesh, cls, held=fixed_cls, start=Xc, surface=fin_surface,
-                                                 corners=fc)
-    in_cone, in_ends = np.zeros(len(Xc), dtype=bool), np.zeros(len(Xc), dtype=bool)
-    in_cone[cone.point] = True
-    in_ends[ends.point] = True
-    surface = replace(fin_surface, edge=behind.scale)  # the half-spaces' mean edge
-    parts = _components(free, eqs.pairs, fixed_cls)
-    umbrellas = _Umbrella.of(cp, cls, on_mesh, mesh, surface.axis, fc)
-    Y = Xc.copy()
-    failures: list[str] = []
-    failed_at: list[str] = []  # the mesh vertex of each failed tuck
-    hint = "try another cut or root face, or --fold approximate"
-    sharp = None  # the angle sum at the sharp mesh vertex whose boundary tuck failed first (_sharp_angle_sum)
-    point_margin = np.full(len(Y), MARGIN_REL)  # how far behind the surface each class is held
-    kept = np.zeros(len(Y), dtype=int)  # classes of the groups folded with the ends (2) or the cones (1)
-    levels = _levels(behind, cone, ends)
-    def first_attempts(Y: np.ndarray, part: np.ndarray) -> tuple[_First, _Rescue | None]:
+    part: np.ndarray
+    worst: float
+    front: float
+    on_boundary: bool
+
+
+@dataclass(frozen=True)
+class _Groups:
+    """fold_exact's problem, set up once from the pattern and the mesh (_Groups.of): the classes and
+    their start, the held fins, the distance equations, the half-spaces and the groups of free
+    classes (`parts`, one per vertex tuck), with the attempts and fallbacks that solve one group.
+    `stopped` is set once the fold has stopped: the solves still running stop at their next step."""
+
+    cp: CreasePattern
+    mesh: PolyMesh
+    tol: float
+    max_iter: int
+    corners: FaceCorners
+    fine: np.ndarray  # each vertex's class (mirror_corners.flat_classes)
+    cls: np.ndarray  # ... with the short sides closed (_short_sides_closed), solved first, then set apart
+    on_mesh: np.ndarray  # classes on a mesh vertex: never move
+    fixed_cls: np.ndarray  # ... and those of the held fins
+    pairs: np.ndarray  # every face's pairs of corners (sides and diagonals) ...
+    d: np.ndarray  # ... and their lengths on the sheet
+    start: np.ndarray  # a point per class: crease's form, the held fins in their planes
+    fins: Fins
+    fin_key: dict[int, tuple[int, int]]  # class of a held fin -> its key
+    boundary_fin: dict[int, tuple[int, int]]  # ... of those on the disk's boundary
+    eqs: _Equations
+    behind: HalfSpaces
+    saddle: np.ndarray
+    cone: HalfSpaces  # the saddles' cones
+    ends: HalfSpaces  # the fins' ends behind the faces around their vertices
+    levels: list[HalfSpaces]  # _levels(behind, cone, ends)
+    in_cone: np.ndarray  # classes the cones hold
+    in_ends: np.ndarray  # classes the fins' ends' half-spaces hold
+    surface: ScaledSurface
+    parts: list[np.ndarray]
+    umbrellas: _Umbrella
+    stopped: np.ndarray
+
+    @staticmethod
+    def of(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, hold_fins: bool) -> "_Groups":
+        """Set up from crease's approximate folded form (a DesignError where there is none, or where
+        a flat fold makes two corners of one face one point)."""
+        if cp.folded is None or cp.mesh_scale is None or cp.face_kind is None:
+            raise DesignError("the crease pattern has no approximate folded form to start from; run crease first")
+        fixed = surface_corners(cp)
+        X = np.array(cp.folded, dtype=np.float64)
+        _snap_surface(cp, mesh, X, fixed)
+        fc = face_corners(cp.faces)  # for each of the steps below
+        fine = flat_classes(cp, fixed, fc)
+        pairs, owner = face_pairs(cp.faces, fc)
+        if (fine[pairs[:, 0]] == fine[pairs[:, 1]]).any():
+            f = int(owner[np.flatnonzero(fine[pairs[:, 0]] == fine[pairs[:, 1]])[0]])
+            raise DesignError(f"two corners of one face must coincide when the valleys fold flat, in the "
+                              f"{molecule_name(cp, f)}; the molecule is degenerate")
+        d = np.linalg.norm(cp.vertices[pairs[:, 0]] - cp.vertices[pairs[:, 1]], axis=1)
+        on_mesh = np.zeros(len(X), dtype=bool)
+        on_mesh[fine[fixed]] = True
+        cls, closed = _short_sides_closed(cp, fine, on_mesh, pairs, d)
+        # start: each class at the mean of its members' approximate positions (fixed: the fixed one)
+        sums = np.zeros_like(X)
+        np.add.at(sums, cls, X)
+        counts = np.bincount(cls, minlength=len(X)).astype(float)
+        Xc = np.where(counts[:, None] > 0, sums / np.maximum(counts, 1)[:, None], X)
+        fixed_cls = on_mesh.copy()
+        Xc[cls[fixed]] = X[fixed]
+        scale = float(cp.mesh_scale)
+        fin_surface = ScaledSurface.of(mesh, scale, mean_edge_length(mesh) * scale, mesh_tuck_proxy(mesh).axis)
+        fins = Fins(cp, mesh, cls, on_mesh, Xc, fin_surface, fc)
+        fin_key = fins.edge_of if hold_fins else {}
+        if hold_fins:
+            for c, pos in fins.positions().items():
+                if not fixed_cls[c]:
+                    Xc[c] = pos
+                    fixed_cls[c] = True
+        boundary_fin = {c: key for c, key in fin_key.items() if key in fins.boundary}
+
+        eqs = _equations(cls, on_mesh, pairs, closed)
+        free = np.flatnonzero((counts > 0) & ~fixed_cls)
+        behind, saddle, cone, ends = tuck_half_spaces(cp, mesh, cls, held=fixed_cls, start=Xc, surface=fin_surface,
+                                                     corners=fc)
+        in_cone, in_ends = np.zeros(len(Xc), dtype=bool), np.zeros(len(Xc), dtype=bool)
+        in_cone[cone.point] = True
+        in_ends[ends.point] = True
+        surface = replace(fin_surface, edge=behind.scale)  # the half-spaces' mean edge
+        return _Groups(cp, mesh, tol, max_iter, fc, fine, cls, on_mesh, fixed_cls, pairs, d, Xc, fins, fin_key,
+                       boundary_fin, eqs, behind, saddle, cone, ends, _levels(behind, cone, ends), in_cone, in_ends,
+                       surface, _components(free, eqs.pairs, fixed_cls),
+                       _Umbrella.of(cp, cls, on_mesh, mesh, surface.axis, fc), np.zeros(1, dtype=np.bool_))
+
+    def first_attempts(self, Y: np.ndarray, part: np.ndarray) -> tuple[_First, _Rescue | None]:
+        """A group's first attempts, and where they fail, own_fallbacks (None where they fold)."""
         # first with the fins' ends behind the faces around their vertices, and a saddle's tuck
         # within its cone, behind every face around it (else it can cross a face of its own fan
         # between two points each behind the face over it); then with the cone alone
-        extra = [(2, levels[2])] if in_ends[part].any() else []
-        extra += [(1, levels[1])] if in_cone[part].any() else []
-        first = _first_attempts(Y, part, eqs, extra + [(0, behind)], saddle, surface, tol, max_iter, stopped)
-        return first, None if _folds(first.worst, first.front) else own_fallbacks(Y, part, first)
+        extra = [(2, self.levels[2])] if self.in_ends[part].any() else []
+        extra += [(1, self.levels[1])] if self.in_cone[part].any() else []
+        first = _first_attempts(Y, part, self.eqs, extra + [(0, self.behind)], self.saddle, self.surface, self.tol,
+                                self.max_iter, self.stopped)
+        return first, None if _folds(first.worst, first.front) else self.own_fallbacks(Y, part, first)
 
-    def own_fallbacks(Y: np.ndarray, part: np.ndarray, first: _First) -> _Rescue:
-        # the fallbacks that read the group's own inputs only, in order (given up once the fold
-        # has stopped: a refusal does not wait for the groups ahead of the one that failed)
+    def solve(self, Y: np.ndarray, part: np.ndarray, margin: float = MARGIN_REL,
+              cancel: np.ndarray | None = None) -> tuple[np.ndarray, float, float]:
+        """_solve_part with this fold's equations, half-spaces and settings."""
+        return _solve_part(Y, part, self.eqs, self.behind, self.saddle, self.surface, self.tol, self.max_iter, margin,
+                           cancel)
+
+    def own_fallbacks(self, Y: np.ndarray, part: np.ndarray, first: _First) -> _Rescue:
+        """The fallbacks that read the group's own inputs only, in order (given up once the fold
+        has stopped: a refusal does not wait for the groups ahead of the one that failed)."""
         Y = Y.copy()
         Y[part] = first.positions
         # start again from an umbrella around the joint axis
-        Y2, worst, front = _solve_part(umbrellas.start(Y, part), part, eqs, behind, saddle, surface, tol, max_iter,
-                                       cancel=stopped)
+        Y2, worst, front = self.solve(self.umbrellas.start(Y, part), part, cancel=self.stopped)
         if _folds(worst, front):
             return _Rescue(Y2[part], MARGIN_REL)
         if not first.stalled:
             # a tuck that must lie closer to the surface than the margin: smaller margins
             for margin in SMALL_MARGINS:
-                if stopped[0]:
+                if self.stopped[0]:
                     return _Rescue(None, MARGIN_REL)
-                Y2, worst2, front2 = _solve_part(Y, part, eqs, behind, saddle, surface, tol, max_iter, margin,
-                                                 stopped)
+                Y2, worst2, front2 = self.solve(Y, part, margin, self.stopped)
                 if _folds(worst2, front2, margin):
                     return _Rescue(Y2[part], margin)
         return _Rescue(None, MARGIN_REL)
 
-    stopped = np.zeros(1, dtype=np.bool_)  # set once the fold has stopped: the solves of its pool stop too
+    def later_fallbacks(self, Y: np.ndarray, part: np.ndarray, first: _First) -> tuple[np.ndarray, int | None] | _Failure:
+        """The fallbacks of a group whose first attempts and own fallbacks fail, in order: random
+        restarts, the boundary fins turned, the fins around it free, one or two fins next to it
+        turned. (positions, the level it folds at where that changed) from the first that folds,
+        or the _Failure."""
+        eqs, behind, saddle, surface = self.eqs, self.behind, self.saddle, self.surface
+        tol, max_iter = self.tol, self.max_iter
+        # start again from random perturbations (the failure is often a flat-folded trap)
+        Y2 = _restarted(Y, part, eqs, behind, saddle, surface, tol, max_iter, seed=int(part[0]))
+        if Y2 is not None:
+            return Y2, None
+        # the fin turns start the tuck from its failed form (only the turned fins' neighbours
+        # move much: the bunny's fold 51k -> 46k steps, hull20's refusal 198k -> 122k), or
+        # where its lengths alone stalled, from crease's form again (from a stalled form
+        # they stall again, and for longer)
+        turn_from = self.start if first.stalled else Y
+        edges = _fins_of(part, eqs, self.boundary_fin)
+        if edges:
+            # on the disk's boundary: turn the fins on the boundary edges and cut edges around it
+            Y2 = _turned_fins(Y, part, self.parts, eqs, behind, saddle, surface, tol, max_iter, self.umbrellas,
+                              turn_from, self.fins, [dict.fromkeys(edges, turn) for turn in BOUNDARY_TURNS])
+            if Y2 is not None:
+                return Y2, None
+        # let the fins around this vertex tuck turn about their edges too, with the vertex tucks
+        # at their other ends
+        wider = _with_neighbours(part, self.parts, eqs, self.fixed_cls & ~self.on_mesh)
+        Y2, worst, front = self.solve(Y, wider)
+        if _folds(worst, front):
+            return Y2, None
+        # turn one or two of the fins next to it (held in its edge's bisecting plane, a fin can
+        # hold a point of the tuck in front of a face: the bunny's vertex 29), first with the
+        # ends and cones held as in the first attempt
+        for level, held in [(2, self.levels[2]), (0, behind)]:
+            Y2 = _turned_fins(Y, part, self.parts, eqs, held, saddle, surface, tol, max_iter, self.umbrellas,
+                              turn_from, self.fins, _fin_choices(_fins_of(part, eqs, self.fin_key), len(part)))
+            if Y2 is not None:
+                return Y2, level
+        return _Failure(part, worst, front, bool(edges))
 
+
+def _fold_groups(groups: _Groups, keep_going: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every group solved in turn, its first attempts WORKERS at a time a few groups ahead
+    (LOOKAHEAD), its fallbacks where they fail. Returns (positions, each class's level, each
+    class's margin), or raises the refusal (_refusal) at the first group that fails (keep_going:
+    after trying them all)."""
+    parts = groups.parts
+    Y = groups.start.copy()
+    point_margin = np.full(len(Y), MARGIN_REL)  # how far behind the surface each class is held
+    kept = np.zeros(len(Y), dtype=int)  # classes of the groups folded with the ends (2) or the cones (1)
+    failures: list[_Failure] = []
     pool = ThreadPoolExecutor(WORKERS)  # the groups are independent: their first attempts run side by side
     try:
         # group -> (the positions it started from, its attempts); Y is never written in place (a
@@ -904,11 +891,11 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
         for k, part in enumerate(parts):
             for j in range(k, min(k + LOOKAHEAD * WORKERS, len(parts))):
                 if j not in ahead:
-                    ahead[j] = Y, pool.submit(first_attempts, Y, parts[j])
+                    ahead[j] = Y, pool.submit(groups.first_attempts, Y, parts[j])
             started, future = ahead.pop(k)
             first, rescue = future.result()
             if not np.array_equal(Y[first.inputs], started[first.inputs]):
-                first, rescue = first_attempts(Y, part)  # an earlier group's fallbacks moved its inputs
+                first, rescue = groups.first_attempts(Y, part)  # an earlier group's fallbacks moved its inputs
             Y = Y.copy()
             Y[part] = first.positions
             if rescue is None:  # it folds
@@ -917,73 +904,64 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
             if rescue.positions is not None:
                 Y[part], point_margin[part] = rescue.positions, rescue.margin
                 continue
-            # start again from random perturbations (the failure is often a flat-folded trap)
-            Y2 = _restarted(Y, part, eqs, behind, saddle, surface, tol, max_iter, seed=int(part[0]))
-            if Y2 is not None:
-                Y = Y2
-                continue
-            # the fin turns start the tuck from its failed form (only the turned fins' neighbours
-            # move much: the bunny's fold 51k -> 46k steps, hull20's refusal 198k -> 122k), or
-            # where its lengths alone stalled, from crease's form again (from a stalled form
-            # they stall again, and for longer)
-            turn_from = Xc if first.stalled else Y
-            edges = _fins_of(part, eqs, boundary_fin)
-            if edges:
-                # on the disk's boundary: turn the fins on the boundary edges and cut edges around it
-                Y2 = _turned_fins(Y, part, parts, eqs, behind, saddle, surface, tol, max_iter, umbrellas, turn_from,
-                                  fins, [dict.fromkeys(edges, turn) for turn in BOUNDARY_TURNS])
-                if Y2 is not None:
-                    Y = Y2
-                    continue
-            # let the fins around this vertex tuck turn about their edges too, with the vertex tucks
-            # at their other ends
-            wider = _with_neighbours(part, parts, eqs, fixed_cls & ~on_mesh)
-            Y2, worst, front = _solve_part(Y, wider, eqs, behind, saddle, surface, tol, max_iter)
-            if _folds(worst, front):
-                Y = Y2
-                continue
-            # turn one or two of the fins next to it (held in its edge's bisecting plane, a fin can
-            # hold a point of the tuck in front of a face: the bunny's vertex 29), first with the
-            # ends and cones held as in the first attempt
-            for level, held in [(2, levels[2]), (0, behind)]:
-                Y2 = _turned_fins(Y, part, parts, eqs, held, saddle, surface, tol, max_iter, umbrellas,
-                                  turn_from, fins, _fin_choices(_fins_of(part, eqs, fin_key), len(part)))
-                if Y2 is not None:
-                    kept[part] = level
+            found = groups.later_fallbacks(Y, part, first)
+            if isinstance(found, _Failure):
+                failures.append(found)
+                if not keep_going:
                     break
-            if Y2 is not None:
-                Y = Y2
                 continue
-            # fail fast, naming the vertex tuck
-            f = _tuck_face(cp, cls, part)
-            what = (f"stays stretched (largest relative length error {worst:.2g})" if worst > ISOMETRY_TOL
-                    else f"cannot hide behind the surface (a point stays {front:.2g} edge lengths in front of a face plane)")
-            if not failures and edges:
-                what += " on the disk's boundary (the cut or the surface's edge), where a tuck has the least room"
-                sharp = _sharp_angle_sum(mesh, int(cp.face_element[f]) if cp.face_kind[f] == "vertex-tuck" else -1)
-                hint = ("try a cut that avoids that vertex, another root face, or --fold approximate" if sharp is None
-                        else f"mesh vertex {cp.face_element[f]} is sharp (its faces' angles sum to {sharp:.0f} "
-                        "degrees), so the cut runs through it and its tuck must fit the narrow solid behind it, "
-                        "which the exact folded form does not manage at every sharp vertex yet (another cut "
-                        "or root face rarely helps there; its faces split, --subdivide auto tries 2 to 6, sometimes do); "
-                        "--fold approximate designs it with its tucks folded approximately")
-            failures.append(f"the {_molecule(cp, f)} {what}")
-            failed_at.append(str(cp.face_element[f]))
-            if not keep_going:
-                break
+            Y, level = found
+            if level is not None:
+                kept[part] = level
     finally:
-        stopped[0] = True  # after a failure: those started ahead stop at their next step, the others do not start
+        groups.stopped[0] = True  # after a failure: those started ahead stop at their next step, the others do not start
         pool.shutdown(cancel_futures=True)
     if failures:
-        more = (f" (and {len(failures) - 1} other vertex tucks of {len(parts)}, at mesh vertices "
-                f"{', '.join(failed_at[1:])})" if len(failures) > 1 else "")
-        error = DesignError(f"no exact folded form: {failures[0]}{more}; {hint}")
-        error.mesh_vertex = int(failed_at[0])  # design stops trying layouts when this repeats
-        error.sharp = sharp is not None  # design then leaves out the coarse mesh's advice (the hint has its own)
-        raise error
+        raise _refusal(groups, failures)
+    return Y, kept, point_margin
+
+
+def _refusal(groups: _Groups, failures: list[_Failure]) -> DesignError:
+    """The DesignError naming the first vertex tuck that failed (and how many others did): on the
+    disk's boundary, whether its vertex is sharp (_sharp_angle_sum) and what to try then. Its
+    mesh_vertex is that vertex (design stops trying layouts when it repeats), its `sharp` whether
+    the hint is the sharp vertex's own (design then leaves out the coarse mesh's advice)."""
+    cp, cls = groups.cp, groups.cls
+    hint = "try another cut or root face, or --fold approximate"
+    sharp = None  # the angle sum at the sharp mesh vertex whose boundary tuck failed first
+    said, failed_at = [], []
+    for failure in failures:
+        f = _tuck_face(cp, cls, failure.part)
+        what = (f"stays stretched (largest relative length error {failure.worst:.2g})" if failure.worst > ISOMETRY_TOL
+                else f"cannot hide behind the surface (a point stays {failure.front:.2g} edge lengths in front of a face plane)")
+        if not said and failure.on_boundary:
+            what += " on the disk's boundary (the cut or the surface's edge), where a tuck has the least room"
+            sharp = _sharp_angle_sum(groups.mesh, int(cp.face_element[f]) if cp.face_kind[f] == "vertex-tuck" else -1)
+            hint = ("try a cut that avoids that vertex, another root face, or --fold approximate" if sharp is None
+                    else f"mesh vertex {cp.face_element[f]} is sharp (its faces' angles sum to {sharp:.0f} "
+                    "degrees), so the cut runs through it and its tuck must fit the narrow solid behind it, "
+                    "which the exact folded form does not manage at every sharp vertex yet (another cut "
+                    "or root face rarely helps there; its faces split, --subdivide auto tries 2 to 6, sometimes do); "
+                    "--fold approximate designs it with its tucks folded approximately")
+        said.append(f"the {molecule_name(cp, f)} {what}")
+        failed_at.append(str(cp.face_element[f]))
+    more = (f" (and {len(said) - 1} other vertex tucks of {len(groups.parts)}, at mesh vertices "
+            f"{', '.join(failed_at[1:])})" if len(said) > 1 else "")
+    error = DesignError(f"no exact folded form: {said[0]}{more}; {hint}")
+    error.mesh_vertex = int(failed_at[0])
+    error.sharp = sharp is not None
+    return error
+
+
+def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, hold_fins: bool,
+                keep_going: bool, hidden: bool) -> CreasePattern:
+    groups = _Groups.of(cp, mesh, tol, max_iter, hold_fins)
+    Y, kept, point_margin = _fold_groups(groups, keep_going)
+    cls, fixed_cls, surface, parts, eqs = groups.cls, groups.fixed_cls, groups.surface, groups.parts, groups.eqs
+    behind, saddle, cone, ends = groups.behind, groups.saddle, groups.cone, groups.ends
     # tuck points that reach through a closed solid elsewhere, then tuck faces that cross a mesh
     # face near their molecule: held behind that face too, kept where the part still folds
-    crossing = TuckTriangles.of(cp, cls, mesh, surface, fc)
+    crossing = TuckTriangles.of(cp, cls, mesh, surface, groups.corners)
     windings = KnownWindings(surface.vertices[surface.tris])  # a round moves a few groups' points only
     rounds = ([(OUTSIDE_ROUNDS, lambda Y: outside_half_spaces(Y, cls, fixed_cls, surface, windings))]
               if is_closed(mesh) else [])
@@ -991,12 +969,12 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
     for count, more_of in rounds:
         Y, behind = _held_rounds(Y, parts, eqs, behind, cone, ends, kept, point_margin, saddle, surface,
                                  tol, max_iter, more_of, count)
-    if cls is not fine:  # the short sides closed so far: set their ends apart
-        eqs = _equations(fine, on_mesh, pairs, d)
+    if cls is not groups.fine:  # the short sides closed so far: set their ends apart
+        eqs = _equations(groups.fine, groups.on_mesh, groups.pairs, groups.d)
         Y, parts, behind, saddle, point_margin = _set_apart(
-            Y, cls, fine, fixed_cls, eqs, behind, saddle, point_margin, surface,
+            Y, cls, groups.fine, fixed_cls, eqs, behind, saddle, point_margin, surface,
             tol, max_iter, cp)
-        cls = fine
+        cls = groups.fine
     start = Y
 
     def polished(part: np.ndarray) -> np.ndarray:  # the sinks' cuts make thin faces, whose diagonals magnify errors
@@ -1015,121 +993,13 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
         if over[k] > 0:
             f = next(f for f, face in enumerate(cp.faces) if any(cls[v] == behind.point[k] for v in face)
                      and cp.face_kind[f] != "surface")
-            raise DesignError(f"no exact folded form hides every tuck: the {_molecule(cp, f)} stays in front of "
+            raise DesignError(f"no exact folded form hides every tuck: the {molecule_name(cp, f)} stays in front of "
                               f"the surface, or on it (by {over[k] - 0.5 * point_margin[behind.point[k]]:.2g} edge lengths); try another cut or root face")
 
     check = check_isometry(cp, out, rel_tol=ISOMETRY_TOL)
     if not check.ok:
         f = check.face if check.face is not None else 0
         raise DesignError(f"no exact folded form: faces stay stretched (largest relative length error "
-                          f"{check.worst:.2g}, {check.violations} faces) around the {_molecule(cp, f)}; "
+                          f"{check.worst:.2g}, {check.violations} faces) around the {molecule_name(cp, f)}; "
                           "try another cut or root face")
-    return with_fold_angles(cp, out, mesh, hidden, fc)
-
-
-def flat_crimp_signs(cp: CreasePattern, assignment: list[str] | np.ndarray,
-                     flat: np.ndarray) -> list[str] | np.ndarray:
-    """Assignments that satisfy Maekawa's theorem (|M - V| = 2) at every vertex whose folded
-    creases all fold flat, where a flat crimp had kept its designed sign: at such a vertex of
-    degree 4 with all four valleys, two of them on one straight line (a Voronoi valley or a fin
-    axis) and the other two a crimp crease and its mirror image in the other layer, one of the
-    pair must be a mountain (the two layers face opposite ways). The first of the pair,
-    counter-clockwise after the line, whose other end is not itself a fully flat vertex is made
-    the mountain (where both ends are, nothing is changed: the flip would have to run on along
-    the lines). Likewise at a vertex of degree 4 with all four valleys on two lines crossing at
-    right angles (the sheet folded flat in quarters: the bunny's three and the double torus's
-    two Maekawa failures), the first of the four, counter-clockwise, whose other end is not fully
-    flat. Which layer lies on top is not computed, so this is the local choice, not a checked
-    layer order; check_maekawa counts what is left. The assignments come back as they were given
-    (a list, or a copy of an array)."""
-    marks = np.asarray(assignment)
-    out = marks.copy() if isinstance(assignment, np.ndarray) else list(assignment)
-    V = cp.vertices
-    # flipping V to M keeps every crease folded, so which vertices are fully flat stays the same
-    all_flat = fully_flat_vertices(cp.edges, marks, flat, len(V))
-    ends_of = cp.edges.astype(np.int64)
-
-    def count(at_edge: np.ndarray) -> np.ndarray:
-        return np.bincount(ends_of[at_edge].ravel(), minlength=len(V))
-
-    # the vertices looked at: fully flat, four folded creases, all valleys
-    candidate = all_flat & (count(np.isin(marks, ["M", "V"])) == 4) & (count(marks == "V") == 4)
-    around: dict[int, list[int]] = {}
-    for e in np.flatnonzero(candidate[ends_of].any(axis=1)).tolist():
-        for a in ends_of[e].tolist():
-            if candidate[a]:
-                around.setdefault(a, []).append(e)
-    for v, edges in around.items():
-        folded = [e for e in edges if out[e] in ("M", "V")]
-        if len(folded) != 4 or any(out[e] != "V" for e in folded):
-            continue
-        ends = [int(cp.edges[e][1] if cp.edges[e][0] == v else cp.edges[e][0]) for e in folded]
-        d = V[ends] - V[v]
-        order = np.argsort(np.arctan2(d[:, 1], d[:, 0]), kind="stable")
-        folded, ends = [folded[k] for k in order], [ends[k] for k in order]
-        u = d[order] / np.linalg.norm(d[order], axis=1)[:, None]
-        lines = [k for k in range(2) if u[k] @ u[k + 2] < -1 + 1e-9]  # creases k, k + 2 on one line
-        if len(lines) == 1:
-            choices = [lines[0] + 1, (lines[0] + 3) % 4]  # the crimp pair
-        elif len(lines) == 2 and abs(u[0] @ u[1]) < 1e-9:
-            # two lines crossing at right angles: the sheet folded flat in quarters, where the
-            # second fold turns one half of its line over (any one of the four creases)
-            choices = [0, 1, 2, 3]
-        else:
-            continue  # no straight line through v, or two at another angle: not folded flat so
-        # the first crease whose other end is not itself fully flat (flipping one that is would
-        # break Maekawa, or a straight valley, there)
-        pair = [k for k in choices if not all_flat[ends[k]]]
-        if pair:
-            out[folded[pair[0]]] = "M"
-    return out
-
-
-def with_fold_angles(cp: CreasePattern, X: np.ndarray, mesh: PolyMesh, hidden: bool = True,
-                     corners: FaceCorners | None = None) -> CreasePattern:
-    """The pattern with the exact folded form X (one 3D point per vertex), every edge's fold angle
-    the signed dihedral angle of X and its assignment following the sign (assignments_from_angles),
-    after the independent checks (pattern.verify_folded: surface on the mesh, angles and
-    assignments agreeing and, unless hidden=False, the tucks hidden: check_hidden); a DesignError
-    naming the failed check otherwise. corners: face_corners(cp.faces), where the caller has them."""
-    folded = signed_fold_angles(cp.edges, cp.faces, X, corners)
-    angles = folded.copy()
-    marks = assignments_from_angles(cp.assignment, angles)
-    angles[(marks == "F") | (marks == "B")] = 0.0
-    flat = 180.0 - np.abs(angles) < FLAT_DEG  # a flat fold's sign is its assignment's
-    marks = np.asarray(flat_crimp_signs(cp, marks, flat))
-    angles[flat] = np.where(marks[flat] == "V", 180.0, -180.0)
-    result = replace(cp, folded=X, fold_angle=angles, assignment=marks.tolist())
-    _raise_failed(result, check_surface(result, X, mesh, 1e-9 * extent(X)),
-                  check_angles(result, X, folded=folded, assign=marks))
-    if hidden:
-        check_hidden(result, mesh)
-    return result
-
-
-def check_hidden(cp: CreasePattern, mesh: PolyMesh) -> None:
-    """The DesignError of the first failing check of the folded form's tucks: inside a closed mesh
-    (check_inside), no tuck face crossing a surface face (check_crossing)."""
-    X = np.asarray(cp.folded, dtype=np.float64)
-    tol = 1e-9 * extent(X)
-    _raise_failed(cp, check_inside(cp, X, mesh, tol), check_crossing(cp, X, tol))
-
-
-def _raise_failed(cp: CreasePattern, *checks) -> None:
-    """The DesignError of the first of `checks` (pattern.verify_folded) that fails, naming the
-    molecule where it does (the check names a face, or a vertex: the molecule of a tuck face at
-    it); its `check` is that check's name."""
-    for c in checks:
-        if not c.ok:
-            error = DesignError(f"the exact folded form fails the {c.name} check ({c.violations}x) at "
-                                f"{_in_molecule(cp, c)}; try another cut or root face")
-            error.check = c.name  # design's refusal adds the coarse mesh's advice to an inside check's
-            raise error
-
-
-def _in_molecule(cp: CreasePattern, check) -> str:
-    """A failed check's `where` with the molecule it is in, where it names a face or a vertex."""
-    f, v = check.face, check.vertex
-    if v is not None and cp.face_kind is not None:
-        f = next((f for f, face in enumerate(cp.faces) if v in face and cp.face_kind[f] != "surface"), None)
-    return check.where if f is None or cp.face_kind is None else f"{check.where}, in the {_molecule(cp, f)}"
+    return with_fold_angles(cp, out, mesh, hidden, groups.corners)

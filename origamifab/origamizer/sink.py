@@ -2,7 +2,7 @@
 
 Place in the pipeline: after `folded_form.fold_exact` (run with hidden=False), on its exact folded
 form; `design --fold exact` runs it, reports condition (12), and then checks that every tuck is
-hidden (folded_form.check_hidden): a sink can hide a tuck that reached through the surface.
+hidden (fold_angles.check_hidden): a sink can hide a tuck that reached through the surface.
 
 (12) asks that the depth d_vert(i) of the folded vertex tuck at mesh vertex i (the largest
 distance from the vertex, along its joint axis, of a point of the tuck) be at most the tuck
@@ -39,7 +39,8 @@ from ..mesh.topology import Topology
 from ..pattern.crease_pattern import CreasePattern, FaceCorners, face_corners
 from ..pattern.verify_folded import (crossing_faces, extent, faces_crossing, fan_triangles, is_closed,
                                      isometry_errors, mesh_triangles, outside_points, tuck_vertices)
-from .folded_form import ISOMETRY_TOL, with_fold_angles
+from .fold_angles import with_fold_angles
+from .folded_form import ISOMETRY_TOL
 from .solve import mesh_tuck_proxy
 from .tuck_bounds import MARGIN_REL, face_planes
 from .tuck_proxy import mean_edge_length, slack_entry

@@ -82,6 +82,14 @@ def element_name(kind: str | None, element) -> str:
     return f"{what} {element}"
 
 
+def molecule_name(cp: "CreasePattern", f: int) -> str:
+    """What face f of a pattern is part of, for messages: "vertex molecule of mesh vertex 12",
+    "edge molecule of mesh edge 7", "surface face (mesh face 3)"; "face f" where its kind is unknown."""
+    kind, el = cp.face_kind[f], cp.face_element[f]
+    what = {"surface": "surface face ({})", "edge-tuck": "edge molecule of {}", "vertex-tuck": "vertex molecule of {}"}
+    return what[kind].format(element_name(kind, el)) if kind in what else f"face {f}"
+
+
 @dataclass
 class CreasePattern:
     """A planar crease pattern, optionally with its folded form and origamifab metadata."""

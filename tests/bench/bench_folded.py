@@ -146,7 +146,8 @@ def main(names: list[str], keep_going: bool = False) -> None:
     from origamifab.mesh.load import load_mesh
     from origamifab.origamizer.design import design
     from origamifab.origamizer.crimp import add_crimps
-    from origamifab.origamizer.folded_form import check_hidden, fold_exact
+    from origamifab.origamizer.fold_angles import check_hidden
+    from origamifab.origamizer.folded_form import fold_exact
     from origamifab.origamizer.preview3d import render_preview
     from origamifab.origamizer.sink import sink_folds
     from origamifab.pattern.verify_folded import verify_folded
