@@ -255,9 +255,9 @@ def _one_paths(mesh: PolyMesh, plain: Disk, defect: np.ndarray, root: int | None
     torus's best, 0.109, against its 0.071."""
     from scipy.spatial import cKDTree
 
-    on_cut = sorted({int(plain.vertex_origin[v]) for v in plain.boundary})
-    free = np.array([v for v in range(mesh.n_vertices) if v not in set(on_cut) and np.isfinite(defect[v])],
-                    dtype=np.int64)
+    cut_at = {int(plain.vertex_origin[v]) for v in plain.boundary}
+    on_cut = sorted(cut_at)
+    free = np.array([v for v in range(mesh.n_vertices) if v not in cut_at and np.isfinite(defect[v])], dtype=np.int64)
     if not len(free) or not on_cut:
         return []
     P = mesh.vertices[free]
