@@ -471,7 +471,7 @@ def test_a_boundary_tuck_folds_once_its_fins_turn(monkeypatch):
     from _solver_meshes import height_grid
 
     from origamifab.mesh.cut import cut
-    from origamifab.origamizer import folded_form
+    from origamifab.origamizer import tuck_fallbacks
     from origamifab.origamizer.crease import crease
     from origamifab.origamizer.crimp import add_crimps
     from origamifab.origamizer.solve import solve
@@ -482,8 +482,8 @@ def test_a_boundary_tuck_folds_once_its_fins_turn(monkeypatch):
     out = fold_exact(crimped, mesh)
     result = verify_folded(out, mesh)
     assert result.ok and result.check("isometry").worst <= 1e-6, result.summary()
-    monkeypatch.setattr(folded_form, "BOUNDARY_TURNS", ())
-    monkeypatch.setattr(folded_form, "FIN_TURNS", ())  # (one fin turned, it folds but crosses a face)
+    monkeypatch.setattr(tuck_fallbacks, "BOUNDARY_TURNS", ())
+    monkeypatch.setattr(tuck_fallbacks, "FIN_TURNS", ())  # (one fin turned, it folds but crosses a face)
     with pytest.raises(DesignError, match="vertex 3 .*on the disk's boundary.*avoids that vertex"):
         fold_exact(crimped, mesh)
 
@@ -496,7 +496,7 @@ def test_the_folded_form_is_the_same_on_any_number_of_threads(monkeypatch):
     from _solver_meshes import height_grid
 
     from origamifab.mesh.cut import cut
-    from origamifab.origamizer import folded_form
+    from origamifab.origamizer import folded_form, group_solve, tuck_fallbacks
     from origamifab.origamizer.crease import crease
     from origamifab.origamizer.crimp import add_crimps
     from origamifab.origamizer.solve import solve
@@ -504,9 +504,11 @@ def test_the_folded_form_is_the_same_on_any_number_of_threads(monkeypatch):
     h = [0.512909, 0.561511, -0.582352, 0.436368, 0.577434, 0.548652, -0.421483, 0.567155, 0.467923]
     mesh = height_grid(2, 2, z=lambda x, y: h[int(x) * 3 + int(y)], name="heights")
     crimped = add_crimps(crease(solve(cut(mesh))))
-    monkeypatch.setattr(folded_form, "WORKERS", 1)
+    for module in (folded_form, group_solve, tuck_fallbacks):  # each module's pool
+        monkeypatch.setattr(module, "WORKERS", 1)
     alone = fold_exact(crimped, mesh)
-    monkeypatch.setattr(folded_form, "WORKERS", 3)
+    for module in (folded_form, group_solve, tuck_fallbacks):
+        monkeypatch.setattr(module, "WORKERS", 3)
     monkeypatch.setattr(folded_form, "LOOKAHEAD", 4)
     together = fold_exact(crimped, mesh)
     assert np.array_equal(alone.folded, together.folded) and alone.assignment == together.assignment
@@ -515,13 +517,13 @@ def test_the_folded_form_is_the_same_on_any_number_of_threads(monkeypatch):
 @settings(max_examples=20, deadline=None)
 @given(st.lists(st.booleans(), max_size=9), st.integers(1, 4), st.integers(0, 2**32 - 1))
 def test_the_fin_turns_tried_side_by_side_give_the_first_that_folds(folds, workers, seed):
-    """_first_of (the fin turns of _turned_fins, WORKERS at a time) returns the result of the first
+    """first_of (the fin turns of turned_fins, WORKERS at a time) returns the result of the first
     choice, in order, whose attempt succeeds, however long each attempt takes; the choices after
     it that were started get their cancel flag set (the solver stops those), no other does."""
     import time
     from unittest import mock
 
-    from origamifab.origamizer import folded_form
+    from origamifab.origamizer import tuck_fallbacks
 
     delay = np.random.default_rng(seed).uniform(0, 0.003, len(folds))
     flags = {}
@@ -531,8 +533,8 @@ def test_the_fin_turns_tried_side_by_side_give_the_first_that_folds(folds, worke
         time.sleep(delay[k])  # later choices may finish first
         return np.array([k]) if folds[k] else None
 
-    with mock.patch.object(folded_form, "WORKERS", workers):
-        found = folded_form._first_of(attempt, iter(range(len(folds))))
+    with mock.patch.object(tuck_fallbacks, "WORKERS", workers):
+        found = tuck_fallbacks.first_of(attempt, iter(range(len(folds))))
     expected = next((k for k, ok in enumerate(folds) if ok), None)
     assert (found is None) if expected is None else found.tolist() == [expected]
     time.sleep(0.01)  # (a cancelled attempt may still be starting)
@@ -545,12 +547,12 @@ def test_a_large_tuck_tries_fewer_fin_turns(points, count):
     """Each fin turn solves the whole tuck again: a tuck of many points tries fewer of them
     (FIN_CHOICE_POINTS / points, at least MIN_FIN_CHOICES, at most MAX_FIN_CHOICES), the single
     turns first, in the same order whatever the count."""
-    from origamifab.origamizer.folded_form import FIN_TURNS, MAX_FIN_CHOICES, _fin_choices
+    from origamifab.origamizer.tuck_fallbacks import FIN_TURNS, MAX_FIN_CHOICES, fin_choices
 
     fins = [(0, 1), (1, 2), (2, 3), (3, 4)]
-    every = _fin_choices(fins, 1)
+    every = fin_choices(fins, 1)
     assert len(every) == MAX_FIN_CHOICES and every[:len(FIN_TURNS)] == [{fins[0]: t} for t in FIN_TURNS]
-    assert _fin_choices(fins, points) == every[:count]
+    assert fin_choices(fins, points) == every[:count]
 
 
 def test_tucks_that_levenberg_marquardt_folds_flat_fold_from_restarts(monkeypatch):
@@ -567,7 +569,7 @@ def test_tucks_that_levenberg_marquardt_folds_flat_fold_from_restarts(monkeypatc
     from _solver_meshes import height_grid
 
     from origamifab.mesh.cut import cut
-    from origamifab.origamizer import folded_form
+    from origamifab.origamizer import folded_form, group_solve, tuck_fallbacks
     from origamifab.origamizer.crease import crease
     from origamifab.origamizer.crimp import add_crimps
     from origamifab.origamizer.solve import solve
@@ -575,11 +577,11 @@ def test_tucks_that_levenberg_marquardt_folds_flat_fold_from_restarts(monkeypatc
     h = [-0.283444, 0.383858, 0.432607, -0.45259, 0.370531, 0.368747, 0.088413, -0.125354, 0.086796]
     mesh = height_grid(2, 2, z=lambda x, y: h[int(x) * 3 + int(y)], name="heights")
     crimped = add_crimps(crease(solve(cut(mesh))))
-    solve_part, restarted, restarting = folded_form._solve_part, folded_form._restarted, threading.local()
+    solve_part, restarted, restarting = group_solve.solve_part, tuck_fallbacks.restarted, threading.local()
     restarts: list[bool] = []
 
     def trapped(Y, part, *args, **kwargs):
-        if getattr(restarting, "on", False) or len(part) > folded_form.RESTART_MAX_POINTS:
+        if getattr(restarting, "on", False) or len(part) > tuck_fallbacks.RESTART_MAX_POINTS:
             return solve_part(Y, part, *args, **kwargs)
         return Y, np.inf, np.inf
 
@@ -592,12 +594,13 @@ def test_tucks_that_levenberg_marquardt_folds_flat_fold_from_restarts(monkeypatc
         restarts.append(found is not None)
         return found
 
-    monkeypatch.setattr(folded_form, "_solve_part", trapped)
-    monkeypatch.setattr(folded_form, "_restarted", counted)
+    for module in (folded_form, group_solve, tuck_fallbacks):  # every solve but the restarts' is trapped
+        monkeypatch.setattr(module, "solve_part", trapped)
+    monkeypatch.setattr(folded_form, "restarted", counted)
     result = verify_folded(fold_exact(crimped, mesh, max_iter=3000), mesh)
     assert result.ok and result.check("isometry").worst <= 1e-6, result.summary()
     assert len(restarts) == 8 and all(restarts)
-    monkeypatch.setattr(folded_form, "RESTARTS", 0)
+    monkeypatch.setattr(tuck_fallbacks, "RESTARTS", 0)
     with pytest.raises(DesignError, match=r"mesh vertex \d+ stays stretched"):
         fold_exact(crimped, mesh, max_iter=3000)
     monkeypatch.undo()  # with the defaults (MAX_ITER steps, the restarts, no traps) it folds
@@ -1029,13 +1032,13 @@ def test_flat_crimp_pairs_of_the_saddle_get_a_mountain(monkeypatch):
 @settings(max_examples=40, deadline=None)
 @given(st.integers(1, 30), st.integers(0, 60), st.integers(0, 2**32 - 1))
 def test_a_groups_equations_are_those_at_its_classes(n, m, seed):
-    """_Equations.touching (by each class's rows) finds, in order, the equations that a mask over
+    """Equations.touching (by each class's rows) finds, in order, the equations that a mask over
     all of them finds: those with an end among the classes."""
-    from origamifab.origamizer import folded_form as ff
+    from origamifab.origamizer.group_solve import Equations
 
     rng = np.random.default_rng(seed)
     pairs = rng.integers(0, n, (m, 2))
-    eqs = ff._Equations.of(pairs, rng.uniform(1, 2, m))
+    eqs = Equations.of(pairs, rng.uniform(1, 2, m))
     classes = np.unique(rng.integers(0, n + 3, rng.integers(0, n + 1)))  # some beyond every equation
     mask = np.isin(pairs, classes).any(axis=1)
     assert eqs.touching(classes).tolist() == np.flatnonzero(mask).tolist()
@@ -1083,6 +1086,7 @@ def test_a_tuck_closer_to_the_surface_than_the_margin_folds_with_a_smaller_one()
     MARGIN_REL (1e-3) behind it, and is exact with the smaller margin 3e-4 (fold_exact's
     SMALL_MARGINS), which reports how far behind it is."""
     from origamifab.origamizer import folded_form as ff
+    from origamifab.origamizer.group_solve import Equations, solve_part
 
     depth = 5e-4
     P = np.array([0.3, 0.3, -depth])
@@ -1095,10 +1099,10 @@ def test_a_tuck_closer_to_the_surface_than_the_margin_folds_with_a_smaller_one()
                                np.array([[0, 1, 2]]), np.zeros(1, dtype=np.int64))
     part = np.array([3])
     none = np.zeros((0, 2), dtype=np.int64)
-    eqs = ff._Equations.of(pairs, target)
-    _, worst, front = ff._solve_part(X, part, eqs, behind, none, surface, 1e-10, 500)
+    eqs = Equations.of(pairs, target)
+    _, worst, front = solve_part(X, part, eqs, behind, none, surface, 1e-10, 500)
     assert worst > 1e-4  # the residuals of the lengths and of the margin share the difference
-    Y, worst, front = ff._solve_part(X, part, eqs, behind, none, surface, 1e-10, 500, margin=3e-4)
+    Y, worst, front = solve_part(X, part, eqs, behind, none, surface, 1e-10, 500, margin=3e-4)
     assert worst < 1e-8 and np.allclose(Y[3], P, atol=1e-8) and front == pytest.approx(-depth, abs=1e-8)
     assert 3e-4 in ff.SMALL_MARGINS
 

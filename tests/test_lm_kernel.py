@@ -170,7 +170,7 @@ def test_a_trial_that_is_not_positive_definite_is_rejected_not_the_end():
 
 
 def test_a_cancelled_solve_stops_at_its_next_step():
-    """A solve whose cancel flag is set (by another thread: folded_form._first_of, once an earlier
+    """A solve whose cancel flag is set (by another thread: tuck_fallbacks.first_of, once an earlier
     choice has its answer) takes no more steps: here none, its start unchanged."""
     from origamifab.origamizer.lm_kernel import solve
 

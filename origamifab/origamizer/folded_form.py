@@ -77,9 +77,10 @@ Method, from the crease pattern and the mesh only:
   assignments agreeing, tucks hidden: with hidden=False left to the caller, as design runs them
   after the sink folds).
 
-The parts: mirror_corners (the classes), lm_solver (the solvers), tuck_bounds (the half-spaces
-behind the surface), fins (the fins' middles), fold_angles (angles, assignments, checks); this
-module decomposes the pattern, runs the attempts and fallbacks per group, and checks the result.
+The parts: mirror_corners (the classes), group_solve (the equations and one group's solve), tuck_fallbacks
+(what a group that fails tries next), lm_solver (the solvers), tuck_bounds (the half-spaces behind the
+surface), fins (the fins' middles), fold_angles (angles, assignments, checks); this module sets the
+problem up, runs the groups and their fallbacks in turn, and checks the result.
 
 What works and what does not (measured, tests/bench/bench_folded.py): every example folds
 exactly with its tucks hidden: the cube, octahedron, saddle, bump (0.1-0.4 s), torus (~0.5 s: its
@@ -106,52 +107,34 @@ face crosses.
 from __future__ import annotations
 
 import math
-import os
-from collections import deque
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, replace
-from itertools import combinations, islice, product
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import DesignError
 from ..mesh.polymesh import PolyMesh
 from ..pattern.crease_pattern import CreasePattern, FaceCorners, face_corners, molecule_name
-from ..pattern.verify_folded import REL_TOL, KnownWindings, check_isometry, face_pairs, is_closed, surface_corners
+from ..pattern.verify_folded import KnownWindings, check_isometry, face_pairs, is_closed, surface_corners
 from .fins import Fins
 from .fold_angles import with_fold_angles
-from .lm_solver import MAX_ITER, TOL, HalfSpaces, dogleg_lengths, levenberg_marquardt
+from .group_solve import (ISOMETRY_TOL, WORKERS, Equations, First, components, first_attempts, folds_exactly,
+                          held_levels, held_rounds, side_by_side, solve_part)
+from .lm_solver import MAX_ITER, TOL, HalfSpaces, levenberg_marquardt
 from .mirror_corners import flat_classes
 from .solve import mesh_tuck_proxy
 from .tuck_bounds import (MARGIN_REL, ScaledSurface, TuckTriangles, distinct_pairs, outside_half_spaces,
                           sector_half_spaces, tuck_half_spaces)
+from .tuck_fallbacks import (Umbrella, boundary_choices, fin_choices, fins_of, restarted, turned_fins,
+                             with_neighbours)
 from .tuck_proxy import mean_edge_length
 
-if TYPE_CHECKING:
-    from scipy.spatial import cKDTree
-
 POLISH_TOL, POLISH_ITER = 1e-10, 100  # then every group is polished to this, in at most so many steps
-START_TOL = 1e-2  # the first solve (lengths alone) only needs to get this close
-ISOMETRY_TOL = REL_TOL  # largest relative length error accepted (issue 4: every side and diagonal within 1e-6)
-RESTARTS = 8  # random starts tried for a group that fails from its own (a test height field needs 1 to 7)
-RESTART_MAX_POINTS = 30  # larger groups are not restarted (a start costs seconds there; none helped the bunny)
-SECTOR_ROUNDS = 4  # re-choices of the faces over the tuck points at saddle vertices
 OUTSIDE_ROUNDS = 6  # rounds of holding points that reach through a closed solid behind its faces
 CROSSING_ROUNDS = 4  # rounds of holding the points of tuck faces that cross a face near them behind it
 SMALL_MARGINS = (3e-4, 1e-4, 3e-5, 1e-5, 3e-6)  # tried for a tuck that fails with MARGIN_REL (it lies closer to the surface)
 NEAR_REL = 1e-6  # sides shorter than this times the pattern size are closed at first (_short_sides_closed)
 SHARP_DEFECT = 2.0  # radians of angle defect (115 degrees): a boundary tuck failing there is sharp (_sharp_angle_sum)
-BOUNDARY_TURNS = (0.5, -0.5, 1.0, -1.0)  # radians: turns tried for the fins on the disk's boundary
-FIN_TURNS = (0.45, -0.45, 0.9, -0.9)  # radians: turns tried for one or two fins next to a failed tuck
-MAX_FIN_CHOICES = 32  # turns of the fins next to a failed tuck tried at most (singles first) ...
-# ... and at most this many divided by its points (at least MIN_FIN_CHOICES): each choice solves the
-# whole tuck again, a few seconds for the 337 points of a saddle split 2 x 2, whose 64 choices took
-# 170 s of a refusal; the tucks they rescue: the bunny's of 89 points (its 9th choice folds), the
-# 40-point random hull's (bench_shapes) of 137 (its 27th: at 3200 here it was refused)
-FIN_CHOICE_POINTS, MIN_FIN_CHOICES = 4800, 4
-TURN_ITER = 3000  # Levenberg-Marquardt steps for a tuck with its fins turned
-WORKERS = min(4, os.cpu_count() or 1)  # threads for the groups' first attempts (the solver releases the GIL)
 LOOKAHEAD = 8  # groups started ahead of the one fold_exact is at, per thread (the threads keep busy
 # while fold_exact runs a group's fallbacks: the bunny's waits for results 4.8 -> 3.4 s, none made again)
 
@@ -174,152 +157,6 @@ def _tuck_face(cp: CreasePattern, cls: np.ndarray, part: np.ndarray) -> int:
     mine[part] = True
     faces = [f for f, face in enumerate(cp.faces) if cp.face_kind[f] != "surface" and mine[cls[face]].any()]
     return next((f for f in faces if cp.face_kind[f] == "vertex-tuck"), faces[0] if faces else 0)
-
-
-@dataclass(frozen=True)
-class _Umbrella:
-    """Starts for a group's points on an umbrella around the joint axis (start): each point at its
-    distance on the sheet from the nearest corner of its faces that goes to a mesh vertex, in the
-    direction of that vertex's axis tilted by `spread` towards the point's direction on the
-    sheet (so the pages keep their order around the axis). Built once per fold: the pattern's
-    corners, each class's first vertex (its member) and the scaled mesh vertices (a k-d tree)."""
-
-    cp: CreasePattern
-    cls: np.ndarray
-    on_mesh: np.ndarray
-    axis: np.ndarray  # each mesh vertex's joint axis
-    corners: FaceCorners
-    member: np.ndarray  # each class's first vertex
-    tree: "cKDTree"  # of the scaled mesh vertices
-
-    @staticmethod
-    def of(cp: CreasePattern, cls: np.ndarray, on_mesh: np.ndarray, mesh: PolyMesh, axis: np.ndarray,
-           corners: FaceCorners) -> "_Umbrella":
-        from scipy.spatial import cKDTree
-
-        n = len(cls)
-        member = np.full(n, n)
-        np.minimum.at(member, cls, np.arange(n))
-        scaled = mesh.vertices * float(cp.mesh_scale)
-        return _Umbrella(cp, cls, on_mesh, axis, corners, member, cKDTree(scaled))
-
-    def start(self, Y: np.ndarray, part: np.ndarray, spread: float = 0.3) -> np.ndarray:
-        """Y with the group `part`'s points on the umbrella (those with no corner on a mesh vertex,
-        or whose vertex has no axis, where they are)."""
-        cp, cls, fc, member = self.cp, self.cls, self.corners, self.member
-        Y = Y.copy()
-        is_member = np.zeros(len(cls), dtype=bool)
-        is_member[member[part]] = True
-        at = np.flatnonzero(is_member[fc.vertex])  # (a member, one of its faces) ...
-        v_of, f_of = fc.vertex[at], fc.face[at]
-        size = fc.size[f_of]
-        start = np.cumsum(size) - size
-        w = fc.vertex[np.repeat(fc.first[f_of], size) + np.arange(int(size.sum())) - np.repeat(start, size)]
-        v = np.repeat(v_of, size)  # ... and every corner of that face
-        mesh_corner = self.on_mesh[cls[w]]
-        v, w = v[mesh_corner], w[mesh_corner]
-        dist = np.linalg.norm(cp.vertices[w] - cp.vertices[v], axis=1)
-        order = np.lexsort((w, dist, v))  # by member, nearest corner first (of two as near: the smaller)
-        v, w = v[order], w[order]
-        nearest = dict(zip(v[::-1].tolist(), w[::-1].tolist()))  # each member's nearest corner on a mesh vertex
-        moved = [(c, m, nearest[m]) for c in part.tolist() if (m := int(member[c])) in nearest]
-        if not moved:
-            return Y
-        hinge = Y[cls[np.array([k for _, _, k in moved], dtype=np.int64)]]  # each one's corner, where it is
-        vertex = self.tree.query(hinge)[1]  # the mesh vertex it is on (the nearest)
-        for (c, m, k), i, A in zip(moved, vertex.tolist(), hinge):
-            u = self.axis[i]
-            if not np.any(u):
-                continue
-            e1 = np.cross(u, [1.0, 0, 0] if abs(u[0]) < 0.9 else [0, 1.0, 0])
-            e1 /= np.linalg.norm(e1)
-            e2 = np.cross(u, e1)
-            d = cp.vertices[m] - cp.vertices[k]
-            r = float(np.linalg.norm(d))
-            phi = float(np.arctan2(d[1], d[0]))
-            direction = u + spread * (np.cos(phi) * e1 + np.sin(phi) * e2)
-            Y[c] = A + r * direction / np.linalg.norm(direction)
-        return Y
-
-
-@dataclass(frozen=True)
-class _Equations:
-    """The distance equations the folded form solves: one per pair of classes (rows of `pairs`)
-    with its target length, and where each class's equations are (`by_class`: the rows of the
-    equations at every class, class by class; class c's from start[c] to start[c + 1]), so
-    touching() finds a group's equations without a pass over all of them (0.2 ms a call, the
-    bunny's fold making 1.2k calls)."""
-
-    pairs: np.ndarray  # (p, 2) classes
-    target: np.ndarray  # (p,) lengths on the sheet
-    by_class: np.ndarray  # (2p,) rows
-    start: np.ndarray  # (classes + 1,)
-
-    @staticmethod
-    def of(pairs: np.ndarray, target: np.ndarray) -> "_Equations":
-        ends = pairs.ravel()
-        order = np.argsort(ends, kind="stable")
-        start = np.searchsorted(ends[order], np.arange(int(ends.max(initial=-1)) + 2))
-        return _Equations(pairs, target, order // 2, start)
-
-    def touching(self, classes: np.ndarray) -> np.ndarray:
-        """The rows, in order, of the equations that involve any of `classes`."""
-        classes = np.asarray(classes, dtype=np.int64)
-        classes = classes[classes < len(self.start) - 1]
-        first, count = self.start[classes], self.start[classes + 1] - self.start[classes]
-        at = np.repeat(first - np.cumsum(count) + count, count) + np.arange(int(count.sum()))
-        return np.unique(self.by_class[at])
-
-
-def _with_neighbours(part: np.ndarray, parts: list[np.ndarray], eqs: _Equations, held: np.ndarray) -> np.ndarray:
-    """The group `part` with the held fin classes it shares an equation with, and the groups on
-    the fins' other ends."""
-    pairs = eqs.pairs
-    touch = eqs.touching(part)
-    fins = np.unique(pairs[touch][held[pairs[touch]]])
-    reached = set(pairs[eqs.touching(fins)].ravel().tolist())
-    out = [part, fins] + [p for p in parts if p is not part and reached.intersection(p.tolist())]
-    return np.unique(np.concatenate(out))
-
-
-def _components(free: np.ndarray, pairs: np.ndarray, fixed: np.ndarray) -> list[np.ndarray]:
-    """The free classes split into the groups that share an equation (held fins cut the pattern
-    into one group per vertex tuck), so each is solved on its own."""
-    import scipy.sparse as sp
-    from scipy.sparse.csgraph import connected_components
-
-    n = len(fixed)
-    both = ~fixed[pairs[:, 0]] & ~fixed[pairs[:, 1]]
-    graph = sp.csr_matrix((np.ones(int(both.sum())), (pairs[both, 0], pairs[both, 1])), shape=(n, n))
-    _, label = connected_components(graph, directed=False)
-    order = np.argsort(label[free], kind="stable")
-    groups = np.split(free[order], np.flatnonzero(np.diff(label[free][order])) + 1)
-    return [g for g in groups if len(g)]
-
-
-def _levels(behind: HalfSpaces, cone: HalfSpaces, ends: HalfSpaces) -> list[HalfSpaces]:
-    """The half-spaces a group is held by at each level: behind alone (0), with the saddles'
-    cones (1), with the fins' ends too (2)."""
-    with_cone = behind.extended(cone)
-    return [behind, with_cone, with_cone.extended(ends)]
-
-
-def _folds(worst: float, front: float, margin: float = MARGIN_REL) -> bool:
-    """Whether a group solved by _solve_part folds exactly: every length within ISOMETRY_TOL and
-    every held point at least half its margin behind its plane."""
-    return worst <= ISOMETRY_TOL and front <= -0.5 * margin
-
-
-def _lengths_alone(Y: np.ndarray, part: np.ndarray, eqs: _Equations, max_iter: int,
-                   cancel: np.ndarray | None = None) -> tuple[np.ndarray, float]:
-    """The first solve of a group (_solve_part): its lengths alone, to START_TOL; (positions,
-    largest relative length error). It starts from crease's approximate form (lengths off by up to
-    100%), far from a solution, where Marquardt's scaling from the first step takes a third of
-    the steps (the bunny's 497 such solves that fold: 28k -> 10k steps)."""
-    rows = eqs.touching(part)
-    Y, r = levenberg_marquardt(Y, part, eqs.pairs[rows], eqs.target[rows], START_TOL, max_iter, far=True,
-                               cancel=cancel)
-    return Y, float(np.abs(r).max()) if len(r) else 0.0
 
 
 def _short_sides_closed(cp: CreasePattern, fine: np.ndarray, on_mesh: np.ndarray, pairs: np.ndarray,
@@ -350,83 +187,14 @@ def _short_sides_closed(cp: CreasePattern, fine: np.ndarray, on_mesh: np.ndarray
     return root[label[fine]], closed
 
 
-def _equations(classes: np.ndarray, on_mesh: np.ndarray, pairs: np.ndarray, d: np.ndarray) -> _Equations:
+def _equations(classes: np.ndarray, on_mesh: np.ndarray, pairs: np.ndarray, d: np.ndarray) -> Equations:
     """One equation per pair of classes (not both on the mesh, not one class) and its target
     length: where crease snapped a point (by < 1e-6 of the sheet) two mirror faces differ
     slightly, and the target is the mean of their lengths."""
     ends = np.sort(classes[pairs], axis=1)
     keep = ~(on_mesh[ends[:, 0]] & on_mesh[ends[:, 1]]) & (ends[:, 0] != ends[:, 1])
     uniq, inverse = distinct_pairs(ends[keep])
-    return _Equations.of(uniq, np.bincount(inverse, weights=d[keep]) / np.bincount(inverse))
-
-
-def _solve_part(Y: np.ndarray, part: np.ndarray, eqs: _Equations, behind: HalfSpaces,
-                saddle: np.ndarray, surface: ScaledSurface, tol: float,
-                max_iter: int, margin: float = MARGIN_REL,
-                cancel: np.ndarray | None = None) -> tuple[np.ndarray, float, float]:
-    """Solve one group of free classes: first its lengths alone (from the current positions), then
-    with its tuck points held behind the surface (started together, the half-spaces stall the
-    solver far from any exact form; where the lengths alone stall above START_TOL, the group
-    fails there); tuck points at saddle vertices are held behind the faces
-    over them, chosen again after each solve until the choice stays the same. `behind` holds
-    them MARGIN_REL (x the mean edge) behind the face planes, here `margin` instead. Returns
-    (positions, largest relative length error, how far the point nearest the surface is in
-    front of its plane, in mean edges: at most -margin / 2 is behind). cancel: as
-    levenberg_marquardt's."""
-    inside = np.zeros(len(Y), dtype=bool)
-    inside[part] = True
-    rows = eqs.touching(part)
-    mine = behind.of_points(np.unique(part))
-    local = HalfSpaces(mine.point, mine.normal, mine.offset + (MARGIN_REL - margin) * behind.scale, behind.scale)
-    my_saddle = saddle[inside[saddle[:, 0]]] if len(saddle) else saddle
-    Y, worst = _lengths_alone(Y, part, eqs, max_iter, cancel)
-    if worst > START_TOL:
-        # the lengths alone stall: the half-spaces then never fold the group (none of the 21
-        # such solves of the bunny did), and solving on costs it ~5 s
-        return Y, worst, np.inf
-    chosen = None
-    for _ in range(SECTOR_ROUNDS):
-        sector = sector_half_spaces(Y, my_saddle, surface, margin)
-        key = (sector.point.tobytes(), sector.normal.tobytes())
-        if key == chosen:
-            break
-        chosen = key
-        held = local.extended(sector)
-        Y, r = levenberg_marquardt(Y, part, eqs.pairs[rows], eqs.target[rows], tol, max_iter, held, cancel=cancel)
-    over = (np.einsum("ij,ij->i", held.normal, Y[held.point]) - held.offset) / held.scale if len(held.point) else np.zeros(1)
-    return Y, float(np.abs(r).max()) if len(r) else 0.0, float(over.max()) - margin
-
-
-@dataclass(frozen=True)
-class _First:
-    """A group's first attempts (_first_attempts), which depend only on the positions of the
-    points its equations hold, `inputs`: so fold_exact makes them for every group at once, side
-    by side, and makes them again for a group whose inputs an earlier group's fallbacks moved."""
-
-    inputs: np.ndarray  # the classes its equations hold
-    positions: np.ndarray  # its positions after the attempt it ended with (the lengths alone where they stalled)
-    stalled: bool  # the lengths alone stalled above START_TOL: no attempt was made
-    level: int  # the attempt it ended with: 2 (fins' ends held), 1 (cones), 0 (plain)
-    worst: float
-    front: float
-
-
-def _first_attempts(Y: np.ndarray, part: np.ndarray, eqs: _Equations,
-                    attempts: list[tuple[int, HalfSpaces]], saddle: np.ndarray, surface: ScaledSurface,
-                    tol: float, max_iter: int, cancel: np.ndarray | None = None) -> _First:
-    """A group's lengths alone (the same first solve for each attempt), then _solve_part from
-    there with each of `attempts` ((level, half-spaces), the plain one last) until one folds; where
-    the lengths stall above START_TOL, none (each would fail there at once). cancel: as
-    levenberg_marquardt's."""
-    inputs = np.unique(eqs.pairs[eqs.touching(part)])
-    Y0, start = _lengths_alone(Y, part, eqs, max_iter, cancel)
-    if start > START_TOL:
-        return _First(inputs, Y0[part], True, 0, start, np.inf)
-    for level, held in attempts:
-        Y2, worst, front = _solve_part(Y0, part, eqs, held, saddle, surface, tol, max_iter, cancel=cancel)
-        if _folds(worst, front):
-            break
-    return _First(inputs, Y2[part], False, level, worst, front)
+    return Equations.of(uniq, np.bincount(inverse, weights=d[keep]) / np.bincount(inverse))
 
 
 @dataclass(frozen=True)
@@ -439,129 +207,6 @@ class _Rescue:
 
     positions: np.ndarray | None  # the group's positions from the first of them that folds, or None
     margin: float  # the margin it folds with (MARGIN_REL unless one of SMALL_MARGINS)
-
-
-def _restarted(Y: np.ndarray, part: np.ndarray, eqs: _Equations, behind: HalfSpaces,
-               saddle: np.ndarray, surface: ScaledSurface, tol: float, max_iter: int,
-               seed: int) -> np.ndarray | None:
-    """The group solved from RESTARTS random perturbations of its positions (by 1% to 30% of the
-    mean edge; seeded, so a design is reproducible): the lengths by dogleg_lengths, then
-    _solve_part with the half-spaces. The first start that folds exactly, or None (or at once
-    for a group of more than RESTART_MAX_POINTS points)."""
-    if len(part) > RESTART_MAX_POINTS:
-        return None
-    rng = np.random.default_rng(seed)
-    rows = eqs.touching(part)
-    for _ in range(RESTARTS):
-        Z = Y.copy()
-        Z[part] += rng.normal(0.0, rng.uniform(0.01, 0.3) * surface.edge, (len(part), 3))
-        Z, r = dogleg_lengths(Z, part, eqs.pairs[rows], eqs.target[rows])
-        if np.abs(r).max() > START_TOL:
-            continue
-        Z, worst, front = _solve_part(Z, part, eqs, behind, saddle, surface, tol, max_iter)
-        if _folds(worst, front):
-            return Z
-    return None
-
-
-def _fins_of(part: np.ndarray, eqs: _Equations, fin_key: dict[int, tuple[int, int]]) -> list[tuple[int, int]]:
-    """The keys (fin_key: class -> key) of the fins that share an equation with a group."""
-    return sorted({fin_key[c] for c in eqs.pairs[eqs.touching(part)].ravel().tolist() if c in fin_key})
-
-
-def _fin_choices(fins: list[tuple[int, int]], points: int) -> list[dict[tuple[int, int], float]]:
-    """Turns to try for the fins next to a failed tuck of `points` points: each fin alone by each
-    of FIN_TURNS, then each pair of them by each pair of turns, at most MAX_FIN_CHOICES in all,
-    and fewer for a large tuck (FIN_CHOICE_POINTS)."""
-    singles = [{f: t} for f in fins for t in FIN_TURNS]
-    pairs = [dict(zip(two, turns)) for two in combinations(fins, 2) for turns in product(FIN_TURNS, repeat=2)]
-    count = min(MAX_FIN_CHOICES, max(MIN_FIN_CHOICES, FIN_CHOICE_POINTS // max(points, 1)))
-    return (singles + pairs)[:count]
-
-
-def _turned_fins(Y: np.ndarray, part: np.ndarray, parts: list[np.ndarray], eqs: _Equations,
-                 behind: HalfSpaces, saddle: np.ndarray, surface: ScaledSurface,
-                 tol: float, max_iter: int, umbrellas: _Umbrella, start: np.ndarray, fins: Fins,
-                 choices: list[dict[tuple[int, int], float]]) -> np.ndarray | None:
-    """The folded form with the fins next to a vertex tuck that failed turned by the first of
-    `choices` ({fin key: angle}, see Fins.positions) with which the tuck (from its positions in
-    `start`) folds and so do the other tucks those fins touch (from where they are, then from the
-    umbrella; each solved in at most TURN_ITER steps), the choices that keep the fins clear of
-    the surface at their ends first (Fins.positions' unclear); None where no choice does."""
-    def placed():  # (turns, fin positions), the clear choices first
-        later = []
-        for turns in choices:
-            unclear: set[tuple[int, int]] = set()
-            turned = fins.positions(turns, unclear)
-            if unclear:
-                later.append(turns)
-            else:
-                yield turns, turned
-        for turns in later:
-            yield turns, fins.positions(turns)
-
-    def attempt(choice: tuple[dict[tuple[int, int], float], dict[int, np.ndarray]],
-                cancel: np.ndarray) -> np.ndarray | None:
-        turns, turned = choice
-        moved = {c: pos for c, pos in turned.items() if fins.edge_of.get(c) in turns}
-        Z = Y.copy()
-        Z[part] = start[part]  # the tuck from `start`, the turned fins where they are turned to
-        for c, pos in moved.items():
-            Z[c] = pos
-        Z, worst, front = _solve_part(Z, part, eqs, behind, saddle, surface, tol, min(max_iter, TURN_ITER),
-                                      cancel=cancel)
-        if not _folds(worst, front):
-            return None
-        # the tucks at the fins' other ends, solved again with the fins where they are now
-        reached = set(eqs.pairs[eqs.touching(np.array(list(moved), dtype=np.int64))].ravel().tolist())
-        for other in parts:
-            if other is part or not reached.intersection(other.tolist()):
-                continue
-            Z2, worst, front = _solve_part(Z, other, eqs, behind, saddle, surface, tol, min(max_iter, TURN_ITER),
-                                           cancel=cancel)
-            if not _folds(worst, front):  # from the umbrella, as fold_exact's second try
-                umbrella = umbrellas.start(Z, other)
-                Z2, worst, front = _solve_part(umbrella, other, eqs, behind, saddle, surface, tol, max_iter,
-                                               cancel=cancel)
-            if not _folds(worst, front):
-                return None
-            Z = Z2
-        return Z
-
-    return _first_of(attempt, placed())
-
-
-def _first_of(attempt, choices) -> np.ndarray | None:
-    """The result of attempt(choice, cancel) for the first of `choices` (in their order) where it
-    is not None, or None: WORKERS choices tried at a time (each from its own copy of the
-    positions), the next started as soon as the earliest one running fails, so the answer is the
-    one trying them in order gives. It returns as soon as it has that answer (one of the bunny's
-    tucks had its answer in 0.035 s and waited until 0.1 s for the choice after it), and sets the
-    cancel flag (an array of one bool, for the solver) of every later choice still running: their
-    solves stop at their next step (the bunny's fin turns kept a core busy 0.25 s after their
-    answer)."""
-    choices = iter(choices)
-    pool = ThreadPoolExecutor(WORKERS)
-    running: deque[tuple[np.ndarray, Future]] = deque()
-
-    def start(choice) -> None:
-        cancel = np.zeros(1, dtype=np.bool_)
-        running.append((cancel, pool.submit(attempt, choice, cancel)))
-
-    try:
-        for choice in islice(choices, WORKERS):
-            start(choice)
-        while running:
-            result = running.popleft()[1].result()
-            if result is not None:
-                for cancel, _ in running:
-                    cancel[0] = True
-                return result
-            for choice in islice(choices, 1):
-                start(choice)
-        return None
-    finally:
-        pool.shutdown(wait=False, cancel_futures=True)
 
 
 def _sharp_angle_sum(mesh: PolyMesh, vertex: int) -> float | None:
@@ -591,7 +236,7 @@ def _sharp_angle_sum(mesh: PolyMesh, vertex: int) -> float | None:
 
 
 def _set_apart(Y: np.ndarray, coarse: np.ndarray, fine: np.ndarray, fixed_cls: np.ndarray,
-               eqs: _Equations, behind: HalfSpaces, saddle: np.ndarray,
+               eqs: Equations, behind: HalfSpaces, saddle: np.ndarray,
                point_margin: np.ndarray, surface: ScaledSurface, tol: float, max_iter: int, cp: CreasePattern,
                ) -> tuple[np.ndarray, list[np.ndarray], HalfSpaces, np.ndarray, np.ndarray]:
     """The folded form with the short sides that _short_sides_closed closed open again: every
@@ -623,63 +268,21 @@ def _set_apart(Y: np.ndarray, coarse: np.ndarray, fine: np.ndarray, fixed_cls: n
     fixed = fixed_cls.copy()
     fixed[apart] = False
     free = np.flatnonzero((np.bincount(fine, minlength=len(fine)) > 0) & ~fixed)
-    parts = _components(free, eqs.pairs, fixed)
+    parts = components(free, eqs.pairs, fixed)
     touched = np.zeros(len(fine), dtype=bool)
     touched[apart] = touched[into] = True
     for part in parts:
         if not touched[part].any():
             continue
         margin = float(point_margin[part].min())
-        Y2, worst, front = _solve_part(Y, part, eqs, behind, saddle, surface, tol, max_iter, margin)
-        if not _folds(worst, front, margin):
+        Y2, worst, front = solve_part(Y, part, eqs, behind, saddle, surface, tol, max_iter, margin)
+        if not folds_exactly(worst, front, margin):
             f = _tuck_face(cp, fine, part)
             raise DesignError(f"no exact folded form: the {molecule_name(cp, f)} does not fold with its Voronoi "
                               f"vertices that nearly coincide set apart (largest relative length error {worst:.2g}); "
                               "try another cut or root face")
         Y = Y2
     return Y, parts, behind, saddle, point_margin
-
-
-def _side_by_side(solve, parts: list[np.ndarray]) -> list:
-    """[solve(part) for part in parts], WORKERS at a time (the solver releases the GIL)."""
-    with ThreadPoolExecutor(WORKERS) as pool:
-        return list(pool.map(solve, parts))
-
-
-def _held_rounds(Y: np.ndarray, parts: list[np.ndarray], eqs: _Equations,
-                 behind: HalfSpaces, cone: HalfSpaces, ends: HalfSpaces, kept: np.ndarray,
-                 point_margin: np.ndarray, saddle: np.ndarray, surface: ScaledSurface, tol: float,
-                 max_iter: int, more_of, rounds: int) -> tuple[np.ndarray, HalfSpaces]:
-    """An active set, at most `rounds` rounds: more_of(Y) gives the half-spaces that the tuck
-    points should also be held by (or None, or none at all: done); every part holding such a point
-    is solved again at its level with them, and kept, with them added to `behind`, only where it
-    still folds (a part that does not keeps its form: the sinks, or the checks after them, have
-    the last word). Stops after a round that mends no part. Returns (Y, behind)."""
-    for _ in range(rounds):
-        more = more_of(Y)
-        if more is None or not len(more.point):
-            break
-        held_more = np.zeros(len(Y), dtype=bool)
-        held_more[more.point] = True
-        mended = False
-        todo = [p for p in parts if held_more[p].any()]
-        levels, start = _levels(behind, cone, ends), Y
-
-        def again(part: np.ndarray) -> tuple[np.ndarray, bool]:  # (its positions, whether it folds)
-            margin = float(point_margin[part[0]])
-            Y2, worst, front = _solve_part(start, part, eqs, levels[kept[part[0]]].extended(more), saddle,
-                                           surface, tol, max_iter, margin)
-            return Y2[part], _folds(worst, front, margin)
-
-        Y = start.copy()
-        for part, (rows, folds) in zip(todo, _side_by_side(again, todo)):  # each part moves its own points only
-            if folds:
-                Y[part], mended = rows, True
-                mine = np.isin(more.point, part)
-                behind = behind.extended(HalfSpaces(more.point[mine], more.normal[mine], more.offset[mine], more.scale))
-        if not mended:
-            break
-    return Y, behind
 
 
 def fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float = TOL, max_iter: int = MAX_ITER,
@@ -733,17 +336,17 @@ class _Groups:
     fins: Fins
     fin_key: dict[int, tuple[int, int]]  # class of a held fin -> its key
     boundary_fin: dict[int, tuple[int, int]]  # ... of those on the disk's boundary
-    eqs: _Equations
+    eqs: Equations
     behind: HalfSpaces
     saddle: np.ndarray
     cone: HalfSpaces  # the saddles' cones
     ends: HalfSpaces  # the fins' ends behind the faces around their vertices
-    levels: list[HalfSpaces]  # _levels(behind, cone, ends)
+    levels: list[HalfSpaces]  # held_levels(behind, cone, ends)
     in_cone: np.ndarray  # classes the cones hold
     in_ends: np.ndarray  # classes the fins' ends' half-spaces hold
     surface: ScaledSurface
     parts: list[np.ndarray]
-    umbrellas: _Umbrella
+    umbrellas: Umbrella
     stopped: np.ndarray
 
     @staticmethod
@@ -787,41 +390,41 @@ class _Groups:
         eqs = _equations(cls, on_mesh, pairs, closed)
         free = np.flatnonzero((counts > 0) & ~fixed_cls)
         behind, saddle, cone, ends = tuck_half_spaces(cp, mesh, cls, held=fixed_cls, start=Xc, surface=fin_surface,
-                                                     corners=fc)
+                                                      corners=fc)
         in_cone, in_ends = np.zeros(len(Xc), dtype=bool), np.zeros(len(Xc), dtype=bool)
         in_cone[cone.point] = True
         in_ends[ends.point] = True
         surface = replace(fin_surface, edge=behind.scale)  # the half-spaces' mean edge
         return _Groups(cp, mesh, tol, max_iter, fc, fine, cls, on_mesh, fixed_cls, pairs, d, Xc, fins, fin_key,
-                       boundary_fin, eqs, behind, saddle, cone, ends, _levels(behind, cone, ends), in_cone, in_ends,
-                       surface, _components(free, eqs.pairs, fixed_cls),
-                       _Umbrella.of(cp, cls, on_mesh, mesh, surface.axis, fc), np.zeros(1, dtype=np.bool_))
+                       boundary_fin, eqs, behind, saddle, cone, ends, held_levels(behind, cone, ends), in_cone, in_ends,
+                       surface, components(free, eqs.pairs, fixed_cls),
+                       Umbrella.of(cp, cls, on_mesh, mesh, surface.axis, fc), np.zeros(1, dtype=np.bool_))
 
-    def first_attempts(self, Y: np.ndarray, part: np.ndarray) -> tuple[_First, _Rescue | None]:
+    def first_attempts(self, Y: np.ndarray, part: np.ndarray) -> tuple[First, _Rescue | None]:
         """A group's first attempts, and where they fail, own_fallbacks (None where they fold)."""
         # first with the fins' ends behind the faces around their vertices, and a saddle's tuck
         # within its cone, behind every face around it (else it can cross a face of its own fan
         # between two points each behind the face over it); then with the cone alone
         extra = [(2, self.levels[2])] if self.in_ends[part].any() else []
         extra += [(1, self.levels[1])] if self.in_cone[part].any() else []
-        first = _first_attempts(Y, part, self.eqs, extra + [(0, self.behind)], self.saddle, self.surface, self.tol,
-                                self.max_iter, self.stopped)
-        return first, None if _folds(first.worst, first.front) else self.own_fallbacks(Y, part, first)
+        first = first_attempts(Y, part, self.eqs, extra + [(0, self.behind)], self.saddle, self.surface, self.tol,
+                               self.max_iter, self.stopped)
+        return first, None if folds_exactly(first.worst, first.front) else self.own_fallbacks(Y, part, first)
 
     def solve(self, Y: np.ndarray, part: np.ndarray, margin: float = MARGIN_REL,
               cancel: np.ndarray | None = None) -> tuple[np.ndarray, float, float]:
-        """_solve_part with this fold's equations, half-spaces and settings."""
-        return _solve_part(Y, part, self.eqs, self.behind, self.saddle, self.surface, self.tol, self.max_iter, margin,
-                           cancel)
+        """solve_part with this fold's equations, half-spaces and settings."""
+        return solve_part(Y, part, self.eqs, self.behind, self.saddle, self.surface, self.tol, self.max_iter, margin,
+                          cancel)
 
-    def own_fallbacks(self, Y: np.ndarray, part: np.ndarray, first: _First) -> _Rescue:
+    def own_fallbacks(self, Y: np.ndarray, part: np.ndarray, first: First) -> _Rescue:
         """The fallbacks that read the group's own inputs only, in order (given up once the fold
         has stopped: a refusal does not wait for the groups ahead of the one that failed)."""
         Y = Y.copy()
         Y[part] = first.positions
         # start again from an umbrella around the joint axis
         Y2, worst, front = self.solve(self.umbrellas.start(Y, part), part, cancel=self.stopped)
-        if _folds(worst, front):
+        if folds_exactly(worst, front):
             return _Rescue(Y2[part], MARGIN_REL)
         if not first.stalled:
             # a tuck that must lie closer to the surface than the margin: smaller margins
@@ -829,11 +432,11 @@ class _Groups:
                 if self.stopped[0]:
                     return _Rescue(None, MARGIN_REL)
                 Y2, worst2, front2 = self.solve(Y, part, margin, self.stopped)
-                if _folds(worst2, front2, margin):
+                if folds_exactly(worst2, front2, margin):
                     return _Rescue(Y2[part], margin)
         return _Rescue(None, MARGIN_REL)
 
-    def later_fallbacks(self, Y: np.ndarray, part: np.ndarray, first: _First) -> tuple[np.ndarray, int | None] | _Failure:
+    def later_fallbacks(self, Y: np.ndarray, part: np.ndarray, first: First) -> tuple[np.ndarray, int | None] | _Failure:
         """The fallbacks of a group whose first attempts and own fallbacks fail, in order: random
         restarts, the boundary fins turned, the fins around it free, one or two fins next to it
         turned. (positions, the level it folds at where that changed) from the first that folds,
@@ -841,7 +444,7 @@ class _Groups:
         eqs, behind, saddle, surface = self.eqs, self.behind, self.saddle, self.surface
         tol, max_iter = self.tol, self.max_iter
         # start again from random perturbations (the failure is often a flat-folded trap)
-        Y2 = _restarted(Y, part, eqs, behind, saddle, surface, tol, max_iter, seed=int(part[0]))
+        Y2 = restarted(Y, part, eqs, behind, saddle, surface, tol, max_iter, seed=int(part[0]))
         if Y2 is not None:
             return Y2, None
         # the fin turns start the tuck from its failed form (only the turned fins' neighbours
@@ -849,25 +452,25 @@ class _Groups:
         # where its lengths alone stalled, from crease's form again (from a stalled form
         # they stall again, and for longer)
         turn_from = self.start if first.stalled else Y
-        edges = _fins_of(part, eqs, self.boundary_fin)
+        edges = fins_of(part, eqs, self.boundary_fin)
         if edges:
             # on the disk's boundary: turn the fins on the boundary edges and cut edges around it
-            Y2 = _turned_fins(Y, part, self.parts, eqs, behind, saddle, surface, tol, max_iter, self.umbrellas,
-                              turn_from, self.fins, [dict.fromkeys(edges, turn) for turn in BOUNDARY_TURNS])
+            Y2 = turned_fins(Y, part, self.parts, eqs, behind, saddle, surface, tol, max_iter, self.umbrellas,
+                             turn_from, self.fins, boundary_choices(edges))
             if Y2 is not None:
                 return Y2, None
         # let the fins around this vertex tuck turn about their edges too, with the vertex tucks
         # at their other ends
-        wider = _with_neighbours(part, self.parts, eqs, self.fixed_cls & ~self.on_mesh)
+        wider = with_neighbours(part, self.parts, eqs, self.fixed_cls & ~self.on_mesh)
         Y2, worst, front = self.solve(Y, wider)
-        if _folds(worst, front):
+        if folds_exactly(worst, front):
             return Y2, None
         # turn one or two of the fins next to it (held in its edge's bisecting plane, a fin can
         # hold a point of the tuck in front of a face: the bunny's vertex 29), first with the
         # ends and cones held as in the first attempt
         for level, held in [(2, self.levels[2]), (0, behind)]:
-            Y2 = _turned_fins(Y, part, self.parts, eqs, held, saddle, surface, tol, max_iter, self.umbrellas,
-                              turn_from, self.fins, _fin_choices(_fins_of(part, eqs, self.fin_key), len(part)))
+            Y2 = turned_fins(Y, part, self.parts, eqs, held, saddle, surface, tol, max_iter, self.umbrellas,
+                             turn_from, self.fins, fin_choices(fins_of(part, eqs, self.fin_key), len(part)))
             if Y2 is not None:
                 return Y2, level
         return _Failure(part, worst, front, bool(edges))
@@ -967,8 +570,8 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
               if is_closed(mesh) else [])
     rounds.append((CROSSING_ROUNDS, lambda Y: crossing.half_spaces(Y, fixed_cls, surface)))
     for count, more_of in rounds:
-        Y, behind = _held_rounds(Y, parts, eqs, behind, cone, ends, kept, point_margin, saddle, surface,
-                                 tol, max_iter, more_of, count)
+        Y, behind = held_rounds(Y, parts, eqs, behind, cone, ends, kept, point_margin, saddle, surface,
+                                tol, max_iter, more_of, count)
     if cls is not groups.fine:  # the short sides closed so far: set their ends apart
         eqs = _equations(groups.fine, groups.on_mesh, groups.pairs, groups.d)
         Y, parts, behind, saddle, point_margin = _set_apart(
@@ -982,7 +585,7 @@ def _fold_exact(cp: CreasePattern, mesh: PolyMesh, tol: float, max_iter: int, ho
         return levenberg_marquardt(start, part, eqs.pairs[rows], eqs.target[rows], POLISH_TOL, POLISH_ITER)[0][part]
 
     Y = start.copy()
-    for part, rows in zip(parts, _side_by_side(polished, parts)):
+    for part, rows in zip(parts, side_by_side(polished, parts)):
         Y[part] = rows
     behind = behind.extended(sector_half_spaces(Y, saddle, surface))
     out = Y[cls]

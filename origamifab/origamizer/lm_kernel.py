@@ -210,7 +210,7 @@ def solve(X, col, first, second, d, hs_point, hs_plane, hs_offset, hs_scale, ban
     floating point is rejected like one that does not lower the cost. A solve stops at tol, when
     stalled (over STALL_STEPS, or over a short window while far from tol: QUICK_STALL), when
     crawling hopelessly, or when the damping needs to exceed 1e12, and at once when another
-    thread sets cancel[0] (its answer is no longer wanted: folded_form._first_of)."""
+    thread sets cancel[0] (its answer is no longer wanted: tuck_fallbacks.first_of)."""
     m, k = len(first), len(hs_point)
     n = 3 * int(col.max() + 1)
     hs_normal = hs_plane / hs_scale  # a half-space row's gradient

@@ -51,7 +51,9 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
 def _kind(tol: float, max_iter: int, far: bool) -> str:
-    from origamifab.origamizer.folded_form import POLISH_TOL, START_TOL, TURN_ITER
+    from origamifab.origamizer.folded_form import POLISH_TOL
+    from origamifab.origamizer.group_solve import START_TOL
+    from origamifab.origamizer.tuck_fallbacks import TURN_ITER
 
     if far and tol == START_TOL:
         return "lengths alone" + (" (fin turns)" if max_iter == TURN_ITER else "")
