@@ -24,7 +24,7 @@ import functools
 import gc
 import os
 import time
-from dataclasses import replace
+from dataclasses import dataclass, field, replace
 from typing import Callable, Iterable
 
 from ..errors import DesignError, UserError
@@ -247,6 +247,199 @@ def _collector_paused(run):
     return paused
 
 
+@dataclass
+class _Search:
+    """The layouts of a design's cut search, with what they cost: every valid one in `made`
+    ({_disk_key(disk): (disk, layout)}), each solve once per disk and hold (`solved`: a wider
+    search repeats the first one's trials), the trials for the report (`tried`)."""
+
+    mesh: PolyMesh
+    method: str
+    solve_options: dict
+    root: int | None
+    time_budget: float | None
+    started: float  # perf_counter() when the search began (for time_budget)
+    made: dict = field(default_factory=dict)
+    solved: dict = field(default_factory=dict)  # (_disk_key(disk), hold) -> its layout or its DesignError
+    molecules: dict = field(default_factory=dict)  # id(disk) -> its molecule mesh (built to rank it)
+    tried: list = field(default_factory=list)
+    solve_time: float = 0.0
+
+    @property
+    def two_step(self) -> bool:
+        """Whether the search screens cuts in one pass and holds tilted molecules for the best ones after."""
+        return self.method == "lp" and "hold" not in self.solve_options
+
+    def run_solve(self, disk, **extra):
+        """solve, once per disk and hold."""
+        from .solve import solve
+
+        key = (_disk_key(disk), extra.get("hold"))
+        if key not in self.solved:
+            ts = time.perf_counter()
+            try:
+                self.solved[key] = solve(disk, method=self.method, molecules=self.molecules.get(id(disk)),
+                                         **self.solve_options, **extra)
+            except DesignError as exc:
+                self.solved[key] = exc
+            finally:
+                self.solve_time += time.perf_counter() - ts
+        if isinstance(self.solved[key], DesignError):
+            raise self.solved[key]
+        return self.solved[key]
+
+    def rank(self, disk) -> float:
+        from .molecules import build_molecules
+        from .solve import rotation_margin
+
+        mm = build_molecules(disk)
+        self.molecules[id(disk)] = mm
+        return rotation_margin(disk, mm)
+
+    def given(self, disk) -> None:
+        """The layout of a cut the caller gave (raises DesignError when there is no valid pattern)."""
+        self.made[_disk_key(disk)] = (disk, self.run_solve(disk))
+        self.tried = [{"cut_edges": len(disk.cut_edges), "valid": True}]
+
+    def search(self, trials: int) -> None:
+        """Search `trials` solves (search_cuts, then holds); every valid layout goes to `made`, the
+        trials to `tried` (a wider search replaces them)."""
+        from ..mesh.cut_search import search_cuts
+
+        failed: list = []  # disks that failed in the first pass where holding could change that
+        made, two_step = self.made, self.two_step
+
+        def score(disk) -> float:
+            """Solve one disk; its efficiency, or DesignError (the search goes on)."""
+            try:
+                layout = self.run_solve(disk, **({"hold": False} if two_step else {}))
+            except DesignError as exc:
+                if getattr(exc, "hold_would_change", False):
+                    failed.append(disk)
+                raise
+            made.setdefault(_disk_key(disk), (disk, layout))
+            return layout.report["efficiency"]
+
+        screen, holds = split_trials(trials) if two_step else (trials, 0)
+        result = search_cuts(self.mesh, score, max_trials=screen, time_budget=self.time_budget, root=self.root,
+                             rank=self.rank)
+        self.tried = [{"cut_edges": tr.n_cut_edges, "valid": tr.efficiency is not None,
+                       "efficiency": tr.efficiency, "seconds": tr.seconds} for tr in result.trials]
+        # the trials left: the best layouts again, then the cuts that failed, holding tilted
+        # molecules at theta = 0 where the first pass saw (9*) fail at them
+        left = holds + screen - len(result.trials)
+        if self.time_budget is not None and time.perf_counter() - self.started > self.time_budget:
+            left = 0
+        ranked = sorted(made.items(), key=lambda kv: -kv[1][1].report["efficiency"])
+        again = [(key, disk) for key, (disk, layout) in ranked if layout.report.get("hold_would_change")]
+        again += [(_disk_key(disk), disk) for disk in failed]
+        for key, disk in again[:max(left, 0)]:
+            ts = time.perf_counter()
+            try:
+                held = self.run_solve(disk, hold=True)
+            except DesignError:
+                self.tried.append({"cut_edges": len(disk.cut_edges), "valid": False, "efficiency": None,
+                                   "seconds": time.perf_counter() - ts, "held": True})
+                continue
+            self.tried.append({"cut_edges": len(disk.cut_edges), "valid": True, "seconds": time.perf_counter() - ts,
+                               "efficiency": held.report["efficiency"], "held": True})
+            if key not in made or held.report["efficiency"] > made[key][1].report["efficiency"]:
+                made[key] = (disk, held)
+        if not made:
+            errors = [tr.error for tr in result.trials if tr.error]
+            more = f" (and {len(errors) - 1} other cut(s) failed too)" if len(errors) > 1 else ""
+            raise DesignError((errors[0] if errors else "no cut could be tried") + more)
+
+
+@dataclass
+class _Creasing:
+    """The layouts of a search creased (and with fold="exact", folded exactly) in order of
+    efficiency until one works (first_that_folds), with why the others did not: the crease stage
+    checks the whole planar crease graph (no crossing anywhere), so a layout it refuses is not
+    valid either, and the next most efficient one is creased; with the exact folded form, so is
+    a layout that does not fold exactly (at most layout_cap of them, and not after the tuck at
+    one mesh vertex failed in SAME_TUCK_FAILURES layouts in a row)."""
+
+    search: _Search
+    mesh: PolyMesh
+    fold: str
+    sheet: float
+    say: Callable[[str], None]
+    layout_cap: int  # EXACT_LAYOUTS, more where the search widens for one that folds
+    refused: list = field(default_factory=list)  # why each layout did not crease or fold
+    crease_time: float = 0.0
+    fold_time: float = 0.0
+    folded: dict = field(default_factory=lambda: {"form": "approximate"})  # the report's folded_form entry
+    last_vertex: int | None = None  # the mesh vertex of the last layout's failing tuck
+    in_a_row: int = 0  # how many layouts in a row failed at that vertex's tuck
+    stopped: str | None = None  # why the layouts stopped
+    one_tuck_fails: bool = False  # they stopped where the tuck at one mesh vertex failed SAME_TUCK_FAILURES times in a row
+    fold_failures: int = 0
+    # the most efficient layout that creased but did not fold exactly (None where it failed at a
+    # sharp vertex, folded_form._sharp_angle_sum: that refusal says itself what splitting does there)
+    first_unfolded: Layout | None = None
+    reached_out: bool = False  # whether that layout's tucks reached out of the solid (the inside check failed)
+    done: set = field(default_factory=set)  # id() of the layouts creased (and folded) so far
+
+    def first_that_folds(self) -> tuple:
+        """(pattern, layout) of the most efficient layout in the search not tried yet that creases
+        (and folds exactly, with fold="exact"), or (None, None)."""
+        from .crease import crease
+
+        for disk, layout in sorted(self.search.made.values(), key=lambda dl: -dl[1].report["efficiency"]):
+            if id(layout) in self.done:
+                continue
+            self.done.add(id(layout))
+            tc = time.perf_counter()
+            try:
+                flat = crease(layout, sheet_mm=self.sheet)
+            except DesignError as exc:
+                self.refused.append(str(exc))
+                continue
+            finally:
+                self.crease_time += time.perf_counter() - tc
+            if self.fold == "exact":
+                tf = time.perf_counter()
+                what = f"layout {len(self.done)} (efficiency {layout.report['efficiency']:.3f})"
+                try:
+                    flat, self.folded = _fold_exactly(flat, self.mesh, lambda line: self.say(f"{what}: {line}"))
+                except DesignError as exc:
+                    if self.fold_failed(exc, layout):
+                        return None, None
+                    continue
+                finally:
+                    self.fold_time += time.perf_counter() - tf
+            return flat, layout
+        return None, None
+
+    def fold_failed(self, exc: DesignError, layout: Layout) -> bool:
+        """Note a layout that does not fold exactly; whether the layouts stop here."""
+        self.refused.append(str(exc))
+        self.fold_failures += 1
+        if self.fold_failures == 1 and not getattr(exc, "sharp", False):
+            self.first_unfolded, self.reached_out = layout, getattr(exc, "check", None) == "inside"
+        at = getattr(exc, "mesh_vertex", None)
+        self.in_a_row = self.in_a_row + 1 if at is not None and at == self.last_vertex else 1
+        if at is not None and self.in_a_row >= SAME_TUCK_FAILURES:
+            self.stopped = f"the tuck at mesh vertex {at} failed in the last {self.in_a_row}"  # the mesh's vertex
+            self.one_tuck_fails = True
+            return True
+        if self.fold_failures >= self.layout_cap:
+            self.stopped = f"{self.layout_cap} layouts failed"
+            return True
+        self.last_vertex = at
+        return False
+
+    def refusal(self) -> DesignError:
+        """The DesignError where no layout creased (or folded): the first one's reason, how many
+        others failed, why the layouts stopped, and the coarse mesh's advice where it applies."""
+        refused = self.refused
+        more = f" (and {len(refused) - 1} other layout(s) too)" if len(refused) > 1 else ""
+        if self.stopped is not None:
+            more += f"; {self.stopped}, so no more layouts were tried"
+        return DesignError(refused[0] + more + _coarse_hint(self.first_unfolded, self.reached_out))
+
+
 @_collector_paused
 def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | None = None,
            root: int | None = None, cuts: Iterable[object] = (), cut_file: str | None = None,
@@ -286,11 +479,8 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     fold takes seconds to minutes), for the command to show. Raises
     DesignError when no cut gives a valid layout, UserError for bad input."""
     from ..mesh.cut import cut
-    from ..mesh.cut_search import search_cuts
     from ..mesh.load import load_mesh
-    from .crease import DEFAULT_SHEET_MM, crease
-    from .molecules import build_molecules
-    from .solve import rotation_margin, solve
+    from .crease import DEFAULT_SHEET_MM
     from .tuck_proxy import mean_edge_length
 
     timings: dict[str, float] = {}
@@ -320,192 +510,56 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
     t1 = time.perf_counter()
     cuts = list(cuts)
     trials = default_trials(mesh) if max_trials is None else max_trials
-    crease_time = solve_time = 0.0
-    molecules: dict[int, object] = {}  # id(disk) -> its molecule mesh (built to rank it)
-    made: dict[tuple, tuple] = {}  # _disk_key(disk) -> (disk, layout)
-    solved: dict[tuple, object] = {}  # (_disk_key(disk), hold) -> its layout or its DesignError
-    tried: list[dict] = []
-    # the search screens cuts in one pass and holds tilted molecules for the best ones after
-    two_step = method == "lp" and "hold" not in solve_options
-
-    def run_solve(disk, **extra):
-        """solve, once per disk and hold (a wider search repeats the first one's trials)."""
-        nonlocal solve_time
-        key = (_disk_key(disk), extra.get("hold"))
-        if key not in solved:
-            ts = time.perf_counter()
-            try:
-                solved[key] = solve(disk, method=method, molecules=molecules.get(id(disk)), **solve_options, **extra)
-            except DesignError as exc:
-                solved[key] = exc
-            finally:
-                solve_time += time.perf_counter() - ts
-        if isinstance(solved[key], DesignError):
-            raise solved[key]
-        return solved[key]
-
-    def rank(disk) -> float:
-        mm = build_molecules(disk)
-        molecules[id(disk)] = mm
-        return rotation_margin(disk, mm)
-
-    def search(trials: int) -> None:
-        """Search `trials` solves (search_cuts, then holds); every valid layout goes to `made`, the
-        trials to `tried` (a wider search replaces them)."""
-        failed: list = []  # disks that failed in the first pass where holding could change that
-
-        def score(disk) -> float:
-            """Solve one disk; its efficiency, or DesignError (the search goes on)."""
-            try:
-                layout = run_solve(disk, **({"hold": False} if two_step else {}))
-            except DesignError as exc:
-                if getattr(exc, "hold_would_change", False):
-                    failed.append(disk)
-                raise
-            made.setdefault(_disk_key(disk), (disk, layout))
-            return layout.report["efficiency"]
-
-        screen, holds = split_trials(trials) if two_step else (trials, 0)
-        result = search_cuts(mesh, score, max_trials=screen, time_budget=time_budget, root=root, rank=rank)
-        tried[:] = [{"cut_edges": tr.n_cut_edges, "valid": tr.efficiency is not None,
-                     "efficiency": tr.efficiency, "seconds": tr.seconds} for tr in result.trials]
-        # the trials left: the best layouts again, then the cuts that failed, holding tilted
-        # molecules at theta = 0 where the first pass saw (9*) fail at them
-        left = holds + screen - len(result.trials)
-        if time_budget is not None and time.perf_counter() - t1 > time_budget:
-            left = 0
-        ranked = sorted(made.items(), key=lambda kv: -kv[1][1].report["efficiency"])
-        again = [(key, disk) for key, (disk, layout) in ranked if layout.report.get("hold_would_change")]
-        again += [(_disk_key(disk), disk) for disk in failed]
-        for key, disk in again[:max(left, 0)]:
-            ts = time.perf_counter()
-            try:
-                held = run_solve(disk, hold=True)
-            except DesignError:
-                tried.append({"cut_edges": len(disk.cut_edges), "valid": False, "efficiency": None,
-                              "seconds": time.perf_counter() - ts, "held": True})
-                continue
-            tried.append({"cut_edges": len(disk.cut_edges), "valid": True, "seconds": time.perf_counter() - ts,
-                          "efficiency": held.report["efficiency"], "held": True})
-            if key not in made or held.report["efficiency"] > made[key][1].report["efficiency"]:
-                made[key] = (disk, held)
-        if not made:
-            errors = [tr.error for tr in result.trials if tr.error]
-            more = f" (and {len(errors) - 1} other cut(s) failed too)" if len(errors) > 1 else ""
-            raise DesignError((errors[0] if errors else "no cut could be tried") + more)
-
+    search = _Search(mesh, method, solve_options, root, time_budget, t1)
     wider = max_trials is None and time_budget is None and not (cuts or cut_file is not None)  # may search wider
     if cuts or cut_file is not None:
         disk = cut(mesh, root=root, cuts=cuts, cut_file=cut_file)
         timings["cut"] = time.perf_counter() - t1
-        layout = run_solve(disk)  # raises DesignError when there is no valid pattern
-        made[_disk_key(disk)] = (disk, layout)
-        tried = [{"cut_edges": len(disk.cut_edges), "valid": True}]
+        search.given(disk)
     else:
         try:
-            search(trials)
+            search.search(trials)
         except DesignError:
             if not wider or trials >= wider_trials(mesh):
                 raise
-        if wider and trials < wider_trials(mesh) and _best_efficiency(made) < POOR_EFFICIENCY:
+        if wider and trials < wider_trials(mesh) and _best_efficiency(search.made) < POOR_EFFICIENCY:
             trials = wider_trials(mesh)
             try:
-                search(trials)  # no valid layout in the default search, or only a poor one: a wider one (a few seconds)
+                search.search(trials)  # no valid layout in the default search, or only a poor one: a wider one (a few seconds)
             except DesignError:
                 if trials >= MAX_WIDER_TRIALS:
                     raise
                 trials = MAX_WIDER_TRIALS  # still none at all: as wide as it goes (a 200-face capsule's 24th)
-                search(trials)
+                search.search(trials)
     if fold not in ("approximate", "exact"):
         raise UserError(f"fold={fold!r}: give 'approximate' or 'exact'")
-    # the crease stage checks the whole planar crease graph (no crossing anywhere): a layout it
-    # refuses is not valid either, and the next most efficient one is creased; with the exact
-    # folded form, so is a layout that does not fold exactly
-    refused = []
-    fold_time = 0.0
-    folded: dict = {"form": "approximate"}
-    last_vertex = stopped = None  # the mesh vertex of the last layout's failing tuck; why the search stopped
-    in_a_row = 0  # how many layouts in a row failed at that vertex's tuck
-    one_tuck_fails = False  # it stopped where the tuck at one mesh vertex failed in SAME_TUCK_FAILURES in a row
-    fold_failures = 0
-    first_unfolded = None  # the most efficient layout that creased but did not fold exactly (None where it
-    # failed at a sharp vertex, folded_form._sharp_angle_sum: that refusal says itself what splitting does there)
-    reached_out = False  # whether that layout's tucks reached out of the solid (the inside check failed)
-    done: set[int] = set()  # id() of the layouts creased (and folded) so far
-    say = status or (lambda line: None)
-
-    def first_that_folds() -> tuple:
-        """(pattern, layout) of the most efficient layout in `made` not tried yet that creases (and
-        folds exactly, with fold="exact"), or (None, None)."""
-        nonlocal crease_time, fold_time, folded, last_vertex, stopped, one_tuck_fails, fold_failures, first_unfolded
-        nonlocal reached_out, in_a_row
-        for disk, layout in sorted(made.values(), key=lambda dl: -dl[1].report["efficiency"]):
-            if id(layout) in done:
-                continue
-            done.add(id(layout))
-            tc = time.perf_counter()
-            try:
-                flat = crease(layout, sheet_mm=sheet)
-            except DesignError as exc:
-                refused.append(str(exc))
-                continue
-            finally:
-                crease_time += time.perf_counter() - tc
-            if fold == "exact":
-                tf = time.perf_counter()
-                what = f"layout {len(done)} (efficiency {layout.report['efficiency']:.3f})"
-                try:
-                    flat, folded = _fold_exactly(flat, mesh, lambda line: say(f"{what}: {line}"))
-                except DesignError as exc:
-                    refused.append(str(exc))
-                    fold_failures += 1
-                    if fold_failures == 1 and not getattr(exc, "sharp", False):
-                        first_unfolded, reached_out = layout, getattr(exc, "check", None) == "inside"
-                    at = getattr(exc, "mesh_vertex", None)
-                    in_a_row = in_a_row + 1 if at is not None and at == last_vertex else 1
-                    if at is not None and in_a_row >= SAME_TUCK_FAILURES:
-                        stopped = f"the tuck at mesh vertex {at} failed in the last {in_a_row}"  # the mesh's vertex
-                        one_tuck_fails = True
-                        return None, None
-                    if fold_failures >= layout_cap:
-                        stopped = f"{layout_cap} layouts failed"
-                        return None, None
-                    last_vertex = at
-                    continue
-                finally:
-                    fold_time += time.perf_counter() - tf
-            return flat, layout
-        return None, None
-
-    layout_cap = EXACT_LAYOUTS
-    cp, best = first_that_folds()
-    if cp is None and stopped is None and fold == "exact" and wider and trials < WIDER_TRIALS:
+    creasing = _Creasing(search, mesh, fold, sheet, status or (lambda line: None), EXACT_LAYOUTS)
+    cp, best = creasing.first_that_folds()
+    if cp is None and creasing.stopped is None and fold == "exact" and wider and trials < WIDER_TRIALS:
         # every layout of the default search failed to fold (a few solves, where one fold costs
         # tens of seconds): search wider for more (the double torus unrounded folds the 8th trial's)
-        search(WIDER_TRIALS)
-        cp, best = first_that_folds()
-    if (cp is None and fold == "exact" and wider and not one_tuck_fails
-            and fold_failures < wider_exact_layouts(mesh)):
+        search.search(WIDER_TRIALS)
+        cp, best = creasing.first_that_folds()
+    if (cp is None and fold == "exact" and wider and not creasing.one_tuck_fails
+            and creasing.fold_failures < wider_exact_layouts(mesh)):
         # none of those folds, and not by one tuck that fails in every layout: a small mesh's
         # solves are quick, so search as wide as for a layout at all (where the default search
         # was not as wide already), and fold more of them
-        layout_cap, stopped = wider_exact_layouts(mesh), None
+        creasing.layout_cap, creasing.stopped = wider_exact_layouts(mesh), None
         if trials < wider_trials(mesh):
             trials = wider_trials(mesh)
-            search(trials)
-        cp, best = first_that_folds()
+            search.search(trials)
+        cp, best = creasing.first_that_folds()
     if "cut" not in timings:
-        timings["cut"] = time.perf_counter() - t1 - solve_time - crease_time - fold_time
+        timings["cut"] = time.perf_counter() - t1 - search.solve_time - creasing.crease_time - creasing.fold_time
     if cp is None:
-        more = f" (and {len(refused) - 1} other layout(s) too)" if len(refused) > 1 else ""
-        if stopped is not None:
-            more += f"; {stopped}, so no more layouts were tried"
-        raise DesignError(refused[0] + more + _coarse_hint(first_unfolded, reached_out))
-    timings["solve"] = solve_time
-    timings["crease"] = crease_time
+        raise creasing.refusal()
+    timings["solve"] = search.solve_time
+    timings["crease"] = creasing.crease_time
+    folded = creasing.folded
     if fold == "exact":
-        timings["fold"] = fold_time
-        folded["layouts_refused"] = len(refused)
+        timings["fold"] = creasing.fold_time
+        folded["layouts_refused"] = len(creasing.refused)
     if flip_tucks:
         cp.extra[TUCKS_KEY] = "flipped"
     if subdivide != 1:
@@ -533,7 +587,7 @@ def design(mesh_or_path: PolyMesh | str | os.PathLike[str], sheet_mm: float | No
         "efficiency": r["efficiency"],
         "conditions": r["conditions"],
         "remapped": r["remapped"],
-        "cuts_tried": tried,
+        "cuts_tried": search.tried,
         "folded_form": folded,
         "tuck_proxy": {**r["tuck_proxy"], "side": "flipped (to the side the face normals point to)"
                        if flip_tucks else r["tuck_proxy"]["side"]},
