@@ -7,7 +7,7 @@ import copy
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from _layout_checks import check_layout, check_tiling, check_trapezoids
@@ -152,11 +152,26 @@ def test_impossible_cone_raises_design_error():
         check_layout(layout)
 
 
+def test_a_flat_piece_with_no_layout_is_told_to_split_its_faces():
+    """A flat 3 x 2 grid of 12 triangles (two cells' diagonals flipped) lays out from no root and
+    no cut (no interior vertex is curved, so no cut helps): the refusal says to split the faces,
+    and split 2 x 2 (more vertices along its edge) it lays out."""
+    from origamifab.origamizer.design import design
+
+    flips = np.array([[True, False], [False, False], [True, False]])
+    mesh = height_grid(3, 2, seed_flip=flips)
+    with pytest.raises(DesignError, match=r"the piece is flat, .* split the faces \(--subdivide 2"):
+        design(mesh)
+    _, report = design(mesh, subdivide=2)
+    assert report["efficiency"] > 0.1
+
+
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     nx=st.integers(2, 6), ny=st.integers(2, 6), quads=st.booleans(),
     amp=st.floats(0.0, 0.6), seed=st.integers(0, 2**31 - 1),
 )
+@example(nx=3, ny=2, quads=False, amp=0.0, seed=3)  # flat, no layout from any root (below)
 def test_random_height_fields(nx, ny, quads, amp, seed):
     rng = np.random.default_rng(seed)
     heights = amp * rng.standard_normal((nx + 1, ny + 1))

@@ -229,7 +229,9 @@ def _what_to_change(mm: MoleculeMesh, outline: tuple[np.ndarray, np.ndarray] | N
     that is on the surface's own edge (not only on the cut), the edge has too few vertices to
     give the outline room: with every boundary molecule at least the width margin wide, (9o) at
     a triangle's corners, or a square's of two triangles, asks more turn of the tucks than the
-    other corners can give; split 3 x 3 (more vertices along the edge) they design."""
+    other corners can give; split 3 x 3 (more vertices along the edge) they design. A flat piece
+    whose layout fails elsewhere (no interior vertex is curved, so no cut helps) is told to split
+    its faces too."""
     from ..mesh.topology import Topology
 
     advice = []
@@ -241,6 +243,11 @@ def _what_to_change(mm: MoleculeMesh, outline: tuple[np.ndarray, np.ndarray] | N
             advice.append(f"the sheet's outline has too little room at mesh vertex {worst_at} on the surface's "
                           "edge: split the faces (--subdivide 3, or more, or auto) for more vertices along the edge")
     worst = _worst_vertex(mm)
+    if worst is None and not advice and Topology(mm.disk.mesh).boundary_vertex_mask.any():
+        # a flat piece (no cut helps): its edge has too few vertices for the outline, as a flat
+        # 3 x 2 grid of 12 triangles whose every root fails (split 2 x 2, it lays out at 0.43)
+        advice.append("the piece is flat, and its edge may have too few vertices to give the sheet's outline "
+                      "room: split the faces (--subdivide 2, or more, or auto) for more vertices along the edge")
     advice.append(f"add a cut through {worst} or choose another root face (--root)" if worst
                   else "choose another root face (--root)")
     return ", or ".join(advice)
