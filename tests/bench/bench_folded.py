@@ -120,6 +120,10 @@ the sinks' split compiled (the same patterns; 0.07 s of CPU a bunny design, for 
 compiling once after installing). What a kernel costs to compile counts: the first exact design
 after installing compiles every kernel (numba's cache is empty), 23.5 s at the session's start,
 40 s with both new kernels, 31 s with crimp_kernel alone (its 8-10 s for 0.35 s a design).
+Thirty-first session: folded_form split into five modules and design() into a search and a
+creasing (the same .fold bytes on every example); the bunny here: design 2.00 s, fold 2.52, sinks
+1.14, full 4.05, cmd 8.02 (the target not nearer; cProfile finds no hotspot: fold_exact 2.4 s,
+1.3 of it waiting for the solver threads, crease 1.2 s over ~9k segments' Python).
 
 Run: /tmp/venv/bin/python tests/bench/bench_folded.py [--keep-going] [mesh names...]   (not collected
 by CI). A fold that fails stops at its first failing tuck, as the command does; with --keep-going it
