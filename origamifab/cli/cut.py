@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import shlex
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import click
@@ -95,15 +96,12 @@ def command(input_path, device, machine, yes, sides, scale, place, perforate, to
             start_side, frame, check, home, set_laser_mode, ignore_laser_mode, timeout, preview_path,
             **design):
     """Plan INPUT (.fold or mesh), show the preview, then score it on the machine at --device."""
-    from ..errors import StreamFault
-    from ..drivers.identify import identify, mismatch, pick_machine
-    from ..drivers.progress import Bar
+    from ..drivers.identify import identify, pick_machine
     from ..drivers.session import SESSIONS, SessionOptions
     from ..drivers.transport import open_port
     from ..fab.export import ENCODERS
     from ..fab.machine import get_machine
     from ..fab.plan import plan
-    from ..fab.preview import render, summarize
     from ..fab.source import load_pattern
     from ._job import _parse_perforate, _parse_place
 
@@ -124,8 +122,29 @@ def command(input_path, device, machine, yes, sides, scale, place, perforate, to
     job = plan(cp, m, sides=sides, scale=scale, place=_parse_place(place),
                perforate=_parse_perforate(perforate), tolerance=tolerance)
     programs = [ENCODERS[m.protocol](job, m, i) for i in range(len(job.sides))]
+    first_side = _first_side([s.name for s in job.sides], programs, start_side, start_line)
+    _show(job, m, programs, Path(preview_path) if preview_path else Path(Path(input_path).stem + ".preview.png"))
 
-    names = [s.name for s in job.sides]
+    opts = SessionOptions(timeout=timeout or (m.serial.timeout if m.serial else 10.0), home=home,
+                          set_laser_mode=set_laser_mode, ignore_laser_mode=ignore_laser_mode)
+    session = SESSIONS[m.protocol](open_port(device, m), m, opts)
+    run = _Run(job.sides[first_side].name)
+    try:
+        if not _prepare(session, m, programs, first_side, check, frame, yes):
+            click.echo("not started")
+            return
+        _score(session, job, programs, first_side, start_line, yes, run)
+    except DeviceError as exc:
+        if run.bar is not None:
+            run.bar.close()
+        raise DeviceError(f"{exc}{_how_far(exc, run, m, args)}") from None
+    finally:
+        session.close()
+    click.echo("job done")
+
+
+def _first_side(names: list[str], programs: list, start_side: str | None, start_line: int | None) -> int:
+    """The side the run starts at (--start-side), --start-line checked against it."""
     first_side = 0
     if start_side is not None:
         if start_side not in names:
@@ -134,71 +153,85 @@ def command(input_path, device, machine, yes, sides, scale, place, perforate, to
     if start_line is not None and start_line > len(programs[first_side]):
         raise UserError(f"--start-line {start_line}: the {names[first_side]} side has only "
                         f"{len(programs[first_side])} lines")
+    return first_side
 
-    preview = Path(preview_path) if preview_path else Path(Path(input_path).stem + ".preview.png")
+
+def _show(job, m, programs: list, preview: Path) -> None:
+    """Write the preview and print the job's summary and each side's program size."""
+    from ..fab.preview import render, summarize
+
     render(job, m, preview)
     click.echo(summarize(job, m).text())
     click.echo(f"preview      {preview}")
-    for i, prog in enumerate(programs):
-        click.echo(f"side {names[i]:<7} {len(prog)} {'lines' if m.protocol == 'gcode' else 'commands'}")
+    for side, prog in zip(job.sides, programs):
+        click.echo(f"side {side.name:<7} {len(prog)} {'lines' if m.protocol == 'gcode' else 'commands'}")
 
-    opts = SessionOptions(timeout=timeout or (m.serial.timeout if m.serial else 10.0), home=home,
-                          set_laser_mode=set_laser_mode, ignore_laser_mode=ignore_laser_mode)
-    port = open_port(device, m)
-    session = SESSIONS[m.protocol](port, m, opts)
-    side_name = names[first_side]
-    bar = None
-    started = False
-    try:
-        said = session.prepare()
-        click.echo(f"connected    {said}")
-        note = mismatch(m, said)
-        if note:
-            click.echo(f"warning: {note}", err=True)
-        if check:
-            if m.protocol == "gcode":
-                for i in range(first_side, len(programs)):
-                    session.check(programs[i])
-                click.echo("check mode   no errors")
-            else:
-                click.echo("check mode   only GRBL has one; skipped")
-        if frame:
-            click.echo("framing the job (laser off / tool up)...")
-            session.frame(programs[first_side])
-        if not yes and not _confirm("Start?"):
-            click.echo("not started")
-            return
-        for i in range(first_side, len(programs)):
-            side = job.sides[i]
-            side_name = side.name
-            if i > first_side or (i > 0 and start_line is None):
-                text = side.instruction or f"turn the sheet over for the {side.name} side"
-                if yes:
-                    click.echo(f"flip: {text}")
-                elif not _confirm(f"{text}. Ready?"):
-                    raise StreamFault(f"stopped before the {side.name} side at your request", said="",
-                                      resume_line=1, done=0, total=len(programs[i]))
-            first = (start_line - 1) if (start_line and i == first_side) else 0
-            started = True
-            bar = Bar()
-            session.run(programs[i], first=first, side=side.name, progress=bar, on_interrupt=_on_interrupt)
-            bar.close()
-            click.echo(f"side {side.name}: done")
-    except DeviceError as exc:
-        if bar is not None:
-            bar.close()
-        resume = getattr(exc, "resume_line", None)
-        total = getattr(exc, "total", None)
-        unit = "line" if m.protocol == "gcode" else "command"
-        if not started:
-            where = "; nothing was run"
-        elif resume is None:
-            where = f"; the {side_name} side stopped part-way"
+
+@dataclass
+class _Run:
+    """How far a run has got, for the message when the device stops it."""
+
+    side: str  # the side being run (or to be run first)
+    started: bool = False  # whether any side's program has started streaming
+    bar: object | None = None  # the running side's progress bar
+
+
+def _prepare(session, m, programs: list, first_side: int, check: bool, frame: bool, yes: bool) -> bool:
+    """Connect, warn where the device is not the profile's, run check mode and framing where
+    asked; whether the user says to start (always with --yes)."""
+    from ..drivers.identify import mismatch
+
+    said = session.prepare()
+    click.echo(f"connected    {said}")
+    note = mismatch(m, said)
+    if note:
+        click.echo(f"warning: {note}", err=True)
+    if check:
+        if m.protocol == "gcode":
+            for prog in programs[first_side:]:
+                session.check(prog)
+            click.echo("check mode   no errors")
         else:
-            got = (f"nothing of the {side_name} side was run" if resume <= 1 else
-                   f"the {side_name} side got to {unit} {resume - 1} of {total}")
-            where = f"; {got}; resume with: {_resume_command(args, side_name, resume)}"
-        raise DeviceError(f"{exc}{where}") from None
-    finally:
-        session.close()
-    click.echo("job done")
+            click.echo("check mode   only GRBL has one; skipped")
+    if frame:
+        click.echo("framing the job (laser off / tool up)...")
+        session.frame(programs[first_side])
+    return yes or _confirm("Start?")
+
+
+def _score(session, job, programs: list, first_side: int, start_line: int | None, yes: bool, run: _Run) -> None:
+    """Stream each side from first_side on (from --start-line on the first), asking for the flip
+    before every side after the sheet's first (with --yes, saying what to do)."""
+    from ..drivers.progress import Bar
+    from ..errors import StreamFault
+
+    for i in range(first_side, len(programs)):
+        side = job.sides[i]
+        run.side = side.name
+        if i > first_side or (i > 0 and start_line is None):
+            text = side.instruction or f"turn the sheet over for the {side.name} side"
+            if yes:
+                click.echo(f"flip: {text}")
+            elif not _confirm(f"{text}. Ready?"):
+                raise StreamFault(f"stopped before the {side.name} side at your request", said="",
+                                  resume_line=1, done=0, total=len(programs[i]))
+        first = (start_line - 1) if (start_line and i == first_side) else 0
+        run.started = True
+        run.bar = Bar()
+        session.run(programs[i], first=first, side=side.name, progress=run.bar, on_interrupt=_on_interrupt)
+        run.bar.close()
+        click.echo(f"side {side.name}: done")
+
+
+def _how_far(exc: DeviceError, run: _Run, m, args: dict) -> str:
+    """The end of a device fault's message: how far the job got, and the command that resumes it."""
+    resume = getattr(exc, "resume_line", None)
+    total = getattr(exc, "total", None)
+    unit = "line" if m.protocol == "gcode" else "command"
+    if not run.started:
+        return "; nothing was run"
+    if resume is None:
+        return f"; the {run.side} side stopped part-way"
+    got = (f"nothing of the {run.side} side was run" if resume <= 1 else
+           f"the {run.side} side got to {unit} {resume - 1} of {total}")
+    return f"; {got}; resume with: {_resume_command(args, run.side, resume)}"
