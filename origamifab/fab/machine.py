@@ -307,6 +307,31 @@ def parse_profile(data: dict, file: str) -> Machine:
     for section, schema in SECTIONS.items():
         if section in data:
             ck.table(data[section], schema, section)
+    _check_sections(ck, data)
+    ops_data = data["operations"]
+    for op in ops_data:
+        if op not in OPERATIONS:
+            close = difflib.get_close_matches(op, OPERATIONS, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else f"; expected one of {', '.join(OPERATIONS)}"
+            ck.fail(f"operations.{op}", f"unknown operation{hint}")
+    operations: dict[str, Operation] = {}
+    for op in OPERATIONS:
+        where = f"operations.{op}"
+        if op not in ops_data:
+            ck.fail(where, f"missing; every profile needs the blocks {', '.join(OPERATIONS)}")
+        block = ops_data[op]
+        if not isinstance(block, dict):
+            ck.fail(where, "expected a table")
+        ck.table(block, OPERATION_KEYS, where)
+        _check_operation(ck, op, block, data["limits"], data["protocol"])
+        operations[op] = _operation(op, block)
+    return _machine(data, operations, file)
+
+
+def _check_sections(ck: "_Checker", data: dict) -> None:
+    """The rules between a profile's sections: the connection's table, [laser] for G-code lasers
+    only, GPGL's force limits, axes that point into the bed, registration that a two-sided job
+    can use."""
     protocol, connection = data["protocol"], data["connection"]
     if connection not in data:
         ck.fail(connection, f"missing; a profile with connection = {connection!r} needs a [{connection}] table")
@@ -316,7 +341,6 @@ def parse_profile(data: dict, file: str) -> Machine:
         ck.fail("laser", f"not used by protocol {protocol!r}; remove the [laser] table")
     if protocol == "gpgl" and "force" not in data["limits"]:
         ck.fail("limits.force", "missing; GPGL cutters need the device's [min, max] force (FX)")
-    has_force = "force" in data["limits"]
     bed = data["bed"]
     want_x = "right" if bed["origin"].endswith("left") else "left"
     want_y = "up" if "lower" in bed["origin"] else "down"
@@ -336,56 +360,57 @@ def parse_profile(data: dict, file: str) -> Machine:
         if protocol != "gpgl":
             ck.fail("registration.method", "is 'marks' but only GPGL cutters read registration marks; "
                     "expected 'hole-flip', 'corner' or 'none'")
-    ops_data = data["operations"]
-    for op in ops_data:
-        if op not in OPERATIONS:
-            close = difflib.get_close_matches(op, OPERATIONS, n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else f"; expected one of {', '.join(OPERATIONS)}"
-            ck.fail(f"operations.{op}", f"unknown operation{hint}")
-    limits = data["limits"]
-    operations: dict[str, Operation] = {}
-    for op in OPERATIONS:
-        where = f"operations.{op}"
-        if op not in ops_data:
-            ck.fail(where, f"missing; every profile needs the blocks {', '.join(OPERATIONS)}")
-        block = ops_data[op]
-        if not isinstance(block, dict):
-            ck.fail(where, "expected a table")
-        ck.table(block, OPERATION_KEYS, where)
-        lo, hi = limits["speed"]
-        if not lo <= block["speed"] <= hi:
-            ck.fail(f"{where}.speed", f"is {block['speed']}; expected {lo}..{hi} mm/s (limits.speed)")
-        if protocol == "gcode":
-            if "power" not in block:
-                ck.fail(f"{where}.power", "missing; a laser operation needs power (0..1 of full scale)")
-            if "force" in block:
-                ck.fail(f"{where}.force", "not used by a laser; give power (0..1) instead")
-        else:
-            if "power" in block:
-                ck.fail(f"{where}.power", "only lasers have power; give force instead")
-            if has_force and "force" not in block:
-                ck.fail(f"{where}.force", f"missing; expected {limits['force'][0]}..{limits['force'][1]} (limits.force)")
-            if not has_force and "force" in block:
-                ck.fail(f"{where}.force", "this device sets no force (no limits.force); remove it")
-            if has_force:
-                flo, fhi = limits["force"]
-                if not flo <= block["force"] <= fhi:
-                    ck.fail(f"{where}.force", f"is {block['force']}; expected {flo}..{fhi} (limits.force)")
-        if op.startswith("score-") and "prepares" not in block:
-            ck.fail(f"{where}.prepares", "missing; expected 'mountain' or 'valley': the fold the scored side becomes")
-        if op.startswith("score-") and block["prepares"] == "either":
-            ck.fail(f"{where}.prepares", "is 'either'; a score prepares 'mountain' or 'valley'")
-        if op in ("cut", "draw") and "prepares" in block:
-            ck.fail(f"{where}.prepares", f"not used by {op!r}; remove it")
-        on, off = block["dash"]
-        operations[op] = Operation(
-            name=op, speed=float(block["speed"]), passes=int(block["passes"]), tool=int(block["tool"]),
-            dash_on=float(on), dash_off=float(off), stop_short=float(block["stop_short"]),
-            prepares=block.get("prepares", "either" if op == "perforate" else None),
-            force=None if "force" not in block else float(block["force"]),
-            power=None if "power" not in block else float(block["power"]),
-            offset=float(block.get("offset", 0.0)),
-        )
+
+
+def _check_operation(ck: "_Checker", op: str, block: dict, limits: dict, protocol: str) -> None:
+    """One [operations.*] block against the limits and the protocol: speed in range, power for a
+    laser and force for a cutter that sets it, what a score prepares."""
+    where = f"operations.{op}"
+    has_force = "force" in limits
+    lo, hi = limits["speed"]
+    if not lo <= block["speed"] <= hi:
+        ck.fail(f"{where}.speed", f"is {block['speed']}; expected {lo}..{hi} mm/s (limits.speed)")
+    if protocol == "gcode":
+        if "power" not in block:
+            ck.fail(f"{where}.power", "missing; a laser operation needs power (0..1 of full scale)")
+        if "force" in block:
+            ck.fail(f"{where}.force", "not used by a laser; give power (0..1) instead")
+    else:
+        if "power" in block:
+            ck.fail(f"{where}.power", "only lasers have power; give force instead")
+        if has_force and "force" not in block:
+            ck.fail(f"{where}.force", f"missing; expected {limits['force'][0]}..{limits['force'][1]} (limits.force)")
+        if not has_force and "force" in block:
+            ck.fail(f"{where}.force", "this device sets no force (no limits.force); remove it")
+        if has_force:
+            flo, fhi = limits["force"]
+            if not flo <= block["force"] <= fhi:
+                ck.fail(f"{where}.force", f"is {block['force']}; expected {flo}..{fhi} (limits.force)")
+    if op.startswith("score-") and "prepares" not in block:
+        ck.fail(f"{where}.prepares", "missing; expected 'mountain' or 'valley': the fold the scored side becomes")
+    if op.startswith("score-") and block["prepares"] == "either":
+        ck.fail(f"{where}.prepares", "is 'either'; a score prepares 'mountain' or 'valley'")
+    if op in ("cut", "draw") and "prepares" in block:
+        ck.fail(f"{where}.prepares", f"not used by {op!r}; remove it")
+
+
+def _operation(op: str, block: dict) -> Operation:
+    """The Operation of a checked [operations.*] block."""
+    on, off = block["dash"]
+    return Operation(
+        name=op, speed=float(block["speed"]), passes=int(block["passes"]), tool=int(block["tool"]),
+        dash_on=float(on), dash_off=float(off), stop_short=float(block["stop_short"]),
+        prepares=block.get("prepares", "either" if op == "perforate" else None),
+        force=None if "force" not in block else float(block["force"]),
+        power=None if "power" not in block else float(block["power"]),
+        offset=float(block.get("offset", 0.0)),
+    )
+
+
+def _machine(data: dict, operations: dict[str, Operation], file: str) -> Machine:
+    """The Machine of a checked profile."""
+    protocol, connection = data["protocol"], data["connection"]
+    bed, reg, limits = data["bed"], data["registration"], data["limits"]
     ser = data.get("serial")
     usb = data.get("usb")
     laser = data.get("laser")
