@@ -496,7 +496,7 @@ def test_the_folded_form_is_the_same_on_any_number_of_threads(monkeypatch):
     from _solver_meshes import height_grid
 
     from origamifab.mesh.cut import cut
-    from origamifab.origamizer import folded_form, group_solve, tuck_fallbacks
+    from origamifab.origamizer import folded_form, group_solve
     from origamifab.origamizer.crease import crease
     from origamifab.origamizer.crimp import add_crimps
     from origamifab.origamizer.solve import solve
@@ -504,11 +504,9 @@ def test_the_folded_form_is_the_same_on_any_number_of_threads(monkeypatch):
     h = [0.512909, 0.561511, -0.582352, 0.436368, 0.577434, 0.548652, -0.421483, 0.567155, 0.467923]
     mesh = height_grid(2, 2, z=lambda x, y: h[int(x) * 3 + int(y)], name="heights")
     crimped = add_crimps(crease(solve(cut(mesh))))
-    for module in (folded_form, group_solve, tuck_fallbacks):  # each module's pool
-        monkeypatch.setattr(module, "WORKERS", 1)
+    monkeypatch.setattr(group_solve, "WORKERS", 1)  # every pool of the fold
     alone = fold_exact(crimped, mesh)
-    for module in (folded_form, group_solve, tuck_fallbacks):
-        monkeypatch.setattr(module, "WORKERS", 3)
+    monkeypatch.setattr(group_solve, "WORKERS", 3)
     monkeypatch.setattr(folded_form, "LOOKAHEAD", 4)
     together = fold_exact(crimped, mesh)
     assert np.array_equal(alone.folded, together.folded) and alone.assignment == together.assignment
@@ -523,7 +521,7 @@ def test_the_fin_turns_tried_side_by_side_give_the_first_that_folds(folds, worke
     import time
     from unittest import mock
 
-    from origamifab.origamizer import tuck_fallbacks
+    from origamifab.origamizer import group_solve, tuck_fallbacks
 
     delay = np.random.default_rng(seed).uniform(0, 0.003, len(folds))
     flags = {}
@@ -533,7 +531,7 @@ def test_the_fin_turns_tried_side_by_side_give_the_first_that_folds(folds, worke
         time.sleep(delay[k])  # later choices may finish first
         return np.array([k]) if folds[k] else None
 
-    with mock.patch.object(tuck_fallbacks, "WORKERS", workers):
+    with mock.patch.object(group_solve, "WORKERS", workers):
         found = tuck_fallbacks.first_of(attempt, iter(range(len(folds))))
     expected = next((k for k, ok in enumerate(folds) if ok), None)
     assert (found is None) if expected is None else found.tolist() == [expected]

@@ -118,7 +118,8 @@ from ..pattern.crease_pattern import CreasePattern, FaceCorners, face_corners, m
 from ..pattern.verify_folded import KnownWindings, check_isometry, face_pairs, is_closed, surface_corners
 from .fins import Fins
 from .fold_angles import with_fold_angles
-from .group_solve import (ISOMETRY_TOL, WORKERS, Equations, First, components, first_attempts, folds_exactly,
+from . import group_solve
+from .group_solve import (ISOMETRY_TOL, Equations, First, components, first_attempts, folds_exactly,
                           held_levels, held_rounds, side_by_side, solve_part)
 from .lm_solver import MAX_ITER, TOL, HalfSpaces, levenberg_marquardt
 from .mirror_corners import flat_classes
@@ -486,13 +487,14 @@ def _fold_groups(groups: _Groups, keep_going: bool) -> tuple[np.ndarray, np.ndar
     point_margin = np.full(len(Y), MARGIN_REL)  # how far behind the surface each class is held
     kept = np.zeros(len(Y), dtype=int)  # classes of the groups folded with the ends (2) or the cones (1)
     failures: list[_Failure] = []
-    pool = ThreadPoolExecutor(WORKERS)  # the groups are independent: their first attempts run side by side
+    workers = group_solve.WORKERS  # (one setting, group_solve's, for every pool of the fold)
+    pool = ThreadPoolExecutor(workers)  # the groups are independent: their first attempts run side by side
     try:
         # group -> (the positions it started from, its attempts); Y is never written in place (a
         # group's result goes into a copy), so the array a task was given stays as it was
         ahead: dict[int, tuple[np.ndarray, Future]] = {}
         for k, part in enumerate(parts):
-            for j in range(k, min(k + LOOKAHEAD * WORKERS, len(parts))):
+            for j in range(k, min(k + LOOKAHEAD * workers, len(parts))):
                 if j not in ahead:
                     ahead[j] = Y, pool.submit(groups.first_attempts, Y, parts[j])
             started, future = ahead.pop(k)

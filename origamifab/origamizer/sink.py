@@ -40,7 +40,7 @@ from ..pattern.crease_pattern import CreasePattern, FaceCorners, face_corners
 from ..pattern.verify_folded import (crossing_faces, extent, faces_crossing, fan_triangles, is_closed,
                                      isometry_errors, mesh_triangles, outside_points, tuck_vertices)
 from .fold_angles import with_fold_angles
-from .folded_form import ISOMETRY_TOL
+from .group_solve import ISOMETRY_TOL
 from .solve import mesh_tuck_proxy
 from .tuck_bounds import MARGIN_REL, face_planes
 from .tuck_proxy import mean_edge_length, slack_entry

@@ -235,15 +235,16 @@ def _what_to_change(mm: MoleculeMesh, outline: tuple[np.ndarray, np.ndarray] | N
     from ..mesh.topology import Topology
 
     advice = []
+    surface_edge = Topology(mm.disk.mesh).boundary_vertex_mask  # the mesh's own edge, not the cut
     if outline is not None and len(outline[0]):
         at = np.asarray(mm.disk.vertex_origin)[outline[0]]
-        on_edge = Topology(mm.disk.mesh).boundary_vertex_mask[at]
+        on_edge = surface_edge[at]
         if on_edge.any():
             worst_at = int(at[on_edge][np.argmax(outline[1][on_edge])])
             advice.append(f"the sheet's outline has too little room at mesh vertex {worst_at} on the surface's "
                           "edge: split the faces (--subdivide 3, or more, or auto) for more vertices along the edge")
     worst = _worst_vertex(mm)
-    if worst is None and not advice and Topology(mm.disk.mesh).boundary_vertex_mask.any():
+    if worst is None and not advice and surface_edge.any():
         # a flat piece (no cut helps): its edge has too few vertices for the outline, as a flat
         # 3 x 2 grid of 12 triangles whose every root fails (split 2 x 2, it lays out at 0.43)
         advice.append("the piece is flat, and its edge may have too few vertices to give the sheet's outline "

@@ -2,7 +2,7 @@
 fallbacks, in its order): an umbrella start around the joint axis, random restarts (their lengths
 by the dogleg, which escapes the flat folds that trap Levenberg-Marquardt), the fins on the disk's
 boundary turned, the fins around the tuck free to turn, one or two fins next to it turned; the
-fin turns tried WORKERS at a time, the first that folds (in order) winning.
+fin turns tried group_solve.WORKERS at a time, the first that folds (in order) winning.
 
 Place in the pipeline: called by folded_form.fold_exact for a group whose first attempts
 (group_solve) do not fold: Umbrella gives it a start, fin_choices and boundary_choices the turns to
@@ -23,7 +23,8 @@ import numpy as np
 from ..mesh.polymesh import PolyMesh
 from ..pattern.crease_pattern import CreasePattern, FaceCorners
 from .fins import Fins
-from .group_solve import START_TOL, WORKERS, Equations, folds_exactly, solve_part
+from . import group_solve
+from .group_solve import START_TOL, Equations, folds_exactly, solve_part
 from .lm_solver import HalfSpaces, dogleg_lengths
 from .tuck_bounds import ScaledSurface
 
@@ -226,7 +227,8 @@ def first_of(attempt, choices) -> np.ndarray | None:
     solves stop at their next step (the bunny's fin turns kept a core busy 0.25 s after their
     answer)."""
     choices = iter(choices)
-    pool = ThreadPoolExecutor(WORKERS)
+    workers = group_solve.WORKERS
+    pool = ThreadPoolExecutor(workers)
     running: deque[tuple[np.ndarray, Future]] = deque()
 
     def start(choice) -> None:
@@ -234,7 +236,7 @@ def first_of(attempt, choices) -> np.ndarray | None:
         running.append((cancel, pool.submit(attempt, choice, cancel)))
 
     try:
-        for choice in islice(choices, WORKERS):
+        for choice in islice(choices, workers):
             start(choice)
         while running:
             result = running.popleft()[1].result()
