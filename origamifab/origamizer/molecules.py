@@ -25,7 +25,7 @@ leaving i (j = -1).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
@@ -229,14 +229,11 @@ def _angle(v: np.ndarray) -> float:
     return float(np.arctan2(v[1], v[0]))
 
 
-def build_molecules(disk: Disk, triangulate: str = "concave") -> MoleculeMesh:
-    """Preprocess a Disk (Section 5): triangulation, digons, molecules and vertex fans.
-
-    triangulate: "concave" (default: only concave polygons are split, convex ones such as quads
-    stay whole) or "all" (every polygon with more than three corners is split)."""
-    if triangulate not in ("concave", "all"):
-        raise UserError(f"unknown triangulate option {triangulate!r}; use 'concave' or 'all'")
-    verts = np.asarray(disk.vertices, dtype=float)
+def _surface_pieces(disk: Disk, verts: np.ndarray, triangulate: str) -> tuple[list[tuple[int, ...]], list[int],
+                                                                              list[np.ndarray]]:
+    """The disk's faces as surface polygons (Section 5.2): (corners, the face each comes from,
+    its canonical unfolding). Concave and non-planar faces are ear-clipped into triangles, and
+    with triangulate="all" every face with more than three corners."""
     pieces: list[tuple[int, ...]] = []
     piece_face: list[int] = []
     piece_uv: list[np.ndarray] = []
@@ -260,11 +257,182 @@ def build_molecules(disk: Disk, triangulate: str = "concave") -> MoleculeMesh:
             pieces.append(tuple(face))
             piece_face.append(f)
             piece_uv.append(uv)
+    return pieces, piece_face, piece_uv
 
-    work = PolyMesh(verts, pieces)
-    topo = Topology(work)
-    he = topo.he
-    n_vert = len(verts)
+
+@dataclass
+class _Polygons:
+    """The surface polygons and a digon per boundary half-edge (Section 5.1), their corners, and
+    the corners of every half-edge's ends (of the working mesh's half-edges)."""
+
+    kind: list[str]
+    corners: list[tuple[int, ...]]
+    uv: list[np.ndarray]
+    element: list[int]
+    digon_of_he: np.ndarray  # the digon of each boundary half-edge, -1 for the others
+    boundary_he: np.ndarray
+    corner_start: np.ndarray
+    corner_vertex: np.ndarray
+    corner_poly: np.ndarray
+    corner_uv: np.ndarray
+    he_corner: np.ndarray  # the corner of each half-edge's start in its face
+    he_to_corner: np.ndarray  # ... of its end
+
+    @staticmethod
+    def of(topo: Topology, verts: np.ndarray, pieces, piece_face, piece_uv, mesh_edge) -> "_Polygons":
+        he = topo.he
+        n_face = len(pieces)
+        boundary_he = np.flatnonzero(topo.he_twin < 0)
+        kind = ["surface"] * n_face + ["digon"] * len(boundary_he)
+        corners: list[tuple[int, ...]] = list(pieces)
+        uv: list[np.ndarray] = list(piece_uv)
+        element = list(piece_face)
+        digon_of_he = np.full(len(he.he_face), -1, dtype=np.int64)
+        for k, h in enumerate(boundary_he.tolist()):
+            a, b = int(he.he_from[h]), int(he.he_to[h])
+            length = float(np.linalg.norm(verts[a] - verts[b]))
+            corners.append((b, a))
+            uv.append(np.array([[0.0, 0.0], [length, 0.0]]))
+            element.append(mesh_edge(a, b))
+            digon_of_he[h] = n_face + k
+        sizes = np.array([len(c) for c in corners], dtype=np.int64)
+        corner_start = np.concatenate([[0], np.cumsum(sizes)])
+        corner_vertex = np.array([v for c in corners for v in c], dtype=np.int64)
+        corner_poly = np.repeat(np.arange(len(corners)), sizes)
+        # the face pieces' corners follow the pieces, so a half-edge's corners are found by its side
+        he_corner = corner_start[he.he_face] + he.he_side
+        he_to_corner = corner_start[he.he_face] + (he.he_side + 1) % he.face_sizes[he.he_face]
+        return _Polygons(kind, corners, uv, element, digon_of_he, boundary_he, corner_start, corner_vertex,
+                         corner_poly, np.concatenate(uv, axis=0), he_corner, he_to_corner)
+
+    def digon_corner(self, d: int, v: int) -> int:
+        """The corner of digon d at vertex v."""
+        s = self.corner_start[d]
+        return int(s if self.corner_vertex[s] == v else s + 1)
+
+    def alphas(self) -> np.ndarray:
+        """The interior angle at every corner (interior_angles of each polygon, all at once)."""
+        start, uv = self.corner_start, self.corner_uv
+        local = np.arange(len(self.corner_vertex)) - start[self.corner_poly]
+        size = np.diff(start)[self.corner_poly]
+        to_next = uv[start[self.corner_poly] + (local + 1) % size] - uv
+        to_prev = uv[start[self.corner_poly] + (local - 1) % size] - uv
+        return (np.arctan2(to_prev[:, 1], to_prev[:, 0]) - np.arctan2(to_next[:, 1], to_next[:, 0])) % (2 * np.pi)
+
+
+@dataclass
+class _Molecules:
+    """The molecules (one per edge of the working mesh, then one per boundary vertex), as lists,
+    and which molecule each edge and each boundary vertex has."""
+
+    kind: list[int] = field(default_factory=list)
+    i: list[int] = field(default_factory=list)
+    j: list[int] = field(default_factory=list)
+    edge: list[int] = field(default_factory=list)
+    p: list[tuple[int, int]] = field(default_factory=list)
+    ci: list[tuple[int, int]] = field(default_factory=list)
+    cj: list[tuple[int, int]] = field(default_factory=list)
+    of_edge: np.ndarray | None = None
+    of_boundary_vertex: dict[int, int] = field(default_factory=dict)
+    he_in: dict[int, int] = field(default_factory=dict)  # boundary vertex -> the boundary half-edge entering it
+    he_out: dict[int, int] = field(default_factory=dict)  # ... leaving it
+
+    def add(self, kind: int, i: int, j: int, edge: int, p: tuple[int, int], ci: tuple[int, int],
+            cj: tuple[int, int]) -> None:
+        for rows, value in ((self.kind, kind), (self.i, i), (self.j, j), (self.edge, edge), (self.p, p),
+                            (self.ci, ci), (self.cj, cj)):
+            rows.append(value)
+
+    @staticmethod
+    def of(topo: Topology, polys: _Polygons, mesh_edge) -> "_Molecules":
+        he = topo.he
+        mols = _Molecules(of_edge=np.full(topo.n_edges, -1, dtype=np.int64))
+        edges = topo.edges
+        for e in range(topo.n_edges):
+            h_fwd, h_back = topo.edge_halfedges[e]  # i -> j and j -> i with i = edges[e, 0]
+            i, j = int(edges[e, 0]), int(edges[e, 1])
+            if h_fwd >= 0 and h_back >= 0:
+                kind = KIND_INTERIOR
+                p0, p1 = int(he.he_face[h_back]), int(he.he_face[h_fwd])
+                ci = (int(polys.he_to_corner[h_back]), int(polys.he_corner[h_fwd]))
+                cj = (int(polys.he_corner[h_back]), int(polys.he_to_corner[h_fwd]))
+            else:
+                kind = KIND_BOUNDARY_EDGE
+                h = h_fwd if h_fwd >= 0 else h_back
+                i, j = int(he.he_from[h]), int(he.he_to[h])  # the face runs i -> j
+                d = int(polys.digon_of_he[h])
+                p0, p1 = d, int(he.he_face[h])
+                ci = (polys.digon_corner(d, i), int(polys.he_corner[h]))
+                cj = (polys.digon_corner(d, j), int(polys.he_to_corner[h]))
+            mols.of_edge[e] = len(mols.kind)
+            mols.add(kind, i, j, mesh_edge(i, j), (p0, p1), ci, cj)
+        # boundary molecules: between the digon of the boundary half-edge entering i and leaving i
+        mols.he_in = {int(he.he_to[h]): int(h) for h in polys.boundary_he}
+        mols.he_out = {int(he.he_from[h]): int(h) for h in polys.boundary_he}
+        for v in sorted(mols.he_out):
+            d_in, d_out = int(polys.digon_of_he[mols.he_in[v]]), int(polys.digon_of_he[mols.he_out[v]])
+            c0, c1 = polys.digon_corner(d_in, v), polys.digon_corner(d_out, v)
+            far0 = int(polys.corner_start[d_in] + (1 - (c0 - polys.corner_start[d_in])))
+            far1 = int(polys.corner_start[d_out] + (1 - (c1 - polys.corner_start[d_out])))
+            mols.of_boundary_vertex[v] = len(mols.kind)
+            mols.add(KIND_BOUNDARY, v, -1, -1, (d_in, d_out), (c0, c1), (far0, far1))
+        return mols
+
+
+@dataclass
+class _Fans:
+    """Around each vertex, counter-clockwise: the polygon corners and the molecule after each,
+    with the sign of its theta seen from the vertex (MoleculeMesh's fan_* arrays), and which
+    vertices are on the boundary."""
+
+    start: list[int]
+    corner: list[int]
+    alpha: list[float]
+    mol: list[int]
+    sign: list[int]
+    boundary: np.ndarray
+
+    @staticmethod
+    def of(topo: Topology, polys: _Polygons, mols: _Molecules, n_vert: int) -> "_Fans":
+        he = topo.he
+        alpha = polys.alphas().tolist()
+        he_corner = polys.he_corner.tolist()
+        mol_i = mols.i
+        fans = _Fans([0], [], [], [], [], np.zeros(n_vert, dtype=bool))
+
+        def add(corner: int, angle: float, m: int, sign: int) -> None:
+            fans.corner.append(corner)
+            fans.alpha.append(angle)
+            fans.mol.append(m)
+            fans.sign.append(sign)
+
+        for v, fan in enumerate(topo.vertex_fans):
+            if not fan:
+                raise UserError(f"disk vertex {v} is used by no face; remove unused vertices")
+            on_boundary = v in mols.he_out
+            fans.boundary[v] = on_boundary
+            if on_boundary:
+                m = int(mols.of_edge[he.he_edge[fan[0]]])
+                add(polys.digon_corner(int(polys.digon_of_he[fan[0]]), v), 0.0, m, 1 if mol_i[m] == v else -1)
+            for h in fan:
+                m = int(mols.of_edge[he.he_edge[he.he_prev[h]]])
+                add(he_corner[h], alpha[he_corner[h]], m, 1 if mol_i[m] == v else -1)
+            if on_boundary:
+                add(polys.digon_corner(int(polys.digon_of_he[mols.he_in[v]]), v), 0.0, mols.of_boundary_vertex[v], 1)
+            fans.start.append(len(fans.corner))
+        return fans
+
+
+def build_molecules(disk: Disk, triangulate: str = "concave") -> MoleculeMesh:
+    """Preprocess a Disk (Section 5): triangulation, digons, molecules and vertex fans.
+
+    triangulate: "concave" (default: only concave polygons are split, convex ones such as quads
+    stay whole) or "all" (every polygon with more than three corners is split)."""
+    if triangulate not in ("concave", "all"):
+        raise UserError(f"unknown triangulate option {triangulate!r}; use 'concave' or 'all'")
+    verts = np.asarray(disk.vertices, dtype=float)
+    pieces, piece_face, piece_uv = _surface_pieces(disk, verts, triangulate)
+    topo = Topology(PolyMesh(verts, pieces))
     origin = np.asarray(disk.vertex_origin, dtype=np.int64)
     mesh_edge_index = disk.mesh.edge_index
 
@@ -272,156 +440,40 @@ def build_molecules(disk: Disk, triangulate: str = "concave") -> MoleculeMesh:
         a, b = int(origin[a]), int(origin[b])
         return mesh_edge_index.get((a, b) if a < b else (b, a), -1)
 
-    # ---- polygons and corners
-    n_face = len(pieces)
-    boundary_he = np.flatnonzero(topo.he_twin < 0)
-    poly_kind = ["surface"] * n_face + ["digon"] * len(boundary_he)
-    poly_corners: list[tuple[int, ...]] = list(pieces)
-    poly_uv: list[np.ndarray] = list(piece_uv)
-    poly_element = list(piece_face)
-    digon_of_he = np.full(len(he.he_face), -1, dtype=np.int64)
-    for k, h in enumerate(boundary_he.tolist()):
-        a, b = int(he.he_from[h]), int(he.he_to[h])
-        length = float(np.linalg.norm(verts[a] - verts[b]))
-        poly_corners.append((b, a))
-        poly_uv.append(np.array([[0.0, 0.0], [length, 0.0]]))
-        poly_element.append(mesh_edge(a, b))
-        digon_of_he[h] = n_face + k
-    sizes = np.array([len(c) for c in poly_corners], dtype=np.int64)
-    corner_start = np.concatenate([[0], np.cumsum(sizes)])
-    corner_vertex = np.array([v for c in poly_corners for v in c], dtype=np.int64)
-    corner_poly = np.repeat(np.arange(len(poly_corners)), sizes)
-    corner_uv = np.concatenate(poly_uv, axis=0)
-    # corner of half-edge h's start vertex in its face: corners of face pieces follow the pieces
-    he_corner = corner_start[he.he_face] + he.he_side  # corner of he_from in he_face
-    he_to_corner = corner_start[he.he_face] + (he.he_side + 1) % he.face_sizes[he.he_face]
-
-    def digon_corner(d: int, v: int) -> int:
-        s = corner_start[d]
-        return int(s if corner_vertex[s] == v else s + 1)
-
-    # ---- molecules
-    mol_kind, mol_i, mol_j, mol_edge, mol_p, mol_ci, mol_cj = [], [], [], [], [], [], []
-    mol_of_edge = np.full(topo.n_edges, -1, dtype=np.int64)
-    edges = topo.edges
-    for e in range(topo.n_edges):
-        h_fwd, h_back = topo.edge_halfedges[e]  # i -> j and j -> i with i = edges[e, 0]
-        i, j = int(edges[e, 0]), int(edges[e, 1])
-        if h_fwd >= 0 and h_back >= 0:
-            kind = KIND_INTERIOR
-            p0, p1 = int(he.he_face[h_back]), int(he.he_face[h_fwd])
-            ci = (int(he_to_corner[h_back]), int(he_corner[h_fwd]))
-            cj = (int(he_corner[h_back]), int(he_to_corner[h_fwd]))
-        else:
-            kind = KIND_BOUNDARY_EDGE
-            h = h_fwd if h_fwd >= 0 else h_back
-            i, j = int(he.he_from[h]), int(he.he_to[h])  # the face runs i -> j
-            d = int(digon_of_he[h])
-            p0, p1 = d, int(he.he_face[h])
-            ci = (digon_corner(d, i), int(he_corner[h]))
-            cj = (digon_corner(d, j), int(he_to_corner[h]))
-        mol_of_edge[e] = len(mol_kind)
-        mol_kind.append(kind)
-        mol_i.append(i)
-        mol_j.append(j)
-        mol_edge.append(mesh_edge(i, j))
-        mol_p.append((p0, p1))
-        mol_ci.append(ci)
-        mol_cj.append(cj)
-    # boundary molecules: between the digon of the boundary half-edge entering i and leaving i
-    he_in = {int(he.he_to[h]): int(h) for h in boundary_he}
-    he_out = {int(he.he_from[h]): int(h) for h in boundary_he}
-    bmol_of_vertex = {}
-    for v in sorted(he_out):
-        d_in, d_out = int(digon_of_he[he_in[v]]), int(digon_of_he[he_out[v]])
-        c0, c1 = digon_corner(d_in, v), digon_corner(d_out, v)
-        far0 = int(corner_start[d_in] + (1 - (c0 - corner_start[d_in])))
-        far1 = int(corner_start[d_out] + (1 - (c1 - corner_start[d_out])))
-        bmol_of_vertex[v] = len(mol_kind)
-        mol_kind.append(KIND_BOUNDARY)
-        mol_i.append(v)
-        mol_j.append(-1)
-        mol_edge.append(-1)
-        mol_p.append((d_in, d_out))
-        mol_ci.append((c0, c1))
-        mol_cj.append((far0, far1))
-
-    mol_ci_a = np.array(mol_ci, dtype=np.int64).reshape(-1, 2)
-    mol_cj_a = np.array(mol_cj, dtype=np.int64).reshape(-1, 2)
-    leg = corner_uv[mol_cj_a] - corner_uv[mol_ci_a]  # (M, 2, 2)
-    mol_leg = np.arctan2(leg[..., 1], leg[..., 0])
+    polys = _Polygons.of(topo, verts, pieces, piece_face, piece_uv, mesh_edge)
+    mols = _Molecules.of(topo, polys, mesh_edge)
+    fans = _Fans.of(topo, polys, mols, len(verts))
+    mol_ci = np.array(mols.ci, dtype=np.int64).reshape(-1, 2)
+    mol_cj = np.array(mols.cj, dtype=np.int64).reshape(-1, 2)
+    leg = polys.corner_uv[mol_cj] - polys.corner_uv[mol_ci]  # (M, 2, 2)
     mol_len = np.linalg.norm(leg[:, 0, :], axis=1)
-    mol_len[np.array(mol_kind) == KIND_BOUNDARY] = 0.0
-
-    # ---- vertex fans
-    # interior angle at every corner (interior_angles of each polygon, all at once)
-    local = np.arange(len(corner_vertex)) - corner_start[corner_poly]
-    size = sizes[corner_poly]
-    to_next = corner_uv[corner_start[corner_poly] + (local + 1) % size] - corner_uv
-    to_prev = corner_uv[corner_start[corner_poly] + (local - 1) % size] - corner_uv
-    corner_alpha = (np.arctan2(to_prev[:, 1], to_prev[:, 0]) - np.arctan2(to_next[:, 1], to_next[:, 0])) % (2 * np.pi)
-    corner_alpha_l = corner_alpha.tolist()
-    he_corner_l = he_corner.tolist()
-    fan_start = [0]
-    fan_corner, fan_alpha, fan_mol, fan_sign = [], [], [], []
-    he_prev = he.he_prev
-    he_edge = he.he_edge
-    mol_i_a = np.array(mol_i)
-    boundary_mask = np.zeros(n_vert, dtype=bool)
-    for v, fan in enumerate(topo.vertex_fans):
-        if not fan:
-            raise UserError(f"disk vertex {v} is used by no face; remove unused vertices")
-        on_boundary = v in he_out
-        boundary_mask[v] = on_boundary
-        if on_boundary:
-            h0 = fan[0]
-            d_out = int(digon_of_he[h0])
-            m = int(mol_of_edge[he_edge[h0]])
-            fan_corner.append(digon_corner(d_out, v))
-            fan_alpha.append(0.0)
-            fan_mol.append(m)
-            fan_sign.append(1 if mol_i_a[m] == v else -1)
-        for h in fan:
-            fan_corner.append(he_corner_l[h])
-            fan_alpha.append(corner_alpha_l[he_corner_l[h]])
-            m = int(mol_of_edge[he_edge[he_prev[h]]])
-            fan_mol.append(m)
-            fan_sign.append(1 if mol_i_a[m] == v else -1)
-        if on_boundary:
-            d_in = int(digon_of_he[he_in[v]])
-            fan_corner.append(digon_corner(d_in, v))
-            fan_alpha.append(0.0)
-            fan_mol.append(bmol_of_vertex[v])
-            fan_sign.append(1)
-        fan_start.append(len(fan_corner))
-
+    mol_len[np.array(mols.kind) == KIND_BOUNDARY] = 0.0
     root_face = int(disk.root_face) if 0 <= int(disk.root_face) < len(disk.faces) else 0
-    root_poly = piece_face.index(root_face)
     return MoleculeMesh(
         disk=disk,
-        poly_kind=poly_kind,
-        poly_element=np.array(poly_element, dtype=np.int64),
-        poly_corners=poly_corners,
-        poly_uv=poly_uv,
-        corner_start=corner_start,
-        corner_vertex=corner_vertex,
-        corner_poly=corner_poly,
-        corner_uv=corner_uv,
-        mol_kind=np.array(mol_kind, dtype=np.int64),
-        mol_i=mol_i_a.astype(np.int64),
-        mol_j=np.array(mol_j, dtype=np.int64),
-        mol_edge=np.array(mol_edge, dtype=np.int64),
-        mol_p=np.array(mol_p, dtype=np.int64).reshape(-1, 2),
-        mol_ci=mol_ci_a,
-        mol_cj=mol_cj_a,
+        poly_kind=polys.kind,
+        poly_element=np.array(polys.element, dtype=np.int64),
+        poly_corners=polys.corners,
+        poly_uv=polys.uv,
+        corner_start=polys.corner_start,
+        corner_vertex=polys.corner_vertex,
+        corner_poly=polys.corner_poly,
+        corner_uv=polys.corner_uv,
+        mol_kind=np.array(mols.kind, dtype=np.int64),
+        mol_i=np.array(mols.i, dtype=np.int64),
+        mol_j=np.array(mols.j, dtype=np.int64),
+        mol_edge=np.array(mols.edge, dtype=np.int64),
+        mol_p=np.array(mols.p, dtype=np.int64).reshape(-1, 2),
+        mol_ci=mol_ci,
+        mol_cj=mol_cj,
         mol_len=mol_len,
-        mol_leg=mol_leg,
-        fan_start=np.array(fan_start, dtype=np.int64),
-        fan_corner=np.array(fan_corner, dtype=np.int64),
-        fan_alpha=np.array(fan_alpha, dtype=float),
-        fan_mol=np.array(fan_mol, dtype=np.int64),
-        fan_sign=np.array(fan_sign, dtype=float),
-        vertex_boundary=boundary_mask,
-        root_poly=root_poly,
-        poly_on_outline=np.array([k == "digon" for k in poly_kind], dtype=bool),
+        mol_leg=np.arctan2(leg[..., 1], leg[..., 0]),
+        fan_start=np.array(fans.start, dtype=np.int64),
+        fan_corner=np.array(fans.corner, dtype=np.int64),
+        fan_alpha=np.array(fans.alpha, dtype=float),
+        fan_mol=np.array(fans.mol, dtype=np.int64),
+        fan_sign=np.array(fans.sign, dtype=float),
+        vertex_boundary=fans.boundary,
+        root_poly=piece_face.index(root_face),
+        poly_on_outline=np.array([k == "digon" for k in polys.kind], dtype=bool),
     )
