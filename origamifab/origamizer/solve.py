@@ -393,15 +393,40 @@ def solve(disk: Disk, method: str = "lp", molecules: MoleculeMesh | None = None,
 
 
 def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> Layout:
-    method = opts.method
+    """solve() with one triangulation: the corners' conditions, the mapping passes, the splits for
+    the tucks, the conditions on the tuck proxy, the sheet turned; mm: the molecules, if built."""
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     mm = build_molecules(disk, opts.triangulate) if mm is None else mm
     timings["preprocess"] = time.perf_counter() - t0
     t_proxy = time.perf_counter()
     proxy = mesh_tuck_proxy(disk.mesh)
-    corners_3d = corner_conditions(mm, proxy)
+    _check_corners(corner_conditions(mm, proxy))
     timings["tuck_proxy"] = time.perf_counter() - t_proxy
+    passes = _Passes.run(mm, opts, timings)
+    if passes.best is None:
+        bad, mp, conditions = passes.bad, passes.last, passes.conditions
+        detail = "; ".join(f"({k}) at {conditions[k]['where']} (slack {conditions[k]['min_slack']:.3g})"
+                           for k in bad)
+        outline = outline_failures(mp.mm, mp.corners) if "9o" in bad else None
+        error = DesignError(f"no valid layout: conditions fail: {detail}; {_what_to_change(mp.mm, outline)}")
+        error.hold_would_change = bool(passes.hold_changes)  # a pass with hold=True might succeed
+        raise error
+    mp, conditions, n_split, (side, angle) = _split_for_the_tucks(passes.best, opts, proxy, mm.mean_edge_length)
+    t3 = time.perf_counter()
+    conditions.update(tuck_conditions(mp.mm, mp.theta, mp.w, mp.corners, proxy))
+    timings["tuck_proxy"] += time.perf_counter() - t3
+    # turn the sheet so that its smallest containing square is axis-aligned
+    c, s = np.cos(-angle), np.sin(-angle)
+    mp.corners = mp.corners @ np.array([[c, -s], [s, c]]).T
+    timings["total"] = time.perf_counter() - t0
+    report = _report(disk, opts, mp, conditions, n_split, side, passes.hold_changes, proxy)
+    report["timings"] = timings
+    return build_layout(mp, disk, report)
+
+
+def _check_corners(corners_3d: dict) -> None:
+    """DesignError where (13) or (14) fails: they depend on the polygons alone, so no LP helps."""
     for key in ("13", "14"):
         entry = corners_3d[key]
         if entry["violations"]:
@@ -409,79 +434,92 @@ def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> La
                 f"condition ({key}) fails at {entry['where']} (slack {entry['min_slack']:.3g}): the tuck "
                 f"proxy's joint axis there leaves no room to tuck that corner; triangulate the face "
                 f"(a concave corner) or cut through that vertex")
-    timings["mapping"] = timings["splitting"] = 0.0
-    # ours: first theta as the rotation LP gives it, split on the apex arcs where 9* fails; if
-    # 9* failed at a tilted molecule on the way, or a condition is left failing, again with such
-    # molecules held at theta = 0 (rectangles, split into parallel strips): either can give the
-    # smaller sheet (bump 0.34 held vs 0.30; a bunny cut 0.08 held vs 0.14); the smaller wins
-    best = None
-    passes = (False, True) if opts.hold is None else (opts.hold,)
-    memo = _Memo()  # the held pass starts with the same LPs as the first
-    hold_changes = False
-    for hold in ((None,) if method == "paper" else passes):
-        t1 = time.perf_counter()
-        if method == "paper":
-            from .paper_method import map_paper
 
-            mp = map_paper(mm, opts)
-        else:
-            mp = map_lp(mm, opts, hold=hold, memo=memo)
-        t2 = time.perf_counter()
-        timings["mapping"] += t2 - t1
-        conditions = evaluate(mp.mm, mp.theta, mp.w, mp.corners)
-        n_split = 0
-        # splitting mends only (9*) (it adds corners, so the angles over outline sides, 9o,
-        # can only grow): with anything else failing the layout is refused as it is
-        if opts.split and failing(conditions) == ["9*"]:
-            mp, n_split, before = fix_condition_9(mp, opts.min_width * mm.mean_edge_length,
-                                                  before=conditions["19"])
+
+@dataclass
+class _Passes:
+    """The mapping passes of a solve (_Passes.run): the best valid one (mapping, conditions,
+    splits, (square side, angle)) or None, and the last pass's mapping, conditions and failures
+    (the refusal's), and whether holding tilted molecules could change the sheet."""
+
+    best: tuple | None
+    last: Mapping
+    conditions: dict
+    bad: list[str]
+    hold_changes: bool
+
+    @staticmethod
+    def run(mm: MoleculeMesh, opts: SolveOptions, timings: dict[str, float]) -> "_Passes":
+        """Ours: first theta as the rotation LP gives it, split on the apex arcs where 9* fails;
+        if 9* failed at a tilted molecule on the way, or a condition is left failing, again with
+        such molecules held at theta = 0 (rectangles, split into parallel strips): either can give
+        the smaller sheet (bump 0.34 held vs 0.30; a bunny cut 0.08 held vs 0.14); the smaller
+        wins. The paper's method makes one pass. Adds to timings' mapping and splitting."""
+        timings["mapping"] = timings["splitting"] = 0.0
+        best = None
+        passes = (False, True) if opts.hold is None else (opts.hold,)
+        memo = _Memo()  # the held pass starts with the same LPs as the first
+        hold_changes = False
+        for hold in ((None,) if opts.method == "paper" else passes):
+            t1 = time.perf_counter()
+            if opts.method == "paper":
+                from .paper_method import map_paper
+
+                mp = map_paper(mm, opts)
+            else:
+                mp = map_lp(mm, opts, hold=hold, memo=memo)
+            t2 = time.perf_counter()
+            timings["mapping"] += t2 - t1
             conditions = evaluate(mp.mm, mp.theta, mp.w, mp.corners)
-            if before is not None:  # the arcs of the split molecules were checked before splitting
-                conditions["19"] = before
-        timings["splitting"] += time.perf_counter() - t2
-        bad = failing(conditions)
-        if not bad:
-            square = smallest_square(outline_points(mp.mm, mp.corners))
-            if best is None or square[0] < best[3][0]:
-                best = (mp, conditions, n_split, square)
-        hold_changes = hold_changes or (hold is False and mp.tilted_9)
-        if not mp.tilted_9:
-            break  # holding would change nothing
-    if best is not None:
-        mp, conditions, n_split, (side, angle) = best
-        bad = []
-        # (11) before (10): the pieces of (11)'s split change the angles (10) depends on
-        delta = opts.min_width * mm.mean_edge_length
-        for wanted, fix in ((opts.split_11, lambda layout: fix_condition_11(layout, proxy, delta)),
-                            (opts.split_10, lambda layout: fix_condition_10(layout, proxy))):
-            if not wanted:
-                continue
-            split, n = fix(mp)
-            if n:
-                after = evaluate(split.mm, split.theta, split.w, split.corners)
-                if not failing(after):
-                    after["19"] = conditions["19"]
-                    mp, conditions, n_split = split, after, n_split + n
-        if mp is not best[0]:  # split (where its widths were solved again, the outline moved)
-            side, angle = smallest_square(outline_points(mp.mm, mp.corners))
-    if bad:
-        detail = "; ".join(f"({k}) at {conditions[k]['where']} (slack {conditions[k]['min_slack']:.3g})"
-                           for k in bad)
-        outline = outline_failures(mp.mm, mp.corners) if "9o" in bad else None
-        error = DesignError(f"no valid layout: conditions fail: {detail}; {_what_to_change(mp.mm, outline)}")
-        error.hold_would_change = bool(hold_changes)  # a pass with hold=True might succeed
-        raise error
-    t3 = time.perf_counter()
-    conditions.update(tuck_conditions(mp.mm, mp.theta, mp.w, mp.corners, proxy))
-    timings["tuck_proxy"] += time.perf_counter() - t3
-    # turn the sheet so that its smallest containing square is axis-aligned
-    c, s = np.cos(-angle), np.sin(-angle)
-    rot = np.array([[c, -s], [s, c]])
-    mp.corners = mp.corners @ rot.T
+            n_split = 0
+            # splitting mends only (9*) (it adds corners, so the angles over outline sides, 9o,
+            # can only grow): with anything else failing the layout is refused as it is
+            if opts.split and failing(conditions) == ["9*"]:
+                mp, n_split, before = fix_condition_9(mp, opts.min_width * mm.mean_edge_length,
+                                                      before=conditions["19"])
+                conditions = evaluate(mp.mm, mp.theta, mp.w, mp.corners)
+                if before is not None:  # the arcs of the split molecules were checked before splitting
+                    conditions["19"] = before
+            timings["splitting"] += time.perf_counter() - t2
+            bad = failing(conditions)
+            if not bad:
+                square = smallest_square(outline_points(mp.mm, mp.corners))
+                if best is None or square[0] < best[3][0]:
+                    best = (mp, conditions, n_split, square)
+            hold_changes = hold_changes or (hold is False and mp.tilted_9)
+            if not mp.tilted_9:
+                break  # holding would change nothing
+        return _Passes(best, mp, conditions, bad, hold_changes)
+
+
+def _split_for_the_tucks(best: tuple, opts: SolveOptions, proxy: TuckProxy, mean_edge: float) -> tuple:
+    """The best pass with its edge molecules split where opts ask for (11) and (10) to hold, each
+    kept only where the layout stays valid (the pieces at least opts.min_width x mean_edge, the
+    unsplit molecules' mean edge, wide): (mapping, conditions, splits, (square side, angle))."""
+    mp, conditions, n_split, (side, angle) = best
+    # (11) before (10): the pieces of (11)'s split change the angles (10) depends on
+    delta = opts.min_width * mean_edge
+    for wanted, fix in ((opts.split_11, lambda layout: fix_condition_11(layout, proxy, delta)),
+                        (opts.split_10, lambda layout: fix_condition_10(layout, proxy))):
+        if not wanted:
+            continue
+        split, n = fix(mp)
+        if n:
+            after = evaluate(split.mm, split.theta, split.w, split.corners)
+            if not failing(after):
+                after["19"] = conditions["19"]
+                mp, conditions, n_split = split, after, n_split + n
+    if mp is not best[0]:  # split (where its widths were solved again, the outline moved)
+        side, angle = smallest_square(outline_points(mp.mm, mp.corners))
+    return mp, conditions, n_split, (side, angle)
+
+
+def _report(disk: Disk, opts: SolveOptions, mp: Mapping, conditions: dict, n_split: int, side: float,
+            hold_changes: bool, proxy: TuckProxy) -> dict:
+    """The layout's report (without its timings)."""
     area = mp.mm.surface_area
-    timings["total"] = time.perf_counter() - t0
-    report = {
-        "method": method,
+    return {
+        "method": opts.method,
         "triangulated": opts.triangulate,
         "conditions": conditions,
         "counts": {
@@ -509,6 +547,5 @@ def _solve(disk: Disk, opts: SolveOptions, mm: MoleculeMesh | None = None) -> La
             # vertex; negative where no direction is behind every face (a wild saddle)
             "min_margin": float(proxy.margin[proxy.depth > 0].min()) if (proxy.depth > 0).any() else 0.0,
         },
-        "timings": timings,
     }
-    return build_layout(mp, disk, report)
+
