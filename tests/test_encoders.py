@@ -41,6 +41,21 @@ def _sheet_box(job):
     return np.array([x, y]), np.array([x + w, y + h])
 
 
+def _box(lo, hi):
+    """The four sides of the box lo-hi as segments: with hole-flip registration the front cuts
+    the piece out around the sheet last."""
+    (x0, y0), (x1, y1) = lo, hi
+    return np.array([[[x0, y0], [x1, y0]], [[x1, y0], [x1, y1]], [[x1, y1], [x0, y1]], [[x0, y1], [x0, y0]]])
+
+
+def _laser_allowed(cp, job, machine, side, exp):
+    """Where a two-sided laser job may burn on `side`: its creases (exp), the outline on the back
+    (the last side cuts it), the hole-flip box on the front."""
+    if side == "back":
+        return np.concatenate([exp, expected_segments(cp, job, machine, cp.edges_with("B"), side)])
+    return np.concatenate([exp, _box(*_sheet_box(job))]) if machine.registration.method == "hole-flip" else exp
+
+
 # ---- HP-GL through hp2xx -------------------------------------------------------------------
 
 def _hp2xx_segments(path, machine):
@@ -89,13 +104,7 @@ def test_hpgl_read_back_by_hp2xx_covers_every_crease(tmp_path, machine_name):
             if side.name == "back":
                 kinds = np.concatenate([kinds, cp.edges_with("B")])
         exp = expected_segments(cp, job, m, kinds, side.name)
-        if side.name == "front" and machine_name == "hpgl-cutter":
-            x0, y0 = lo
-            x1, y1 = hi
-            box = np.array([[[x0, y0], [x1, y0]], [[x1, y0], [x1, y1]], [[x1, y1], [x0, y1]], [[x0, y1], [x0, y0]]])
-            exp_all = np.concatenate([exp, box])  # hole-flip: the piece is cut out last
-        else:
-            exp_all = exp
+        exp_all = np.concatenate([exp, _box(lo, hi)]) if side.name == "front" and machine_name == "hpgl-cutter" else exp
         assert covered(exp, drawn, tol) <= tol
         assert on_creases(drawn, exp_all) <= tol
 
@@ -178,6 +187,7 @@ def test_gcode_read_by_pygcode_covers_creases_and_never_burns_on_g0(tmp_path):
         kinds = _side_edges(cp, side.name)
         exp = expected_segments(cp, job, m, kinds, side.name)
         assert covered(exp, drawn, 1e-3) <= 1e-3
+        assert on_creases(drawn, _laser_allowed(cp, job, m, side.name, exp)) <= 1e-3  # no burn elsewhere
         # power: S from the profile's power and $30; feed in mm/min
         for a, b, s, feed in burns:
             assert s in {m.operations[k].power * 1000 for k in ("score-mountain", "score-valley", "cut")}
@@ -305,18 +315,11 @@ def test_mesh_input_goes_through_the_design_pipeline(tmp_path):
     mesh = tmp_path / "tri.obj"
     mesh.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
     r = CliRunner().invoke(main, ["export", str(mesh), "--machine", "hpgl-cutter", "-o", str(tmp_path / "c.hpgl")])
-    try:
-        import origamifab.origamizer.design  # noqa: F401
-    except ImportError:
-        assert r.exit_code == 2 and "give a .fold file" in r.output
-        return
     # one triangle: the design pipeline refuses it (exit 1 or 2), in one line, writing nothing
-    assert r.exit_code in (1, 2) and len(r.output.strip().splitlines()) == 1
+    assert r.exit_code in (1, 2) and len(r.output.strip().splitlines()) == 1, r.output
     assert not (tmp_path / "c.hpgl").exists()
     r = CliRunner().invoke(main, ["export", str(EXAMPLES / "saddle.obj"), "--machine", "hpgl-cutter",
                                   "-o", str(tmp_path / "s.hpgl")])
-    if r.exit_code == 1:
-        pytest.skip(f"the design pipeline makes no saddle pattern now: {r.output.strip()}")
     assert r.exit_code == 0, r.output
     assert (tmp_path / "s.front.hpgl").exists() and (tmp_path / "s.back.hpgl").exists()
 
@@ -324,13 +327,9 @@ def test_mesh_input_goes_through_the_design_pipeline(tmp_path):
 def test_designed_pattern_end_to_end_through_gcode(tmp_path):
     """A real origamifab pattern (the design pipeline's, for examples/saddle.obj): both sides
     written, read back by pygcode, every M crease burnt on the front and every V on the back."""
-    design = pytest.importorskip("origamifab.origamizer.design").design
-    from origamifab.errors import DesignError
+    from origamifab.origamizer.design import design
 
-    try:
-        cp, _ = design(EXAMPLES / "saddle.obj")
-    except DesignError as exc:
-        pytest.skip(f"the design pipeline makes no saddle pattern now: {exc}")
+    cp, _ = design(EXAMPLES / "saddle.obj")
     m = solid(get_machine("grbl-laser"))
     job = plan(cp, m, sides="two")
     files = export(job, m, tmp_path / "saddle.gcode")
@@ -341,8 +340,8 @@ def test_designed_pattern_end_to_end_through_gcode(tmp_path):
         drawn = np.array([(a, b) for a, b, _, _ in burns])
         exp = expected_segments(cp, job, m, _side_edges(cp, side.name), side.name)
         assert covered(exp, drawn, 1e-3) <= 1e-3
-    flat = expected_segments(cp, job, m, cp.edges_with("F"), "front")
-    assert len(flat) and job.meta["creases"] == len(cp.edges_with("M", "V"))
+        assert on_creases(drawn, _laser_allowed(cp, job, m, side.name, exp)) <= 1e-3  # flat creases not burnt
+    assert len(cp.edges_with("F")) and job.meta["creases"] == len(cp.edges_with("M", "V"))
 
 
 def test_export_warns_about_stale_files_of_another_side_count(tmp_path):

@@ -310,10 +310,10 @@ def test_designed_surface_is_exact_and_exports_read_back(name, tmp_path):
 
 def test_bad_export_names_are_user_errors_and_leave_no_file(tmp_path):
     cp, _ = flap_pattern()
-    with pytest.raises(UserError):
+    with pytest.raises(UserError, match=r"x\.stl: a folded mesh is \.obj or \.glb"):
         write_folded_mesh(cp, tmp_path / "x.stl")
     flat = CreasePattern(**{**cp.__dict__, "folded": None})
-    with pytest.raises(UserError):
+    with pytest.raises(UserError, match="the crease pattern has no folded form"):
         write_folded_mesh(flat, tmp_path / "x.obj")
     assert list(tmp_path.iterdir()) == []
     proc = subprocess.run([sys.executable, "-m", "origamifab", "design", str(EXAMPLES / "cube.obj"), "-o",

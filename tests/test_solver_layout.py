@@ -110,15 +110,15 @@ def test_checks_catch_a_bad_layout():
 
 def test_bad_options():
     disk = as_disk(height_grid(2, 2))
-    with pytest.raises(UserError):
+    with pytest.raises(UserError, match="unknown solve method 'nope'"):
         solve(disk, method="nope")
-    with pytest.raises(UserError):
+    with pytest.raises(UserError, match=r"unknown solve option\(s\) no_such_option"):
         solve(disk, no_such_option=1)
 
 
-def test_icosphere_short_cut_is_solved_or_refused():
+def test_icosphere_short_cut_is_solved():
     """A closed icosphere opened by two cut edges: once crashed the rotation LP (inf in b_ub);
-    solve must return a valid layout or refuse with a DesignError naming a place."""
+    it lays out (0.057 of the sheet), a valid layout."""
     import trimesh
 
     from origamifab.mesh.cut import cut
@@ -126,17 +126,15 @@ def test_icosphere_short_cut_is_solved_or_refused():
 
     tm = trimesh.creation.icosphere(1)
     mesh = PolyMesh(tm.vertices, [tuple(int(i) for i in f) for f in tm.faces], name="icosphere1")
-    try:
-        layout = solve(cut(mesh, root=25, cuts=[(25, 26), (26, 27)]))
-    except DesignError as exc:
-        assert "vertex" in str(exc) and "\n" not in str(exc)
-    else:
-        check_layout(layout)
+    layout = solve(cut(mesh, root=25, cuts=[(25, 26), (26, 27)]))
+    check_layout(layout)
+    assert layout.report["efficiency"] > 0.03
 
 
-def test_impossible_cone_raises_design_error():
-    """A vertex with Gauss area beyond what the tucks can absorb is refused, naming the place."""
-    # Concave boundary all around a saddle-like fan with huge negative curvature
+def test_a_steep_twelve_fold_saddle_fan_lays_out():
+    """A fan of 12 triangles whose rim goes up and down by 1.5 x its radius (a vertex of huge
+    negative curvature, on the boundary all round): the tucks absorb it, a valid layout with
+    every condition met (0.12 of the sheet)."""
     n = 12
     ang = np.arange(n) * 2 * np.pi / n
     z = 1.5 * (-1.0) ** np.arange(n)
@@ -144,12 +142,9 @@ def test_impossible_cone_raises_design_error():
     faces = [(0, 1 + k, 1 + (k + 1) % n) for k in range(n)]
     from origamifab.mesh.polymesh import PolyMesh
 
-    try:
-        layout = solve(as_disk(PolyMesh(pts, faces)))
-    except DesignError as exc:
-        assert "vertex" in str(exc) and "\n" not in str(exc)
-    else:
-        check_layout(layout)
+    layout = solve(as_disk(PolyMesh(pts, faces)))
+    check_layout(layout)
+    assert layout.report["counts"]["vertex_tucking"] == 13 and layout.report["efficiency"] > 0.06
 
 
 def test_a_flat_piece_with_no_layout_is_told_to_split_its_faces():

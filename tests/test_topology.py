@@ -183,10 +183,10 @@ def test_several_components_labelled_largest_first():
 
 def test_rejects_what_validate_must_catch():
     nonmanifold = PolyMesh(np.zeros((5, 3)), [(0, 1, 2), (1, 0, 3), (0, 1, 4)])
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="every edge to have at most two faces"):
         Topology(nonmanifold)
     misoriented = PolyMesh(np.zeros((4, 3)), [(0, 1, 2), (0, 1, 3)])
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="consistently oriented faces"):
         Topology(misoriented)
     # two cones sharing an apex: edge-manifold, but vertex 0 has two fans
     pinched = PolyMesh(np.zeros((7, 3)), [(0, 1, 2), (0, 2, 3), (0, 3, 1), (0, 4, 5), (0, 5, 6), (0, 6, 4)])
