@@ -1,9 +1,9 @@
 """End to end: mesh -> cut -> solve -> crease -> .fold -> independent verify (issue 3's tests).
 
-A pattern is only ever written when it verifies. Where `solve` finds no layout the case is
-skipped (that is solve's test to fail). A layout that solve returns satisfies the conditions, so
-crease must turn it into a pattern: a refusal there means the two disagree about a condition
-(e.g. (9) at a boundary molecule), and fails the test.
+A pattern is only ever written when it verifies. The named cases are cuts that solve lays out
+(a refusal fails the test); the random height fields skip those it refuses. A layout that solve
+returns satisfies the conditions, so crease must turn it into a pattern: a refusal there means
+the two disagree about a condition (e.g. (9) at a boundary molecule), and fails the test.
 """
 
 from pathlib import Path
@@ -25,11 +25,7 @@ EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 
 def design_and_verify(mesh, disk, path):
-    try:
-        layout = solve(disk)
-    except DesignError as exc:
-        pytest.skip(f"solve found no layout: {exc}")
-    cp = crease(layout)
+    cp = crease(solve(disk))
     write_fold(cp, path)
     result = verify_file(path, mesh)
     assert result.ok, result.summary()
@@ -38,10 +34,17 @@ def design_and_verify(mesh, disk, path):
 
 
 @pytest.mark.parametrize("name, root", [("cube", 0), ("cube", 3), ("saddle", None), ("torus", None),
-                                        ("bump", None), ("octahedron", None), ("bunny", None)])
+                                        ("bump", None), ("octahedron", None), ("bunny", "design's")])
 def test_example(name, root, tmp_path):
     mesh = load_mesh(EXAMPLES / f"{name}.obj")
-    cp = design_and_verify(mesh, cut(mesh, root=root), tmp_path / f"{name}.fold")
+    if root == "design's":  # no single-path cut of the bunny lays out: the cut design's search finds
+        from origamifab.origamizer.design import design
+
+        _, report = design(mesh)
+        disk = cut(mesh, root=report["root_face"], cuts=[tuple(e) for e in report["cut_edges"]])
+    else:
+        disk = cut(mesh, root=root)
+    cp = design_and_verify(mesh, disk, tmp_path / f"{name}.fold")
     # the folded form puts every surface vertex on the scaled mesh (checked by verify) and the
     # tucks behind it: every tuck vertex within the mesh's scaled bounding box grown by its size
     lo, hi = cp.mesh_scale * mesh.vertices.min(axis=0), cp.mesh_scale * mesh.vertices.max(axis=0)
@@ -85,7 +88,7 @@ def _trimesh_solid(name: str):
     return PolyMesh(tm.vertices, [tuple(int(i) for i in f) for f in tm.faces], name=name)
 
 
-@pytest.mark.parametrize("name, root", [("icosahedron", 3), ("box", 0), ("cylinder8", 2), ("cone7", 0),
+@pytest.mark.parametrize("name, root", [("icosahedron", 3), ("box", 0), ("cylinder8", 4), ("cone7", 0),
                                         ("cone7", 4)])
 def test_closed_solids(name, root, tmp_path):
     mesh = _trimesh_solid(name)

@@ -17,7 +17,7 @@ def square_with_diagonal() -> CreasePattern:
         assignment=["B", "B", "B", "B", "V"],
         fold_angle=[0, 0, 0, 0, 90],
         faces=[[0, 1, 2], [0, 2, 3]],
-        folded=np.zeros((4, 3)),
+        folded=np.array([[0, 0, 0], [10, 0, 0], [10, 10, 0], [5, 5, 50 ** 0.5]]),  # folded 90 degrees on the diagonal
     )
 
 
@@ -32,7 +32,8 @@ def test_round_trip(tmp_path):
     assert back.assignment == ["B", "B", "B", "B", "V"]
     np.testing.assert_allclose(back.vertices, square_with_diagonal().vertices)
     np.testing.assert_allclose(back.fold_angle, [0, 0, 0, 0, 90])
-    assert back.folded is not None and back.folded.shape == (4, 3)
+    assert back.faces == [[0, 1, 2], [0, 2, 3]] and back.edges.tolist() == square_with_diagonal().edges.tolist()
+    np.testing.assert_allclose(back.folded, square_with_diagonal().folded, rtol=1e-12)
 
 
 def test_foreign_fold_without_angles_or_faces(tmp_path):

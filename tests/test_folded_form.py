@@ -337,17 +337,16 @@ def test_npm_fold_reads_back_the_same_graph(tmp_path, source):
     write_fold(cp, path)
     install = subprocess.run(["npm", "install", "--no-audit", "--no-fund", "--silent", "fold"], cwd=tmp_path,
                              capture_output=True, text=True, timeout=25)
-    if install.returncode != 0:
+    loads = subprocess.run(["node", "-e", "require('fold')"], cwd=tmp_path, capture_output=True, timeout=20)
+    if install.returncode != 0 or loads.returncode != 0:
         pytest.skip("npm package fold not installable here (offline?)")
     script = ("const FOLD=require('fold');const fs=require('fs');"
-              "const d=JSON.parse(fs.readFileSync(process.argv[1]));"
-              "const f=FOLD.filter.collapseNearbyVertices?d:d;"
+              "const f=JSON.parse(fs.readFileSync(process.argv[1]));"
               "FOLD.convert.edges_vertices_to_vertices_vertices_sorted(f);"
               "console.log(JSON.stringify({v:f.vertices_coords.length,e:f.edges_vertices.length,"
               "f:f.faces_vertices.length,vv:f.vertices_vertices.map(x=>x.length)}));")
     out = subprocess.run(["node", "-e", script, str(path)], cwd=tmp_path, capture_output=True, text=True, timeout=20)
-    if out.returncode != 0:
-        pytest.skip(f"fold package API differs: {out.stderr.strip().splitlines()[-1] if out.stderr else ''}")
+    assert out.returncode == 0, out.stderr  # the package reads our file, and sorts its vertices' neighbours
     got = json.loads(out.stdout)
     assert (got["v"], got["e"], got["f"]) == (len(cp.vertices), len(cp.edges), len(cp.faces))
     degree = np.bincount(cp.edges.ravel(), minlength=len(cp.vertices))

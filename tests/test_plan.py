@@ -48,9 +48,13 @@ def test_two_sided_every_crease_scored_from_the_side_its_score_prepares(name, ma
         assert on_creases(drawn, exp) < 1e-6
         other = "back" if side == "front" else "front"
         assert _pass(job, other, op) is None
-    # the outline is cut last on the last side and lies on the sheet's boundary edges
-    last = job.sides[-1] if job.sides[-1].passes[-1].operation == "cut" else job.sides[0]
-    assert last.passes[-1].operation == "cut"
+    # the outline (the boundary edges) is cut last on the last side; with hole-flip registration a
+    # rectangular one on the front instead (the front cuts the piece out, and the back is scored
+    # with the piece turned over in its hole)
+    cut_on = [s.name for s in job.sides if s.passes[-1].operation == "cut" and covered(
+        expected_segments(cp, job, m, cp.edges_with("B"), s.name), strokes_to_segments(s.passes[-1].strokes),
+        m.resolution) < 1e-6]
+    assert cut_on == ["back"] or (cut_on == ["front"] and m.registration.method == "hole-flip"), cut_on
 
 
 @pytest.mark.parametrize("name", sorted(PATTERNS))
@@ -216,16 +220,17 @@ def test_order_is_a_permutation_and_never_worse_than_greedy(seed, n):
     assert travel_length(best.apply(strokes), start) <= travel_length(greedy.apply(strokes), start) + 1e-6
 
 
-def test_order_is_the_same_however_busy_the_machine(monkeypatch):
-    """The budget counts work, not seconds: a search cut short by it gives the same order every
-    time, and so does one whose clock runs a thousand times slower."""
-    import time
+def test_order_is_the_same_however_busy_the_machine():
+    """The budget counts work, not seconds (fab/order.py reads no clock): a search cut short by
+    it gives the same order every time, and a larger budget a shorter travel."""
+    import inspect
 
+    import origamifab.fab.order as order
+
+    assert "time" not in inspect.getsource(order)
     rng = np.random.default_rng(7)
     strokes = [np.array([a, a + rng.normal(0, 5, 2)]) for a in rng.uniform(0, 200, (400, 2))]
     first = order_strokes(strokes, np.zeros(2), effort=5_000)
-    real = time.perf_counter
-    monkeypatch.setattr(time, "perf_counter", lambda: 1000.0 * real())
     assert order_strokes(strokes, np.zeros(2), effort=5_000) == first
     more = order_strokes(strokes, np.zeros(2), effort=500_000)
     assert travel_length(more.apply(strokes)) < travel_length(first.apply(strokes))
