@@ -61,10 +61,19 @@ def test_a_mesh_is_designed_on_the_largest_sheet_the_machine_takes(tmp_path):
 
 
 def test_preview_of_a_mesh_takes_the_choices(tmp_path):
-    out = tmp_path / "p.svg"
-    r = invoke(["preview", OCTAHEDRON, "--machine", "hpgl-cutter", "--subdivide", "2", "-o", out])
-    assert r.exit_code == 0, r.output
-    assert out.exists()
+    """preview designs the mesh with the choices given: with --subdivide 2 it scores the creases
+    of the pattern design makes with subdivide=2 (544 of them; 153 without)."""
+    from origamifab.origamizer.design import design
+
+    creases = {}
+    for args in ([], ["--subdivide", "2"]):
+        out = tmp_path / f"p{len(args)}.svg"
+        r = invoke(["preview", OCTAHEDRON, "--machine", "hpgl-cutter", *args, "-o", out])
+        assert r.exit_code == 0, r.output
+        assert out.exists()
+        creases[len(args)] = int(re.search(r"creases +(\d+)", r.output).group(1))
+    cp, _ = design(OCTAHEDRON, subdivide=2)
+    assert creases[2] == len(cp.edges_with("M", "V")) != creases[0]
 
 
 @pytest.mark.parametrize("choice", [["--fold", "exact"], ["--subdivide", "2"], ["--flip-tucks"], ["--sheet", "200"]])

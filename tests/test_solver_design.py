@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from origamifab.mesh.load import load_mesh
@@ -33,8 +34,8 @@ def test_design_command_writes_verified_outputs(tmp_path):
     assert report["faces"] == 64
     assert 0 < report["efficiency"] <= 1
     assert max(report["pattern_size_mm"]) <= 200 + 1e-6
-    for step in ("load", "cut", "solve", "crease", "total"):
-        assert report["timings"][step] >= 0
+    timings = report["timings"]
+    assert timings["total"] >= timings["load"] + timings["cut"] + timings["solve"] + timings["crease"] - 1e-6 > 0
     for key, entry in report["conditions"].items():
         if entry["required"] and entry["min_slack"] is not None:  # None: nothing to check
             assert entry["min_slack"] >= -1e-9, key
@@ -67,8 +68,10 @@ def test_library_api_chain(tmp_path):
     assert verify_file(tmp_path / "s.fold", mesh).ok
     cp2, report = origamifab.design(mesh, sheet_mm=150, max_trials=3)
     assert report["efficiency"] >= layout.report["efficiency"] - 1e-12  # best of several cuts
-    assert len(report["cuts_tried"]) >= 1
-    assert cp2.mesh_scale > 0
+    assert 1 <= len(report["cuts_tried"]) <= 3
+    origamifab.write_fold(cp2, tmp_path / "s2.fold")
+    assert verify_file(tmp_path / "s2.fold", mesh).ok
+    assert max(np.ptp(cp2.vertices, axis=0)) <= 150 + 1e-6
 
 
 def test_import_is_light():

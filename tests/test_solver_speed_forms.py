@@ -19,7 +19,7 @@ from origamifab.mesh.load import load_mesh
 from origamifab.origamizer.design import default_trials, design, split_trials
 from origamifab.origamizer.molecules import KIND_BOUNDARY, build_molecules
 from origamifab.origamizer.rotation import outline_pair_rows, solve_theta
-from origamifab.origamizer.solve import rotation_margin
+from origamifab.origamizer.solve import MIN_EFFICIENCY, rotation_margin
 from origamifab.origamizer.translation import (molecule_system, place_rotations, solve_translation,
                                                width_lower_bounds)
 
@@ -28,6 +28,8 @@ EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 DISKS = {
     "wave": lambda: as_disk(height_grid(6, 6, lambda x, y: 0.4 * np.sin(x) * np.cos(0.7 * y))),
     "bowl-quads": lambda: as_disk(height_grid(5, 5, lambda x, y: 0.1 * ((x - 2.5) ** 2 + (y - 2.5) ** 2), quads=True)),
+    "bowl4-quads": lambda: as_disk(height_grid(4, 4, lambda x, y: 0.05 * ((x - 2) ** 2 + (y - 2) ** 2), quads=True)),
+    "saddle-quads": lambda: as_disk(height_grid(4, 4, lambda x, y: 0.1 * (x - 2) * (y - 2), quads=True)),
     "fan7": lambda: as_disk(pyramid_fan(7, height=0.5)),
     "cube-cut": lambda: cut(load_mesh(EXAMPLES / "cube.obj")),
     "bunny-cut": lambda: cut(load_mesh(EXAMPLES / "bunny.obj"), force=True, sharp_count=8),
@@ -43,9 +45,16 @@ def test_widths_only_translation_lp_has_the_full_optimum(name):
     reduced = solve_translation(mm, ts.theta, pl, delta)
     # the full LP in (t, w) is still used when extra rows over the translations are given
     full = solve_translation(mm, ts.theta, pl, delta, extra_ub=(sp.csr_matrix((0, 2 * mm.n_poly)), np.zeros(0)))
-    assert (reduced.status == 0) == (full.status == 0)  # the same feasible set
-    if full.status != 0:
-        return  # (quads kept whole: solve then triangulates them)
+    # the same feasible set, as solve uses it: a sheet under MIN_EFFICIENCY is no translation (the
+    # 4 x 4 bowl's widths-only LP finds a ray towards infinity, side 1e7, where the full LP is
+    # infeasible: solve remaps it, 0.80)
+    def usable(sol) -> bool:
+        return sol.status == 0 and mm.surface_area / sol.side ** 2 >= MIN_EFFICIENCY
+
+    assert usable(reduced) == usable(full)
+    if not usable(full):  # the bowls' quads kept whole (solve remaps or triangulates them)
+        assert name in ("bowl-quads", "bowl4-quads")
+        return
     # the objective's main term, the square's side, may tie among optima only up to the
     # small width term: equal to well within it
     assert reduced.side == pytest.approx(full.side, rel=2e-3, abs=1e-9)
