@@ -225,68 +225,25 @@ def plan(cp: CreasePattern, machine: Machine, sides: str | None = None,
     pass run with the `draw` operation's settings (a pen), each kind keeping its dash pattern.
     """
     sides = "one" if draw else (sides or machine.registration.sides)
-    if sides not in ("one", "two"):
-        raise UserError(f"--sides {sides!r}: expected 'one' or 'two'")
-    for a in perforate:
-        if a not in ("M", "V", "U"):
-            raise UserError(f"--perforate {a!r}: expected a list of M, V, U")
-    if sides == "two":
-        reg.check_two_sided(machine, tolerance)
+    _check_options(machine, sides, perforate, tolerance)
     placement = place_sheet(cp, machine, scale, place)
-    stops = _intersections(cp)
     two = sides == "two"
-
     outline, outline_note = _outline(cp)
     groups, creases, mismatched = _assign(cp, machine, two, perforate, set(outline))
-    res = machine.resolution
-    rect = _is_rectangle(cp, outline, max(res, 1e-6 * max(cp.bounds())))
     notes = [outline_note] if outline_note else []
     if two and not any(k[0] == "back" for k in groups):
         two = False  # nothing to score from the back: no flip
         notes.append("every crease is scored from the front; the job has one side")
-    hole_flip = two and machine.registration.method == "hole-flip"
+    work = _Work(cp, machine, placement, _intersections(cp), groups, outline,
+                 _is_rectangle(cp, outline, max(machine.resolution, 1e-6 * max(cp.bounds()))),
+                 two and machine.registration.method == "hole-flip", optimise, draw,
+                 effort / max(1, sum(len(v) for v in groups.values()) + len(outline)))
     side_names = ["front", "back"] if two else ["front"]
     here = machine.to_view(np.zeros(2))
-    per_edge_effort = effort / max(1, sum(len(v) for v in groups.values()) + len(outline))
     out_sides: list[Side] = []
     for si, name in enumerate(side_names):
-        last = si == len(side_names) - 1
-        side = Side(name=name, instruction="" if name == "front" else reg.instruction(machine))
-        if two and machine.registration.method == "marks":
-            side.marks = [machine.to_machine(m) for m in reg.marks(machine, placement.sheet)]
-        for op_name in PASS_ORDER:
-            op = machine.operations[op_name]
-            parts: list[list[list[np.ndarray]]] = []  # groups of chains of strokes
-            ids = list(groups.get((name, op_name), []))
-            if last:
-                ids += groups.get(("last", op_name), [])
-            if ids:
-                parts.append(_chains(cp, ids, op, placement, stops))
-            if op_name == "cut":
-                if hole_flip and name == "front":
-                    x0, y0, x1, y1 = placement.sheet
-                    if rect:
-                        parts.append(_chains(cp, outline, op, placement, stops))
-                    else:
-                        parts.append([[np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]])]])
-                elif last and outline and not (hole_flip and rect):
-                    parts.append(_chains(cp, outline, op, placement, stops))
-            parts = [p for p in parts if p]
-            if not parts:
-                continue
-            ordered: list[np.ndarray] = []
-            repeats = machine.operations["draw"].passes if draw else op.passes
-            for group in parts:  # slits before the outline: each group ordered on its own
-                if name == "back":
-                    group = [[reg.mirror(s, placement.sheet, machine.flip_axis) for s in c] for c in group]
-                run = _order_chains(group, here, optimise, int(per_edge_effort * len(group)))
-                here = run[-1][-1] if repeats % 2 == 1 else run[-1][0]
-                ordered.extend(run)
-            run_as = machine.operations["draw"] if draw else op
-            side.passes.append(Pass(operation="draw" if draw else op_name, settings=_settings(run_as),
-                                    strokes=[machine.to_machine(s) for s in ordered]))
+        side, here = work.side(name, si == len(side_names) - 1, two, here)
         out_sides.append(side)
-
     x0, y0, x1, y1 = placement.sheet
     corners = machine.to_machine(np.array([[x0, y0], [x1, y1]]))
     if draw:
@@ -314,3 +271,81 @@ def plan(cp: CreasePattern, machine: Machine, sides: str | None = None,
             "notes": notes,
         },
     )
+
+
+def _check_options(machine: Machine, sides: str, perforate: tuple[str, ...], tolerance: float | None) -> None:
+    """UserError for a sides or perforate value plan does not know, or a two-sided job the
+    profile's registration cannot hold to `tolerance`."""
+    if sides not in ("one", "two"):
+        raise UserError(f"--sides {sides!r}: expected 'one' or 'two'")
+    for a in perforate:
+        if a not in ("M", "V", "U"):
+            raise UserError(f"--perforate {a!r}: expected a list of M, V, U")
+    if sides == "two":
+        reg.check_two_sided(machine, tolerance)
+
+
+@dataclass(frozen=True)
+class _Work:
+    """What every side's passes are made from: the placed pattern, its creases grouped by (side,
+    operation) (_assign), the outline and whether it is a rectangle, whether the front cuts the
+    sheet out (hole-flip), and the order's effort per edge."""
+
+    cp: CreasePattern
+    machine: Machine
+    placement: Placement
+    stops: np.ndarray  # the crease intersections (_intersections)
+    groups: dict
+    outline: list[int]
+    rect: bool
+    hole_flip: bool
+    optimise: bool
+    draw: bool
+    per_edge_effort: float
+
+    def side(self, name: str, last: bool, two: bool, here: np.ndarray) -> tuple[Side, np.ndarray]:
+        """One side's passes in PASS_ORDER, each ordered from where the tool is (`here`, view
+        frame); (the side, where the tool is after it)."""
+        machine = self.machine
+        side = Side(name=name, instruction="" if name == "front" else reg.instruction(machine))
+        if two and machine.registration.method == "marks":
+            side.marks = [machine.to_machine(m) for m in reg.marks(machine, self.placement.sheet)]
+        for op_name in PASS_ORDER:
+            parts = self._parts(name, op_name, last)
+            if not parts:
+                continue
+            ordered: list[np.ndarray] = []
+            op = machine.operations[op_name]
+            repeats = machine.operations["draw"].passes if self.draw else op.passes
+            for group in parts:  # slits before the outline: each group ordered on its own
+                if name == "back":
+                    group = [[reg.mirror(s, self.placement.sheet, machine.flip_axis) for s in c] for c in group]
+                run = _order_chains(group, here, self.optimise, int(self.per_edge_effort * len(group)))
+                here = run[-1][-1] if repeats % 2 == 1 else run[-1][0]
+                ordered.extend(run)
+            run_as = machine.operations["draw"] if self.draw else op
+            side.passes.append(Pass(operation="draw" if self.draw else op_name, settings=_settings(run_as),
+                                    strokes=[machine.to_machine(s) for s in ordered]))
+        return side, here
+
+    def _parts(self, name: str, op_name: str, last: bool) -> list[list[list[np.ndarray]]]:
+        """The groups of chains of strokes one pass of a side runs (its creases; for the cut, then
+        the outline: on the last side, or with hole-flip on the front, the sheet's rectangle
+        where the outline is not one)."""
+        cp, op, placement, stops = self.cp, self.machine.operations[op_name], self.placement, self.stops
+        parts: list[list[list[np.ndarray]]] = []
+        ids = list(self.groups.get((name, op_name), []))
+        if last:
+            ids += self.groups.get(("last", op_name), [])
+        if ids:
+            parts.append(_chains(cp, ids, op, placement, stops))
+        if op_name == "cut":
+            if self.hole_flip and name == "front":
+                x0, y0, x1, y1 = placement.sheet
+                if self.rect:
+                    parts.append(_chains(cp, self.outline, op, placement, stops))
+                else:
+                    parts.append([[np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]])]])
+            elif last and self.outline and not (self.hole_flip and self.rect):
+                parts.append(_chains(cp, self.outline, op, placement, stops))
+        return [p for p in parts if p]

@@ -627,18 +627,35 @@ def cut(
         )
 
     defect = angle_defects(topo)
-    closed_genus0 = topo.closed and topo.genus == 0
-    if cut_file is not None or given is not None:
-        sharp = [] if (user_ids or not closed_genus0) else _sharp_terminals(topo, defect, 2, math.inf, True)
-    else:
-        sharp = _sharp_terminals(topo, defect, sharp_count, sharp_threshold, closed_genus0)
-        if saddle_threshold is not None:
-            sharp += _sharp_terminals(topo, -defect, sharp_count, saddle_threshold, False)
-    sharp = list(dict.fromkeys(through_ids + sharp))
+    sharp = _sharp_vertices(topo, defect, through_ids, user_ids, cut_file is not None or given is not None,
+                            sharp_count, sharp_threshold, saddle_threshold)
     cost = _edge_costs(topo, defect, root, curvature_weight)
     graph = _contracted_graph(topo, cost)
+    groups = _terminal_groups(topo, graph, user_ids)
+    n_bases = len(groups)
+    steiner, in_tree = _steiner_tree(graph, groups + [{v} for v in sharp], n_bases, chains)
+    forced = steiner | user_ids
+    for e in user_ids:  # every node a user edge touches is in the tree
+        in_tree[graph.node[topo.edges[e]]] = True
+    extension, dist = _spanning_extension(graph, in_tree, _base_node(topo, graph, defect, sharp, root))
+    tree = forced | extension
+    dnode = dist[graph.node]
+    sigma = dnode[topo.edges[:, 0]] + dnode[topo.edges[:, 1]] + cost
+    left_over = _dual_tree_complement(topo, tree, sigma)
 
-    # Terminal groups: boundary loops, components of the user's edges, then sharp vertices.
+    protected = np.zeros(topo.n_vertices, dtype=bool)
+    protected[sharp] = True
+    graph_cut = _CutGraph(topo, tree | left_over, user_ids, protected, cost)
+    graph_cut.prune()
+    while graph_cut.straighten():
+        graph_cut.prune()
+    return build_disk(mesh, topo, sorted(graph_cut.cut), root)
+
+
+def _terminal_groups(topo: Topology, graph: _Graph, user_ids: set[int]) -> list[set[int]]:
+    """The groups of nodes of the contracted graph that the Steiner tree joins before the sharp
+    vertices: every boundary loop (node n_vertices + k) with the user's edges that touch it, then
+    each other component of the user's edges."""
     uf = _UnionFind(graph.n_nodes)
     for e in user_ids:
         uf.union(int(graph.node[topo.edges[e, 0]]), int(graph.node[topo.edges[e, 1]]))
@@ -658,25 +675,22 @@ def cut(
                     break
         else:
             groups.append(comp)
-    n_bases = len(groups)
-    groups += [{v} for v in sharp]
-    steiner, in_tree = _steiner_tree(graph, groups, n_bases, chains)
-    forced = steiner | user_ids
-    for e in user_ids:  # every node a user edge touches is in the tree
-        in_tree[graph.node[topo.edges[e]]] = True
-    extension, dist = _spanning_extension(graph, in_tree, _base_node(topo, graph, defect, sharp, root))
-    tree = forced | extension
-    dnode = dist[graph.node]
-    sigma = dnode[topo.edges[:, 0]] + dnode[topo.edges[:, 1]] + cost
-    left_over = _dual_tree_complement(topo, tree, sigma)
+    return groups
 
-    protected = np.zeros(nv, dtype=bool)
-    protected[sharp] = True
-    graph_cut = _CutGraph(topo, tree | left_over, user_ids, protected, cost)
-    graph_cut.prune()
-    while graph_cut.straighten():
-        graph_cut.prune()
-    return build_disk(mesh, topo, sorted(graph_cut.cut), root)
+
+def _sharp_vertices(topo: Topology, defect: np.ndarray, through_ids: list[int], user_ids: set[int], given: bool,
+                    sharp_count: int, sharp_threshold: float, saddle_threshold: float | None) -> list[int]:
+    """The vertices the cut runs through: `through_ids`, then the sharp ones (cut's sharp_count
+    and thresholds). With given edges (a cut file, cut_search's sets) none, except on a closed
+    genus-0 surface with no edges of the user's: two, so that it opens."""
+    closed_genus0 = topo.closed and topo.genus == 0
+    if given:
+        sharp = [] if (user_ids or not closed_genus0) else _sharp_terminals(topo, defect, 2, math.inf, True)
+    else:
+        sharp = _sharp_terminals(topo, defect, sharp_count, sharp_threshold, closed_genus0)
+        if saddle_threshold is not None:
+            sharp += _sharp_terminals(topo, -defect, sharp_count, saddle_threshold, False)
+    return list(dict.fromkeys(through_ids + sharp))
 
 
 # Settings that candidate_cuts tries, in order (the default first). No one setting is best on
