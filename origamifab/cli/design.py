@@ -137,7 +137,7 @@ def command(mesh: str, outputs: tuple[str, ...], sheet_mm: float, root, cuts, cu
     from pathlib import Path
 
     from ..errors import UserError
-    from ..fileio import write_text
+    from ..fileio import check_writable, write_text
     from ..origamizer.design import design
     from ..pattern.writers import write_pattern
 
@@ -146,6 +146,9 @@ def command(mesh: str, outputs: tuple[str, ...], sheet_mm: float, root, cuts, cu
             raise UserError(f"{out}: unknown output type; give a .fold, .svg, .dxf, .obj or .glb file name")
     if preview_path and Path(preview_path).suffix.lower() not in (".png", ".svg", ".pdf"):
         raise UserError(f"{preview_path}: a preview is .png, .svg or .pdf")
+    for path in (*outputs, preview_path, report_path):  # before the design, not after it
+        if path:
+            check_writable(path)
     cp, report = design(mesh, sheet_mm=sheet_mm, root=root, cuts=cuts, cut_file=cut_file, method=method,
                         max_trials=trials, fold=fold, flip_tucks=flip_tucks, subdivide=subdivide,
                         status=terminal_status())

@@ -19,11 +19,13 @@ def command(mesh: str, faces: int, output: str) -> None:
     into the coarser mesh). Prints the face counts and the largest deviation from the input."""
     from pathlib import Path
 
+    from ..fileio import check_writable
     from ..mesh.load import load_mesh
     from ..mesh.simplify import simplify
     from ..mesh.write import mesh_suffix, write_mesh
 
-    mesh_suffix(output)  # a bad suffix is refused before the work
+    mesh_suffix(output)  # a bad suffix or folder is refused before the work
+    check_writable(output)
     result = simplify(load_mesh(mesh), faces)
     name = result.mesh.name or Path(mesh).name
     if result.faces_before <= faces:

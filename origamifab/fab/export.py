@@ -13,7 +13,7 @@ from pathlib import Path
 from ..drivers import gcode, gpgl, hpgl
 from ..drivers.program import join, side_path
 from ..errors import UserError
-from ..fileio import write_bytes
+from ..fileio import check_writable, write_bytes
 from .export_dxf import side_dxf
 from .export_svg import side_svg
 from .job import Job
@@ -35,7 +35,8 @@ def side_bytes(job: Job, machine: Machine, index: int, suffix: str) -> bytes:
 
 
 def check_format(path: str | Path, machine: Machine) -> str:
-    """The output suffix, checked against the machine; UserError if it cannot be written."""
+    """The output suffix, checked against the machine, and the output's folder; UserError if it
+    cannot be written."""
     suffix = Path(path).suffix.lower()
     if suffix not in SUFFIXES:
         raise UserError(f"{Path(path).name}: unknown output format {suffix or '(no suffix)'!r}; "
@@ -45,6 +46,7 @@ def check_format(path: str | Path, machine: Machine) -> str:
         mine = [s for s, p in PROTOCOL_OF.items() if p == machine.protocol]
         raise UserError(f"machine {machine.name!r} speaks {machine.protocol}, not {want}; write "
                         f"{' or '.join(mine)} (or .svg / .dxf)")
+    check_writable(path)
     return suffix
 
 
