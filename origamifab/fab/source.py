@@ -25,11 +25,8 @@ def load_pattern(path: str | Path, **design_options) -> CreasePattern:
 
         return read_fold(p)
     if suffix in MESH_SUFFIXES:
-        try:
-            from ..origamizer.design import design
-        except ImportError:
-            raise UserError(f"{p.name}: this build cannot design a crease pattern from a mesh yet "
-                            "(origamifab.origamizer.design is missing); give a .fold file") from None
+        from ..origamizer.design import design
+
         cp, _report = design(p, **design_options)
         return cp
     raise UserError(f"{p.name}: expected a .fold crease pattern or a mesh "

@@ -17,6 +17,7 @@ if TYPE_CHECKING:
     from ..mesh.polymesh import PolyMesh
 
 ASSIGNMENTS = ("B", "M", "V", "F", "U", "C")
+FACE_KINDS = ("surface", "edge-tuck", "vertex-tuck")  # faces_origamifab:kind
 TUCKS_KEY = "origamifab:tucks"  # file metadata: "flipped" when the tucks go to the side the normals point to
 FOLDED_KEY = "origamifab:foldedForm"  # file metadata: "exact" when the foldedForm frame is an exact folded state
 SUBDIVIDE_KEY = "origamifab:subdivide"  # file metadata: n when design split every mesh face n x n first

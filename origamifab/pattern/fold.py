@@ -20,7 +20,7 @@ import orjson
 from .. import __version__
 from ..errors import UserError
 from ..fileio import write_text
-from .crease_pattern import ASSIGNMENTS, CreasePattern
+from .crease_pattern import ASSIGNMENTS, FACE_KINDS, CreasePattern
 
 DEFAULT_ANGLE = {"M": -180.0, "V": 180.0}
 UNIT_MM = {"mm": 1.0, "cm": 10.0, "m": 1000.0, "in": 25.4, "pt": 25.4 / 72.0}
@@ -94,18 +94,77 @@ def read_fold(path: str | os.PathLike[str]) -> CreasePattern:
 
 def _crease_frame(data: dict[str, Any]) -> dict[str, Any]:
     """The frame holding the crease pattern: the top level, or the first creasePattern frame."""
-    if "vertices_coords" in data and "creasePattern" in data.get("frame_classes", ["creasePattern"]):
+    if "vertices_coords" in data and "creasePattern" in _strings(data.get("frame_classes", ["creasePattern"])):
         return data
-    for frame in data.get("file_frames", []) or []:
-        if isinstance(frame, dict) and "creasePattern" in frame.get("frame_classes", []):
+    for frame in _frames(data):
+        if "creasePattern" in _strings(frame.get("frame_classes")):
             merged = dict(data) if frame.get("frame_inherit") else {}
             merged.update(frame)
             return merged
     return data
 
 
+def _strings(value: Any) -> list[str]:
+    """A FOLD list of strings (frame_classes and the like); [] for anything else."""
+    return [v for v in value if isinstance(v, str)] if isinstance(value, list) else []
+
+
+def _frames(data: dict[str, Any]) -> list[dict[str, Any]]:
+    """The file's frames that are objects (file_frames, where it is a list)."""
+    frames = data.get("file_frames")
+    return [f for f in frames if isinstance(f, dict)] if isinstance(frames, list) else []
+
+
+def _is_int(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _per_item(frame: dict[str, Any], key: str, count: int, what: str, name: str, ok) -> list | None:
+    """frame[key] checked as a list of `count` items that each pass ok(item) (None where the key
+    is absent); UserError naming the field and the first bad item otherwise."""
+    if key not in frame:
+        return None
+    value = frame[key]
+    if not isinstance(value, list):
+        raise UserError(f"{name}: {key} must be a list ({what} for each of the {count})")
+    if len(value) != count:
+        raise UserError(f"{name}: {key} has {len(value)} entries for {count}")
+    for i, item in enumerate(value):
+        if not ok(item):
+            raise UserError(f"{name}: {key}[{i}] is {json.dumps(item)[:40]}; expected {what}")
+    return value
+
+
+def _faces(frame: dict[str, Any], n: int, name: str) -> list[list[int]]:
+    """faces_vertices: lists of at least three vertex indices below n."""
+    faces = frame.get("faces_vertices", [])
+    if not isinstance(faces, list):
+        raise UserError(f"{name}: faces_vertices must be a list of faces (lists of vertex indices)")
+    for i, face in enumerate(faces):
+        if not (isinstance(face, list) and len(face) >= 3 and all(_is_int(v) and 0 <= v < n for v in face)):
+            raise UserError(f"{name}: face {i} is {json.dumps(face)[:40]}; a face is a list of at least three "
+                            f"vertex indices (0 to {n - 1})")
+    return [list(face) for face in faces]
+
+
+def _folded(data: dict[str, Any], n: int, name: str) -> np.ndarray | None:
+    """The first foldedForm frame's points (n x 3; None where there is none, or it has another
+    number of points)."""
+    for k, f in enumerate(_frames(data)):
+        if "foldedForm" in _strings(f.get("frame_classes")) and "vertices_coords" in f:
+            try:
+                pts = np.asarray(f["vertices_coords"], dtype=np.float64)
+            except (TypeError, ValueError, OverflowError):
+                pts = None
+            if pts is None or (pts.ndim == 2 and not np.isfinite(pts).all()):
+                raise UserError(f"{name}: file_frames[{k}].vertices_coords must be points [x, y, z] of finite numbers")
+            return pts if pts.shape == (n, 3) else None
+    return None
+
+
 def from_fold_dict(data: dict[str, Any], name: str = "FOLD") -> CreasePattern:
-    """Build a CreasePattern from a parsed FOLD object."""
+    """Build a CreasePattern from a parsed FOLD object (UserError, naming the field, where one
+    it reads is not what FOLD says it is)."""
     frame = _crease_frame(data)
     if "vertices_coords" not in frame or "edges_vertices" not in frame:
         raise UserError(f"{name}: FOLD file has no vertices_coords or edges_vertices; "
@@ -113,7 +172,7 @@ def from_fold_dict(data: dict[str, Any], name: str = "FOLD") -> CreasePattern:
     try:
         coords = np.asarray(frame["vertices_coords"], dtype=np.float64)
         edges = np.asarray(frame["edges_vertices"], dtype=np.int64).reshape(-1, 2)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise UserError(f"{name}: vertices_coords and edges_vertices must be lists of numbers") from None
     if coords.ndim != 2 or coords.shape[1] not in (2, 3) or len(coords) == 0:
         raise UserError(f"{name}: vertices_coords must be a non-empty list of 2D or 3D points")
@@ -130,43 +189,44 @@ def from_fold_dict(data: dict[str, Any], name: str = "FOLD") -> CreasePattern:
     if edges.min() < 0 or edges.max() >= n:
         bad = int(np.nonzero((edges < 0) | (edges >= n))[0][0])
         raise UserError(f"{name}: edge {bad} refers to a vertex that does not exist ({n} vertices)")
-    assignment = [str(a).upper() for a in frame.get("edges_assignment", ["U"] * m)]
-    if len(assignment) != m:
-        raise UserError(f"{name}: edges_assignment has {len(assignment)} entries for {m} edges")
+    given = _per_item(frame, "edges_assignment", m, "one of B, M, V, F, U, C", name, lambda a: isinstance(a, str))
+    assignment = [a.upper() for a in given] if given is not None else ["U"] * m
     for i, a in enumerate(assignment):
         if a not in ASSIGNMENTS:
             raise UserError(f"{name}: edge {i} has assignment {a!r}; expected one of B, M, V, F, U, C")
-    if "edges_foldAngle" in frame:
-        angles = np.asarray([np.nan if a is None else a for a in frame["edges_foldAngle"]], float)
-        if len(angles) != m:
-            raise UserError(f"{name}: edges_foldAngle has {len(angles)} entries for {m} edges")
-        default = np.array([DEFAULT_ANGLE.get(a, 0.0) for a in assignment])
+    default = np.array([DEFAULT_ANGLE.get(a, 0.0) for a in assignment])
+    given = _per_item(frame, "edges_foldAngle", m, "an angle in degrees (or null)", name,
+                      lambda a: a is None or (isinstance(a, (int, float)) and not isinstance(a, bool)))
+    if given is not None:
+        angles = np.asarray([np.nan if a is None else a for a in given], float)
         angles = np.where(np.isfinite(angles), angles, default)
     else:
-        angles = np.array([DEFAULT_ANGLE.get(a, 0.0) for a in assignment])
+        angles = default
+    faces = _faces(frame, n, name)
+    kinds = _per_item(frame, "faces_origamifab:kind", len(faces), f"one of {', '.join(FACE_KINDS)}", name,
+                      lambda k: k in FACE_KINDS)
+    element = _per_item(frame, "faces_origamifab:element", len(faces), "a mesh element's index", name, _is_int)
+    molecule = _per_item(frame, "faces_origamifab:molecule", len(faces), "a molecule's index", name, _is_int)
     unit = str(frame.get("frame_unit", "unit"))
     scale = UNIT_MM.get(unit, 1.0)
     extra = {k: v for k, v in data.items() if k.startswith("origamifab:") and k != "origamifab:meshScale"}
     extra["origamifab:sourceUnit"] = unit
-    folded = None
-    for f in data.get("file_frames", []) or []:
-        if isinstance(f, dict) and "foldedForm" in f.get("frame_classes", []) and "vertices_coords" in f:
-            pts = np.asarray(f["vertices_coords"], dtype=np.float64)
-            if pts.shape == (n, 3):
-                folded = pts * scale
-            break
+    folded = _folded(data, n, name)
     mesh_scale = data.get("origamifab:meshScale")
+    if mesh_scale is not None and not (isinstance(mesh_scale, (int, float)) and not isinstance(mesh_scale, bool)
+                                       and math.isfinite(mesh_scale) and mesh_scale > 0):
+        raise UserError(f"{name}: origamifab:meshScale is {json.dumps(mesh_scale)[:40]}; expected a positive number")
     return CreasePattern(
         vertices=coords * scale,
         edges=edges,
         assignment=assignment,
         fold_angle=angles,
-        faces=[list(map(int, f)) for f in frame.get("faces_vertices", [])],
-        face_kind=frame.get("faces_origamifab:kind"),
-        face_element=frame.get("faces_origamifab:element"),
-        face_molecule=frame.get("faces_origamifab:molecule"),
-        mesh_scale=None if mesh_scale is None or not math.isfinite(mesh_scale) else float(mesh_scale),
-        folded=folded,
+        faces=faces,
+        face_kind=kinds,
+        face_element=element,
+        face_molecule=molecule,
+        mesh_scale=None if mesh_scale is None else float(mesh_scale),
+        folded=None if folded is None else folded * scale,
         creator=str(data.get("file_creator", "")),
         extra=extra,
     )

@@ -39,11 +39,10 @@ import numpy as np
 
 from ..errors import UserError
 from ..mesh.polymesh import PolyMesh
-from .crease_pattern import CreasePattern, face_corners
+from .crease_pattern import FACE_KINDS, CreasePattern, face_corners
 from .fold import from_fold_dict
 
 REL = 1e-9  # relative tolerance of congruence and of the tiling sums
-KINDS = ("surface", "edge-tuck", "vertex-tuck")
 
 
 @dataclass
@@ -132,7 +131,7 @@ def _check_schema(data: dict[str, Any], r: VerifyResult) -> None:
          f"is {data.get('file_classes')!r}, expected ['singleModel']")
     need("frame_classes", data.get("frame_classes") == ["creasePattern"],
          f"is {data.get('frame_classes')!r}, expected ['creasePattern']")
-    need("frame_attributes", "2D" in (data.get("frame_attributes") or []),
+    need("frame_attributes", isinstance(data.get("frame_attributes"), list) and "2D" in data["frame_attributes"],
          f"is {data.get('frame_attributes')!r}, expected ['2D']")
     need("frame_unit", data.get("frame_unit") == "mm", f"is {data.get('frame_unit')!r}, expected 'mm'")
     keys = ("vertices_coords", "edges_vertices", "edges_assignment", "edges_foldAngle",
@@ -151,17 +150,20 @@ def _check_schema(data: dict[str, Any], r: VerifyResult) -> None:
     for key in ("faces_origamifab:kind", "faces_origamifab:element"):
         need(key, len(data[key]) == nf, f"has {len(data[key])} entries for {nf} faces")
     if "faces_origamifab:molecule" in data:
-        need("faces_origamifab:molecule", len(data["faces_origamifab:molecule"]) == nf,
-             f"has {len(data['faces_origamifab:molecule'])} entries for {nf} faces")
-    bad = [k for k in data["faces_origamifab:kind"] if k not in KINDS]
+        molecule = data["faces_origamifab:molecule"]
+        need("faces_origamifab:molecule", isinstance(molecule, list) and len(molecule) == nf,
+             f"has {len(molecule) if isinstance(molecule, list) else 'no list of'} entries for {nf} faces")
+    bad = [k for k in data["faces_origamifab:kind"] if not isinstance(k, str) or k not in FACE_KINDS]
     need("faces_origamifab:kind", not bad, f"unknown kinds {sorted(set(map(str, bad)))}")
     need("faces_origamifab:element", all(isinstance(e, int) for e in data["faces_origamifab:element"]),
          "every element must be an integer")
     scale = data.get("origamifab:meshScale")
-    need("origamifab:meshScale", isinstance(scale, (int, float)) and math.isfinite(scale) and scale > 0,
+    need("origamifab:meshScale", isinstance(scale, (int, float)) and not isinstance(scale, bool)
+         and math.isfinite(scale) and scale > 0,
          f"is {scale!r}, expected a positive number")
     frames = data.get("file_frames")
-    folded = [f for f in frames or [] if isinstance(f, dict) and "foldedForm" in f.get("frame_classes", [])]
+    folded = [f for f in frames if isinstance(f, dict) and isinstance(f.get("frame_classes"), list)
+              and "foldedForm" in f["frame_classes"]] if isinstance(frames, list) else []
     need("file_frames", len(folded) == 1, "expected exactly one foldedForm frame")
     if len(folded) == 1:
         f = folded[0]
