@@ -77,8 +77,13 @@ def test_cut_fault_exits_3_with_what_happened_and_how_to_resume(fold, tmp_path, 
     assert result.exit_code == 3
     assert words in result.output
     dev = sim.device(name)
-    dev.finish()
-    assert dev.is_laser_off()
+    burns = len(dev.burns)
+    if query.startswith("disconnect"):  # no reset reaches it: the controller runs on through its planner
+        assert not dev.is_laser_off() and "switch the machine off now" in result.output
+    else:  # stopped as the fault came: the laser off, nothing left to run (checked before the sim drains)
+        assert dev.is_laser_off() and not dev.planner and not dev.pending and dev.resets >= 1
+        dev.finish()
+        assert len(dev.burns) == burns
     m = re.search(r"resume with: (.*)$", result.output.strip())
     assert m and "--start-line" in m.group(1) and re.search(r"--start-side (front|back)", m.group(1))
 
@@ -174,3 +179,15 @@ def test_prompts_start_then_flip(fold, tmp_path, monkeypatch):
     assert "nothing of the back side was run; resume with:" in result.output
     assert "--start-side back --start-line 1" in result.output
     assert sim.device(name).burns  # the front side ran
+
+
+def test_the_resume_command_keeps_the_run_options(fold, tmp_path):
+    """A run started with --ignore-laser-mode, --home and --timeout says to resume with them (a
+    resume without --ignore-laser-mode is refused on a board whose $32 is 0)."""
+    name = uid()
+    result = run(["cut", str(fold), "--machine", "grbl-laser", "--yes", "--timeout", "0.4", "--home",
+                  "--ignore-laser-mode", "--device", f"sim://grbl?speed=500&id={name}&laser=0&error=20:20"], tmp_path)
+    assert result.exit_code == 3, result.output
+    resume = re.search(r"resume with: (.*)$", result.output.strip()).group(1)
+    assert "--home" in resume and "--ignore-laser-mode" in resume and "--timeout 0.4" in resume
+    assert "--set-laser-mode" not in resume

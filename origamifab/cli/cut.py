@@ -58,6 +58,10 @@ def _resume_command(ctx_args: dict, side: str, line: int) -> str:
         value = ctx_args.get(key)
         if value not in (None, "", "corner" if key == "place" else None):
             parts += [flag, str(value)]
+    parts += [flag for key, flag in (("home", "--home"), ("set_laser_mode", "--set-laser-mode"),
+                                     ("ignore_laser_mode", "--ignore-laser-mode")) if ctx_args.get(key)]
+    if ctx_args.get("timeout") is not None:
+        parts += ["--timeout", f"{ctx_args['timeout']:g}"]
     parts += as_arguments(ctx_args.get("design", {}))
     parts += ["--start-side", side, "--start-line", str(line)]
     return " ".join(shlex.quote(p) for p in parts)
@@ -107,7 +111,8 @@ def command(input_path, device, machine, yes, sides, scale, place, perforate, to
 
     choices = for_input(input_path, **design)
     args = dict(input_path=input_path, machine=machine, device=device, sides=sides, scale=scale,
-                place=place, perforate=perforate, tolerance=tolerance, design=choices)
+                place=place, perforate=perforate, tolerance=tolerance, home=home, set_laser_mode=set_laser_mode,
+                ignore_laser_mode=ignore_laser_mode, timeout=timeout, design=choices)
     if not yes and not _interactive():
         raise UserError("refusing to start the machine without a confirmation: there is no terminal "
                         "to ask; look at the preview (origamifab preview) and pass --yes")

@@ -291,8 +291,10 @@ class Grbl:
                     run.interrupted()
         except StreamFault:
             raise
-        except DeviceError as exc:  # the port itself failed: nothing more can be sent
-            raise run.fault(str(exc), "connection lost", run.done, stop=False) from None
+        except DeviceError as exc:  # the port itself failed: nothing more can be sent, not even a reset
+            held = ("; GRBL runs on through the moves it has taken in (up to 15, with the laser on): "
+                    "switch the machine off now if it is still moving" if run.sent else "")
+            raise run.fault(f"{exc}{held}", "connection lost", run.done, stop=False) from None
         run.done = run.total  # lines after the last one sent are comments or blank
         run.report()
         run.stats.seconds = time.monotonic() - run.t0
