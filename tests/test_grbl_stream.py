@@ -160,6 +160,30 @@ def test_ctrl_c_resume_finishes_the_job(job):
     assert max(same_geometry(job_segments(job.sides[0]), device_segments(dev.burns), 0.01)) <= 0.01
 
 
+@pytest.mark.parametrize("laser", [1, 0])
+def test_ctrl_c_asks_with_the_beam_off_even_without_laser_mode(job, laser):
+    """While the user is asked what to do the beam is off: in laser mode GRBL's hold turns it off,
+    without it (--ignore-laser-mode) only the spindle stop the driver sends; resumed, the job is
+    burnt whole."""
+    s, dev = session(f"laser={laser}", ignore_laser_mode=True)
+    s.prepare()
+    program = commands(job, MACHINE, 0)
+    firing = []
+
+    def progress(p):
+        if p.done >= 15 and not firing:
+            raise KeyboardInterrupt
+
+    def asked(status):
+        firing.append(dev.laser_firing())
+        return "resume"
+
+    s.run(program, progress=progress, on_interrupt=asked)
+    dev.finish()
+    assert firing == [False]
+    assert max(same_geometry(job_segments(job.sides[0]), device_segments(dev.burns), 0.01)) <= 0.01
+
+
 def test_ctrl_c_abort_leaves_laser_off_and_resume_covers_the_rest(job):
     s, dev = session()
     s.prepare()

@@ -143,6 +143,49 @@ def test_without_laser_mode_m3_burns_during_rapids():
     assert dev.rapid_burns == 1
 
 
+def _held(port, dev):
+    """Feed hold, and wait for Hold:0 (the status report's)."""
+    port.write(b"!")
+    for _ in range(50):
+        port.write(b"?")
+        if lines_until(port, stop=("<",))[-1].startswith("<Hold:0"):
+            return
+    raise AssertionError("no Hold:0")
+
+
+@pytest.mark.parametrize("laser", [0, 1])
+def test_a_hold_leaves_the_beam_on_without_laser_mode_until_the_spindle_stop(laser):
+    """As the firmware (DISABLE_LASER_DURING_HOLD acts in laser mode only): without $32 the M4
+    output stays on while the head stands in a hold; the spindle stop override (0x9E) turns it
+    off, ignored before Hold:0, and cycle start turns it on again."""
+    port, dev = open_grbl(f"laser={laser}")
+    lines_until(port, stop=("Grbl",))
+    for line in ["G21 G90", "M4 S500", "G1 X300 F60"]:
+        assert ask(port, line)[-1] == "ok"
+    assert dev.laser_firing()
+    _held(port, dev)
+    assert dev.laser_firing() == (laser == 0)
+    port.write(b"\x9e")
+    port.write(b"?")
+    lines_until(port, stop=("<",))
+    assert not dev.laser_firing()
+    port.write(b"~")
+    port.write(b"?")
+    assert lines_until(port, stop=("<",))[-1].startswith("<Run|") and dev.laser_firing()
+
+
+def test_a_hold_with_nothing_planned_holds_and_cycle_start_waits_for_hold_0():
+    port, dev = open_grbl()
+    lines_until(port, stop=("Grbl",))
+    port.write(b"!?")
+    assert lines_until(port, stop=("<",))[-1].startswith("<Hold:0")  # idle: at once
+    port.write(b"~?")
+    assert lines_until(port, stop=("<",))[-1].startswith("<Idle")
+    assert ask(port, "G1 X300 F600")[-1] == "ok"
+    port.write(b"!~?")  # cycle start during Hold:1 (decelerating) is ignored
+    assert lines_until(port, stop=("<",))[-1].startswith("<Hold")
+
+
 def test_naive_sender_overflows_the_receive_buffer():
     port, dev = open_grbl()
     lines_until(port, stop=("Grbl",))

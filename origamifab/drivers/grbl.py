@@ -33,6 +33,7 @@ from .serial_io import DeviceIO
 
 RX_BUFFER_SIZE = 128
 SOFT_RESET = b"\x18"
+SPINDLE_STOP = b"\x9e"  # real-time: the spindle stop override, heard in Hold:0; cycle start undoes it
 
 
 class CommandError(DeviceError):
@@ -249,12 +250,18 @@ class Grbl:
 
     # -- stopping ----------------------------------------------------------------------------
     def hold(self) -> Status | None:
-        """Feed hold and wait until motion has stopped (GRBL turns the laser off in a hold)."""
+        """Feed hold and wait until motion has stopped, then the spindle stop override: in laser
+        mode GRBL turns the laser off in a hold by itself, without it ($32=0, --ignore-laser-mode)
+        the beam stays on where the head stands until the override turns it off (cycle start, `~`,
+        turns it back on)."""
         try:
             self.io.write(b"!")
             deadline = time.monotonic() + self.timeout
             while time.monotonic() < deadline:
                 st = self.status()
+                if st.state == "Hold:0":
+                    self.io.write(SPINDLE_STOP)
+                    return self.status()  # answered after the override is applied: the output is off
                 if st.state in ("Hold:0", "Idle", "Check") or st.state.startswith(("Alarm", "Door")):
                     return st
                 time.sleep(0.02)

@@ -14,12 +14,15 @@ commands.md, settings.md, laser_mode.md):
   must wait for the banner before it sends again (`reset_flushed` counts the bytes lost).
 - motion in virtual time: each block takes length / feed (G0 at the $110/$111 rate;
   acceleration is not modelled); feed hold stops after a deceleration time (Hold:1, then
-  Hold:0); a soft reset while moving raises ALARM:3.
+  Hold:0; with nothing planned at once), and `~` resumes only from Hold:0; a soft reset while
+  moving raises ALARM:3.
 - soft limits ($20=1, a build with HOMING_FORCE_SET_ORIGIN: machine travel 0..$130 by 0..$131);
   a target outside is ALARM:2, which needs a reset (one sent before "[MSG:Reset to continue]"
   is forgotten, as on the firmware), then $X or $H.
 - laser mode $32: in laser mode the laser fires only in G1/G2/G3 with M3/M4 and S > 0 (M4 off
-  when stopped); without it M3 with S > 0 fires everywhere, even in G0 (`rapid_burns` counts).
+  when stopped) and never in a hold; without it M3 or M4 with S > 0 fires everywhere, even in G0
+  (`rapid_burns` counts) and standing still in a hold, until the spindle stop override (0x9E,
+  heard in Hold:0 only) turns it off; cycle start (`~`) turns it back on.
 - records what it executed: `burns` are laser-on segments (x0, y0, x1, y1, S) in machine mm.
 
 URL query options: speed (time factor), baud (default 115200), laser=0|1 ($32, default 1),
@@ -60,6 +63,7 @@ INTEGER_SETTINGS = {0, 1, 2, 3, 4, 5, 6, 10, 13, 20, 21, 22, 23, 26, 30, 31, 32}
 BOOLEAN_SETTINGS = {4, 5, 6, 13, 20, 21, 22, 32}
 SETTING_WRITE_TIME = 0.025  # EEPROM write: reception paused (bytes lost)
 RESET_TIME = 0.002  # a soft reset re-initialises for this long; input meanwhile is flushed
+SPINDLE_STOP = 0x9E  # real-time: toggle the spindle stop override (in Hold:0 only)
 CRITICAL_ENTRY = 0.05  # from ALARM:1/2 to [MSG:Reset to continue]; a reset in between is lost
 
 
@@ -136,6 +140,7 @@ class GrblDevice(SimDevice):
         self.check_mode = False
         self.hold = False
         self.hold_done_at = 0.0
+        self.spindle_stop = False  # the spindle stop override (0x9E) holds the output off until `~`
         self.silent = False
         self.spindle_out = 5
         self.power_out = 0.0
@@ -198,7 +203,7 @@ class GrblDevice(SimDevice):
         self.pending.clear()
         self.busy_until = self.wait_until = math.inf
         self.check_mode = False
-        self.hold = False
+        self.hold = self.spindle_stop = False
         self.critical = False
         self.modal = Modal()
         self.modal.position = list(self.mpos)
@@ -232,7 +237,7 @@ class GrblDevice(SimDevice):
         self._stop_motion(t)
         self.alarms.append(code)
         self.state, self.alarm_code = "Alarm", code
-        self.hold = False
+        self.hold = self.spindle_stop = False
         self.spindle_out, self.power_out = 5, 0.0
         self.pending.clear()
         self.busy_until = self.wait_until = math.inf
@@ -265,17 +270,21 @@ class GrblDevice(SimDevice):
             self._say(self.status_report(t) + "\r\n", t)
             return
         if byte == ord("!"):
-            if self.planner and not self.hold and self.state in ("Run", "Idle"):
+            if not self.hold and self.state in ("Run", "Idle"):
                 self._feed_hold(t)
             return
         if byte == ord("~"):
-            if self.hold:
-                self.hold = False
-                self.exec_since = max(t, self.hold_done_at)
+            if self.hold and t >= self.hold_done_at:  # during Hold:1 it is ignored
+                self.hold = self.spindle_stop = False
+                self.exec_since = t
                 self.state = "Run" if self.planner else "Idle"
             return
+        if byte == SPINDLE_STOP:
+            if self.hold and t >= self.hold_done_at:
+                self.spindle_stop = not self.spindle_stop
+            return
         if byte >= 0x80:
-            return  # override and jog-cancel commands: accepted, not modelled
+            return  # the other override and jog-cancel commands: accepted, not modelled
         if t < self.eeprom_until:
             self.eeprom_dropped += 1
             return
@@ -307,12 +316,13 @@ class GrblDevice(SimDevice):
             self._take_byte(self.rx.pop(0), t)
 
     def _feed_hold(self, t: float) -> None:
-        head = self.planner[0]
-        head.remaining = max(head.remaining - max(0.0, t - self.exec_since), 0.0)
         self.hold = True
-        v = head.feed / 60.0
-        self.hold_done_at = t + v / self.settings[120]
         self.state = "Hold"
+        self.hold_done_at = t  # nothing moving: Hold:0 at once
+        if self.planner:
+            head = self.planner[0]
+            head.remaining = max(head.remaining - max(0.0, t - self.exec_since), 0.0)
+            self.hold_done_at = t + head.feed / 60.0 / self.settings[120]
 
     # -- the clock ---------------------------------------------------------------------------
     def next_event(self) -> float:
@@ -401,14 +411,19 @@ class GrblDevice(SimDevice):
             self.burns.append((m.start[0], m.start[1], end[0], end[1], m.power))
 
     def laser_firing(self) -> bool:
-        """Is the beam on right now? (M4 only while moving; never in a hold or an alarm.)"""
-        if self.silent or self.state == "Alarm" or self.hold:
+        """Is the beam on right now? In laser mode M4 only while moving, and never in a hold;
+        without laser mode whenever the spindle output is on (a hold too, unless the spindle stop
+        override holds it off); never in an alarm."""
+        if self.silent or self.state == "Alarm":
             return False
-        if self.planner and not self.hold:
+        laser_mode = bool(self.settings[32])
+        if self.hold:
+            return not laser_mode and not self.spindle_stop and self.spindle_out in (3, 4) and self.power_out > 0
+        if self.planner:
             head = self.planner[0]
-            if head.spindle in (3, 4) and head.power > 0 and (not head.rapid or not self.settings[32]):
+            if head.spindle in (3, 4) and head.power > 0 and (not head.rapid or not laser_mode):
                 return True
-        return self.spindle_out == 3 and self.power_out > 0
+        return self.spindle_out in ((3,) if laser_mode else (3, 4)) and self.power_out > 0
 
     # -- status ------------------------------------------------------------------------------
     def position(self, t: float) -> list[float]:
@@ -610,6 +625,14 @@ class GrblDevice(SimDevice):
                 if not self.check_mode:
                     self.spindle_out, self.power_out = new, power
             steps += [("sync",), ("apply", apply_spindle)]
+        elif "S" in words and m.spindle in (3, 4) and m.power != self.modal.power and not (
+                self.settings[32] and (block.motion() or m.motion) in (1, 2, 3) and any(a in words for a in "XYZ")):
+            # an S change with the spindle on: synced and set at once (the motion stops: burnt
+            # dots), except in laser mode where a feed move carries its own power
+            def apply_power(power: float = m.power) -> None:
+                if not self.check_mode:
+                    self.power_out = power
+            steps += [("sync",), ("apply", apply_power)]
         if 4 in block.g:
             if "P" not in words:
                 raise BlockError(28)
