@@ -186,6 +186,23 @@ def test_a_hold_with_nothing_planned_holds_and_cycle_start_waits_for_hold_0():
     assert lines_until(port, stop=("<",))[-1].startswith("<Hold")
 
 
+def test_every_line_end_is_answered_and_m0_holds_until_cycle_start():
+    """CR LF is two line ends (an empty line is answered ok); M0 waits for what is before it,
+    holds, and answers once cycle start resumes; M2 ends the program with a message."""
+    port, dev = open_grbl()
+    lines_until(port, stop=("Grbl",))
+    port.write(b"G21\r\n")
+    assert lines_until(port) == ["ok"] and lines_until(port) == ["ok"]
+    assert ask(port, "G1 X5 F600 M4 S100")[-1] == "ok"
+    port.write(b"M0\n")
+    assert lines_until(port, wait=0.3) == []  # held: no answer yet
+    port.write(b"?")
+    assert lines_until(port, stop=("<",))[-1].startswith("<Hold:0|MPos:5.000")
+    port.write(b"~")
+    assert lines_until(port) == ["ok"]
+    assert ask(port, "M2")[-2:] == ["[MSG:Pgm End]", "ok"]
+
+
 def test_naive_sender_overflows_the_receive_buffer():
     port, dev = open_grbl()
     lines_until(port, stop=("Grbl",))

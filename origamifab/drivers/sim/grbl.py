@@ -8,8 +8,9 @@ commands.md, settings.md, laser_mode.md):
   is full are DROPPED and counted (`rx_dropped`). While the line parser is free it moves bytes
   out of the ring into its 80-byte line buffer; it stops while a line waits for room in the
   15-block planner, for a spindle change to sync, or for a dwell.
-- exactly one `ok` or `error:N` for every line, with GRBL's codes; real-time bytes `?` `!` `~`
-  0x18 acted on at arrival, never buffered.
+- exactly one `ok` or `error:N` for every line (every CR or LF ends one: an empty line is answered
+  ok), with GRBL's codes; real-time bytes `?` `!` `~` 0x18 0x9E acted on at arrival, never
+  buffered; M0 holds once what is before it has run, and its line is answered after `~`.
 - a soft reset (0x18, or leaving check mode) flushes what arrives before its banner: a driver
   must wait for the banner before it sends again (`reset_flushed` counts the bytes lost).
 - motion in virtual time: each block takes length / feed (G0 at the $110/$111 rate;
@@ -30,7 +31,7 @@ bed=WxH ($130/$131, default 400x400), smax ($30, default 1000), soft=0|1 (soft l
 homing enabled, default 1), lock=1 (start locked in alarm, as with homing init lock),
 parse_ms (time to parse and plan a line, default 0.2), latency (ms before the host sees a byte,
 e.g. USB frames; default 0), id (name in the registry). Not modelled: acceleration, jogging
-($J= answers error:3), probing (error:20), overrides (accepted, no effect).
+($J= answers error:3), probing (error:20), the overrides but the spindle stop (accepted, no effect).
 Faults: error=K:N (line K answers error:N), alarm=K:N (ALARM:N at line K), garbage=K (noise
 bytes before line K's answer), silence=K (the firmware hangs at line K), disconnect=N bytes.
 K counts G-code lines (not $ commands) since power-up, from 1.
@@ -101,7 +102,7 @@ class Modal:
     offset: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # G92 (WCO)
 
 
-Step = tuple  # ("sync",) ("block", Motion) ("dwell", s) ("apply", fn) ("reply", text) ("home",)
+Step = tuple  # ("sync",) ("block", Motion) ("dwell", s) ("apply", fn) ("reply", text) ("home",) ("resumed",)
 
 
 class GrblDevice(SimDevice):
@@ -301,12 +302,11 @@ class GrblDevice(SimDevice):
         return not self.pending and self.busy_until == math.inf and self.wait_until == math.inf
 
     def _take_byte(self, byte: int, t: float) -> None:
-        if byte in (0x0A, 0x0D):
-            if self.line:
-                text = self.line.decode("latin-1")
-                self.line.clear()
-                self.pending_line = text
-                self.busy_until = t + self.parse_time
+        if byte in (0x0A, 0x0D):  # every line end ends a line: an empty one is answered ok (CR LF: two)
+            text = self.line.decode("latin-1")
+            self.line.clear()
+            self.pending_line = text
+            self.busy_until = t + self.parse_time
             return
         if len(self.line) < 255:
             self.line.append(byte)
@@ -372,6 +372,8 @@ class GrblDevice(SimDevice):
         kind = self.pending[0][0]
         if kind == "sync":
             return not self.planner
+        if kind == "resumed":
+            return not self.hold
         if kind == "block":
             return len(self.planner) < PLANNER_BLOCKS
         return True
@@ -694,11 +696,13 @@ class GrblDevice(SimDevice):
                         steps.append(("block", Motion(tuple(prev), machine, length / (rate / 60.0), rapid,
                                                       m.spindle, m.power, rate)))
                     prev = list(machine)
+        if 0 in block.m and not self.check_mode:  # program pause: a feed hold once all before it has run
+            steps += [("sync",), ("apply", lambda: self._feed_hold(self.now)), ("resumed",)]
         if any(c in (2, 30) for c in block.m):
             def end_program() -> None:
                 self.spindle_out, self.power_out = 5, 0.0
             m.spindle, m.absolute, m.motion = 5, True, 1
-            steps += [("sync",), ("apply", end_program)]
+            steps += [("sync",), ("apply", end_program), ("reply", "[MSG:Pgm End]\r\n")]
         self.modal = m
         return steps
 
