@@ -27,7 +27,7 @@ def test_summary_matches_the_job():
     tool = sum(p.length() * p.settings.repeats for side in job.sides for p in side.passes)
     assert s.scored_length == pytest.approx(tool)
     travel = sum(np.linalg.norm(mv[:, 1] - mv[:, 0], axis=1).sum()
-                 for mv in (travel_moves(job, side, np.zeros(2))[0] for side in job.sides))
+                 for mv in (travel_moves(side, np.zeros(2))[0] for side in job.sides))
     assert s.travel_length == pytest.approx(travel)
     lower = sum(p.length() * p.settings.repeats / p.settings.speed for side in job.sides for p in side.passes)
     assert s.run_time > lower + s.travel_length / m.travel_speed - 1e-9  # accelerating costs time

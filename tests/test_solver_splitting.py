@@ -287,7 +287,7 @@ def test_the_widths_solved_again_where_splitting_alone_leaves_11_far_short(tmp_p
     mesh, proxy = _cylinder12(tmp_path)
     mp = map_lp(build_molecules(cut(mesh), "concave"), SolveOptions())
     delta = SolveOptions().min_width * mp.mm.mean_edge_length
-    mp = fix_condition_9(mp, delta)[0]
+    mp = fix_condition_9(mp)[0]
     assert not failing(evaluate(mp.mm, mp.theta, mp.w, mp.corners))
 
     def split(layout):

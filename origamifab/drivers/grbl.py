@@ -235,9 +235,6 @@ class Grbl:
                     continue
         return out
 
-    def build_info(self) -> list[str]:
-        return self.command("$I")
-
     def wait_idle(self, what: str = "finishing the moves") -> Status:
         """Poll until the planner has drained (Idle)."""
         while True:

@@ -13,7 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable
 
-from ..errors import DeviceError, StreamFault
+from ..errors import DeviceError, StreamFault, UserError
 from ..fab.machine import Machine
 from . import gcode_track
 from .gpgl_stream import GpglStreamer
@@ -150,7 +150,8 @@ class HpglSession:
         return self.streamer.identify()
 
     def check(self, program: list[bytes]) -> None:
-        """HP-GL has no check mode; nothing to do."""
+        """HP-GL has no check mode (GRBL's $C is the only one): a UserError, not a silent pass."""
+        raise UserError("HP-GL has no check mode (only GRBL has one, $C); run the job without it")
 
     def frame(self, program: list[bytes]) -> None:
         xs, ys = [], []
@@ -196,7 +197,8 @@ class GpglSession:
         return self.streamer.identify()
 
     def check(self, program: list[bytes]) -> None:
-        """GP-GL has no check mode; nothing to do."""
+        """GP-GL has no check mode (GRBL's $C is the only one): a UserError, not a silent pass."""
+        raise UserError("GP-GL has no check mode (only GRBL has one, $C); run the job without it")
 
     def frame(self, program: list[bytes]) -> None:
         ys, xs = [], []

@@ -116,7 +116,6 @@ class Machine:
     travel_speed: float  # mm/s tool up
     acceleration: float  # mm/s^2, 0 when unknown
     speed_range: tuple[float, float]  # mm/s the device accepts
-    force_range: tuple[float, float] | None
     flip_axis: str  # "x" or "y": the sheet turns over about its centre line parallel to this axis
     registration: Registration
     operations: dict[str, Operation]
@@ -422,7 +421,6 @@ def _machine(data: dict, operations: dict[str, Operation], file: str) -> Machine
         travel_speed=float(data["motion"]["travel_speed"]),
         acceleration=float(data["motion"]["acceleration"]),
         speed_range=(float(limits["speed"][0]), float(limits["speed"][1])),
-        force_range=None if "force" not in limits else (float(limits["force"][0]), float(limits["force"][1])),
         flip_axis=data["flip"]["axis"],
         registration=Registration(
             method=reg["method"], sides=reg["sides"], tolerance=float(reg["tolerance"]), clearance=float(reg["clearance"]),

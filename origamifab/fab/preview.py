@@ -67,7 +67,7 @@ def move_time(length: np.ndarray, speed: float, accel: float) -> float:
     return float(t.sum())
 
 
-def travel_moves(job: Job, side: Side, start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def travel_moves(side: Side, start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(k, 2, 2) travel segments of one side from `start` and back to it, and where it ends."""
     here = np.asarray(start, dtype=np.float64)
     segs = []
@@ -94,7 +94,7 @@ def summarize(job: Job, machine: Machine) -> Summary:
             seg = np.concatenate([np.linalg.norm(np.diff(s, axis=0), axis=1) for s in runs]) if runs else np.zeros(0)
             scored += float(seg.sum())
             run += move_time(seg, p.settings.speed, machine.acceleration)
-        moves, _ = travel_moves(job, side, start)
+        moves, _ = travel_moves(side, start)
         lengths = np.linalg.norm(moves[:, 1] - moves[:, 0], axis=1)
         travel += float(lengths.sum())
         run += move_time(lengths, job.travel_speed, machine.acceleration)
@@ -119,7 +119,7 @@ def _draw_side(ax, job: Job, machine: Machine, side: Side) -> None:
         segs = [machine.to_view(s) for s in p.strokes]
         ax.add_collection(LineCollection(segs, colors=color(p.operation), linewidths=0.6,
                                          label=f"{i + 1} {p.operation} ({len(p.strokes)})"))
-    moves, _ = travel_moves(job, side, np.zeros(2))
+    moves, _ = travel_moves(side, np.zeros(2))
     if len(moves):
         ax.add_collection(LineCollection(machine.to_view(moves), colors="#808080", linewidths=0.4,
                                          linestyles=":", label="travel"))

@@ -441,7 +441,7 @@ def build_disk(mesh: PolyMesh, topo: Topology, cut_edges: Iterable[int], root: i
         f"cut did not give a disk: euler {disk_topo.euler}, {len(loops)} boundary loops"
     )
     if root is None:
-        root = _middle_face(disk_topo, mesh)
+        root = _middle_face(disk_topo)
     edges = topo.edges
     cut_pairs = tuple((int(edges[e, 0]), int(edges[e, 1])) for e in np.flatnonzero(cut).tolist())
     return Disk(
@@ -455,7 +455,7 @@ def build_disk(mesh: PolyMesh, topo: Topology, cut_edges: Iterable[int], root: i
     )
 
 
-def _middle_face(disk_topo: Topology, mesh: PolyMesh) -> int:
+def _middle_face(disk_topo: Topology) -> int:
     """The face farthest (in steps across uncut edges) from the disk's boundary; ties go to the
     largest face."""
     from scipy.sparse import coo_matrix

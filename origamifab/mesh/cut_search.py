@@ -76,7 +76,7 @@ def hint_vertices(error: Exception) -> list[int]:
     return list(dict.fromkeys(found))
 
 
-def _neighbours(mesh: PolyMesh, disk: Disk, settings: dict, defect, count: int = 3) -> list[dict]:
+def _neighbours(disk: Disk, settings: dict, defect, count: int = 3) -> list[dict]:
     """Settings near `settings`: the cut also through one of the `count` most curved interior
     vertices (largest |angle defect|) not on it yet, or without one of its `through` vertices."""
     through = tuple(settings["through"])
@@ -176,7 +176,7 @@ def search_cuts(
             if key in explored:
                 break
             explored.add(key)
-            near = _neighbours(mesh, result.best, best_settings, defect)
+            near = _neighbours(result.best, best_settings, defect)
             near += [{**best_settings, "root": r} for r in spread if r != best_settings["root"]]
             swaps = _at_most(_swaps(topo, [(result.best, best_settings)]), MAX_SWAPS)
             paths = _one_paths(mesh, make({**CANDIDATE_SETTINGS[0], "through": (), "root": best_settings["root"]}),

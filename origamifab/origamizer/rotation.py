@@ -45,7 +45,6 @@ OUTLINE_ROOM = 0.0
 class ThetaSolution:
     theta: np.ndarray  # (M,) theta(i, j) per molecule
     margin: float  # the margin t the returned theta has
-    max_margin: float  # the best margin any theta has
 
 
 def least_squares_theta(mm: MoleculeMesh) -> np.ndarray:
@@ -148,7 +147,7 @@ def solve_theta(mm: MoleculeMesh, margin_fraction: float = 0.5, margin_cap: floa
     flat_ok = flat is None or len(flat) == 0 or np.abs(ref[flat]).max() < 1e-12
     if flat_ok and theta_margin(mm, ref, outline_room) >= -1e-12 and t_ref >= margin_floor:  # the target is valid as it is
         theta = project_theta(mm, ref)
-        return ThetaSolution(theta=theta, margin=theta_margin(mm, theta, outline_room), max_margin=t_ref)
+        return ThetaSolution(theta=theta, margin=theta_margin(mm, theta, outline_room))
     # ask for the target's own margin on the sides that take one (the even spread is left alone
     # where it is valid), but at least margin_floor and at most margin_cap; only when that is
     # impossible, find the best margin and ask for margin_fraction of it
@@ -169,7 +168,7 @@ def solve_theta(mm: MoleculeMesh, margin_fraction: float = 0.5, margin_cap: floa
         if res2.status != 0:
             res2 = res
     theta = project_theta(mm, res2.x[:M])
-    return ThetaSolution(theta=theta, margin=theta_margin(mm, theta, outline_room), max_margin=t_max)
+    return ThetaSolution(theta=theta, margin=theta_margin(mm, theta, outline_room))
 
 
 def _closest(mm: MoleculeMesh, ref: np.ndarray, t_req: float, spread_weight: float,

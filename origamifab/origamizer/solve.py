@@ -475,8 +475,7 @@ class _Passes:
             # splitting mends only (9*) (it adds corners, so the angles over outline sides, 9o,
             # can only grow): with anything else failing the layout is refused as it is
             if opts.split and failing(conditions) == ["9*"]:
-                mp, n_split, before = fix_condition_9(mp, opts.min_width * mm.mean_edge_length,
-                                                      before=conditions["19"])
+                mp, n_split, before = fix_condition_9(mp, before=conditions["19"])
                 conditions = evaluate(mp.mm, mp.theta, mp.w, mp.corners)
                 if before is not None:  # the arcs of the split molecules were checked before splitting
                     conditions["19"] = before

@@ -179,7 +179,7 @@ def _digons(A0: np.ndarray, A1: np.ndarray, B0: np.ndarray, th: float, w: float,
     return placed, w * np.sin(th / (2 * k)) / np.sin(th / 2)
 
 
-def fix_condition_9(mp, delta: float, max_parts: int = 64, before: dict | None = None):
+def fix_condition_9(mp, max_parts: int = 64, before: dict | None = None):
     """Split until (9*) holds or splitting cannot help. Returns (mapping, number of molecules
     split, the (19) report entry taken before splitting, or None without splits). before: that
     entry, if the caller has evaluated the unsplit layout already."""
@@ -399,7 +399,7 @@ def _split_and_widen(mp, proxy: TuckProxy, delta: float, need: dict[int, int], m
     if solved.status != 0:
         return None
     widened = replace(mp, mm=mm, theta=theta, w=solved.w, corners=solved.corners, side=solved.side)
-    widened, n_split, _ = fix_condition_9(widened, delta)
+    widened, n_split, _ = fix_condition_9(widened)
     if failing(evaluate(widened.mm, widened.theta, widened.w, widened.corners)):
         return None
     return widened, len(need) + n_split

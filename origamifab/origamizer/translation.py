@@ -42,7 +42,6 @@ from .molecules import KIND_BOUNDARY, MoleculeMesh
 
 @dataclass
 class Placement:
-    rho: np.ndarray  # (P,) rotation of each polygon
     offsets: np.ndarray  # (C, 2) R_p u for every corner (rotated canonical coordinates)
     normals: np.ndarray  # (M, 2) unit vector n_m along each trapezoid's VTM(i) side
 
@@ -81,7 +80,7 @@ def place_rotations(mm: MoleculeMesh, theta: np.ndarray) -> Placement:
     offsets = np.stack([c * u[:, 0] - s * u[:, 1], s * u[:, 0] + c * u[:, 1]], axis=1)
     ang = rho[p0] + mm.mol_leg[:, 0] + 0.5 * theta + 0.5 * np.pi
     normals = np.stack([np.cos(ang), np.sin(ang)], axis=1)
-    return Placement(rho=rho, offsets=offsets, normals=normals)
+    return Placement(offsets=offsets, normals=normals)
 
 
 def width_lower_bounds(mm: MoleculeMesh, theta: np.ndarray, delta: float | np.ndarray) -> np.ndarray:

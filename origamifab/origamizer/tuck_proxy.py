@@ -419,15 +419,6 @@ def _box_pairs(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return np.stack([np.minimum(a, b), np.maximum(a, b)], axis=1)
 
 
-def _candidate_pairs(lo: np.ndarray, hi: np.ndarray, ids: np.ndarray, is_strip: np.ndarray) -> np.ndarray:
-    """(P, 2) triangle pairs whose boxes overlap, that share no corner and are not both surface
-    triangles."""
-    pairs = _box_pairs(lo, hi)
-    a, b = pairs[:, 0], pairs[:, 1]
-    share = (ids[a][:, :, None] == ids[b][:, None, :]).any(axis=(1, 2))
-    return pairs[~share & (is_strip[a] | is_strip[b])]
-
-
 def surface_triangles(mesh: PolyMesh) -> np.ndarray:
     """(T, 3) vertex triples: every face fan-triangulated from its first corner."""
     tris = [(f[0], f[k], f[k + 1]) for f in mesh.faces for k in range(1, len(f) - 1)]
@@ -445,17 +436,6 @@ def proxy_triangles(mesh: PolyMesh) -> tuple[np.ndarray, np.ndarray]:
     ids = np.concatenate([strips, surf])
     is_strip = np.concatenate([np.ones(len(strips), bool), np.zeros(len(surf), bool)])
     return ids, is_strip
-
-
-def intersecting_pairs(mesh: PolyMesh, ends: np.ndarray, tol: float = 0.0) -> np.ndarray:
-    """(P, 2, 3) point ids of every pair of intersecting triangles (strip or surface, at least
-    one a strip) that share no corner."""
-    ids, is_strip = proxy_triangles(mesh)
-    tris = np.concatenate([mesh.vertices, ends])[ids]
-    pairs = _candidate_pairs(tris.min(axis=1), tris.max(axis=1), ids, is_strip)
-    hit = _triangle_pairs_overlap(tris[pairs[:, 0]], tris[pairs[:, 1]], tol)
-    pairs = pairs[hit]
-    return np.stack([ids[pairs[:, 0]], ids[pairs[:, 1]]], axis=1)
 
 
 def first_hits(mesh: PolyMesh, axis: np.ndarray, depth: np.ndarray) -> np.ndarray:
@@ -499,7 +479,8 @@ def first_hits(mesh: PolyMesh, axis: np.ndarray, depth: np.ndarray) -> np.ndarra
 
 def _strip_pairs(strip_lo: np.ndarray, strip_hi: np.ndarray, surf_lo: np.ndarray, surf_hi: np.ndarray,
                  ids: np.ndarray) -> np.ndarray:
-    """_candidate_pairs for the trimming, where both triangles of a strip have the strip's box:
+    """(P, 2) triangle pairs whose boxes overlap, that share no corner and are not both surface
+    triangles, for the trimming, where both triangles of a strip have the strip's box:
     the boxes are paired once per strip (E strip boxes and the surface triangles' boxes), then
     every pair of strips gives its four triangle pairs and a strip and a surface triangle two.
     Triangle t < E is the first triangle of strip t, E + t its second, 2E + k surface triangle k

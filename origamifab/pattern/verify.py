@@ -243,7 +243,7 @@ def _check_pattern(cp: CreasePattern, mesh: PolyMesh, r: VerifyResult) -> None:
     _check_edges(cp, r, tol)
     sides = _Sides.of(cp)
     face_pts, areas = _check_faces(cp, r, sides)
-    outline_area = _check_outline(cp, r, size)
+    outline_area = _check_outline(cp, r)
     if outline_area is not None:
         total = float(sum(areas))
         if abs(total - outline_area) > REL * 10 * outline_area:
@@ -408,7 +408,7 @@ def _check_faces(cp: CreasePattern, r: VerifyResult, sides: _Sides) -> tuple[lis
     return face_pts, np.abs(sides.area).tolist()
 
 
-def _check_outline(cp: CreasePattern, r: VerifyResult, size: float) -> float | None:
+def _check_outline(cp: CreasePattern, r: VerifyResult) -> float | None:
     """The B edges must form one convex cycle; return the area it encloses."""
     b_edges = cp.edges[cp.edges_with("B")] if cp.edges_with("B").size else np.zeros((0, 2), int)
     if len(b_edges) < 3:

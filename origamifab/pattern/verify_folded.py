@@ -27,7 +27,6 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 from itertools import chain, compress
-from typing import Any
 
 import numpy as np
 from numba import njit
@@ -626,12 +625,6 @@ def verify_folded(cp: CreasePattern, mesh: PolyMesh, rel_tol: float = REL_TOL) -
     tol = rel_tol * extent(X)
     return FoldedResult([check_isometry(cp, X, rel_tol), check_surface(cp, X, mesh, tol),
                          check_inside(cp, X, mesh, tol), check_crossing(cp, X, tol), check_angles(cp, X)])
-
-
-def verify_folded_dict(data: dict[str, Any], mesh: PolyMesh) -> FoldedResult:
-    from .fold import from_fold_dict
-
-    return verify_folded(from_fold_dict(data), mesh)
 
 
 def verify_folded_file(path: str | os.PathLike[str], mesh: PolyMesh) -> FoldedResult:

@@ -1,5 +1,6 @@
 """Write a CreasePattern to a file chosen by its suffix: .fold, .svg or .dxf (the `write` step
-a library user calls after `crease`; the design command's -o options come here)."""
+a library user calls after `crease`; the design command's crease-pattern outputs come here, its
+.obj and .glb folded forms go to pattern.mesh_export)."""
 
 from __future__ import annotations
 

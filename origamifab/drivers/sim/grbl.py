@@ -751,17 +751,6 @@ class GrblDevice(SimDevice):
         pts.append(end)
         return pts
 
-    # -- for tests ---------------------------------------------------------------------------
-    def burn_polylines(self, tol: float = 1e-6) -> list[list[tuple[float, float]]]:
-        """Laser-on segments joined into polylines where one ends where the next starts."""
-        out: list[list[tuple[float, float]]] = []
-        for x0, y0, x1, y1, _ in self.burns:
-            if out and math.dist(out[-1][-1], (x0, y0)) <= tol:
-                out[-1].append((x1, y1))
-            else:
-                out.append([(x0, y0), (x1, y1)])
-        return out
-
     def is_laser_off(self) -> bool:
         """No beam now and none programmed to come on: spindle off (M5 or reset) or nothing queued."""
         return not self.laser_firing() and (self.modal.spindle == 5 or (not self.planner and not self.pending))

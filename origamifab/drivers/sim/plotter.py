@@ -149,13 +149,3 @@ class PlotterDevice(SimDevice):
             self.busy_until = start + duration
             self.free_at = self.busy_until
         self.now = max(self.now, t)
-
-    # -- for tests ---------------------------------------------------------------------------
-    def polylines(self, tol: float = 1e-6) -> list[list[tuple[float, float]]]:
-        out: list[list[tuple[float, float]]] = []
-        for x0, y0, x1, y1 in self.segments:
-            if out and math.dist(out[-1][-1], (x0, y0)) <= tol:
-                out[-1].append((x1, y1))
-            else:
-                out.append([(x0, y0), (x1, y1)])
-        return out
