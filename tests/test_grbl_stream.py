@@ -142,6 +142,27 @@ def test_frame_traces_the_bounding_box_with_the_laser_off(job):
     assert dev.mpos[0] == pytest.approx(planned[:, [0, 2]].min(), abs=1e-3)
 
 
+def test_a_board_that_boots_as_the_port_opens_is_waited_for():
+    """The host's first reset is lost in the bootloader; the board's own banner is the answer."""
+    s, dev = session("boot=1500")
+    assert s.prepare().startswith("Grbl 1.1h") and dev.boot_lost >= 1
+
+
+def test_a_fault_resumes_at_the_same_line_whether_grbl_reports_machine_or_work_positions(job):
+    """$10=1 (MPos in the reports, with WCO) and $10=0 (WPos) give the same position, so the same
+    line to resume at after an error (the session's reset clears any G92 offset: the job runs in
+    machine coordinates)."""
+    lines = []
+    for report in (1, 0):
+        s, dev = session("error=40:20")
+        s.prepare()
+        s.grbl.command(f"$10={report}")
+        with pytest.raises(StreamFault) as info:
+            s.run(commands(job, MACHINE, 0))
+        lines.append((info.value.resume_line, s.grbl.status_now.work_xy))
+    assert lines[0][0] == lines[1][0] and 1 < lines[0][0] <= 46, lines
+
+
 def test_ctrl_c_resume_finishes_the_job(job):
     s, dev = session()
     s.prepare()

@@ -203,6 +203,27 @@ def test_every_line_end_is_answered_and_m0_holds_until_cycle_start():
     assert ask(port, "M2")[-2:] == ["[MSG:Pgm End]", "ok"]
 
 
+def test_status_reports_the_work_position_when_10_says_so():
+    port, dev = open_grbl()
+    lines_until(port, stop=("Grbl",))
+    for line in ["G0 X10 Y20", "G92 X0 Y0", "$10=0"]:
+        assert ask(port, line)[-1] == "ok"
+    dev.finish()
+    port.write(b"?")
+    assert lines_until(port, stop=("<",))[-1].startswith("<Idle|WPos:0.000,0.000,0.000|")
+    assert ask(port, "$10=1")[-1] == "ok"
+    port.write(b"?")
+    assert lines_until(port, stop=("<",))[-1].startswith("<Idle|MPos:10.000,20.000,0.000|")
+
+
+def test_a_booting_board_loses_what_comes_before_its_banner():
+    port, dev = open_grbl("boot=1500")
+    port.write(b"\x18$I\n")  # at once: the bootloader hears neither
+    assert lines_until(port, stop=("Grbl",)) == ["Grbl 1.1h ['$' for help]"]
+    assert dev.boot_lost == 4 and dev.resets == 0
+    assert ask(port, "$I")[-1] == "ok"
+
+
 def test_naive_sender_overflows_the_receive_buffer():
     port, dev = open_grbl()
     lines_until(port, stop=("Grbl",))

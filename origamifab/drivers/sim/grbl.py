@@ -28,7 +28,8 @@ commands.md, settings.md, laser_mode.md):
 
 URL query options: speed (time factor), baud (default 115200), laser=0|1 ($32, default 1),
 bed=WxH ($130/$131, default 400x400), smax ($30, default 1000), soft=0|1 (soft limits and
-homing enabled, default 1), lock=1 (start locked in alarm, as with homing init lock),
+homing enabled, default 1), lock=1 (start locked in alarm, as with homing init lock), boot
+(ms a board takes to boot when the port opens, its input lost meanwhile; default 0),
 parse_ms (time to parse and plan a line, default 0.2), latency (ms before the host sees a byte,
 e.g. USB frames; default 0), id (name in the registry). Not modelled: acceleration, jogging
 ($J= answers error:3), probing (error:20), the overrides but the spindle stop (accepted, no effect).
@@ -133,6 +134,9 @@ class GrblDevice(SimDevice):
         self.fault_garbage = int_option(options, "garbage", None)
         self.fault_silence = int_option(options, "silence", None)
         self.locked_at_start = bool(int_option(options, "lock", 0))
+        self.boot_time = float_option(options, "boot", 0.0) / 1000.0  # ms on the URL
+        self.booted_at = 0.0
+        self.boot_lost = 0  # bytes sent while it booted
         # machine state
         self.mpos = [0.0, 0.0, 0.0]
         self.state = "Idle"
@@ -181,7 +185,10 @@ class GrblDevice(SimDevice):
         if self.locked_at_start:
             self.state = "Alarm"
             self.alarm_code = 0
-        self._banner(t)
+        # a board that resets when the port opens (DTR) runs its bootloader first: what comes
+        # meanwhile is lost, then it sends its banner
+        self.booted_at = t + self.boot_time
+        self._banner(self.booted_at)
 
     def _banner(self, t: float) -> None:
         self._say(f"\r\n{BANNER}\r\n", t)
@@ -255,6 +262,9 @@ class GrblDevice(SimDevice):
     def receive(self, byte: int, t: float) -> None:
         self.now = max(self.now, t)
         if self.silent:
+            return
+        if t < self.booted_at:  # the bootloader hears nothing, a reset neither
+            self.boot_lost += 1
             return
         if byte == 0x18:
             if self.critical and t < self.critical_from:
@@ -447,7 +457,10 @@ class GrblDevice(SimDevice):
         pos = self.position(t)
         feed = self.planner[0].feed if self.planner and not self.hold else 0
         power = self.planner[0].power if self.planner else self.power_out
-        fields = [state, "MPos:" + ",".join(f"{v:.3f}" for v in pos)]
+        if int(self.settings[10]) & 1:
+            fields = [state, "MPos:" + ",".join(f"{v:.3f}" for v in pos)]
+        else:  # $10 bit 0 clear: work position (machine position less the work offset)
+            fields = [state, "WPos:" + ",".join(f"{v - o:.3f}" for v, o in zip(pos, self.modal.offset))]
         if int(self.settings[10]) & 2:
             fields.append(f"Bf:{PLANNER_BLOCKS - len(self.planner)},{RX_BUFFER_USABLE - len(self.rx)}")
         fields.append(f"FS:{feed:.0f},{power:.0f}")
@@ -648,8 +661,11 @@ class GrblDevice(SimDevice):
                     machine = m.position[i] + m.offset[i]
                     m.offset[i] = machine - words[a] * scale
                     m.position[i] = words[a] * scale
+
+            def offset_changed() -> None:  # the next report carries the new WCO, as the firmware's
+                self.report_wco = 0
             self.modal = m
-            return steps
+            return steps + [("sync",), ("apply", offset_changed)]
         motion = block.motion()
         if motion is not None:
             m.motion = motion
