@@ -133,79 +133,103 @@ def search_cuts(
     torus's with 60 0.095 -> 0.103). A root given
     by the caller is kept throughout. (On the bunny the solver is very sensitive to the root:
     3 roots in 94 gave valid patterns, efficiency 0.12 to 0.14.)"""
+    search = _CutSearch(mesh, score, rank, root, follow_hints, roots)
     start = time.perf_counter()
-    queue: list[dict] = [{**settings, "through": (), "root": root} for settings in CANDIDATE_SETTINGS]
-    made: dict[str, Disk] = {}
-
-    def make(settings: dict) -> Disk:
-        key = repr(sorted(settings.items()))
-        if key not in made:
-            made[key] = cut(mesh, **settings)
-        return made[key]
-
-    if rank is not None:
-        queue = _ranked(queue, make, rank)
-    seen: set[tuple] = set()
-    result = SearchResult(best=None, efficiency=None)
-    best_settings: dict | None = None
-    explored: set[object] = set()
-    hinted: list[dict] = []  # retries through the vertices failures named, tried after the roots
-    failed: list[tuple[Disk, dict]] = []  # the cuts that failed and their settings, in the order tried
-    topo = Topology(mesh)
-    defect = _interior_defects(topo)
-    spread = diverse_roots(mesh, roots) if root is None else []
+    result = search.result
     while len(result.trials) < max_trials:
         if time_budget is not None and result.trials and time.perf_counter() - start > time_budget:
             break
-        if not queue:
-            if result.best is None and "roots" not in explored and spread:
-                explored.add("roots")
-                queue = [{**s, "through": (), "root": r} for r in spread for s in CANDIDATE_SETTINGS[1::-1]]
-                continue
-            if hinted:
-                queue, hinted = hinted, []
-                continue
-            if result.best is None:
-                if "swaps" in explored:
-                    break
-                explored.add("swaps")  # every setting failed: the cuts one edge swap away from theirs
-                queue = _at_most(_swaps(topo, failed), MAX_SWAPS)
-                queue = _ranked(queue, make, rank) if rank is not None else queue
-                continue
-            key = tuple(sorted((k, str(v)) for k, v in best_settings.items()))
-            if key in explored:
+        if not search.queue:
+            if not search.refill():
                 break
-            explored.add(key)
-            near = _neighbours(result.best, best_settings, defect)
-            near += [{**best_settings, "root": r} for r in spread if r != best_settings["root"]]
-            swaps = _at_most(_swaps(topo, [(result.best, best_settings)]), MAX_SWAPS)
-            paths = _one_paths(mesh, make({**CANDIDATE_SETTINGS[0], "through": (), "root": best_settings["root"]}),
-                               defect, best_settings["root"], MAX_SWAPS)
-            swaps = _ranked(swaps, make, rank) if rank is not None else swaps
-            # the refinement around the best cut first, then the swaps left and the plain cut
-            # with one more path in turn
-            queue = _alternating(near, swaps[:len(near)]) + _alternating(swaps[len(near):], paths)
-        settings = queue.pop(0)
-        disk = make(settings)
-        if (disk.cut_edges, disk.root_face) in seen:
             continue
-        seen.add((disk.cut_edges, disk.root_face))
+        search.trial(search.queue.pop(0))
+    return result
+
+
+class _CutSearch:
+    """search_cuts' state: the settings still to try (`queue`), the disks made, the phases
+    explored, the failures (and the retries their hints ask for) and the result so far."""
+
+    def __init__(self, mesh: PolyMesh, score: Callable[[Disk], float], rank: Callable[[Disk], float] | None,
+                 root: int | None, follow_hints: int, roots: int) -> None:
+        self.mesh, self.score, self.rank, self.follow_hints = mesh, score, rank, follow_hints
+        self.made: dict[str, Disk] = {}
+        self.queue = self.ranked([{**settings, "through": (), "root": root} for settings in CANDIDATE_SETTINGS])
+        self.seen: set[tuple] = set()
+        self.result = SearchResult(best=None, efficiency=None)
+        self.best_settings: dict | None = None
+        self.explored: set[object] = set()
+        self.hinted: list[dict] = []  # retries through the vertices failures named, tried after the roots
+        self.failed: list[tuple[Disk, dict]] = []  # the cuts that failed and their settings, in the order tried
+        self.topo = Topology(mesh)
+        self.defect = _interior_defects(self.topo)
+        self.spread = diverse_roots(mesh, roots) if root is None else []
+
+    def make(self, settings: dict) -> Disk:
+        key = repr(sorted(settings.items()))
+        if key not in self.made:
+            self.made[key] = cut(self.mesh, **settings)
+        return self.made[key]
+
+    def ranked(self, queue: list[dict]) -> list[dict]:
+        return _ranked(queue, self.make, self.rank) if self.rank is not None else queue
+
+    def refill(self) -> bool:
+        """The next phase's settings into the queue (it may come out empty: then call again);
+        False when the search has nothing left to try."""
+        best = self.result.best
+        if best is None and "roots" not in self.explored and self.spread:
+            self.explored.add("roots")
+            self.queue = [{**s, "through": (), "root": r} for r in self.spread for s in CANDIDATE_SETTINGS[1::-1]]
+            return True
+        if self.hinted:
+            self.queue, self.hinted = self.hinted, []
+            return True
+        if best is None:
+            if "swaps" in self.explored:
+                return False
+            self.explored.add("swaps")  # every setting failed: the cuts one edge swap away from theirs
+            self.queue = self.ranked(_at_most(_swaps(self.topo, self.failed), MAX_SWAPS))
+            return True
+        settings = self.best_settings
+        key = tuple(sorted((k, str(v)) for k, v in settings.items()))
+        if key in self.explored:
+            return False
+        self.explored.add(key)
+        near = _neighbours(best, settings, self.defect)
+        near += [{**settings, "root": r} for r in self.spread if r != settings["root"]]
+        swaps = self.ranked(_at_most(_swaps(self.topo, [(best, settings)]), MAX_SWAPS))
+        plain = self.make({**CANDIDATE_SETTINGS[0], "through": (), "root": settings["root"]})
+        paths = _one_paths(self.mesh, plain, self.defect, settings["root"], MAX_SWAPS)
+        # the refinement around the best cut first, then the swaps left and the plain cut with
+        # one more path in turn
+        self.queue = _alternating(near, swaps[:len(near)]) + _alternating(swaps[len(near):], paths)
+        return True
+
+    def trial(self, settings: dict) -> None:
+        """Score the disk of `settings` (unless that disk was tried already), noting the trial,
+        and a failure's hint as a retry through the vertex it names."""
+        disk = self.make(settings)
+        if (disk.cut_edges, disk.root_face) in self.seen:
+            return
+        self.seen.add((disk.cut_edges, disk.root_face))
+        result = self.result
         t0 = time.perf_counter()
         try:
-            value = float(score(disk))
+            value = float(self.score(disk))
         except DesignError as exc:
             result.trials.append(Trial(settings, len(disk.cut_edges), None, str(exc), time.perf_counter() - t0))
-            failed.append((disk, settings))
+            self.failed.append((disk, settings))
             through = tuple(settings["through"])
             on_cut = {int(disk.vertex_origin[v]) for v in disk.boundary}
-            fresh = [v for v in hint_vertices(exc) if v not in on_cut and 0 <= v < mesh.n_vertices]
-            if fresh and len(through) < follow_hints:
-                hinted.append({**settings, "through": through + (fresh[0],)})
-            continue
+            fresh = [v for v in hint_vertices(exc) if v not in on_cut and 0 <= v < self.mesh.n_vertices]
+            if fresh and len(through) < self.follow_hints:
+                self.hinted.append({**settings, "through": through + (fresh[0],)})
+            return
         result.trials.append(Trial(settings, len(disk.cut_edges), value, None, time.perf_counter() - t0))
         if result.efficiency is None or value > result.efficiency:
-            result.best, result.efficiency, best_settings = disk, value, settings
-    return result
+            result.best, result.efficiency, self.best_settings = disk, value, settings
 
 
 def _ranked(queue: list[dict], make: Callable[[dict], Disk], rank: Callable[[Disk], float]) -> list[dict]:
