@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+from itertools import chain
 import os
 from pathlib import Path
 from typing import Any
@@ -116,19 +117,29 @@ def _frames(data: dict[str, Any]) -> list[dict[str, Any]]:
 
 
 def _is_int(value: Any) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool)
+    return type(value) is int  # not bool
 
 
-def _per_item(frame: dict[str, Any], key: str, count: int, what: str, name: str, ok) -> list | None:
-    """frame[key] checked as a list of `count` items that each pass ok(item) (None where the key
-    is absent); UserError naming the field and the first bad item otherwise."""
+def _is_angle(value: Any) -> bool:
+    return value is None or type(value) in (int, float)
+
+
+def _per_item(frame: dict[str, Any], key: str, count: int, of: str, what: str, name: str, ok) -> list | None:
+    """frame[key] checked as a list of `count` items (one for each of `of`) that each pass
+    ok(item) (None where the key is absent); UserError naming the field and the first bad item
+    otherwise. (The items' types are taken in one pass first: a bunny's .fold has 78k faces.)"""
     if key not in frame:
         return None
     value = frame[key]
     if not isinstance(value, list):
-        raise UserError(f"{name}: {key} must be a list ({what} for each of the {count})")
+        raise UserError(f"{name}: {key} must be a list ({what} for each of the {count} {of})")
     if len(value) != count:
-        raise UserError(f"{name}: {key} has {len(value)} entries for {count}")
+        raise UserError(f"{name}: {key} has {len(value)} entries for {count} {of}")
+    kinds = set(map(type, value))
+    if ok is _is_int and kinds <= {int} or ok is _is_angle and kinds <= {int, float, type(None)}:
+        return value
+    if kinds <= {str} and all(map(ok, set(value))):
+        return value
     for i, item in enumerate(value):
         if not ok(item):
             raise UserError(f"{name}: {key}[{i}] is {json.dumps(item)[:40]}; expected {what}")
@@ -140,6 +151,13 @@ def _faces(frame: dict[str, Any], n: int, name: str) -> list[list[int]]:
     faces = frame.get("faces_vertices", [])
     if not isinstance(faces, list):
         raise UserError(f"{name}: faces_vertices must be a list of faces (lists of vertex indices)")
+    if set(map(type, faces)) <= {list}:
+        flat = list(chain.from_iterable(faces))
+        if set(map(type, flat)) <= {int}:
+            index = np.array(flat, dtype=np.int64)
+            sizes = np.fromiter(map(len, faces), dtype=np.int64, count=len(faces))
+            if (sizes >= 3).all() and (index.min(initial=0) >= 0) and index.max(initial=0) < n:
+                return [list(face) for face in faces]
     for i, face in enumerate(faces):
         if not (isinstance(face, list) and len(face) >= 3 and all(_is_int(v) and 0 <= v < n for v in face)):
             raise UserError(f"{name}: face {i} is {json.dumps(face)[:40]}; a face is a list of at least three "
@@ -189,24 +207,25 @@ def from_fold_dict(data: dict[str, Any], name: str = "FOLD") -> CreasePattern:
     if edges.min() < 0 or edges.max() >= n:
         bad = int(np.nonzero((edges < 0) | (edges >= n))[0][0])
         raise UserError(f"{name}: edge {bad} refers to a vertex that does not exist ({n} vertices)")
-    given = _per_item(frame, "edges_assignment", m, "one of B, M, V, F, U, C", name, lambda a: isinstance(a, str))
+    given = _per_item(frame, "edges_assignment", m, "edges", "one of B, M, V, F, U, C", name, lambda a: isinstance(a, str))
     assignment = [a.upper() for a in given] if given is not None else ["U"] * m
     for i, a in enumerate(assignment):
         if a not in ASSIGNMENTS:
             raise UserError(f"{name}: edge {i} has assignment {a!r}; expected one of B, M, V, F, U, C")
     default = np.array([DEFAULT_ANGLE.get(a, 0.0) for a in assignment])
-    given = _per_item(frame, "edges_foldAngle", m, "an angle in degrees (or null)", name,
-                      lambda a: a is None or (isinstance(a, (int, float)) and not isinstance(a, bool)))
+    given = _per_item(frame, "edges_foldAngle", m, "edges", "an angle in degrees (or null)", name, _is_angle)
     if given is not None:
         angles = np.asarray([np.nan if a is None else a for a in given], float)
         angles = np.where(np.isfinite(angles), angles, default)
     else:
         angles = default
     faces = _faces(frame, n, name)
-    kinds = _per_item(frame, "faces_origamifab:kind", len(faces), f"one of {', '.join(FACE_KINDS)}", name,
-                      lambda k: k in FACE_KINDS)
-    element = _per_item(frame, "faces_origamifab:element", len(faces), "a mesh element's index", name, _is_int)
-    molecule = _per_item(frame, "faces_origamifab:molecule", len(faces), "a molecule's index", name, _is_int)
+    kinds = _per_item(frame, "faces_origamifab:kind", len(faces), "faces", f"one of {', '.join(FACE_KINDS)}", name,
+                      lambda k: isinstance(k, str) and k in FACE_KINDS)
+    element = _per_item(frame, "faces_origamifab:element", len(faces), "faces", "a mesh element's index", name,
+                        _is_int)
+    molecule = _per_item(frame, "faces_origamifab:molecule", len(faces), "faces", "a molecule's index", name,
+                         _is_int)
     unit = str(frame.get("frame_unit", "unit"))
     scale = UNIT_MM.get(unit, 1.0)
     extra = {k: v for k, v in data.items() if k.startswith("origamifab:") and k != "origamifab:meshScale"}
