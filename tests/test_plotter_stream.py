@@ -7,6 +7,7 @@ import time
 
 import pytest
 
+import origamifab.drivers.gpgl_stream as gpgl_stream
 import origamifab.drivers.sim as sim
 from origamifab.drivers.gpgl import commands as gpgl_commands
 from origamifab.drivers.hpgl import commands as hpgl_commands
@@ -93,8 +94,13 @@ def test_gpgl_no_media_is_reported_as_such():
     ("gpgl", "garbage=20", "unexpected data"),
     ("gpgl", "disconnect=300", "disconnected"),
     ("gpgl", "unload=40", "no media loaded"),
+    ("gpgl", "stall=40", "has been busy for .* more than the work it was sent takes"),
+    ("hpgl", "stall=40", "stopped working through its buffer|stopped taking data"),
 ])
-def test_plotter_faults_end_in_a_clear_message(fold, kind, query, words):
+def test_plotter_faults_end_in_a_clear_message(fold, kind, query, words, monkeypatch):
+    """Each fault ends the run in one line, and its resume line leaves nothing out. (A stalled
+    cutter is given BUSY_FACTOR 0.05 here, not 3, so the test does not wait for minutes.)"""
+    monkeypatch.setattr(gpgl_stream, "BUSY_FACTOR", 0.05)
     m = with_flow(HPGL, "xonxoff", buffer=128) if kind == "hpgl" else GRAPHTEC
     job = plan(load_pattern(fold), m, sides="one")
     program = hpgl_commands(job, m, 0) if kind == "hpgl" else gpgl_commands(job, m, 0)
@@ -104,8 +110,10 @@ def test_plotter_faults_end_in_a_clear_message(fold, kind, query, words):
         s.run(program)
     assert 1 <= info.value.resume_line <= info.value.total
     dev.finish()
-    if kind == "hpgl" and not dev.silent and "disconnect" not in query:
-        assert not dev.down and not dev.buffer  # ESC.K then PU: buffer discarded, tool up
+    if kind == "hpgl" and not dev.silent and "disconnect" not in query and "stall" not in query:
+        # ESC.K then PU: buffer discarded, tool up (a stalled one's full buffer holds its CTS
+        # low, so they stay in the line behind the data, as on a real port)
+        assert not dev.down and not dev.buffer
     # resuming where it says leaves nothing planned out
     s2, dev2 = open_session(kind, m)
     s2.prepare()
@@ -142,3 +150,12 @@ def test_identify_picks_the_profile(url, protocol, profile):
     got, said = identify(url, timeout=0.5)
     assert got == protocol
     assert pick_machine(got, said, url).name == profile
+
+
+def test_gpgl_command_times_follow_the_pass_speed():
+    """A draw of 10 mm at !5 (5 cm/s) takes 0.2 s, a move back home at !1 1 s (plus each
+    command's setting time); a command the encoder does not write takes its setting time."""
+    program = [b"!5\x03", b"M0,0\x03", b"D200,0\x03", b"!1\x03", b"H\x03", b"XYZ\x03"]
+    times = gpgl_stream.command_times(program, per_mm=20.0)
+    extra = gpgl_stream.COMMAND_TIME
+    assert times == pytest.approx([extra, extra, 0.2 + extra, extra, 1.0 + extra, extra])

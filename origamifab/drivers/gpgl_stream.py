@@ -5,11 +5,16 @@ encoder (drivers/gpgl.py). ESC EOT initialises; ESC ENQ is answered 0 ready, 1 m
 media (each followed by ETX). The job is written in chunks split at ETX; on a line with flow
 control (RTS/CTS, XON/XOFF, or USB, whose writes wait for the device) they follow each other as
 the flow control allows, without it each waits until the cutter is ready (its buffer drained).
-"no media" is reported as such. FG names the firmware.
+"no media" is reported as such. FG names the firmware. A cutter that stays busy for much longer
+than the work it holds takes (BUSY_FACTOR x that work at its pass's speed, plus twice the
+timeout: a paper jam, the pause key) is a fault, not a wait without end.
 """
 
 from __future__ import annotations
 
+import bisect
+import itertools
+import math
 import time
 from typing import Any
 
@@ -21,6 +26,9 @@ from .serial_io import DeviceIO
 
 ESC, EOT, ENQ, ETX = b"\x1b", b"\x04", b"\x05", b"\x03"
 READY, MOVING, NO_MEDIA = 0, 1, 2
+BUSY_FACTOR = 3.0  # a cutter busy for this many times the work it holds (at its speeds) has stalled
+COMMAND_TIME = 0.05  # s a command takes besides its move (settings, tool changes)
+MARKS_TIME = 60.0  # s reading the registration marks (TB123) may take
 
 
 def commands_of(program: list[str] | list[bytes] | str | bytes) -> list[bytes]:
@@ -34,9 +42,34 @@ def commands_of(program: list[str] | list[bytes] | str | bytes) -> list[bytes]:
     return [c + ETX for c in data.split(ETX) if c.strip()]
 
 
+def command_times(commands: list[bytes], per_mm: float) -> list[float]:
+    """Each command's run time at most (s): a move or draw at the pass's speed (`!`, cm/s; 1 before
+    the first), reading the marks MARKS_TIME, COMMAND_TIME for every command besides."""
+    speed, here, out = 10.0, (0.0, 0.0), []
+    for c in commands:
+        text = c.rstrip(ETX).decode("latin-1")
+        seconds = COMMAND_TIME
+        try:
+            if text[:1] == "!":
+                speed = 10.0 * max(float(text[1:]), 1.0)
+            elif text[:1] in ("M", "D") and "," in text:
+                y, x = (float(v) / per_mm for v in text[1:].split(",")[:2])
+                seconds += math.dist(here, (x, y)) / speed
+                here = (x, y)
+            elif text[:1] == "H":
+                seconds += math.dist(here, (0.0, 0.0)) / speed
+                here = (0.0, 0.0)
+            elif text.startswith("TB"):
+                seconds += MARKS_TIME
+        except ValueError:
+            pass  # not a command of the encoder's: its setting time only
+        out.append(seconds)
+    return out
+
+
 class GpglStreamer:
     def __init__(self, port: Any, *, name: str = "GP-GL cutter", timeout: float = 5.0,
-                 chunk: int = 1024, flow: str = "none", poll: float = 0.5):
+                 chunk: int = 1024, flow: str = "none", poll: float = 0.5, per_mm: float = 20.0):
         self.io = DeviceIO(port, name)
         self.name = name
         self.timeout = timeout
@@ -45,7 +78,9 @@ class GpglStreamer:
         # host back by themselves; with "none" each chunk waits until the cutter is ready
         self.flow = flow
         self.poll = poll  # s between ESC ENQ checks while flow control paces the stream
+        self.per_mm = per_mm  # device units per mm
         self.delivery = Delivery([], 0)
+        self.work = [0.0]  # the run's commands' times, summed (command_times)
 
     def init(self) -> None:
         self.io.discard_input()
@@ -72,10 +107,21 @@ class GpglStreamer:
         return rec.decode("latin-1").strip()
 
     def wait_ready(self) -> None:
+        """Until ESC ENQ says ready; DeviceError where the cutter stays busy far longer than what
+        it holds takes."""
+        start = time.monotonic()
+        d = self.delivery
+        held = self.work[bisect.bisect_right(d.ends, d.written)] - self.work[bisect.bisect_right(d.ends, d.confirmed)] \
+            if d.ends else 0.0
+        limit = BUSY_FACTOR * held + 2 * self.timeout
         while True:
             code = self.check()
             if code == READY:
                 return
+            if time.monotonic() - start > limit:
+                raise DeviceError(f"{self.name} has been busy for {time.monotonic() - start:.0f} s, more than the "
+                                  f"work it was sent takes (about {held:.0f} s); check it for a paper jam, the "
+                                  f"pause key or an error light")
             time.sleep(0.02)
 
     def check(self) -> int:
@@ -105,6 +151,7 @@ class GpglStreamer:
         stats = PlotterStats()
         t0 = time.monotonic()
         self.delivery = Delivery([len(c) for c in commands], first)
+        self.work = [0.0, *itertools.accumulate(command_times(commands, self.per_mm))]
         i = first
         try:
             if preamble:

@@ -189,7 +189,7 @@ class GpglSession:
         chunk = min(1024, machine.serial.buffer_size // 2) if machine.serial else 1024
         flow = "usb" if isinstance(port, UsbPort) else (machine.serial.flow_control if machine.serial else "none")
         self.streamer = GpglStreamer(port, name=f"GP-GL ({machine.name})", timeout=options.timeout,
-                                     chunk=chunk, flow=flow)
+                                     chunk=chunk, flow=flow, per_mm=machine.per_mm)
 
     def prepare(self) -> str:
         self.streamer.init()

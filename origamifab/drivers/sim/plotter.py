@@ -8,8 +8,10 @@ at the pass speed, tool-up at the travel speed). When the free space falls to `x
 device sends XOFF and drops CTS; when it has drained to `xon_at` free bytes it sends XON and
 raises CTS (the host's UART honours whichever the port was opened with). Tool-down moves are
 recorded in machine millimetres (`segments`).
-Faults in the URL query: silence=K (the firmware hangs at command K), garbage=K (noise bytes
-sent at command K); disconnect=N is handled by the port.
+Faults in the URL query: silence=K (the firmware hangs at command K), stall=K (it stops at
+command K, a paper jam or the pause key, but goes on answering the status queries: busy, the
+buffer as full as it was), garbage=K (noise bytes sent at command K); disconnect=N is handled by
+the port.
 """
 
 from __future__ import annotations
@@ -34,6 +36,8 @@ class PlotterDevice(SimDevice):
         self.xon_at = int_option(options, "xon_at", self.capacity // 2)
         self.send_xon = options.get("flow", self.default_flow) == "xon"
         self.fault_silence = int_option(options, "silence", None)
+        self.fault_stall = int_option(options, "stall", None)
+        self.stalled = False
         self.fault_garbage = int_option(options, "garbage", None)
         w, _, h = options.get("bed", "600x600").lower().partition("x")
         try:
@@ -88,7 +92,7 @@ class PlotterDevice(SimDevice):
         return self.capacity - len(self.buffer)
 
     def idle(self) -> bool:
-        return not self.buffer and self.busy_until == math.inf
+        return not self.buffer and self.busy_until == math.inf and not self.stalled
 
     # -- the port's interface ----------------------------------------------------------------
     def receive(self, byte: int, t: float) -> None:
@@ -124,10 +128,10 @@ class PlotterDevice(SimDevice):
             self.set_cts(True, t)
 
     def next_event(self) -> float:
-        return math.inf if self.silent else self.busy_until
+        return math.inf if self.silent or self.stalled else self.busy_until
 
     def run_until(self, t: float) -> None:
-        while not self.silent and self.busy_until <= t:
+        while not self.silent and not self.stalled and self.busy_until <= t:
             start = self.busy_until
             self.now = max(self.now, start)
             got = self.split()
@@ -136,6 +140,9 @@ class PlotterDevice(SimDevice):
                 self.free_at = start
                 break
             command, used = got
+            if self.fault_stall is not None and self.commands + 1 >= self.fault_stall:
+                self.stalled = True  # command K stays in the buffer, not run, and all after it
+                break
             del self.buffer[:used]
             self._flow(start)
             self.commands += 1
