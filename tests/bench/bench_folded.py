@@ -124,6 +124,11 @@ Thirty-first session: folded_form split into five modules and design() into a se
 creasing (the same .fold bytes on every example); the bunny here: design 2.00 s, fold 2.52, sinks
 1.14, full 4.05, cmd 8.02 (the target not nearer; cProfile finds no hotspot: fold_exact 2.4 s,
 1.3 of it waiting for the solver threads, crease 1.2 s over ~9k segments' Python).
+Thirty-second session (no change on these paths; the session audited tests, source and simulators):
+design 1.18 / 1.76 / 1.23 s, fold 2.05 / 2.61 / 2.16, sinks 0.72 / 0.86 / 0.77, full 3.41 / 4.93 /
+4.30, cmd 5.92 / 6.52 / 6.85 (one run at the start, two at the end of a noisier hour); in-process
+fold_exact 1.65-1.75 s, its groups 1.1 s of wall for 1.55-1.6 s of thread time on two cores; the
+crimps take the pattern from 7.9k to 24k vertices, the sinks to 60k.
 
 Run: /tmp/venv/bin/python tests/bench/bench_folded.py [--keep-going] [mesh names...]   (not collected
 by CI). A fold that fails stops at its first failing tuck, as the command does; with --keep-going it
