@@ -78,8 +78,10 @@ def test_cut_fault_exits_3_with_what_happened_and_how_to_resume(fold, tmp_path, 
     assert words in result.output
     dev = sim.device(name)
     burns = len(dev.burns)
-    if query.startswith("disconnect"):  # no reset reaches it: the controller runs on through its planner
-        assert not dev.is_laser_off() and "switch the machine off now" in result.output
+    if query.startswith("disconnect"):
+        # no reset reaches it after the one at connect: the controller runs on through its
+        # planner (whether it is still burning when the test looks is the machine's timing)
+        assert dev.resets == 1 and "switch the machine off now" in result.output
     else:  # stopped as the fault came: the laser off, nothing left to run (checked before the sim drains)
         assert dev.is_laser_off() and not dev.planner and not dev.pending and dev.resets >= 1
         dev.finish()

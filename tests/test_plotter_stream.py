@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 
 import pytest
 
 import origamifab.drivers.gpgl_stream as gpgl_stream
+import origamifab.drivers.hpgl_stream as hpgl_stream
+import origamifab.drivers.plotter_stream as plotter_stream
 import origamifab.drivers.sim as sim
 from origamifab.drivers.gpgl import commands as gpgl_commands
 from origamifab.drivers.hpgl import commands as hpgl_commands
@@ -100,7 +103,7 @@ def test_gpgl_no_media_is_reported_as_such():
 def test_plotter_faults_end_in_a_clear_message(fold, kind, query, words, monkeypatch):
     """Each fault ends the run in one line, and its resume line leaves nothing out. (A stalled
     cutter is given BUSY_FACTOR 0.05 here, not 3, so the test does not wait for minutes.)"""
-    monkeypatch.setattr(gpgl_stream, "BUSY_FACTOR", 0.05)
+    monkeypatch.setattr(plotter_stream, "BUSY_FACTOR", 0.05)
     m = with_flow(HPGL, "xonxoff", buffer=128) if kind == "hpgl" else GRAPHTEC
     job = plan(load_pattern(fold), m, sides="one")
     program = hpgl_commands(job, m, 0) if kind == "hpgl" else gpgl_commands(job, m, 0)
@@ -157,5 +160,33 @@ def test_gpgl_command_times_follow_the_pass_speed():
     command's setting time); a command the encoder does not write takes its setting time."""
     program = [b"!5\x03", b"M0,0\x03", b"D200,0\x03", b"!1\x03", b"H\x03", b"XYZ\x03"]
     times = gpgl_stream.command_times(program, per_mm=20.0)
-    extra = gpgl_stream.COMMAND_TIME
+    extra = plotter_stream.COMMAND_TIME
     assert times == pytest.approx([extra, extra, 0.2 + extra, extra, 1.0 + extra, extra])
+
+
+def test_hpgl_command_times_follow_the_pen_speed():
+    """At 40 units/mm: 10 mm at VS5 (5 cm/s) takes 0.2 s, a relative 30 mm pen-up move at VS1 3 s,
+    two points in one PD both count; IN sets absolute again; other commands their setting time."""
+    program = ["IN;", "VS5;", "PU0,0;", "PD400,0;", "VS1;", "PR;", "PU0,1200;", "IN;", "VS2;",
+               "PD0,0,400,0;", "XY;"]
+    times = hpgl_stream.command_times(program, per_mm=40.0)
+    extra = plotter_stream.COMMAND_TIME
+    assert times == pytest.approx([extra, extra, extra, 0.2 + extra, extra, extra, 3.0 + extra, extra,
+                                   extra, (math.hypot(10, 30) + 10) / 20 + extra, extra])
+
+
+@pytest.mark.parametrize("flow, polling", [("xonxoff", False), ("none", True)])
+def test_hpgl_waits_out_a_long_slow_stroke(flow, polling):
+    """A stroke that takes longer than the timeout (500 mm at 1 mm/s: 1.25 s of the test's wall
+    clock at speed=400, against a 0.5 s timeout) is work, not a stall: the buffer staying as it is
+    while the pen moves is no fault."""
+    m = with_flow(HPGL, flow, polling, buffer=256)
+    far = round(500 * m.per_mm)
+    program = [c.encode() for c in ["IN;", "PA;", "SP1;", "VS0.1;", "PU0,0;", f"PD{far},0;", "PU0,0;", "SP0;"]]
+    s, dev = open_session("hpgl", m)
+    s.prepare()
+    t0 = time.monotonic()
+    s.run(program)
+    assert time.monotonic() - t0 > 1.0  # it did wait for the stroke
+    dev.finish()
+    assert [tuple(round(v) for v in seg) for seg in dev.segments] == [(0, 0, 500, 0)]

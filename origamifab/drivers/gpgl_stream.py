@@ -6,28 +6,24 @@ media (each followed by ETX). The job is written in chunks split at ETX; on a li
 control (RTS/CTS, XON/XOFF, or USB, whose writes wait for the device) they follow each other as
 the flow control allows, without it each waits until the cutter is ready (its buffer drained).
 "no media" is reported as such. FG names the firmware. A cutter that stays busy for much longer
-than the work it holds takes (BUSY_FACTOR x that work at its pass's speed, plus twice the
-timeout: a paper jam, the pause key) is a fault, not a wait without end.
+than the work it holds takes (plotter_stream.BUSY_FACTOR x that work at its pass's speed, plus
+twice the timeout: a paper jam, the pause key) is a fault, not a wait without end.
 """
 
 from __future__ import annotations
 
-import bisect
-import itertools
 import math
 import time
 from typing import Any
 
 from ..errors import DeviceError, StreamFault
-from .plotter_stream import (Delivery, PlotterStats, count_batch, device_fault, queued, take_batch,
+from .plotter_stream import (COMMAND_TIME, Delivery, PlotterStats, count_batch, device_fault, queued, take_batch,
                              stopped_by_user, unexpected_input, wait_drained)
 from .progress import Progress, ProgressCallback
 from .serial_io import DeviceIO
 
 ESC, EOT, ENQ, ETX = b"\x1b", b"\x04", b"\x05", b"\x03"
 READY, MOVING, NO_MEDIA = 0, 1, 2
-BUSY_FACTOR = 3.0  # a cutter busy for this many times the work it holds (at its speeds) has stalled
-COMMAND_TIME = 0.05  # s a command takes besides its move (settings, tool changes)
 MARKS_TIME = 60.0  # s reading the registration marks (TB123) may take
 
 
@@ -80,7 +76,6 @@ class GpglStreamer:
         self.poll = poll  # s between ESC ENQ checks while flow control paces the stream
         self.per_mm = per_mm  # device units per mm
         self.delivery = Delivery([], 0)
-        self.work = [0.0]  # the run's commands' times, summed (command_times)
 
     def init(self) -> None:
         self.io.discard_input()
@@ -110,10 +105,8 @@ class GpglStreamer:
         """Until ESC ENQ says ready; DeviceError where the cutter stays busy far longer than what
         it holds takes."""
         start = time.monotonic()
-        d = self.delivery
-        held = self.work[bisect.bisect_right(d.ends, d.written)] - self.work[bisect.bisect_right(d.ends, d.confirmed)] \
-            if d.ends else 0.0
-        limit = BUSY_FACTOR * held + 2 * self.timeout
+        held = self.delivery.held_seconds()
+        limit = self.delivery.stall_window(2 * self.timeout)
         while True:
             code = self.check()
             if code == READY:
@@ -150,8 +143,7 @@ class GpglStreamer:
         total = len(commands)
         stats = PlotterStats()
         t0 = time.monotonic()
-        self.delivery = Delivery([len(c) for c in commands], first)
-        self.work = [0.0, *itertools.accumulate(command_times(commands, self.per_mm))]
+        self.delivery = Delivery([len(c) for c in commands], first, command_times(commands, self.per_mm))
         i = first
         try:
             if preamble:
@@ -174,7 +166,7 @@ class GpglStreamer:
                     self.io.write(batch)
                     self.delivery.wrote(len(batch))
                     if self.flow != "none":
-                        wait_drained(self.io, self.chunk, self.timeout, "flow control")
+                        wait_drained(self.io, self.chunk, self.delivery.stall_window(self.timeout), "flow control")
                     count_batch(stats, batch, i, j)
                     i = j
                     if progress is not None:

@@ -8,17 +8,20 @@ encoder (drivers/hpgl.py). Flow control, as the profile says:
   (REFERENCES.md, HPGL). Works on any line, even without handshake wires.
 With flow control it still asks ESC.B every `poll` seconds: the answer shows the device is alive
 and how much of what was written it has taken, which is where a stopped job resumes. At the end
-it waits for the buffer to empty and asks ESC.E: error 16 means bytes were lost.
+it waits for the buffer to empty and asks ESC.E: error 16 means bytes were lost. A buffer that
+stays as it is means a stall only after BUSY_FACTOR x the work it holds (command_times, at the
+VS speed) plus the timeout: a long stroke at a slow speed keeps it so for as long as it draws.
 Identification: OI answers the model (e.g. 7475A).
 """
 
 from __future__ import annotations
 
+import math
 import time
 from typing import Any
 
 from ..errors import DeviceError, StreamFault
-from .plotter_stream import (Delivery, PlotterStats, count_batch, device_fault, queued, take_batch,
+from .plotter_stream import (COMMAND_TIME, Delivery, PlotterStats, count_batch, device_fault, queued, take_batch,
                              stopped_by_user, unexpected_input, wait_drained)
 from .progress import Progress, ProgressCallback
 from .serial_io import DeviceIO
@@ -33,9 +36,35 @@ def commands_of(program: list[str] | str) -> list[str]:
     return [c.strip() + ";" for c in text.replace("\n", ";").split(";") if c.strip()]
 
 
+def command_times(commands: list[str], per_mm: float) -> list[float]:
+    """Each command's run time at most (s): the PU/PD moves (absolute after PA or IN, relative
+    after PR) at the VS speed (cm/s; the pen-up travel is taken as slow as the pen-down speed, and 1
+    cm/s before the first VS), COMMAND_TIME for every command besides."""
+    speed, here, relative, out = 10.0, (0.0, 0.0), False, []
+    for c in commands:
+        name, args = c[:2].upper(), c[2:].rstrip(";")
+        seconds = COMMAND_TIME
+        try:
+            values = [float(v) for v in args.split(",")] if args.strip() else []
+            if name == "VS" and values:
+                speed = 10.0 * max(values[0], 0.1)
+            elif name in ("PA", "PR", "IN"):
+                relative = name == "PR"
+            if name in ("PU", "PD", "PA", "PR"):
+                for x, y in zip(values[::2], values[1::2]):
+                    x, y = x / per_mm, y / per_mm
+                    to = (here[0] + x, here[1] + y) if relative else (x, y)
+                    seconds += math.dist(here, to) / speed
+                    here = to
+        except ValueError:
+            pass  # not a command of the encoder's: its setting time only
+        out.append(seconds)
+    return out
+
+
 class HpglStreamer:
     def __init__(self, port: Any, *, flow: str = "xonxoff", name: str = "HP-GL device",
-                 timeout: float = 5.0, chunk: int = 64, poll: float = 0.5):
+                 timeout: float = 5.0, chunk: int = 64, poll: float = 0.5, per_mm: float = 40.0):
         if flow not in FLOW_CONTROL:
             raise DeviceError(f"unknown flow control {flow!r}; use one of {', '.join(FLOW_CONTROL)}")
         self.io = DeviceIO(port, name)
@@ -44,6 +73,7 @@ class HpglStreamer:
         self.timeout = timeout
         self.chunk = chunk
         self.poll = poll  # s between ESC.B checks when the line has flow control
+        self.per_mm = per_mm  # device units per mm
         self.buffer_size: int | None = None  # from ESC.L
         self.delivery = Delivery([], 0)
         self.last_batch = 0
@@ -99,7 +129,7 @@ class HpglStreamer:
         total = len(commands)
         stats = PlotterStats()
         t0 = time.monotonic()
-        self.delivery = Delivery([len(c) for c in commands], first)
+        self.delivery = Delivery([len(c) for c in commands], first, command_times(commands, self.per_mm))
         i = first
         try:
             self.buffer_size = self._number(ESC + b".L", "ESC.L (buffer size)")
@@ -123,7 +153,8 @@ class HpglStreamer:
                     self.delivery.wrote(len(batch))
                     self.last_batch = len(batch)
                     if self.flow in ("xonxoff", "rtscts"):
-                        wait_drained(self.io, self.chunk, self.timeout, "flow control")
+                        wait_drained(self.io, self.chunk, self.delivery.stall_window(self.timeout),
+                                     "flow control")
                     count_batch(stats, batch, i, j)
                     i = j
                     if progress is not None:
@@ -150,20 +181,24 @@ class HpglStreamer:
     def _budget(self) -> int:
         if self.flow != "poll":
             return self.chunk
-        deadline = time.monotonic() + self.timeout * 60
+        free, since = self._free(), time.monotonic()
         while True:
-            free = self._free()
             if free >= 2 * self.chunk or (self.buffer_size and free >= self.buffer_size // 2):
                 return max(free // 2, 1)
-            if time.monotonic() > deadline:
-                raise DeviceError(f"{self.name} buffer stayed full for {self.timeout * 60:g} s")
+            window = self.delivery.stall_window(self.timeout)
+            if time.monotonic() - since > window:
+                raise DeviceError(f"{self.name} buffer stayed full for {window:.0f} s, longer than the work it "
+                                  f"holds takes; check the device for a paper jam, an error or a pause")
             time.sleep(0.01)
+            now_free = self._free()
+            if now_free != free:
+                free, since = now_free, time.monotonic()
 
     def _finish(self) -> None:
         """Wait until the device has taken everything, then check for lost bytes."""
         size = self.buffer_size or self._number(ESC + b".L", "ESC.L (buffer size)")
         free, since = self._free(), time.monotonic()
-        while free < size and time.monotonic() - since < self.timeout:
+        while free < size and time.monotonic() - since < self.delivery.stall_window(self.timeout):
             time.sleep(0.01)
             now_free = self._free()
             if now_free != free:
@@ -176,5 +211,6 @@ class HpglStreamer:
             raise DeviceError(f"{self.name} reported I/O error {code} (ESC.E; 15 is a framing or "
                               f"parity error: check the baud rate and parity)")
         if free < size:
-            raise DeviceError(f"{self.name} stopped working through its buffer ({size - free} bytes "
-                              f"left for {self.timeout:g} s); check the device for an error or a pause")
+            raise DeviceError(f"{self.name} stopped working through its buffer ({size - free} bytes left "
+                              f"for {time.monotonic() - since:.0f} s, longer than their work takes); check "
+                              f"the device for a paper jam, an error or a pause")

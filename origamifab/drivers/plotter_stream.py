@@ -2,7 +2,10 @@
 
 Place in the pipeline: the `send` stage for plotters and cutters (drivers/hpgl_stream.py,
 drivers/gpgl_stream.py). Plotters keep their own buffer; the host must not write faster than
-the flow control allows, and must say clearly when the device stops taking data.
+the flow control allows, and must say clearly when the device stops taking data. A device
+that keeps its buffer as it is for far longer than the work it holds takes (BUSY_FACTOR x that
+work at its pass's speed, plus the timeout) has stalled (a paper jam, the pause key); one that
+is only drawing a long, slow stroke has not.
 """
 
 from __future__ import annotations
@@ -14,6 +17,9 @@ from dataclasses import dataclass
 
 from ..errors import DeviceError, StreamFault
 from .serial_io import DeviceIO
+
+BUSY_FACTOR = 3.0  # a device busy for this many times the work it holds (at its speeds) has stalled
+COMMAND_TIME = 0.05  # s a command takes besides its move (settings, tool changes)
 
 
 @dataclass
@@ -79,10 +85,12 @@ class Delivery:
     Offsets count the program's commands only. A stream that stops resumes at `resume_index`:
     the command the device may have been running when it was last seen taking data (every
     command after the last confirmed byte is redone: some tool-down work may run twice, none is
-    left out)."""
+    left out). `seconds`, each command's run time at most, gives how long what the device
+    holds may take (`held_seconds`)."""
 
-    def __init__(self, lengths: list[int], first: int):
+    def __init__(self, lengths: list[int], first: int, seconds: list[float] | None = None):
         self.ends = list(itertools.accumulate(lengths))
+        self.work = [0.0, *itertools.accumulate(seconds if seconds is not None else [0.0] * len(lengths))]
         self.first = first
         self.written = self.ends[first - 1] if first > 0 else 0
         self.confirmed = self.written
@@ -93,6 +101,17 @@ class Delivery:
     def device_holds(self, held: int) -> None:
         """The device (with the OS queue) holds at most `held` of the bytes written."""
         self.confirmed = max(self.confirmed, self.written - held)
+
+    def held_seconds(self) -> float:
+        """How long the commands written and not known to be done may take: those after the
+        last confirmed byte, and the one that may still be running."""
+        taken = bisect.bisect_right(self.ends, self.confirmed)
+        return self.work[bisect.bisect_right(self.ends, self.written)] - self.work[max(taken - 1, 0)]
+
+    def stall_window(self, timeout: float) -> float:
+        """Seconds without progress after which the device has stalled: BUSY_FACTOR x the work
+        it holds, plus `timeout`."""
+        return BUSY_FACTOR * self.held_seconds() + timeout
 
     def resume_index(self) -> int:
         taken = bisect.bisect_right(self.ends, self.confirmed)  # commands wholly taken in

@@ -144,7 +144,7 @@ class HpglSession:
         flow = "poll" if (s is None or s.buffer_polling) else s.flow_control
         self.machine = machine
         self.streamer = HpglStreamer(port, flow=flow, name=f"HP-GL ({machine.name})",
-                                     timeout=options.timeout)
+                                     timeout=options.timeout, per_mm=machine.per_mm)
 
     def prepare(self) -> str:
         return self.streamer.identify()
