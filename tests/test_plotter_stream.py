@@ -41,9 +41,9 @@ def with_flow(machine, flow: str, polling: bool = False, buffer: int | None = No
     return dataclasses.replace(machine, serial=serial)
 
 
-def open_session(kind, machine, query=""):
+def open_session(kind, machine, query="", speed=400):
     name = f"p{time.monotonic_ns()}"
-    port = open_port(f"sim://{kind}?speed=400&id={name}&{query}", machine)
+    port = open_port(f"sim://{kind}?speed={speed}&id={name}&{query}", machine)
     cls = HpglSession if kind == "hpgl" else GpglSession
     return cls(port, machine, SessionOptions(timeout=0.5)), sim.device(name)
 
@@ -179,14 +179,37 @@ def test_hpgl_command_times_follow_the_pen_speed():
 def test_hpgl_waits_out_a_long_slow_stroke(flow, polling):
     """A stroke that takes longer than the timeout (500 mm at 1 mm/s: 1.25 s of the test's wall
     clock at speed=400, against a 0.5 s timeout) is work, not a stall: the buffer staying as it is
-    while the pen moves is no fault."""
+    while the pen moves is no fault, neither while more commands wait to go in (more than the
+    256-byte buffer holds) nor at the end (a stroke as long and slow back, the last commands held behind it)."""
     m = with_flow(HPGL, flow, polling, buffer=256)
     far = round(500 * m.per_mm)
-    program = [c.encode() for c in ["IN;", "PA;", "SP1;", "VS0.1;", "PU0,0;", f"PD{far},0;", "PU0,0;", "SP0;"]]
+    after = [f"PD{far},{round(k * m.per_mm)};" for k in range(1, 41)]
+    program = [c.encode() for c in ["IN;", "PA;", "SP1;", "VS0.1;", "PU0,0;", f"PD{far},0;", "VS50;", *after,
+                                    "VS0.1;", f"PD0,{round(40 * m.per_mm)};", "PU0,0;", "SP0;"]]
     s, dev = open_session("hpgl", m)
     s.prepare()
     t0 = time.monotonic()
     s.run(program)
-    assert time.monotonic() - t0 > 1.0  # it did wait for the stroke
+    assert time.monotonic() - t0 > 2.0  # it did wait for the two moves
     dev.finish()
-    assert [tuple(round(v) for v in seg) for seg in dev.segments] == [(0, 0, 500, 0)]
+    assert [tuple(round(v) for v in seg) for seg in dev.segments] == \
+        [(0, 0, 500, 0)] + [(500, k - 1, 500, k) for k in range(1, 41)] + [(500, 40, 0, 40)]
+
+
+def test_gpgl_waits_out_a_long_slow_stroke():
+    """The same on a GP-GL cutter with RTS/CTS (the Graphtec profile): 500 mm at !1 (1 cm/s)
+    twice, 1 s each of the test's wall clock at speed=50, against a 0.5 s timeout, with more
+    commands behind the first than its 256-byte buffer holds."""
+    m = with_flow(GRAPHTEC, "rtscts", buffer=256)
+    far = round(500 * m.per_mm)
+    after = [f"D{round(k * m.per_mm)},{far}\x03".encode() for k in range(1, 41)]
+    program = [b"!1\x03", b"M0,0\x03", f"D0,{far}\x03".encode(), b"!30\x03", *after, b"!1\x03",
+               f"D{round(40 * m.per_mm)},0\x03".encode(), b"M0,0\x03"]
+    s, dev = open_session("gpgl", m, speed=50)
+    s.prepare()
+    t0 = time.monotonic()
+    s.run(program)
+    assert time.monotonic() - t0 > 1.5  # it did wait for the two strokes
+    dev.finish()
+    assert [tuple(round(v) for v in seg) for seg in dev.segments] == \
+        [(0, 0, 500, 0)] + [(500, k - 1, 500, k) for k in range(1, 41)] + [(500, 40, 0, 40)]
