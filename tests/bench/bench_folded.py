@@ -129,6 +129,11 @@ design 1.18 / 1.76 / 1.23 s, fold 2.05 / 2.61 / 2.16, sinks 0.72 / 0.86 / 0.77, 
 4.30, cmd 5.92 / 6.52 / 6.85 (one run at the start, two at the end of a noisier hour); in-process
 fold_exact 1.65-1.75 s, its groups 1.1 s of wall for 1.55-1.6 s of thread time on two cores; the
 crimps take the pattern from 7.9k to 24k vertices, the sinks to 60k.
+Thirty-third session (no change on these paths; plotter streaming and tests): design 1.38 / 1.49 /
+1.48 s, fold 2.20 / 2.69 (16.5 at the first run after installing: numba's cache empty), sinks 0.70
+/ 0.76 / 0.87, full 3.92 / 3.99 / 3.94, cmd 5.70 / 5.65 / 6.08; in-process design(fold="exact")
+3.79 / 3.87 s (cut 0.17, solve 0.29, crease 0.57, crimps + fold + sinks + checks 2.7-2.8), 1.1 s
+of it waiting on the solver threads.
 
 Run: /tmp/venv/bin/python tests/bench/bench_folded.py [--keep-going] [mesh names...]   (not collected
 by CI). A fold that fails stops at its first failing tuck, as the command does; with --keep-going it
