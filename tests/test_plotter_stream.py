@@ -175,41 +175,36 @@ def test_hpgl_command_times_follow_the_pen_speed():
                                    extra, (math.hypot(10, 30) + 10) / 20 + extra, extra])
 
 
-@pytest.mark.parametrize("flow, polling", [("xonxoff", False), ("none", True)])
-def test_hpgl_waits_out_a_long_slow_stroke(flow, polling):
-    """A stroke that takes longer than the timeout (500 mm at 1 mm/s: 1.25 s of the test's wall
-    clock at speed=400, against a 0.5 s timeout) is work, not a stall: the buffer staying as it is
-    while the pen moves is no fault, neither while more commands wait to go in (more than the
-    256-byte buffer holds) nor at the end (a stroke as long and slow back, the last commands held behind it)."""
-    m = with_flow(HPGL, flow, polling, buffer=256)
-    far = round(500 * m.per_mm)
-    after = [f"PD{far},{round(k * m.per_mm)};" for k in range(1, 41)]
-    program = [c.encode() for c in ["IN;", "PA;", "SP1;", "VS0.1;", "PU0,0;", f"PD{far},0;", "VS50;", *after,
-                                    "VS0.1;", f"PD0,{round(40 * m.per_mm)};", "PU0,0;", "SP0;"]]
-    s, dev = open_session("hpgl", m)
-    s.prepare()
-    t0 = time.monotonic()
-    s.run(program)
-    assert time.monotonic() - t0 > 2.0  # it did wait for the two moves
-    dev.finish()
-    assert [tuple(round(v) for v in seg) for seg in dev.segments] == \
-        [(0, 0, 500, 0)] + [(500, k - 1, 500, k) for k in range(1, 41)] + [(500, 40, 0, 40)]
+def _slow_strokes(kind: str, per_mm: float) -> list[bytes]:
+    """500 mm along x at the slowest speed, 40 short strokes up at a fast one (more bytes than
+    a 256-byte buffer holds), 500 mm back at the slowest speed, home: HP-GL (VS0.1, 1 mm/s) or
+    GP-GL (!1, 10 mm/s; y before x)."""
+    def u(v: float) -> int:
+        return round(v * per_mm)
+    fast = [(500, k) for k in range(1, 41)]
+    if kind == "hpgl":
+        hpgl = ["IN;", "PA;", "SP1;", "VS0.1;", "PU0,0;", f"PD{u(500)},0;", "VS50;",
+                *(f"PD{u(x)},{u(y)};" for x, y in fast), "VS0.1;", f"PD0,{u(40)};", "PU0,0;", "SP0;"]
+        return [c.encode() for c in hpgl]
+    gpgl = ["!1", "M0,0", f"D0,{u(500)}", "!30", *(f"D{u(y)},{u(x)}" for x, y in fast), "!1", f"D{u(40)},0", "M0,0"]
+    return [(c + "\x03").encode() for c in gpgl]
 
 
-def test_gpgl_waits_out_a_long_slow_stroke():
-    """The same on a GP-GL cutter with RTS/CTS (the Graphtec profile): 500 mm at !1 (1 cm/s)
-    twice, 1 s each of the test's wall clock at speed=50, against a 0.5 s timeout, with more
-    commands behind the first than its 256-byte buffer holds."""
-    m = with_flow(GRAPHTEC, "rtscts", buffer=256)
-    far = round(500 * m.per_mm)
-    after = [f"D{round(k * m.per_mm)},{far}\x03".encode() for k in range(1, 41)]
-    program = [b"!1\x03", b"M0,0\x03", f"D0,{far}\x03".encode(), b"!30\x03", *after, b"!1\x03",
-               f"D{round(40 * m.per_mm)},0\x03".encode(), b"M0,0\x03"]
-    s, dev = open_session("gpgl", m, speed=50)
+@pytest.mark.parametrize("kind, machine, flow, polling, speed, slow", [
+    ("hpgl", HPGL, "xonxoff", False, 400, 1.0), ("hpgl", HPGL, "none", True, 400, 1.0),
+    ("gpgl", GRAPHTEC, "rtscts", False, 50, 10.0)], ids=["hpgl-xonxoff", "hpgl-poll", "gpgl-rtscts"])
+def test_a_long_slow_stroke_is_no_stall(kind, machine, flow, polling, speed, slow):
+    """A stroke that takes longer than the timeout (500 mm at `slow` mm/s: 1.25 s (HP-GL) or 1 s
+    (GP-GL) of the test's wall clock at the sim's `speed`, against a 0.5 s timeout) is work, not
+    a stall: the buffer staying as it is while the tool moves is no fault, neither while more
+    commands wait to go in than the 256-byte buffer holds nor at the end (a stroke as long and
+    slow back, the last commands held behind it)."""
+    m = with_flow(machine, flow, polling, buffer=256)
+    s, dev = open_session(kind, m, speed=speed)
     s.prepare()
     t0 = time.monotonic()
-    s.run(program)
-    assert time.monotonic() - t0 > 1.5  # it did wait for the two strokes
+    s.run(_slow_strokes(kind, m.per_mm))
+    assert time.monotonic() - t0 > 0.8 * 2 * 500 / slow / speed  # it did wait for the two strokes
     dev.finish()
     assert [tuple(round(v) for v in seg) for seg in dev.segments] == \
         [(0, 0, 500, 0)] + [(500, k - 1, 500, k) for k in range(1, 41)] + [(500, 40, 0, 40)]

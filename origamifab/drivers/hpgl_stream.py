@@ -181,28 +181,28 @@ class HpglStreamer:
     def _budget(self) -> int:
         if self.flow != "poll":
             return self.chunk
+        need = min(2 * self.chunk, self.buffer_size // 2) if self.buffer_size else 2 * self.chunk
+        free, still = self._wait_free(need)
+        if free < need:
+            raise DeviceError(f"{self.name} buffer stayed full for {still:.0f} s, longer than the work it "
+                              f"holds takes; check the device for a paper jam, an error or a pause")
+        return max(free // 2, 1)
+
+    def _wait_free(self, need: int) -> tuple[int, float]:
+        """ESC.B until `need` bytes are free, or until the free space has stayed as it is for the
+        stall window (plotter_stream.Delivery.stall_window): (free bytes, seconds it stayed so)."""
         free, since = self._free(), time.monotonic()
-        while True:
-            if free >= 2 * self.chunk or (self.buffer_size and free >= self.buffer_size // 2):
-                return max(free // 2, 1)
-            window = self.delivery.stall_window(self.timeout)
-            if time.monotonic() - since > window:
-                raise DeviceError(f"{self.name} buffer stayed full for {window:.0f} s, longer than the work it "
-                                  f"holds takes; check the device for a paper jam, an error or a pause")
+        while free < need and time.monotonic() - since <= self.delivery.stall_window(self.timeout):
             time.sleep(0.01)
             now_free = self._free()
             if now_free != free:
                 free, since = now_free, time.monotonic()
+        return free, time.monotonic() - since
 
     def _finish(self) -> None:
         """Wait until the device has taken everything, then check for lost bytes."""
         size = self.buffer_size or self._number(ESC + b".L", "ESC.L (buffer size)")
-        free, since = self._free(), time.monotonic()
-        while free < size and time.monotonic() - since < self.delivery.stall_window(self.timeout):
-            time.sleep(0.01)
-            now_free = self._free()
-            if now_free != free:
-                free, since = now_free, time.monotonic()
+        free, still = self._wait_free(size)
         code = self.io_error()
         if code == 16:
             raise DeviceError(f"{self.name} lost data (ESC.E error 16: buffer overflow); use XON/XOFF, "
@@ -212,5 +212,5 @@ class HpglStreamer:
                               f"parity error: check the baud rate and parity)")
         if free < size:
             raise DeviceError(f"{self.name} stopped working through its buffer ({size - free} bytes left "
-                              f"for {time.monotonic() - since:.0f} s, longer than their work takes); check "
+                              f"for {still:.0f} s, longer than their work takes); check "
                               f"the device for a paper jam, an error or a pause")

@@ -105,8 +105,7 @@ class Delivery:
     def held_seconds(self) -> float:
         """How long the commands written and not known to be done may take: those after the
         last confirmed byte, and the one that may still be running."""
-        taken = bisect.bisect_right(self.ends, self.confirmed)
-        return self.work[bisect.bisect_right(self.ends, self.written)] - self.work[max(taken - 1, 0)]
+        return self.work[bisect.bisect_right(self.ends, self.written)] - self.work[self._running()]
 
     def stall_window(self, timeout: float) -> float:
         """Seconds without progress after which the device has stalled: BUSY_FACTOR x the work
@@ -114,9 +113,11 @@ class Delivery:
         return BUSY_FACTOR * self.held_seconds() + timeout
 
     def resume_index(self) -> int:
-        taken = bisect.bisect_right(self.ends, self.confirmed)  # commands wholly taken in
-        running = taken - 1 if taken else 0  # the last of them may still be running
-        return max(self.first, min(running, len(self.ends) - 1))
+        return max(self.first, min(self._running(), len(self.ends) - 1))
+
+    def _running(self) -> int:
+        """The command the device may be running: the last one wholly taken in (0 before any)."""
+        return max(bisect.bisect_right(self.ends, self.confirmed) - 1, 0)
 
 
 def stopped_by_user(streamer, i: int, total: int) -> StreamFault:

@@ -120,14 +120,15 @@ def _is_int(value: Any) -> bool:
     return type(value) is int  # not bool
 
 
-def _is_angle(value: Any) -> bool:
-    return value is None or type(value) in (int, float)
+ANGLE_TYPES = frozenset({int, float, type(None)})  # an edges_foldAngle item: degrees, or null
 
 
-def _per_item(frame: dict[str, Any], key: str, count: int, of: str, what: str, name: str, ok) -> list | None:
-    """frame[key] checked as a list of `count` items (one for each of `of`) that each pass
-    ok(item) (None where the key is absent); UserError naming the field and the first bad item
-    otherwise. (The items' types are taken in one pass first: a bunny's .fold has 78k faces.)"""
+def _per_item(frame: dict[str, Any], key: str, count: int, of: str, what: str, name: str,
+              types: frozenset[type], allowed: frozenset | None = None) -> list | None:
+    """frame[key] checked as a list of `count` items (one for each of `of`), each of one of
+    `types` (bool is not int) and, given `allowed`, one of those values (None where the key is
+    absent); UserError naming the field and the first bad item otherwise. (The items' types are
+    taken in one pass: a bunny's .fold has 78k faces.)"""
     if key not in frame:
         return None
     value = frame[key]
@@ -135,13 +136,10 @@ def _per_item(frame: dict[str, Any], key: str, count: int, of: str, what: str, n
         raise UserError(f"{name}: {key} must be a list ({what} for each of the {count} {of})")
     if len(value) != count:
         raise UserError(f"{name}: {key} has {len(value)} entries for {count} {of}")
-    kinds = set(map(type, value))
-    if ok is _is_int and kinds <= {int} or ok is _is_angle and kinds <= {int, float, type(None)}:
-        return value
-    if kinds <= {str} and all(map(ok, set(value))):
+    if set(map(type, value)) <= types and (allowed is None or set(value) <= allowed):
         return value
     for i, item in enumerate(value):
-        if not ok(item):
+        if type(item) not in types or (allowed is not None and item not in allowed):
             raise UserError(f"{name}: {key}[{i}] is {json.dumps(item)[:40]}; expected {what}")
     return value
 
@@ -207,13 +205,13 @@ def from_fold_dict(data: dict[str, Any], name: str = "FOLD") -> CreasePattern:
     if edges.min() < 0 or edges.max() >= n:
         bad = int(np.nonzero((edges < 0) | (edges >= n))[0][0])
         raise UserError(f"{name}: edge {bad} refers to a vertex that does not exist ({n} vertices)")
-    given = _per_item(frame, "edges_assignment", m, "edges", "one of B, M, V, F, U, C", name, lambda a: isinstance(a, str))
+    given = _per_item(frame, "edges_assignment", m, "edges", "one of B, M, V, F, U, C", name, frozenset({str}))
     assignment = [a.upper() for a in given] if given is not None else ["U"] * m
     for i, a in enumerate(assignment):
         if a not in ASSIGNMENTS:
             raise UserError(f"{name}: edge {i} has assignment {a!r}; expected one of B, M, V, F, U, C")
     default = np.array([DEFAULT_ANGLE.get(a, 0.0) for a in assignment])
-    given = _per_item(frame, "edges_foldAngle", m, "edges", "an angle in degrees (or null)", name, _is_angle)
+    given = _per_item(frame, "edges_foldAngle", m, "edges", "an angle in degrees (or null)", name, ANGLE_TYPES)
     if given is not None:
         angles = np.asarray([np.nan if a is None else a for a in given], float)
         angles = np.where(np.isfinite(angles), angles, default)
@@ -221,11 +219,11 @@ def from_fold_dict(data: dict[str, Any], name: str = "FOLD") -> CreasePattern:
         angles = default
     faces = _faces(frame, n, name)
     kinds = _per_item(frame, "faces_origamifab:kind", len(faces), "faces", f"one of {', '.join(FACE_KINDS)}", name,
-                      lambda k: isinstance(k, str) and k in FACE_KINDS)
+                      frozenset({str}), frozenset(FACE_KINDS))
     element = _per_item(frame, "faces_origamifab:element", len(faces), "faces", "a mesh element's index", name,
-                        _is_int)
+                        frozenset({int}))
     molecule = _per_item(frame, "faces_origamifab:molecule", len(faces), "faces", "a molecule's index", name,
-                         _is_int)
+                         frozenset({int}))
     unit = str(frame.get("frame_unit", "unit"))
     scale = UNIT_MM.get(unit, 1.0)
     extra = {k: v for k, v in data.items() if k.startswith("origamifab:") and k != "origamifab:meshScale"}
